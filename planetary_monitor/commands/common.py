@@ -1,0 +1,84 @@
+"""Shared pieces of the subcommands: gear-set options, JSON output, user errors."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+from ..gearset import GearSet, GearSetError, load_gearset
+
+__all__ = ['UserError', 'add_gearset_arguments', 'gearset_from_args', 'print_json', 'positive_float']
+
+
+class UserError(Exception):
+    """A mistake of the user's (bad input, option or file): reported as one line."""
+
+
+def add_gearset_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
+    """GEARSET (a path or a bundled name) and the repeatable ``--set dotted.key=value``."""
+    if optional:
+        parser.add_argument('gearset', nargs='?', default=None, metavar='GEARSET',
+                            help='gear-set file or bundled name (e.g. dong2021)')
+    else:
+        parser.add_argument('gearset', metavar='GEARSET',
+                            help='gear-set file or bundled name (e.g. dong2021)')
+    parser.add_argument('--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE',
+                        help='override a gear-set value, e.g. --set planets.count=4 (repeatable)')
+
+
+def gearset_from_args(args: argparse.Namespace) -> GearSet:
+    try:
+        return load_gearset(args.gearset, args.overrides)
+    except GearSetError as exc:
+        raise UserError(str(exc)) from None
+
+
+def _json_default(obj: Any) -> Any:
+    try:
+        import numpy as np
+        if isinstance(obj, np.generic):
+            return obj.item()
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+    except ImportError:  # pragma: no cover
+        pass
+    raise TypeError(f'not JSON serialisable: {type(obj).__name__}')
+
+
+def _finite(obj: Any) -> Any:
+    """NaN/inf are not JSON: they become null."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def print_json(document: Any) -> None:
+    """Write one JSON document to stdout (and nothing else)."""
+    json.dump(_finite(document), sys.stdout, indent=2, default=_json_default, allow_nan=False)
+    sys.stdout.write('\n')
+
+
+def positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f'must be a positive number, got {text!r}')
+    return v
+
+
+def non_negative_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f'must be a number >= 0, got {text!r}')
+    return v
