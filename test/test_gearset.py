@@ -188,3 +188,11 @@ def test_schema_markdown_lists_every_key():
     for key in ('geometry.sun_teeth', 'planets.count', 'meshes.sun_planet.stiffness_harmonics[i].phase_rad',
                 'supports.carrier.torsional_stiffness_n_per_m', 'faults[i].severity', 'excitation.convention'):
         assert f'`{key}`' in md
+
+
+def test_readme_schema_table_is_current(repo_root):
+    text = (repo_root / 'README.md').read_text()
+    begin, end = '<!-- schema:begin -->\n', '<!-- schema:end -->'
+    assert begin in text and end in text
+    table = text.split(begin, 1)[1].split(end, 1)[0].strip()
+    assert table == schema_markdown(), 'README schema table is stale: regenerate it from schema_markdown()'
