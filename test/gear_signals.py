@@ -1,0 +1,49 @@
+"""Synthetic planetary-gear vibration for pipeline tests (McFadden-style AM of the mesh
+harmonics), independent of the nonlinear model: carrier rotation modulates the mesh
+tone at the planet-pass frequency; a local fault adds modulation at its fault frequency."""
+from __future__ import annotations
+
+import numpy as np
+
+from planetary_monitor.kinematics import kinematics
+from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
+
+
+def gear_signal(gearset, t_s, speed_rpm, fault=None, fault_depth=0.5, noise=0.05, rng=None,
+                harmonics=(1.0, 0.4, 0.2), level=1.0):
+    """Acceleration-like signal [m/s^2] at times ``t_s`` for a constant speed."""
+    k = kinematics(gearset, speed_rpm)
+    am = 1.0 + 0.3 * np.cos(2 * np.pi * k.planet_pass_hz * t_s)
+    if fault:
+        am = am * (1.0 + fault_depth * np.cos(2 * np.pi * k.fault_hz[fault] * t_s))
+    x = sum(a * np.sin(2 * np.pi * (h + 1) * k.mesh_hz * t_s + 0.3 * h) for h, a in enumerate(harmonics))
+    x = level * am * x
+    if noise:
+        rng = rng or np.random.default_rng(0)
+        x = x + noise * rng.standard_normal(np.shape(t_s))
+    return x
+
+
+class BlockStream:
+    """Cuts a signal into consecutive wire-format blocks."""
+
+    def __init__(self, sample_rate_hz=8192.0, block_s=0.25, channels=('accel_x',)):
+        self.fs = sample_rate_hz
+        self.n = int(round(block_s * sample_rate_hz))
+        self.channels = channels
+        self.seq = 0
+        self.t0 = 0.0
+
+    def next(self, fn, speed_rpm, *, skip=0):
+        """The next block of ``fn(t)``; ``skip`` drops that many blocks first (a gap)."""
+        for _ in range(skip):
+            self.seq += 1
+            self.t0 += self.n / self.fs
+        t = self.t0 + np.arange(self.n) / self.fs
+        x = np.atleast_2d(fn(t))
+        if x.shape[0] != len(self.channels):
+            x = np.repeat(x[:1], len(self.channels), axis=0)
+        block = SampleBlock(self.t0, self.fs, self.seq, float(rpm_to_rad_s(speed_rpm)), self.channels, x)
+        self.seq += 1
+        self.t0 += self.n / self.fs
+        return block
