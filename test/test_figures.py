@@ -1,0 +1,32 @@
+"""Figures render to PNG with labelled axes."""
+from __future__ import annotations
+
+import numpy as np
+
+from planetary_monitor import figures
+from planetary_monitor.gearset import load_gearset
+from planetary_monitor.kinematics import kinematics
+from planetary_monitor.spectrum import amplitude_spectrum, spectrogram
+from planetary_monitor.status import Level
+
+
+def test_spectrum_levels_and_spectrogram_figures(tmp_path):
+    k = kinematics(load_gearset('dong2021'), 1500)
+    fs = 8192.0
+    t = np.arange(16384) / fs
+    x = np.sin(2 * np.pi * k.mesh_hz * t) + 0.01 * np.random.default_rng(0).standard_normal(t.size)
+    spec = amplitude_spectrum(x, fs)
+    lines = figures.characteristic_lines(k)
+    assert lines['1 f_m'] == 360.0 and lines['0.25 f_m'] == 90.0 and lines['f_sun fault'] == 60.0
+    fig, axes = figures.new_figure(3, 1)
+    figures.plot_spectrum(axes[0, 0], spec, lines, predicted=spec, max_x=1500)
+    assert axes[0, 0].get_xlabel() == 'frequency (Hz)' and 'amplitude' in axes[0, 0].get_ylabel()
+    names = ['planetary_monitor: a', 'planetary_monitor: b']
+    figures.plot_levels(axes[1, 0], [0, 1, 2], {names[0]: [Level.OK, Level.WARN, Level.ERROR],
+                                                names[1]: [Level.STALE, Level.OK, Level.OK]})
+    assert [tl.get_text() for tl in axes[1, 0].get_yticklabels()] == ['a', 'b']
+    ts, fr, val = spectrogram(x, fs, nperseg=1024)
+    figures.plot_spectrogram(axes[2, 0], ts, fr, val, speed=(ts, np.full(ts.size, 1500.0)), mesh_hz_per_rpm=0.24)
+    path = figures.save_figure(fig, tmp_path / 'r' / 'report.png')
+    data = path.read_bytes()
+    assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10_000
