@@ -90,8 +90,21 @@ class SpeedProfile:
 
     def revolutions(self, t0_s: float, t1_s: float) -> float:
         """Input-shaft revolutions between two times (exact for the piecewise-linear profile)."""
-        grid = np.unique(np.concatenate([[t0_s, t1_s], [t for t in self.times_s if t0_s < t < t1_s]]))
-        return float(np.trapezoid(self.speed_rpm(grid), grid) / 60.0)
+        t = np.asarray(self.times_s)
+        v = np.asarray(self.speeds_rpm)
+        total = 0.0
+        # segments of the profile, plus the constant extension after the last point
+        seg_t = np.concatenate([t, [max(t[-1], t1_s) + 1.0]])
+        seg_v = np.concatenate([v, [v[-1]]])
+        for a, b, va, vb in zip(seg_t[:-1], seg_t[1:], seg_v[:-1], seg_v[1:]):
+            lo, hi = max(a, t0_s), min(b, t1_s)
+            if hi <= lo:
+                continue
+            slope = (vb - va) / (b - a) if b > a else 0.0
+            total += (va + slope * (lo - a) + va + slope * (hi - a)) / 2 * (hi - lo)
+        if t0_s < t[0]:
+            total += v[0] * (min(t[0], t1_s) - t0_s)
+        return total / 60.0
 
     @property
     def end_s(self) -> float:
