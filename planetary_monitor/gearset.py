@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterable, Mapping
 import yaml
 
 __all__ = [
-    'GearSetError', 'GearSet', 'Section', 'SCHEMA', 'load_gearset', 'gearset_from_dict',
+    'GearSetError', 'GearSet', 'Section', 'SCHEMA', 'PARALLEL_SCHEMA', 'load_gearset', 'gearset_from_dict',
     'apply_overrides', 'parse_override', 'bundled_gearsets', 'resolve_gearset_path',
     'schema_markdown', 'yaml_load',
 ]
@@ -170,7 +170,9 @@ SCHEMA: dict[str, Field] = {
     'name': Field('str', 'short name of the gear set', check=lambda v: None if v.strip() else 'must not be empty'),
     'description': Field('str', 'free text', default=''),
     'source': Field('str', 'where the numbers come from', default=''),
-    'kind': Field('str', 'gear-train type', default='planetary', choices=('planetary',)),
+    'kind': Field('str', 'gear-train type: a planetary stage, or a single parallel-shaft stage '
+                         '(then the keys are those of PARALLEL_SCHEMA)', default='planetary',
+                  choices=('planetary', 'parallel')),
     'geometry': Field('section', 'tooth numbers and tooth geometry', children={
         'module_m': Field('float', 'normal module', check=_positive, unit='m'),
         'sun_teeth': Field('int', 'sun tooth count Z_s', check=_at_least(6)),
@@ -231,6 +233,28 @@ SCHEMA: dict[str, Field] = {
     }),
 }
 
+
+#: Schema of a single parallel-shaft stage (``kind: parallel``): enough for kinematics and
+#: the monitoring pipeline (no dynamic model). The input (reference) shaft carries the pinion
+#: unless ``geometry.input`` says ``gear``.
+PARALLEL_SCHEMA: dict[str, Field] = {
+    key: SCHEMA[key] for key in ('schema_version', 'name', 'description', 'source', 'kind')
+}
+PARALLEL_SCHEMA.update({
+    'geometry': Field('section', 'tooth numbers of the stage', children={
+        'pinion_teeth': Field('int', 'pinion tooth count Z_1', check=_at_least(6)),
+        'gear_teeth': Field('int', 'gear tooth count Z_2', check=_at_least(6)),
+        'input': Field('str', 'shaft whose speed is the input (reference) speed', default='pinion',
+                       choices=('pinion', 'gear')),
+        'module_m': Field('float', 'module (informative)', default=None, check=_positive, unit='m'),
+    }),
+    'faults': Field('section_list', 'local tooth faults (informative: documents a recording)', default=(),
+                    children={
+        'member': Field('str', 'faulty member', choices=('pinion', 'gear')),
+        'severity': Field('float', 'fault severity', check=_fraction),
+        'tooth_index': Field('int', 'index of the faulty tooth', default=0, check=_non_negative),
+    }),
+})
 
 # --------------------------------------------------------------------------- values
 class Section(Mapping[str, Any]):
@@ -367,7 +391,13 @@ class GearSet:
 
     # -- geometry ---------------------------------------------------------------
     @property
+    def is_planetary(self) -> bool:
+        return self.data.kind == 'planetary'
+
+    @property
     def n_planets(self) -> int:
+        if not self.is_planetary:
+            raise GearSetError(self.source, 'kind', 'a parallel stage has no planets')
         return self.data.planets.count
 
     @property
@@ -485,9 +515,17 @@ def _cross_checks(gs: GearSet) -> None:
 
 def gearset_from_dict(raw: Any, source: str = '<dict>', overrides: tuple[str, ...] = ()) -> GearSet:
     """Validate a parsed gear-set tree. Raises :class:`GearSetError`."""
-    data = _validate_section(SCHEMA, raw, '', source)
+    kind = raw.get('kind', 'planetary') if isinstance(raw, Mapping) else 'planetary'
+    data = _validate_section(PARALLEL_SCHEMA if kind == 'parallel' else SCHEMA, raw, '', source)
     gs = GearSet(data, source, tuple(overrides))
-    _cross_checks(gs)
+    if gs.kind == 'planetary':
+        _cross_checks(gs)
+    else:
+        for i, f in enumerate(gs.faults):
+            teeth = gs.geometry[f'{f.member}_teeth']
+            if f.tooth_index >= teeth:
+                raise GearSetError(source, f'faults[{i}].tooth_index',
+                                   f"tooth {f.tooth_index} does not exist on the {f.member} ({teeth} teeth)")
     return gs
 
 
@@ -617,8 +655,9 @@ def load_gearset(name_or_path: str | os.PathLike, overrides: Iterable[str] = ())
 
 
 # --------------------------------------------------------------------------- docs
-def schema_markdown() -> str:
+def schema_markdown(schema: Mapping[str, Field] | None = None) -> str:
     """The schema as a Markdown table (key, type, unit, default, meaning)."""
+    schema = SCHEMA if schema is None else schema
     rows = ['| key | type | unit | default | meaning |', '|---|---|---|---|---|']
 
     def walk(children: Mapping[str, Field], prefix: str):
@@ -641,5 +680,5 @@ def schema_markdown() -> str:
                 walk(f.children, key + '.')
             elif f.kind == 'section_list':
                 walk(f.children, key + '[i].')
-    walk(SCHEMA, '')
+    walk(schema, '')
     return '\n'.join(rows)

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 from .gearset import GearSet
 
-__all__ = ['Kinematics', 'kinematics', 'FRACTIONAL_MESH_ORDERS', 'sideband_lines', 'rpm_from_mesh_hz']
+__all__ = ['Kinematics', 'ParallelKinematics', 'kinematics', 'FRACTIONAL_MESH_ORDERS', 'sideband_lines',
+           'rpm_from_mesh_hz']
 
 #: Fractions of f_m at which the paper's Tables 4-6 report spectral peaks.
 FRACTIONAL_MESH_ORDERS = (0.25, 0.5, 0.75, 1.0)
@@ -43,6 +44,16 @@ class Kinematics:
     def sun_hz(self) -> float:
         """Absolute sun rotation frequency f_s = n / 60 (Eq. 10)."""
         return self.speed_rpm / 60.0
+
+    @property
+    def input_hz(self) -> float:
+        """Input (reference) shaft frequency: the sun's, f_s."""
+        return self.sun_hz
+
+    @property
+    def sideband_spacing_hz(self) -> float:
+        """Spacing of the mesh sidebands of a healthy set: f_c."""
+        return self.carrier_hz
 
     @property
     def carrier_hz(self) -> float:
@@ -107,6 +118,7 @@ class Kinematics:
         """JSON-ready summary (the `kinematics --json` document)."""
         return {
             'speed_rpm': self.speed_rpm,
+            'kind': 'planetary',
             'teeth': {'sun': self.sun_teeth, 'planet': self.planet_teeth, 'ring': self.ring_teeth},
             'n_planets': self.n_planets,
             'gear_ratio': self.gear_ratio,
@@ -117,6 +129,7 @@ class Kinematics:
             'planet_spin_hz': self.planet_spin_hz,
             'planet_absolute_hz': self.planet_absolute_hz,
             'planet_pass_hz': self.planet_pass_hz,
+            'input_hz': self.input_hz,
             'fault_hz': self.fault_hz,
             'fractional_mesh_hz': self.fractional_mesh_hz,
             'mesh_harmonics': self.sidebands(n_harmonics, n_sidebands),
@@ -138,16 +151,84 @@ def sideband_lines(mesh_hz: float, spacing_hz: float, n_harmonics: int, n_sideba
     return out
 
 
-def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics:
-    """Characteristic frequencies of ``gearset`` at input (sun) speed ``speed_rpm``."""
+@dataclass(frozen=True)
+class ParallelKinematics:
+    """Characteristic frequencies [Hz] of a single parallel-shaft stage.
+
+    The input (reference) shaft turns at n / 60; the pinion shaft at f_1, the gear shaft at
+    f_2 = f_1 Z_1 / Z_2, the mesh at f_m = Z_1 f_1 = Z_2 f_2. A local tooth fault on the pinion
+    (gear) recurs once per pinion (gear) turn, so its fault frequency, and the spacing of the
+    sidebands it raises around the mesh harmonics, is f_1 (f_2).
+    """
+    speed_rpm: float
+    pinion_teeth: int
+    gear_teeth: int
+    input: str = 'pinion'
+
+    @property
+    def input_hz(self) -> float:
+        return self.speed_rpm / 60.0
+
+    @property
+    def pinion_hz(self) -> float:
+        return self.input_hz if self.input == 'pinion' else self.input_hz * self.gear_teeth / self.pinion_teeth
+
+    @property
+    def gear_hz(self) -> float:
+        return self.pinion_hz * self.pinion_teeth / self.gear_teeth
+
+    @property
+    def mesh_hz(self) -> float:
+        return self.pinion_teeth * self.pinion_hz
+
+    @property
+    def sideband_spacing_hz(self) -> float:
+        return self.input_hz
+
+    @property
+    def fault_hz(self) -> dict[str, float]:
+        return {'pinion': self.pinion_hz, 'gear': self.gear_hz}
+
+    @property
+    def fractional_mesh_hz(self) -> list[float]:
+        return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
+
+    def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
+        return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
+
+    def sidebands(self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None) -> list[dict]:
+        s = self.input_hz if spacing_hz is None else spacing_hz
+        return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
+
+    def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
+        return {
+            'speed_rpm': self.speed_rpm,
+            'kind': 'parallel',
+            'teeth': {'pinion': self.pinion_teeth, 'gear': self.gear_teeth},
+            'input': self.input,
+            'gear_ratio': self.gear_teeth / self.pinion_teeth,
+            'input_hz': self.input_hz,
+            'pinion_hz': self.pinion_hz,
+            'gear_hz': self.gear_hz,
+            'mesh_hz': self.mesh_hz,
+            'fault_hz': self.fault_hz,
+            'fractional_mesh_hz': self.fractional_mesh_hz,
+            'mesh_harmonics': self.sidebands(n_harmonics, n_sidebands),
+        }
+
+
+def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinematics:
+    """Characteristic frequencies of ``gearset`` at input speed ``speed_rpm`` (the sun of a
+    planetary stage; the input shaft of a parallel stage)."""
     speed_rpm = float(speed_rpm)
     if not math.isfinite(speed_rpm) or speed_rpm < 0:
         raise ValueError(f"speed_rpm must be finite and >= 0, got {speed_rpm!r}")
     g = gearset.geometry
+    if not gearset.is_planetary:
+        return ParallelKinematics(speed_rpm, g.pinion_teeth, g.gear_teeth, g.input)
     return Kinematics(speed_rpm, g.sun_teeth, g.planet_teeth, g.ring_teeth, gearset.n_planets)
 
 
 def rpm_from_mesh_hz(gearset: GearSet, mesh_hz: float) -> float:
     """Input speed [rpm] at which the mesh frequency is ``mesh_hz`` (inverse of Eqs. 9-11)."""
-    g = gearset.geometry
-    return 60.0 * mesh_hz * (g.sun_teeth + g.ring_teeth) / (g.ring_teeth * g.sun_teeth)
+    return 60.0 * mesh_hz / kinematics(gearset, 60.0).mesh_hz

@@ -74,7 +74,6 @@ PREFIX = 'planetary_monitor: '
 CHECK_NAMES = ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality',
                'input vibration', 'input speed', 'input prediction')
 WINDOW_CHECKS = CHECK_NAMES[:5]
-MEMBERS = ('sun', 'planet', 'ring')
 TWO_PI = 2.0 * math.pi
 
 
@@ -92,6 +91,7 @@ class PipelineConfig:
     hardware_id: str = 'planetary_gearbox'
     channel: str = ''                      # analysed vibration channel; '' = the first
     window_s: float = 4.0                  # analysis window length [s]
+    window_revs: float = 0.0               # window length in input-shaft revolutions (0 = use window_s)
     overlap: float = 0.75                  # overlap of successive windows (0 <= overlap < 1)
     window_function: str = 'hann'
     averages: int = 3                      # Welch segments per window (50 % overlap)
@@ -132,7 +132,7 @@ class PipelineConfig:
             problems.append('sideband_error_db must be >= sideband_warn_db')
         if self.level_error_db < self.level_warn_db:
             problems.append('level_error_db must be >= level_warn_db')
-        for name in ('full_scale', 'clip_warn_fraction', 'nonfinite_error_fraction', 'min_speed_rpm', 'min_snr_db'):
+        for name in ('window_revs', 'full_scale', 'clip_warn_fraction', 'nonfinite_error_fraction', 'min_speed_rpm', 'min_snr_db'):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 problems.append(f'{name} must be >= 0 (got {v!r})')
@@ -145,6 +145,9 @@ class PipelineConfig:
 
 
 # --------------------------------------------------------------------------- baseline
+_BASELINE_KEYS = ('rms',)
+
+
 class BaselineError(ValueError):
     """A baseline file that cannot be used."""
 
@@ -160,7 +163,6 @@ class Baseline:
     """Healthy reference per speed bin: median RMS and sideband ratios per member."""
 
     VERSION = 1
-    KEYS = ('rms', 'sideband_sun', 'sideband_planet', 'sideband_ring')
 
     def __init__(self, bin_rpm: float, windows: int, gearset_name: str = '', frozen: bool = False):
         self.bin_rpm = float(bin_rpm)
@@ -187,9 +189,10 @@ class Baseline:
         b = self.bins.setdefault(self.bin_of(speed_rpm), _BinStats())
         if b.learned:
             return
-        b.samples.append({k: float(values[k]) for k in self.KEYS})
+        b.samples.append({k: float(v) for k, v in values.items() if k in _BASELINE_KEYS or k.startswith('sideband_')})
         if len(b.samples) >= self.windows:
-            b.median = {k: float(np.median([s[k] for s in b.samples])) for k in self.KEYS}
+            keys = b.samples[0].keys()
+            b.median = {k: float(np.median([s[k] for s in b.samples])) for k in keys}
             b.learned = True
 
     def to_dict(self) -> dict:
@@ -213,7 +216,10 @@ class Baseline:
         try:
             base = cls(float(doc['bin_rpm']), int(doc['windows']), str(doc.get('gearset', '')), frozen=True)
             for entry in doc['bins']:
-                stats = _BinStats(learned=True, median={k: float(entry[k]) for k in cls.KEYS})
+                median = {k: float(v) for k, v in entry.items() if k != 'speed_rpm'}
+                if 'rms' not in median:
+                    raise KeyError('rms')
+                stats = _BinStats(learned=True, median=median)
                 base.bins[base.bin_of(float(entry['speed_rpm']))] = stats
         except (KeyError, TypeError, ValueError) as exc:
             raise BaselineError(f'{source}: malformed baseline ({exc})') from None
@@ -260,6 +266,9 @@ class MonitoringPipeline:
         self.gearset = gearset
         self.config = config or PipelineConfig()
         c = self.config
+        if baseline is not None and baseline.gearset_name and baseline.gearset_name != gearset.name:
+            raise BaselineError(f'the baseline was learned on gear set {baseline.gearset_name!r}, '
+                                f'not {gearset.name!r}')
         self.baseline = baseline or Baseline(c.baseline_speed_bin_rpm, c.baseline_windows, gearset.name)
         self._speeds: deque[tuple[float, float]] = deque(maxlen=4096)   # (stamp_s, rad/s)
         self._buffer: list[np.ndarray] = []
@@ -367,7 +376,7 @@ class MonitoringPipeline:
         self._buffer_header_speed.append((block.stamp_s, block.input_speed_rad_s))
         self._buffer_n += x.size
         out = []
-        n_win = max(16, int(round(c.window_s * self._fs)))
+        n_win = self._window_samples()
         hop = max(1, int(round(n_win * (1.0 - c.overlap))))
         while self._buffer_n >= n_win:
             data = np.concatenate(self._buffer)
@@ -382,6 +391,17 @@ class MonitoringPipeline:
             self._buffer_header_speed = [(t, v) for t, v in self._buffer_header_speed
                                          if t >= self._buffer_start_s - 1.0]
         return out
+
+    def _window_samples(self) -> int:
+        """Window length [samples]: window_revs at the latest known speed, else window_s."""
+        c = self.config
+        if c.window_revs > 0:
+            speed = self._speeds[-1][1] if self._speeds else math.nan
+            if not math.isfinite(speed) and self._buffer_header_speed:
+                speed = self._buffer_header_speed[-1][1]
+            if math.isfinite(speed) and speed > 0:
+                return max(16, int(round(c.window_revs / (speed / TWO_PI) * self._fs)))
+        return max(16, int(round(c.window_s * self._fs)))
 
     def _reset_buffer(self) -> None:
         self._buffer, self._buffer_n, self._buffer_start_s = [], 0, None
@@ -437,7 +457,7 @@ class MonitoringPipeline:
             axis = 'order'
             spec = order_spectrum(xf, fs, v_grid / TWO_PI, window=c.window_function, overlap=0.5,
                                   revs_per_segment=nperseg / fs * speed_rpm / 60.0)
-            scale = 1.0 / k.sun_hz
+            scale = 1.0 / k.input_hz
         else:
             spec = amplitude_spectrum(xf, fs, window=c.window_function, nperseg=nperseg, overlap=0.5)
             scale = 1.0
@@ -453,7 +473,7 @@ class MonitoringPipeline:
         return self._finish(start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn)
 
     def _finish(self, start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn) -> WindowResult:
-        if learn and all(key in ind for key in Baseline.KEYS):
+        if learn and 'rms' in ind and any(key.startswith('sideband_') for key in ind):
             self.baseline.learn(speed_rpm, ind)
         ordered = tuple(statuses[n] for n in WINDOW_CHECKS)
         for s in ordered:
@@ -515,13 +535,14 @@ class MonitoringPipeline:
         halfwidth = max(1.5 * spec.resolution_hz, 1e-12)
         carrier_energy = indicators.band_energy(spec, carriers, halfwidth)
         ind = {}
-        for member in MEMBERS:
+        for member in k.fault_hz:
             spacing = k.fault_hz[member] * scale
             hw = min(halfwidth, 0.45 * spacing)
             e = indicators.sideband_energy(spec, carriers, spacing, c.n_sidebands, hw)
             ind[f'sideband_{member}'] = e / carrier_energy if carrier_energy > 0 else math.nan
         base = self.baseline.lookup(speed_rpm)
-        values = {f'{m}_ratio': ind[f'sideband_{m}'] for m in MEMBERS}
+        members = tuple(k.fault_hz)
+        values = {f'{m}_ratio': ind[f'sideband_{m}'] for m in members}
         values.update(warn_db=c.sideband_warn_db, error_db=c.sideband_error_db)
         if base is None:
             n = self.baseline.progress(speed_rpm)
@@ -529,12 +550,12 @@ class MonitoringPipeline:
                    if not self.baseline.frozen else f'no baseline for {speed_rpm:.0f} rpm in the baseline file')
             return self._status('sideband fault', Level.OK, msg, values), ind
         rise = {}
-        for m in MEMBERS:
-            r, b = ind[f'sideband_{m}'], base[f'sideband_{m}']
+        for m in members:
+            r, b = ind[f'sideband_{m}'], base.get(f'sideband_{m}', math.nan)
             rise[m] = _db(r / b) if b > 0 and r > 0 else (math.inf if r > 0 else 0.0)
             values[f'{m}_rise_db'] = rise[m]
             values[f'{m}_fault_hz'] = k.fault_hz[m]
-        worst = max(MEMBERS, key=lambda m: rise[m])
+        worst = max(members, key=lambda m: rise[m])
         values['likely_member'] = worst
         top = rise[worst]
         level = Level.OK if top < c.sideband_warn_db else (Level.WARN if top < c.sideband_error_db else Level.ERROR)

@@ -196,3 +196,24 @@ def test_readme_schema_table_is_current(repo_root):
     assert begin in text and end in text
     table = text.split(begin, 1)[1].split(end, 1)[0].strip()
     assert table == schema_markdown(), 'README schema table is stale: regenerate it from schema_markdown()'
+
+
+def test_readme_parallel_schema_table_is_current(repo_root):
+    from planetary_monitor.gearset import PARALLEL_SCHEMA
+    text = (repo_root / 'README.md').read_text()
+    table = text.split('<!-- parallel-schema:begin -->\n', 1)[1].split('<!-- parallel-schema:end -->', 1)[0]
+    assert table.strip() == schema_markdown(PARALLEL_SCHEMA)
+
+
+def test_parallel_stage():
+    gs = load_gearset('spectraquest_gfd')
+    assert not gs.is_planetary and gs.geometry.pinion_teeth == 32
+    with pytest.raises(GearSetError, match=r'geometry\.pinion_teeth: missing required key'):
+        gearset_from_dict({'name': 'x', 'kind': 'parallel', 'geometry': {'gear_teeth': 40}}, 'p.yaml')
+    with pytest.raises(GearSetError, match=r'planets: unknown key'):
+        gearset_from_dict({'name': 'x', 'kind': 'parallel', 'planets': {'count': 3},
+                           'geometry': {'pinion_teeth': 20, 'gear_teeth': 40}}, 'p.yaml')
+    with pytest.raises(GearSetError, match=r'faults\[0\]\.tooth_index: tooth 40 does not exist'):
+        load_gearset('spectraquest_gfd', ['faults[0]={member: pinion, severity: 1, tooth_index: 40}'])
+    with pytest.raises(GearSetError, match='a parallel stage has no planets'):
+        gs.n_planets

@@ -63,3 +63,15 @@ def test_other_tooth_numbers():
     k = kinematics(gs, 600)
     assert k.carrier_hz == pytest.approx(10 * 30 / 120)
     assert k.mesh_hz == pytest.approx(90 * k.carrier_hz)
+
+
+def test_parallel_stage_kinematics():
+    gs = load_gearset('spectraquest_gfd')
+    k = kinematics(gs, 1800)
+    assert k.input_hz == 30.0 and k.pinion_hz == 30.0
+    assert k.gear_hz == pytest.approx(12.0) and k.mesh_hz == pytest.approx(960.0)
+    assert k.fault_hz == pytest.approx({'pinion': 30.0, 'gear': 12.0})
+    g = load_gearset('spectraquest_gfd', ['geometry.input=gear'])
+    k2 = kinematics(g, 720)                 # gear shaft at 12 Hz -> pinion at 30 Hz
+    assert k2.pinion_hz == pytest.approx(30.0) and k2.mesh_hz == pytest.approx(960.0)
+    assert rpm_from_mesh_hz(gs, 960.0) == pytest.approx(1800.0)

@@ -312,3 +312,31 @@ def test_analysed_channel_selection(gs):
     assert res == []
     by = {s.name.split(': ')[1]: s for s in pipe.statuses(stream.t0)}
     assert by['data quality'].level == Level.STALE
+
+
+def test_parallel_stage_and_window_in_revolutions():
+    gs = load_gearset('spectraquest_gfd')
+    cfg = PipelineConfig(window_s=100.0, window_revs=16.0, overlap=0.75, baseline_windows=4)
+    pipe = MonitoringPipeline(gs, cfg)
+    fs, rpm = 10000.0, 1394.7          # nominal rate; the GFD base line at 0.0023245 cycles/sample
+    rng = np.random.default_rng(0)
+    f1 = rpm / 60
+    seq, t0, n = 0, 0.0, 1000
+    res = []
+    for _ in range(120):
+        t = t0 + np.arange(n) / fs
+        x = (1 + 0.2 * np.cos(2 * np.pi * 0.4 * f1 * t)) * np.sin(2 * np.pi * 32 * f1 * t)
+        x = x + 0.05 * rng.standard_normal(n)
+        res += pipe.add_vibration(SampleBlock(t0, fs, seq, float(rpm_to_rad_s(rpm)), ('a1',), x[None, :]))
+        seq += 1
+        t0 += n / fs
+    assert res
+    assert res[0].end_s - res[0].start_s == pytest.approx(16 / f1, rel=1e-3)   # 16 revolutions
+    assert set(levels(res, 'speed consistency')) == {Level.OK}
+    assert set(res[-1].indicators) >= {'sideband_pinion', 'sideband_gear', 'rms'}
+
+
+def test_baseline_of_another_gearset_is_refused(gs, tmp_path):
+    other = Baseline(100.0, 4, 'spectraquest_gfd', frozen=True)
+    with pytest.raises(BaselineError, match="learned on gear set 'spectraquest_gfd', not 'dong2021'"):
+        MonitoringPipeline(gs, config(), baseline=other)

@@ -29,15 +29,23 @@ def run(args) -> int:
     if args.json:
         print_json(doc)
         return 0
-    t = doc['teeth']
-    print(f"{gs.name}: Z_s={t['sun']} Z_p={t['planet']} Z_r={t['ring']}, N={doc['n_planets']}, "
-          f"ratio {doc['gear_ratio']:.4g}:1, input {args.speed_rpm:g} rpm")
-    rows = [('sun rotation f_s', doc['sun_hz']), ('carrier rotation f_c', doc['carrier_hz']),
-            ('mesh f_m', doc['mesh_hz']), ('sun relative to carrier', doc['sun_relative_hz']),
-            ('planet spin (rel. carrier)', doc['planet_spin_hz']),
-            ('planet pass N f_c', doc['planet_pass_hz']),
-            ('sun tooth fault', doc['fault_hz']['sun']), ('planet tooth fault', doc['fault_hz']['planet']),
-            ('ring tooth fault', doc['fault_hz']['ring'])]
+    if doc['kind'] == 'parallel':
+        t = doc['teeth']
+        print(f"{gs.name}: parallel stage Z_1={t['pinion']} Z_2={t['gear']}, input shaft: {doc['input']}, "
+              f"input {args.speed_rpm:g} rpm")
+        rows = [('input shaft', doc['input_hz']), ('pinion shaft f_1', doc['pinion_hz']),
+                ('gear shaft f_2', doc['gear_hz']), ('mesh f_m', doc['mesh_hz']),
+                ('pinion tooth fault', doc['fault_hz']['pinion']), ('gear tooth fault', doc['fault_hz']['gear'])]
+    else:
+        t = doc['teeth']
+        print(f"{gs.name}: Z_s={t['sun']} Z_p={t['planet']} Z_r={t['ring']}, N={doc['n_planets']}, "
+              f"ratio {doc['gear_ratio']:.4g}:1, input {args.speed_rpm:g} rpm")
+        rows = [('sun rotation f_s', doc['sun_hz']), ('carrier rotation f_c', doc['carrier_hz']),
+                ('mesh f_m', doc['mesh_hz']), ('sun relative to carrier', doc['sun_relative_hz']),
+                ('planet spin (rel. carrier)', doc['planet_spin_hz']),
+                ('planet pass N f_c', doc['planet_pass_hz']),
+                ('sun tooth fault', doc['fault_hz']['sun']), ('planet tooth fault', doc['fault_hz']['planet']),
+                ('ring tooth fault', doc['fault_hz']['ring'])]
     for label, value in rows:
         print(f"  {label:<28s} {value:12.4f} Hz")
     print('  0.25/0.5/0.75/1.0 f_m       ' + ', '.join(f'{f:.2f}' for f in doc['fractional_mesh_hz']) + ' Hz')

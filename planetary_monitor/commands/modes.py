@@ -17,6 +17,9 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..modal import modal_analysis
     gs = gearset_from_args(args)
+    if not gs.is_planetary:
+        from .common import UserError
+        raise UserError(f'{gs.name} is a {gs.kind} stage: the modal model covers planetary sets only')
     result = modal_analysis(gs)
     doc = result.to_dict()
     if args.json:
