@@ -40,7 +40,8 @@ analysed vibration channel:
 
 Staleness (``input vibration``, ``input speed``, ``input prediction``) is judged at the
 time given to :meth:`~MonitoringPipeline.statuses`: STALE after ``stale_after_s``
-without a message.
+without a message, measured on the receiver's clock (``received_s`` of the ``add_*``
+calls: the node clock live, the bag's receive time offline; the message stamp if not given).
 
 The healthy baseline is learned per speed bin (``baseline_speed_bin_rpm`` wide) over the
 first ``baseline_windows`` windows in that bin, or loaded from a file
@@ -293,22 +294,23 @@ class MonitoringPipeline:
         self.keep_windows = 0   # 0 = keep none (live); analyze-bag keeps all (-1)
 
     # ----------------------------------------------------------------- inputs
-    def add_speed(self, stamp_s: float, speed_rad_s: float) -> None:
-        """An input-speed sample (rad/s) at ``stamp_s``."""
+    def add_speed(self, stamp_s: float, speed_rad_s: float, *, received_s: float | None = None) -> None:
+        """An input-speed sample (rad/s) at ``stamp_s``; ``received_s`` is the receiver's
+        clock at arrival (staleness is judged on it; default: the stamp)."""
         if not math.isfinite(speed_rad_s) or not math.isfinite(stamp_s):
             self.reject(stamp_s, f'non-finite input speed {speed_rad_s!r}')
             return
         self._speeds.append((float(stamp_s), float(speed_rad_s)))
-        self._last_seen['speed'] = stamp_s
+        self._last_seen['speed'] = stamp_s if received_s is None else received_s
 
     def reject(self, stamp_s: float | None, reason: str) -> None:
         """A message that broke the wire format: counted under data quality."""
         self._rejected += 1
         self._quality_events.append(f'rejected message: {reason}')
 
-    def add_predicted(self, block: SampleBlock) -> None:
+    def add_predicted(self, block: SampleBlock, *, received_s: float | None = None) -> None:
         """A predicted mesh-deflection block (m): its spectral lines become the family."""
-        self._last_seen['prediction'] = block.end_stamp_s
+        self._last_seen['prediction'] = block.end_stamp_s if received_s is None else received_s
         x = np.asarray(block.samples, dtype=float)
         x = x - np.mean(x, axis=1, keepdims=True)
         signal = np.sum(x, axis=0)
@@ -332,10 +334,10 @@ class MonitoringPipeline:
         self._predicted = {'speed_rpm': speed_rpm, 'orders': tuple(sorted(lines)),
                            'amplitude_m': lines, 'stamp_s': block.stamp_s}
 
-    def add_vibration(self, block: SampleBlock) -> list[WindowResult]:
+    def add_vibration(self, block: SampleBlock, *, received_s: float | None = None) -> list[WindowResult]:
         """A measured vibration block; returns the windows it completed."""
         c = self.config
-        self._last_seen['vibration'] = block.end_stamp_s
+        self._last_seen['vibration'] = block.end_stamp_s if received_s is None else received_s
         status = self._tracker.update(block.sequence, block.stamp_s, block.sample_rate_hz, block.n_samples)
         if self._channels != block.channels:
             if self._channels is not None:
