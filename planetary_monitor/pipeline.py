@@ -190,7 +190,8 @@ class Baseline:
         b = self.bins.setdefault(self.bin_of(speed_rpm), _BinStats())
         if b.learned:
             return
-        b.samples.append({k: float(v) for k, v in values.items() if k in _BASELINE_KEYS or k.startswith('sideband_')})
+        b.samples.append({k: float(v) for k, v in values.items()
+                          if k in _BASELINE_KEYS or k.startswith(('sideband_', 'mesh_h'))})
         if len(b.samples) >= self.windows:
             keys = b.samples[0].keys()
             b.median = {k: float(np.median([s[k] for s in b.samples])) for k in keys}
@@ -466,10 +467,9 @@ class MonitoringPipeline:
         f_m = k.mesh_hz * scale
         nyquist = spec.frequency_hz[-1]
         statuses['speed consistency'] = self._speed_check(spec, f_m, k.mesh_hz, axis)
-        statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist)
-        side, side_ind = self._sideband_check(spec, k, scale, nyquist, speed_rpm)
-        ind.update(side_ind)
-        statuses['sideband fault'] = side
+        ind.update(self._spectral_indicators(spec, k, scale, nyquist, ind['rms'] ** 2))
+        statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist, ind)
+        statuses['sideband fault'] = self._sideband_check(k, ind, speed_rpm)
         statuses['vibration level'] = self._level_check(ind['rms'], speed_rpm)
         learn = quality.level < Level.ERROR and statuses['speed consistency'].level == Level.OK
         return self._finish(start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn)
@@ -489,11 +489,25 @@ class MonitoringPipeline:
         return CheckStatus.make(check_name(short), level, message, self.config.hardware_id, values)
 
     def _speed_check(self, spec: Spectrum, f_m: float, mesh_hz: float, axis: str) -> CheckStatus:
+        """Measured mesh frequency against f_m from the speed input. The measured f_m is
+        the scale (1 + e) of the whole harmonic family k f_m (k = 1..n_harmonics) that best
+        fits the spectrum (largest sum of log amplitudes over |e| <= speed_search_fraction),
+        refined on the strongest harmonic; a fixed-offset sideband cannot win this fit the
+        way it can win a plain search for the largest peak near f_m."""
         c = self.config
         unit = 'order' if axis == 'order' else 'Hz'
-        p = indicators.peak_near(spec, f_m, tolerance=c.speed_search_fraction * f_m, min_snr_db=c.min_snr_db)
         values = {'expected_mesh': f_m, 'unit': unit, 'expected_mesh_hz': mesh_hz,
                   'threshold_relative': c.speed_tolerance}
+        x = spec.frequency_hz
+        amp = np.asarray(spec.amplitude)
+        top = x[-1] * 0.98
+        harmonics = [h for h in range(1, c.n_harmonics + 1) if h * f_m * (1 + c.speed_search_fraction) < top] or [1]
+        step = spec.resolution_hz / (4 * max(harmonics) * f_m)
+        eps = np.arange(-c.speed_search_fraction, c.speed_search_fraction + step / 2, step)
+        floor = max(float(np.median(amp)), 1e-300)
+        score = sum(np.log(np.interp(h * f_m * (1 + eps), x, amp) + floor) for h in harmonics)
+        best = float(eps[int(np.argmax(score))])
+        p = indicators.peak_near(spec, f_m * (1 + best), tolerance=2 * spec.resolution_hz, min_snr_db=c.min_snr_db)
         if not p.found:
             return self._status('speed consistency', Level.WARN,
                                 f'no mesh peak within ±{100 * c.speed_search_fraction:.0f} % of f_m = {f_m:.4g} {unit}',
@@ -506,7 +520,10 @@ class MonitoringPipeline:
                f'({100 * dev:+.2f} %)')
         return self._status('speed consistency', level, msg, values)
 
-    def _family_check(self, spec: Spectrum, f_m: float, speed_rpm: float, axis: str, nyquist: float) -> CheckStatus:
+    def _family_check(self, spec: Spectrum, f_m: float, speed_rpm: float, axis: str, nyquist: float,
+                      ind: dict) -> CheckStatus:
+        """Presence of the predicted (else kinematic) mesh lines, and the change of each mesh
+        harmonic's share of the window energy against the baseline."""
         c = self.config
         pred = self._predicted
         fresh = (pred is not None and abs(pred['speed_rpm'] - speed_rpm) <= max(0.02 * speed_rpm, 10.0))
@@ -517,7 +534,8 @@ class MonitoringPipeline:
         matches = indicators.match_lines(spec, lines, tolerance=tol, min_snr_db=c.min_snr_db)
         missing = [m.label for m in matches if not m.matched]
         values = {'source': 'prediction' if fresh else 'kinematics', 'lines': len(lines),
-                  'matched': len(lines) - len(missing), 'min_snr_db': c.min_snr_db}
+                  'matched': len(lines) - len(missing), 'min_snr_db': c.min_snr_db,
+                  'warn_db': c.sideband_warn_db, 'error_db': c.sideband_error_db}
         for m in matches:
             values[f'{m.label} expected'] = m.expected
             values[f'{m.label} measured'] = m.measured
@@ -525,36 +543,70 @@ class MonitoringPipeline:
         if fresh:
             values['predicted_amplitude_f_m_m'] = pred['amplitude_m'].get(1.0, math.nan)
         src = 'predicted' if fresh else 'kinematic (no fresh prediction)'
-        if not missing:
-            return self._status('mesh family', Level.OK, f'all {len(lines)} {src} mesh lines present', values)
-        level = Level.ERROR if '1 f_m' in missing else Level.WARN
-        return self._status('mesh family', level, f'{src} lines missing: {", ".join(missing)}', values)
+        # harmonic shares against the baseline (a harmonic may grow or collapse)
+        base = self.baseline.lookup(speed_rpm)
+        changes = {}
+        if base is not None:
+            for key, value in ind.items():
+                if key.startswith('mesh_h') and key in base and base[key] > 0 and value > 0:
+                    changes[key] = _db(value / base[key])
+                    values[f'{key[5:]} change_db'] = changes[key]
+        if missing:
+            level = Level.ERROR if '1 f_m' in missing else Level.WARN
+            return self._status('mesh family', level, f'{src} lines missing: {", ".join(missing)}', values)
+        if changes:
+            key = max(changes, key=lambda k: abs(changes[k]))
+            top = abs(changes[key])
+            if top >= c.sideband_warn_db:
+                level = Level.WARN if top < c.sideband_error_db else Level.ERROR
+                return self._status('mesh family', level,
+                                    f'mesh harmonic {key[6:]} f_m {changes[key]:+.1f} dB against baseline '
+                                    f'(share of the window energy)', values)
+        return self._status('mesh family', Level.OK, f'all {len(lines)} {src} mesh lines present', values)
 
-    def _sideband_check(self, spec: Spectrum, k, scale: float, nyquist: float, speed_rpm: float):
+    def _spectral_indicators(self, spec: Spectrum, k, scale: float, nyquist: float, mean_square: float) -> dict:
+        """Energies of the mesh harmonics and of each member's sidebands per harmonic, as
+        shares of the window's mean square (so a pure gain change cancels)."""
         c = self.config
         carriers = [h * k.mesh_hz * scale for h in range(1, c.n_harmonics + 1)]
         carriers = [f for f in carriers if f < nyquist * 0.95] or [k.mesh_hz * scale]
         halfwidth = max(1.5 * spec.resolution_hz, 1e-12)
-        carrier_energy = indicators.band_energy(spec, carriers, halfwidth)
+        norm = mean_square if mean_square > 0 else math.nan
         ind = {}
+        for h, f in enumerate(carriers, start=1):
+            ind[f'mesh_h{h}'] = indicators.band_energy(spec, [f], halfwidth) / norm
         for member in k.fault_hz:
             spacing = k.fault_hz[member] * scale
             hw = min(halfwidth, 0.45 * spacing)
-            e = indicators.sideband_energy(spec, carriers, spacing, c.n_sidebands, hw)
-            ind[f'sideband_{member}'] = e / carrier_energy if carrier_energy > 0 else math.nan
-        base = self.baseline.lookup(speed_rpm)
+            total = 0.0
+            for h, f in enumerate(carriers, start=1):
+                e = indicators.sideband_energy(spec, [f], spacing, c.n_sidebands, hw) / norm
+                ind[f'sideband_{member}_h{h}'] = e
+                total += e
+            ind[f'sideband_{member}'] = total
+        return ind
+
+    def _sideband_check(self, k, ind: dict, speed_rpm: float) -> CheckStatus:
+        """Rise of each member's sideband energy (largest over the mesh harmonics) against
+        the baseline; the member with the largest rise is named."""
+        c = self.config
         members = tuple(k.fault_hz)
-        values = {f'{m}_ratio': ind[f'sideband_{m}'] for m in members}
+        values = {f'{m}_share': ind[f'sideband_{m}'] for m in members}
         values.update(warn_db=c.sideband_warn_db, error_db=c.sideband_error_db)
+        base = self.baseline.lookup(speed_rpm)
         if base is None:
             n = self.baseline.progress(speed_rpm)
             msg = (f'learning baseline at {speed_rpm:.0f} rpm ({n}/{c.baseline_windows} windows)'
                    if not self.baseline.frozen else f'no baseline for {speed_rpm:.0f} rpm in the baseline file')
-            return self._status('sideband fault', Level.OK, msg, values), ind
+            return self._status('sideband fault', Level.OK, msg, values)
         rise = {}
         for m in members:
-            r, b = ind[f'sideband_{m}'], base.get(f'sideband_{m}', math.nan)
-            rise[m] = _db(r / b) if b > 0 and r > 0 else (math.inf if r > 0 else 0.0)
+            per_h = []
+            for key, value in ind.items():
+                if key.startswith(f'sideband_{m}_h'):
+                    b = base.get(key, math.nan)
+                    per_h.append(_db(value / b) if b > 0 and value > 0 else (math.inf if value > 0 else 0.0))
+            rise[m] = max(per_h) if per_h else 0.0
             values[f'{m}_rise_db'] = rise[m]
             values[f'{m}_fault_hz'] = k.fault_hz[m]
         worst = max(members, key=lambda m: rise[m])
@@ -566,7 +618,7 @@ class MonitoringPipeline:
         else:
             msg = (f'{worst} fault suspected: sidebands at ±k·{k.fault_hz[worst]:.4g} Hz '
                    f'{top:+.1f} dB over baseline')
-        return self._status('sideband fault', level, msg, values), ind
+        return self._status('sideband fault', level, msg, values)
 
     def _level_check(self, rms_value: float, speed_rpm: float) -> CheckStatus:
         c = self.config
