@@ -1,0 +1,35 @@
+"""QoS profiles of the planetary_monitor topics (see docs/nodes.md and docs/wire_format.md).
+
+| topic                                         | reliability | history   | depth | durability |
+|-----------------------------------------------|-------------|-----------|-------|------------|
+| ``gearbox/vibration``, ``gearbox/predicted_mesh`` | reliable | keep-last | 20    | volatile   |
+| ``gearbox/input_speed``                       | reliable    | keep-last | 10    | volatile   |
+| ``/diagnostics``                              | reliable    | keep-last | 10    | volatile   |
+
+Blocks are large (about 60 kB for 3 channels x 2560 samples); they need reliable delivery (a
+best-effort publisher, e.g. the ``sensor_data`` profile, does not match these subscriptions)
+and a queue that survives a short stall of the receiver (20 blocks = 2 s at 10 blocks/s).
+The speed and diagnostics profiles equal the ROS system default (reliable, keep-last 10,
+volatile), which is what ``joint_state_broadcaster``, ``diagnostic_updater`` and
+``diagnostic_aggregator`` use, so they match in both directions.
+"""
+from __future__ import annotations
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+__all__ = ['BLOCK_QOS', 'SPEED_QOS', 'DIAGNOSTICS_QOS', 'BLOCK_DEPTH']
+
+BLOCK_DEPTH = 20
+
+BLOCK_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                       depth=BLOCK_DEPTH, durability=DurabilityPolicy.VOLATILE)
+"""Sample blocks (``gearbox/vibration``, ``gearbox/predicted_mesh``)."""
+
+SPEED_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                       depth=10, durability=DurabilityPolicy.VOLATILE)
+"""Input speed (``gearbox/input_speed``, ``sensor_msgs/JointState``)."""
+
+DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                             history=HistoryPolicy.KEEP_LAST, depth=10,
+                             durability=DurabilityPolicy.VOLATILE)
+"""``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
