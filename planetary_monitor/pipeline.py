@@ -469,7 +469,7 @@ class MonitoringPipeline:
         statuses['speed consistency'] = self._speed_check(spec, f_m, k.mesh_hz, axis)
         ind.update(self._spectral_indicators(spec, k, scale, nyquist, ind['rms'] ** 2))
         statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist, ind)
-        statuses['sideband fault'] = self._sideband_check(k, ind, speed_rpm)
+        statuses['sideband fault'] = self._sideband_check(k, ind, speed_rpm, scale, spec.resolution_hz)
         statuses['vibration level'] = self._level_check(ind['rms'], speed_rpm)
         learn = quality.level < Level.ERROR and statuses['speed consistency'].level == Level.OK
         return self._finish(start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn)
@@ -564,31 +564,69 @@ class MonitoringPipeline:
                                     f'(share of the window energy)', values)
         return self._status('mesh family', Level.OK, f'all {len(lines)} {src} mesh lines present', values)
 
-    def _spectral_indicators(self, spec: Spectrum, k, scale: float, nyquist: float, mean_square: float) -> dict:
-        """Energies of the mesh harmonics and of each member's sidebands per harmonic, as
-        shares of the window's mean square (so a pure gain change cancels)."""
+    def _sideband_lines(self, k, scale: float, resolution: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """The union of every member's sideband offsets j f_fault,m (j >= 1, up to a span
+        common to all members: ``n_sidebands`` x the largest fault frequency, at most f_m / 2),
+        offsets closer than 3 bins merged; and, per member, the boolean membership of each
+        line. The line structure depends only on the tooth numbers, so line i means the same
+        line at every speed."""
         c = self.config
-        carriers = [h * k.mesh_hz * scale for h in range(1, c.n_harmonics + 1)]
-        carriers = [f for f in carriers if f < nyquist * 0.95] or [k.mesh_hz * scale]
+        fault = {m: f * scale for m, f in k.fault_hz.items()}
+        span = min(c.n_sidebands * max(fault.values()), 0.5 * k.mesh_hz * scale)
+        offsets = {m: np.arange(1, max(1, int(span / s + 1e-9)) + 1) * s for m, s in fault.items()}
+        union: list[float] = []
+        for f in sorted(np.concatenate(list(offsets.values()))):
+            if not union or f - union[-1] > 3 * resolution:
+                union.append(float(f))
+        lines = np.array(union)
+        member = {m: np.array([np.min(np.abs(off - u)) <= 3 * resolution for u in lines]) for m, off in offsets.items()}
+        return lines, member
+
+    def _spectral_indicators(self, spec: Spectrum, k, scale: float, nyquist: float, mean_square: float) -> dict:
+        """Line energies as shares of the window's mean square (a pure gain change cancels):
+        ``mesh_h{h}`` for the mesh harmonic h f_m, ``sideband_line{i}`` for sideband line i
+        (:meth:`_sideband_lines`) summed over both sides of every mesh harmonic, and
+        ``sideband_{m}`` the total over member m's lines."""
+        c = self.config
+        f_m = k.mesh_hz * scale
+        carriers = np.array([h * f_m for h in range(1, c.n_harmonics + 1) if h * f_m < nyquist * 0.95] or [f_m])
         halfwidth = max(1.5 * spec.resolution_hz, 1e-12)
         norm = mean_square if mean_square > 0 else math.nan
-        ind = {}
-        for h, f in enumerate(carriers, start=1):
-            ind[f'mesh_h{h}'] = indicators.band_energy(spec, [f], halfwidth) / norm
-        for member in k.fault_hz:
-            spacing = k.fault_hz[member] * scale
-            hw = min(halfwidth, 0.45 * spacing)
-            total = 0.0
-            for h, f in enumerate(carriers, start=1):
-                e = indicators.sideband_energy(spec, [f], spacing, c.n_sidebands, hw) / norm
-                ind[f'sideband_{member}_h{h}'] = e
-                total += e
-            ind[f'sideband_{member}'] = total
+        cum = np.concatenate([[0.0], np.cumsum(spec.bin_mean_square())])
+        x = spec.frequency_hz
+
+        def energy(freqs: np.ndarray, hw: float) -> np.ndarray:
+            lo = np.searchsorted(x, freqs - hw, side='left')
+            hi = np.searchsorted(x, freqs + hw, side='right')
+            return (cum[hi] - cum[lo]) / norm
+
+        ind = {f'mesh_h{h}': float(e) for h, e in enumerate(energy(carriers, halfwidth), start=1)}
+        lines, member = self._sideband_lines(k, scale, spec.resolution_hz)
+        gaps = np.diff(np.concatenate([[0.0], lines]))
+        hw = float(min(halfwidth, 0.45 * gaps.min()))
+        both = np.concatenate([carriers[:, None] + lines[None, :], carriers[:, None] - lines[None, :]])
+        e = energy(both.ravel(), hw).reshape(both.shape).sum(axis=0)
+        for i, value in enumerate(e):
+            ind[f'sideband_line{i}'] = float(value)
+        for m, mask in member.items():
+            ind[f'sideband_{m}'] = float(e[mask].sum())
         return ind
 
-    def _sideband_check(self, k, ind: dict, speed_rpm: float) -> CheckStatus:
-        """Rise of each member's sideband energy (largest over the mesh harmonics) against
-        the baseline; the member with the largest rise is named."""
+    def _sideband_check(self, k, ind: dict, speed_rpm: float, scale: float = 1.0,
+                        resolution: float = 1.0) -> CheckStatus:
+        """Sideband energy against the baseline, line by line (r_i = 10 log10(E_i / B_i)).
+
+        - Level: the largest, over the members, of 10 log10(mean of E_i / B_i) over the
+          member's lines (sensitive to a single risen line, averaged against noise).
+        - Member: a local tooth fault feeds a comb on all its member's lines, so each member
+          is scored by the median r_i over its *exclusive* lines (lines no other member has;
+          all its lines if it has none). The member named is the best-scored one with
+          exclusive lines, unless a member without exclusive lines (a fault frequency that is
+          a multiple of another's, like the sun's 60 Hz against the ring's 15 Hz for Z_s = 18,
+          Z_r = 72, N = 3) scores ``sideband_warn_db`` more: its lines then stand out of the
+          finer comb. If no median passes the WARN threshold, the member with the largest
+          level term is named.
+        """
         c = self.config
         members = tuple(k.fault_hz)
         values = {f'{m}_share': ind[f'sideband_{m}'] for m in members}
@@ -599,26 +637,44 @@ class MonitoringPipeline:
             msg = (f'learning baseline at {speed_rpm:.0f} rpm ({n}/{c.baseline_windows} windows)'
                    if not self.baseline.frozen else f'no baseline for {speed_rpm:.0f} rpm in the baseline file')
             return self._status('sideband fault', Level.OK, msg, values)
-        rise = {}
+        lines, member = self._sideband_lines(k, scale, resolution)
+        now = np.array([ind[f'sideband_line{i}'] for i in range(lines.size)])
+        ref = np.array([base.get(f'sideband_line{i}', math.nan) for i in range(lines.size)])
+        if not np.all(np.isfinite(ref)):
+            raise BaselineError("the baseline does not hold this gear set's sideband lines")
+        tiny = 1e-30
+        ratio = (now + tiny) / (ref + tiny)
+        r_db = 10.0 * np.log10(ratio)
+        count = np.sum([member[m] for m in members], axis=0)
+        rise, score, has_exclusive = {}, {}, {}
         for m in members:
-            per_h = []
-            for key, value in ind.items():
-                if key.startswith(f'sideband_{m}_h'):
-                    b = base.get(key, math.nan)
-                    per_h.append(_db(value / b) if b > 0 and value > 0 else (math.inf if value > 0 else 0.0))
-            rise[m] = max(per_h) if per_h else 0.0
+            mask = member[m]
+            rise[m] = _db(float(np.mean(ratio[mask])))
+            exclusive = mask & (count == 1)
+            has_exclusive[m] = bool(exclusive.any())
+            score[m] = float(np.median(r_db[exclusive if has_exclusive[m] else mask]))
             values[f'{m}_rise_db'] = rise[m]
+            values[f'{m}_median_rise_db'] = score[m]
             values[f'{m}_fault_hz'] = k.fault_hz[m]
-        worst = max(members, key=lambda m: rise[m])
-        values['likely_member'] = worst
-        top = rise[worst]
+        top_member = max(members, key=lambda m: rise[m])
+        top = rise[top_member]
         level = Level.OK if top < c.sideband_warn_db else (Level.WARN if top < c.sideband_error_db else Level.ERROR)
         if level == Level.OK:
-            msg = f'sidebands within {c.sideband_warn_db:g} dB of baseline (largest: {worst} {top:+.1f} dB)'
-        else:
-            msg = (f'{worst} fault suspected: sidebands at ±k·{k.fault_hz[worst]:.4g} Hz '
-                   f'{top:+.1f} dB over baseline')
-        return self._status('sideband fault', level, msg, values)
+            values['likely_member'] = 'none'
+            return self._status('sideband fault', Level.OK,
+                                f'sidebands within {c.sideband_warn_db:g} dB of baseline '
+                                f'(largest: {top_member} {top:+.1f} dB)', values)
+        owners = [m for m in members if has_exclusive[m]] or list(members)
+        worst = max(owners, key=lambda m: score[m])
+        for m in members:
+            if not has_exclusive[m] and score[m] >= score[worst] + c.sideband_warn_db:
+                worst = m
+        if score[worst] < c.sideband_warn_db:
+            worst = top_member
+        values['likely_member'] = worst
+        return self._status('sideband fault', level,
+                            f'{worst} fault suspected: sidebands at ±j·{k.fault_hz[worst]:.4g} Hz around the mesh '
+                            f'harmonics {score[worst]:+.1f} dB (median), up to {top:+.1f} dB over baseline', values)
 
     def _level_check(self, rms_value: float, speed_rpm: float) -> CheckStatus:
         c = self.config

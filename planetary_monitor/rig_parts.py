@@ -147,12 +147,12 @@ class Resonance:
 
 
 #: Default housing modes per accelerometer axis (a stiff gearbox casing): frequency [Hz],
-#: damping ratio, accelerance. With the mesh-force fluctuations of the bundled sets these give
-#: accelerations of the order of 1 m/s^2.
+#: damping ratio, accelerance (the inverse of the modal mass: 20-50 kg of casing). With the
+#: mesh-force fluctuations of the bundled sets these give mesh accelerations of 0.1-1 m/s^2.
 DEFAULT_MODES = {
-    'accel_x': (Resonance(1850.0, 0.04, 2.0e-3), Resonance(4200.0, 0.05, 1.5e-3)),
-    'accel_y': (Resonance(2300.0, 0.04, 2.0e-3), Resonance(5100.0, 0.05, 1.2e-3)),
-    'accel_z': (Resonance(3100.0, 0.05, 1.5e-3), Resonance(6800.0, 0.06, 1.0e-3)),
+    'accel_x': (Resonance(1850.0, 0.04, 0.05), Resonance(4200.0, 0.05, 0.03)),
+    'accel_y': (Resonance(2300.0, 0.04, 0.05), Resonance(5100.0, 0.05, 0.025)),
+    'accel_z': (Resonance(3100.0, 0.05, 0.04), Resonance(6800.0, 0.06, 0.02)),
 }
 
 
@@ -176,7 +176,7 @@ class HousingPath:
         nyq = self.fs / 2
         for i, name in enumerate(self.channels):
             modes = DEFAULT_MODES.get(name) or tuple(
-                Resonance(f * (1 + 0.13 * i), z, g) for f, z, g in ((2000.0, 0.04, 2.0e-3), (4500.0, 0.05, 1.5e-3)))
+                Resonance(f * (1 + 0.13 * i), z, g) for f, z, g in ((2000.0, 0.04, 0.05), (4500.0, 0.05, 0.03)))
             sections = []
             for m in modes:
                 if m.frequency_hz >= 0.9 * nyq:

@@ -9,13 +9,22 @@ from planetary_monitor.kinematics import kinematics
 from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
 
 
+def fault_pulses(t_s, fault_hz, width_cycles=0.1):
+    """A local fault's modulation: a raised-cosine pulse ``width_cycles`` of a fault period
+    wide, once per period, peak 1 (a comb of lines at every multiple of ``fault_hz``)."""
+    phase = np.mod(t_s * fault_hz, 1.0)
+    d = np.minimum(phase, 1.0 - phase) / width_cycles
+    return np.where(d < 0.5, 0.5 * (1.0 + np.cos(2 * np.pi * d)), 0.0)
+
+
 def gear_signal(gearset, t_s, speed_rpm, fault=None, fault_depth=0.5, noise=0.05, rng=None,
                 harmonics=(1.0, 0.4, 0.2), level=1.0):
-    """Acceleration-like signal [m/s^2] at times ``t_s`` for a constant speed."""
+    """Acceleration-like signal [m/s^2] at times ``t_s`` for a constant speed; a ``fault``
+    (member name) modulates the mesh by ``1 - fault_depth x`` :func:`fault_pulses`."""
     k = kinematics(gearset, speed_rpm)
     am = 1.0 + 0.3 * np.cos(2 * np.pi * k.planet_pass_hz * t_s)
     if fault:
-        am = am * (1.0 + fault_depth * np.cos(2 * np.pi * k.fault_hz[fault] * t_s))
+        am = am * (1.0 - fault_depth * fault_pulses(t_s, k.fault_hz[fault]))
     x = sum(a * np.sin(2 * np.pi * (h + 1) * k.mesh_hz * t_s + 0.3 * h) for h, a in enumerate(harmonics))
     x = level * am * x
     if noise:

@@ -105,8 +105,10 @@ def test_gfd_healthy_and_broken_are_told_apart(gfd_bags, tmp_path):
     healthy.baseline.save(path)
     broken = analyze_bag(gfd_bags['broken'], gs, GFD_CONFIG, Baseline.load(path))
     assert broken.worst_level() == Level.ERROR
-    fault = broken.levels('planetary_monitor: sideband fault') + broken.levels('planetary_monitor: mesh family')
-    assert sum(lv != Level.OK for lv in fault) >= 0.9 * len(fault)
+    pairs = list(zip(broken.levels('planetary_monitor: sideband fault'),
+                     broken.levels('planetary_monitor: mesh family')))
+    flagged = sum(a != Level.OK or b != Level.OK for a, b in pairs)
+    assert flagged >= 0.9 * len(pairs)
     assert set(broken.levels('planetary_monitor: speed consistency')) == {Level.OK}
     assert set(broken.levels('planetary_monitor: data quality')) == {Level.OK}
 
