@@ -26,6 +26,10 @@ setup(
     entry_points={
         'console_scripts': [
             'planetary-monitor = planetary_monitor.cli:main',
+            'simulator_node = planetary_monitor.nodes.simulator_node:main',
+            'sensor_node = planetary_monitor.nodes.sensor_node:main',
+            'spectral_comparison_node = planetary_monitor.nodes.spectral_comparison_node:main',
+            'monitor = planetary_monitor.nodes.monitor:main',
         ],
     },
 )

@@ -1,0 +1,321 @@
+"""``simulator_node``: publishes the predicted gear-mesh deflections at the current input speed.
+
+Follows ``gearbox/input_speed`` (JointState, joint ``input_joint``) and publishes
+``gearbox/predicted_mesh`` blocks (``std_msgs/Float64MultiArray``, m): one channel per mesh
+(``sun_planet_1..N``, ``ring_planet_1..N``), the steady-state periodic response of the
+nonlinear model (:func:`planetary_monitor.steady_state.steady_state`) laid on the time axis at
+``sample_rate_hz``, continuously in phase across blocks, in blocks at ``publish_rate_hz``,
+stamped with the node clock (drift-free, like the sensor node); the block header carries the
+speed the response was computed for.
+
+Responses are cached per speed bin (``speed_tolerance_rpm`` wide) and recomputed when the
+speed moves more than ``speed_tolerance_rpm`` from the one published. The computation runs
+on a worker thread (one worker, a ``concurrent.futures.Future`` polled by the publishing
+timer), never on the executor thread, so callbacks never block; the numba kernels release
+the GIL. Until the first response is ready nothing is published.
+"""
+from __future__ import annotations
+
+import collections
+import concurrent.futures
+import math
+import queue
+import sys
+import threading
+import time
+from typing import Any, Callable
+
+from rclpy.node import Node
+
+from planetary_monitor.kinematics import kinematics
+from planetary_monitor.nodes import _params
+from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
+from planetary_monitor.sources import (BlockStreamer, PeriodicResponse, PeriodicResponseSource,
+                                       SourceError)
+from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC,
+                                           WireFormatError, rad_s_to_rpm, rclpy_types,
+                                           rpm_to_rad_s, speed_from_joint_state, to_multiarray)
+
+__all__ = ['SimulatorNode', 'PARAMS', 'main', 'compute_response', 'response_from_steady_state',
+           'mesh_channels']
+
+NODE_NAME = 'simulator_node'
+
+PARAMS: tuple[ParamSpec, ...] = (
+    *_params.gearset_specs(),
+    _params.input_joint_spec(),
+    ParamSpec('sample_rate_hz', 25600.0, 'sampling rate of the predicted blocks [Hz]',
+              range=(1.0, 1.0e6), read_only=True),
+    ParamSpec('publish_rate_hz', 10.0, 'predicted blocks per second; a block holds '
+              'round(sample_rate_hz / publish_rate_hz) samples', range=(0.1, 1000.0),
+              read_only=True),
+    ParamSpec('speed_tolerance_rpm', 10.0, 'the response is recomputed when the input speed '
+              'moves more than this from the speed it was computed for; also the width of '
+              'the cache bins [rpm]', range=(0.0, 1.0e4), check=positive),
+    ParamSpec('min_speed_rpm', 60.0, 'no response is computed below this input speed [rpm]',
+              range=(0.0, 1.0e5)),
+    ParamSpec('initial_speed_rpm', 0.0, 'compute a response for this speed at start-up, '
+              'before any speed message (0 = wait for the speed)', range=(0.0, 1.0e5),
+              read_only=True),
+    ParamSpec('cache_size', 32, 'responses kept (least recently used are dropped)',
+              range=(1, 10000), read_only=True),
+    ParamSpec('samples_per_period', 32, 'samples of the computed response per mesh period '
+              '(harmonics up to half of it are reproduced)', range=(4, 4096), read_only=True),
+    ParamSpec('transient_periods', 150, 'mesh periods integrated before the steady state is '
+              'taken', range=(0, 100000), read_only=True),
+    ParamSpec('kept_periods', 50, 'mesh periods of steady state analysed (period detection)',
+              range=(1, 100000), read_only=True),
+    ParamSpec('retry_after_s', 30.0, 'a speed bin whose computation failed is retried after '
+              'this long [s]', range=(0.0, 1.0e5)),
+)
+
+
+def mesh_channels(n_planets: int) -> tuple[str, ...]:
+    """``sun_planet_1..N, ring_planet_1..N``."""
+    return (tuple(f'sun_planet_{i + 1}' for i in range(n_planets))
+            + tuple(f'ring_planet_{i + 1}' for i in range(n_planets)))
+
+
+def compute_response(model, speed_rpm: float, **options: Any) -> PeriodicResponse:
+    """The steady-state periodic mesh deflections [m] of ``model`` at ``speed_rpm``.
+
+    Adapter between :func:`planetary_monitor.steady_state.steady_state` (``options``:
+    ``transient_periods``, ``kept_periods``, ``samples_per_period``) and the node: the last
+    period of the kept window of every sun-planet and ring-planet mesh deflection
+    (``SteadyState.mesh_deflection_m``; a response that is not periodic contributes its
+    whole kept window), laid on the time axis with the kinematic mesh frequency (the
+    physical f_m, whatever the model's excitation convention).
+    """
+    from planetary_monitor.steady_state import steady_state  # noqa: PLC0415 - heavy, lazy
+    return response_from_steady_state(model, steady_state(model, speed_rpm, **options))
+
+
+def response_from_steady_state(model, st) -> PeriodicResponse:
+    """:class:`PeriodicResponse` of one period of a ``SteadyState``."""
+    import numpy as np
+    sp = np.atleast_2d(np.asarray(st.mesh_deflection_m['sun_planet'], dtype=float))
+    rp = np.atleast_2d(np.asarray(st.mesh_deflection_m['ring_planet'], dtype=float))
+    samples = np.vstack((sp, rp))
+    spp = st.samples_per_period
+    if spp < 1 or samples.shape[1] < spp:
+        raise ValueError('the steady state has no sampled time history (samples_per_period 0)')
+    period = int(st.period) if st.period else int(st.kept_periods)
+    period = min(period, samples.shape[1] // spp)
+    one = samples[:, samples.shape[1] - period * spp:]
+    mesh_hz = kinematics(model.gearset, st.speed).mesh_hz
+    return PeriodicResponse(mesh_channels(sp.shape[0]), one, float(period), mesh_hz,
+                            float(rpm_to_rad_s(st.speed)))
+
+
+class _Worker:
+    """One daemon worker thread returning ``concurrent.futures.Future`` objects.
+
+    Like ``ThreadPoolExecutor(max_workers=1)``, but the thread is a daemon: a computation
+    still running at shutdown does not hold the process up (the pool's worker would be
+    joined at interpreter exit).
+    """
+
+    def __init__(self, name: str):
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def submit(self, fn: Callable, *args) -> concurrent.futures.Future:
+        future: concurrent.futures.Future = concurrent.futures.Future()
+        self._jobs.put((future, fn, args))
+        return future
+
+    def _run(self) -> None:
+        while True:
+            item = self._jobs.get()
+            if item is None:
+                return
+            future, fn, args = item
+            if not future.set_running_or_notify_cancel():
+                continue
+            try:
+                future.set_result(fn(*args))
+            except BaseException as exc:  # noqa: BLE001 - handed to the node
+                future.set_exception(exc)
+
+    def shutdown(self) -> None:
+        self._jobs.put(None)
+
+
+class SimulatorNode(Node):
+    """Predicted mesh-deflection publisher (see the module docstring)."""
+
+    def __init__(self, compute: Callable[[Any, float], PeriodicResponse] | None = None,
+                 model=None, **kwargs: Any):
+        """``compute(model, speed_rpm) -> PeriodicResponse`` and ``model`` replace the
+        nonlinear model (tests); other keyword arguments go to :class:`rclpy.node.Node`."""
+        super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
+        self._worker = None
+        try:
+            self._setup(compute, model)
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    def _setup(self, compute, model) -> None:
+        self._types = rclpy_types()
+        p = _params.declare_parameters(self, PARAMS)
+        self.params = p
+        self.gearset = _params.load_gearset_param(p, self.get_logger().name)
+        options = {k: p[k] for k in ('samples_per_period', 'transient_periods', 'kept_periods')}
+        self._compute = compute or (lambda m, rpm: compute_response(m, rpm, **options))
+        if model is None and compute is None:
+            try:
+                from planetary_monitor.model import NonlinearModel  # noqa: PLC0415 - lazy
+                model = NonlinearModel.from_gearset(self.gearset)
+            except ImportError as exc:
+                raise StartupError(f'the nonlinear model is not available: {exc}',
+                                   self.get_logger().name) from None
+            except (ValueError, TypeError) as exc:
+                raise StartupError(f"invalid parameter 'gearset': the model cannot be built: "
+                                   f'{exc}', self.get_logger().name) from None
+        self.model = model
+        self._tolerance = p['speed_tolerance_rpm']
+        self._min_speed = p['min_speed_rpm']
+        self._retry_after = p['retry_after_s']
+        self._cache: collections.OrderedDict[int, PeriodicResponse] = collections.OrderedDict()
+        self._failed: dict[int, float] = {}
+        self._future: concurrent.futures.Future | None = None
+        self._future_key: int | None = None
+        self._speed_rpm = math.nan
+        self._worker = _Worker(f'{self.get_name()}.steady_state')
+        self.source = PeriodicResponseSource(p['sample_rate_hz'])
+        block = int(round(p['sample_rate_hz'] / p['publish_rate_hz']))
+        self._block_size = max(1, block)
+        self.streamer: BlockStreamer | None = None
+        self.computations = 0
+        self._joint = p['input_joint']
+        self._pub = self.create_publisher(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
+                                          BLOCK_QOS)
+        self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
+                                 SPEED_QOS)
+        self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
+        _params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
+        self.startup_message = (
+            f'predicting mesh deflections of {self.gearset.name!r} on '
+            f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} at {p["sample_rate_hz"]:g} Hz, '
+            f'blocks of {self._block_size}; following {self.resolve_topic_name(INPUT_SPEED_TOPIC)}')
+        if p['initial_speed_rpm'] > 0:
+            self._speed_rpm = p['initial_speed_rpm']   # requested at the first timer tick
+
+    # ------------------------------------------------------------------ parameters
+    def _apply_changes(self, changes: dict[str, Any]) -> None:
+        if 'speed_tolerance_rpm' in changes:
+            self._tolerance = changes['speed_tolerance_rpm']
+            self._cache.clear()         # the bins changed meaning
+            self._failed.clear()
+        if 'min_speed_rpm' in changes:
+            self._min_speed = changes['min_speed_rpm']
+        if 'retry_after_s' in changes:
+            self._retry_after = changes['retry_after_s']
+        self._request()
+
+    # ------------------------------------------------------------------ speed -> response
+    @property
+    def response(self) -> PeriodicResponse | None:
+        """The response being published."""
+        return self.source.response
+
+    def _on_speed(self, msg) -> None:
+        try:
+            sample = speed_from_joint_state(msg, self._joint)
+        except WireFormatError as exc:
+            self.get_logger().warning(f'rejected a speed message: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        self._speed_rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
+        self._request()
+
+    def _key(self, speed_rpm: float) -> int:
+        return int(round(speed_rpm / self._tolerance))
+
+    def _request(self) -> None:
+        """Switch to / compute the response for the current speed if it moved too far."""
+        speed = self._speed_rpm
+        if not math.isfinite(speed) or speed < self._min_speed:
+            return
+        current = self.response
+        if current is not None and abs(rad_s_to_rpm(current.speed_rad_s) - speed) <= self._tolerance:
+            return
+        key = self._key(speed)
+        cached = self._cache.get(key)
+        if cached is not None:
+            self._cache.move_to_end(key)
+            self._switch(cached)
+            return
+        if self._future is not None:
+            return                      # one at a time; re-checked when it is done
+        failed = self._failed.get(key)
+        if failed is not None and time.monotonic() - failed < self._retry_after:
+            return
+        bin_speed = max(key * self._tolerance, self._min_speed)
+        self._future_key = key
+        self._future = self._worker.submit(self._compute, self.model, bin_speed)
+        self.get_logger().info(f'computing the steady-state response at {bin_speed:.6g} rpm')
+
+    def _collect(self) -> None:
+        future = self._future
+        if future is None or not future.done():
+            return
+        key, self._future, self._future_key = self._future_key, None, None
+        try:
+            response = future.result()
+        except Exception as exc:  # noqa: BLE001 - a failed computation must not kill the node
+            self._failed[key] = time.monotonic()
+            self.get_logger().error(f'steady-state computation failed at '
+                                    f'{key * self._tolerance:.6g} rpm: {type(exc).__name__}: '
+                                    f'{exc}', throttle_duration_sec=10.0)
+        else:
+            self.computations += 1
+            self._cache[key] = response
+            while len(self._cache) > self.params['cache_size']:
+                self._cache.popitem(last=False)
+            self._switch(response)
+        self._request()                 # the speed may have moved on meanwhile
+
+    def _switch(self, response: PeriodicResponse) -> None:
+        try:
+            self.source.set_response(response)
+        except (SourceError, AttributeError, TypeError, ValueError) as exc:
+            self.get_logger().error(f'unusable response: {type(exc).__name__}: {exc}',
+                                    throttle_duration_sec=10.0)
+            return
+        self.get_logger().info(f'publishing the response for '
+                               f'{rad_s_to_rpm(response.speed_rad_s):.6g} rpm')
+
+    # ------------------------------------------------------------------ publishing
+    def _on_timer(self) -> None:
+        self._collect()
+        if self.response is None:
+            if self._future is None:
+                self._request()
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if now <= 0.0:
+            return
+        if self.streamer is None:
+            self.streamer = BlockStreamer(self.source, self._block_size)
+        for block in self.streamer.poll(now):
+            self._pub.publish(to_multiarray(block, self._types))
+
+    def destroy_node(self) -> None:
+        if self._worker is not None:
+            self._worker.shutdown()
+            if self._future is not None:
+                self._future.cancel()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run planetary_monitor simulator_node [--ros-args ...]``."""
+    return _params.run_nodes([SimulatorNode], args=args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,280 @@
+"""``spectral_comparison_node``: measured against predicted spectra, results on /diagnostics.
+
+Subscribes to ``gearbox/vibration`` (measured blocks), ``gearbox/predicted_mesh``
+(predicted mesh-deflection blocks) and ``gearbox/input_speed`` (JointState), feeds a
+:class:`~planetary_monitor.pipeline.MonitoringPipeline` (which does all the science) and
+publishes ``pipeline.statuses(now)`` as a ``diagnostic_msgs/DiagnosticArray`` on
+``/diagnostics`` at ``publish_rate_hz``: one status per check, named
+``planetary_monitor: <check>``, ``hardware_id`` from the parameter of that name.
+
+Data are timed by their message stamps; staleness is judged against the node clock
+(``use_sim_time`` works). A message that breaks the wire format is rejected: counted by
+the pipeline under ``data quality`` and logged as a throttled warning; the node keeps running.
+
+Parameters: the fields of :class:`~planetary_monitor.pipeline.PipelineConfig` (descriptors
+generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
+``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint`` and
+``publish_rate_hz``. Thresholds can be changed at run time (``ros2 param set``); the
+new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
+"""
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import Any
+
+from rclpy.node import Node
+
+from planetary_monitor.nodes import _params
+from planetary_monitor.nodes._params import ParamSpec, StartupError, non_negative, positive
+from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS
+from planetary_monitor.pipeline import (Baseline, BaselineError, MonitoringPipeline,
+                                        PipelineConfig)
+from planetary_monitor.status import Level
+from planetary_monitor.wire_format import (DIAGNOSTICS_TOPIC, INPUT_SPEED_TOPIC,
+                                           PREDICTED_MESH_TOPIC, VIBRATION_TOPIC,
+                                           WireFormatError, from_multiarray, rclpy_types,
+                                           speed_from_joint_state, to_diagnostic_array)
+
+__all__ = ['SpectralComparisonNode', 'PARAMS', 'PIPELINE_PARAM_DOCS', 'pipeline_specs', 'main']
+
+NODE_NAME = 'spectral_comparison_node'
+
+
+def _window_ok(name: str) -> str | None:
+    from scipy.signal import get_window
+    try:
+        get_window(name, 16)
+    except (ValueError, TypeError) as exc:
+        return f'is not a scipy.signal window ({exc})'
+    return None
+
+
+# name: (meaning, read_only, range, check)
+PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]] = {
+    'hardware_id': ('`hardware_id` of every published DiagnosticStatus (the monitored gearbox)',
+                    True, None, None),
+    'channel': ("vibration channel analysed ('' = the first of the block)", True, None, None),
+    'window_s': ('analysis window length [s]', True, None, positive),
+    'window_revs': ('analysis window length in input-shaft revolutions (0 = use window_s); '
+                    'keeps the order resolution constant across speeds', True, None,
+                    non_negative),
+    'overlap': ('overlap of successive windows, 0 <= overlap < 1', True, (0.0, 0.99), None),
+    'window_function': ('spectral window (any scipy.signal.get_window name)', True, None,
+                        _window_ok),
+    'averages': ('Welch segments per window (50 % overlap)', True, (1, 1000), None),
+    'n_harmonics': ('mesh harmonics examined', True, (1, 100), None),
+    'n_sidebands': ('sidebands per side and harmonic', True, (1, 100), None),
+    'speed_tolerance': ('relative deviation of the measured from the expected mesh frequency '
+                        'for WARN (ERROR at 3x)', False, (0.0, 1.0), positive),
+    'speed_search_fraction': ('search band for the measured mesh frequency, relative to f_m',
+                              False, (0.0, 1.0), positive),
+    'order_tracking_threshold': ('relative speed variation in a window above which the '
+                                 'spectrum is order-tracked', False, (0.0, 10.0), positive),
+    'min_snr_db': ('a spectral line is present this far above the noise floor [dB]', False,
+                   (0.0, 200.0), None),
+    'predicted_line_fraction': ('predicted lines weaker than this fraction of the strongest are '
+                                'ignored', False, (0.0, 1.0), positive),
+    'sideband_warn_db': ('sideband rise over the baseline for WARN [dB]', False, None, None),
+    'sideband_error_db': ('sideband rise over the baseline for ERROR [dB] (>= warn)', False,
+                          None, None),
+    'level_warn_db': ('RMS rise over the baseline for WARN [dB]', False, None, None),
+    'level_error_db': ('RMS rise over the baseline for ERROR [dB] (>= warn)', False, None, None),
+    'baseline_windows': ('healthy windows learned per speed bin', True, (1, 100000), None),
+    'baseline_speed_bin_rpm': ('width of a baseline speed bin [rpm]', True, None, positive),
+    'stale_after_s': ('an input is STALE after this long without a message [s]', False, None,
+                      positive),
+    'full_scale': ('sensor full scale for clipping detection [m/s^2]; 0 = unknown', False,
+                   None, non_negative),
+    'clip_warn_fraction': ('fraction of clipped samples for a data-quality WARN', False,
+                           (0.0, 1.0), None),
+    'nonfinite_error_fraction': ('fraction of NaN/inf samples tolerated before a data-quality '
+                                 'ERROR', False, (0.0, 1.0), None),
+    'min_speed_rpm': ('below this input speed the spectral checks are not run [rpm]', False,
+                      None, non_negative),
+}
+
+_TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
+
+
+def pipeline_specs() -> tuple[ParamSpec, ...]:
+    """One :class:`ParamSpec` per :class:`PipelineConfig` field, in field order."""
+    specs = []
+    for f in dataclasses.fields(PipelineConfig):
+        default = f.default
+        type_ = _TYPES.get(f.type if isinstance(f.type, str) else getattr(f.type, '__name__', ''))
+        if type_ is float:
+            default = float(default)
+        doc, read_only, rng, check = PIPELINE_PARAM_DOCS.get(
+            f.name, ('pipeline parameter (see planetary_monitor/pipeline.py)', True, None, None))
+        specs.append(ParamSpec(f.name, default, doc, read_only=read_only, range=rng,
+                               check=check))
+    return tuple(specs)
+
+
+PARAMS: tuple[ParamSpec, ...] = (
+    *_params.gearset_specs(),
+    _params.input_joint_spec(),
+    ParamSpec('baseline_file', '', "healthy baseline to compare with (JSON written by "
+              "baseline_save_file or `planetary-monitor`); '' = learn it on line", read_only=True),
+    ParamSpec('baseline_save_file', '', "write the learned baseline here at shutdown "
+              "('' = do not)", read_only=True),
+    ParamSpec('publish_rate_hz', 1.0, '/diagnostics publication rate [Hz]', range=(0.01, 100.0),
+              read_only=True),
+    *pipeline_specs(),
+)
+
+_CONFIG_FIELDS = frozenset(PipelineConfig.field_names())
+
+
+class SpectralComparisonNode(Node):
+    """Thin node over :class:`~planetary_monitor.pipeline.MonitoringPipeline`."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
+        self.pipeline: MonitoringPipeline | None = None
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    def _setup(self) -> None:
+        self._types = rclpy_types()
+        p = _params.declare_parameters(self, PARAMS)
+        self.params = p
+        gearset = _params.load_gearset_param(p, self.get_logger().name)
+        try:
+            config = PipelineConfig(**{k: p[k] for k in _CONFIG_FIELDS})
+        except (ValueError, TypeError) as exc:
+            raise StartupError(f'invalid parameters: {exc}', self.get_logger().name) from None
+        baseline = None
+        if p['baseline_file']:
+            try:
+                baseline = Baseline.load(p['baseline_file'])
+            except BaselineError as exc:
+                raise StartupError(f"invalid parameter 'baseline_file': {exc}",
+                                   self.get_logger().name) from None
+        self.pipeline = MonitoringPipeline(gearset, config, baseline)
+        self._joint = p['input_joint']
+        self._levels: dict[str, Level] = {}
+        self.rejected = 0
+        self.create_subscription(self._types.Float64MultiArray, VIBRATION_TOPIC,
+                                 self._on_vibration, BLOCK_QOS)
+        self.create_subscription(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
+                                 self._on_predicted, BLOCK_QOS)
+        self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
+                                 SPEED_QOS)
+        self._pub = self.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                          DIAGNOSTICS_QOS)
+        self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
+        _params.ParameterHandler(self, PARAMS, validate=self._validate_changes,
+                                 apply=self._apply_changes)
+        self.startup_message = (
+            f"comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with "
+            f"{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} for gear set {gearset.name!r} "
+            f"({'baseline ' + p['baseline_file'] if p['baseline_file'] else 'learning baseline'}); "
+            f"diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}")
+
+    # ------------------------------------------------------------------ parameters
+    def _validate_changes(self, changes: dict[str, Any]) -> str | None:
+        fields = {k: v for k, v in changes.items() if k in _CONFIG_FIELDS}
+        if fields:
+            try:
+                dataclasses.replace(self.pipeline.config, **fields)
+            except (ValueError, TypeError) as exc:
+                return str(exc)
+        return None
+
+    def _apply_changes(self, changes: dict[str, Any]) -> None:
+        fields = {k: v for k, v in changes.items() if k in _CONFIG_FIELDS}
+        if fields:
+            # Safe: the pipeline reads self.config at every call; the fields that shape its
+            # state (window, baseline bins ...) are read-only.
+            self.pipeline.config = dataclasses.replace(self.pipeline.config, **fields)
+
+    # ------------------------------------------------------------------ inputs
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _reject(self, topic: str, reason: str) -> None:
+        self.rejected += 1
+        self.pipeline.reject(self._now_s(), f'{topic}: {reason}')
+        self.get_logger().warning(f'rejected a message on {self.resolve_topic_name(topic)}: '
+                                  f'{reason}', throttle_duration_sec=5.0)
+
+    def _on_vibration(self, msg) -> None:
+        try:
+            block = from_multiarray(msg)
+        except WireFormatError as exc:
+            self._reject(VIBRATION_TOPIC, str(exc))
+            return
+        self._guard(VIBRATION_TOPIC, self.pipeline.add_vibration, block)
+
+    def _on_predicted(self, msg) -> None:
+        try:
+            block = from_multiarray(msg)
+        except WireFormatError as exc:
+            self._reject(PREDICTED_MESH_TOPIC, str(exc))
+            return
+        self._guard(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, block)
+
+    def _on_speed(self, msg) -> None:
+        try:
+            sample = speed_from_joint_state(msg, self._joint)
+        except WireFormatError as exc:
+            self._reject(INPUT_SPEED_TOPIC, str(exc))
+            return
+        self._guard(INPUT_SPEED_TOPIC, self.pipeline.add_speed, sample.stamp_s, sample.speed_rad_s)
+
+    def _guard(self, topic: str, call, *args) -> None:
+        """The pipeline must not take the node down: an exception is logged and counted."""
+        try:
+            call(*args)
+        except Exception as exc:  # noqa: BLE001
+            self.get_logger().error(f'pipeline failed on a {topic} message: '
+                                    f'{type(exc).__name__}: {exc}', throttle_duration_sec=5.0)
+            self._reject(topic, f'not analysable ({type(exc).__name__}: {exc})')
+
+    # ------------------------------------------------------------------ output
+    def _on_timer(self) -> None:
+        now = self._now_s()
+        statuses = self.pipeline.statuses(now)
+        self._pub.publish(to_diagnostic_array(now, statuses, self._types))
+        self._log_changes(statuses)
+
+    def _log_changes(self, statuses) -> None:
+        log = self.get_logger()
+        for s in statuses:
+            old = self._levels.get(s.name)
+            if old == s.level:
+                continue
+            self._levels[s.name] = s.level
+            if old is None and s.level in (Level.OK, Level.STALE):
+                continue
+            text = f'{s.name}: {s.level.name}: {s.message}'
+            if s.level == Level.ERROR:
+                log.error(text)
+            elif s.level == Level.WARN:
+                log.warning(text)
+            else:
+                log.info(text)
+
+    def destroy_node(self) -> None:
+        path = getattr(self, 'params', {}).get('baseline_save_file')
+        if path and self.pipeline is not None:
+            try:
+                self.pipeline.baseline.save(path)
+                self.get_logger().info(f'baseline saved to {path}')
+            except (BaselineError, OSError) as exc:
+                self.get_logger().warning(f'baseline not saved: {exc}')
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """``ros2 run planetary_monitor spectral_comparison_node [--ros-args ...]``."""
+    return _params.run_nodes([SpectralComparisonNode], args=args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,488 @@
+"""In-process rclpy tests of the nodes: inputs published, outputs and levels checked.
+
+Each test gets its own rclpy context on a domain id unique to this test run, one
+SingleThreadedExecutor, and a probe node for publishers/subscribers; everything is destroyed
+after the test.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+import types
+
+import numpy as np
+import pytest
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.pop('ROS_LOCALHOST_ONLY', None)
+
+import rclpy  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+from planetary_monitor.kinematics import kinematics  # noqa: E402
+from planetary_monitor.gearset import load_gearset  # noqa: E402
+from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS  # noqa: E402
+from planetary_monitor.sources import FakeDaq, PeriodicResponse  # noqa: E402
+from planetary_monitor.status import Level  # noqa: E402
+from planetary_monitor.wire_format import (  # noqa: E402
+    INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC, VIBRATION_TOPIC, SampleBlock, from_diagnostic_array,
+    from_multiarray, rclpy_types, rpm_to_rad_s, speed_from_joint_state, to_joint_state,
+    to_multiarray)
+
+DOMAIN_ID = 1 + os.getpid() % 100
+T = rclpy_types()
+FS = 5120.0
+N = 512                          # 0.1 s blocks
+RPM = 1500.0
+F_M = kinematics(load_gearset('dong2021'), RPM).mesh_hz   # 360 Hz
+
+
+class Ros:
+    """One rclpy context with an executor, a probe node and cleanup."""
+
+    def __init__(self):
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN_ID)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes = []
+        self.probe = self.add(rclpy.create_node('probe', context=self.context))
+
+    def add(self, node):
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def spin(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def spin_until(self, condition, timeout=10.0, what='condition'):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if condition():
+                return
+            self.executor.spin_once(timeout_sec=0.02)
+        if not condition():
+            pytest.fail(f'timed out after {timeout} s waiting for {what}')
+
+    def now(self):
+        return self.probe.get_clock().now().nanoseconds * 1e-9
+
+    def collect(self, msg_type, topic, qos, decode=lambda m: m):
+        out = []
+        self.probe.create_subscription(msg_type, topic, lambda m: out.append(decode(m)), qos)
+        return out
+
+    def close(self):
+        self.executor.shutdown()
+        for node in reversed(self.nodes):
+            node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def ros():
+    r = Ros()
+    try:
+        yield r
+    finally:
+        r.close()
+
+
+def params(**values):
+    return [Parameter(k, value=v) for k, v in values.items()]
+
+
+# --------------------------------------------------------------------------- comparison node
+def _comparison(ros, **extra):
+    from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+    values = dict(window_s=1.0, overlap=0.5, publish_rate_hz=10.0, hardware_id='test_box')
+    values.update(extra)
+    return ros.add(SpectralComparisonNode(context=ros.context, parameter_overrides=params(**values)))
+
+
+def _tone_blocks(start_s, count, mesh_hz, seq0=0, speed_rpm=RPM, rng=None):
+    rng = rng or np.random.default_rng(1)
+    out = []
+    for k in range(count):
+        t = start_s + ((seq0 + k) * N + np.arange(N)) / FS
+        x = np.sin(2 * np.pi * mesh_hz * t) + 0.5 * np.sin(2 * np.pi * 2 * mesh_hz * t) \
+            + 0.25 * np.sin(2 * np.pi * 3 * mesh_hz * t)
+        samples = np.vstack([x, 0.8 * x, 0.6 * x]) + 0.05 * rng.normal(size=(3, N))
+        out.append(SampleBlock(start_s + (seq0 + k) * N / FS, FS, seq0 + k,
+                               rpm_to_rad_s(speed_rpm), ('accel_x', 'accel_y', 'accel_z'), samples))
+    return out
+
+
+class Feeder:
+    """Publishes vibration blocks and speeds stamped a little behind the clock."""
+
+    def __init__(self, ros, speed_rpm=RPM, mesh_hz=F_M):
+        self.ros = ros
+        self.speed_rpm, self.mesh_hz = speed_rpm, mesh_hz
+        self.vib = ros.probe.create_publisher(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS)
+        self.speed = ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)
+        self.t0 = ros.now() - 2.0
+        self.seq = 0
+        self.rng = np.random.default_rng(7)
+
+    def feed(self, seconds, every=None):
+        """Publish ``seconds`` of data (spinning between blocks); ``every(k)`` may replace one."""
+        for _ in range(int(round(seconds * FS / N))):
+            block = _tone_blocks(self.t0, 1, self.mesh_hz, self.seq, self.speed_rpm, self.rng)[0]
+            msg = to_multiarray(block, T)
+            if every is not None:
+                msg = every(self.seq, msg)
+            self.vib.publish(msg)
+            self.speed.publish(to_joint_state(block.stamp_s, rpm_to_rad_s(self.speed_rpm),
+                                              'input_shaft', T))
+            self.seq += 1
+            self.ros.spin(0.01)
+
+
+def _latest(diags):
+    return {s.name.split(': ', 1)[1]: s for s in diags[-1][1]} if diags else {}
+
+
+def _wait_level(ros, diags, check, level, timeout=10.0):
+    ros.spin_until(lambda: _latest(diags).get(check) is not None
+                   and _latest(diags)[check].level == level, timeout,
+                   f'{check} = {level.name}; last: {_latest(diags).get(check)}')
+    return _latest(diags)
+
+
+def test_comparison_speed_consistency_ok_with_a_consistent_mesh_tone(ros):
+    node = _comparison(ros)
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+    feeder = Feeder(ros)
+    feeder.feed(2.0)
+    latest = _wait_level(ros, diags, 'speed consistency', Level.OK)
+    feeder.feed(0.3)
+    latest = _latest(diags)
+    assert [s.name for s in diags[-1][1]] == [
+        f'planetary_monitor: {c}' for c in ('speed consistency', 'mesh family', 'sideband fault',
+                                            'vibration level', 'data quality', 'input vibration',
+                                            'input speed', 'input prediction')]
+    assert all(s.hardware_id == 'test_box' for s in diags[-1][1])
+    assert latest['data quality'].level == Level.OK, latest['data quality']
+    assert latest['input vibration'].level == Level.OK
+    assert latest['input speed'].level == Level.OK
+    assert latest['input prediction'].level == Level.STALE       # no simulator here
+    assert latest['mesh family'].level == Level.OK, latest['mesh family']
+    measured = float(latest['speed consistency'].values_dict()['measured_mesh'])
+    assert measured == pytest.approx(F_M, rel=0.01)
+    assert node.rejected == 0
+
+
+@pytest.mark.parametrize('factor, level', [(1.04, Level.WARN), (1.08, Level.ERROR)])
+def test_comparison_wrong_speed_warns_or_errs(ros, factor, level):
+    _comparison(ros)
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+    Feeder(ros, speed_rpm=RPM, mesh_hz=F_M * factor).feed(2.0)
+    latest = _wait_level(ros, diags, 'speed consistency', level)
+    dev = float(latest['speed consistency'].values_dict()['deviation_relative'])
+    assert dev == pytest.approx(factor - 1.0, abs=0.005)
+
+
+def test_comparison_malformed_messages_are_data_quality_errors_and_the_node_lives(ros):
+    node = _comparison(ros)
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+    feeder = Feeder(ros)
+
+    def break_one(seq, msg):
+        if seq == 12:
+            msg.layout.data_offset = 0
+        return msg
+
+    bad_speed = T.JointState(name=['other_joint'], velocity=[1.0])
+    feeder.speed.publish(bad_speed)
+    feeder.feed(2.5, every=break_one)
+    latest = _wait_level(ros, diags, 'data quality', Level.ERROR)
+    message = latest['data quality'].message
+    assert 'malformed' in message or 'rejected' in message, message
+    assert node.rejected == 2
+    # alive: diagnostics keep coming and good data clear the error
+    n = len(diags)
+    feeder.feed(2.5)
+    assert len(diags) > n
+    _wait_level(ros, diags, 'data quality', Level.OK)
+
+
+def test_comparison_without_inputs_is_stale(ros):
+    _comparison(ros)
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+    ros.spin_until(lambda: len(diags) >= 2, 5.0, 'diagnostics')
+    stamp, statuses = diags[-1]
+    assert stamp == pytest.approx(ros.now(), abs=2.0)
+    assert len(statuses) == 8
+    assert all(s.level == Level.STALE for s in statuses), statuses
+
+
+def test_comparison_thresholds_change_at_run_time(ros):
+    node = _comparison(ros)
+    ok = node.set_parameters(params(speed_tolerance=0.05, min_snr_db=3.0))
+    assert all(r.successful for r in ok)
+    assert node.pipeline.config.speed_tolerance == 0.05
+    assert node.pipeline.config.min_snr_db == 3.0
+    bad = node.set_parameters(params(sideband_error_db=1.0))[0]
+    assert not bad.successful
+    assert 'sideband_error_db must be >= sideband_warn_db' in bad.reason
+    assert node.pipeline.config.sideband_error_db == 12.0
+    assert node.get_parameter('sideband_error_db').value == 12.0
+    ro = node.set_parameters(params(window_s=2.0))[0]
+    assert not ro.successful and 'read-only' in ro.reason
+    out = node.set_parameters(params(speed_tolerance=2.0))[0]
+    assert not out.successful and 'speed_tolerance' in out.reason
+
+
+def test_comparison_saves_and_loads_a_baseline(ros, tmp_path):
+    path = tmp_path / 'baseline.json'
+    node = _comparison(ros, baseline_windows=2, baseline_save_file=str(path))
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+    Feeder(ros).feed(2.5)
+
+    def learned():
+        status = _latest(diags).get('vibration level')
+        return status is not None and 'against baseline' in status.message
+
+    ros.spin_until(learned, 5.0, 'a learned baseline')
+    node.destroy_node()
+    ros.nodes.remove(node)
+    assert path.is_file()
+    loaded = _comparison(ros, baseline_file=str(path))
+    assert loaded.pipeline.baseline.frozen
+    assert loaded.pipeline.baseline.lookup(RPM) is not None
+
+
+# --------------------------------------------------------------------------- sensor node
+def _sensor(ros, sample_source=None, **values):
+    from planetary_monitor.nodes.sensor_node import SensorNode
+    return ros.add(SensorNode(sample_source=sample_source, context=ros.context,
+                              parameter_overrides=params(**values)))
+
+
+def _check_contiguous(blocks, n, fs):
+    """Consecutive sequences; each block starts where the previous ended; no drift.
+    (Stamps near the epoch are float64 seconds: resolution 2.4e-7 s.)"""
+    for k, (a, b) in enumerate(zip(blocks, blocks[1:])):
+        assert b.sequence == a.sequence + 1
+        assert abs(b.stamp_s - a.end_stamp_s) < 1e-6, (k, a.stamp_s, b.stamp_s)
+    first = blocks[0]
+    total = 0
+    for b in blocks:
+        assert abs(b.stamp_s - (first.stamp_s + total / fs)) < 1e-6
+        total += b.n_samples
+    assert all(b.sample_rate_hz == fs for b in blocks)
+    assert all(b.n_samples == n for b in blocks[:-1])
+
+
+def test_sensor_fake_daq_publishes_gap_free_stamped_blocks_and_speed(ros):
+    blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
+    speeds = ros.collect(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, speed_from_joint_state)
+    before = ros.now()
+    _sensor(ros, source='daq', daq_speed_rpm=RPM, sample_rate_hz=FS, block_rate_hz=10.0,
+            channels=['x', 'y'])
+    ros.spin_until(lambda: len(blocks) >= 8, 10.0, '8 vibration blocks')
+    after = ros.now()
+    assert blocks[0].sequence == 0
+    _check_contiguous(blocks, N, FS)
+    assert blocks[0].channels == ('x', 'y')
+    assert before - 0.5 <= blocks[0].stamp_s <= after
+    assert blocks[-1].end_stamp_s <= after + 0.2          # not ahead of the clock
+    assert all(b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM)) for b in blocks)
+    # one speed message per block, same stamp (to the nanosecond)
+    by_stamp = {round(s.stamp_s, 6): s.speed_rad_s for s in speeds}
+    for b in blocks[:len(speeds)]:
+        assert by_stamp[round(b.stamp_s, 6)] == pytest.approx(rpm_to_rad_s(RPM))
+    # the fake DAQ's mesh tones are there
+    x = np.concatenate([b.samples[0] for b in blocks[:8]])
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    f = np.fft.rfftfreq(x.size, 1 / FS)
+    assert f[np.argmax(spec)] == pytest.approx(F_M, abs=2.0)
+
+
+def test_sensor_file_source_replays_a_csv_once(ros, tmp_path):
+    rng = np.random.default_rng(3)
+    data = rng.normal(size=(1234, 3))
+    path = tmp_path / 'rec.csv'
+    np.savetxt(path, data, delimiter=',', header='ax,ay,az', comments='')
+    blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
+    speeds = ros.collect(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, speed_from_joint_state)
+    node = _sensor(ros, source='file', file_path=str(path), file_sample_rate_hz=2000.0,
+                   file_speed_rpm=1200.0, file_loop=False, block_rate_hz=20.0)
+    ros.spin_until(lambda: node.streamer.exhausted and len(blocks) == 13, 5.0, 'the whole file')
+    ros.spin(0.2)
+    assert len(blocks) == 13
+    _check_contiguous(blocks, 100, 2000.0)
+    assert blocks[-1].n_samples == 34
+    assert blocks[0].channels == ('ax', 'ay', 'az')
+    np.testing.assert_allclose(np.hstack([b.samples for b in blocks]), data.T)
+    assert len(speeds) == 13
+    assert speeds[0].speed_rad_s == pytest.approx(rpm_to_rad_s(1200.0))
+
+
+def test_sensor_virtual_rig_gets_its_parameters(ros, monkeypatch):
+    """The contract with planetary_monitor.virtual_rig.VirtualRig (a stand-in here)."""
+    made = {}
+
+    class VirtualRig:
+        def __init__(self, **kwargs):
+            made.update(kwargs)
+            self.channels = tuple(kwargs['channels'])
+            self.sample_rate_hz = kwargs['sample_rate_hz']
+            self._daq = FakeDaq(self.channels, self.sample_rate_hz, realtime=False, speed_rpm=2000.0)
+            self._daq.start()
+
+        def read(self, n):
+            from planetary_monitor.sources import SourceChunk
+            return SourceChunk(self._daq.read(n), self._daq.speed_rad_s())
+
+        def close(self):
+            made['closed'] = True
+
+    monkeypatch.setitem(sys.modules, 'planetary_monitor.virtual_rig',
+                        types.SimpleNamespace(VirtualRig=VirtualRig))
+    blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
+    node = _sensor(ros, source='virtual_rig', profile='steps:1500@0,2000@20', fault='sun:0.3@20',
+                   seed=5, noise_m_s2=0.2, sample_rate_hz=FS)
+    ros.spin_until(lambda: len(blocks) >= 3, 5.0, 'rig blocks')
+    assert made['gearset'].name == 'dong2021'
+    assert {k: made[k] for k in ('profile', 'sample_rate_hz', 'channels', 'noise_m_s2', 'fault',
+                                 'seed')} == {
+        'profile': 'steps:1500@0,2000@20', 'sample_rate_hz': FS,
+        'channels': ('accel_x', 'accel_y', 'accel_z'), 'noise_m_s2': 0.2, 'fault': 'sun:0.3@20',
+        'seed': 5}
+    _check_contiguous(blocks, N, FS)
+    assert blocks[0].input_speed_rad_s == pytest.approx(rpm_to_rad_s(2000.0))
+    node.destroy_node()
+    ros.nodes.remove(node)
+    assert made['closed']
+
+
+def test_sensor_default_source_is_the_virtual_rig(ros):
+    blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
+    speeds = ros.collect(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, speed_from_joint_state)
+    _sensor(ros, sample_rate_hz=FS, profile='constant:1200')
+    ros.spin_until(lambda: len(blocks) >= 5 and len(speeds) >= 5, 10.0, 'virtual rig blocks')
+    _check_contiguous(blocks, N, FS)
+    assert blocks[0].channels == ('accel_x', 'accel_y', 'accel_z')
+    assert all(s.speed_rad_s == pytest.approx(rpm_to_rad_s(1200.0)) for s in speeds)
+    x = np.concatenate([b.samples[0] for b in blocks[1:5]])
+    assert np.all(np.isfinite(x)) and np.std(x) > 0
+
+
+# --------------------------------------------------------------------------- simulator node
+def _fake_response(speed_rpm, n_planets=3):
+    s = np.arange(32) / 32
+    base = 2e-5 + 1e-6 * np.cos(2 * np.pi * s)
+    samples = np.vstack([base * (1 + 0.01 * i) for i in range(2 * n_planets)])
+    from planetary_monitor.nodes.simulator_node import mesh_channels
+    return PeriodicResponse(mesh_channels(n_planets), samples, 1.0, 0.24 * speed_rpm,
+                            rpm_to_rad_s(speed_rpm))
+
+
+def _simulator(ros, compute=None, **values):
+    from planetary_monitor.nodes.simulator_node import SimulatorNode
+    values.setdefault('sample_rate_hz', FS)
+    kwargs = {'compute': compute, 'model': object()} if compute is not None else {}
+    return ros.add(SimulatorNode(context=ros.context, parameter_overrides=params(**values),
+                                 **kwargs))
+
+
+def test_simulator_follows_the_speed_off_the_executor_thread(ros):
+    calls = []
+    release = threading.Event()
+
+    def compute(model, speed_rpm):
+        calls.append((speed_rpm, threading.current_thread().name))
+        if len(calls) == 2:
+            release.wait(5.0)          # a slow computation
+        return _fake_response(speed_rpm)
+
+    node = _simulator(ros, compute, speed_tolerance_rpm=20.0)
+    blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
+    speed = ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)
+
+    def say(rpm):
+        speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
+
+    ros.spin(0.3)
+    assert blocks == []                             # nothing before a speed
+    say(1500.0)
+    ros.spin_until(lambda: len(blocks) >= 3, 5.0, 'predicted blocks')
+    assert calls[0][0] == pytest.approx(1500.0)
+    assert calls[0][1] != threading.current_thread().name
+    b = blocks[-1]
+    assert b.channels == ('sun_planet_1', 'sun_planet_2', 'sun_planet_3',
+                          'ring_planet_1', 'ring_planet_2', 'ring_planet_3')
+    assert b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0))
+    assert b.n_samples == N and b.sample_rate_hz == FS
+    say(1510.0)                                     # within the tolerance: no recomputation
+    ros.spin(0.3)
+    assert len(calls) == 1
+    say(1600.0)                                     # a slow computation starts ...
+    ros.spin_until(lambda: len(calls) == 2, 5.0, 'the second computation')
+    n = len(blocks)
+    t = time.monotonic()
+    ros.spin(0.6)                                   # ... and the node keeps publishing
+    assert len(blocks) >= n + 3, 'the executor was blocked by the computation'
+    assert blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0))
+    release.set()
+    ros.spin_until(lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1600.0)),
+                   5.0, 'the 1600 rpm response')
+    assert time.monotonic() - t < 5.0
+    _check_contiguous(blocks, N, FS)
+    say(1500.0)                                     # cached: no computation
+    ros.spin_until(lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0)),
+                   5.0, 'back to 1500 rpm')
+    assert len(calls) == 2
+    _check_contiguous(blocks, N, FS)
+    assert node.computations == 2
+
+
+def test_simulator_publishes_the_model_response_at_the_current_speed(ros):
+    blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
+    _simulator(ros, initial_speed_rpm=RPM, publish_rate_hz=5.0)
+    ros.spin_until(lambda: len(blocks) >= 3, 20.0, 'predicted blocks from the model')
+    b = blocks[-1]
+    assert b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM))
+    assert len(b.channels) == 6 and b.n_samples == 1024
+    assert np.all(np.isfinite(b.samples))
+    assert 1e-7 < float(np.mean(b.samples)) < 1e-3          # mesh deflections, m
+    _check_contiguous(blocks, 1024, FS)
+    x = np.concatenate([blk.samples[0] for blk in blocks[-3:]])
+    x = x - x.mean()
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    f = np.fft.rfftfreq(x.size, 1 / FS)
+    assert f[np.argmax(spec)] == pytest.approx(F_M, abs=3.0)   # the mesh frequency
+
+
+def test_simulator_rejects_a_bad_tolerance_at_run_time(ros):
+    node = _simulator(ros, lambda m, rpm: _fake_response(rpm))
+    bad = node.set_parameters(params(speed_tolerance_rpm=0.0))[0]
+    assert not bad.successful and 'speed_tolerance_rpm must be > 0' in bad.reason
+    assert node.set_parameters(params(speed_tolerance_rpm=5.0))[0].successful
+    assert node._tolerance == 5.0
+
+
+# --------------------------------------------------------------------------- together
+def test_three_nodes_in_one_executor_report_ok(ros):
+    """Sensor (fake DAQ) + simulator (model) + comparison, as `monitor` runs them."""
+    _simulator(ros)
+    _sensor(ros, source='daq', daq_speed_rpm=RPM, sample_rate_hz=FS)
+    _comparison(ros)
+    diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
+
+    def all_ok():
+        latest = _latest(diags)
+        return latest and all(latest[c].level == Level.OK for c in (
+            'speed consistency', 'data quality', 'input vibration', 'input speed',
+            'input prediction'))
+
+    ros.spin_until(all_ok, 20.0, f'OK statuses; last {_latest(diags)}')
+    assert _latest(diags)['mesh family'].values_dict()['source'] == 'prediction'
