@@ -284,6 +284,7 @@ class MonitoringPipeline:
         self._last_end_s: float | None = None
         self._quality_events: list[str] = []
         self._rejected = 0
+        self._last_rejected = ''
         self._nonfinite = 0
         self._clipped = 0
         self._samples_seen = 0
@@ -307,7 +308,7 @@ class MonitoringPipeline:
     def reject(self, stamp_s: float | None, reason: str) -> None:
         """A message that broke the wire format: counted under data quality."""
         self._rejected += 1
-        self._quality_events.append(f'rejected message: {reason}')
+        self._last_rejected = reason
 
     def add_predicted(self, block: SampleBlock, *, received_s: float | None = None) -> None:
         """A predicted mesh-deflection block (m): its spectral lines become the family."""
@@ -707,17 +708,18 @@ class MonitoringPipeline:
         if counts.restarts:
             problems.append(f'{counts.restarts} sequence restarts')
         if self._rejected:
-            problems.append(f'{self._rejected} malformed messages rejected')
+            problems.append(f'{self._rejected} malformed messages rejected (last: {self._last_rejected})')
         if self._dead:
             problems.append(f'dead channels: {", ".join(sorted(self._dead))}')
         clip_fraction = self._clipped / n
         if clip_fraction > c.clip_warn_fraction:
             warnings.append(f'{100 * clip_fraction:.3g} % samples clipped')
-        problems += [e for e in self._quality_events if not e.startswith('rejected')]
+        problems += self._quality_events
         values = {'nonfinite_samples': self._nonfinite, 'clip_fraction': clip_fraction,
                   'missing_blocks': counts.missing_blocks, 'rate_changes': counts.rate_changes,
                   'duplicates': counts.duplicates + counts.out_of_order, 'time_jumps': counts.time_discontinuities,
-                  'rejected_messages': self._rejected, 'samples': self._samples_seen}
+                  'rejected_messages': self._rejected, 'samples': self._samples_seen,
+                  'last_rejected': self._last_rejected}
         self._nonfinite = self._clipped = self._samples_seen = self._rejected = 0
         self._dead = set()
         self._quality_events = []
@@ -734,7 +736,14 @@ class MonitoringPipeline:
         out = []
         for short in WINDOW_CHECKS:
             s = self._latest.get(check_name(short))
-            if s is None:
+            if short == 'data quality' and self._rejected:
+                # Rejections are reported at once, not only when the next window completes
+                # (a stream of nothing but malformed blocks never completes one).
+                s = self._status(short, Level.ERROR,
+                                 f'{self._rejected} malformed messages rejected since the last window '
+                                 f'(last: {self._last_rejected})',
+                                 {'rejected_messages': self._rejected, 'last_rejected': self._last_rejected})
+            elif s is None:
                 s = self._status(short, Level.STALE, 'no analysis window yet', {})
             out.append(s)
         for short, key in (('input vibration', 'vibration'), ('input speed', 'speed'),
@@ -743,7 +752,7 @@ class MonitoringPipeline:
             if seen is None:
                 out.append(self._status(short, Level.STALE, f'no {key} message received', {'stale_after_s': c.stale_after_s}))
                 continue
-            age = now_s - seen
+            age = max(0.0, now_s - seen)     # a stamp ahead of the clock counts as fresh
             values = {'age_s': age, 'stale_after_s': c.stale_after_s}
             if age > c.stale_after_s:
                 out.append(self._status(short, Level.STALE, f'last {key} message {age:.1f} s ago', values))

@@ -153,8 +153,17 @@ def test_rejected_messages_count_as_data_quality(gs):
     pipe.reject(0.0, 'layout.data_offset is 0, expected 4')
     res = feed(pipe, stream, 5, healthy(gs))
     assert res[0].level('data quality') == Level.ERROR
-    assert '1 malformed messages rejected' in res[0].statuses[4].message
+    assert '1 malformed messages rejected (last: layout.data_offset is 0' in res[0].statuses[4].message
     assert res[-1].level('data quality') == Level.OK
+
+
+def test_rejections_show_before_any_window(gs):
+    pipe = MonitoringPipeline(gs, config())
+    pipe.reject(0.0, 'data has 10 values, expected 4 + 3 x 100')
+    by = {s.name.split(': ')[1]: s for s in pipe.statuses(0.5)}
+    assert by['data quality'].level == Level.ERROR
+    assert 'expected 4 + 3 x 100' in by['data quality'].message
+    assert by['speed consistency'].level == Level.STALE
 
 
 def test_clipping_is_a_warning(gs):

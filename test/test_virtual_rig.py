@@ -1,0 +1,93 @@
+"""The virtual rig: the nonlinear model through the housing path, watched by the pipeline.
+Healthy stays OK; each tooth fault drives the sideband check to WARN/ERROR naming the member."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planetary_monitor.gearset import load_gearset
+from planetary_monitor.kinematics import kinematics
+from planetary_monitor.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.sources import SourceError
+from planetary_monitor.spectrum import amplitude_spectrum
+from planetary_monitor.status import Level
+from planetary_monitor.virtual_rig import VirtualRig
+from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
+
+FS = 12800.0
+
+
+def run(rig, seconds, block_s=0.1):
+    pipe = MonitoringPipeline(load_gearset('dong2021'), PipelineConfig())
+    n = int(FS * block_s)
+    results = []
+    for i in range(int(seconds / block_s)):
+        chunk = rig.read(n)
+        block = SampleBlock(i * block_s, FS, i, chunk.speed_rad_s, rig.channels, chunk.samples)
+        pipe.add_speed(block.stamp_s, chunk.speed_rad_s)
+        results += pipe.add_vibration(block)
+    return results
+
+
+def test_rig_signal_has_the_mesh_family_and_planet_pass_sidebands():
+    rig = VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=3)
+    rig.read(int(FS))                                       # settle
+    x = rig.read(int(4 * FS)).samples[0]
+    spec = amplitude_spectrum(x, FS, nperseg=x.size)
+    k = kinematics(load_gearset('dong2021'), 1500)
+
+    def amp(f):
+        i = np.argmin(np.abs(spec.frequency_hz - f))
+        return spec.amplitude[i - 2:i + 3].max()
+    floor = np.median(spec.amplitude)
+    assert amp(k.mesh_hz) > 100 * floor
+    assert amp(k.mesh_hz + k.planet_pass_hz) > 10 * floor     # carrier-rotation modulation
+    assert 0.01 < np.std(x) < 100                            # m/s^2, a plausible level
+
+
+def test_rig_is_deterministic_and_continuous():
+    a = VirtualRig('dong2021', profile='constant:2000', sample_rate_hz=FS, seed=5)
+    b = VirtualRig('dong2021', profile='constant:2000', sample_rate_hz=FS, seed=5)
+    whole = np.hstack([a.read(1280).samples for _ in range(4)])
+    assert np.array_equal(whole, np.hstack([b.read(1280).samples for _ in range(4)]))
+    assert a.time_s == pytest.approx(4 * 1280 / FS)
+
+
+def test_speed_profile_is_followed():
+    rig = VirtualRig('dong2021', profile='steps:1500@0,2500@0.5', sample_rate_hz=FS)
+    speeds = [rig.read(640).speed_rad_s for _ in range(20)]
+    assert speeds[0] == pytest.approx(float(rpm_to_rad_s(1500)))
+    assert speeds[-1] == pytest.approx(float(rpm_to_rad_s(2500)))
+
+
+def test_healthy_rig_stays_ok():
+    res = run(VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=1), 20)
+    assert len(res) >= 15
+    for check in ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality'):
+        assert {r.level(check) for r in res} == {Level.OK}, check
+
+
+@pytest.mark.parametrize('member', ['sun', 'planet', 'ring'])
+def test_each_tooth_fault_is_flagged_and_named(member):
+    rig = VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=2, fault=f'{member}:0.3@12')
+    res = run(rig, 22)
+    before = [r for r in res if r.end_s <= 12.0]
+    after = [r for r in res if r.start_s >= 12.5]
+    assert before and after
+    assert {r.level('sideband fault') for r in before} == {Level.OK}
+    for r in after:
+        s = r.statuses[2]
+        assert s.level in (Level.WARN, Level.ERROR), s.message
+        assert s.values_dict()['likely_member'] == member, s.message
+
+
+@pytest.mark.parametrize('kwargs, message', [
+    ({'profile': 'warp:9'}, 'unknown profile kind'),
+    ({'fault': 'moon:0.2'}, 'sun, planet or ring'),
+    ({'gearset': 'spectraquest_gfd'}, 'not a planetary stage'),
+    ({'sample_rate_hz': 0.0}, 'sample_rate_hz must be > 0'),
+    ({'noise_m_s2': -1.0}, 'noise_m_s2 must be >= 0'),
+])
+def test_bad_settings(kwargs, message):
+    with pytest.raises(SourceError, match=message):
+        VirtualRig(**kwargs)
