@@ -26,11 +26,15 @@ __all__ = ['characteristic_lines', 'plot_spectrum', 'plot_levels', 'plot_spectro
 LEVEL_COLOURS = {Level.OK: '#2ca02c', Level.WARN: '#ff7f0e', Level.ERROR: '#d62728', Level.STALE: '#7f7f7f'}
 
 
-def characteristic_lines(k: Kinematics, n_harmonics: int = 3, fractional: bool = True) -> dict[str, float]:
-    """Label → frequency [Hz] of the lines worth marking on a spectrum."""
-    lines = {'f_s': k.sun_hz, 'f_c': k.carrier_hz, 'N f_c': k.planet_pass_hz}
-    for name, f in k.fault_hz.items():
-        lines[f'f_{name} fault'] = f
+def characteristic_lines(k: Kinematics, n_harmonics: int = 3, fractional: bool = True,
+                         shaft_lines: bool = True) -> dict[str, float]:
+    """Label → frequency [Hz] of the lines worth marking on a spectrum (``shaft_lines``: also
+    the shaft, planet-pass and fault frequencies themselves, which sit low in the spectrum)."""
+    lines = {}
+    if shaft_lines:
+        lines.update({'f_s': k.sun_hz, 'f_c': k.carrier_hz, 'N f_c': k.planet_pass_hz})
+        for name, f in k.fault_hz.items():
+            lines[f'f_{name} fault'] = f
     for h in range(1, n_harmonics + 1):
         lines[f'{h} f_m'] = h * k.mesh_hz
     if fractional:
@@ -59,6 +63,9 @@ def plot_spectrum(ax, spectrum: Spectrum, lines: Mapping[str, float] | None = No
         x, y = x[keep], y[keep]
     plot = ax.semilogy if log else ax.plot
     plot(x, np.maximum(y, 1e-300), lw=0.8, color='#1f77b4', label=label)
+    if log and y.size and np.max(y) > 0:
+        positive = y[y > 0]
+        ax.set_ylim(max(np.percentile(positive, 5) / 3, np.max(y) * 1e-8), np.max(y) * 3)
     axis_unit = 'order (input shaft)' if spectrum.axis == 'order' else 'frequency (Hz)'
     ax.set_xlabel(axis_unit)
     ax.set_ylabel(f'amplitude ({unit})')
@@ -72,6 +79,8 @@ def plot_spectrum(ax, spectrum: Spectrum, lines: Mapping[str, float] | None = No
             px, py = px[keep], py[keep]
         (twin.semilogy if log else twin.plot)(px, np.maximum(py, 1e-300), lw=0.8, color='#9467bd', alpha=0.8,
                                               label='predicted')
+        if log and py.size and np.max(py) > 0:
+            twin.set_ylim(np.max(py) * 1e-6, np.max(py) * 3)   # the model's numerical floor is not data
         twin.set_ylabel(f'predicted mesh deflection ({predicted_unit})', color='#9467bd')
     if lines:
         top = x[-1] if len(x) else 0.0

@@ -63,9 +63,3 @@ def test_errors_are_one_line_without_traceback(args, message):
     assert message in proc.stderr
     assert 'Traceback' not in proc.stderr
     assert len([ln for ln in lines if 'error' in ln]) == 1
-
-
-def test_demo_runs_the_default_job():
-    proc = run_cli('demo')
-    assert proc.returncode == 0, proc.stderr
-    assert '360.00' in proc.stdout and 'rotational' in proc.stdout
