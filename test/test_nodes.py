@@ -381,7 +381,7 @@ def _fake_response(speed_rpm, n_planets=3):
     s = np.arange(32) / 32
     base = 2e-5 + 1e-6 * np.cos(2 * np.pi * s)
     samples = np.vstack([base * (1 + 0.01 * i) for i in range(2 * n_planets)])
-    from planetary_monitor.nodes.simulator_node import mesh_channels
+    from planetary_monitor.prediction import mesh_channels
     return PeriodicResponse(mesh_channels(n_planets), samples, 1.0, 0.24 * speed_rpm,
                             rpm_to_rad_s(speed_rpm))
 

@@ -27,7 +27,7 @@ from typing import Any, Callable
 
 from rclpy.node import Node
 
-from planetary_monitor.kinematics import kinematics
+from planetary_monitor.prediction import compute_response, mesh_channels
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
@@ -37,8 +37,7 @@ from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, PREDICTED_MESH_TOP
                                            WireFormatError, rad_s_to_rpm, rclpy_types,
                                            rpm_to_rad_s, speed_from_joint_state, to_multiarray)
 
-__all__ = ['SimulatorNode', 'PARAMS', 'main', 'compute_response', 'response_from_steady_state',
-           'mesh_channels']
+__all__ = ['SimulatorNode', 'PARAMS', 'main']
 
 NODE_NAME = 'simulator_node'
 
@@ -69,43 +68,6 @@ PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec('retry_after_s', 30.0, 'a speed bin whose computation failed is retried after '
               'this long [s]', range=(0.0, 1.0e5)),
 )
-
-
-def mesh_channels(n_planets: int) -> tuple[str, ...]:
-    """``sun_planet_1..N, ring_planet_1..N``."""
-    return (tuple(f'sun_planet_{i + 1}' for i in range(n_planets))
-            + tuple(f'ring_planet_{i + 1}' for i in range(n_planets)))
-
-
-def compute_response(model, speed_rpm: float, **options: Any) -> PeriodicResponse:
-    """The steady-state periodic mesh deflections [m] of ``model`` at ``speed_rpm``.
-
-    Adapter between :func:`planetary_monitor.steady_state.steady_state` (``options``:
-    ``transient_periods``, ``kept_periods``, ``samples_per_period``) and the node: the last
-    period of the kept window of every sun-planet and ring-planet mesh deflection
-    (``SteadyState.mesh_deflection_m``; a response that is not periodic contributes its
-    whole kept window), laid on the time axis with the kinematic mesh frequency (the
-    physical f_m, whatever the model's excitation convention).
-    """
-    from planetary_monitor.steady_state import steady_state  # noqa: PLC0415 - heavy, lazy
-    return response_from_steady_state(model, steady_state(model, speed_rpm, **options))
-
-
-def response_from_steady_state(model, st) -> PeriodicResponse:
-    """:class:`PeriodicResponse` of one period of a ``SteadyState``."""
-    import numpy as np
-    sp = np.atleast_2d(np.asarray(st.mesh_deflection_m['sun_planet'], dtype=float))
-    rp = np.atleast_2d(np.asarray(st.mesh_deflection_m['ring_planet'], dtype=float))
-    samples = np.vstack((sp, rp))
-    spp = st.samples_per_period
-    if spp < 1 or samples.shape[1] < spp:
-        raise ValueError('the steady state has no sampled time history (samples_per_period 0)')
-    period = int(st.period) if st.period else int(st.kept_periods)
-    period = min(period, samples.shape[1] // spp)
-    one = samples[:, samples.shape[1] - period * spp:]
-    mesh_hz = kinematics(model.gearset, st.speed).mesh_hz
-    return PeriodicResponse(mesh_channels(sp.shape[0]), one, float(period), mesh_hz,
-                            float(rpm_to_rad_s(st.speed)))
 
 
 class _Worker:
