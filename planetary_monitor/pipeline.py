@@ -38,6 +38,10 @@ analysed vibration channel:
      duplicates, sample-rate changes, timestamp jumps and rejected (malformed) messages
      since the previous window; ERROR for lost or corrupt data, WARN for clipping.
 
+Topics interleave differently live (separate subscriptions) and offline (bag order): a
+window is analysed only ``input_delay_s`` of data after its end, and it takes the speed
+samples and the prediction by their stamps, so both see the same inputs.
+
 Staleness (``input vibration``, ``input speed``, ``input prediction``) is judged at the
 time given to :meth:`~MonitoringPipeline.statuses`: STALE after ``stale_after_s``
 without a message, measured on the receiver's clock (``received_s`` of the ``add_*``
@@ -114,6 +118,8 @@ class PipelineConfig:
     clip_warn_fraction: float = 1e-4
     nonfinite_error_fraction: float = 0.0  # any NaN/inf above this fraction is an ERROR
     min_speed_rpm: float = 60.0            # below this the spectral checks are not run
+    input_delay_s: float = 0.5             # a window is analysed once this much more data has come,
+    #                                        so speed and prediction messages up to its end are in
 
     def __post_init__(self):
         problems = []
@@ -133,7 +139,7 @@ class PipelineConfig:
             problems.append('sideband_error_db must be >= sideband_warn_db')
         if self.level_error_db < self.level_warn_db:
             problems.append('level_error_db must be >= level_warn_db')
-        for name in ('window_revs', 'full_scale', 'clip_warn_fraction', 'nonfinite_error_fraction', 'min_speed_rpm', 'min_snr_db'):
+        for name in ('input_delay_s', 'window_revs', 'full_scale', 'clip_warn_fraction', 'nonfinite_error_fraction', 'min_speed_rpm', 'min_snr_db'):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 problems.append(f'{name} must be >= 0 (got {v!r})')
@@ -289,7 +295,7 @@ class MonitoringPipeline:
         self._clipped = 0
         self._samples_seen = 0
         self._dead: set[str] = set()
-        self._predicted: dict | None = None
+        self._predictions: deque[dict] = deque(maxlen=64)   # by stamp; see _prediction_for
         self._last_seen = {'vibration': None, 'speed': None, 'prediction': None}
         self._latest: dict[str, CheckStatus] = {}
         self.windows: list[WindowResult] = []
@@ -318,7 +324,6 @@ class MonitoringPipeline:
         signal = np.sum(x, axis=0)
         speed_rpm = block.input_speed_rad_s * 60.0 / TWO_PI if math.isfinite(block.input_speed_rad_s) else math.nan
         if not math.isfinite(speed_rpm) or speed_rpm < self.config.min_speed_rpm or block.n_samples < 16:
-            self._predicted = None
             return
         k = kinematics(self.gearset, speed_rpm)
         spec = amplitude_spectrum(signal, block.sample_rate_hz, window='hann', nperseg=block.n_samples)
@@ -333,8 +338,21 @@ class MonitoringPipeline:
         if lines:
             strongest = max(lines.values())
             lines = {o: a for o, a in lines.items() if a >= self.config.predicted_line_fraction * strongest}
-        self._predicted = {'speed_rpm': speed_rpm, 'orders': tuple(sorted(lines)),
-                           'amplitude_m': lines, 'stamp_s': block.stamp_s}
+        entry = {'speed_rpm': speed_rpm, 'orders': tuple(sorted(lines)), 'amplitude_m': lines,
+                 'stamp_s': block.stamp_s}
+        self._predictions.append(entry)
+        if len(self._predictions) > 1 and self._predictions[-2]['stamp_s'] > block.stamp_s:
+            self._predictions = deque(sorted(self._predictions, key=lambda e: e['stamp_s']),
+                                      maxlen=self._predictions.maxlen)
+
+    def _prediction_for(self, end_s: float) -> dict | None:
+        """The latest prediction stamped at or before ``end_s``: chosen by stamp, not by
+        arrival, so the choice does not depend on how topics interleave."""
+        chosen = None
+        for entry in self._predictions:
+            if entry['stamp_s'] <= end_s:
+                chosen = entry
+        return chosen
 
     def add_vibration(self, block: SampleBlock, *, received_s: float | None = None) -> list[WindowResult]:
         """A measured vibration block; returns the windows it completed."""
@@ -377,12 +395,13 @@ class MonitoringPipeline:
         if self._buffer_start_s is None:
             self._buffer_start_s = block.stamp_s
         self._buffer.append(x)
-        self._buffer_header_speed.append((block.stamp_s, block.input_speed_rad_s))
+        self._buffer_header_speed.append((block.stamp_s + 0.5 * block.duration_s, block.input_speed_rad_s))
         self._buffer_n += x.size
         out = []
         n_win = self._window_samples()
         hop = max(1, int(round(n_win * (1.0 - c.overlap))))
-        while self._buffer_n >= n_win:
+        lag = int(round(c.input_delay_s * self._fs))
+        while self._buffer_n >= n_win + lag:
             data = np.concatenate(self._buffer)
             window = data[:n_win]
             start = self._buffer_start_s
@@ -469,7 +488,7 @@ class MonitoringPipeline:
         nyquist = spec.frequency_hz[-1]
         statuses['speed consistency'] = self._speed_check(spec, f_m, k.mesh_hz, axis)
         ind.update(self._spectral_indicators(spec, k, scale, nyquist, ind['rms'] ** 2))
-        statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist, ind)
+        statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist, ind, end_s)
         statuses['sideband fault'] = self._sideband_check(k, ind, speed_rpm, scale, spec.resolution_hz)
         statuses['vibration level'] = self._level_check(ind['rms'], speed_rpm)
         learn = quality.level < Level.ERROR and statuses['speed consistency'].level == Level.OK
@@ -522,16 +541,39 @@ class MonitoringPipeline:
         return self._status('speed consistency', level, msg, values)
 
     def _family_check(self, spec: Spectrum, f_m: float, speed_rpm: float, axis: str, nyquist: float,
-                      ind: dict) -> CheckStatus:
-        """Presence of the predicted (else kinematic) mesh lines, and the change of each mesh
-        harmonic's share of the window energy against the baseline."""
+                      ind: dict, end_s: float) -> CheckStatus:
+        """Presence of the mesh line family, and the change of each mesh harmonic's share of
+        the window energy against the baseline.
+
+        The family is the predicted one when a prediction for this speed is fresh: every line
+        the model predicts (k f_m and the fractional 0.25/0.5/0.75 f_m lines above
+        ``predicted_line_fraction`` of its strongest line) that should stand out of the
+        measured noise floor: its expected level, the measured fundamental times the
+        predicted amplitude ratio times k^2 (deflection to acceleration), at least
+        ``min_snr_db`` + 6 dB above the floor. A line that should be there and is not is a
+        WARN; a missing f_m is an ERROR. Without a fresh prediction only f_m is required
+        (which harmonics a transfer path lets through is not known without one; the
+        baseline comparison below still watches every harmonic).
+        """
         c = self.config
-        pred = self._predicted
+        pred = self._prediction_for(end_s)
         fresh = (pred is not None and abs(pred['speed_rpm'] - speed_rpm) <= max(0.02 * speed_rpm, 10.0))
-        orders = pred['orders'] if fresh else tuple(float(h) for h in range(1, c.n_harmonics + 1))
+        orders = pred['orders'] if fresh else (1.0,)
         orders = tuple(o for o in orders if o * f_m < nyquist * 0.98) or (1.0,)
-        lines = [(f'{o:g} f_m', o * f_m) for o in orders]
         tol = max(3 * spec.resolution_hz, 0.5 * c.speed_tolerance * f_m)
+        fundamental = indicators.peak_near(spec, f_m, tolerance=tol, min_snr_db=c.min_snr_db)
+        required = []
+        for o in orders:
+            if o == 1.0 or not fresh:
+                required.append(o)
+                continue
+            ratio = pred['amplitude_m'].get(o, 0.0) / max(pred['amplitude_m'].get(1.0, math.inf), 1e-300)
+            floor = indicators.noise_floor(spec, o * f_m)
+            if fundamental.found and floor > 0:
+                expected_db = 20 * math.log10(max(fundamental.amplitude * ratio * o ** 2, 1e-300) / floor)
+                if expected_db >= c.min_snr_db + 6.0:
+                    required.append(o)
+        lines = [(f'{o:g} f_m', o * f_m) for o in required]
         matches = indicators.match_lines(spec, lines, tolerance=tol, min_snr_db=c.min_snr_db)
         missing = [m.label for m in matches if not m.matched]
         values = {'source': 'prediction' if fresh else 'kinematics', 'lines': len(lines),
@@ -563,7 +605,8 @@ class MonitoringPipeline:
                 return self._status('mesh family', level,
                                     f'mesh harmonic {key[6:]} f_m {changes[key]:+.1f} dB against baseline '
                                     f'(share of the window energy)', values)
-        return self._status('mesh family', Level.OK, f'all {len(lines)} {src} mesh lines present', values)
+        present = ', '.join(label for label, _ in lines)
+        return self._status('mesh family', Level.OK, f'{src} mesh lines present: {present}', values)
 
     def _sideband_lines(self, k, scale: float, resolution: float) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """The union of every member's sideband offsets j f_fault,m (j >= 1, up to a span

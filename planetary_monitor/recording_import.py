@@ -132,7 +132,7 @@ def import_recording(path: str | Path, out: str | Path, *, fmt: str | None = Non
                 speed = const_speed
             block = SampleBlock(stamp, fs, i, speed, tuple(names), samples[:, a:b])
             if math.isfinite(speed):
-                writer.write_speed(INPUT_SPEED_TOPIC, stamp, speed, joint)
+                writer.write_speed(INPUT_SPEED_TOPIC, stamp + 0.5 * (b - a) / fs, speed, joint)   # mid-block
                 speeds.append(speed)
             writer.write_block(VIBRATION_TOPIC, block)
     mean_rpm = float(np.mean(speeds)) * 60.0 / (2 * math.pi) if speeds else math.nan

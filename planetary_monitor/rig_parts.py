@@ -188,7 +188,7 @@ class HousingPath:
                                        fs=fs_warped)
                 sections.append(signal.tf2sos(b, a))
             self._sos.append(sections)
-            self._zi.append([np.zeros((s.shape[0], 2)) for s in sections])
+            self._zi.append(None)     # set from the first input: start at rest under the mean force
             direction = {'accel_x': (1.0, 0.0), 'accel_y': (0.0, 1.0)}.get(name, (math.sqrt(0.5), math.sqrt(0.5)))
             self._direction.append(direction)
 
@@ -196,8 +196,12 @@ class HousingPath:
         """(2, n) force [N] → (channels, n) acceleration [m/s^2]; state carried over."""
         fx, fy = np.asarray(force_xy_n, dtype=float)
         out = np.zeros((len(self.channels), fx.size))
-        for c, (sections, zis, (dx, dy)) in enumerate(zip(self._sos, self._zi, self._direction)):
+        for c, (sections, (dx, dy)) in enumerate(zip(self._sos, self._direction)):
             u = dx * fx + dy * fy
+            if self._zi[c] is None:
+                # steady state for a constant input u[0]: no start-up ring-down of the modes
+                self._zi[c] = [signal.sosfilt_zi(sos) * (u[0] if u.size else 0.0) for sos in sections]
+            zis = self._zi[c]
             for j, sos in enumerate(sections):
                 y, zis[j] = signal.sosfilt(sos, u, zi=zis[j])
                 out[c] += y

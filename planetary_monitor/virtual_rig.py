@@ -133,6 +133,18 @@ class VirtualRig:
         self._advance(n)
         return SourceChunk(accel, float(rpm_to_rad_s(speed_rpm)))
 
+    def at_sample_rate(self, sample_rate_hz: float, seed: int) -> 'VirtualRig':
+        """The same rig, continued from this one's time and model state, sampled at another
+        rate (a DAQ reconfigured mid-run); the housing filters start afresh."""
+        new = VirtualRig(self.gearset, self.profile.spec, sample_rate_hz, self.channels, self.noise_m_s2, '',
+                         seed, math.degrees(self.sensor_angle_rad), self.steps_per_period)
+        new.faults = self.faults
+        new._models = self._models
+        new._state = self._state
+        new._n = int(round(self._t * new.sample_rate_hz))
+        new._t = new._n / new.sample_rate_hz
+        return new
+
     def _advance(self, n: int) -> None:
         self._n += n
         self._t = self._n / self.sample_rate_hz

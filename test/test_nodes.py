@@ -295,10 +295,10 @@ def test_sensor_fake_daq_publishes_gap_free_stamped_blocks_and_speed(ros):
     assert before - 0.5 <= blocks[0].stamp_s <= after
     assert blocks[-1].end_stamp_s <= after + 0.2          # not ahead of the clock
     assert all(b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM)) for b in blocks)
-    # one speed message per block, same stamp (to the nanosecond)
+    # one speed message per block: the block's mean speed, stamped at the block's mid-time
     by_stamp = {round(s.stamp_s, 6): s.speed_rad_s for s in speeds}
     for b in blocks[:len(speeds)]:
-        assert by_stamp[round(b.stamp_s, 6)] == pytest.approx(rpm_to_rad_s(RPM))
+        assert by_stamp[round(b.stamp_s + 0.5 * b.duration_s, 6)] == pytest.approx(rpm_to_rad_s(RPM))
     # the fake DAQ's mesh tones are there
     x = np.concatenate([b.samples[0] for b in blocks[:8]])
     spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))

@@ -94,11 +94,31 @@ def test_missing_mesh_tone(gs):
     assert 'no mesh peak' in res[-1].statuses[0].message
 
 
-def test_missing_harmonic_is_a_warning(gs):
+def test_missing_harmonic_is_a_warning_when_predicted(gs):
+    fs = 8192.0
+    t = np.arange(4096) / fs
+    pred = (1e-6 * np.sin(2 * np.pi * 360.0 * t) + 3e-7 * np.sin(2 * np.pi * 1080.0 * t))[None, :]
     pipe = MonitoringPipeline(gs, config())
+    pipe.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
     res = feed(pipe, BlockStream(), 6, healthy(gs, harmonics=(1.0, 0.4, 0.0)))
     assert set(levels(res, 'mesh family')) == {Level.WARN}
     assert '3 f_m' in res[-1].statuses[1].message
+    # without a prediction only f_m is required
+    pipe = MonitoringPipeline(gs, config())
+    res = feed(pipe, BlockStream(), 6, healthy(gs, harmonics=(1.0, 0.4, 0.0)))
+    assert set(levels(res, 'mesh family')) == {Level.OK}
+
+
+def test_a_weak_predicted_line_is_not_required(gs):
+    fs = 8192.0
+    t = np.arange(4096) / fs
+    pred = (1e-6 * np.sin(2 * np.pi * 360.0 * t) + 6e-8 * np.sin(2 * np.pi * 1080.0 * t))[None, :]
+    pipe = MonitoringPipeline(gs, config(min_snr_db=6.0))
+    pipe.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
+    rng = np.random.default_rng(1)
+    # measured: f_m at 1 in strong noise: the predicted 6 % line (x 9 in acceleration) would sit at the floor
+    res = feed(pipe, BlockStream(), 6, lambda t: np.sin(2 * np.pi * 360.0 * t) + 25.0 * rng.standard_normal(t.size))
+    assert set(levels(res, 'mesh family')) == {Level.OK}
 
 
 def test_level_rise_against_baseline(gs):
@@ -151,7 +171,7 @@ def test_rejected_messages_count_as_data_quality(gs):
     pipe = MonitoringPipeline(gs, config())
     stream = BlockStream()
     pipe.reject(0.0, 'layout.data_offset is 0, expected 4')
-    res = feed(pipe, stream, 5, healthy(gs))
+    res = feed(pipe, stream, 7, healthy(gs))
     assert res[0].level('data quality') == Level.ERROR
     assert '1 malformed messages rejected (last: layout.data_offset is 0' in res[0].statuses[4].message
     assert res[-1].level('data quality') == Level.OK

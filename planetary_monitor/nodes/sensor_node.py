@@ -220,7 +220,8 @@ class SensorNode(Node):
             self._pub_block.publish(to_multiarray(block, self._types))
             if math.isfinite(block.input_speed_rad_s):
                 self._last_speed = block.input_speed_rad_s
-                self._publish_speed(block.stamp_s, block.input_speed_rad_s)
+                # the block's mean speed, stamped at the block's mid-time (docs/wire_format.md)
+                self._publish_speed(block.stamp_s + 0.5 * block.duration_s, block.input_speed_rad_s)
         if self.streamer.exhausted:
             self.get_logger().info(f'end of the recording after {self.streamer.sequence} '
                                    f'blocks; publishing stopped')

@@ -92,6 +92,8 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
                                  'ERROR', False, (0.0, 1.0), None),
     'min_speed_rpm': ('below this input speed the spectral checks are not run [rpm]', False,
                       None, non_negative),
+    'input_delay_s': ('a window is analysed once this much more data has arrived, so that speed '
+                      'and prediction messages up to its end are in [s]', True, None, non_negative),
 }
 
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
@@ -209,7 +211,7 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(VIBRATION_TOPIC, str(exc))
             return
-        self._guard(VIBRATION_TOPIC, self.pipeline.add_vibration, block)
+        self._guard(VIBRATION_TOPIC, self.pipeline.add_vibration, block, received_s=self._now_s())
 
     def _on_predicted(self, msg) -> None:
         try:
@@ -217,7 +219,7 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(PREDICTED_MESH_TOPIC, str(exc))
             return
-        self._guard(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, block)
+        self._guard(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, block, received_s=self._now_s())
 
     def _on_speed(self, msg) -> None:
         try:
@@ -225,12 +227,15 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(INPUT_SPEED_TOPIC, str(exc))
             return
-        self._guard(INPUT_SPEED_TOPIC, self.pipeline.add_speed, sample.stamp_s, sample.speed_rad_s)
+        self._guard(INPUT_SPEED_TOPIC, self.pipeline.add_speed, sample.stamp_s, sample.speed_rad_s,
+                    received_s=self._now_s())
 
-    def _guard(self, topic: str, call, *args) -> None:
-        """The pipeline must not take the node down: an exception is logged and counted."""
+    def _guard(self, topic: str, call, *args, **kwargs) -> None:
+        """The pipeline must not take the node down: an exception is logged and counted.
+        Staleness is judged on the node clock at arrival (``received_s``), so replayed
+        recordings with old stamps are fresh while they flow."""
         try:
-            call(*args)
+            call(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001
             self.get_logger().error(f'pipeline failed on a {topic} message: '
                                     f'{type(exc).__name__}: {exc}', throttle_duration_sec=5.0)

@@ -1,0 +1,174 @@
+"""End-to-end tests from the bundled bags (bags/, written by scripts/make_bags.py).
+
+Each bag goes through `analyze-bag` (offline) and through the live spectral_comparison_node
+(in process, the bag replayed over DDS by BagPlayer); both run the same pipeline, and the
+per-window diagnostics must be identical. Expected levels per bag are the scenario's truth
+(healthy: all OK; a tooth fault: the sideband check flags the right member after onset;
+data-quality faults: ERROR in data quality, the rest still analysed), never tuned outputs.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from planetary_monitor.gearset import load_gearset
+from planetary_monitor.offline import analyze_bag
+from planetary_monitor.pipeline import Baseline, PipelineConfig
+from planetary_monitor.status import Level
+
+BAGS = Path(__file__).resolve().parents[1] / 'bags'
+WINDOW_CHECKS = ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality')
+FAULT_ONSET_S = 12.0
+
+RIG_BAGS = {
+    'healthy_1500rpm': None, 'healthy_2000rpm': None, 'healthy_2500rpm': None, 'ramp_1000_3000rpm': None,
+    'sun_fault_1500rpm': 'sun', 'planet_fault_1500rpm': 'planet', 'ring_fault_1500rpm': 'ring',
+    'data_quality_1500rpm': 'quality',
+}
+
+
+def name(check):
+    return f'planetary_monitor: {check}'
+
+
+def assert_expected(bag: str, windows):
+    """The scenario's truth, window by window."""
+    kind = RIG_BAGS[bag]
+    assert len(windows) >= 12
+    for w in windows:
+        levels = {s.name: s for s in w.statuses}
+        if kind is None:
+            for check in WINDOW_CHECKS:
+                assert levels[name(check)].level == Level.OK, (bag, w.start_s, levels[name(check)].message)
+        elif kind == 'quality':
+            for check in WINDOW_CHECKS[:4]:
+                assert levels[name(check)].level == Level.OK, (bag, w.start_s, levels[name(check)].message)
+        else:
+            side = levels[name('sideband fault')]
+            if w.end_s <= FAULT_ONSET_S:
+                assert side.level == Level.OK, (bag, w.start_s, side.message)
+            elif w.start_s >= FAULT_ONSET_S:
+                assert side.level in (Level.WARN, Level.ERROR), (bag, w.start_s, side.message)
+                assert side.values_dict()['likely_member'] == kind, side.message
+            for check in ('speed consistency', 'data quality'):
+                assert levels[name(check)].level == Level.OK
+    if kind == 'quality':
+        dq = [{s.name: s for s in w.statuses}[name('data quality')] for w in windows]
+        messages = ' | '.join(s.message for s in dq if s.level == Level.ERROR)
+        assert 'non-finite samples' in messages and 'blocks lost' in messages and 'sample-rate change' in messages
+        assert dq[-1].level == Level.OK
+
+
+@pytest.mark.parametrize('bag', sorted(RIG_BAGS))
+def test_bundled_rig_bag_offline(bag):
+    result = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig())
+    assert_expected(bag, result.windows)
+    worst = result.worst_level()
+    assert worst == (Level.OK if RIG_BAGS[bag] is None else Level.ERROR)
+
+
+def test_analyze_bag_cli_on_a_bundled_bag(tmp_path):
+    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(BAGS / 'sun_fault_1500rpm'),
+                           '--json', '--out', str(tmp_path)], capture_output=True, text=True, timeout=120)
+    doc = json.loads(proc.stdout)
+    assert proc.returncode == 12 and doc['worst_level'] == 'ERROR'
+    side = {c['name']: c for c in doc['checks']}[name('sideband fault')]
+    assert side['worst_level'] == 'ERROR' and side['levels'][0] == 'OK'
+    assert (tmp_path / 'report.md').is_file() and (tmp_path / 'spectrogram.png').is_file()
+
+
+def test_real_recordings_told_apart_from_bundled_bags(tmp_path):
+    gs = load_gearset('spectraquest_gfd')
+    cfg = PipelineConfig(window_revs=16.0)
+    healthy = analyze_bag(BAGS / 'gfd_healthy', gs, cfg)
+    assert healthy.worst_level() == Level.OK
+    healthy.baseline.save(tmp_path / 'b.json')
+    broken = analyze_bag(BAGS / 'gfd_broken_tooth', gs, cfg, Baseline.load(tmp_path / 'b.json'))
+    assert broken.worst_level() == Level.ERROR
+    again = analyze_bag(BAGS / 'gfd_healthy', gs, cfg, Baseline.load(tmp_path / 'b.json'))
+    assert again.worst_level() == Level.OK
+
+
+def test_bundled_bags_stay_small():
+    size = sum(f.stat().st_size for f in BAGS.rglob('*') if f.is_file())
+    assert size < 20 * 2 ** 20
+
+
+# --------------------------------------------------------------------------- live node
+@pytest.fixture(scope='module')
+def ros_context():
+    import rclpy
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=(os.getpid() + 131) % 200 + 10)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: float = 6.0):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from planetary_monitor.nodes.bag_player import BagPlayer
+    from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
+    node = SpectralComparisonNode(context=context, node_name='cmp_under_test',
+                                  parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+    node.pipeline.keep_windows = -1
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        player = BagPlayer(bag, rate=rate, context=context, node_name='player_under_test')
+        try:
+            player.wait_for_subscribers(10.0)
+            player.play()
+        finally:
+            player.destroy_node()
+        deadline = time.monotonic() + 20.0
+        while len(node.pipeline.windows) < n_windows and time.monotonic() < deadline:
+            time.sleep(0.1)
+        return list(node.pipeline.windows)
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=5)
+        node.destroy_node()
+
+
+# Replay rates the node keeps up with on a shared 2-core machine (a faster replay overruns the
+# subscription queue, which the node then rightly reports as lost blocks).
+@pytest.mark.parametrize('bag, rate', [('healthy_2000rpm', 5.0), ('ramp_1000_3000rpm', 2.0),
+                                       ('ring_fault_1500rpm', 5.0), ('data_quality_1500rpm', 5.0)])
+def test_live_node_on_a_replayed_bag_gives_the_offline_diagnostics(ros_context, bag, rate):
+    offline = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig()).windows
+    live = replay_through_node(ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=rate)
+    assert_expected(bag, live)
+    assert [(w.start_s, w.statuses) for w in live] == [(w.start_s, w.statuses) for w in offline]
+
+
+@pytest.mark.parametrize('bag', ['healthy_1500rpm', 'healthy_2500rpm', 'sun_fault_1500rpm', 'planet_fault_1500rpm'])
+def test_live_node_levels_on_the_other_rig_bags(ros_context, bag):
+    offline = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig()).windows
+    live = replay_through_node(ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=5.0)
+    assert_expected(bag, live)
+    assert [w.statuses for w in live] == [w.statuses for w in offline]
+
+
+def test_live_node_tells_the_real_recordings_apart(ros_context, tmp_path):
+    gs = load_gearset('spectraquest_gfd')
+    cfg = PipelineConfig(window_revs=16.0)
+    healthy = analyze_bag(BAGS / 'gfd_healthy', gs, cfg)
+    healthy.baseline.save(tmp_path / 'b.json')
+    offline = analyze_bag(BAGS / 'gfd_broken_tooth', gs, cfg, Baseline.load(tmp_path / 'b.json')).windows
+    live = replay_through_node(ros_context, BAGS / 'gfd_broken_tooth',
+                               {'gearset': 'spectraquest_gfd', 'window_revs': 16.0,
+                                'baseline_file': str(tmp_path / 'b.json')}, len(offline), rate=2.0)
+    assert [w.statuses for w in live] == [w.statuses for w in offline]
+    assert any(s.level == Level.ERROR for w in live for s in w.statuses)
