@@ -447,7 +447,7 @@ class MonitoringPipeline:
         end_s = start_s + x.size / fs
         profile = self._speed_profile(start_s, end_s)
         statuses: dict[str, CheckStatus] = {}
-        quality = self._quality_status(x)
+        quality = self._quality_status(start_s, end_s)
         statuses['data quality'] = quality
         finite = np.isfinite(x)
         speed_rpm = math.nan
@@ -732,7 +732,10 @@ class MonitoringPipeline:
         return self._status('vibration level', level,
                             f'RMS {rms_value:.4g}, {rise:+.1f} dB against baseline {base["rms"]:.4g}', values)
 
-    def _quality_status(self, x: np.ndarray) -> CheckStatus:
+    def _quality_status(self, start_s: float, end_s: float) -> CheckStatus:
+        """Data quality since the previous window; its values also carry the analysed
+        window's span (``window_start_s``, ``window_end_s``: sample stamps), which tells an
+        integrator what data the window statuses describe."""
         c = self.config
         counts = self._tracker.reset_window()
         problems, warnings = [], []
@@ -762,7 +765,8 @@ class MonitoringPipeline:
                   'missing_blocks': counts.missing_blocks, 'rate_changes': counts.rate_changes,
                   'duplicates': counts.duplicates + counts.out_of_order, 'time_jumps': counts.time_discontinuities,
                   'rejected_messages': self._rejected, 'samples': self._samples_seen,
-                  'last_rejected': self._last_rejected}
+                  'last_rejected': self._last_rejected,
+                  'window_start_s': f'{start_s:.6f}', 'window_end_s': f'{end_s:.6f}'}   # stamps: full precision
         self._nonfinite = self._clipped = self._samples_seen = self._rejected = 0
         self._dead = set()
         self._quality_events = []
