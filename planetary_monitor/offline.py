@@ -218,8 +218,12 @@ def _figures(result: OfflineResult, out: Path) -> dict[str, Path]:
     if windows:
         w = max(windows, key=lambda w: (w.level('sideband fault').severity_order, w.start_s))
         k = kinematics(result.gearset, w.speed_rpm)
-        lines = figures.characteristic_lines(k) if result.gearset.is_planetary else {
-            f'{h} f_m': h * k.mesh_hz for h in (1, 2, 3)}
+        lines = (figures.characteristic_lines(k, shaft_lines=False) if result.gearset.is_planetary
+                 else {f'{h} f_m': h * k.mesh_hz for h in (1, 2, 3)})
+        member = w.statuses[2].values_dict().get('likely_member', 'none')
+        if member in k.fault_hz:       # the flagged member's first sidebands
+            f = k.fault_hz[member]
+            lines.update({f'f_m-{member}': k.mesh_hz - f, f'f_m+{member}': k.mesh_hz + f})
         if w.axis == 'order':
             lines = {n: f / k.input_hz for n, f in lines.items()}
         fig, ax = figures.new_figure(1, 1, row_height=4.0)
