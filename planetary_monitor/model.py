@@ -41,7 +41,7 @@ from .structure import Structure, build_structure
 
 __all__ = [
     'SpringSystem', 'DynamicModel', 'NonlinearModel', 'BacklashOscillator', 'build_model',
-    'dead_zone', 'fault_window', 'reference_rhs', 'spring_state', 'lcm_int',
+    'dead_zone', 'fault_window', 'reference_rhs', 'spring_state', 'static_equilibrium', 'lcm_int', 'TWO_PI',
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -168,6 +168,47 @@ class SpringSystem:
         return C
 
     @cached_property
+    def solve_ordering(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """DOF order for the implicit solves: (pinv, gidx permuted, envelope). The cheapest
+        (in envelope-Cholesky flops) of the natural order, its reverse and a greedy
+        minimum-degree order of the Jacobian's pattern (M, C and every g g'); for a
+        planetary stage the reverse order (planets first, central members last) wins, an
+        arrow matrix with no fill. env[i] is the first non-zero column of row i in the new
+        order; pinv maps old -> new indices."""
+        nd = self.ndof
+        pattern = (np.abs(self.damping_matrix) > 0) | np.eye(nd, dtype=bool)
+        nzG = (np.abs(self.G) > 0).astype(int)
+        pattern |= (nzG.T @ nzG) > 0
+        adj = [set(np.flatnonzero(pattern[i])) - {i} for i in range(nd)]
+        left = set(range(nd))
+        md: list[int] = []
+        while left:
+            i = min(left, key=lambda k: (len(adj[k] & left), k))
+            nb = adj[i] & left
+            for a in nb:                       # eliminating i makes its neighbours a clique
+                adj[a] |= nb - {a}
+            md.append(i)
+            left.remove(i)
+
+        def envelope(order):
+            P = pattern[np.ix_(order, order)]
+            return np.array([int(np.flatnonzero(P[i, :i + 1])[0]) for i in range(nd)], dtype=np.int64)
+
+        def flops(env):
+            return sum(j - max(env[i], env[j]) for i in range(nd) for j in range(env[i], i + 1)) + \
+                2 * int(np.sum(np.arange(nd) - env))
+
+        candidates = [np.arange(nd), np.arange(nd)[::-1].copy(), np.asarray(md, dtype=np.int64)]
+        order = min(candidates, key=lambda o: flops(envelope(o)))     # new -> old
+        pinv = np.empty(nd, dtype=np.int64)
+        pinv[order] = np.arange(nd)
+        env = envelope(order)
+        gidxp = pinv[self.gidx].astype(np.int64)
+        for a in (pinv, gidxp, env):
+            a.setflags(write=False)
+        return pinv, gidxp, env
+
+    @cached_property
     def _kernel_args(self) -> tuple:
         # nh: per spring, the number of harmonics up to the last non-zero one (0: constant)
         nz = (self.kc != 0) | (self.ks != 0) | (self.ec != 0) | (self.es != 0)
@@ -208,7 +249,8 @@ class SpringSystem:
         cl, sl, _ = self._harm(s)
         return self.f0[:, None] + self.fc.T @ cl.T - self.fs.T @ sl.T
 
-    def linear_matrices(self, contact: str = 'all', stiffness: str = 'mean') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def linear_matrices(self, contact: str = 'all',
+                        stiffness: str = 'mean') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(M, K, C) of the linearised system. ``contact='all'`` keeps every spring,
         ``'free'`` drops the springs that have a dead zone (b > 0); ``stiffness`` 'mean' or
         'max' (k_mean (1 + sum |k_l|))."""
@@ -458,8 +500,6 @@ class NonlinearModel:
         carrier angle into the housing frame."""
         st = self.springs(q, v, s, speed_rpm)
         F = st['force']
-        G = self.system.G
-        idx = self.structure.index
         fx = np.zeros(F.shape[1])
         fy = np.zeros(F.shape[1])
         members = ['sun', 'carrier'] + ([] if self.structure.ring_fixed else ['ring'])
@@ -476,7 +516,6 @@ class NonlinearModel:
                 # the mesh force on the ring is -F (-sin psi_rn, cos psi_rn).
                 fx += F[j] * math.sin(pr)
                 fy += -F[j] * math.cos(pr)
-        del G, idx
         if frame == 'carrier':
             return np.vstack((fx, fy))
         if frame != 'fixed':
@@ -644,8 +683,10 @@ def _build_planetary(gs: GearSet, convention: str | None, mean_force: float | No
 
     system = SpringSystem(
         mass=st.mass.copy(), G=np.vstack(rows), k_mean=np.asarray(kmean), damping=np.asarray(damp),
-        clearance=np.asarray(clear), kc=np.asarray(kc_rows).reshape(len(rows), L), ks=np.asarray(ks_rows).reshape(len(rows), L),
-        e0=np.asarray(e0), ec=np.asarray(ec_rows).reshape(len(rows), L), es=np.asarray(es_rows).reshape(len(rows), L),
+        clearance=np.asarray(clear),
+        kc=np.asarray(kc_rows).reshape(len(rows), L), ks=np.asarray(ks_rows).reshape(len(rows), L),
+        e0=np.asarray(e0),
+        ec=np.asarray(ec_rows).reshape(len(rows), L), es=np.asarray(es_rows).reshape(len(rows), L),
         f0=f0, fc=fc, fs=fs, fault_spring=np.asarray(f_spring, dtype=np.int64),
         fault_severity=np.asarray(f_sev), fault_period=np.asarray(f_per), fault_center=np.asarray(f_cen),
         fault_width=np.asarray(f_wid), names=tuple(names))

@@ -2,21 +2,25 @@
 
 Two integrators of the same equations of motion (model module docstring):
 
-- the FAST fixed-step integrator: a compiled (numba, ``cache=True``, ``nogil=True``)
-  classical 4th-order Runge-Kutta kernel whose step is an integer fraction of the
-  excitation (mesh) period and at most ``safety`` times the RK4 stability limit of the
-  linearised system (see :func:`stable_step`). Batches of trajectories (speeds,
-  parameter sets, the up and down branches of a sweep) run in parallel threads: the
-  kernel releases the GIL (:func:`run_batch`).
+- the FAST fixed-step integrator (``method='trbdf2'``, default): compiled (numba,
+  ``cache=True``, ``nogil=True``) TR-BDF2, L-stable and second order, with a fixed number
+  of steps per excitation (mesh) period (``DEFAULT_STEPS`` = 64), so its cost per mesh
+  period does not depend on the speed or the excitation convention. Each implicit stage
+  is solved by semismooth Newton with the exact piecewise Jacobian of the dead zones
+  (:func:`_stage`). ``method='rk4'``: a compiled classical RK4 kernel whose step is at
+  most ``safety`` x the RK4 stability limit of the linearised system
+  (:func:`stable_step`, ~4.3 us for the paper's data), kept as an independent check.
+  Batches of trajectories (speeds, parameter sets, the up and down branches of a sweep)
+  run in parallel threads: the kernels release the GIL (:func:`run_batch`).
 - the adaptive high-accuracy REFERENCE: scipy ``solve_ivp`` (DOP853 by default, tight
   tolerances) on :func:`planetary_monitor.model.reference_rhs`, the plain-numpy
   right-hand side of the same arrays (:func:`integrate_reference`).
 
-Why explicit RK4 on a stiff system: docs/model.md (section "Numerical method") gives
-the measurements. In short, the stiffness (a real eigenvalue near -6e5 1/s for the
-paper's data) limits RK4 to steps of ~4.6 us, but one RK4 step of this 15-DOF model
-costs well under a microsecond compiled, its accuracy at that step is far beyond what
-the steady-state quantities need, and the dead zones need no special treatment.
+docs/model.md ("Numerical method") gives the measurements behind the choice: the system
+is stiff (a real eigenvalue near -6e5 1/s from the mesh damping on light translational
+coordinates), explicit RK4 is accurate but pays ~1.5 ms per mesh period at 1000 rpm,
+the trapezoidal / generalised-alpha family gains energy at contact release, TR-BDF2
+does neither.
 
 :func:`simulate` integrates arbitrary time histories block by block with continuity
 of state and excitation phase (:class:`SimState`).
@@ -27,7 +31,7 @@ import math
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
@@ -88,10 +92,11 @@ def _timefun(s, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fpe
             win = 0.5 * (1.0 + math.cos(math.pi * u))
         kt[fsp[f]] *= 1.0 - fsev[f] * win
     for i in range(nd):
-        a = f0[i]
-        for l in range(L):
-            a += fc[l, i] * cl[l] - fs[l, i] * sl[l]
-        ft[i] = a
+        ft[i] = f0[i]
+    for l in range(L):
+        for i in range(nd):
+            if fc[l, i] != 0.0 or fs[l, i] != 0.0:
+                ft[i] += fc[l, i] * cl[l] - fs[l, i] * sl[l]
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
@@ -250,6 +255,41 @@ def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+def _envelope_cholesky_solve(J, r, n, env):
+    """Solve J x = r (x -> r) for SPD J whose row i has no non-zero left of column env[i]
+    (envelope / skyline Cholesky: no fill outside the envelope, J overwritten by L)."""
+    for j in range(n):
+        inv = 0.0
+        for i in range(j, n):
+            if env[i] > j:
+                continue
+            t = J[i, j]
+            k0 = env[i] if env[i] > env[j] else env[j]
+            for k in range(k0, j):
+                t -= J[i, k] * J[j, k]
+            if i == j:
+                if t <= 0.0:
+                    return False
+                dd = math.sqrt(t)
+                J[j, j] = dd
+                inv = 1.0 / dd
+            else:
+                J[i, j] = t * inv
+    for i in range(n):
+        t = r[i]
+        for k in range(env[i], i):
+            t -= J[i, k] * r[k]
+        r[i] = t / J[i, i]
+    for i in range(n - 1, -1, -1):
+        t = r[i]
+        for k in range(i + 1, n):
+            if env[k] <= i:
+                t -= J[k, i] * r[k]
+        r[i] = t / J[i, i]
+    return True
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
 def _cholesky_solve(J, r, n):
     """Solve J x = r in place (x -> r) for SPD J (overwritten by its Cholesky factor)."""
     for j in range(n):
@@ -279,35 +319,54 @@ def _cholesky_solve(J, r, n):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _stage(qn, vn, rq, rv, d, A0, J, rr, acc, x1, act, act_used, stats,
+def _stage(qn, vn, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, acc, x1, act, act_used, stats,
            gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
     """Solve the implicit stage y = r + d F(y) of TR-BDF2 for y = (q, v), i.e.
     M (q - rq - d rv) / d^2 = M q''(q, (q - rq) / d), by semismooth Newton with the exact
     piecewise Jacobian A0 + sum_j k_j [|x_j| > b_j] g_j g_j' (A0 = M / d^2 + C / d). The
     residual is linear in q on a fixed contact set, so the iteration stops as soon as the
     contact set of the new iterate equals the one its Jacobian was built with. On exit
-    qn, vn hold the solution and acc, x1 the acceleration and spring deflections there."""
+    qn, vn hold the solution and acc, x1 the acceleration and spring deflections there.
+    The linear algebra runs in a fill-reducing DOF order (pinv: old -> new index, gidxp =
+    pinv[gidx], A0 permuted, env the envelope of the permuted Jacobian)."""
     nd = qn.shape[0]
     ns = kt.shape[0]
     for it in range(12):
+        if it > 0:
+            # cheap convergence check: deflections and contact set of the new iterate only;
+            # on an unchanged contact set the residual is zero, and q'' follows exactly from
+            # the stage equation itself.
+            same = True
+            for j in range(ns):
+                dsum = 0.0
+                for p in range(gptr[j], gptr[j + 1]):
+                    dsum += gval[p] * qn[gidx[p]]
+                xa = dsum - et[j]
+                x1[j] = xa
+                b = clr[j]
+                a_j = (xa > b or xa < -b) if b > 0.0 else True
+                act[j] = a_j
+                if a_j != act_used[j]:
+                    same = False
+            if same:
+                for i in range(nd):
+                    vn[i] = (qn[i] - rq[i]) / d
+                    acc[i] = (qn[i] - rq[i] - d * rv[i]) / (d * d)
+                return
         for i in range(nd):
             vn[i] = (qn[i] - rq[i]) / d
         _accel(qn, vn, acc, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
-        same = it > 0
-        for j in range(ns):
-            b = clr[j]
-            xa = x1[j]
-            act[j] = (xa > b or xa < -b) if b > 0.0 else True
-            if act[j] != act_used[j]:
-                same = False
-        if same:
-            return
+        if it == 0:
+            for j in range(ns):
+                b = clr[j]
+                xa = x1[j]
+                act[j] = (xa > b or xa < -b) if b > 0.0 else True
         if it == 11:
             stats[1] += 1
             return
         for i in range(nd):
-            rr[i] = -((qn[i] - rq[i] - d * rv[i]) / (d * d) - acc[i]) / minv[i]
-            for jj in range(nd):
+            rp[pinv[i]] = -((qn[i] - rq[i] - d * rv[i]) / (d * d) - acc[i]) / minv[i]
+            for jj in range(env[i], i + 1):
                 J[i, jj] = A0[i, jj]
         for j in range(ns):
             act_used[j] = act[j]
@@ -315,18 +374,20 @@ def _stage(qn, vn, rq, rv, d, A0, J, rr, acc, x1, act, act_used, stats,
                 kj = kt[j]
                 for p in range(gptr[j], gptr[j + 1]):
                     gp = kj * gval[p]
-                    ip = gidx[p]
+                    ip = gidxp[p]
                     for r in range(gptr[j], gptr[j + 1]):
-                        J[ip, gidx[r]] += gp * gval[r]
-        _cholesky_solve(J, rr, nd)
+                        ir = gidxp[r]
+                        if ir <= ip:
+                            J[ip, ir] += gp * gval[r]
+        _envelope_cholesky_solve(J, rp, nd, env)
         stats[0] += 1
         for i in range(nd):
-            qn[i] += rr[i]
+            qn[i] += rp[pinv[i]]
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin, poinc, samples,
-                cdense, stats,
+                cdense, stats, pinv, gidxp, env,
                 gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh,
                 fsp, fsev, fper, fcen, fwid):
     """TR-BDF2 (Bank et al. 1985; Hosea & Shampine 1996), gamma = 2 - sqrt 2: per step a
@@ -367,10 +428,12 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
     A0 = np.zeros((nd, nd))
     xm1 = np.zeros(nt)
     xm2 = np.zeros(nt)
+    rp = np.zeros(nd)
     for i in range(nd):
         for j in range(nd):
-            A0[i, j] = cdense[i, j] / d
-        A0[i, i] += 1.0 / (minv[i] * d * d)
+            if pinv[j] <= pinv[i]:
+                A0[pinv[i], pinv[j]] = cdense[i, j] / d
+        A0[pinv[i], pinv[i]] += 1.0 / (minv[i] * d * d)
     for i in range(nt):
         xmax[i] = -1e300
         xmin[i] = 1e300
@@ -423,7 +486,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
             rq[i] = q[i] + d * v[i]
             rv[i] = v[i] + d * acc0[i]
             qg[i] = q[i] + gm * h * v[i] + 0.5 * (gm * h) ** 2 * acc0[i]
-        _stage(qg, vg, rq, rv, d, A0, J, rr, accg, xw, act, act_used, stats,
+        _stage(qg, vg, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, accg, xw, act, act_used, stats,
                gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         # --- BDF2 stage to t + h
         _timefun(s + ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
@@ -432,7 +495,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
             rq[i] = c1 * qg[i] - c0 * q[i]
             rv[i] = c1 * vg[i] - c0 * v[i]
             qn[i] = q[i] + h * v[i] + 0.5 * h * h * accg[i]
-        _stage(qn, vn, rq, rv, d, A0, J, rr, acc1, x1, act, act_used, stats,
+        _stage(qn, vn, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, acc1, x1, act, act_used, stats,
                gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         # samples inside [k, k+1): cubic Hermite on (q, v) and (v, a)
         while it_s < n_tau and tau[it_s] < k + 1 - 1e-9:
@@ -452,6 +515,15 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
             v[i] = vn[i]
             acc0[i] = acc1[i]
     return it_s
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _rhs_into(s, omega, q, v, acc, cl, sl, kt, et, edt, ft, xw, gptr, gidx, gval, minv, kmean, damp, clr, kc, ks,
+              e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid):
+    """acc = q'' at (s, q, v) with caller-provided work arrays (compiled_rhs)."""
+    _timefun(s, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+             cl, sl, kt, et, edt, ft)
+    _accel(q, v, acc, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
@@ -615,8 +687,9 @@ def _run_kernel(method, system, q, v, s0, omega, h, n_per, n_steps, k_track, tra
         _rk4_run(q, v, s0, omega, h, int(n_per), int(n_steps), int(k_track), track, tau, xmax, xmin,
                  poinc, samples, *system.kernel_args())
     elif method == 'trbdf2':
+        pinv, gidxp, env = system.solve_ordering
         _trbdf2_run(q, v, s0, omega, h, int(n_per), int(n_steps), int(k_track), track, tau, xmax, xmin,
-                    poinc, samples, system.damping_matrix, stats, *system.kernel_args())
+                    poinc, samples, system.damping_matrix, stats, pinv, gidxp, env, *system.kernel_args())
     else:
         raise ValueError(f"method must be 'trbdf2' or 'rk4', got {method!r}")
     return stats
@@ -657,6 +730,7 @@ def warm_up() -> float:
                 integrate_periods(sysm, 1.0, [0.0], [0.0], 0.0, 1, track=[0], samples_per_period=4, n_per=8,
                                   method=method)
             kernel_rhs(sysm, 0.0, 1.0, np.zeros(1), np.zeros(1))
+            compiled_rhs(sysm, 1.0)(0.0, np.zeros(2))
             _warmed = True
     return time.perf_counter() - t
 
@@ -671,12 +745,38 @@ class ReferenceRun:
     nfev: int
 
 
+def compiled_rhs(system: SpringSystem, omega: float, s0: float = 0.0, t0: float = 0.0):
+    """The compiled kernel's right-hand side as a ``f(t, y)`` callable with the signature
+    of :func:`planetary_monitor.model.reference_rhs` (same equations and arrays; the tests
+    check both agree to rounding). For long reference runs where the numpy version's
+    per-call cost dominates."""
+    args = system.kernel_args()
+    nd = system.ndof
+    L = system.n_harmonics
+    ns = system.n_springs
+    work = (np.zeros(max(L, 1)), np.zeros(max(L, 1)), np.zeros(ns), np.zeros(ns), np.zeros(ns), np.zeros(nd),
+            np.zeros(ns))
+
+    def f(t, y, *_):
+        y = np.ascontiguousarray(y, dtype=float)
+        out = np.empty(2 * nd)
+        out[:nd] = y[nd:]
+        acc = out[nd:]
+        _rhs_into(s0 + omega * (t - t0) / TWO_PI, omega, y[:nd], y[nd:], acc, *work, *args)
+        return out
+    return f
+
+
 def integrate_reference(system: SpringSystem, omega: float, y0, s0: float, n_periods: float,
                         t_eval=None, method: str = 'DOP853', rtol: float = 1e-10, atol: float | None = None,
-                        dense_output: bool = False, max_step: float | None = None) -> ReferenceRun:
-    """Adaptive reference: ``solve_ivp`` on :func:`reference_rhs` from y0 at phase s0 over
-    ``n_periods`` excitation periods (time starts at 0). ``atol`` defaults to 1e-6 of the
-    state's scale (1e-6 x b_c-ish for displacements, per component)."""
+                        dense_output: bool = False, max_step: float | None = None,
+                        rhs: str = 'numpy') -> ReferenceRun:
+    """Adaptive reference: ``solve_ivp`` (``method``, default DOP853) on
+    :func:`planetary_monitor.model.reference_rhs` (``rhs='numpy'``, default) or on
+    :func:`compiled_rhs` (``rhs='compiled'``, the same equations) from y0 at phase s0 over
+    ``n_periods`` excitation periods (time starts at 0). ``atol`` defaults to ``rtol`` x
+    the state's scale (the larger of backlash and transmission error for displacements,
+    times omega for velocities)."""
     from scipy.integrate import solve_ivp
     y0 = np.asarray(y0, dtype=float)
     T = TWO_PI / omega
@@ -691,8 +791,14 @@ def integrate_reference(system: SpringSystem, omega: float, y0, s0: float, n_per
     kw = {}
     if max_step is not None:
         kw['max_step'] = max_step
-    sol = solve_ivp(reference_rhs, (0.0, t_end), y0, method=method, rtol=rtol, atol=atol, t_eval=t_eval,
-                    dense_output=dense_output, args=(system, omega, s0, 0.0), **kw)
+    if rhs == 'numpy':
+        fun, args = reference_rhs, (system, omega, s0, 0.0)
+    elif rhs == 'compiled':
+        fun, args = compiled_rhs(system, omega, s0, 0.0), ()
+    else:
+        raise ValueError("rhs must be 'numpy' or 'compiled'")
+    sol = solve_ivp(fun, (0.0, t_end), y0, method=method, rtol=rtol, atol=atol, t_eval=t_eval,
+                    dense_output=dense_output, args=args, **kw)
     if sol.status != 0:
         raise RuntimeError(f'reference integration failed: {sol.message}')
     return ReferenceRun(sol.t, sol.y, s0 + omega * sol.t / TWO_PI, sol, sol.nfev)

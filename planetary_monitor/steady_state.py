@@ -19,7 +19,6 @@ Conventions (docs/model.md, "Steady state"):
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 

@@ -31,7 +31,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .solvers import DEFAULT_METHOD, SimState, run_batch
-from .steady_state import PERIOD_TOL, SteadyState, steady_state
+from .steady_state import PERIOD_TOL, steady_state
 
 __all__ = ['SweepPoint', 'Jump', 'ImpactRegion', 'SweepResult', 'sweep', 'detect_jumps', 'impact_regions']
 

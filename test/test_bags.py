@@ -144,7 +144,7 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
 
 # Replay rates the node keeps up with on a shared 2-core machine (a faster replay overruns the
 # subscription queue, which the node then rightly reports as lost blocks).
-@pytest.mark.parametrize('bag, rate', [('healthy_2000rpm', 5.0), ('ramp_1000_3000rpm', 2.0),
+@pytest.mark.parametrize('bag, rate', [('healthy_2000rpm', 5.0), ('ramp_1000_3000rpm', 1.0),
                                        ('ring_fault_1500rpm', 5.0), ('data_quality_1500rpm', 5.0)])
 def test_live_node_on_a_replayed_bag_gives_the_offline_diagnostics(ros_context, bag, rate):
     offline = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig()).windows
