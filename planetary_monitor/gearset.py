@@ -191,6 +191,9 @@ SCHEMA: dict[str, Field] = {
                                      default=None, unit='deg'),
         'mesh_phasing': Field('bool', 'apply planet mesh phasing (sun-planet Z_s psi_n / 2 pi, ring-planet Z_r psi_n / 2 pi cycles)',
                               default=False),
+        'sun_ring_phase_cycles': Field('float', "with mesh phasing: phase of each planet's ring-planet mesh "
+                                       "relative to its sun-planet mesh, in mesh cycles (0: both start together)",
+                                       default=0.0, unit='cycles'),
     }),
     'members': Field('section', 'inertial properties', children={
         'sun': _member('sun'),
@@ -215,7 +218,10 @@ SCHEMA: dict[str, Field] = {
     'excitation': Field('section', 'external excitation', default={}, children={
         'convention': Field('str', "mesh frequency convention: 'physical' w_m = 2 pi f_m, or 'paper' w_m = f_m numerically (model-notes item 7)",
                             default='physical', choices=('physical', 'paper')),
-        'mean_force': Field('float', 'dimensionless mean force F_1 (Eq. 13-14)', default=1.0),
+        'mean_force': Field('float', 'dimensionless mean force F_1 (Eq. 13-14); T_1 = F_1 b_c w_n^2 m_es r_bs '
+                                     '(docs/model.md)', default=1.0),
+        'input_torque_n_m': Field('float', 'mean input torque on the sun; when given it replaces the F_1 mapping',
+                                  default=None, unit='N m'),
         'force_harmonics': _harmonics('harmonics f_l of F_m(t) = F_1 + sum f_l cos(l w_m t) (Eq. 14), relative'),
     }),
     'nondimensional': Field('section', 'scaling', default={}, children={

@@ -73,7 +73,7 @@ def lcm_int(values: Sequence[int]) -> int:
 
 
 def _get(section, key, default):
-    """Optional schema key with a default (keys the schema does not define yet)."""
+    """A key that some sections have and others lack (the ring support has no clearance)."""
     try:
         value = section.get(key, None) if hasattr(section, 'get') else None
     except Exception:  # pragma: no cover - defensive
@@ -575,7 +575,7 @@ def _build_planetary(gs: GearSet, convention: str | None, mean_force: float | No
 
     # ---- mesh phasing (cycles of lag): k_n(t) = k(t - gamma_n T_m)
     phasing = bool(gs.planets.mesh_phasing)
-    gamma_rs = float(_get(gs.planets, 'sun_ring_phase_cycles', 0.0))
+    gamma_rs = float(gs.planets.sun_ring_phase_cycles)
     if phasing:
         g_s = np.mod(zs * psi / TWO_PI, 1.0)
         g_r = np.mod(-zr * psi / TWO_PI + gamma_rs, 1.0)
@@ -647,7 +647,7 @@ def _build_planetary(gs: GearSet, convention: str | None, mean_force: float | No
     omega_n = math.sqrt(sp.mean_stiffness_n_per_m * (1.0 / m_es + 1.0 / m_ep))
     r_bs = gs.base_radius_m('sun')
     F1 = exc.mean_force if mean_force is None else float(mean_force)
-    torque = _get(exc, 'input_torque_n_m', None)
+    torque = exc.input_torque_n_m
     T1 = float(torque) if torque is not None and mean_force is None else F1 * b_c * omega_n ** 2 * m_es * r_bs
     f0 = np.zeros(ndof)
     fc = np.zeros((L, ndof))
