@@ -98,7 +98,24 @@ def test_baseline_files_round_trip(tmp_path):
     assert side['levels'] and all(lv in ('WARN', 'ERROR') for lv in side['levels'])
 
 
+def _truncated(path):
+    make_bag(path, seconds=4)
+    mcap = next(path.glob('*.mcap'))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) // 2])
+    return path
+
+
+def _foreign(path):
+    from planetary_monitor.bag_io import BagWriter
+    with BagWriter(path) as w:
+        w.add_topic('/chatter', 'std_msgs/msg/String')
+    return path
+
+
 @pytest.mark.parametrize('make, message', [
+    (_truncated, ''),
+    (_foreign, 'gearbox/vibration'),
     (lambda p: p, 'no such'),
     (lambda p: (p.mkdir(), p)[1], ''),
     (lambda p: (p.write_text('garbage'), p)[1], ''),
