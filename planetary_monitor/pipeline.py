@@ -288,6 +288,8 @@ class MonitoringPipeline:
         self._channels: tuple[str, ...] | None = None
         self._tracker = BlockContinuityTracker()
         self._last_end_s: float | None = None
+        self._steady = False          # speed spread of the window being analysed (see _analyse)
+        self._spread_rpm = math.nan
         self._quality_events: list[str] = []
         self._rejected = 0
         self._last_rejected = ''
@@ -474,6 +476,11 @@ class MonitoringPipeline:
         t, v = profile
         v_grid = np.interp(start_s + np.arange(x.size) / fs, t, v)
         variation = (v_grid.max() - v_grid.min()) / max(np.mean(v_grid), 1e-9)
+        # Baseline comparisons (and learning) only for a quasi-steady window: its speed spread
+        # within half a baseline speed bin. A window across a speed step or on a ramp mixes
+        # operating points that no single-speed baseline describes.
+        self._spread_rpm = float(v_grid.max() - v_grid.min()) * 60.0 / TWO_PI
+        self._steady = self._spread_rpm <= 0.5 * c.baseline_speed_bin_rpm
         k = kinematics(self.gearset, speed_rpm)
         nperseg = max(16, int(2 * x.size / (c.averages + 1)))
         if variation > c.order_tracking_threshold:
@@ -491,8 +498,22 @@ class MonitoringPipeline:
         statuses['mesh family'] = self._family_check(spec, f_m, speed_rpm, axis, nyquist, ind, end_s)
         statuses['sideband fault'] = self._sideband_check(k, ind, speed_rpm, scale, spec.resolution_hz)
         statuses['vibration level'] = self._level_check(ind['rms'], speed_rpm)
-        learn = quality.level < Level.ERROR and statuses['speed consistency'].level == Level.OK
+        learn = (quality.level < Level.ERROR and statuses['speed consistency'].level == Level.OK
+                 and self._steady)
         return self._finish(start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn)
+
+    def _baseline_for(self, speed_rpm: float) -> tuple[dict | None, str]:
+        """The baseline medians for this window, or None and why not."""
+        if not self._steady:
+            return None, (f'speed changing ({self._spread_rpm:.0f} rpm spread in the window): '
+                          f'baseline comparison paused')
+        base = self.baseline.lookup(speed_rpm)
+        if base is not None:
+            return base, ''
+        if self.baseline.frozen:
+            return None, f'no baseline for {speed_rpm:.0f} rpm in the baseline file'
+        return None, (f'learning baseline at {speed_rpm:.0f} rpm '
+                      f'({self.baseline.progress(speed_rpm)}/{self.config.baseline_windows} windows)')
 
     def _finish(self, start_s, end_s, speed_rpm, axis, spec, statuses, ind, learn) -> WindowResult:
         if learn and 'rms' in ind and any(key.startswith('sideband_') for key in ind):
@@ -587,7 +608,7 @@ class MonitoringPipeline:
             values['predicted_amplitude_f_m_m'] = pred['amplitude_m'].get(1.0, math.nan)
         src = 'predicted' if fresh else 'kinematic (no fresh prediction)'
         # harmonic shares against the baseline (a harmonic may grow or collapse)
-        base = self.baseline.lookup(speed_rpm)
+        base, _ = self._baseline_for(speed_rpm)
         changes = {}
         if base is not None:
             for key, value in ind.items():
@@ -675,12 +696,9 @@ class MonitoringPipeline:
         members = tuple(k.fault_hz)
         values = {f'{m}_share': ind[f'sideband_{m}'] for m in members}
         values.update(warn_db=c.sideband_warn_db, error_db=c.sideband_error_db)
-        base = self.baseline.lookup(speed_rpm)
+        base, why = self._baseline_for(speed_rpm)
         if base is None:
-            n = self.baseline.progress(speed_rpm)
-            msg = (f'learning baseline at {speed_rpm:.0f} rpm ({n}/{c.baseline_windows} windows)'
-                   if not self.baseline.frozen else f'no baseline for {speed_rpm:.0f} rpm in the baseline file')
-            return self._status('sideband fault', Level.OK, msg, values)
+            return self._status('sideband fault', Level.OK, why, values)
         lines, member = self._sideband_lines(k, scale, resolution)
         now = np.array([ind[f'sideband_line{i}'] for i in range(lines.size)])
         ref = np.array([base.get(f'sideband_line{i}', math.nan) for i in range(lines.size)])
@@ -722,10 +740,10 @@ class MonitoringPipeline:
 
     def _level_check(self, rms_value: float, speed_rpm: float) -> CheckStatus:
         c = self.config
-        base = self.baseline.lookup(speed_rpm)
+        base, why = self._baseline_for(speed_rpm)
         values = {'rms': rms_value, 'warn_db': c.level_warn_db, 'error_db': c.level_error_db}
         if base is None:
-            return self._status('vibration level', Level.OK, f'RMS {rms_value:.4g}; baseline not learned yet', values)
+            return self._status('vibration level', Level.OK, f'RMS {rms_value:.4g}; {why}', values)
         rise = _db((rms_value / base['rms']) ** 2) if base['rms'] > 0 else math.inf
         values.update(baseline_rms=base['rms'], rise_db=rise)
         level = Level.OK if rise < c.level_warn_db else (Level.WARN if rise < c.level_error_db else Level.ERROR)

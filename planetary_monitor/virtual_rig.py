@@ -34,7 +34,7 @@ import numpy as np
 from .gearset import GearSet, load_gearset
 from .model import build_model
 from .rig_parts import FaultEvent, HousingPath, SpeedProfile, parse_faults
-from .solvers import SimState, simulate
+from .solvers import SimState, simulate, warm_up
 from .sources import SourceChunk, SourceError, parse_channels
 from .wire_format import rpm_to_rad_s
 
@@ -71,6 +71,7 @@ class VirtualRig:
         self.noise_m_s2 = float(noise_m_s2)
         self.sensor_angle_rad = math.radians(sensor_angle_deg)
         self.steps_per_period = steps_per_period
+        warm_up()   # compile the kernels before samples are due (compiling holds the GIL)
         self._rng = np.random.default_rng(seed)
         self._path = HousingPath(self.sample_rate_hz, self.channels)
         self._models: dict[tuple, object] = {}

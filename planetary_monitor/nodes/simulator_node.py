@@ -130,7 +130,11 @@ class SimulatorNode(Node):
         if model is None and compute is None:
             try:
                 from planetary_monitor.model import NonlinearModel  # noqa: PLC0415 - lazy
+                from planetary_monitor.solvers import warm_up  # noqa: PLC0415 - lazy
                 model = NonlinearModel.from_gearset(self.gearset)
+                # Compile (or load) the numba kernels now: compiling holds the GIL for seconds
+                # and would stall every node of the process if it happened on first use.
+                warm_up()
             except ImportError as exc:
                 raise StartupError(f'the nonlinear model is not available: {exc}',
                                    self.get_logger().name) from None
