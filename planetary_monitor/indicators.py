@@ -182,17 +182,28 @@ def _window_for(window: str, nperseg: int) -> np.ndarray | None:
 _KERNEL_OVERSAMPLE = 64
 
 
+#: Window length used to tabulate the kernel. In units of bins the kernel of an N-point
+#: window converges as N grows (the difference is O(1/N^2)); tabulating at most this many
+#: points keeps the FFT small and its length a power of two whatever nperseg is.
+_KERNEL_MAX_POINTS = 2048
+
+
 @lru_cache(maxsize=16)
 def _kernel_table(window: str, nperseg: int) -> interpolate.CubicSpline | None:
-    """``W(d)`` tabulated once per window: the zero-padded FFT of the window
-    (``_KERNEL_OVERSAMPLE`` points per bin, ``|d| <= 2`` bins), cubic-spline
-    interpolated. Costs one FFT per window shape instead of O(N) per call."""
-    w = _window_for(window, nperseg)
+    """``W(d)`` tabulated once per window shape: the zero-padded FFT of the window
+    (``_KERNEL_OVERSAMPLE`` points per bin, ``|d| <= 2`` bins), cubic-spline interpolated."""
+    n = nperseg if nperseg <= _KERNEL_MAX_POINTS else _KERNEL_MAX_POINTS
+    w = _window_for(window, n)
     if w is None:
         return None
     n_points = 2 * _KERNEL_OVERSAMPLE + 2
-    values = np.abs(np.fft.rfft(w, _KERNEL_OVERSAMPLE * nperseg)[:n_points]) / np.sum(w)
+    values = np.abs(np.fft.rfft(w, _KERNEL_OVERSAMPLE * n)[:n_points]) / np.sum(w)
     return interpolate.CubicSpline(np.arange(n_points) / _KERNEL_OVERSAMPLE, values)
+
+
+def _kernel_key(nperseg: int) -> int:
+    """Cache key of the table for an nperseg (all long windows share one table)."""
+    return nperseg if nperseg <= _KERNEL_MAX_POINTS else _KERNEL_MAX_POINTS
 
 
 def _kernel(table: interpolate.CubicSpline, d: np.ndarray) -> np.ndarray:
@@ -242,7 +253,7 @@ def _interpolate(spectrum: Spectrum, k: int) -> tuple[float, float]:
     n = mag.shape[0]
     w = None
     if spectrum.nperseg and spectrum.nfft and spectrum.window != "custom":
-        w = _kernel_table(spectrum.window, int(spectrum.nperseg))
+        w = _kernel_table(spectrum.window, _kernel_key(int(spectrum.nperseg)))
     if w is None or k <= 0 or k >= n - 1 or mag[k] <= 0:
         p, a = _log_parabolic(mag, k)
     else:

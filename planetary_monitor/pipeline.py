@@ -485,8 +485,9 @@ class MonitoringPipeline:
         nperseg = max(16, int(2 * x.size / (c.averages + 1)))
         if variation > c.order_tracking_threshold:
             axis = 'order'
+            revolutions = float(np.sum(v_grid)) / TWO_PI / fs       # input-shaft turns in the window
             spec = order_spectrum(xf, fs, v_grid / TWO_PI, window=c.window_function, overlap=0.5,
-                                  revs_per_segment=nperseg / fs * speed_rpm / 60.0)
+                                  revs_per_segment=revolutions * nperseg / x.size)
             scale = 1.0 / k.input_hz
         else:
             spec = amplitude_spectrum(xf, fs, window=c.window_function, nperseg=nperseg, overlap=0.5)

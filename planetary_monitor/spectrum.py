@@ -566,7 +566,9 @@ def order_spectrum(
     t_k = np.interp(theta_k, theta_rev, t)
     resampled = CubicSpline(t, sig, axis=-1)(t_k)
 
-    nperseg = None if revs_per_segment is None else int(round(revs_per_segment * spr))
+    # A segment can be at most the resampled record (rounding of the revolutions can ask for
+    # one sample more).
+    nperseg = None if revs_per_segment is None else min(int(round(revs_per_segment * spr)), n_theta)
     ref = min_speed if np.ndim(speed_hz) == 0 else None
     spec = _welch(resampled, float(spr), kind, window, nperseg, overlap, average,
                   None, detrend, "order", reference_hz=ref)
