@@ -20,7 +20,10 @@ new :class:`PipelineConfig` is validated first and a bad value is refused with t
 from __future__ import annotations
 
 import dataclasses
+import queue
 import sys
+import threading
+import time
 from typing import Any
 
 from rclpy.node import Node
@@ -158,6 +161,15 @@ class SpectralComparisonNode(Node):
                 raise StartupError(f"invalid parameter 'baseline_file': {exc}",
                                    self.get_logger().name) from None
         self.pipeline = MonitoringPipeline(gearset, config, baseline)
+        # The pipeline runs on a worker thread of its own, fed in arrival order: the
+        # subscription callbacks only decode and enqueue, so they never hold the executor
+        # (a long callback makes rclpy's MultiThreadedExecutor spin on the still-ready
+        # entities of its busy callback group, which starves the other nodes of the
+        # process). The lock guards the pipeline between the worker and the timer.
+        self._lock = threading.Lock()
+        self._inbox: queue.Queue = queue.Queue()
+        self._worker = threading.Thread(target=self._work, name='spectral_comparison.pipeline', daemon=True)
+        self._worker.start()
         self._joint = p['input_joint']
         self._levels: dict[str, Level] = {}
         self.rejected = 0
@@ -193,7 +205,8 @@ class SpectralComparisonNode(Node):
         if fields:
             # Safe: the pipeline reads self.config at every call; the fields that shape its
             # state (window, baseline bins ...) are read-only.
-            self.pipeline.config = dataclasses.replace(self.pipeline.config, **fields)
+            with self._lock:
+                self.pipeline.config = dataclasses.replace(self.pipeline.config, **fields)
 
     # ------------------------------------------------------------------ inputs
     def _now_s(self) -> float:
@@ -201,7 +214,7 @@ class SpectralComparisonNode(Node):
 
     def _reject(self, topic: str, reason: str) -> None:
         self.rejected += 1
-        self.pipeline.reject(self._now_s(), f'{topic}: {reason}')
+        self._inbox.put((topic, self.pipeline.reject, (self._now_s(), f'{topic}: {reason}'), None))
         self.get_logger().warning(f'rejected a message on {self.resolve_topic_name(topic)}: '
                                   f'{reason}', throttle_duration_sec=5.0)
 
@@ -211,7 +224,7 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(VIBRATION_TOPIC, str(exc))
             return
-        self._guard(VIBRATION_TOPIC, self.pipeline.add_vibration, block, received_s=self._now_s())
+        self._inbox.put((VIBRATION_TOPIC, self.pipeline.add_vibration, (block,), self._now_s()))
 
     def _on_predicted(self, msg) -> None:
         try:
@@ -219,7 +232,7 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(PREDICTED_MESH_TOPIC, str(exc))
             return
-        self._guard(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, block, received_s=self._now_s())
+        self._inbox.put((PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s()))
 
     def _on_speed(self, msg) -> None:
         try:
@@ -227,8 +240,31 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(INPUT_SPEED_TOPIC, str(exc))
             return
-        self._guard(INPUT_SPEED_TOPIC, self.pipeline.add_speed, sample.stamp_s, sample.speed_rad_s,
-                    received_s=self._now_s())
+        self._inbox.put((INPUT_SPEED_TOPIC, self.pipeline.add_speed, (sample.stamp_s, sample.speed_rad_s),
+                         self._now_s()))
+
+    def _work(self) -> None:
+        """The pipeline's thread: messages in arrival order, until None."""
+        while True:
+            item = self._inbox.get()
+            if item is None:
+                return
+            topic, call, args, received_s = item
+            with self._lock:
+                if received_s is None:
+                    self._guard(topic, call, *args)
+                else:
+                    self._guard(topic, call, *args, received_s=received_s)
+            self._inbox.task_done()
+
+    def wait_idle(self, timeout_s: float = 10.0) -> bool:
+        """Wait until every message received so far has been through the pipeline."""
+        deadline = time.monotonic() + timeout_s
+        while self._inbox.unfinished_tasks:
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+        return True
 
     def _guard(self, topic: str, call, *args, **kwargs) -> None:
         """The pipeline must not take the node down: an exception is logged and counted.
@@ -244,7 +280,8 @@ class SpectralComparisonNode(Node):
     # ------------------------------------------------------------------ output
     def _on_timer(self) -> None:
         now = self._now_s()
-        statuses = self.pipeline.statuses(now)
+        with self._lock:
+            statuses = self.pipeline.statuses(now)
         self._pub.publish(to_diagnostic_array(now, statuses, self._types))
         self._log_changes(statuses)
 
@@ -266,6 +303,10 @@ class SpectralComparisonNode(Node):
                 log.info(text)
 
     def destroy_node(self) -> None:
+        worker = getattr(self, '_worker', None)
+        if worker is not None and worker.is_alive():
+            self._inbox.put(None)
+            worker.join(timeout=30.0)
         path = getattr(self, 'params', {}).get('baseline_save_file')
         if path and self.pipeline is not None:
             try:
