@@ -1,0 +1,53 @@
+"""``planetary-monitor bifurcation GEARSET [--from A --to B --step S] [--direction up|down|both]``.
+
+Bifurcation diagram: the Poincare points (X once per excitation period, over the kept
+window) of the sun-planet and ring-planet meshes vs input speed, with continuation.
+``--out DIR`` writes ``bifurcation.csv`` (one row per Poincare point), ``bifurcation.json``
+(period and number of distinct Poincare points per speed) and ``bifurcation.png``.
+"""
+from __future__ import annotations
+
+import time
+
+from .sweep import add_model_arguments, add_speed_arguments, finish, model_from_args, out_dir, progress_bar, speeds_from_args
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser('bifurcation', help='Poincare points vs speed',
+                       description='Bifurcation diagram of the nonlinear model: Poincare points of the relative '
+                                   'mesh deflections vs input speed. --out writes bifurcation.csv, '
+                                   'bifurcation.json and bifurcation.png.')
+    add_model_arguments(p, transient=150, kept=64)
+    add_speed_arguments(p, direction='up')
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..analyses import BIFURCATION_HEADER, MESHES, bifurcation, plot_bifurcation, write_csv
+    from ..figures import save_figure
+    speeds = speeds_from_args(args)
+    model = model_from_args(args)
+    out = out_dir(args)
+    n = len(speeds) * (2 if args.direction == 'both' else 1)
+    t0 = time.perf_counter()
+    with progress_bar(args, n, 'bifurcation') as bar:
+        result = bifurcation(model, speeds, args.direction, args.transient_periods, args.kept_periods,
+                             args.planet - 1, progress=bar.update)
+    doc = result.to_dict()
+    doc['speeds_rpm'] = [float(s) for s in speeds]
+    doc['elapsed_s'] = time.perf_counter() - t0
+    files = {}
+    if out is not None:
+        files['csv'] = write_csv(out / 'bifurcation.csv', BIFURCATION_HEADER, result.rows())
+        files['png'] = save_figure(plot_bifurcation(result), out / 'bifurcation.png')
+        files['json'] = out / 'bifurcation.json'
+
+    def text():
+        yield (f"{doc['gearset']} ({doc['convention']} convention): {len(speeds)} speeds "
+               f"{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, {doc['elapsed_s']:.1f} s")
+        yield f"  {'rpm':>8s} {'dir':<4s} {'period':>6s}  " + '  '.join(f'{m + " distinct":>20s}' for m in MESHES)
+        for p in doc['points']:
+            per = '-' if p['period'] is None else str(p['period'])
+            yield f"  {p['speed_rpm']:8.1f} {p['direction']:<4s} {per:>6s}  " + '  '.join(
+                f"{p['meshes'][m]['distinct_poincare_points']:20d}" for m in MESHES)
+    return finish(args, doc, files, text)
