@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import sys
+import threading
 from typing import Any
 
 from rclpy.node import Node
@@ -138,7 +139,15 @@ class SensorNode(Node):
         self._pub_speed = self.create_publisher(self._types.JointState, INPUT_SPEED_TOPIC,
                                                 SPEED_QOS)
         self._last_speed = math.nan
-        self._timer = self.create_timer(1.0 / p['block_rate_hz'], self._on_timer)
+        # The source is read and the blocks published by a thread of the node's own, paced at
+        # block_rate_hz (the streamer decides what is due by the node clock). Reading a source
+        # (the virtual rig integrates the model) takes tens of ms; in an executor callback that
+        # makes rclpy's MultiThreadedExecutor spin on the still-ready timer of the busy
+        # callback group, starving the other nodes of the `monitor` process.
+        self._stop = threading.Event()
+        self._period_s = 1.0 / p['block_rate_hz']
+        self._producer = threading.Thread(target=self._produce, name='sensor_node.source', daemon=True)
+        self._producer.start()
         if p['speed_rate_hz'] > 0:
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
         _params.ParameterHandler(self, PARAMS)
@@ -201,6 +210,10 @@ class SensorNode(Node):
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _produce(self) -> None:
+        while not self._stop.wait(self._period_s):
+            self._on_timer()
+
     def _on_timer(self) -> None:
         now = self._now_s()
         if now <= 0.0:          # use_sim_time before the first /clock message
@@ -225,7 +238,7 @@ class SensorNode(Node):
         if self.streamer.exhausted:
             self.get_logger().info(f'end of the recording after {self.streamer.sequence} '
                                    f'blocks; publishing stopped')
-            self._timer.cancel()
+            self._stop.set()
 
     def _on_speed_timer(self) -> None:
         if math.isfinite(self._last_speed):
@@ -240,6 +253,11 @@ class SensorNode(Node):
         self._pub_speed.publish(msg)
 
     def destroy_node(self) -> None:
+        stop = getattr(self, '_stop', None)
+        if stop is not None:
+            stop.set()
+            if self._producer is not threading.current_thread():
+                self._producer.join(timeout=5.0)
         try:
             if self.source is not None:
                 self.source.close()
