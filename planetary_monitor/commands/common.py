@@ -9,7 +9,8 @@ from typing import Any
 
 from ..gearset import GearSet, GearSetError, load_gearset
 
-__all__ = ['UserError', 'add_gearset_arguments', 'gearset_from_args', 'print_json', 'positive_float']
+__all__ = ['UserError', 'add_gearset_arguments', 'gearset_from_args', 'print_json', 'positive_float',
+           'non_negative_float', 'positive_int', 'non_negative_int']
 
 
 class UserError(Exception):
@@ -64,21 +65,23 @@ def print_json(document: Any) -> None:
     sys.stdout.write('\n')
 
 
-def positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
-    if not math.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f'must be a positive number, got {text!r}')
-    return v
+def _number_parser(kind: type, accept, rule: str):
+    """An argparse type: ``kind`` (float or int) that satisfies ``accept``, else an error
+    naming ``rule``."""
+    noun = 'a number' if kind is float else 'an integer'
+
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'expected {noun}, got {text!r}') from None
+        if (kind is float and not math.isfinite(v)) or not accept(v):
+            raise argparse.ArgumentTypeError(f'must be {rule}, got {text!r}')
+        return v
+    return parse
 
 
-def non_negative_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f'must be a number >= 0, got {text!r}')
-    return v
+positive_float = _number_parser(float, lambda v: v > 0, 'a positive number')
+non_negative_float = _number_parser(float, lambda v: v >= 0, 'a number >= 0')
+positive_int = _number_parser(int, lambda v: v >= 1, 'an integer >= 1')
+non_negative_int = _number_parser(int, lambda v: v >= 0, 'an integer >= 0')

@@ -12,7 +12,8 @@ from __future__ import annotations
 import time
 
 from .common import positive_float
-from .sweep import add_model_arguments, finish, model_from_args, out_dir, positive_int
+from .common import positive_int
+from .sweep import add_model_arguments, finish, model_from_args, out_dir
 
 
 def add_parser(sub) -> None:

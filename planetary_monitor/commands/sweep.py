@@ -15,34 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-from .common import UserError, add_gearset_arguments, gearset_from_args, positive_float, print_json
+from .common import (UserError, add_gearset_arguments, gearset_from_args, non_negative_int, positive_float,
+                     positive_int, print_json)
 
 DEFAULT_FROM, DEFAULT_TO, DEFAULT_STEP = 500.0, 12000.0, 100.0
 
 
 # --------------------------------------------------------------------------- shared helpers
-def positive_int(text: str) -> int:
-    import argparse
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected an integer, got {text!r}') from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f'must be an integer >= 1, got {text!r}')
-    return v
-
-
-def non_negative_int(text: str) -> int:
-    import argparse
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected an integer, got {text!r}') from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f'must be an integer >= 0, got {text!r}')
-    return v
-
-
 def add_model_arguments(p, transient: int = 150, kept: int = 50) -> None:
     """GEARSET, --set, --convention, --planet, --transient-periods, --kept-periods, --json,
     --out, --progress."""
