@@ -129,6 +129,40 @@ def _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+def _track(kk, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v):
+    """Per-step bookkeeping of the kernels at tracked step kk: running extrema of the
+    tracked deflections (refined by the parabola through the last three samples) and a
+    Poincare sample every n_per steps; returns the next Poincare index."""
+    nd = q.shape[0]
+    for i in range(track.shape[0]):
+        x = x1[track[i]]
+        if kk >= 2:
+            y0 = xm2[i]
+            y1 = xm1[i]
+            den = y0 - 2.0 * y1 + x
+            if y1 >= y0 and y1 >= x:
+                ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den < 0.0 else 0.0)
+                if ext > xmax[i]:
+                    xmax[i] = ext
+            if y1 <= y0 and y1 <= x:
+                ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den > 0.0 else 0.0)
+                if ext < xmin[i]:
+                    xmin[i] = ext
+        if x > xmax[i]:
+            xmax[i] = x
+        if x < xmin[i]:
+            xmin[i] = x
+        xm2[i] = xm1[i]
+        xm1[i] = x
+    if kk % n_per == 0 and ip < poinc.shape[0]:
+        for i in range(nd):
+            poinc[ip, i] = q[i]
+            poinc[ip, nd + i] = v[i]
+        ip += 1
+    return ip
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
 def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin, poinc, samples,
              gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh,
              fsp, fsev, fper, fcen, fwid):
@@ -178,32 +212,7 @@ def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin
     for k in range(n_steps + 1):
         # --- bookkeeping at the state of step k (a1, x1 are q'' and x there)
         if k >= k_track:
-            kk = k - k_track
-            for i in range(nt):
-                x = x1[track[i]]
-                if kk >= 2:
-                    y0 = xm2[i]
-                    y1 = xm1[i]
-                    den = y0 - 2.0 * y1 + x
-                    if y1 >= y0 and y1 >= x:
-                        ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den < 0.0 else 0.0)
-                        if ext > xmax[i]:
-                            xmax[i] = ext
-                    if y1 <= y0 and y1 <= x:
-                        ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den > 0.0 else 0.0)
-                        if ext < xmin[i]:
-                            xmin[i] = ext
-                if x > xmax[i]:
-                    xmax[i] = x
-                if x < xmin[i]:
-                    xmin[i] = x
-                xm2[i] = xm1[i]
-                xm1[i] = x
-            if kk % n_per == 0 and ip < poinc.shape[0]:
-                for i in range(nd):
-                    poinc[ip, i] = q[i]
-                    poinc[ip, nd + i] = v[i]
-                ip += 1
+            ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
             while it < n_tau and tau[it] <= k + 1e-9:
                 for i in range(nd):
@@ -445,32 +454,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
     _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
         if k >= k_track:
-            kk = k - k_track
-            for i in range(nt):
-                x = x1[track[i]]
-                if kk >= 2:
-                    y0 = xm2[i]
-                    y1 = xm1[i]
-                    den = y0 - 2.0 * y1 + x
-                    if y1 >= y0 and y1 >= x:
-                        ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den < 0.0 else 0.0)
-                        if ext > xmax[i]:
-                            xmax[i] = ext
-                    if y1 <= y0 and y1 <= x:
-                        ext = y1 + (0.125 * (y0 - x) * (y0 - x) / den if den > 0.0 else 0.0)
-                        if ext < xmin[i]:
-                            xmin[i] = ext
-                if x > xmax[i]:
-                    xmax[i] = x
-                if x < xmin[i]:
-                    xmin[i] = x
-                xm2[i] = xm1[i]
-                xm1[i] = x
-            if kk % n_per == 0 and ip < poinc.shape[0]:
-                for i in range(nd):
-                    poinc[ip, i] = q[i]
-                    poinc[ip, nd + i] = v[i]
-                ip += 1
+            ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
             while it_s < n_tau and tau[it_s] <= k + 1e-9:
                 for i in range(nd):
