@@ -7,9 +7,8 @@ window) of the sun-planet and ring-planet meshes vs input speed, with continuati
 """
 from __future__ import annotations
 
-import time
 
-from .sweep import add_model_arguments, add_speed_arguments, finish, model_from_args, out_dir, progress_bar, speeds_from_args
+from .sweep import add_model_arguments, add_speed_arguments, finish, run_over_speeds
 
 
 def add_parser(sub) -> None:
@@ -25,17 +24,10 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..analyses import BIFURCATION_HEADER, MESHES, bifurcation, plot_bifurcation, write_csv
     from ..figures import save_figure
-    speeds = speeds_from_args(args)
-    model = model_from_args(args)
-    out = out_dir(args)
-    n = len(speeds) * (2 if args.direction == 'both' else 1)
-    t0 = time.perf_counter()
-    with progress_bar(args, n, 'bifurcation') as bar:
-        result = bifurcation(model, speeds, args.direction, args.transient_periods, args.kept_periods,
-                             args.planet - 1, progress=bar.update)
+    speeds, model, out, result, elapsed = run_over_speeds(args, 'bifurcation', bifurcation)
     doc = result.to_dict()
     doc['speeds_rpm'] = [float(s) for s in speeds]
-    doc['elapsed_s'] = time.perf_counter() - t0
+    doc['elapsed_s'] = elapsed
     files = {}
     if out is not None:
         files['csv'] = write_csv(out / 'bifurcation.csv', BIFURCATION_HEADER, result.rows())

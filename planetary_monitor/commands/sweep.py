@@ -129,19 +129,27 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
-    from ..analyses import SWEEP_HEADER, plot_sweep, run_sweep, sweep_document, sweep_rows, write_csv
-    from ..figures import save_figure
+def run_over_speeds(args, label: str, compute):
+    """The common part of the speed-range commands: speeds, model and output folder from
+    the arguments, then ``compute(model, speeds, direction, transient, kept, planet0,
+    progress=...)`` under a progress bar. Returns (speeds, model, out, result, elapsed_s)."""
     speeds = speeds_from_args(args)
     model = model_from_args(args)
     out = out_dir(args)
     n = len(speeds) * (2 if args.direction == 'both' else 1)
     t0 = time.perf_counter()
-    with progress_bar(args, n, 'sweep') as bar:
-        result = run_sweep(model, speeds, args.direction, args.transient_periods, args.kept_periods,
-                           args.planet - 1, progress=bar.update)
+    with progress_bar(args, n, label) as bar:
+        result = compute(model, speeds, args.direction, args.transient_periods, args.kept_periods,
+                         args.planet - 1, progress=bar.update)
+    return speeds, model, out, result, time.perf_counter() - t0
+
+
+def run(args) -> int:
+    from ..analyses import SWEEP_HEADER, plot_sweep, run_sweep, sweep_document, sweep_rows, write_csv
+    from ..figures import save_figure
+    speeds, model, out, result, elapsed = run_over_speeds(args, 'sweep', run_sweep)
     doc = sweep_document(result, model, speeds)
-    doc['elapsed_s'] = time.perf_counter() - t0
+    doc['elapsed_s'] = elapsed
     files = {}
     if out is not None:
         files['csv'] = write_csv(out / 'sweep.csv', SWEEP_HEADER, sweep_rows(result))
