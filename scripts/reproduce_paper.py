@@ -4,6 +4,7 @@ planetary_monitor model and write the report ``paper_reproduction.md`` with its 
 
     python scripts/reproduce_paper.py --out docs            # the full run (minutes)
     python scripts/reproduce_paper.py --out /tmp/r --quick  # smoke test (coarse, seconds)
+    python scripts/reproduce_paper.py --out docs --render-only  # rewrite the text from the saved numbers
 
 Writes ``OUT/paper_reproduction.md``, ``OUT/figures/*.png`` and
 ``OUT/figures/reproduction_summary.json`` (every number the verdict table uses). Both
@@ -112,14 +113,26 @@ class Progress:
 
 
 # --------------------------------------------------------------------------- runs
-def modal_table(model) -> list[dict]:
-    """Undamped natural frequencies with the damping ratio of the linearised system (all
-    springs engaged, mean stiffness), lowest first."""
+def _eigenvalues(model) -> np.ndarray:
+    """Eigenvalues [1/s] of the linearised first-order system (all springs engaged, mean
+    stiffness): x' = A x with A = [[0, I], [-M^-1 K, -M^-1 C]]."""
     M, K, C = model.system.linear_matrices('all', 'mean')
     n = len(M)
     mi = 1.0 / np.diag(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-K * mi[:, None], -C * mi[:, None]]])
-    lam = np.linalg.eigvals(A)
+    return np.linalg.eigvals(A)
+
+
+def n_real_eigenvalues(model) -> int:
+    """How many eigenvalues of the linearised system are real (overdamped motions)."""
+    lam = _eigenvalues(model)
+    return int(np.sum(np.abs(lam.imag) <= 1e-6 * np.abs(lam).max()))
+
+
+def modal_table(model) -> list[dict]:
+    """Undamped natural frequencies with the damping ratio of the linearised system (all
+    springs engaged, mean stiffness), lowest first; overdamped (real) eigenvalues are left out."""
+    lam = _eigenvalues(model)
     cx = lam[lam.imag > 1e-6 * np.abs(lam).max()]
     w = np.abs(cx)
     out, seen = [], []
@@ -133,10 +146,54 @@ def modal_table(model) -> list[dict]:
     return out
 
 
+def _mass_ranges(model) -> dict:
+    """[min, max] of the translational masses and of the rotational equivalent masses
+    I / r^2 (the u coordinates) [kg]."""
+    names, mass = model.structure.dof_names, model.system.mass
+    rot = [float(m) for n, m in zip(names, mass) if n.endswith('.u')]
+    tr = [float(m) for n, m in zip(names, mass) if not n.endswith('.u')]
+    return {'rotational': [min(rot), max(rot)], 'translational': [min(tr), max(tr)]}
+
+
+ANCHOR_PROBE_FACTOR = 4.0
+
+
+def anchor_probe(gs, conv: str) -> dict:
+    """The lowest mode with the gear-set file's carrier torsional anchor and with a 4x stiffer
+    one. A mode of the rigid train turning on the anchor scales as sqrt(k_anchor), i.e. x2."""
+    k = float(gs.supports.carrier.torsional_stiffness_n_per_m)
+    base = modal_table(build_model(gs, convention=conv))[0]
+    stiff = modal_table(build_model(gs.with_overrides(
+        [f'supports.carrier.torsional_stiffness_n_per_m={ANCHOR_PROBE_FACTOR * k!r}']), convention=conv))[0]
+    return {'stiffness_n_per_m': k, 'damping_n_s_per_m': float(gs.supports.carrier.torsional_damping_n_s_per_m),
+            'lowest_mode_hz': base['frequency_hz'], 'lowest_mode_hz_stiffer_anchor': stiff['frequency_hz'],
+            'ratio': stiff['frequency_hz'] / base['frequency_hz']}
+
+
+def _is_anchor_mode(r: dict) -> bool:
+    """Is the lowest mode the rigid train on its carrier anchor? (f ~ sqrt(k_anchor))"""
+    return abs(r['anchor']['ratio'] - math.sqrt(ANCHOR_PROBE_FACTOR)) <= 0.15 * math.sqrt(ANCHOR_PROBE_FACTOR)
+
+
+def _anchor_text(r: dict) -> str:
+    """What the lowest mode is, from the probe, or '' when it is not the anchor mode."""
+    if not _is_anchor_mode(r):
+        return ''
+    a, f0 = r['anchor'], r['modes'][0]
+    return (f"the {f0['frequency_hz']:.1f} Hz mode is the whole drive train turning on the carrier's torsional "
+            f"anchor (the gear-set file's output-shaft assumption, {a['stiffness_n_per_m']:.3g} N/m and "
+            f"{a['damping_n_s_per_m']:.3g} N·s/m, not in the paper: ×{a['ratio']:.2f} with a "
+            f"{ANCHOR_PROBE_FACTOR:g}× stiffer anchor; damping ratio {f0['damping_ratio']:.2%})")
+
+
 def run_convention(conv: str, st: Settings, figdir: Path, log: Progress, gearsets: dict) -> dict:
     gs = gearsets[GEARSET]
     model = build_model(gs, convention=conv)
-    res: dict = {'convention': conv, 'model': model_info(model), 'modes': modal_table(model)}
+    res: dict = {'convention': conv, 'model': model_info(model), 'modes': modal_table(model),
+                 'n_real_eigenvalues': n_real_eigenvalues(model), 'anchor': anchor_probe(gs, conv),
+                 'pressure_angles_deg': [float(gs.geometry.sun_pressure_angle_deg),
+                                         float(gs.geometry.ring_pressure_angle_deg)],
+                 'masses_kg': _mass_ranges(model)}
     hz = res['model']['excitation_hz_per_rpm']
     for m in res['modes']:
         m['speed_rpm_f_exc'] = m['frequency_hz'] / hz
@@ -145,9 +202,9 @@ def run_convention(conv: str, st: Settings, figdir: Path, log: Progress, gearset
     resps = [time_response(model, s, st.resp_transient, st.resp_kept) for s in PERIOD_SPEEDS]
     res['periodicity'] = [{'speed_rpm': r.speed_rpm, 'period': r.steady.period,
                            'meshes': r.summary()['meshes'], 'dominant_hz': _dominant_lines(r)} for r in resps]
-    # "not periodic" or period-k > 1 may be a slow transient of the lightly damped lowest mode:
-    # re-run those speeds with a much longer transient (and, if still not periodic, once more
-    # without the planet-bearing clearance, to name the mechanism)
+    # "not periodic" or period-k > 1 may be a slow transient: re-run those speeds with a much
+    # longer transient (and, if it is still not period-1, once more without the planet-bearing
+    # clearance, to name the mechanism)
     long_tr = st.persistence_factor * st.resp_transient
     for p in res['periodicity']:
         if p['period'] is None or p['period'] > 1:
@@ -155,7 +212,7 @@ def run_convention(conv: str, st: Settings, figdir: Path, log: Progress, gearset
             r2 = time_response(model, p['speed_rpm'], long_tr, st.resp_kept)
             p['long_transient'] = {'transient_periods': long_tr, 'period': r2.steady.period,
                                    'dominant_hz': _dominant_lines(r2)}
-            if r2.steady.period is None:
+            if r2.steady.period != 1:
                 m0 = build_model(gs.with_overrides([NO_PLANET_CLEARANCE]), convention=conv)
                 r3 = time_response(m0, p['speed_rpm'], long_tr, st.resp_kept)
                 p['without_planet_clearance'] = {'override': NO_PLANET_CLEARANCE, 'transient_periods': long_tr,
@@ -197,6 +254,15 @@ def run_convention(conv: str, st: Settings, figdir: Path, log: Progress, gearset
     bif = bifurcation(model, st.speeds, 'up', st.sweep_transient, st.bif_kept)
     res['bifurcation'] = _save(plot_bifurcation(bif), figdir / f'bifurcation_{conv}.png')
     res['bifurcation_periods'] = _period_summary_points(bif.points)
+    # the same speeds without the planet-bearing clearance where the response is not period-1:
+    # names the mechanism of the multi-period and non-periodic points
+    odd = [float(p.speed_rpm) for p in bif.points if p.period != 1]
+    if odd:
+        log(f'{conv}: bifurcation at the {len(odd)} non-period-1 speeds with {NO_PLANET_CLEARANCE}')
+        m0 = build_model(gs.with_overrides([NO_PLANET_CLEARANCE]), convention=conv)
+        b0 = bifurcation(m0, odd, 'up', st.sweep_transient, st.bif_kept)
+        res['bifurcation_without_planet_clearance'] = {'override': NO_PLANET_CLEARANCE,
+                                                       'periods': _period_summary_points(b0.points)}
     # context: geometry-consistent inertias (model-notes item 8)
     log(f'{conv}: context sweep of {CONTEXT_GEARSET}')
     cm = build_model(gearsets[CONTEXT_GEARSET], convention=conv)
@@ -332,10 +398,8 @@ def contact_story(r: dict, metrics_by_mesh: dict | None = None) -> str:
     rest = min(mm[m]['min_x_min_in_contact'] for m in MESHES)
     txt = f"{conv}: contact is lost only at " + ', '.join(parts)
     f0 = r['modes'][0]
-    if any(f"{f0['frequency_hz']:.0f} Hz mode" in p for p in parts):
-        txt += (f" — the {f0['frequency_hz']:.1f} Hz mode is the whole drive train turning against the output-shaft "
-                f"torsional anchor that the gear-set file assumes (not in the paper; damping ratio "
-                f"{f0['damping_ratio']:.1%})")
+    if any(f"{f0['frequency_hz']:.0f} Hz mode" in p for p in parts) and _anchor_text(r):
+        txt += ' — ' + _anchor_text(r)
     return txt + f"; everywhere else X_min ≥ {rest:.2f}"
 
 
@@ -374,9 +438,10 @@ def verdict_transition(r: dict) -> tuple[str, str]:
         for k, v in per.items())
     lows = [v['max_rpm'] for v in multi.values()] + ([nonp['max_rpm']] if nonp else [])
     top_is_one = one is not None and (not lows or max(lows) < one['max_rpm'])
-    if multi and top_is_one:
-        v = REPRODUCED
-    elif nonp and top_is_one:
+    n_multi = sum(v['count'] for v in multi.values())
+    if multi and top_is_one and n_multi > (nonp['count'] if nonp else 0):
+        v = REPRODUCED      # mostly multi-period (not chaotic) below the switch to period-1
+    elif (multi or nonp) and top_is_one:
         v = PARTLY
     else:
         v = NOT
@@ -393,12 +458,12 @@ def _jump_text(m: dict) -> str:
 def verdict_jump(r: dict, mesh: str) -> tuple[str, str]:
     m = r['sweep'][mesh]
     claim = JUMP_CLAIMS[mesh]
-    near = [x for x in m['jumps'] if abs(x['speed_rpm'] - claim) <= JUMP_TOL * claim]
+    near = [x for x in _mesh_jumps(m) if abs(x['speed_rpm'] - claim) <= JUMP_TOL * claim]
     near_imp = [x for x in m['impact_regions'] if x['impact'] == 'single_sided'
                 and x['start_rpm'] <= claim * (1 + JUMP_TOL) and x['end_rpm'] >= claim * (1 - JUMP_TOL)]
     if near and near_imp:
         v = REPRODUCED
-    elif m['jumps'] or m['impact_regions']:
+    elif _mesh_jumps(m) or m['impact_regions']:
         v = PARTLY
     else:
         v = NOT
@@ -426,6 +491,17 @@ def verdict_superharmonic(r: dict) -> tuple[str, str]:
     return v, txt
 
 
+def _mesh_jumps(m: dict) -> list[dict]:
+    """The jumps of one mesh that change its contact (into, out of or between contact-loss
+    classes): the paper's kind. A none -> none jump is the end of an up/down bistable range
+    with the teeth in contact throughout, i.e. from another nonlinearity (support clearance)."""
+    return [x for x in m['jumps'] if not (x['from'] == 'none' and x['to'] == 'none')]
+
+
+def _other_jumps(case) -> int:
+    return sum(len(case['metrics'][m]['jumps']) - len(_mesh_jumps(case['metrics'][m])) for m in MESHES)
+
+
 def _union_width(metrics_by_mesh: dict) -> float:
     """Width [rpm] of the speeds with contact loss on either mesh and either branch: the
     merged ranges, each widened by one speed step (a single speed counts one step)."""
@@ -434,8 +510,9 @@ def _union_width(metrics_by_mesh: dict) -> float:
 
 
 def _nonlinear_count(case) -> tuple[int, float]:
-    """(jumps on both meshes and both branches, width of the contact-loss speeds)."""
-    jumps = sum(case['metrics'][m]['n_jumps'] for m in MESHES)
+    """(jumps that change mesh contact, on both meshes and both branches; width of the
+    contact-loss speeds)."""
+    jumps = sum(len(_mesh_jumps(case['metrics'][m])) for m in MESHES)
     return jumps, _union_width(case['metrics'])
 
 
@@ -447,7 +524,9 @@ def _cases_text(study, extra=None) -> str:
     parts = []
     for c in study['cases']:
         j, w = _nonlinear_count(c)
-        s = f"{c['label']}: {j} jumps, contact loss over {w:g} rpm, max X_max−X_min {_pp(c):.2f}"
+        o = _other_jumps(c)
+        s = (f"{c['label']}: {j} impact jump{'' if j == 1 else 's'}" + (f" (+{o} without contact loss)" if o else '')
+             + f", contact loss over {w:g} rpm, max X_max−X_min {_pp(c):.2f}")
         if extra:
             s += extra(c)
         parts.append(s)
@@ -463,7 +542,7 @@ def verdict_trend(study: dict, decreasing_with_index: bool, end_linear: bool = F
     seq = score if decreasing_with_index else score[::-1]
     txt = _cases_text(study)
     if max(score) == 0:
-        return NOT, txt + ' — no jumps or contact loss for any value'
+        return NOT, txt + ' — no impact jump and no contact loss for any value'
     if seq[0] <= seq[-1]:
         return NOT, txt
     mono = all(a >= b for a, b in zip(seq, seq[1:]))
@@ -498,12 +577,21 @@ def _is_linear(case) -> bool:
 def verdict_zero_backlash(study: dict) -> tuple[str, str]:
     zero = study['cases'][-1]
     gaps = max(zero['metrics'][m]['hysteresis_gap'] for m in MESHES)
-    txt = (f"b = 0: {sum(zero['metrics'][m]['n_jumps'] for m in MESHES)} jumps, contact class always 'none', "
-           f"largest up/down difference at periodic points {gaps:.1e}")
+    kinds = sorted({k for m in MESHES for k in zero['metrics'][m]['impact_kinds']})
+    n = sum(zero['metrics'][m]['n_jumps'] for m in MESHES)
+    txt = (f"b = 0: {n} jump{'' if n == 1 else 's'}, contact class "
+           + ("always 'none'" if kinds == ['none'] else '/'.join(kinds)) +
+           f", largest up/down difference at periodic points {gaps:.1e}")
     shift = _backlash_shift(study)
     if shift is not None:
         txt += f"; the b = 10 and 5 µm curves equal the b = 0 curve shifted by b/b_c to within {shift:.1e}"
-    return (REPRODUCED if _is_linear(zero) else NOT), txt
+    if _is_linear(zero):
+        v = REPRODUCED
+    elif not any(_nonlinear_count(zero)):
+        v = PARTLY          # no mesh contact loss, but the support clearances leave jumps/hysteresis
+    else:
+        v = NOT
+    return v, txt
 
 
 def _backlash_shift(study: dict) -> float | None:
@@ -594,34 +682,33 @@ def _quasi_text(r: dict) -> str:
             notes.append(f"At {p['speed_rpm']:g} rpm ({r['convention']}) the first window looks period-{p['period']}, "
                          f"but after {lt['transient_periods']} transient periods it is "
                          + (f"period-{lt['period']}" if lt['period'] else 'not periodic') +
-                         f": a slowly decaying oscillation of the {f0['frequency_hz']:.1f} Hz mode (damping ratio "
-                         f"{f0['damping_ratio']:.2%}) sampled once per excitation period mimics a multi-period response.")
-    quasi = [p for p in r['periodicity'] if _settled_period(p) is None]
-    if not quasi:
+                         ": a slow transient sampled once per excitation period mimics a multi-period response.")
+    odd = [p for p in r['periodicity'] if _settled_period(p) != 1]
+    if not odd:
         return ' '.join(notes)
-    q = quasi[0]
-    f0 = r['modes'][0]
-    lines = [l for l in q['dominant_hz']['sun_planet'] if abs(l['order'] - round(l['order'])) > 0.02]
-    lt = q.get('long_transient', {})
-    at = ', '.join(f"{p['speed_rpm']:g}" for p in quasi)
-    txt = f"At {at} rpm ({r['convention']}) the response is not periodic"
-    if lines:
-        txt += (f": besides the harmonics of f_exc its spectrum has a line at {lines[0]['frequency_hz']:.1f} Hz "
-                f"(lowest mode: {f0['frequency_hz']:.1f} Hz, the drive train turning against the output-shaft "
-                f"anchor assumed in the gear-set file, damping ratio {f0['damping_ratio']:.1%})")
-    if lt:
-        if lt.get('period') is None:
-            txt += (f", and it is still not periodic after {lt['transient_periods']} transient periods "
-                    f"(a sustained response, not a slow transient)")
-        else:
-            txt += f"; after {lt['transient_periods']} transient periods it settles to period-{lt['period']}"
-    wp = q.get('without_planet_clearance')
-    if wp:
-        txt += (f". With {wp['override']} it is " + (f"period-{wp['period']}" if wp['period'] else 'still not periodic')
-                + f" after {wp['transient_periods']} periods" +
-                (": the statically unloaded planet bearings rattle in their clearance (docs/model.md)" if wp['period']
-                 else ''))
-    return ' '.join(notes + [txt + '.'])
+    out = []
+    for q in odd:
+        k = _settled_period(q)
+        lt = q.get('long_transient', {})
+        src = lt if lt else q
+        lines = [l for l in src['dominant_hz']['sun_planet'] if abs(l['order'] - round(l['order'])) > 0.02]
+        txt = f"At {q['speed_rpm']:g} rpm ({r['convention']}) the response is " + (f'period-{k}' if k else 'not periodic')
+        if lt:
+            txt += f" after {lt['transient_periods']} transient periods (a sustained response, not a slow transient)"
+        if lines:
+            txt += ('; its strongest lines off the harmonics of f_exc: ' + ', '.join(
+                f"{l['frequency_hz']:.1f} Hz ({l['order']:.3f} f_exc)" for l in lines[:2]))
+        wp = q.get('without_planet_clearance')
+        if wp:
+            txt += (f". With {wp['override']} it is " + (f"period-{wp['period']}" if wp['period'] else 'not periodic')
+                    + f" after {wp['transient_periods']} periods")
+            if wp['period'] == 1:
+                a_s, a_r = r['pressure_angles_deg']
+                txt += (": the mechanism is the planet bearings rattling in their clearance"
+                        + (f" (their radial load is statically zero: with α_s = α_r = {a_s:g}° the radial components of "
+                           f"the sun and ring mesh forces cancel; docs/model.md)" if a_s == a_r else ''))
+        out.append(txt + '.')
+    return ' '.join(notes + out)
 
 
 def summary_text(results: dict, verdicts: dict) -> str:
@@ -641,21 +728,30 @@ def summary_text(results: dict, verdicts: dict) -> str:
     if where:
         f0 = results['physical']['modes'][0]
         txt = f"With the paper's parameters the meshes lose contact only " + ' and '.join(where)
-        if any(f"{f0['frequency_hz']:.0f} Hz mode" in w for w in where):
-            txt += (f"; the {f0['frequency_hz']:.1f} Hz mode is the drive train turning against the output-shaft "
-                    f"torsional anchor that the gear-set file assumes (the paper gives none), damped at "
-                    f"{f0['damping_ratio']:.2%}")
+        if any(f"{f0['frequency_hz']:.0f} Hz mode" in w for w in where) and _anchor_text(results['physical']):
+            txt += '; ' + _anchor_text(results['physical'])
         txt += ('. Every jump and impact of the model, and the nonlinear part of every trend of Figs. 6–9 it shows, '
                 'comes from ' + ('that resonance' if len(where) == 1 or all(
                     f"{f0['frequency_hz']:.0f} Hz mode" in w for w in where) else 'these resonances') +
                 ', not from the paper\'s 7100/9100 rpm.')
         parts.append(txt)
     else:
-        parts.append("With the paper's parameters the meshes never lose contact, so there are no jumps or impacts.")
+        jumps = {c: sorted({x for m in MESHES for x in results[c]['sweep'][m]['jump_speeds_rpm']}) for c in CONVENTIONS}
+        txt = "With the paper's parameters the meshes never lose contact in either convention, so there are no impacts"
+        if any(jumps.values()):
+            txt += ('; the only jumps of the Fig. 5 sweeps (' + '; '.join(
+                f"{c}: {', '.join(f'{x:g}' for x in v)} rpm" for c, v in jumps.items() if v) +
+                ') are up/down branch changes without contact loss')
+        else:
+            txt += ' and no jumps'
+        parts.append(txt + '.')
     multi = {c: sorted(k for k in results[c]['bifurcation_periods'] if k not in ('1', 'none')) for c in CONVENTIONS}
     if any(multi.values()):
         parts.append('Period-k (k ≥ 2) responses appear in the bifurcation runs: ' + '; '.join(
-            f"{c}: period-{', '.join(v)} at {', '.join(_rng(results[c]['bifurcation_periods'][k]['min_rpm'], results[c]['bifurcation_periods'][k]['max_rpm']) for k in v)} rpm"
+            f"{c}: " + ', '.join(
+                f"period-{k} at {_n_speeds(results[c]['bifurcation_periods'][k]['count'])} "
+                f"({_rng(results[c]['bifurcation_periods'][k]['min_rpm'], results[c]['bifurcation_periods'][k]['max_rpm'])} rpm)"
+                for k in v)
             for c, v in multi.items() if v) + '.')
     else:
         parts.append('No period-k (k ≥ 2) response appears anywhere in the bifurcation runs.')
@@ -676,23 +772,127 @@ def _study_story(r: dict, key: str) -> str:
     cs = st['cases']
     counts = [_nonlinear_count(c) for c in cs]
     conv = r['convention']
+    others = [_other_jumps(c) for c in cs]
+    other_txt = ''
+    if any(others):
+        quiet = [o for (j, w), o in zip(counts, others) if o and not (j or w)]
+        other_txt = ('; ' + ' / '.join(str(o) for o in others) + ' further jumps are ends of up/down bistable ranges '
+                     'with the teeth in contact' + (': where contact is never lost the mesh backlash is never entered, '
+                                                   'so they come from the support clearances' if quiet else ''))
     if not any(j or w for j, w in counts):
-        return f"{conv}: no contact loss for any value (peak X_max−X_min " + \
-            ' / '.join(f'{_pp(c):.2f}' for c in cs) + ')'
+        return (f"{conv}: no contact loss for any value (peak X_max−X_min " +
+                ' / '.join(f'{_pp(c):.2f}' for c in cs) + ')' + other_txt)
     regs = sorted({rg for c in cs for rg in _regions(c['metrics'])})
     where = ', '.join(_rng(a, e) for a, e, _ in regs)
     why = {explain_speed(r, 0.5 * (a + e)) for a, e, _ in regs} - {''}
-    txt = (f"{conv}: jumps " + ' / '.join(str(j) for j, _ in counts) + ', contact loss over '
+    txt = (f"{conv}: impact jumps " + ' / '.join(str(j) for j, _ in counts) + ', contact loss over '
            + ' / '.join(f'{w:g}' for _, w in counts) + ' rpm, peak X_max−X_min ' + ' / '.join(f'{_pp(c):.2f}' for c in cs)
            + ' (cases in order)')
     if regs:
         txt += f"; the contact loss is at {where} rpm" + (f" ({'; '.join(sorted(why))})" if why else '')
-    else:
-        txt += '; the jumps are up/down branch changes (end of a bistable range) without contact loss'
     modes = [c.get('lowest_mode') for c in cs]
-    if all(modes):
+    f0 = r['modes'][0]['frequency_hz']
+    if all(modes) and any(f"{f0:.0f} Hz mode" in w for w in why):
         txt += ('; damping ratio of the lowest mode ' + ' / '.join(f"{m['damping_ratio']:.2%}" for m in modes))
-    return txt
+    return txt + other_txt
+
+
+def _n_speeds(n: int) -> str:
+    return f"{n} speed" + ('' if n == 1 else 's')
+
+
+def _transition_text(results: dict) -> str:
+    """What the non-period-1 points of the bifurcation runs are, from the re-run without the
+    planet-bearing clearance."""
+    out = []
+    for c in CONVENTIONS:
+        r = results[c]
+        per = r['bifurcation_periods']
+        odd = {k: v for k, v in per.items() if k != '1'}
+        if not odd:
+            out.append(f"{c}: period-1 at every speed")
+            continue
+        txt = f"{c}: " + '; '.join(f"{'not periodic' if k == 'none' else 'period-' + k} at {_n_speeds(v['count'])} "
+                                   f"({_rng(v['min_rpm'], v['max_rpm'])} rpm)" for k, v in odd.items())
+        w = r.get('bifurcation_without_planet_clearance')
+        if w:
+            wp = w['periods']
+            n = sum(v['count'] for v in wp.values())
+            n1 = wp.get('1', {}).get('count', 0)
+            txt += f"; with {w['override']} at the same speeds {n1} of {n} are period-1"
+            rest = {k: v for k, v in wp.items() if k != '1'}
+            if rest:
+                txt += ' (' + '; '.join(f"{'not periodic' if k == 'none' else 'period-' + k}: {v['count']} "
+                                        f"({_rng(v['min_rpm'], v['max_rpm'])} rpm)" for k, v in rest.items()) + ')'
+            if n1 >= 0.8 * n:
+                txt += (', so the multi-period and non-periodic responses come from the planet bearings rattling in '
+                        'their clearance')
+        regs = _regions(r['sweep'])
+        txt += ('; the Fig. 5 sweep loses mesh contact at ' + ', '.join(_rng(a, e) for a, e, _ in regs) + ' rpm'
+                if regs else '; the meshes never lose contact, so the mesh backlash the paper credits plays no part')
+        out.append(txt)
+    return '. '.join(x[0].upper() + x[1:] for x in out) + '.'
+
+
+def _fig7_anchor_text(results: dict) -> str:
+    """Where Fig. 7's contact loss is at the anchor mode: how little the mesh damping ratio damps it."""
+    out = []
+    for c in CONVENTIONS:
+        r = results[c]
+        cs = r['studies']['fig7']['cases']
+        f0 = r['modes'][0]['frequency_hz']
+        regs = sorted({rg for x in cs for rg in _regions(x['metrics'])})
+        at_f0 = any(f"{f0:.0f} Hz mode" in explain_speed(r, 0.5 * (a + e)) for a, e, _ in regs)
+        if at_f0 and _is_anchor_mode(r) and all(x.get('lowest_mode') for x in cs):
+            z = [x['lowest_mode']['damping_ratio'] for x in cs]
+            out.append(f"{c}: the contact loss is at the {f0:.1f} Hz anchor mode, whose damping ratio only goes "
+                       f"{z[0]:.2%} → {z[-1]:.2%} over the cases: the anchor, not the mesh, damps it")
+    return (' ' + '. '.join(x[0].upper() + x[1:] for x in out) + '.') if out else ''
+
+
+def _periods_text(results: dict, lossy: list[str], quasi: str) -> str:
+    """Figs. 3-4: per convention, period-1 everywhere (and why that is expected) or what the
+    other responses are (``quasi``)."""
+    out = []
+    for c in CONVENTIONS:
+        if all(_settled_period(p) == 1 for p in results[c]['periodicity']):
+            t = f"{c}: period-1 at all {len(results[c]['periodicity'])} speeds"
+            if c not in lossy:
+                t += (" and no contact loss in the sweep: without contact loss, a clearance rattle or a parametric "
+                      "instability a gear response has no sub-harmonics of the mesh excitation")
+            out.append(t[0].upper() + t[1:] + '.')
+    return ' '.join(out + ([quasi] if quasi else []))
+
+
+def _zero_backlash_text(results: dict) -> str:
+    """Fig. 9 with b = 0, per convention, from the study's numbers: linear, or which
+    jumps remain (the support clearances are then the only nonlinearity); and where
+    the b > 0 cases lose contact."""
+    zparts = []
+    for c in CONVENTIONS:
+        zero = results[c]['studies']['fig9']['cases'][-1]
+        zm = zero['metrics']
+        if _is_linear(zero):
+            zparts.append(f"{c}: no jump, no up/down hysteresis where the response is periodic (largest difference "
+                          f"{max(zm[m]['hysteresis_gap'] for m in MESHES):.1e}), contact class always none")
+        else:
+            js = sorted({x for m in MESHES for x in zm[m]['jump_speeds_rpm']})
+            nj = sum(zm[m]['n_jumps'] for m in MESHES)
+            zparts.append(f"{c}: {nj} jump{'' if nj == 1 else 's'}"
+                          + (f" at {', '.join(f'{x:g}' for x in js)} rpm" if js else '')
+                          + f", up/down difference at periodic points up to "
+                            f"{max(zm[m]['hysteresis_gap'] for m in MESHES):.2g}, contact classes "
+                          + '/'.join(sorted({k for m in MESHES for k in zm[m]['impact_kinds']}))
+                          + ": with the mesh backlash gone, the support clearances are the only nonlinearity left, "
+                            "so these come from them")
+    z = 'b = 0 removes the mesh dead zones (the support clearances stay). ' + '; '.join(zparts) + '. '
+    lost = {c: sorted({rg for x in results[c]['studies']['fig9']['cases'][:-1] for rg in _regions(x['metrics'])})
+            for c in CONVENTIONS}
+    for c in CONVENTIONS:
+        if lost[c]:
+            z += (f"With backlash ({c}) contact is lost at {', '.join(_rng(a, e) for a, e, _ in lost[c])} rpm "
+                  f"(row 10). ")
+    return z
 
 
 def reasons(results: dict) -> dict:
@@ -707,14 +907,31 @@ def reasons(results: dict) -> dict:
     def speeds(conv):
         return ', '.join(f"{m['speed_rpm_f_exc']:.0f}" for m in _low_modes(results[conv]))
     past = min(ph['sweep'][m]['mean_level'] for m in MESHES) - b
+    lossy = [c for c in CONVENTIONS if _regions(results[c]['sweep'])]
+    half = {c: 0.5 * max(results[c]['sweep'][m]['max_peak_to_peak'] for m in MESHES) for c in CONVENTIONS}
     load_txt = (f"F_1 = 1 maps through Eq. 13 to T_1 = {T1:.0f} N·m, a mean mesh force of {load / 1e3:.1f} kN, "
-                f"which holds every mesh about {past:.1f} b_c past its backlash; the dynamic response exceeds that "
-                f"only at a lightly damped resonance.")
+                f"which holds every mesh about {past:.1f} b_c past its backlash; ")
+    if lossy:
+        load_txt += ("the dynamic response exceeds that only at the speeds listed (" + ', '.join(lossy) +
+                     " convention" + ('s' if len(lossy) > 1 else '') + ").")
+    else:
+        load_txt += ("the largest dynamic half-amplitude of the sweeps, " + ' and '.join(
+            f"{half[c]:.2f} b_c ({c})" for c in CONVENTIONS) + ", stays below it, so no mesh ever loses contact.")
     stories = {c: contact_story(results[c]) for c in CONVENTIONS}
     contact = '. '.join(stories[c][0].upper() + stories[c][1:] for c in CONVENTIONS) + '. ' + load_txt
+    near = {c: [f"{l}×f_exc meets the {m['frequency_hz']:.0f} Hz mode (damping ratio {m['damping_ratio']:.2f}) at "
+                f"{m['speed_rpm_f_exc'] / l:.0f} rpm"
+                for m in _low_modes(results[c], 5000.0) for l in (1, 2, 3)
+                if any(abs(m['speed_rpm_f_exc'] / l - x) <= JUMP_TOL * x for x in JUMP_CLAIMS.values())]
+            for c in CONVENTIONS}
     res_txt = (f"The coupled model's lowest modes ({low_txt}) are met by f_exc at {speeds('physical')} rpm "
-               f"(physical) and {speeds('paper')} rpm (paper convention); nothing is near 9100 or 7100 rpm, where "
-               f"only the single-mesh estimates of model-notes item 7 put resonances.")
+               f"(physical) and {speeds('paper')} rpm (paper convention); ")
+    if any(near.values()):
+        res_txt += ('within ±5 % of 9100 or 7100 rpm: ' + '; '.join(
+            f"{c}: " + ', '.join(v) for c, v in near.items() if v) + '.')
+    else:
+        res_txt += ("no harmonic l·f_exc (l ≤ 3) meets one of them within ±5 % of 9100 or 7100 rpm, where only the "
+                    "single-mesh estimates of model-notes item 7 put resonances.")
     sens = []
     for c in CONVENTIONS:
         sens.append(contact_story(results[c], results[c]['sensitivity']['sweep']))
@@ -730,9 +947,7 @@ def reasons(results: dict) -> dict:
     nl8 = nonlinear_anywhere('fig8')
     # Fig. 9
     shifts = {c: _backlash_shift(results[c]['studies']['fig9']) for c in CONVENTIONS}
-    z = ('b = 0 removes the mesh dead zones (the support clearances stay): no jump, no up/down hysteresis where '
-         'the response is periodic, and no contact classes other than none, in both conventions; with backlash the '
-         'same resonance loses contact (row 10). ')
+    z = _zero_backlash_text(results)
     sh = [c for c in CONVENTIONS if shifts[c] is not None]
     if sh:
         z += (f"In the {' and '.join(sh)} convention{'s' if len(sh) > 1 else ''} contact is never lost, so the "
@@ -750,9 +965,20 @@ def reasons(results: dict) -> dict:
                         continue
                     note = (f"{c}, {sp['speed_rpm']:g} rpm, {m.replace('_', '–')}: {p['frequency_hz']:.2f} Hz "
                             f"= {p['order']:.3f} f_exc")
-                    k = round(p['frequency_hz'] / f0) if f0 > 0 else 0
-                    if k >= 1 and abs(p['frequency_hz'] - k * f0) <= 0.03 * k * f0:
-                        note += f" (near {k}× the {f0:.1f} Hz lowest mode)"
+                    if abs(p['order'] - p['fraction']) <= 0.005 * p['fraction']:
+                        note += (f", an exact sub-harmonic (the response there is "
+                                 + (f"period-{sp['period']}" if sp['period'] else 'not periodic'))
+                        same = [q for q in r['periodicity'] if q['speed_rpm'] == sp['speed_rpm']]
+                        wp = same[0].get('without_planet_clearance') if same else None
+                        if wp and wp['period'] == 1:
+                            note += '; from the planet-bearing rattle, row 1'
+                        note += ')'
+                    else:
+                        near = [(l, m0['frequency_hz']) for m0 in _low_modes(r) for l in (1, 2, 3)
+                                if abs(p['frequency_hz'] * l - m0['frequency_hz']) <= 0.03 * m0['frequency_hz']]
+                        if near:
+                            l, fm = near[0]
+                            note += f" (×{l} = {fm:.1f} Hz mode)" if l > 1 else f" (near the {fm:.1f} Hz mode)"
                     spec_notes.append(note)
         # non-harmonic lines that stay put while f_exc changes are a free oscillation, not sub-harmonics
         fixed = []
@@ -775,16 +1001,8 @@ def reasons(results: dict) -> dict:
     if spec_notes:
         spec += ' Lines found: ' + '; '.join(spec_notes) + '.'
     return {
-        'periods': (("No period-3 or period-2 solution at these speeds: sub-harmonic gear responses need contact loss "
-                     "(or a parametric instability), and there is none here. "
-                     if not any((_settled_period(p) or 1) > 1 for c in CONVENTIONS for p in results[c]['periodicity'])
-                     else '') + quasi).strip(),
-        'transition': ((("The only non-period-1 responses are the non-periodic ones at low speed; period-k (k ≥ 2) "
-                         "responses need the backlash nonlinearity, which is active only at the resonances listed in "
-                         "rows 3–4. ")
-                        if not any(k not in ('1', 'none') for c in CONVENTIONS for k in results[c]['bifurcation_periods'])
-                        else "Period-k (k ≥ 2) points of the bifurcation run may be slow transients of the lightly "
-                             "damped lowest mode (150 transient periods per point; see row 1). ") + quasi).strip(),
+        'periods': _periods_text(results, lossy, quasi),
+        'transition': _transition_text(results),
         'jump_ext': contact + ' ' + res_txt + sens_txt,
         'jump_int': contact + ' ' + res_txt + sens_txt,
         'superharmonic': ("Secondary peaks lie where a harmonic l = 2, 3 of f_exc meets a mode; the stiffness, error "
@@ -792,9 +1010,7 @@ def reasons(results: dict) -> dict:
                           "resonances even of the linear model. Counted as the paper's super-harmonic response only "
                           "where contact is lost at the secondary peak."),
         'fig6': ' '.join(_study_story(results[c], 'fig6') + '.' for c in CONVENTIONS),
-        'fig7': (' '.join(_study_story(results[c], 'fig7') + '.' for c in CONVENTIONS) +
-                 ' The lowest mode (the drive train on its output-shaft anchor) is damped mostly by the assumed '
-                 'anchor, not by the mesh damping ratio.'),
+        'fig7': (' '.join(_study_story(results[c], 'fig7') + '.' for c in CONVENTIONS) + _fig7_anchor_text(results)),
         'fig8': (f"X_max−X_min grows {f8_txt} for F_1 = 1 → 1.5: the force harmonics are fractions of F_1 and the "
                  f"stiffness fluctuation acts on the load-induced deflection (the transmission-error excitation does "
                  f"not scale), and X_max rises with the mean load. "
@@ -810,6 +1026,39 @@ def reasons(results: dict) -> dict:
 # --------------------------------------------------------------------------- report
 def _img(name: str, alt: str) -> str:
     return f'![{alt}](figures/{name})'
+
+
+def _modes_paragraph(results: dict) -> str:
+    """Where the paper's jump speeds sit against the coupled model's modes, and why the
+    translational modes are so heavily damped, from the numbers of the physical run."""
+    ph = results['physical']
+    info = ph['model']['model']
+    ms = ph['masses_kg']
+    cd = info['mesh_damping_n_s_per_m']
+    hz = ph['model']['excitation_hz_per_rpm']
+    paper_hz = results['paper']['model']['excitation_hz_per_rpm']
+    near = [m for m in _low_modes(results['paper'], 5000.0)
+            if any(abs(m['speed_rpm_f_exc'] - c) <= JUMP_TOL * c for c in JUMP_CLAIMS.values())]
+    hi = [m for m in ph['modes'] if m['frequency_hz'] > 1000.0]
+    txt = ("The paper's jump speeds (9100 rpm external, 7100 rpm internal) are where f_m in Hz equals the single-mesh "
+           "estimates sqrt(k/(1/m_es + 1/m_ep)) ≈ 2208 rad/s and sqrt(k_rm/m_ep) ≈ 1732 rad/s (model-notes item 7); ")
+    if near:
+        txt += ('in the paper convention the coupled model has modes there: ' +
+                ', '.join(f"{m['frequency_hz']:.1f} Hz at {m['speed_rpm_f_exc']:.0f} rpm" for m in near) + '. ')
+    else:
+        txt += (f"the coupled model has no mode within ±{JUMP_TOL:.0%} of them (f_exc there: "
+                f"{9100 * paper_hz:.0f} and {7100 * paper_hz:.0f} Hz in the paper convention, "
+                f"{9100 * hz:.0f} and {7100 * hz:.0f} Hz in the physical one). ")
+    txt += (f"With the inertias as printed (Table 1, model-notes item 8) the rotational equivalent masses I/r² are "
+            f"{ms['rotational'][0]:.0f}–{ms['rotational'][1]:.0f} kg while the translational masses are "
+            f"{ms['translational'][0]:.3g}–{ms['translational'][1]:.3g} kg, and the Eq. 23 mesh damping "
+            f"coefficients ({min(cd.values()):.3g}–{max(cd.values()):.3g} N·s/m) follow from the heavy rotational "
+            f"masses: ")
+    if hi:
+        txt += (f"the modes above 1 kHz have damping ratios of {min(m['damping_ratio'] for m in hi):.2f}–"
+                f"{max(m['damping_ratio'] for m in hi):.2f}")
+    txt += f", and {ph['n_real_eigenvalues']} eigenvalues of the linearised system are real (overdamped motions)."
+    return txt
 
 
 def _modes_table(results: dict) -> list[str]:
@@ -924,13 +1173,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
           'natural frequencies, damping ratios of the eigenvalues, and the input speed at which the simulated mesh '
           'excitation f_exc meets each one (harmonics l f_exc meet it at 1/l of that speed):', '']
     L += _modes_table(results)
-    L += ['', 'The paper\'s jump speeds (9100 rpm external, 7100 rpm internal) are where f_m in Hz equals the '
-              'single-mesh estimates sqrt(k/(1/m_es + 1/m_ep)) ≈ 2208 rad/s and sqrt(k_rm/m_ep) ≈ 1732 rad/s '
-              '(model-notes item 7); the coupled model has no modes there. With the inertias as printed (Table 1, '
-              'model-notes item 8) the rotational equivalent masses are hundreds of kilograms while the translational '
-              'masses are 0.12–1.3 kg, so the Eq. 23 damping coefficients (about 2.6e4–3.0e4 N·s/m) overdamp every '
-              'translational mode: the modes above 4 kHz have damping ratios of 0.3–0.8, and ten eigenvalues of the '
-              'linearised system are real.', '',
+    L += ['', _modes_paragraph(results), '',
           '**Where contact is lost.** ' + rs['jump_ext'].split(" The coupled")[0], '',
           '**Context: geometry-consistent inertias** (`dong2021_consistent`, model-notes item 8). Its lowest modes: '
           + ', '.join(f"{m['frequency_hz']:.0f} Hz (ζ = {m['damping_ratio']:.2f})" for m in ph['context']['modes'][:4])
@@ -1032,15 +1275,39 @@ def _plain(o):
     return o
 
 
+def render_only(out: Path) -> int:
+    """Rewrite the report from the saved summary of an earlier run (same settings, elapsed
+    time and command as that run)."""
+    path = out / 'figures' / 'reproduction_summary.json'
+    try:
+        summary = json.loads(path.read_text())
+        results, quick = summary['results'], bool(summary['quick'])
+        elapsed, command = float(summary['elapsed_s']), str(summary['command'])
+    except FileNotFoundError:
+        print(f'reproduce_paper: {path} not found: run without --render-only first', file=sys.stderr)
+        return 2
+    except (ValueError, KeyError, TypeError) as e:
+        print(f'reproduce_paper: {path} is not a reproduction summary ({e})', file=sys.stderr)
+        return 2
+    report = write_report(out, results, Settings.make(quick), elapsed, command)
+    print(f'rewrote {report} from {path}', file=sys.stderr)
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--out', default='docs', help='output folder (default docs): paper_reproduction.md, figures/')
     ap.add_argument('--quick', action='store_true', help='coarse grid and short windows: a smoke test')
     ap.add_argument('--quiet', action='store_true', help='no progress messages on stderr')
+    ap.add_argument('--render-only', action='store_true',
+                    help='rewrite OUT/paper_reproduction.md from OUT/figures/reproduction_summary.json of an earlier '
+                         'run, without running the model (after editing the report text)')
     args = ap.parse_args(argv)
     out = Path(args.out)
     figdir = out / 'figures'
+    if args.render_only:
+        return render_only(out)
     figdir.mkdir(parents=True, exist_ok=True)
     st = Settings.make(args.quick)
     log = Progress(not args.quiet)

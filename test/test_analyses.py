@@ -258,3 +258,8 @@ def test_reproduce_paper_quick_writes_the_table(tmp_path):
         assert f'figures/{name}' in text
     summary = json.loads((figs / 'reproduction_summary.json').read_text())
     assert set(summary['verdicts']) == {k for k, _, _ in mod.CLAIMS}
+    # --render-only rewrites the same report from the saved summary, without running the model
+    (tmp_path / 'paper_reproduction.md').unlink()
+    assert mod.main(['--out', str(tmp_path), '--render-only']) == 0
+    assert (tmp_path / 'paper_reproduction.md').read_text() == text
+    assert mod.main(['--out', str(tmp_path / 'nothing'), '--render-only']) == 2
