@@ -137,10 +137,13 @@ def test_sweep_json_schema_and_files(tmp_path, capsys):
 
 
 def test_sweep_detects_jumps_and_impact_with_a_light_load(tmp_path, capsys):
-    """F_1 = 0.1: contact is lost near the 234 Hz mode (~1000 rpm, physical): jumps and
-    single-sided impact regions are reported (and drawn)."""
+    """F_1 = 0.1 with a stiff, lightly damped carrier anchor (test_sweep.STIFF_ANCHOR):
+    contact is lost near the 234 Hz mode (~1000 rpm, physical): jumps and single-sided
+    impact regions are reported (and drawn)."""
     out = tmp_path / 'sw'
-    doc = _run_json(capsys, ['sweep', 'dong2021', '--set', 'excitation.mean_force=0.1', '--from', '900',
+    doc = _run_json(capsys, ['sweep', 'dong2021', '--set', 'excitation.mean_force=0.1',
+                             '--set', 'supports.carrier.torsional_stiffness_n_per_m=1e8',
+                             '--set', 'supports.carrier.torsional_damping_n_s_per_m=1e3', '--from', '900',
                              '--to', '1100', '--step', '50', '--transient-periods', '60', '--kept-periods', '20',
                              '--json', '--out', str(out)])
     _check_sweep_schema(doc, 5, ('up', 'down'))

@@ -123,8 +123,18 @@ def test_ring_fixed_paper_sets(name):
 
 
 def test_dong2021_lowest_modes():
-    """The values quoted in the task brief (and model-notes item 7's 219 Hz pair)."""
+    """With the soft carrier anchor of the gear-set file: the anchored rigid-train mode,
+    then model-notes item 7's lowest torsional modes "near 219 (double), 228 and 384 Hz"."""
     r = modal_analysis(load_gearset('dong2021'))
+    low = [(round(g.frequency_hz, 1), g.type, g.multiplicity) for g in r.groups[:5]]
+    assert low == [(2.4, 'rotational', 1), (219.2, 'translational', 2), (227.4, 'rotational', 1),
+                   (384.4, 'rotational', 1), (4401.3, 'translational', 2)]
+
+
+def test_dong2021_stiff_anchor_modes():
+    """A stiff anchor (1e8 N/m) lifts the rigid-train mode to 23.5 Hz and the first
+    rotational mode to 234.3 Hz; the planet pair at 219.2 Hz does not involve the anchor."""
+    r = modal_analysis(load_gearset('dong2021', ['supports.carrier.torsional_stiffness_n_per_m=1e8']))
     low = [(round(g.frequency_hz, 1), g.type, g.multiplicity) for g in r.groups[:4]]
     assert low == [(23.5, 'rotational', 1), (219.2, 'translational', 2), (234.3, 'rotational', 1),
                    (384.5, 'rotational', 1)]

@@ -228,7 +228,8 @@ def test_kernel_rhs_equals_reference_rhs():
             ref = reference_rhs(1.5, np.r_[q, v], sy, omega, s - omega * 1.5 / TWO_PI, 0.0)
             np.testing.assert_allclose(acc, ref[sy.ndof:], rtol=1e-10, atol=1e-12 * np.abs(ref[sy.ndof:]).max())
             np.testing.assert_array_equal(ref[:sy.ndof], v)
-            np.testing.assert_allclose(x, spring_state(sy, s, q, v, omega)['x'][:, 0], rtol=1e-12, atol=1e-18)
+            np.testing.assert_allclose(x, spring_state(sy, s, q, v, omega)['x'][:, 0], rtol=1e-12,
+                                       atol=1e-12 * np.abs(x).max())   # rounding at the largest spring state
             f = compiled_rhs(sy, omega, s - omega * 1.5 / TWO_PI, 0.0)
             np.testing.assert_allclose(f(1.5, np.r_[q, v]), ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
 

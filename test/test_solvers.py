@@ -57,7 +57,8 @@ def test_frf_peaks_on_modal_frequencies():
     st = build_structure(gs)
     w2, phi = sl.eigh(st.mean_stiffness_matrix(gs), st.mass_matrix())
     f_modes = np.sqrt(w2) / TWO_PI
-    assert f_modes[:5] == pytest.approx([23.5, 219.2, 219.2, 234.3, 384.5], abs=0.05)
+    assert f_modes[0] < 5.0                   # the softly anchored rigid train
+    assert f_modes[1:5] == pytest.approx([219.2, 219.2, 227.4, 384.4], abs=0.05)
     for r, f0 in enumerate(f_modes):
         f = f0 * np.linspace(0.98, 1.02, 801)
         w = TWO_PI * f
@@ -70,7 +71,7 @@ def test_frf_peaks_on_modal_frequencies():
 
 def test_time_domain_resonance_on_modal_frequency():
     """The fast integrator's steady-state mesh-deflection amplitude, excited by the input
-    torque harmonic and swept in speed through the 234.3 Hz torsional mode, peaks on the
+    torque harmonic and swept in speed through the 227.4 Hz torsional mode, peaks on the
     modal frequency within 0.5 %; at the peak it matches the linear harmonic response
     within 3 %. (With this light damping, zeta ~ 1 %, the resonance flanks move by ~10 %
     for a 0.1 % frequency error, which is the order of the 64-step scheme's dispersion;
@@ -78,11 +79,12 @@ def test_time_domain_resonance_on_modal_frequency():
     gs = load_gearset('dong2021', LINEAR + ['meshes.sun_planet.damping_ratio=0.01', 'meshes.ring_planet.damping_ratio=0.01',
                                             'supports.sun.damping_n_s_per_m=1e3', 'supports.planet.damping_n_s_per_m=1e3',
                                             'supports.carrier.damping_n_s_per_m=1e3',
+                                            'supports.carrier.torsional_damping_n_s_per_m=1e3',
                                             'excitation.force_harmonics=[{amplitude: 0.01}]'])
     m = build_model(gs)
     f_modes = _modal_hz(gs)
-    f_mode = f_modes[np.argmin(np.abs(f_modes - 234.3))]
-    assert f_mode == pytest.approx(234.3, abs=0.1)
+    f_mode = f_modes[np.argmin(np.abs(f_modes - 227.4))]
+    assert f_mode == pytest.approx(227.4, abs=0.1)
     M, K, C = m.system.linear_matrices()
     g = m.system.G[m.mesh_groups['sun_planet'][0]]
     rpm_mode = f_mode / 0.24

@@ -116,15 +116,17 @@ def _peak_hz(x, fs):
 
 def test_spectrum_and_conventions(dong_ss):
     """The response's strongest line is the mesh frequency: f_m physically, f_m / 2 pi in
-    the paper convention (model-notes item 7)."""
+    the paper convention (model-notes item 7). The paper-convention run is at 2500 rpm
+    (f_exc = 95.5 Hz): at 2000 rpm its third harmonic, 229 Hz, sits on the 227 Hz torsional
+    mode and outgrows the fundamental."""
     m, st = dong_ss
     fs = 1 / (st.time_s[1] - st.time_s[0])
     assert _peak_hz(st.mesh_deflection_m['sun_planet'][0], fs) == pytest.approx(480.0, rel=0.01)
     paper = build_model('dong2021', convention='paper')
-    sp = steady_state(paper, 2000.0, 60, 50, 32)
-    assert sp.mesh_hz == pytest.approx(480.0 / TWO_PI)
+    sp = steady_state(paper, 2500.0, 60, 50, 32)
+    assert sp.mesh_hz == pytest.approx(600.0 / TWO_PI)
     fs = 1 / (sp.time_s[1] - sp.time_s[0])
-    assert _peak_hz(sp.mesh_deflection_m['sun_planet'][0], fs) == pytest.approx(480.0 / TWO_PI, rel=0.01)
+    assert _peak_hz(sp.mesh_deflection_m['sun_planet'][0], fs) == pytest.approx(600.0 / TWO_PI, rel=0.01)
     H = st.housing_force_n
     assert np.all(np.isfinite(H))
 

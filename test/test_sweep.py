@@ -70,10 +70,17 @@ def test_sdof_branches_confirmed_by_reference(sdof_sweep):
         assert tail.min() == pytest.approx(p.meshes['mesh']['min'], rel=5e-3)
 
 
+# A stiff, lightly damped carrier anchor (1e8 N/m, 1e3 N s/m): the 234 Hz torsional mode is
+# then damped at 1.6 % (3.3 % with the file's soft, damped anchor), and at F_1 = 0.1 the
+# backlash gives a clear softening hysteresis loop there, which these tests of the jump and
+# impact detection need. (With the file's anchor contact is lost only marginally, no jumps.)
+STIFF_ANCHOR = ['supports.carrier.torsional_stiffness_n_per_m=1e8', 'supports.carrier.torsional_damping_n_s_per_m=1e3']
+
+
 def _light(backlash: bool):
     ov = [] if backlash else ['meshes.sun_planet.backlash_m=0', 'meshes.ring_planet.backlash_m=0',
                               'supports.sun.clearance_m=0', 'supports.planet.clearance_m=0']
-    return build_model(load_gearset('dong2021', ov + ['excitation.mean_force=0.1']))
+    return build_model(load_gearset('dong2021', STIFF_ANCHOR + ov + ['excitation.mean_force=0.1']))
 
 
 SPEEDS = np.arange(850.0, 1150.1, 25.0)

@@ -50,8 +50,11 @@ supports:
     stiffness_n_per_m: 0.5e9
     damping_n_s_per_m: 1.0e4
     clearance_m: 0.0
-    torsional_stiffness_n_per_m: 1.0e8   # output-shaft anchor of the free rotation (assumption)
-    torsional_damping_n_s_per_m: 1.0e3
+    # Soft output-shaft anchor of the free rotation (assumption; model-notes item 7 "carrier
+    # rotation softly anchored"): an anchored rigid-train mode near 2.4 Hz (damping ratio 0.30,
+    # a damped load), leaving the torsional modes near 219 (x2), 227 and 384 Hz.
+    torsional_stiffness_n_per_m: 1.0e6
+    torsional_damping_n_s_per_m: 4.0e4
 excitation:
   convention: physical
   mean_force: 1.0

@@ -48,8 +48,11 @@ supports:
     stiffness_n_per_m: 0.5e9
     damping_n_s_per_m: 1.0e4
     clearance_m: 0.0
-    torsional_stiffness_n_per_m: 1.0e8   # output-shaft anchor of the free rotation (assumption)
-    torsional_damping_n_s_per_m: 1.0e3
+    # Soft output-shaft anchor of the free rotation, the same as dong2021.yaml (assumption;
+    # model-notes item 7): with these inertias the anchored rigid-train motion is overdamped
+    # (real eigenvalues) and the lowest oscillating mode is 3870 Hz.
+    torsional_stiffness_n_per_m: 1.0e6
+    torsional_damping_n_s_per_m: 4.0e4
 excitation:
   convention: physical
   mean_force: 1.0
