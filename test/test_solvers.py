@@ -155,19 +155,29 @@ def test_energy_behaviour_fast_scheme():
 
 @pytest.fixture(scope='module')
 def light_model():
-    return build_model('dong2021', mean_force=0.1)
+    """F_1 = 0.1 with the stiff, lightly damped carrier anchor of test_sweep.STIFF_ANCHOR,
+    which has a hysteresis loop with jumps at the 234 Hz mode (the file's soft anchor only
+    grazes contact loss there, without jumps)."""
+    return build_model(load_gearset('dong2021', ['supports.carrier.torsional_stiffness_n_per_m=1e8',
+                                                 'supports.carrier.torsional_damping_n_s_per_m=1e3',
+                                                 'excitation.mean_force=0.1']))
 
 
 def test_fast_vs_reference_three_speeds(light_model):
     """X_max / X_min of the fast integrator within 0.5 % of the adaptive DOP853 reference
     from the same steady-state start, at three speeds; 975 rpm is on the impacting down
-    branch right next to the jump at 925-950 rpm (F_1 = 0.1, physical convention)."""
+    branch of a hysteresis loop (the up branch is not impacting there), right next to the
+    down jump at 925-950 rpm (F_1 = 0.1, stiff anchor, physical convention)."""
     m = light_model
     sy = m.system
     st = None
     for rpm in (1100.0, 1050.0, 1000.0, 975.0):                  # down-sweep continuation
         st = steady_state(m, rpm, 150 if st else 450, 50, 0, initial_state=st.final_state if st else None)
     assert st.impact['sun_planet'] == 'single_sided'
+    up = None
+    for rpm in (900.0, 950.0, 975.0):                           # up-sweep continuation
+        up = steady_state(m, rpm, 150 if up else 450, 50, 0, initial_state=up.final_state if up else None)
+    assert up.impact['sun_planet'] == 'none'                    # bistable at 975 rpm: next to a jump
     starts = [(975.0, st.final_state)]
     for rpm in (1500.0, 4000.0):
         starts.append((rpm, steady_state(m, rpm, 150, 50, 0).final_state))
