@@ -1,8 +1,10 @@
 """launch/monitor.launch.py and config/diagnostic_aggregator.yaml (for real ROS installs).
 
-Without ``launch`` (not on PyPI) the launch file is checked statically: it parses, and it
-starts only executables that setup.py installs, with the installed config file. Where
-``launch`` is installed, ``generate_launch_description()`` is run as well.
+Without ``launch`` (not on PyPI) the launch file is checked statically (it parses, and it
+starts only executables that setup.py installs, with the installed config file) and run
+against minimal stand-ins of launch/launch_ros that record what it asks for (every
+parameter it sets is one the node declares). Where ``launch`` is installed,
+``generate_launch_description()`` is run with the real library as well.
 """
 from __future__ import annotations
 
@@ -81,6 +83,83 @@ def test_generate_launch_description_with_launch_installed():
     assert len(nodes) == 3
     names = {a.name for a in ld.get_launch_arguments()}
     assert {'gearset', 'source', 'profile', 'namespace', 'params_file'} <= names
+
+
+# --------------------------------------------------------------------------- stub launch
+class _Recorder:
+    """Stands in for a launch/launch_ros class: keeps its constructor arguments."""
+    made: list = []
+
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+        type(self).made.append(self)
+
+
+def _stub_modules():
+    """Minimal stand-ins for launch and launch_ros: just enough to run the launch file's
+    generate_launch_description() and see what it asks for."""
+    import types
+    kinds = {}
+    mods = {}
+    for modname, classes in (('launch', ['LaunchDescription']),
+                             ('launch.actions', ['DeclareLaunchArgument']),
+                             ('launch.substitutions', ['LaunchConfiguration', 'PathJoinSubstitution']),
+                             ('launch_ros', []),
+                             ('launch_ros.actions', ['Node']),
+                             ('launch_ros.substitutions', ['FindPackageShare'])):
+        mod = types.ModuleType(modname)
+        for cls in classes:
+            kinds[cls] = type(cls, (_Recorder,), {'made': []})
+            setattr(mod, cls, kinds[cls])
+        mods[modname] = mod
+    return mods, kinds
+
+
+def test_launch_description_wires_declared_parameters(monkeypatch):
+    """Run generate_launch_description() against stand-ins of launch/launch_ros: each node
+    gets the params file first, then only parameters that node declares; every launch
+    configuration it reads is a declared argument; the default params file is the
+    installed config/monitor.yaml; all nodes share the namespace argument."""
+    import importlib.util
+    import sys
+
+    from planetary_monitor.nodes._params import all_node_specs
+
+    mods, kinds = _stub_modules()
+    for name, mod in mods.items():
+        monkeypatch.setitem(sys.modules, name, mod)
+    spec = importlib.util.spec_from_file_location('monitor_launch_stub', LAUNCH)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    ld = module.generate_launch_description()
+    assert isinstance(ld, kinds['LaunchDescription'])
+    entities = ld.args[0]
+    declared = {e.args[0]: e for e in entities if isinstance(e, kinds['DeclareLaunchArgument'])}
+    nodes = [e for e in entities if isinstance(e, kinds['Node'])]
+    specs = all_node_specs()
+    assert sorted(n.kwargs['executable'] for n in nodes) == sorted(specs)
+    used = {c.args[0] for c in kinds['LaunchConfiguration'].made}
+    assert used <= set(declared), used - set(declared)
+    for node in nodes:
+        exe = node.kwargs['executable']
+        assert node.kwargs['package'] == 'planetary_monitor' and node.kwargs['name'] == exe
+        assert node.kwargs['namespace'].args[0] == 'namespace'
+        first, *overrides = node.kwargs['parameters']
+        assert isinstance(first, kinds['LaunchConfiguration']) and first.args[0] == 'params_file'
+        names = {s.name for s in specs[exe]}
+        for extra in overrides:
+            assert set(extra) <= names, (exe, set(extra) - names)
+            for key, value in extra.items():
+                assert isinstance(value, kinds['LaunchConfiguration']) and value.args[0] in declared, key
+    default = declared['params_file'].kwargs['default_value']
+    share, *rest = default.args[0]
+    assert isinstance(share, kinds['FindPackageShare']) and share.args == ('planetary_monitor',)
+    assert (REPO.joinpath(*rest)).is_file() and rest == ['config', 'monitor.yaml']
+    # the launch arguments' defaults are valid values of the parameters they set
+    defaults = {n: (s.default if not isinstance(s.default, tuple) else list(s.default))
+                for exe in specs for s in specs[exe] for n in [s.name]}
+    for arg in ('gearset', 'source', 'profile'):
+        assert declared[arg].kwargs['default_value'] == defaults[arg], arg
 
 
 # --------------------------------------------------------------------------- aggregator
