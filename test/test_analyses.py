@@ -3,9 +3,7 @@ reproduction script's --quick mode. Small speed ranges and short windows: fast."
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +15,6 @@ from planetary_monitor.cli import main
 from planetary_monitor.gearset import load_gearset
 from planetary_monitor.steady_state import IMPACT_KINDS
 
-REPO = Path(__file__).resolve().parents[1]
 PNG = b'\x89PNG\r\n\x1a\n'
 SHORT = ['--transient-periods', '20', '--kept-periods', '10']
 
@@ -234,35 +231,3 @@ def test_bifurcation_writes_poincare_points(tmp_path, capsys):
         rows = list(csv.reader(fh))
     assert rows[0] == analyses.BIFURCATION_HEADER
     assert len(rows) == 1 + 3 * 2 * 9                    # speeds x meshes x (kept + 1)
-
-
-# --------------------------------------------------------------------------- reproduction
-def test_reproduce_paper_quick_writes_the_table(tmp_path):
-    spec = importlib.util.spec_from_file_location('reproduce_paper', REPO / 'scripts' / 'reproduce_paper.py')
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules['reproduce_paper'] = mod            # dataclasses look their module up
-    try:
-        spec.loader.exec_module(mod)
-    finally:
-        sys.modules.pop('reproduce_paper', None)
-    assert mod.main(['--out', str(tmp_path), '--quick', '--quiet']) == 0
-    text = (tmp_path / 'paper_reproduction.md').read_text()
-    assert 'quick smoke-test mode' in text
-    rows = [l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()]
-    assert len(rows) == len(mod.CLAIMS)
-    for row in rows:
-        verdicts = [c.strip() for c in row.split('|') if c.strip().startswith('**')]
-        assert len(verdicts) == 2
-        assert all(v.strip('*') in ('reproduced', 'partly', 'not reproduced') for v in verdicts)
-    figs = tmp_path / 'figures'
-    for name in ('fig3_external_physical.png', 'fig5_sweep_paper.png', 'fig9_physical.png', 'spectra_paper.png',
-                 'bifurcation_physical.png'):
-        assert (figs / name).read_bytes()[:8] == PNG
-        assert f'figures/{name}' in text
-    summary = json.loads((figs / 'reproduction_summary.json').read_text())
-    assert set(summary['verdicts']) == {k for k, _, _ in mod.CLAIMS}
-    # --render-only rewrites the same report from the saved summary, without running the model
-    (tmp_path / 'paper_reproduction.md').unlink()
-    assert mod.main(['--out', str(tmp_path), '--render-only']) == 0
-    assert (tmp_path / 'paper_reproduction.md').read_text() == text
-    assert mod.main(['--out', str(tmp_path / 'nothing'), '--render-only']) == 2

@@ -4,12 +4,14 @@ result shows, never a sentence written for another outcome."""
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+PNG = b'\x89PNG\r\n\x1a\n'
 
 
 @pytest.fixture(scope='module')
@@ -105,3 +107,28 @@ def test_contact_story_and_anchor_mode(rp):
         txt = rp.contact_story(r)
         assert 'contact is lost only at 100 rpm (double-sided; 1×f_exc ≈ 24 Hz mode)' in txt
         assert ("carrier's torsional anchor" in txt) is named
+
+
+def test_quick_run_writes_the_table_and_renders_again(rp, tmp_path):
+    mod = rp
+    assert mod.main(['--out', str(tmp_path), '--quick', '--quiet']) == 0
+    text = (tmp_path / 'paper_reproduction.md').read_text()
+    assert 'quick smoke-test mode' in text
+    rows = [l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()]
+    assert len(rows) == len(mod.CLAIMS)
+    for row in rows:
+        verdicts = [c.strip() for c in row.split('|') if c.strip().startswith('**')]
+        assert len(verdicts) == 2
+        assert all(v.strip('*') in ('reproduced', 'partly', 'not reproduced') for v in verdicts)
+    figs = tmp_path / 'figures'
+    for name in ('fig3_external_physical.png', 'fig5_sweep_paper.png', 'fig9_physical.png', 'spectra_paper.png',
+                 'bifurcation_physical.png'):
+        assert (figs / name).read_bytes()[:8] == PNG
+        assert f'figures/{name}' in text
+    summary = json.loads((figs / 'reproduction_summary.json').read_text())
+    assert set(summary['verdicts']) == {k for k, _, _ in mod.CLAIMS}
+    # --render-only rewrites the same report from the saved summary, without running the model
+    (tmp_path / 'paper_reproduction.md').unlink()
+    assert mod.main(['--out', str(tmp_path), '--render-only']) == 0
+    assert (tmp_path / 'paper_reproduction.md').read_text() == text
+    assert mod.main(['--out', str(tmp_path / 'nothing'), '--render-only']) == 2
