@@ -142,6 +142,7 @@ def test_three_installed_nodes_report_a_healthy_gearbox(children, diagnostics):
     codes = children.stop()
     assert codes == {'simulator_node': 0, 'sensor_node': 0, 'spectral_comparison_node': 0}, \
         children.logs()
+    assert 'Traceback' not in children.logs(), children.logs()   # threads stop cleanly
 
 
 def test_installed_monitor_flags_a_speed_mismatch(children, diagnostics):
@@ -156,3 +157,4 @@ def test_installed_monitor_flags_a_speed_mismatch(children, diagnostics):
     message = latest['planetary_monitor: speed consistency'].message
     assert '+6.6' in message or '+6.7' in message, message
     assert children.stop() == {'monitor': 0}, children.logs()
+    assert 'Traceback' not in children.logs(), children.logs()

@@ -30,7 +30,7 @@ from planetary_monitor.sources import FakeDaq, PeriodicResponse  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
 from planetary_monitor.wire_format import (  # noqa: E402
     INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC, VIBRATION_TOPIC, SampleBlock, from_diagnostic_array,
-    from_multiarray, rclpy_types, rpm_to_rad_s, speed_from_joint_state, to_joint_state,
+    from_multiarray, rad_s_to_rpm, rclpy_types, rpm_to_rad_s, speed_from_joint_state, to_joint_state,
     to_multiarray)
 
 DOMAIN_ID = 1 + os.getpid() % 100
@@ -468,6 +468,122 @@ def test_simulator_rejects_a_bad_tolerance_at_run_time(ros):
     assert not bad.successful and 'speed_tolerance_rpm must be > 0' in bad.reason
     assert node.set_parameters(params(speed_tolerance_rpm=5.0))[0].successful
     assert node._tolerance == 5.0
+
+
+def _threads_named(name):
+    return [t for t in threading.enumerate() if t.name == name]
+
+
+def test_simulator_publishes_from_its_own_thread_and_stops_on_destroy(ros):
+    """The simulator is on no executor here: its blocks come from its own thread, which
+    destroy_node stops and joins."""
+    from planetary_monitor.nodes.simulator_node import SimulatorNode
+    blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
+    node = SimulatorNode(context=ros.context, compute=lambda m, rpm: _fake_response(rpm),
+                         model=object(), parameter_overrides=params(
+                             sample_rate_hz=FS, initial_speed_rpm=RPM, publish_rate_hz=20.0))
+    try:
+        ros.spin_until(lambda: len(blocks) >= 6, 5.0, 'blocks of a simulator on no executor')
+        _check_contiguous(blocks, N // 2, FS)
+        assert blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM))
+        assert len(_threads_named('simulator_node.publisher')) == 1
+    finally:
+        node.destroy_node()
+    destroyed = ros.now()
+    assert _threads_named('simulator_node.publisher') == []
+    ros.spin(0.6)                              # what was in flight arrives; nothing new
+    assert blocks[-1].end_stamp_s <= destroyed + 1e-3, 'a block published after destroy_node'
+
+
+def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
+    """Speed callbacks switch the response while the publishing thread reads blocks: a
+    switch must wait for the read to finish, and every block must be the response of the
+    speed in its header."""
+    def compute(model, rpm):   # a constant response whose value tells the speed
+        r = _fake_response(rpm)
+        return PeriodicResponse(r.channels, np.full_like(r.samples, rpm * 1e-8), r.period_cycles,
+                                r.mesh_hz, r.speed_rad_s)
+
+    node = _simulator(ros, compute, speed_tolerance_rpm=20.0, publish_rate_hz=20.0)
+    blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
+    speed = ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)
+    source = node.source
+    state = {'reading': False, 'overlaps': 0, 'switches': 0, 'reads': 0}
+    read, set_response = source.read, source.set_response
+
+    def slow_read(n):          # widen the window in which a switch would interleave
+        state['reading'] = True
+        try:
+            time.sleep(0.01)
+            state['reads'] += 1
+            return read(n)
+        finally:
+            state['reading'] = False
+
+    def counted_set_response(response):
+        state['overlaps'] += state['reading']
+        state['switches'] += 1
+        set_response(response)
+
+    source.read, source.set_response = slow_read, counted_set_response
+    for rpm in (1500.0, 1600.0):               # compute both bins first
+        speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
+        ros.spin_until(lambda: node.computations == (1 if rpm == 1500.0 else 2), 5.0, f'{rpm} rpm')
+    end = time.monotonic() + 2.0
+    k = 0
+    while time.monotonic() < end:              # switch between the cached bins at ~100 Hz
+        k += 1
+        rpm = 1500.0 if k % 2 else 1600.0
+        speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
+        ros.spin(0.01)
+    ros.spin(0.3)
+    assert state['switches'] >= 20 and state['reads'] >= 10, state   # chances to interleave
+    assert state['overlaps'] == 0, state
+    assert len(blocks) > 20
+    _check_contiguous(blocks, N // 2, FS)
+    for b in blocks:
+        rpm = float(rad_s_to_rpm(b.input_speed_rad_s))
+        np.testing.assert_allclose(b.samples, rpm * 1e-8, rtol=1e-9)
+
+
+def _subscription_event_handlers(node):
+    from rclpy.event_handler import QoSSubscriptionEventType
+    return [w for w in node.waitables
+            if isinstance(getattr(w, 'event_type', None), QoSSubscriptionEventType)]
+
+
+def test_subscriptions_without_qos_event_handlers_on_request(ros):
+    """subscription_events=False (the monitor) leaves out rclpy's subscription event
+    handlers, which make the MultiThreadedExecutor spin with Fast DDS."""
+    from planetary_monitor.nodes.simulator_node import SimulatorNode
+    from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
+    def make(cls, **kwargs):
+        extra = {'compute': lambda m, rpm: _fake_response(rpm), 'model': object(),
+                 'parameter_overrides': params(sample_rate_hz=FS)} if cls is SimulatorNode else {}
+        return ros.add(cls(context=ros.context, node_name=f'{cls.__name__}_{len(ros.nodes)}',
+                           **extra, **kwargs))
+
+    for cls, subscriptions in ((SimulatorNode, 1), (SpectralComparisonNode, 3)):
+        default = make(cls)
+        assert len(list(default.subscriptions)) == subscriptions
+        assert len(_subscription_event_handlers(default)) >= subscriptions
+        bare = make(cls, subscription_events=False)
+        assert len(list(bare.subscriptions)) == subscriptions
+        assert _subscription_event_handlers(bare) == []
+
+
+def test_monitor_makes_its_nodes_without_subscription_event_handlers(monkeypatch):
+    from planetary_monitor.nodes import monitor
+    from planetary_monitor.nodes import simulator_node, spectral_comparison_node
+    made = {}
+    monkeypatch.setattr(simulator_node, 'SimulatorNode', lambda **kw: made.setdefault('sim', kw))
+    monkeypatch.setattr(spectral_comparison_node, 'SpectralComparisonNode',
+                        lambda **kw: made.setdefault('comparison', kw))
+    monitor._simulator()
+    monitor._comparison()
+    assert made == {'sim': {'subscription_events': False},
+                    'comparison': {'subscription_events': False}}
 
 
 # --------------------------------------------------------------------------- together

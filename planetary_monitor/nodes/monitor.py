@@ -3,7 +3,19 @@
 The three nodes (names ``simulator_node``, ``sensor_node``, ``spectral_comparison_node``)
 spin on one ``MultiThreadedExecutor``; each node's callbacks stay in its own mutually
 exclusive (default) callback group, so a node never runs two of its callbacks at once,
-while the nodes run in parallel. Parameters are given per node as usual::
+while the nodes run in parallel.
+
+What costs time runs on threads of the nodes' own (the sensor's source reads, the
+simulator's block publishing and steady-state computations, the comparison pipeline); the
+executor callbacks only decode, enqueue or switch. The subscriptions are made without
+rclpy's QoS event handlers (``subscription_events=False``): with Fast DDS those wake the
+executor's wait set while a subscription's message waits for a pool thread, and rclpy's
+``MultiThreadedExecutor`` then spins (README, "Measured: the one-process monitor"). The
+publishers and subscribers of the gearbox topics are all in this process, so their QoS
+match by construction; a foreign subscriber with an incompatible QoS is still reported by
+the publishers' handlers.
+
+Parameters are given per node as usual::
 
     ros2 run planetary_monitor monitor --ros-args \\
         --params-file install/planetary_monitor/share/planetary_monitor/config/monitor.yaml
@@ -22,7 +34,7 @@ __all__ = ['main', 'NODE_FACTORIES']
 
 def _simulator():
     from planetary_monitor.nodes.simulator_node import SimulatorNode
-    return SimulatorNode()
+    return SimulatorNode(subscription_events=False)
 
 
 def _sensor():
@@ -32,7 +44,7 @@ def _sensor():
 
 def _comparison():
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
-    return SpectralComparisonNode()
+    return SpectralComparisonNode(subscription_events=False)
 
 
 NODE_FACTORIES = (_simulator, _sensor, _comparison)

@@ -12,12 +12,17 @@ and a queue that survives a short stall of the receiver (20 blocks = 2 s at 10 b
 The speed and diagnostics profiles equal the ROS system default (reliable, keep-last 10,
 volatile), which is what ``joint_state_broadcaster``, ``diagnostic_updater`` and
 ``diagnostic_aggregator`` use, so they match in both directions.
+
+:func:`subscription_event_callbacks` chooses whether a subscription gets rclpy's default QoS
+event handlers (the "incompatible QoS / type" warnings); the ``monitor`` process goes without
+them (see :mod:`planetary_monitor.nodes.monitor`).
 """
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ['BLOCK_QOS', 'SPEED_QOS', 'DIAGNOSTICS_QOS', 'BLOCK_DEPTH']
+__all__ = ['BLOCK_QOS', 'SPEED_QOS', 'DIAGNOSTICS_QOS', 'BLOCK_DEPTH',
+           'subscription_event_callbacks']
 
 BLOCK_DEPTH = 20
 
@@ -33,3 +38,20 @@ DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST, depth=10,
                              durability=DurabilityPolicy.VOLATILE)
 """``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
+
+
+def subscription_event_callbacks(enabled: bool):
+    """``event_callbacks`` for ``create_subscription``: rclpy's defaults (None) or none at all.
+
+    rclpy's default subscription event handlers (incompatible QoS, incompatible type) are
+    waitables in the executor's wait set. With Fast DDS they wake the wait set at once while
+    the subscription has an unread message, even when the subscription itself is left out of
+    the set because its callback is already queued: on a ``MultiThreadedExecutor`` (callbacks
+    queued for a pool thread) the executor loop then spins until a pool thread takes the
+    message. Without handlers the executor waits properly; an incompatible publisher is then
+    reported only on the publisher's side (its own default handlers).
+    """
+    if enabled:
+        return None
+    from rclpy.event_handler import SubscriptionEventCallbacks
+    return SubscriptionEventCallbacks(use_default_callbacks=False)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import sys
-import threading
 from typing import Any
 
 from rclpy.node import Node
@@ -25,6 +24,7 @@ from rclpy.node import Node
 from planetary_monitor.kinematics import kinematics
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes._periodic import PeriodicThread
 from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
 from planetary_monitor.sources import (DAQ_DEVICES, SOURCE_KINDS, BlockStreamer, SourceError,
                                        make_source, parse_channels)
@@ -140,14 +140,10 @@ class SensorNode(Node):
                                                 SPEED_QOS)
         self._last_speed = math.nan
         # The source is read and the blocks published by a thread of the node's own, paced at
-        # block_rate_hz (the streamer decides what is due by the node clock). Reading a source
-        # (the virtual rig integrates the model) takes tens of ms; in an executor callback that
-        # makes rclpy's MultiThreadedExecutor spin on the still-ready timer of the busy
-        # callback group, starving the other nodes of the `monitor` process.
-        self._stop = threading.Event()
-        self._period_s = 1.0 / p['block_rate_hz']
-        self._producer = threading.Thread(target=self._produce, name='sensor_node.source', daemon=True)
-        self._producer.start()
+        # block_rate_hz (the streamer decides what is due by the node clock): reading a source
+        # (the virtual rig integrates the model) takes tens of ms (nodes/_periodic.py).
+        self._producer = PeriodicThread(self, 1.0 / p['block_rate_hz'], self._on_timer,
+                                        'sensor_node.source').start()
         if p['speed_rate_hz'] > 0:
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
         _params.ParameterHandler(self, PARAMS)
@@ -210,10 +206,6 @@ class SensorNode(Node):
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _produce(self) -> None:
-        while not self._stop.wait(self._period_s):
-            self._on_timer()
-
     def _on_timer(self) -> None:
         now = self._now_s()
         if now <= 0.0:          # use_sim_time before the first /clock message
@@ -238,7 +230,7 @@ class SensorNode(Node):
         if self.streamer.exhausted:
             self.get_logger().info(f'end of the recording after {self.streamer.sequence} '
                                    f'blocks; publishing stopped')
-            self._stop.set()
+            self._producer.request_stop()
 
     def _on_speed_timer(self) -> None:
         if math.isfinite(self._last_speed):
@@ -253,11 +245,9 @@ class SensorNode(Node):
         self._pub_speed.publish(msg)
 
     def destroy_node(self) -> None:
-        stop = getattr(self, '_stop', None)
-        if stop is not None:
-            stop.set()
-            if self._producer is not threading.current_thread():
-                self._producer.join(timeout=5.0)
+        producer = getattr(self, '_producer', None)
+        if producer is not None:
+            producer.stop()
         try:
             if self.source is not None:
                 self.source.close()

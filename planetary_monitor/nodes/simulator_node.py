@@ -11,8 +11,16 @@ speed the response was computed for.
 Responses are cached per speed bin (``speed_tolerance_rpm`` wide) and recomputed when the
 speed moves more than ``speed_tolerance_rpm`` from the one published. The computation runs
 on a worker thread (one worker, a ``concurrent.futures.Future`` polled by the publishing
-timer), never on the executor thread, so callbacks never block; the numba kernels release
-the GIL. Until the first response is ready nothing is published.
+thread), never on the executor thread; the numba kernels release the GIL. Until the first
+response is ready nothing is published.
+
+The blocks are cut and published by a thread of the node's own, ticking at
+``publish_rate_hz`` (the streamer decides what is due by the node clock), not by an executor
+timer, so the executor callbacks (speed, parameters) stay short: a long callback would hold a
+pool thread of the ``monitor`` process's ``MultiThreadedExecutor``, and the other nodes'
+callbacks would wait behind it. One lock serialises the speed / parameter callbacks with a
+tick (the speed, the cache, the computation and the response source), so a response switch
+never falls inside a block read; it is not held while publishing.
 """
 from __future__ import annotations
 
@@ -30,7 +38,8 @@ from rclpy.node import Node
 from planetary_monitor.prediction import compute_response, mesh_channels
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
-from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
+from planetary_monitor.nodes._periodic import PeriodicThread
+from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS, subscription_event_callbacks
 from planetary_monitor.sources import (BlockStreamer, PeriodicResponse, PeriodicResponseSource,
                                        SourceError)
 from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC,
@@ -109,18 +118,21 @@ class SimulatorNode(Node):
     """Predicted mesh-deflection publisher (see the module docstring)."""
 
     def __init__(self, compute: Callable[[Any, float], PeriodicResponse] | None = None,
-                 model=None, **kwargs: Any):
+                 model=None, *, subscription_events: bool = True, **kwargs: Any):
         """``compute(model, speed_rpm) -> PeriodicResponse`` and ``model`` replace the
-        nonlinear model (tests); other keyword arguments go to :class:`rclpy.node.Node`."""
+        nonlinear model (tests); ``subscription_events=False`` leaves out rclpy's QoS event
+        handlers of the speed subscription (the ``monitor`` process; see
+        :func:`~planetary_monitor.nodes.qos.subscription_event_callbacks`); other keyword
+        arguments go to :class:`rclpy.node.Node`."""
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self._worker = None
         try:
-            self._setup(compute, model)
+            self._setup(compute, model, subscription_events)
         except BaseException:
             self.destroy_node()
             raise
 
-    def _setup(self, compute, model) -> None:
+    def _setup(self, compute, model, subscription_events: bool) -> None:
         self._types = rclpy_types()
         p = _params.declare_parameters(self, PARAMS)
         self.params = p
@@ -145,6 +157,8 @@ class SimulatorNode(Node):
         self._tolerance = p['speed_tolerance_rpm']
         self._min_speed = p['min_speed_rpm']
         self._retry_after = p['retry_after_s']
+        # guards the speed, the bins, the cache, the computation and self.source (above)
+        self._lock = threading.Lock()
         self._cache: collections.OrderedDict[int, PeriodicResponse] = collections.OrderedDict()
         self._failed: dict[int, float] = {}
         self._future: concurrent.futures.Future | None = None
@@ -160,27 +174,31 @@ class SimulatorNode(Node):
         self._pub = self.create_publisher(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
                                           BLOCK_QOS)
         self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
-                                 SPEED_QOS)
-        self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
+                                 SPEED_QOS,
+                                 event_callbacks=subscription_event_callbacks(subscription_events))
         _params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
         self.startup_message = (
             f'predicting mesh deflections of {self.gearset.name!r} on '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} at {p["sample_rate_hz"]:g} Hz, '
             f'blocks of {self._block_size}; following {self.resolve_topic_name(INPUT_SPEED_TOPIC)}')
         if p['initial_speed_rpm'] > 0:
-            self._speed_rpm = p['initial_speed_rpm']   # requested at the first timer tick
+            self._speed_rpm = p['initial_speed_rpm']   # requested at the first tick
+        # The publishing thread (see the module docstring); stopped and joined by destroy_node.
+        self._publishing = PeriodicThread(self, 1.0 / p['publish_rate_hz'], self._tick,
+                                          f'{self.get_name()}.publisher').start()
 
     # ------------------------------------------------------------------ parameters
     def _apply_changes(self, changes: dict[str, Any]) -> None:
-        if 'speed_tolerance_rpm' in changes:
-            self._tolerance = changes['speed_tolerance_rpm']
-            self._cache.clear()         # the bins changed meaning
-            self._failed.clear()
-        if 'min_speed_rpm' in changes:
-            self._min_speed = changes['min_speed_rpm']
-        if 'retry_after_s' in changes:
-            self._retry_after = changes['retry_after_s']
-        self._request()
+        with self._lock:
+            if 'speed_tolerance_rpm' in changes:
+                self._tolerance = changes['speed_tolerance_rpm']
+                self._cache.clear()         # the bins changed meaning
+                self._failed.clear()
+            if 'min_speed_rpm' in changes:
+                self._min_speed = changes['min_speed_rpm']
+            if 'retry_after_s' in changes:
+                self._retry_after = changes['retry_after_s']
+            self._request()
 
     # ------------------------------------------------------------------ speed -> response
     @property
@@ -195,14 +213,17 @@ class SimulatorNode(Node):
             self.get_logger().warning(f'rejected a speed message: {exc}',
                                       throttle_duration_sec=5.0)
             return
-        self._speed_rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
-        self._request()
+        with self._lock:
+            self._speed_rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
+            self._request()
 
     def _key(self, speed_rpm: float) -> int:
         return int(round(speed_rpm / self._tolerance))
 
     def _request(self) -> None:
-        """Switch to / compute the response for the current speed if it moved too far."""
+        """Switch to / compute the response for the current speed if it moved too far.
+
+        This and :meth:`_collect` / :meth:`_switch` run with ``self._lock`` held."""
         speed = self._speed_rpm
         if not math.isfinite(speed) or speed < self._min_speed:
             return
@@ -256,21 +277,27 @@ class SimulatorNode(Node):
                                f'{rad_s_to_rpm(response.speed_rad_s):.6g} rpm')
 
     # ------------------------------------------------------------------ publishing
-    def _on_timer(self) -> None:
-        self._collect()
-        if self.response is None:
-            if self._future is None:
-                self._request()
-            return
-        now = self.get_clock().now().nanoseconds * 1e-9
-        if now <= 0.0:
-            return
-        if self.streamer is None:
-            self.streamer = BlockStreamer(self.source, self._block_size)
-        for block in self.streamer.poll(now):
+    def _tick(self) -> None:
+        """Collect a finished computation and publish the blocks that are due."""
+        with self._lock:
+            self._collect()
+            if self.response is None:
+                if self._future is None:
+                    self._request()
+                return
+            now = self.get_clock().now().nanoseconds * 1e-9
+            if now <= 0.0:
+                return                  # use_sim_time before the first /clock message
+            if self.streamer is None:
+                self.streamer = BlockStreamer(self.source, self._block_size)
+            blocks = self.streamer.poll(now)   # reads self.source: not during a switch
+        for block in blocks:
             self._pub.publish(to_multiarray(block, self._types))
 
     def destroy_node(self) -> None:
+        publishing = getattr(self, '_publishing', None)
+        if publishing is not None:
+            publishing.stop()
         if self._worker is not None:
             self._worker.shutdown()
             if self._future is not None:

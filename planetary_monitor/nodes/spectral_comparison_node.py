@@ -30,7 +30,8 @@ from rclpy.node import Node
 
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, non_negative, positive
-from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS
+from planetary_monitor.nodes.qos import (BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS,
+                                        subscription_event_callbacks)
 from planetary_monitor.pipeline import (Baseline, BaselineError, MonitoringPipeline,
                                         PipelineConfig)
 from planetary_monitor.status import Level
@@ -135,16 +136,20 @@ _CONFIG_FIELDS = frozenset(PipelineConfig.field_names())
 class SpectralComparisonNode(Node):
     """Thin node over :class:`~planetary_monitor.pipeline.MonitoringPipeline`."""
 
-    def __init__(self, **kwargs: Any):
+    def __init__(self, *, subscription_events: bool = True, **kwargs: Any):
+        """``subscription_events=False`` leaves out rclpy's QoS event handlers of the
+        subscriptions (the ``monitor`` process; see
+        :func:`~planetary_monitor.nodes.qos.subscription_event_callbacks`); other keyword
+        arguments go to :class:`rclpy.node.Node`."""
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self.pipeline: MonitoringPipeline | None = None
         try:
-            self._setup()
+            self._setup(subscription_events)
         except BaseException:
             self.destroy_node()
             raise
 
-    def _setup(self) -> None:
+    def _setup(self, subscription_events: bool) -> None:
         self._types = rclpy_types()
         p = _params.declare_parameters(self, PARAMS)
         self.params = p
@@ -163,9 +168,10 @@ class SpectralComparisonNode(Node):
         self.pipeline = MonitoringPipeline(gearset, config, baseline)
         # The pipeline runs on a worker thread of its own, fed in arrival order: the
         # subscription callbacks only decode and enqueue, so they never hold the executor
-        # (a long callback makes rclpy's MultiThreadedExecutor spin on the still-ready
-        # entities of its busy callback group, which starves the other nodes of the
-        # process). The lock guards the pipeline between the worker and the timer.
+        # (a long callback holds a pool thread of the `monitor` process's
+        # MultiThreadedExecutor, and the other nodes' callbacks wait behind it; see
+        # planetary_monitor.nodes.monitor). The lock guards the pipeline between the worker
+        # and the timer.
         self._lock = threading.Lock()
         self._inbox: queue.Queue = queue.Queue()
         self._worker = threading.Thread(target=self._work, name='spectral_comparison.pipeline', daemon=True)
@@ -173,12 +179,15 @@ class SpectralComparisonNode(Node):
         self._joint = p['input_joint']
         self._levels: dict[str, Level] = {}
         self.rejected = 0
+        events = subscription_events
         self.create_subscription(self._types.Float64MultiArray, VIBRATION_TOPIC,
-                                 self._on_vibration, BLOCK_QOS)
+                                 self._on_vibration, BLOCK_QOS,
+                                 event_callbacks=subscription_event_callbacks(events))
         self.create_subscription(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
-                                 self._on_predicted, BLOCK_QOS)
+                                 self._on_predicted, BLOCK_QOS,
+                                 event_callbacks=subscription_event_callbacks(events))
         self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
-                                 SPEED_QOS)
+                                 SPEED_QOS, event_callbacks=subscription_event_callbacks(events))
         self._pub = self.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS_TOPIC,
                                           DIAGNOSTICS_QOS)
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
