@@ -573,6 +573,42 @@ def test_subscriptions_without_qos_event_handlers_on_request(ros):
         assert _subscription_event_handlers(bare) == []
 
 
+def test_publisher_watch_reports_incompatible_publishers_once(ros):
+    """Without the event handlers, PublisherWatch reports from the ROS graph what they
+    would have: a best-effort publisher on a reliable block topic (no message would ever
+    arrive) and a publisher of the wrong type, once each; a matching publisher is quiet."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+    node = ros.add(SpectralComparisonNode(context=ros.context, subscription_events=False))
+    watch = node.publisher_watch
+    ros.probe.create_publisher(T.Float64MultiArray, VIBRATION_TOPIC,
+                               QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+    ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)       # fine
+    # a wrong type on a topic needs another participant (DDS refuses it in the same one)
+    other = Context()
+    rclpy.init(context=other, domain_id=DOMAIN_ID)
+    try:
+        foreign = rclpy.create_node('foreign', context=other)
+        foreign.create_publisher(T.JointState, PREDICTED_MESH_TOPIC, BLOCK_QOS)
+
+        def seen():
+            watch.check()
+            return len(watch.warnings) >= 2
+        ros.spin_until(seen, 10.0, 'two publisher warnings')
+        ros.spin(0.3)
+        watch.check()
+    finally:
+        rclpy.shutdown(context=other)
+    assert len(watch.warnings) == 2, watch.warnings
+    text = ' | '.join(watch.warnings)
+    assert f'/{VIBRATION_TOPIC} offers an incompatible QoS (Best effort publisher and reliable subscription' in text
+    assert f'/{PREDICTED_MESH_TOPIC} publishes sensor_msgs/msg/JointState, expected std_msgs/msg/Float64MultiArray' in text
+    assert 'input_speed' not in text
+    assert not hasattr(ros.add(SpectralComparisonNode(context=ros.context, node_name='with_events')),
+                       'publisher_watch')
+
+
 def test_monitor_makes_its_nodes_without_subscription_event_handlers(monkeypatch):
     from planetary_monitor.nodes import monitor
     from planetary_monitor.nodes import simulator_node, spectral_comparison_node

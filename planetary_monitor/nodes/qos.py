@@ -15,14 +15,15 @@ volatile), which is what ``joint_state_broadcaster``, ``diagnostic_updater`` and
 
 :func:`subscription_event_callbacks` chooses whether a subscription gets rclpy's default QoS
 event handlers (the "incompatible QoS / type" warnings); the ``monitor`` process goes without
-them (see :mod:`planetary_monitor.nodes.monitor`).
+them (see :mod:`planetary_monitor.nodes.monitor`); :class:`PublisherWatch` then reports
+incompatible publishers from the ROS graph instead.
 """
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = ['BLOCK_QOS', 'SPEED_QOS', 'DIAGNOSTICS_QOS', 'BLOCK_DEPTH',
-           'subscription_event_callbacks']
+           'subscription_event_callbacks', 'PublisherWatch']
 
 BLOCK_DEPTH = 20
 
@@ -49,9 +50,54 @@ def subscription_event_callbacks(enabled: bool):
     the set because its callback is already queued: on a ``MultiThreadedExecutor`` (callbacks
     queued for a pool thread) the executor loop then spins until a pool thread takes the
     message. Without handlers the executor waits properly; an incompatible publisher is then
-    reported only on the publisher's side (its own default handlers).
+    reported by :class:`PublisherWatch` (and on the publisher's side by its own handlers).
     """
     if enabled:
         return None
     from rclpy.event_handler import SubscriptionEventCallbacks
     return SubscriptionEventCallbacks(use_default_callbacks=False)
+
+
+def message_type_name(msg_type) -> str:
+    """'pkg/msg/Type' of a generated rclpy message class (as the ROS graph names it)."""
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+
+
+class PublisherWatch:
+    """Where a node's subscriptions go without QoS event handlers (the ``monitor``), this
+    checks the publishers of its subscribed topics every ``period_s`` on the ROS graph and
+    logs one warning per publisher whose QoS is incompatible with the subscription (no
+    message would ever arrive from it) or whose message type differs: what rclpy's default
+    subscription event handlers would have reported.
+
+    ``subscriptions``: ``(topic, message class, subscription QoS)``. Warnings are also kept
+    in :attr:`warnings` (newest last).
+    """
+
+    def __init__(self, node, subscriptions, period_s: float = 5.0):
+        self._node = node
+        self._subs = [(node.resolve_topic_name(topic), message_type_name(msg_type), qos)
+                      for topic, msg_type, qos in subscriptions]
+        self._seen: set[tuple[str, bytes]] = set()
+        self.warnings: list[str] = []
+        self.timer = node.create_timer(period_s, self.check)
+
+    def check(self) -> None:
+        from rclpy.qos import QoSCompatibility, qos_check_compatible
+        for topic, type_name, qos in self._subs:
+            for info in self._node.get_publishers_info_by_topic(topic):
+                key = (topic, bytes(info.endpoint_gid))
+                if key in self._seen:
+                    continue
+                self._seen.add(key)
+                if info.topic_type != type_name:
+                    problem = f'publishes {info.topic_type}, expected {type_name}'
+                else:
+                    compatible, reason = qos_check_compatible(info.qos_profile, qos)
+                    if compatible != QoSCompatibility.ERROR:
+                        continue
+                    problem = f"offers an incompatible QoS ({reason.removeprefix('ERROR: ').strip()})"
+                who = f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                msg = f'publisher {who} on {topic} {problem}: no message will be received from it'
+                self.warnings.append(msg)
+                self._node.get_logger().warning(msg)

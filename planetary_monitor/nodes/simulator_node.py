@@ -39,7 +39,7 @@ from planetary_monitor.prediction import compute_response, mesh_channels
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes._periodic import PeriodicThread
-from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS, subscription_event_callbacks
+from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS, PublisherWatch, subscription_event_callbacks
 from planetary_monitor.sources import (BlockStreamer, PeriodicResponse, PeriodicResponseSource,
                                        SourceError)
 from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC,
@@ -176,6 +176,8 @@ class SimulatorNode(Node):
         self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
                                  SPEED_QOS,
                                  event_callbacks=subscription_event_callbacks(subscription_events))
+        if not subscription_events:     # what the event handlers would have reported
+            self.publisher_watch = PublisherWatch(self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)])
         _params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
         self.startup_message = (
             f'predicting mesh deflections of {self.gearset.name!r} on '

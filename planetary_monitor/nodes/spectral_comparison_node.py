@@ -30,7 +30,7 @@ from rclpy.node import Node
 
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, non_negative, positive
-from planetary_monitor.nodes.qos import (BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS,
+from planetary_monitor.nodes.qos import (BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS, PublisherWatch,
                                         subscription_event_callbacks)
 from planetary_monitor.pipeline import (Baseline, BaselineError, MonitoringPipeline,
                                         PipelineConfig)
@@ -188,6 +188,11 @@ class SpectralComparisonNode(Node):
                                  event_callbacks=subscription_event_callbacks(events))
         self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
                                  SPEED_QOS, event_callbacks=subscription_event_callbacks(events))
+        if not events:                  # what the event handlers would have reported
+            self.publisher_watch = PublisherWatch(self, [
+                (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)])
         self._pub = self.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS_TOPIC,
                                           DIAGNOSTICS_QOS)
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
