@@ -117,9 +117,10 @@ def main() -> int:
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
+        rclpy.try_shutdown()            # wakes the spinning thread, which then returns
+        spin.join(timeout=5.0)
         executor.shutdown()
         node.destroy_node()
-        rclpy.try_shutdown()
     seqs = sorted(set(state['seqs']))
     expected = seqs[-1] - seqs[0] + 1 if seqs else 0
     lost = expected - len(seqs)
