@@ -333,10 +333,6 @@ def _period_summary_points(points) -> dict:
 REPRODUCED, PARTLY, NOT = 'reproduced', 'partly', 'not reproduced'
 
 
-def _fmt_periods(items) -> str:
-    return ', '.join(f"{p['speed_rpm']:g} rpm: " + (f"period-{p['period']}" if p['period'] else 'not periodic')
-                     for p in items)
-
 
 def _low_modes(r: dict, fmax: float = 1000.0) -> list[dict]:
     return [m for m in r['modes'] if m['frequency_hz'] < fmax]
@@ -354,9 +350,6 @@ def explain_speed(r: dict, speed_rpm: float, tol: float = 0.08) -> str:
                 best = (e, l, m['frequency_hz'])
     return '' if best is None else f"{best[1]}×f_exc ≈ {best[2]:.0f} Hz mode"
 
-
-def _contact_loss(r: dict) -> bool:
-    return any(r['sweep'][m]['impact_regions'] for m in MESHES)
 
 
 def _rng(a: float, e: float) -> str:
