@@ -2,7 +2,7 @@
 # Table 1 (geometry, masses, inertias), Table 2 (stiffness, damping, clearances)
 # and the harmonic sets of Sect. 4.1. Inertias AS PRINTED (kg m^2); they are about
 # 1e4 times what the geometry implies (model-notes item 8): see dong2021_consistent.yaml.
-# Not in the paper (assumptions, documented in docs/gearset_schema.md):
+# Not in the paper (assumptions, documented in docs/model.md):
 #   carrier bearing stiffness/damping (taken equal to the sun/planet supports),
 #   carrier torsional anchor (output-shaft stiffness), harmonic phases (0).
 schema_version: 1
