@@ -85,13 +85,17 @@ def plot_spectrum(ax, spectrum: Spectrum, lines: Mapping[str, float] | None = No
     if lines:
         top = x[-1] if len(x) else 0.0
         colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
+        min_gap = 0.012 * top             # closer labels would overprint: the line stays, unlabelled
+        labelled = -math.inf
         for i, (name, f) in enumerate(sorted(lines.items(), key=lambda kv: kv[1])):
             if not (math.isfinite(f) and 0 < f <= top):
                 continue
             c = colours[(i + 2) % len(colours)]
             ax.axvline(f, color=c, lw=0.8, ls='--', alpha=0.7)
-            ax.text(f, 0.98, f' {name}', rotation=90, va='top', ha='right', fontsize=7, color=c,
-                    transform=ax.get_xaxis_transform())
+            if f - labelled >= min_gap:
+                ax.text(f, 0.98, f' {name}', rotation=90, va='top', ha='right', fontsize=7, color=c,
+                        transform=ax.get_xaxis_transform())
+                labelled = f
     ax.grid(True, which='both', alpha=0.3)
     if title:
         ax.set_title(title)

@@ -30,3 +30,18 @@ def test_spectrum_levels_and_spectrogram_figures(tmp_path):
     path = figures.save_figure(fig, tmp_path / 'r' / 'report.png')
     data = path.read_bytes()
     assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10_000
+
+
+def test_close_characteristic_lines_are_drawn_but_not_overprinted():
+    """Every line is drawn; a label within 1.2 % of the axis span of the previous label is
+    left out (the lowest of a cluster keeps its label)."""
+    fs = 4096.0
+    x = np.sin(2 * np.pi * 360.0 * np.arange(8192) / fs)
+    spec = amplitude_spectrum(x, fs)
+    fig, axes = figures.new_figure(1, 1)
+    ax = axes[0, 0]
+    lines = {'1 f_m': 360.0, 'f_m+planet fault': 373.3, 'f_m+ring fault': 365.0, '2 f_m': 720.0}
+    figures.plot_spectrum(ax, spec, lines, max_x=1000)
+    drawn = sorted(l.get_xdata()[0] for l in ax.get_lines()[1:])
+    assert drawn == [360.0, 365.0, 373.3, 720.0]
+    assert sorted(t.get_text().strip() for t in ax.texts) == ['1 f_m', '2 f_m', 'f_m+planet fault']
