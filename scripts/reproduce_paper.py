@@ -158,11 +158,11 @@ def _mass_ranges(model) -> dict:
 ANCHOR_PROBE_FACTOR = 4.0
 
 
-def anchor_probe(gs, conv: str) -> dict:
-    """The lowest mode with the gear-set file's carrier torsional anchor and with a 4x stiffer
-    one. A mode of the rigid train turning on the anchor scales as sqrt(k_anchor), i.e. x2."""
+def anchor_probe(gs, conv: str, base: dict) -> dict:
+    """The lowest mode ``base`` (of the gear-set file, with its carrier torsional anchor)
+    against the lowest mode with a 4x stiffer anchor. A mode of the rigid train turning on
+    the anchor scales as sqrt(k_anchor), i.e. x2."""
     k = float(gs.supports.carrier.torsional_stiffness_n_per_m)
-    base = modal_table(build_model(gs, convention=conv))[0]
     stiff = modal_table(build_model(gs.with_overrides(
         [f'supports.carrier.torsional_stiffness_n_per_m={ANCHOR_PROBE_FACTOR * k!r}']), convention=conv))[0]
     return {'stiffness_n_per_m': k, 'damping_n_s_per_m': float(gs.supports.carrier.torsional_damping_n_s_per_m),
@@ -189,8 +189,9 @@ def _anchor_text(r: dict) -> str:
 def run_convention(conv: str, st: Settings, figdir: Path, log: Progress, gearsets: dict) -> dict:
     gs = gearsets[GEARSET]
     model = build_model(gs, convention=conv)
-    res: dict = {'convention': conv, 'model': model_info(model), 'modes': modal_table(model),
-                 'n_real_eigenvalues': n_real_eigenvalues(model), 'anchor': anchor_probe(gs, conv),
+    modes = modal_table(model)
+    res: dict = {'convention': conv, 'model': model_info(model), 'modes': modes,
+                 'n_real_eigenvalues': n_real_eigenvalues(model), 'anchor': anchor_probe(gs, conv, modes[0]),
                  'pressure_angles_deg': [float(gs.geometry.sun_pressure_angle_deg),
                                          float(gs.geometry.ring_pressure_angle_deg)],
                  'masses_kg': _mass_ranges(model)}
