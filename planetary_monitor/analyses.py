@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import csv
 import math
-import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -32,10 +31,10 @@ import numpy as np
 from .figures import new_figure, save_figure
 from .gearset import GearSet, GearSetError
 from .model import TWO_PI, build_model
-from .solvers import SimState, run_batch
+from .solvers import SimState
 from .spectrum import Spectrum, amplitude_spectrum
 from .steady_state import IMPACT_KINDS, SteadyState, classify_impact, steady_state
-from .sweep import SweepResult, sweep
+from .sweep import SweepResult, continuation, sweep
 
 __all__ = [
     'MESHES', 'MESH_LABELS', 'FRACTIONS', 'speed_grid', 'TimeResponse', 'time_response',
@@ -68,14 +67,6 @@ class AnalysisError(ValueError):
 
 
 ProgressFn = Callable[[int], None] | None
-
-
-def _tick(progress):
-    if progress is None:
-        return lambda n=1: None
-    if hasattr(progress, 'update'):
-        return progress.update
-    return progress
 
 
 def speed_grid(start: float, stop: float, step: float) -> np.ndarray:
@@ -719,30 +710,14 @@ def bifurcation(model, speeds_rpm, direction: str = 'up', transient_periods: int
                 planet: int = 0, progress: ProgressFn = None, first_transient_factor: float = 3.0) -> BifurcationResult:
     """Poincare points (X once per excitation period, ``kept_periods`` + 1 of them) vs speed,
     with continuation along each branch as in :func:`planetary_monitor.sweep.sweep`."""
-    speeds = np.unique(np.asarray(speeds_rpm, dtype=float))
     if direction not in ('up', 'down', 'both'):
         raise AnalysisError("direction must be 'up', 'down' or 'both'")
-    dirs = ['up', 'down'] if direction == 'both' else [direction]
-    lock = threading.Lock()
-    tick = _tick(progress)
-
-    def branch(d):
-        seq = speeds if d == 'up' else speeds[::-1]
-        state = None
-        pts = []
-        for i, sp in enumerate(seq):
-            tr = transient_periods if i > 0 else int(round(first_transient_factor * transient_periods))
-            st = steady_state(model, float(sp), tr, kept_periods, samples_per_period=0, initial_state=state,
-                              planet=planet)
-            state = st.final_state
-            pts.append(BifurcationPoint(float(sp), d, st.period, {m: np.asarray(st.poincare[m][planet]) for m in MESHES},
-                                        st.mesh_summary()))
-            with lock:
-                tick(1)
-        return pts
-
-    res = run_batch([lambda d=d: branch(d) for d in dirs])
-    points = [p for pts in res for p in sorted(pts, key=lambda q: q.speed_rpm)]
+    branches = continuation(
+        model, speeds_rpm, direction, transient_periods, kept_periods,
+        lambda sp, d, st: BifurcationPoint(sp, d, st.period, {m: np.asarray(st.poincare[m][planet]) for m in MESHES},
+                                           st.mesh_summary()),
+        planet=planet, progress=progress, first_transient_factor=first_transient_factor)
+    points = [p for pts, _ in branches.values() for p in sorted(pts, key=lambda q: q.speed_rpm)]
     settings = {'direction': direction, 'transient_periods': int(transient_periods),
                 'kept_periods': int(kept_periods), 'planet': int(planet)}
     return BifurcationResult(points, model, settings)

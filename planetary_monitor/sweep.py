@@ -110,6 +110,45 @@ def _progress_fn(progress):
     return progress
 
 
+def continuation(model, speeds_rpm: Sequence[float], direction: str, transient_periods: int,
+                 kept_periods: int, point: Callable, *, planet: int = 0, progress: Callable | None = None,
+                 initial_state: SimState | None = None, first_transient_factor: float = 3.0,
+                 workers: int | None = None, **steady_kwargs) -> dict:
+    """Steady states along each branch with continuation in speed: the branch 'up' (ascending
+    speeds), 'down' (descending) or both, in parallel threads. Each point starts from the
+    previous point's final state; the first point of a branch starts from ``initial_state``
+    (default: the static equilibrium, with ``first_transient_factor`` x the transient).
+
+    ``point(speed_rpm, direction, steady) -> item`` makes each branch's items; ``progress``
+    is called with 1 (or has ``update(1)``) per point. ``steady_kwargs`` go to
+    :func:`planetary_monitor.steady_state.steady_state`. Returns ``{direction: (items,
+    final state)}`` in the order up, down.
+    """
+    speeds = np.unique(np.asarray(speeds_rpm, dtype=float))
+    if direction not in ('up', 'down', 'both'):
+        raise ValueError("direction must be 'up', 'down' or 'both'")
+    dirs = ['up', 'down'] if direction == 'both' else [direction]
+    lock = threading.Lock()
+    tick = _progress_fn(progress)
+
+    def branch(d):
+        seq = speeds if d == 'up' else speeds[::-1]
+        state = initial_state
+        items = []
+        for i, sp in enumerate(seq):
+            tr = transient_periods if (i > 0 or state is not None) else \
+                int(round(first_transient_factor * transient_periods))
+            st = steady_state(model, float(sp), tr, kept_periods, samples_per_period=0,
+                              initial_state=state, planet=planet, **steady_kwargs)
+            state = st.final_state
+            items.append(point(float(sp), d, st))
+            with lock:
+                tick(1)
+        return items, state
+
+    return dict(zip(dirs, run_batch([lambda d=d: branch(d) for d in dirs], workers)))
+
+
 def sweep(model, speeds_rpm: Sequence[float], direction: str = 'both', transient_periods: int = 150,
           kept_periods: int = 50, planet: int = 0, progress: Callable | None = None,
           initial_state: SimState | None = None, method: str = DEFAULT_METHOD,
@@ -125,35 +164,14 @@ def sweep(model, speeds_rpm: Sequence[float], direction: str = 'both', transient
     (unless ``initial_state``) and gets ``first_transient_factor`` x the transient. Other
     arguments as :func:`planetary_monitor.steady_state.steady_state`.
     """
-    speeds = np.unique(np.asarray(speeds_rpm, dtype=float))
-    if direction not in ('up', 'down', 'both'):
-        raise ValueError("direction must be 'up', 'down' or 'both'")
-    dirs = ['up', 'down'] if direction == 'both' else [direction]
-    lock = threading.Lock()
-    tick = _progress_fn(progress)
-
-    def report():
-        with lock:
-            tick(1)
-
-    def branch(d):
-        seq = speeds if d == 'up' else speeds[::-1]
-        state = initial_state
-        pts = []
-        for i, sp in enumerate(seq):
-            tr = transient_periods if (i > 0 or state is not None) else \
-                int(round(first_transient_factor * transient_periods))
-            st = steady_state(model, float(sp), tr, kept_periods, samples_per_period=0,
-                              initial_state=state, planet=planet, method=method,
-                              steps_per_period=steps_per_period, period_tol=period_tol)
-            state = st.final_state
-            pts.append(SweepPoint(float(sp), d, st.period, st.mesh_summary(), st.amplitude, st.impact_all))
-            report()
-        return pts, state
-
-    results = run_batch([lambda d=d: branch(d) for d in dirs], workers)
-    points = [p for pts, _ in results for p in pts]
-    finals = {d: st for d, (_, st) in zip(dirs, results)}
+    branches = continuation(model, speeds_rpm, direction, transient_periods, kept_periods,
+                            lambda sp, d, st: SweepPoint(sp, d, st.period, st.mesh_summary(), st.amplitude,
+                                                         st.impact_all),
+                            planet=planet, progress=progress, initial_state=initial_state,
+                            first_transient_factor=first_transient_factor, workers=workers, method=method,
+                            steps_per_period=steps_per_period, period_tol=period_tol)
+    points = [p for pts, _ in branches.values() for p in pts]
+    finals = {d: st for d, (_, st) in branches.items()}
     jumps = detect_jumps(points, list(model.mesh_groups), jump_ratio=jump_ratio, min_jump=min_jump)
     regions = impact_regions(points, list(model.mesh_groups))
     settings = {'direction': direction, 'transient_periods': int(transient_periods),
