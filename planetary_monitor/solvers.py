@@ -163,6 +163,45 @@ def _track(kk, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+def _reset_extrema(xmax, xmin):
+    for i in range(xmax.shape[0]):
+        xmax[i] = -1e300
+        xmin[i] = 1e300
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _hermite_samples(k, tau, it, samples, h, q, v, a, qn, vn, an):
+    """Samples at the requested step times ``tau`` inside [k, k+1): cubic Hermite on
+    (q, v) and (v, a) between the states of steps k and k+1. Returns the next sample index."""
+    nd = q.shape[0]
+    while it < tau.shape[0] and tau[it] < k + 1 - 1e-9:
+        th = tau[it] - k
+        if th < 0.0:
+            th = 0.0
+        h00 = (1.0 + 2.0 * th) * (1.0 - th) * (1.0 - th)
+        h10 = th * (1.0 - th) * (1.0 - th)
+        h01 = th * th * (3.0 - 2.0 * th)
+        h11 = th * th * (th - 1.0)
+        for i in range(nd):
+            samples[it, i] = h00 * q[i] + h10 * h * v[i] + h01 * qn[i] + h11 * h * vn[i]
+            samples[it, nd + i] = h00 * v[i] + h10 * h * a[i] + h01 * vn[i] + h11 * h * an[i]
+        it += 1
+    return it
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _end_samples(k, tau, it, samples, q, v):
+    """Samples requested at the last step time k: the state itself. Returns the next index."""
+    nd = q.shape[0]
+    while it < tau.shape[0] and tau[it] <= k + 1e-9:
+        for i in range(nd):
+            samples[it, i] = q[i]
+            samples[it, nd + i] = v[i]
+        it += 1
+    return it
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
 def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin, poinc, samples,
              gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh,
              fsp, fsev, fper, fcen, fwid):
@@ -200,10 +239,7 @@ def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin
     an = np.zeros(nd)
     xm1 = np.zeros(nt)
     xm2 = np.zeros(nt)
-    for i in range(nt):
-        xmax[i] = -1e300
-        xmin[i] = 1e300
-    n_tau = tau.shape[0]
+    _reset_extrema(xmax, xmin)
     it = 0
     ip = 0
     _timefun(s0, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
@@ -214,11 +250,7 @@ def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin
         if k >= k_track:
             ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
-            while it < n_tau and tau[it] <= k + 1e-9:
-                for i in range(nd):
-                    samples[it, i] = q[i]
-                    samples[it, nd + i] = v[i]
-                it += 1
+            it = _end_samples(k, tau, it, samples, q, v)
             break
         s = s0 + k * ds
         # --- one RK4 step
@@ -243,19 +275,7 @@ def _rk4_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin
             qn[i] = q[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + vt[i])
             vn[i] = v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
         _accel(qn, vn, an, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
-        # --- samples inside [k, k+1): cubic Hermite on (q, v) and (v, a)
-        while it < n_tau and tau[it] < k + 1 - 1e-9:
-            th = tau[it] - k
-            if th < 0.0:
-                th = 0.0
-            h00 = (1.0 + 2.0 * th) * (1.0 - th) * (1.0 - th)
-            h10 = th * (1.0 - th) * (1.0 - th)
-            h01 = th * th * (3.0 - 2.0 * th)
-            h11 = th * th * (th - 1.0)
-            for i in range(nd):
-                samples[it, i] = h00 * q[i] + h10 * h * v[i] + h01 * qn[i] + h11 * h * vn[i]
-                samples[it, nd + i] = h00 * v[i] + h10 * h * a1[i] + h01 * vn[i] + h11 * h * an[i]
-            it += 1
+        it = _hermite_samples(k, tau, it, samples, h, q, v, a1, qn, vn, an)
         for i in range(nd):
             q[i] = qn[i]
             v[i] = vn[i]
@@ -443,10 +463,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
             if pinv[j] <= pinv[i]:
                 A0[pinv[i], pinv[j]] = cdense[i, j] / d
         A0[pinv[i], pinv[i]] += 1.0 / (minv[i] * d * d)
-    for i in range(nt):
-        xmax[i] = -1e300
-        xmin[i] = 1e300
-    n_tau = tau.shape[0]
+    _reset_extrema(xmax, xmin)
     it_s = 0
     ip = 0
     _timefun(s0, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
@@ -456,11 +473,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
         if k >= k_track:
             ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
-            while it_s < n_tau and tau[it_s] <= k + 1e-9:
-                for i in range(nd):
-                    samples[it_s, i] = q[i]
-                    samples[it_s, nd + i] = v[i]
-                it_s += 1
+            it_s = _end_samples(k, tau, it_s, samples, q, v)
             break
         s = s0 + k * ds
         # --- trapezoidal stage to t + gamma h
@@ -481,19 +494,7 @@ def _trbdf2_run(q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, x
             qn[i] = q[i] + h * v[i] + 0.5 * h * h * accg[i]
         _stage(qn, vn, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, acc1, x1, act, act_used, stats,
                gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
-        # samples inside [k, k+1): cubic Hermite on (q, v) and (v, a)
-        while it_s < n_tau and tau[it_s] < k + 1 - 1e-9:
-            th = tau[it_s] - k
-            if th < 0.0:
-                th = 0.0
-            h00 = (1.0 + 2.0 * th) * (1.0 - th) * (1.0 - th)
-            h10 = th * (1.0 - th) * (1.0 - th)
-            h01 = th * th * (3.0 - 2.0 * th)
-            h11 = th * th * (th - 1.0)
-            for i in range(nd):
-                samples[it_s, i] = h00 * q[i] + h10 * h * v[i] + h01 * qn[i] + h11 * h * vn[i]
-                samples[it_s, nd + i] = h00 * v[i] + h10 * h * acc0[i] + h01 * vn[i] + h11 * h * acc1[i]
-            it_s += 1
+        it_s = _hermite_samples(k, tau, it_s, samples, h, q, v, acc0, qn, vn, acc1)
         for i in range(nd):
             q[i] = qn[i]
             v[i] = vn[i]
