@@ -1,4 +1,5 @@
 """ament_python build script for planetary_monitor (colcon build / pip)."""
+
 from glob import glob
 
 from setuptools import find_packages, setup

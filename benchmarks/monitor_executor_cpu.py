@@ -8,6 +8,7 @@ Runs each variant as a child process for --seconds and prints its CPU share of o
 (utime + stime from /proc, after a 6 s warm-up). Last line:
 ``multithreaded_cpu_percent <a> singlethreaded_cpu_percent <b>``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,12 +19,12 @@ import sys
 import time
 from pathlib import Path
 
-CHILD = '''
+CHILD = """
 import sys
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes.monitor import NODE_FACTORIES
 sys.exit(_params.run_nodes(NODE_FACTORIES, args=None, multithreaded=(sys.argv[1] == 'mt')))
-'''
+"""
 
 
 def cpu_seconds(pid: int) -> float:
@@ -36,8 +37,12 @@ def cpu_seconds(pid: int) -> float:
 
 def measure(mode: str, seconds: float) -> float:
     env = dict(os.environ, ROS_DOMAIN_ID=str(os.getpid() % 100 + 120))
-    proc = subprocess.Popen([sys.executable, '-c', CHILD, mode], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, '-c', CHILD, mode],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         time.sleep(6.0)
         # the bootstrapper re-executes Python: measure the process that runs the nodes
@@ -60,8 +65,10 @@ def main() -> int:
     args = ap.parse_args()
     mt = measure('mt', args.seconds)
     st = measure('st', args.seconds)
-    print(f'three nodes in one process, {args.seconds:g} s: MultiThreadedExecutor {mt:.1f} % of one core, '
-          f'SingleThreadedExecutor {st:.1f} %')
+    print(
+        f'three nodes in one process, {args.seconds:g} s: MultiThreadedExecutor {mt:.1f} % of one core, '
+        f'SingleThreadedExecutor {st:.1f} %'
+    )
     print(f'multithreaded_cpu_percent {mt:.1f} singlethreaded_cpu_percent {st:.1f}')
     return 0
 

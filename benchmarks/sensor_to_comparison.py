@@ -18,6 +18,7 @@ QoS on gearbox/vibration and /diagnostics. Prints:
 The last line is machine-readable:
 ``lost_blocks <n> comparison_cpu_percent <p> latency_median_s <m> latency_p95_s <q>``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,26 +46,55 @@ def main() -> int:
     ap.add_argument('--sample-rate', type=float, default=25600.0)
     ap.add_argument('--channels', default='accel_x,accel_y,accel_z')
     ap.add_argument('--source', default='virtual_rig', choices=('virtual_rig', 'daq'))
-    ap.add_argument('--warmup', type=float, default=8.0, help='seconds discarded at start (compilation, discovery)')
+    ap.add_argument(
+        '--warmup',
+        type=float,
+        default=8.0,
+        help='seconds discarded at start (compilation, discovery)',
+    )
     args = ap.parse_args()
     domain = str(os.getpid() % 150 + 60)
     env = dict(os.environ, ROS_DOMAIN_ID=domain)
     channels = '[' + ','.join(args.channels.split(',')) + ']'
-    sensor_args = ['--ros-args', '-p', f'source:={args.source}', '-p', f'sample_rate_hz:={args.sample_rate}',
-                   '-p', f'channels:={channels}', '-p', 'profile:=constant:1500', '-p', 'daq_fake_rpm:=1500.0',
-                   '-p', 'daq_speed_rpm:=1500.0']
+    sensor_args = [
+        '--ros-args',
+        '-p',
+        f'source:={args.source}',
+        '-p',
+        f'sample_rate_hz:={args.sample_rate}',
+        '-p',
+        f'channels:={channels}',
+        '-p',
+        'profile:=constant:1500',
+        '-p',
+        'daq_fake_rpm:=1500.0',
+        '-p',
+        'daq_speed_rpm:=1500.0',
+    ]
     procs = {
-        'sensor': subprocess.Popen([sys.executable, '-m', 'planetary_monitor.nodes.sensor_node', *sensor_args],
-                                   env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
-        'comparison': subprocess.Popen([sys.executable, '-m', 'planetary_monitor.nodes.spectral_comparison_node'],
-                                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+        'sensor': subprocess.Popen(
+            [sys.executable, '-m', 'planetary_monitor.nodes.sensor_node', *sensor_args],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        ),
+        'comparison': subprocess.Popen(
+            [sys.executable, '-m', 'planetary_monitor.nodes.spectral_comparison_node'],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        ),
     }
     os.environ['ROS_DOMAIN_ID'] = domain
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
+    from planetary_monitor.io.wire_format import (
+        from_diagnostic_array,
+        from_multiarray,
+        rclpy_types,
+    )
     from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS
-    from planetary_monitor.wire_format import from_diagnostic_array, from_multiarray, rclpy_types
 
     types = rclpy_types()
     rclpy.init()
@@ -117,7 +147,7 @@ def main() -> int:
                 p.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 p.kill()
-        rclpy.try_shutdown()            # wakes the spinning thread, which then returns
+        rclpy.try_shutdown()  # wakes the spinning thread, which then returns
         spin.join(timeout=5.0)
         executor.shutdown()
         node.destroy_node()
@@ -129,17 +159,27 @@ def main() -> int:
     med = statistics.median(lat) if lat else float('nan')
     p95 = lat[int(0.95 * (len(lat) - 1))] if lat else float('nan')
     n_ch = len(args.channels.split(','))
-    print(f'source {args.source}, {args.sample_rate:g} S/s x {n_ch} channels, {args.duration:g} s measured '
-          f'after {args.warmup:g} s warm-up')
-    print(f'blocks received by the listener: {len(seqs)} of {expected} (sequence {seqs[0] if seqs else "-"}..'
-          f'{seqs[-1] if seqs else "-"}): lost {lost}')
-    print(f"comparison node data quality: {state['dq_errors']} ERROR windows, {state['dq_lost']} blocks "
-          f"reported lost, {state['diag']} diagnostics received")
+    print(
+        f'source {args.source}, {args.sample_rate:g} S/s x {n_ch} channels, {args.duration:g} s measured '
+        f'after {args.warmup:g} s warm-up'
+    )
+    print(
+        f'blocks received by the listener: {len(seqs)} of {expected} (sequence {seqs[0] if seqs else "-"}..'
+        f'{seqs[-1] if seqs else "-"}): lost {lost}'
+    )
+    print(
+        f'comparison node data quality: {state["dq_errors"]} ERROR windows, {state["dq_lost"]} blocks '
+        f'reported lost, {state["diag"]} diagnostics received'
+    )
     print(f'comparison node CPU: {cpu:.1f} % of one core')
-    print(f'diagnostics latency after the window end: median {med:.2f} s, p95 {p95:.2f} s, '
-          f'max {lat[-1] if lat else float("nan"):.2f} s')
-    print(f"lost_blocks {lost + state['dq_lost']} comparison_cpu_percent {cpu:.1f} latency_median_s {med:.3f} "
-          f"latency_p95_s {p95:.3f}")
+    print(
+        f'diagnostics latency after the window end: median {med:.2f} s, p95 {p95:.2f} s, '
+        f'max {lat[-1] if lat else float("nan"):.2f} s'
+    )
+    print(
+        f'lost_blocks {lost + state["dq_lost"]} comparison_cpu_percent {cpu:.1f} latency_median_s {med:.3f} '
+        f'latency_p95_s {p95:.3f}'
+    )
     return 0
 
 

@@ -7,7 +7,7 @@
 #   ros2 run rqt_robot_monitor rqt_robot_monitor
 #
 # The aggregator node is named "analyzers"; its parameters follow the diagnostic_aggregator
-# examples (ROS 2 Jazzy). `expected` lists the checks of planetary_monitor/pipeline.py
+# examples (ROS 2 Jazzy). `expected` lists the checks of planetary_monitor/monitoring/pipeline.py
 # (CHECK_NAMES): a check that never reports shows as stale instead of being absent.
 analyzers:
   ros__parameters:

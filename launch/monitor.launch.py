@@ -11,42 +11,80 @@ arguments ``gearset`` (every node), ``source`` and ``profile`` (sensor node) ove
 ``namespace`` puts the three nodes (and their relative topics ``gearbox/...``) in a
 namespace; ``/diagnostics`` stays absolute.
 """
-from launch import LaunchDescription
+
 from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
+
+from launch import LaunchDescription
 
 PACKAGE = 'planetary_monitor'
 
 
 def generate_launch_description():
     arguments = [
-        DeclareLaunchArgument('gearset', default_value='dong2021',
-                              description='gear set: a bundled name or a path to a YAML file'),
-        DeclareLaunchArgument('source', default_value='virtual_rig',
-                              description='sensor source: virtual_rig, file or daq'),
-        DeclareLaunchArgument('profile', default_value='constant:1500',
-                              description='virtual rig speed profile, e.g. ramp:1000:3000:60'),
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the nodes and their gearbox/... topics'),
-        DeclareLaunchArgument('params_file',
-                              default_value=PathJoinSubstitution(
-                                  [FindPackageShare(PACKAGE), 'config', 'monitor.yaml']),
-                              description='node parameters (ros__parameters YAML)'),
+        DeclareLaunchArgument(
+            'gearset',
+            default_value='dong2021',
+            description='gear set: a bundled name or a path to a YAML file',
+        ),
+        DeclareLaunchArgument(
+            'source',
+            default_value='virtual_rig',
+            description='sensor source: virtual_rig, file or daq',
+        ),
+        DeclareLaunchArgument(
+            'profile',
+            default_value='constant:1500',
+            description='virtual rig speed profile, e.g. ramp:1000:3000:60',
+        ),
+        DeclareLaunchArgument(
+            'namespace',
+            default_value='',
+            description='namespace of the nodes and their gearbox/... topics',
+        ),
+        DeclareLaunchArgument(
+            'params_file',
+            default_value=PathJoinSubstitution(
+                [FindPackageShare(PACKAGE), 'config', 'monitor.yaml']
+            ),
+            description='node parameters (ros__parameters YAML)',
+        ),
     ]
     params_file = LaunchConfiguration('params_file')
     namespace = LaunchConfiguration('namespace')
     common = {'gearset': LaunchConfiguration('gearset')}
-    sensor = dict(common, source=LaunchConfiguration('source'),
-                  profile=LaunchConfiguration('profile'))
+    sensor = dict(
+        common, source=LaunchConfiguration('source'), profile=LaunchConfiguration('profile')
+    )
 
-    return LaunchDescription(arguments + [
-        Node(package=PACKAGE, executable='simulator_node', name='simulator_node',
-             namespace=namespace, parameters=[params_file, common], output='screen'),
-        Node(package=PACKAGE, executable='sensor_node', name='sensor_node',
-             namespace=namespace, parameters=[params_file, sensor], output='screen'),
-        Node(package=PACKAGE, executable='spectral_comparison_node',
-             name='spectral_comparison_node', namespace=namespace,
-             parameters=[params_file, common], output='screen'),
-    ])
+    return LaunchDescription(
+        arguments
+        + [
+            Node(
+                package=PACKAGE,
+                executable='simulator_node',
+                name='simulator_node',
+                namespace=namespace,
+                parameters=[params_file, common],
+                output='screen',
+            ),
+            Node(
+                package=PACKAGE,
+                executable='sensor_node',
+                name='sensor_node',
+                namespace=namespace,
+                parameters=[params_file, sensor],
+                output='screen',
+            ),
+            Node(
+                package=PACKAGE,
+                executable='spectral_comparison_node',
+                name='spectral_comparison_node',
+                namespace=namespace,
+                parameters=[params_file, common],
+                output='screen',
+            ),
+        ]
+    )

@@ -1,4 +1,5 @@
 """``python -m planetary_monitor``: the planetary-monitor command line."""
-from .cli import main
+
+from planetary_monitor.cli import main
 
 raise SystemExit(main())

@@ -5,15 +5,16 @@ Each subcommand lives in a module of :mod:`planetary_monitor.commands` with
 option value, missing file) end as one line on stderr and exit status 2, without a
 traceback; ``--debug`` shows the traceback.
 """
+
 from __future__ import annotations
 
 import argparse
 import importlib
 import sys
 
-from . import __version__
-from .commands import COMMANDS
-from .commands.common import UserError
+from planetary_monitor import __version__
+from planetary_monitor.commands import COMMANDS
+from planetary_monitor.commands.common import UserError
 
 __all__ = ['main', 'build_parser']
 
@@ -21,7 +22,8 @@ __all__ = ['main', 'build_parser']
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='planetary-monitor',
-        description='Planetary gearbox condition monitoring: gear model, analyses and ROS 2 tools.')
+        description='Planetary gearbox condition monitoring: gear model, analyses and ROS 2 tools.',
+    )
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     parser.add_argument('--debug', action='store_true', help='show tracebacks of errors')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)

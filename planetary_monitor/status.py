@@ -3,7 +3,7 @@
 :class:`Level` mirrors the ``diagnostic_msgs/msg/DiagnosticStatus`` level
 constants and :class:`CheckStatus` is an immutable, ROS-free stand-in for one
 ``DiagnosticStatus`` entry.  Conversion to and from ROS messages lives in
-:mod:`planetary_monitor.wire_format`; this module imports neither rclpy nor
+:mod:`planetary_monitor.io.wire_format`; this module imports neither rclpy nor
 any message package.
 """
 
@@ -64,7 +64,8 @@ class Level(enum.IntEnum):
         if isinstance(value, (bytes, bytearray)):
             if len(value) != 1:
                 raise ValueError(
-                    f'invalid diagnostic level {bytes(value)!r}: expected exactly one byte')
+                    f'invalid diagnostic level {bytes(value)!r}: expected exactly one byte'
+                )
             value = value[0]
         if isinstance(value, numbers.Integral):
             number = int(value)
@@ -72,16 +73,19 @@ class Level(enum.IntEnum):
                 return cls(number)
             raise ValueError(
                 f'invalid diagnostic level {number}: expected 0 (OK), 1 (WARN), '
-                f'2 (ERROR) or 3 (STALE)')
+                f'2 (ERROR) or 3 (STALE)'
+            )
         if isinstance(value, str):
             member = cls.__members__.get(value.strip().upper())
             if member is not None:
                 return member
             raise ValueError(
-                f'invalid diagnostic level name {value!r}: expected OK, WARN, ERROR or STALE')
+                f'invalid diagnostic level name {value!r}: expected OK, WARN, ERROR or STALE'
+            )
         raise ValueError(
             f'invalid diagnostic level {value!r} of type {type(value).__name__}: '
-            f'expected int, one-byte bytes or a level name')
+            f'expected int, one-byte bytes or a level name'
+        )
 
     @classmethod
     def worst(cls, levels: Iterable[object]) -> Level:
@@ -90,12 +94,12 @@ class Level(enum.IntEnum):
         Each item is converted with :meth:`parse`.  An empty iterable yields
         ``Level.OK`` (nothing reported anything wrong).
         """
-        return max((cls.parse(level) for level in levels),
-                   key=_SEVERITY_RANK.__getitem__, default=cls.OK)
+        return max(
+            (cls.parse(level) for level in levels), key=_SEVERITY_RANK.__getitem__, default=cls.OK
+        )
 
 
-_SEVERITY_RANK: dict[Level, int] = {
-    Level.OK: 0, Level.WARN: 1, Level.STALE: 2, Level.ERROR: 3}
+_SEVERITY_RANK: dict[Level, int] = {Level.OK: 0, Level.WARN: 1, Level.STALE: 2, Level.ERROR: 3}
 
 
 def format_value(value: object) -> str:
@@ -143,24 +147,34 @@ class CheckStatus:
             field_value = getattr(self, field_name)
             if not isinstance(field_value, str):
                 raise TypeError(
-                    f'CheckStatus.{field_name} must be str, got {type(field_value).__name__}')
+                    f'CheckStatus.{field_name} must be str, got {type(field_value).__name__}'
+                )
         object.__setattr__(self, 'level', Level.parse(self.level))
         pairs = []
         for pair in self.values:
             if isinstance(pair, (str, bytes)) or len(pair) != 2:
-                raise TypeError(f'CheckStatus.values entries must be (key, value) pairs, '
-                                f'got {pair!r}')
+                raise TypeError(
+                    f'CheckStatus.values entries must be (key, value) pairs, got {pair!r}'
+                )
             key, value = pair
             if not isinstance(key, str) or not isinstance(value, str):
-                raise TypeError(f'CheckStatus.values key and value must be str, got {pair!r}; '
-                                f'use CheckStatus.make() to format numbers')
+                raise TypeError(
+                    f'CheckStatus.values key and value must be str, got {pair!r}; '
+                    f'use CheckStatus.make() to format numbers'
+                )
             pairs.append((key, value))
         object.__setattr__(self, 'values', tuple(pairs))
 
     @classmethod
-    def make(cls, name: str, level: object, message: str, hardware_id: str = '',
-             values: Mapping[str, object] | Iterable[tuple[str, object]] | None = None,
-             **kwargs: object) -> CheckStatus:
+    def make(
+        cls,
+        name: str,
+        level: object,
+        message: str,
+        hardware_id: str = '',
+        values: Mapping[str, object] | Iterable[tuple[str, object]] | None = None,
+        **kwargs: object,
+    ) -> CheckStatus:
         """Build a status, formatting values with :func:`format_value`.
 
         ``values`` (a mapping or an iterable of ``(key, value)`` pairs, needed
@@ -173,8 +187,13 @@ class CheckStatus:
         """
         items = list(values.items() if isinstance(values, Mapping) else (values or ()))
         items.extend(kwargs.items())
-        return cls(name, Level.parse(level), message, hardware_id,
-                   tuple((str(key), format_value(value)) for key, value in items))
+        return cls(
+            name,
+            Level.parse(level),
+            message,
+            hardware_id,
+            tuple((str(key), format_value(value)) for key, value in items),
+        )
 
     def values_dict(self) -> dict[str, str]:
         """Return :attr:`values` as a dict (for duplicated keys the last one wins)."""

@@ -3,13 +3,14 @@
 
     source scripts/env.sh && python scripts/make_bags.py [--out bags] [--only NAME ...]
 
-Rig bags (planetary_monitor.bundled_bags.SCENARIOS, fixed seeds): healthy at 1500, 2000 and
+Rig bags (planetary_monitor.io.bundled_bags.SCENARIOS, fixed seeds): healthy at 1500, 2000 and
 2500 rpm; a 1000 -> 3000 rpm ramp; a sun, a planet and a ring tooth fault; data-quality
 faults (a NaN burst, dropped blocks, a sample-rate change). Real recordings: the SpectraQuest
 healthy and broken-tooth files of ../shared/data/gfd/ through `planetary-monitor import`
 (nominal sample rate, input-shaft frequency 0.0023245 cycles/sample). Also writes
 bags/README.md with the inventory.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,10 +23,15 @@ from tqdm import tqdm
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from planetary_monitor.bag_io import bag_summary  # noqa: E402
-from planetary_monitor.bundled_bags import (GFD_NOMINAL_RATE_HZ, GFD_RECORDINGS,  # noqa: E402
-                                            GFD_REFERENCE_CYCLES_PER_SAMPLE, SCENARIOS, make_rig_bag)
-from planetary_monitor.recording_import import import_recording  # noqa: E402
+from planetary_monitor.io.bag_io import bag_summary  # noqa: E402
+from planetary_monitor.io.bundled_bags import (  # noqa: E402
+    GFD_NOMINAL_RATE_HZ,
+    GFD_RECORDINGS,
+    GFD_REFERENCE_CYCLES_PER_SAMPLE,
+    SCENARIOS,
+    make_rig_bag,
+)
+from planetary_monitor.io.recording_import import import_recording  # noqa: E402
 
 
 def main() -> int:
@@ -47,18 +53,34 @@ def main() -> int:
         path = out / name
         if path.exists():
             shutil.rmtree(path)
-        import_recording(Path(args.gfd) / GFD_RECORDINGS[name], path, sample_rate_hz=GFD_NOMINAL_RATE_HZ,
-                         reference_cycles_per_sample=GFD_REFERENCE_CYCLES_PER_SAMPLE)
-    rows = ['# Bundled bags', '', 'Written by `scripts/make_bags.py` (see its docstring); plain rosbag2 bags (mcap).', '',
-            '| bag | content | duration (s) | messages | size (kB) |', '|---|---|---|---|---|']
+        import_recording(
+            Path(args.gfd) / GFD_RECORDINGS[name],
+            path,
+            sample_rate_hz=GFD_NOMINAL_RATE_HZ,
+            reference_cycles_per_sample=GFD_REFERENCE_CYCLES_PER_SAMPLE,
+        )
+    rows = [
+        '# Bundled bags',
+        '',
+        'Written by `scripts/make_bags.py` (see its docstring); plain rosbag2 bags (mcap).',
+        '',
+        '| bag | content | duration (s) | messages | size (kB) |',
+        '|---|---|---|---|---|',
+    ]
     described = {s.name: s.description for s in SCENARIOS}
-    described.update({'gfd_healthy': 'SpectraQuest GFD, healthy (real data, nominal 10 kHz)',
-                      'gfd_broken_tooth': 'SpectraQuest GFD, one broken tooth (real data, nominal 10 kHz)'})
+    described.update(
+        {
+            'gfd_healthy': 'SpectraQuest GFD, healthy (real data, nominal 10 kHz)',
+            'gfd_broken_tooth': 'SpectraQuest GFD, one broken tooth (real data, nominal 10 kHz)',
+        }
+    )
     for path in sorted(p for p in out.iterdir() if p.is_dir()):
         info = bag_summary(path)
         size = sum(f.stat().st_size for f in path.rglob('*') if f.is_file()) / 1024
-        rows.append(f"| `{path.name}` | {described.get(path.name, '')} | {info['duration_s']:.1f} | "
-                    f"{info['message_count']} | {size:.0f} |")
+        rows.append(
+            f'| `{path.name}` | {described.get(path.name, "")} | {info["duration_s"]:.1f} | '
+            f'{info["message_count"]} | {size:.0f} |'
+        )
     (out / 'README.md').write_text('\n'.join(rows) + '\n')
     print('\n'.join(rows))
     return 0

@@ -1,4 +1,5 @@
 """Shared fixtures: the repository root, a colcon-built install of the package."""
+
 from __future__ import annotations
 
 import os
@@ -10,7 +11,15 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGE_FILES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'planetary_monitor', 'config', 'launch')
+PACKAGE_FILES = (
+    'package.xml',
+    'setup.py',
+    'setup.cfg',
+    'resource',
+    'planetary_monitor',
+    'config',
+    'launch',
+)
 
 
 def _colcon() -> str:
@@ -35,13 +44,21 @@ def colcon_install(tmp_path_factory) -> Path:
     for name in PACKAGE_FILES:
         path = REPO / name
         if path.is_dir():
-            shutil.copytree(path, src / name, ignore=shutil.ignore_patterns('__pycache__', '*.pyc'))
+            shutil.copytree(
+                path, src / name, ignore=shutil.ignore_patterns('__pycache__', '*.pyc')
+            )
         elif path.exists():
             shutil.copy2(path, src / name)
     env = dict(os.environ)
     env.pop('PYTHONPATH', None)
-    proc = subprocess.run([_colcon(), 'build', '--event-handlers', 'console_direct-'],
-                          cwd=ws, env=env, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [_colcon(), 'build', '--event-handlers', 'console_direct-'],
+        cwd=ws,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     if proc.returncode != 0:
         pytest.fail(f'colcon build failed:\n{proc.stdout}\n{proc.stderr}')
     return ws / 'install'
@@ -52,7 +69,8 @@ def installed_env(install: Path) -> dict[str, str]:
     env = dict(os.environ)
     site = next((install / 'planetary_monitor' / 'lib').glob('python3*/site-packages'))
     env['PYTHONPATH'] = str(site)
-    env['AMENT_PREFIX_PATH'] = os.pathsep.join(filter(None, [str(install / 'planetary_monitor'),
-                                                              env.get('AMENT_PREFIX_PATH', '')]))
+    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+        filter(None, [str(install / 'planetary_monitor'), env.get('AMENT_PREFIX_PATH', '')])
+    )
     env.pop('PLANETARY_MONITOR_CONFIG', None)
     return env

@@ -1,12 +1,14 @@
 """Synthetic planetary-gear vibration for pipeline tests (McFadden-style AM of the mesh
 harmonics), independent of the nonlinear model: carrier rotation modulates the mesh
 tone at the planet-pass frequency; a local fault adds modulation at its fault frequency."""
+
 from __future__ import annotations
 
 import numpy as np
 
-from planetary_monitor.kinematics import kinematics
-from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.units import rpm_to_rad_s
 
 
 def fault_pulses(t_s, fault_hz, width_cycles=0.1):
@@ -17,15 +19,27 @@ def fault_pulses(t_s, fault_hz, width_cycles=0.1):
     return np.where(d < 0.5, 0.5 * (1.0 + np.cos(2 * np.pi * d)), 0.0)
 
 
-def gear_signal(gearset, t_s, speed_rpm, fault=None, fault_depth=0.5, noise=0.05, rng=None,
-                harmonics=(1.0, 0.4, 0.2), level=1.0):
+def gear_signal(
+    gearset,
+    t_s,
+    speed_rpm,
+    fault=None,
+    fault_depth=0.5,
+    noise=0.05,
+    rng=None,
+    harmonics=(1.0, 0.4, 0.2),
+    level=1.0,
+):
     """Acceleration-like signal [m/s^2] at times ``t_s`` for a constant speed; a ``fault``
     (member name) modulates the mesh by ``1 - fault_depth x`` :func:`fault_pulses`."""
     k = kinematics(gearset, speed_rpm)
     am = 1.0 + 0.3 * np.cos(2 * np.pi * k.planet_pass_hz * t_s)
     if fault:
         am = am * (1.0 - fault_depth * fault_pulses(t_s, k.fault_hz[fault]))
-    x = sum(a * np.sin(2 * np.pi * (h + 1) * k.mesh_hz * t_s + 0.3 * h) for h, a in enumerate(harmonics))
+    x = sum(
+        a * np.sin(2 * np.pi * (h + 1) * k.mesh_hz * t_s + 0.3 * h)
+        for h, a in enumerate(harmonics)
+    )
     x = level * am * x
     if noise:
         rng = rng or np.random.default_rng(0)
@@ -52,7 +66,9 @@ class BlockStream:
         x = np.atleast_2d(fn(t))
         if x.shape[0] != len(self.channels):
             x = np.repeat(x[:1], len(self.channels), axis=0)
-        block = SampleBlock(self.t0, self.fs, self.seq, float(rpm_to_rad_s(speed_rpm)), self.channels, x)
+        block = SampleBlock(
+            self.t0, self.fs, self.seq, float(rpm_to_rad_s(speed_rpm)), self.channels, x
+        )
         self.seq += 1
         self.t0 += self.n / self.fs
         return block

@@ -1,5 +1,6 @@
 """Analyses and their subcommands (simulate, sweep, study, bifurcation) and the paper
 reproduction script's --quick mode. Small speed ranges and short windows: fast."""
+
 from __future__ import annotations
 
 import csv
@@ -9,11 +10,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planetary_monitor import analyses
-from planetary_monitor.analyses import AnalysisError, parse_vary, speed_grid, split_values, study_cases
 from planetary_monitor.cli import main
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.steady_state import IMPACT_KINDS
+from planetary_monitor.gearbox import analyses
+from planetary_monitor.gearbox.analyses import (
+    AnalysisError,
+    parse_vary,
+    speed_grid,
+    split_values,
+    study_cases,
+)
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.steady_state import IMPACT_KINDS
 
 PNG = b'\x89PNG\r\n\x1a\n'
 SHORT = ['--transient-periods', '20', '--kept-periods', '10']
@@ -62,8 +69,11 @@ def test_speed_grid_includes_the_end_and_rejects_bad_ranges():
 
 def test_split_values_keeps_brackets_and_quotes():
     assert split_values('0.1,0.2') == ['0.1', '0.2']
-    assert split_values('[],[{amplitude: 0.1}, {amplitude: 0.2}],"a,b"') == \
-        ['[]', '[{amplitude: 0.1}, {amplitude: 0.2}]', '"a,b"']
+    assert split_values('[],[{amplitude: 0.1}, {amplitude: 0.2}],"a,b"') == [
+        '[]',
+        '[{amplitude: 0.1}, {amplitude: 0.2}]',
+        '"a,b"',
+    ]
     with pytest.raises(AnalysisError):
         split_values('[0.1, 0.2')
 
@@ -88,8 +98,24 @@ def test_parse_vary_wildcard_and_lockstep():
 # --------------------------------------------------------------------------- simulate
 def test_simulate_writes_files_and_summary(tmp_path, capsys):
     out = tmp_path / 'sim'
-    doc = _run_json(capsys, ['simulate', 'dong2021', '--speed-rpm', '2000', '--transient-periods', '150',
-                             '--kept-periods', '16', '--samples-per-period', '32', '--json', '--out', str(out)])
+    doc = _run_json(
+        capsys,
+        [
+            'simulate',
+            'dong2021',
+            '--speed-rpm',
+            '2000',
+            '--transient-periods',
+            '150',
+            '--kept-periods',
+            '16',
+            '--samples-per-period',
+            '32',
+            '--json',
+            '--out',
+            str(out),
+        ],
+    )
     assert _files_ok(out, 'simulate')['period'] == doc['period']
     assert doc['mesh_hz'] == pytest.approx(480.0) and doc['excitation_hz'] == pytest.approx(480.0)
     assert doc['period'] == 1
@@ -99,7 +125,7 @@ def test_simulate_writes_files_and_summary(tmp_path, capsys):
         peaks = doc['spectral_peaks'][m]
         assert [p['fraction'] for p in peaks] == [0.25, 0.5, 0.75, 1.0]
         assert peaks[-1]['present'] and peaks[-1]['frequency_hz'] == pytest.approx(480.0, rel=1e-3)
-        assert not any(p['present'] for p in peaks[:3])       # period-1: no fractional lines
+        assert not any(p['present'] for p in peaks[:3])  # period-1: no fractional lines
     with (out / 'simulate.csv').open() as fh:
         rows = list(csv.reader(fh))
     assert rows[0][:4] == ['time_s', 'phase_cycles', 'sun_planet1_X', 'sun_planet1_dX_dtau']
@@ -108,9 +134,25 @@ def test_simulate_writes_files_and_summary(tmp_path, capsys):
 
 
 def test_simulate_paper_convention_and_set(capsys):
-    doc = _run_json(capsys, ['simulate', 'dong2021', '--speed-rpm', '3000', '--convention', 'paper',
-                             '--set', 'meshes.sun_planet.backlash_m=0', '--planet', '2', *SHORT,
-                             '--samples-per-period', '16', '--json'])
+    doc = _run_json(
+        capsys,
+        [
+            'simulate',
+            'dong2021',
+            '--speed-rpm',
+            '3000',
+            '--convention',
+            'paper',
+            '--set',
+            'meshes.sun_planet.backlash_m=0',
+            '--planet',
+            '2',
+            *SHORT,
+            '--samples-per-period',
+            '16',
+            '--json',
+        ],
+    )
     assert doc['convention'] == 'paper' and doc['planet'] == 2
     assert doc['excitation_hz'] == pytest.approx(720.0 / (2 * np.pi))
     assert doc['overrides'] == ['meshes.sun_planet.backlash_m=0']
@@ -121,15 +163,45 @@ def test_simulate_paper_convention_and_set(capsys):
 # --------------------------------------------------------------------------- sweep
 def test_sweep_json_schema_and_files(tmp_path, capsys):
     out = tmp_path / 'sw'
-    doc = _run_json(capsys, ['sweep', 'dong2021', '--from', '2000', '--to', '3000', '--step', '500', *SHORT,
-                             '--json', '--out', str(out)])
+    doc = _run_json(
+        capsys,
+        [
+            'sweep',
+            'dong2021',
+            '--from',
+            '2000',
+            '--to',
+            '3000',
+            '--step',
+            '500',
+            *SHORT,
+            '--json',
+            '--out',
+            str(out),
+        ],
+    )
     _check_sweep_schema(doc, 3, ('up', 'down'))
     assert _files_ok(out, 'sweep')['points'] == doc['points']
     with (out / 'sweep.csv').open() as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == analyses.SWEEP_HEADER and len(rows) == 1 + 6
-    doc = _run_json(capsys, ['sweep', 'dong2021', '--from', '2000', '--to', '2500', '--step', '500',
-                             '--direction', 'down', *SHORT, '--json'])
+    doc = _run_json(
+        capsys,
+        [
+            'sweep',
+            'dong2021',
+            '--from',
+            '2000',
+            '--to',
+            '2500',
+            '--step',
+            '500',
+            '--direction',
+            'down',
+            *SHORT,
+            '--json',
+        ],
+    )
     _check_sweep_schema(doc, 2, ('down',))
 
 
@@ -138,11 +210,32 @@ def test_sweep_detects_jumps_and_impact_with_a_light_load(tmp_path, capsys):
     contact is lost near the 234 Hz mode (~1000 rpm, physical): jumps and single-sided
     impact regions are reported (and drawn)."""
     out = tmp_path / 'sw'
-    doc = _run_json(capsys, ['sweep', 'dong2021', '--set', 'excitation.mean_force=0.1',
-                             '--set', 'supports.carrier.torsional_stiffness_n_per_m=1e8',
-                             '--set', 'supports.carrier.torsional_damping_n_s_per_m=1e3', '--from', '900',
-                             '--to', '1100', '--step', '50', '--transient-periods', '60', '--kept-periods', '20',
-                             '--json', '--out', str(out)])
+    doc = _run_json(
+        capsys,
+        [
+            'sweep',
+            'dong2021',
+            '--set',
+            'excitation.mean_force=0.1',
+            '--set',
+            'supports.carrier.torsional_stiffness_n_per_m=1e8',
+            '--set',
+            'supports.carrier.torsional_damping_n_s_per_m=1e3',
+            '--from',
+            '900',
+            '--to',
+            '1100',
+            '--step',
+            '50',
+            '--transient-periods',
+            '60',
+            '--kept-periods',
+            '20',
+            '--json',
+            '--out',
+            str(out),
+        ],
+    )
     _check_sweep_schema(doc, 5, ('up', 'down'))
     assert doc['jumps'], doc['jumps']
     assert any(r['impact'] == 'single_sided' for r in doc['impact_regions'])
@@ -151,7 +244,24 @@ def test_sweep_detects_jumps_and_impact_with_a_light_load(tmp_path, capsys):
 
 
 def test_sweep_text_output(capsys):
-    assert main(['sweep', 'dong2021', '--from', '2000', '--to', '2000', '--step', '1', '--direction', 'up', *SHORT]) == 0
+    assert (
+        main(
+            [
+                'sweep',
+                'dong2021',
+                '--from',
+                '2000',
+                '--to',
+                '2000',
+                '--step',
+                '1',
+                '--direction',
+                'up',
+                *SHORT,
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert 'jumps: none' in out and '2000.0 up' in out
 
@@ -159,12 +269,37 @@ def test_sweep_text_output(capsys):
 # --------------------------------------------------------------------------- study
 def test_study_overlays_one_curve_set_per_value(tmp_path, capsys):
     out = tmp_path / 'st'
-    doc = _run_json(capsys, ['study', 'dong2021', '--vary', 'meshes.*.damping_ratio=0.025,0.04,0.1',
-                             '--from', '2000', '--to', '3000', '--step', '1000', '--direction', 'up', *SHORT,
-                             '--json', '--out', str(out)])
+    doc = _run_json(
+        capsys,
+        [
+            'study',
+            'dong2021',
+            '--vary',
+            'meshes.*.damping_ratio=0.025,0.04,0.1',
+            '--from',
+            '2000',
+            '--to',
+            '3000',
+            '--step',
+            '1000',
+            '--direction',
+            'up',
+            *SHORT,
+            '--json',
+            '--out',
+            str(out),
+        ],
+    )
     assert len(doc['cases']) == 3
-    assert doc['vary'][0]['keys'] == ['meshes.sun_planet.damping_ratio', 'meshes.ring_planet.damping_ratio']
-    assert [c['label'] for c in doc['cases']] == ['damping_ratio = 0.025', 'damping_ratio = 0.04', 'damping_ratio = 0.1']
+    assert doc['vary'][0]['keys'] == [
+        'meshes.sun_planet.damping_ratio',
+        'meshes.ring_planet.damping_ratio',
+    ]
+    assert [c['label'] for c in doc['cases']] == [
+        'damping_ratio = 0.025',
+        'damping_ratio = 0.04',
+        'damping_ratio = 0.1',
+    ]
     for c in doc['cases']:
         assert len(c['points']) == 2 and set(c['metrics']) == {'sun_planet', 'ring_planet'}
     # more damping, smaller response at the same speeds
@@ -187,31 +322,52 @@ def test_plot_study_legend_has_one_entry_per_case():
             continue
         _, labels = ax.get_legend_handles_labels()
         assert labels == ['F1 = 1', 'F1 = 1.5']
-        assert len(ax.get_lines()) == 2 * 2 * 2          # cases x branches x (X_max, X_min)
+        assert len(ax.get_lines()) == 2 * 2 * 2  # cases x branches x (X_max, X_min)
         assert 'rpm' in ax.get_xlabel() and ax.get_ylabel()
 
 
-@pytest.mark.parametrize('vary, message', [
-    ('meshes.*.damping_ratio', 'expected KEY=V1,V2'),
-    ('=0.1,0.2', 'expected KEY=V1,V2'),
-    ('meshes.*.damping_ratio=0.1,,0.2', 'empty value'),
-    ('meshes.*.damping_ratio=[0.1,0.2', 'unbalanced'),
-    ('meshes.*.dampin_ratio=0.1,0.2', 'unknown key'),
-    ('nosuch.key=1,2', 'unknown key'),
-    ('meshes.*.damping_ratio=abc,0.1', 'expected a number'),
-])
+@pytest.mark.parametrize(
+    'vary, message',
+    [
+        ('meshes.*.damping_ratio', 'expected KEY=V1,V2'),
+        ('=0.1,0.2', 'expected KEY=V1,V2'),
+        ('meshes.*.damping_ratio=0.1,,0.2', 'empty value'),
+        ('meshes.*.damping_ratio=[0.1,0.2', 'unbalanced'),
+        ('meshes.*.dampin_ratio=0.1,0.2', 'unknown key'),
+        ('nosuch.key=1,2', 'unknown key'),
+        ('meshes.*.damping_ratio=abc,0.1', 'expected a number'),
+    ],
+)
 def test_study_bad_vary_is_a_one_line_error(vary, message, capsys):
-    assert main(['study', 'dong2021', '--vary', vary, '--from', '1000', '--to', '1000', '--step', '1']) == 2
+    assert (
+        main(
+            ['study', 'dong2021', '--vary', vary, '--from', '1000', '--to', '1000', '--step', '1']
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip()
-    assert err.count('\n') == 0 and err.startswith('planetary-monitor study: error:') and message in err
+    assert (
+        err.count('\n') == 0
+        and err.startswith('planetary-monitor study: error:')
+        and message in err
+    )
 
 
 def test_errors_exit_2(capsys):
-    for argv in (['sweep', 'dong2021', '--from', '3000', '--to', '1000'],
-                 ['sweep', 'dong2021', '--planet', '4'],
-                 ['simulate', 'dong2021', '--speed-rpm', '1000', '--set', 'meshes.sun_planet.backlash_m=-1'],
-                 ['bifurcation', 'spectraquest_gfd'],
-                 ['study', 'dong2021', '--vary', 'excitation.mean_force=1,2', '--label', 'only one']):
+    for argv in (
+        ['sweep', 'dong2021', '--from', '3000', '--to', '1000'],
+        ['sweep', 'dong2021', '--planet', '4'],
+        [
+            'simulate',
+            'dong2021',
+            '--speed-rpm',
+            '1000',
+            '--set',
+            'meshes.sun_planet.backlash_m=-1',
+        ],
+        ['bifurcation', 'spectraquest_gfd'],
+        ['study', 'dong2021', '--vary', 'excitation.mean_force=1,2', '--label', 'only one'],
+    ):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err.strip()
         assert err.count('\n') == 0 and ': error: ' in err
@@ -220,8 +376,26 @@ def test_errors_exit_2(capsys):
 # --------------------------------------------------------------------------- bifurcation
 def test_bifurcation_writes_poincare_points(tmp_path, capsys):
     out = tmp_path / 'bf'
-    doc = _run_json(capsys, ['bifurcation', 'dong2021', '--from', '2000', '--to', '3000', '--step', '500',
-                             '--transient-periods', '20', '--kept-periods', '8', '--json', '--out', str(out)])
+    doc = _run_json(
+        capsys,
+        [
+            'bifurcation',
+            'dong2021',
+            '--from',
+            '2000',
+            '--to',
+            '3000',
+            '--step',
+            '500',
+            '--transient-periods',
+            '20',
+            '--kept-periods',
+            '8',
+            '--json',
+            '--out',
+            str(out),
+        ],
+    )
     assert len(doc['points']) == 3 and {p['direction'] for p in doc['points']} == {'up'}
     for p in doc['points']:
         for m in p['meshes'].values():
@@ -230,4 +404,4 @@ def test_bifurcation_writes_poincare_points(tmp_path, capsys):
     with (out / 'bifurcation.csv').open() as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == analyses.BIFURCATION_HEADER
-    assert len(rows) == 1 + 3 * 2 * 9                    # speeds x meshes x (kept + 1)
+    assert len(rows) == 1 + 3 * 2 * 9  # speeds x meshes x (kept + 1)

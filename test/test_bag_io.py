@@ -1,4 +1,4 @@
-"""Tests for planetary_monitor.bag_io (ROS-free rosbag2 reading and writing)."""
+"""Tests for planetary_monitor.io.bag_io (ROS-free rosbag2 reading and writing)."""
 
 import gc
 import json
@@ -6,20 +6,39 @@ import os
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
-from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from planetary_monitor.bag_io import (
-    BagError, BagMessage, BagWriter, DecodeError, QosProfile, SizedIterator, bag_summary,
-    iter_with_progress, open_bag)
+from planetary_monitor.blocks import SampleBlock, SpeedSample
+from planetary_monitor.io.bag_io import (
+    BagError,
+    BagMessage,
+    BagWriter,
+    DecodeError,
+    QosProfile,
+    SizedIterator,
+    bag_summary,
+    iter_with_progress,
+    open_bag,
+)
+from planetary_monitor.io.wire_format import (
+    DIAGNOSTIC_ARRAY,
+    DIAGNOSTICS_TOPIC,
+    FLOAT64_MULTIARRAY,
+    INPUT_SPEED_TOPIC,
+    JOINT_STATE,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+    rclpy_types,
+    rosbags_types,
+    to_diagnostic_array,
+    to_joint_state,
+    to_multiarray,
+)
 from planetary_monitor.status import CheckStatus, Level
-from planetary_monitor.wire_format import (
-    DIAGNOSTIC_ARRAY, DIAGNOSTICS_TOPIC, FLOAT64_MULTIARRAY, INPUT_SPEED_TOPIC, JOINT_STATE,
-    PREDICTED_MESH_TOPIC, VIBRATION_TOPIC, SampleBlock, SpeedSample, rclpy_types,
-    rosbags_types, to_diagnostic_array, to_joint_state, to_multiarray)
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 ROSBAGS = rosbags_types(TYPESTORE)
@@ -30,17 +49,33 @@ NS = 1_000_000_000
 
 
 def make_block(stamp_s=10.25, sequence=0, n_channels=2, n_samples=4, speed=157.0, fill=None):
-    samples = (np.arange(n_channels * n_samples, dtype=float).reshape(n_channels, n_samples)
-               if fill is None else np.full((n_channels, n_samples), fill, dtype=float))
-    return SampleBlock(stamp_s=stamp_s, sample_rate_hz=25600.0, sequence=sequence,
-                       input_speed_rad_s=speed, channels=tuple(f'ch{i}' for i in range(n_channels)),
-                       samples=samples)
+    samples = (
+        np.arange(n_channels * n_samples, dtype=float).reshape(n_channels, n_samples)
+        if fill is None
+        else np.full((n_channels, n_samples), fill, dtype=float)
+    )
+    return SampleBlock(
+        stamp_s=stamp_s,
+        sample_rate_hz=25600.0,
+        sequence=sequence,
+        input_speed_rad_s=speed,
+        channels=tuple(f'ch{i}' for i in range(n_channels)),
+        samples=samples,
+    )
 
 
 def all_levels():
-    return [CheckStatus.make(f'planetary_monitor: check {level.name}', level, f'{level.name} msg',
-                             'gearbox_1', {'value [%]': 3.14159265, 'bad': NAN}, n=int(level))
-            for level in Level]
+    return [
+        CheckStatus.make(
+            f'planetary_monitor: check {level.name}',
+            level,
+            f'{level.name} msg',
+            'gearbox_1',
+            {'value [%]': 3.14159265, 'bad': NAN},
+            n=int(level),
+        )
+        for level in Level
+    ]
 
 
 def write_sample_bag(path, storage='mcap', **kwargs):
@@ -67,10 +102,17 @@ def assert_one_line_error(excinfo, path, *fragments):
 
 # --------------------------------------------------------------------------- round trips
 
+
 @pytest.mark.parametrize('storage', STORAGES)
 def test_round_trip_all_types(tmp_path, storage):
-    nan_block = SampleBlock(2.0, 25600.0, 7, NAN, ('ring_x', 'ring_y'),
-                            np.array([[0.1, NAN, 0.3], [-1.0, -2.0, np.inf]]))
+    nan_block = SampleBlock(
+        2.0,
+        25600.0,
+        7,
+        NAN,
+        ('ring_x', 'ring_y'),
+        np.array([[0.1, NAN, 0.3], [-1.0, -2.0, np.inf]]),
+    )
     path = tmp_path / 'bag'
     with BagWriter(path, storage=storage) as bag:
         bag.write_block(VIBRATION_TOPIC, make_block(1.0, 0))
@@ -89,7 +131,8 @@ def test_round_trip_all_types(tmp_path, storage):
             '/gearbox/vibration': (FLOAT64_MULTIARRAY, 2),
             '/gearbox/predicted_mesh': (FLOAT64_MULTIARRAY, 1),
             '/gearbox/input_speed': (JOINT_STATE, 2),
-            '/diagnostics': (DIAGNOSTIC_ARRAY, 1)}
+            '/diagnostics': (DIAGNOSTIC_ARRAY, 1),
+        }
         assert reader.message_count == 6
         assert reader.start_s == 1.0
         assert reader.duration_s == pytest.approx(2.0)
@@ -101,7 +144,7 @@ def test_round_trip_all_types(tmp_path, storage):
             by_topic.setdefault(topic, []).append((timestamp, obj))
         vib = by_topic['/gearbox/vibration']
         assert vib[0] == (1 * NS, make_block(1.0, 0))
-        assert vib[1][0] == 2 * NS and vib[1][1] == nan_block      # NaN-aware equality
+        assert vib[1][0] == 2 * NS and vib[1][1] == nan_block  # NaN-aware equality
         assert np.isnan(vib[1][1].input_speed_rad_s)
         assert np.isnan(vib[1][1].samples[0, 1]) and np.isinf(vib[1][1].samples[1, 2])
         assert by_topic['/gearbox/input_speed'][0] == (1_500_000_000, SpeedSample(1.5, 157.08))
@@ -124,10 +167,11 @@ def test_out_of_order_writes_are_read_in_bag_time_order_ties_in_write_order(tmp_
     path = tmp_path / 'bag'
     order = [5, 1, 9, 3, 0, 8, 2, 7, 6, 4]
     with BagWriter(path, storage=storage) as bag:
-        for i in order:        # large blocks so the mcap file has several chunks
-            bag.write_block(VIBRATION_TOPIC, make_block(i * 0.1, i, n_channels=1,
-                                                        n_samples=40_000, fill=i))
-        for k in range(4):     # same bag time as block 3
+        for i in order:  # large blocks so the mcap file has several chunks
+            bag.write_block(
+                VIBRATION_TOPIC, make_block(i * 0.1, i, n_channels=1, n_samples=40_000, fill=i)
+            )
+        for k in range(4):  # same bag time as block 3
             bag.write_speed(INPUT_SPEED_TOPIC, 0.3, float(k))
     with open_bag(path) as reader:
         items = list(reader.decoded())
@@ -145,15 +189,18 @@ def test_receive_time_overrides_bag_time(tmp_path):
         bag.write_block(VIBRATION_TOPIC, make_block(1.0), receive_time_ns=1_234_567_890)
         bag.write_speed(INPUT_SPEED_TOPIC, 1.0, 2.0, receive_time_ns=5)
         bag.write_diagnostics(DIAGNOSTICS_TOPIC, 1.0, [], receive_time_ns=6)
-        bag.write_speed(INPUT_SPEED_TOPIC, 1_700_000_000.123456789, 2.0)   # epoch stamp
+        bag.write_speed(INPUT_SPEED_TOPIC, 1_700_000_000.123456789, 2.0)  # epoch stamp
     with open_bag(path) as reader:
         messages = list(reader.messages())
     assert [(m.topic, m.timestamp_ns) for m in messages[:3]] == [
-        ('/gearbox/input_speed', 5), ('/diagnostics', 6), ('/gearbox/vibration', 1_234_567_890)]
+        ('/gearbox/input_speed', 5),
+        ('/diagnostics', 6),
+        ('/gearbox/vibration', 1_234_567_890),
+    ]
     # default bag time is the header stamp, to the nanosecond
     stamp = TYPESTORE.deserialize_cdr(messages[3].raw, JOINT_STATE).header.stamp
     assert messages[3].timestamp_ns == stamp.sec * NS + stamp.nanosec
-    assert abs(messages[3].timestamp_ns - 1_700_000_000_123_456_789) < 300   # float64 spacing
+    assert abs(messages[3].timestamp_ns - 1_700_000_000_123_456_789) < 300  # float64 spacing
 
 
 def test_namespace_and_topic_matching(tmp_path):
@@ -161,10 +208,15 @@ def test_namespace_and_topic_matching(tmp_path):
     with BagWriter(path, namespace='/rig1') as bag:
         assert bag.resolve(VIBRATION_TOPIC) == '/rig1/gearbox/vibration'
         bag.write_block(VIBRATION_TOPIC, make_block())
-        bag.write_diagnostics(DIAGNOSTICS_TOPIC, 1.0, [])        # absolute: not namespaced
-        bag.write_raw('chatter', 'std_msgs/msg/String', 1,
-                      TYPESTORE.serialize_cdr(TYPESTORE.types['std_msgs/msg/String'](data='hi'),
-                                              'std_msgs/msg/String'))
+        bag.write_diagnostics(DIAGNOSTICS_TOPIC, 1.0, [])  # absolute: not namespaced
+        bag.write_raw(
+            'chatter',
+            'std_msgs/msg/String',
+            1,
+            TYPESTORE.serialize_cdr(
+                TYPESTORE.types['std_msgs/msg/String'](data='hi'), 'std_msgs/msg/String'
+            ),
+        )
     with open_bag(path, require=(VIBRATION_TOPIC, DIAGNOSTICS_TOPIC)) as reader:
         assert set(reader.topics()) == {'/rig1/gearbox/vibration', '/diagnostics', '/rig1/chatter'}
         assert [m.topic for m in reader.messages([VIBRATION_TOPIC])] == ['/rig1/gearbox/vibration']
@@ -174,8 +226,10 @@ def test_namespace_and_topic_matching(tmp_path):
         with pytest.raises(BagError, match="no topic 'gearbox/vibraton'"):
             reader.decoded(['gearbox/vibraton'])
         # decoded() skips types it cannot decode unless asked for them explicitly
-        assert {topic for topic, _, _ in reader.decoded()} == {'/rig1/gearbox/vibration',
-                                                              '/diagnostics'}
+        assert {topic for topic, _, _ in reader.decoded()} == {
+            '/rig1/gearbox/vibration',
+            '/diagnostics',
+        }
         with pytest.raises(BagError, match='cannot decode topic /rig1/chatter'):
             reader.decoded(['chatter'])
         (raw,) = reader.messages(['chatter'])
@@ -185,8 +239,9 @@ def test_namespace_and_topic_matching(tmp_path):
 
 def test_large_block(tmp_path):
     rng = np.random.default_rng(0)
-    block = SampleBlock(5.0, 25600.0, 1, 157.0, ('ring_x', 'ring_y', 'ring_z'),
-                        rng.standard_normal((3, 25600)))
+    block = SampleBlock(
+        5.0, 25600.0, 1, 157.0, ('ring_x', 'ring_y', 'ring_z'), rng.standard_normal((3, 25600))
+    )
     for storage in STORAGES:
         path = tmp_path / storage
         with BagWriter(path, storage=storage) as bag:
@@ -200,6 +255,7 @@ def test_large_block(tmp_path):
 
 # --------------------------------------------------------------------------- QoS
 
+
 @pytest.mark.parametrize('storage', STORAGES)
 def test_qos_stored_and_read_back(tmp_path, storage):
     path = tmp_path / 'bag'
@@ -209,14 +265,15 @@ def test_qos_stored_and_read_back(tmp_path, storage):
         bag.add_topic('config', 'std_msgs/msg/String', durability='transient_local', depth=1)
         bag.write_block(VIBRATION_TOPIC, make_block())
         bag.write_block('sensor/raw', make_block())
-        bag.write_speed(INPUT_SPEED_TOPIC, 1.0, 2.0)           # helper defaults: node QoS
+        bag.write_speed(INPUT_SPEED_TOPIC, 1.0, 2.0)  # helper defaults: node QoS
         bag.write_block(PREDICTED_MESH_TOPIC, make_block())
     expected = {
         '/gearbox/predicted_mesh': (QosProfile('reliable', 'volatile', 'keep_last', 20),),
         '/gearbox/vibration': (QosProfile('reliable', 'volatile', 'keep_last', 50),),
         '/sensor/raw': (QosProfile('best_effort', 'volatile', 'keep_last', 5),),
         '/config': (QosProfile('reliable', 'transient_local', 'keep_last', 1),),
-        '/gearbox/input_speed': (QosProfile('reliable', 'volatile', 'keep_last', 10),)}
+        '/gearbox/input_speed': (QosProfile('reliable', 'volatile', 'keep_last', 10),),
+    }
     with open_bag(path) as reader:
         assert {name: info.qos for name, info in reader.topics().items()} == expected
         assert reader.topics()['/config'].count == 0
@@ -235,7 +292,7 @@ def test_qos_stored_and_read_back(tmp_path, storage):
 def test_add_topic_validation(tmp_path):
     with BagWriter(tmp_path / 'bag') as bag:
         name = bag.add_topic(VIBRATION_TOPIC, FLOAT64_MULTIARRAY)
-        assert bag.add_topic(name, FLOAT64_MULTIARRAY) == name          # identical: no-op
+        assert bag.add_topic(name, FLOAT64_MULTIARRAY) == name  # identical: no-op
         with pytest.raises(BagError, match='already added'):
             bag.add_topic(VIBRATION_TOPIC, FLOAT64_MULTIARRAY, qos='best_effort')
         with pytest.raises(BagError, match="'foo_msgs/msg/Bar' .* not in the typestore"):
@@ -267,6 +324,7 @@ def test_add_topic_validation(tmp_path):
 
 # --------------------------------------------------------------------------- writer lifetime
 
+
 @pytest.mark.parametrize('storage', STORAGES)
 @pytest.mark.parametrize('exc_type', [RuntimeError, KeyboardInterrupt])
 def test_exception_inside_context_still_leaves_an_openable_bag(tmp_path, storage, exc_type):
@@ -287,7 +345,7 @@ def test_close_is_idempotent_and_writes_after_close_fail(tmp_path):
     bag.write_block(VIBRATION_TOPIC, make_block())
     bag.close()
     bag.close()
-    with bag:          # re-entering a closed writer and leaving it is harmless
+    with bag:  # re-entering a closed writer and leaving it is harmless
         pass
     with pytest.raises(BagError, match='closed'):
         bag.write_block(VIBRATION_TOPIC, make_block())
@@ -323,13 +381,15 @@ def test_failed_finalisation_never_leaves_an_unopenable_bag(tmp_path):
 
     def broken_close():
         raise OSError(28, 'No space left on device')
+
     bag._writer.close = broken_close
     with pytest.raises(BagError) as excinfo:
         bag.close()
-    assert_one_line_error(excinfo, path, 'could not finalise', 'No space left',
-                          f'moved to {path}.incomplete')
+    assert_one_line_error(
+        excinfo, path, 'could not finalise', 'No space left', f'moved to {path}.incomplete'
+    )
     assert not path.exists() and (tmp_path / 'bag.incomplete').is_dir()
-    bag.close()        # already finalised (unsuccessfully): nothing more happens
+    bag.close()  # already finalised (unsuccessfully): nothing more happens
 
     # inside a with block the body's exception wins, the failure is attached as a note
     path2 = tmp_path / 'bag2'
@@ -346,7 +406,7 @@ def test_existing_output_path(tmp_path):
     with pytest.raises(BagError) as excinfo:
         BagWriter(path)
     assert_one_line_error(excinfo, path, 'exists already', 'overwrite=True')
-    assert open_bag(path).message_count == 4          # untouched
+    assert open_bag(path).message_count == 4  # untouched
 
     with BagWriter(path, overwrite=True, storage='sqlite3') as bag:
         bag.write_speed(INPUT_SPEED_TOPIC, 1.0, 2.0)
@@ -366,6 +426,7 @@ def test_existing_output_path(tmp_path):
 
 
 # --------------------------------------------------------------------------- bad bags
+
 
 @pytest.mark.parametrize('storage', STORAGES)
 def test_truncated_storage_file(tmp_path, storage):
@@ -475,13 +536,22 @@ def test_required_topics(tmp_path):
     string = TYPESTORE.types['std_msgs/msg/String']
     with BagWriter(path) as bag:
         for i in range(3):
-            bag.write_raw('/chatter', 'std_msgs/msg/String', i,
-                          TYPESTORE.serialize_cdr(string(data=str(i)), 'std_msgs/msg/String'))
+            bag.write_raw(
+                '/chatter',
+                'std_msgs/msg/String',
+                i,
+                TYPESTORE.serialize_cdr(string(data=str(i)), 'std_msgs/msg/String'),
+            )
     with pytest.raises(BagError) as excinfo:
         open_bag(path, require=(VIBRATION_TOPIC,))
-    assert_one_line_error(excinfo, path, 'no planetary_monitor topics', 'gearbox/vibration',
-                          '/chatter [std_msgs/msg/String]')
-    assert open_bag(path).message_count == 3                  # fine when nothing is required
+    assert_one_line_error(
+        excinfo,
+        path,
+        'no planetary_monitor topics',
+        'gearbox/vibration',
+        '/chatter [std_msgs/msg/String]',
+    )
+    assert open_bag(path).message_count == 3  # fine when nothing is required
 
     path = write_sample_bag(tmp_path / 'bag')
     with pytest.raises(BagError) as excinfo:
@@ -503,6 +573,7 @@ def test_required_topics(tmp_path):
 
 # --------------------------------------------------------------------------- bad messages
 
+
 def test_malformed_messages_are_reported_not_raised(tmp_path):
     path = tmp_path / 'bag'
     good = to_multiarray(make_block(1.0, 0), ROSBAGS)
@@ -511,14 +582,26 @@ def test_malformed_messages_are_reported_not_raised(tmp_path):
     bad_level = to_diagnostic_array(3.0, all_levels()[:1], ROSBAGS)
     bad_level.status[0].level = 7
     with BagWriter(path) as bag:
-        bag.write_raw(VIBRATION_TOPIC, FLOAT64_MULTIARRAY, 1 * NS,
-                      TYPESTORE.serialize_cdr(good, FLOAT64_MULTIARRAY))
-        bag.write_raw(VIBRATION_TOPIC, FLOAT64_MULTIARRAY, 2 * NS,
-                      TYPESTORE.serialize_cdr(bad_layout, FLOAT64_MULTIARRAY))
+        bag.write_raw(
+            VIBRATION_TOPIC,
+            FLOAT64_MULTIARRAY,
+            1 * NS,
+            TYPESTORE.serialize_cdr(good, FLOAT64_MULTIARRAY),
+        )
+        bag.write_raw(
+            VIBRATION_TOPIC,
+            FLOAT64_MULTIARRAY,
+            2 * NS,
+            TYPESTORE.serialize_cdr(bad_layout, FLOAT64_MULTIARRAY),
+        )
         bag.write_raw(VIBRATION_TOPIC, FLOAT64_MULTIARRAY, 3 * NS, b'\x00\x01\x00\x00garbage')
         bag.write_raw(INPUT_SPEED_TOPIC, JOINT_STATE, 4 * NS, b'')
-        bag.write_raw(DIAGNOSTICS_TOPIC, DIAGNOSTIC_ARRAY, 5 * NS,
-                      TYPESTORE.serialize_cdr(bad_level, DIAGNOSTIC_ARRAY))
+        bag.write_raw(
+            DIAGNOSTICS_TOPIC,
+            DIAGNOSTIC_ARRAY,
+            5 * NS,
+            TYPESTORE.serialize_cdr(bad_level, DIAGNOSTIC_ARRAY),
+        )
         bag.write_block(VIBRATION_TOPIC, make_block(6.0, 3))
     with open_bag(path) as reader:
         items = list(reader.decoded())
@@ -531,24 +614,32 @@ def test_malformed_messages_are_reported_not_raised(tmp_path):
             ('/gearbox/vibration', 2 * NS, FLOAT64_MULTIARRAY),
             ('/gearbox/vibration', 3 * NS, FLOAT64_MULTIARRAY),
             ('/gearbox/input_speed', 4 * NS, JOINT_STATE),
-            ('/diagnostics', 5 * NS, DIAGNOSTIC_ARRAY)]
+            ('/diagnostics', 5 * NS, DIAGNOSTIC_ARRAY),
+        ]
         assert 'layout.data_offset must be 4' in errors[0].reason
         assert 'invalid CDR' in errors[1].reason and 'invalid CDR' in errors[2].reason
         assert 'invalid diagnostic level 7' in errors[3].reason
         assert all('\n' not in e.reason for e in errors)
-        assert reader.decode_errors == {'/gearbox/vibration': 2, '/gearbox/input_speed': 1,
-                                        '/diagnostics': 1}
+        assert reader.decode_errors == {
+            '/gearbox/vibration': 2,
+            '/gearbox/input_speed': 1,
+            '/diagnostics': 1,
+        }
 
 
 def test_joint_states_from_joint_state_broadcaster(tmp_path):
     path = tmp_path / 'bag'
     msg = ROSBAGS.JointState(
         header=ROSBAGS.Header(stamp=ROSBAGS.Time(sec=3, nanosec=0), frame_id=''),
-        name=['wheel', 'motor_joint'], position=np.array([0.0, 1.0]),
-        velocity=np.array([5.0, 104.7]), effort=np.array([]))
+        name=['wheel', 'motor_joint'],
+        position=np.array([0.0, 1.0]),
+        velocity=np.array([5.0, 104.7]),
+        effort=np.array([]),
+    )
     with BagWriter(path) as bag:
-        bag.write_raw('/joint_states', JOINT_STATE, 3 * NS,
-                      TYPESTORE.serialize_cdr(msg, JOINT_STATE))
+        bag.write_raw(
+            '/joint_states', JOINT_STATE, 3 * NS, TYPESTORE.serialize_cdr(msg, JOINT_STATE)
+        )
     with open_bag(path, require=('/joint_states',)) as reader:
         ((topic, _, speed),) = reader.decoded(['/joint_states'], joint='motor_joint')
     assert topic == '/joint_states' and speed == SpeedSample(3.0, 104.7)
@@ -556,11 +647,18 @@ def test_joint_states_from_joint_state_broadcaster(tmp_path):
 
 # --------------------------------------------------------------------------- live (rclpy) CDR
 
+
 @pytest.mark.parametrize('storage', STORAGES)
 def test_rclpy_serialized_messages_through_write_raw(tmp_path, storage):
     rclpy_msgs = rclpy_types()
-    block = SampleBlock(12.5, 25600.0, 7, 157.08, ('ring_x', 'ring_y'),
-                        np.array([[0.1, 0.2, NAN], [-1.0, -2.0, -3.0]]))
+    block = SampleBlock(
+        12.5,
+        25600.0,
+        7,
+        157.08,
+        ('ring_x', 'ring_y'),
+        np.array([[0.1, 0.2, NAN], [-1.0, -2.0, -3.0]]),
+    )
     statuses = all_levels()
     raw_block = serialize_message(to_multiarray(block, rclpy_msgs))
     raw_speed = serialize_message(to_joint_state(12.5, 157.08, 'input_shaft', rclpy_msgs))
@@ -578,23 +676,34 @@ def test_rclpy_serialized_messages_through_write_raw(tmp_path, storage):
     assert items == [
         ('/gearbox/input_speed', 12_500_100_000, SpeedSample(12.5, 157.08)),
         ('/gearbox/vibration', 12_600_000_000, block),
-        ('/diagnostics', 12_600_100_000, (12.6, statuses))]
-    assert raws['/gearbox/vibration'] == raw_block          # stored byte for byte
+        ('/diagnostics', 12_600_100_000, (12.6, statuses)),
+    ]
+    assert raws['/gearbox/vibration'] == raw_block  # stored byte for byte
 
 
 def test_bags_written_by_bag_writer_deserialize_in_rclpy(tmp_path):
     path = write_sample_bag(tmp_path / 'bag')
-    classes = {FLOAT64_MULTIARRAY: Float64MultiArray, JOINT_STATE: JointState,
-               DIAGNOSTIC_ARRAY: DiagnosticArray}
+    classes = {
+        FLOAT64_MULTIARRAY: Float64MultiArray,
+        JOINT_STATE: JointState,
+        DIAGNOSTIC_ARRAY: DiagnosticArray,
+    }
     with open_bag(path) as reader:
-        decoded = {m.topic: deserialize_message(m.raw, classes[m.msgtype])
-                   for m in reader.messages()}
+        decoded = {
+            m.topic: deserialize_message(m.raw, classes[m.msgtype]) for m in reader.messages()
+        }
     assert list(decoded['/gearbox/vibration'].data[:4]) == [1.1, 25600.0, 1.0, 157.0]
     assert decoded['/gearbox/input_speed'].name == ['input_shaft']
-    assert [s.level for s in decoded['/diagnostics'].status] == [b'\x00', b'\x01', b'\x02', b'\x03']
+    assert [s.level for s in decoded['/diagnostics'].status] == [
+        b'\x00',
+        b'\x01',
+        b'\x02',
+        b'\x03',
+    ]
 
 
 # --------------------------------------------------------------------------- progress, summary
+
 
 def test_length_hints_for_progress_bars(tmp_path):
     path = write_sample_bag(tmp_path / 'bag')
@@ -619,9 +728,17 @@ def test_bag_summary(tmp_path):
     assert summary['duration_s'] == pytest.approx(0.2)
     assert list(summary['topics']) == sorted(summary['topics'])
     assert summary['topics']['/gearbox/vibration'] == {
-        'type': FLOAT64_MULTIARRAY, 'count': 2,
-        'qos': [{'reliability': 'reliable', 'durability': 'volatile', 'history': 'keep_last',
-                 'depth': 20}]}
+        'type': FLOAT64_MULTIARRAY,
+        'count': 2,
+        'qos': [
+            {
+                'reliability': 'reliable',
+                'durability': 'volatile',
+                'history': 'keep_last',
+                'depth': 20,
+            }
+        ],
+    }
     with pytest.raises(BagError):
         bag_summary(tmp_path / 'nothing')
 
@@ -634,7 +751,7 @@ def test_storage_damage_found_while_reading_is_a_bag_error(tmp_path):
     file = storage_file(path)
     data = bytearray(file.read_bytes())
     middle = len(data) // 2
-    data[middle:middle + 8192] = b'\xa5' * 8192          # clobber pages, keep the length
+    data[middle : middle + 8192] = b'\xa5' * 8192  # clobber pages, keep the length
     file.write_bytes(bytes(data))
     with pytest.raises(BagError) as excinfo:
         with open_bag(path) as reader:

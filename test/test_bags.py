@@ -6,6 +6,7 @@ per-window diagnostics must be identical. Expected levels per bag are the scenar
 (healthy: all OK; a tooth fault: the sideband check flags the right member after onset;
 data-quality faults: ERROR in data quality, the rest still analysed), never tuned outputs.
 """
+
 from __future__ import annotations
 
 import json
@@ -18,18 +19,29 @@ from pathlib import Path
 
 import pytest
 
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.offline import analyze_bag
-from planetary_monitor.pipeline import Baseline, PipelineConfig
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.offline import analyze_bag
+from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
 
 BAGS = Path(__file__).resolve().parents[1] / 'bags'
-WINDOW_CHECKS = ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality')
+WINDOW_CHECKS = (
+    'speed consistency',
+    'mesh family',
+    'sideband fault',
+    'vibration level',
+    'data quality',
+)
 FAULT_ONSET_S = 12.0
 
 RIG_BAGS = {
-    'healthy_1500rpm': None, 'healthy_2000rpm': None, 'healthy_2500rpm': None, 'ramp_1000_3000rpm': None,
-    'sun_fault_1500rpm': 'sun', 'planet_fault_1500rpm': 'planet', 'ring_fault_1500rpm': 'ring',
+    'healthy_1500rpm': None,
+    'healthy_2000rpm': None,
+    'healthy_2500rpm': None,
+    'ramp_1000_3000rpm': None,
+    'sun_fault_1500rpm': 'sun',
+    'planet_fault_1500rpm': 'planet',
+    'ring_fault_1500rpm': 'ring',
     'data_quality_1500rpm': 'quality',
 }
 
@@ -46,10 +58,18 @@ def assert_expected(bag: str, windows):
         levels = {s.name: s for s in w.statuses}
         if kind is None:
             for check in WINDOW_CHECKS:
-                assert levels[name(check)].level == Level.OK, (bag, w.start_s, levels[name(check)].message)
+                assert levels[name(check)].level == Level.OK, (
+                    bag,
+                    w.start_s,
+                    levels[name(check)].message,
+                )
         elif kind == 'quality':
             for check in WINDOW_CHECKS[:4]:
-                assert levels[name(check)].level == Level.OK, (bag, w.start_s, levels[name(check)].message)
+                assert levels[name(check)].level == Level.OK, (
+                    bag,
+                    w.start_s,
+                    levels[name(check)].message,
+                )
         else:
             side = levels[name('sideband fault')]
             if w.end_s <= FAULT_ONSET_S:
@@ -62,7 +82,11 @@ def assert_expected(bag: str, windows):
     if kind == 'quality':
         dq = [{s.name: s for s in w.statuses}[name('data quality')] for w in windows]
         messages = ' | '.join(s.message for s in dq if s.level == Level.ERROR)
-        assert 'non-finite samples' in messages and 'blocks lost' in messages and 'sample-rate change' in messages
+        assert (
+            'non-finite samples' in messages
+            and 'blocks lost' in messages
+            and 'sample-rate change' in messages
+        )
         assert dq[-1].level == Level.OK
 
 
@@ -75,8 +99,21 @@ def test_bundled_rig_bag_offline(bag):
 
 
 def test_analyze_bag_cli_on_a_bundled_bag(tmp_path):
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(BAGS / 'sun_fault_1500rpm'),
-                           '--json', '--out', str(tmp_path)], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            '-m',
+            'planetary_monitor',
+            'analyze-bag',
+            str(BAGS / 'sun_fault_1500rpm'),
+            '--json',
+            '--out',
+            str(tmp_path),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     doc = json.loads(proc.stdout)
     assert proc.returncode == 12 and doc['worst_level'] == 'ERROR'
     side = {c['name']: c for c in doc['checks']}[name('sideband fault')]
@@ -98,13 +135,14 @@ def test_real_recordings_told_apart_from_bundled_bags(tmp_path):
 
 def test_bundled_bags_stay_small():
     size = sum(f.stat().st_size for f in BAGS.rglob('*') if f.is_file())
-    assert size < 20 * 2 ** 20
+    assert size < 20 * 2**20
 
 
 # --------------------------------------------------------------------------- live node
 @pytest.fixture(scope='module')
 def ros_context():
     import rclpy
+
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=(os.getpid() + 131) % 200 + 10)
     yield context
@@ -118,8 +156,11 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
     from planetary_monitor.nodes.bag_player import BagPlayer
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
 
-    node = SpectralComparisonNode(context=context, node_name='cmp_under_test',
-                                  parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+    node = SpectralComparisonNode(
+        context=context,
+        node_name='cmp_under_test',
+        parameter_overrides=[Parameter(k, value=v) for k, v in params.items()],
+    )
     node.pipeline.keep_windows = -1
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
@@ -145,19 +186,32 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
 
 # Replay rates the node keeps up with on a shared 2-core machine (a faster replay overruns the
 # subscription queue, which the node then rightly reports as lost blocks).
-@pytest.mark.parametrize('bag, rate', [('healthy_2000rpm', 5.0), ('ramp_1000_3000rpm', 1.0),
-                                       ('ring_fault_1500rpm', 5.0), ('data_quality_1500rpm', 5.0)])
+@pytest.mark.parametrize(
+    'bag, rate',
+    [
+        ('healthy_2000rpm', 5.0),
+        ('ramp_1000_3000rpm', 1.0),
+        ('ring_fault_1500rpm', 5.0),
+        ('data_quality_1500rpm', 5.0),
+    ],
+)
 def test_live_node_on_a_replayed_bag_gives_the_offline_diagnostics(ros_context, bag, rate):
     offline = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig()).windows
-    live = replay_through_node(ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=rate)
+    live = replay_through_node(
+        ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=rate
+    )
     assert_expected(bag, live)
     assert [(w.start_s, w.statuses) for w in live] == [(w.start_s, w.statuses) for w in offline]
 
 
-@pytest.mark.parametrize('bag', ['healthy_1500rpm', 'healthy_2500rpm', 'sun_fault_1500rpm', 'planet_fault_1500rpm'])
+@pytest.mark.parametrize(
+    'bag', ['healthy_1500rpm', 'healthy_2500rpm', 'sun_fault_1500rpm', 'planet_fault_1500rpm']
+)
 def test_live_node_levels_on_the_other_rig_bags(ros_context, bag):
     offline = analyze_bag(BAGS / bag, load_gearset('dong2021'), PipelineConfig()).windows
-    live = replay_through_node(ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=5.0)
+    live = replay_through_node(
+        ros_context, BAGS / bag, {'gearset': 'dong2021'}, len(offline), rate=5.0
+    )
     assert_expected(bag, live)
     assert [w.statuses for w in live] == [w.statuses for w in offline]
 
@@ -167,9 +221,19 @@ def test_live_node_tells_the_real_recordings_apart(ros_context, tmp_path):
     cfg = PipelineConfig(window_revs=16.0)
     healthy = analyze_bag(BAGS / 'gfd_healthy', gs, cfg)
     healthy.baseline.save(tmp_path / 'b.json')
-    offline = analyze_bag(BAGS / 'gfd_broken_tooth', gs, cfg, Baseline.load(tmp_path / 'b.json')).windows
-    live = replay_through_node(ros_context, BAGS / 'gfd_broken_tooth',
-                               {'gearset': 'spectraquest_gfd', 'window_revs': 16.0,
-                                'baseline_file': str(tmp_path / 'b.json')}, len(offline), rate=2.0)
+    offline = analyze_bag(
+        BAGS / 'gfd_broken_tooth', gs, cfg, Baseline.load(tmp_path / 'b.json')
+    ).windows
+    live = replay_through_node(
+        ros_context,
+        BAGS / 'gfd_broken_tooth',
+        {
+            'gearset': 'spectraquest_gfd',
+            'window_revs': 16.0,
+            'baseline_file': str(tmp_path / 'b.json'),
+        },
+        len(offline),
+        rate=2.0,
+    )
     assert [w.statuses for w in live] == [w.statuses for w in offline]
     assert any(s.level == Level.ERROR for w in live for s in w.statuses)

@@ -1,4 +1,5 @@
 """The planetary-monitor CLI: JSON documents, human output, one-line errors."""
+
 from __future__ import annotations
 
 import json
@@ -11,16 +12,27 @@ from planetary_monitor.cli import main
 
 
 def run_cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planetary_monitor', *args],
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, '-m', 'planetary_monitor', *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_kinematics_json_is_one_document():
     proc = run_cli('kinematics', 'dong2021', '--speed-rpm', '2000', '--json')
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    for key in ('sun_hz', 'carrier_hz', 'mesh_hz', 'planet_spin_hz', 'planet_pass_hz', 'fault_hz',
-                'fractional_mesh_hz'):
+    for key in (
+        'sun_hz',
+        'carrier_hz',
+        'mesh_hz',
+        'planet_spin_hz',
+        'planet_pass_hz',
+        'fault_hz',
+        'fractional_mesh_hz',
+    ):
         assert key in doc
     assert doc['mesh_hz'] == pytest.approx(480.0)
     assert set(doc['fault_hz']) == {'sun', 'planet', 'ring'}
@@ -28,7 +40,20 @@ def test_kinematics_json_is_one_document():
 
 
 def test_kinematics_set_override(capsys):
-    assert main(['kinematics', 'lin_parker_1999', '--speed-rpm', '600', '--set', 'planets.count=4', '--json']) == 0
+    assert (
+        main(
+            [
+                'kinematics',
+                'lin_parker_1999',
+                '--speed-rpm',
+                '600',
+                '--set',
+                'planets.count=4',
+                '--json',
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc['n_planets'] == 4 and doc['planet_pass_hz'] == pytest.approx(4 * doc['carrier_hz'])
 
@@ -49,12 +74,21 @@ def test_modes_json():
     assert all(set(m) >= {'frequency_hz', 'type', 'multiplicity'} for m in doc['modes'])
 
 
-@pytest.mark.parametrize('args, message', [
-    (['kinematics', 'nope', '--speed-rpm', '1'], 'not a bundled gear set'),
-    (['kinematics', 'dong2021', '--speed-rpm', '1', '--set', 'planets.count=4'], 'cannot assemble'),
-    (['modes', 'dong2021', '--set', 'members.sun.mass_kg=-2'], 'members.sun.mass_kg: must be > 0'),
-    (['kinematics', 'dong2021', '--speed-rpm', '-5'], 'must be a number >= 0'),
-])
+@pytest.mark.parametrize(
+    'args, message',
+    [
+        (['kinematics', 'nope', '--speed-rpm', '1'], 'not a bundled gear set'),
+        (
+            ['kinematics', 'dong2021', '--speed-rpm', '1', '--set', 'planets.count=4'],
+            'cannot assemble',
+        ),
+        (
+            ['modes', 'dong2021', '--set', 'members.sun.mass_kg=-2'],
+            'members.sun.mass_kg: must be > 0',
+        ),
+        (['kinematics', 'dong2021', '--speed-rpm', '-5'], 'must be a number >= 0'),
+    ],
+)
 def test_errors_are_one_line_without_traceback(args, message):
     proc = run_cli(*args)
     assert proc.returncode == 2

@@ -1,10 +1,11 @@
-"""Tests for planetary_monitor.data_quality."""
+"""Tests for planetary_monitor.dsp.data_quality."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from planetary_monitor.data_quality import (
+from planetary_monitor.dsp.data_quality import (
     BlockContinuityTracker,
     ContinuityCounts,
     assess_samples,
@@ -96,8 +97,8 @@ def test_flat_top_clipping_detected_without_full_scale():
 def test_flat_top_run_length_counting_exact():
     x = np.zeros((1, 100))
     x[0, ::2] = np.linspace(-0.5, 0.5, 50)  # varied signal
-    x[0, 10:17] = 1.0   # run of 7 at max
-    x[0, 40:43] = 1.0   # run of 3 at max: too short
+    x[0, 10:17] = 1.0  # run of 7 at max
+    x[0, 40:43] = 1.0  # run of 3 at max: too short
     x[0, 60:66] = -1.0  # run of 6 at min
     q = assess_samples(x, flat_top_min_run=5, clip_fraction_threshold=0.0)
     assert q.channels[0].n_clipped == 7 + 6
@@ -203,8 +204,8 @@ def test_publisher_restart_and_wraparound():
     statuses = feed(tr, [1000, 1001, 0, 1, 2])
     assert [s.sequence_status for s in statuses] == ['first', 'ok', 'restart', 'ok', 'ok']
     assert tr.total.restarts == 1 and tr.total.duplicates == 0 and tr.total.missing_blocks == 0
-    wrap = BlockContinuityTracker(sequence_modulus=2 ** 32)
-    seqs = [2 ** 32 - 2, 2 ** 32 - 1, 0, 1]
+    wrap = BlockContinuityTracker(sequence_modulus=2**32)
+    seqs = [2**32 - 2, 2**32 - 1, 0, 1]
     st = [wrap.update(s, float(i), 1.0, 1) for i, s in enumerate(seqs)]
     assert [s.sequence_status for s in st] == ['first', 'ok', 'ok', 'ok']
     assert wrap.total.ok

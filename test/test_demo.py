@@ -1,20 +1,41 @@
 """The main job: `planetary-monitor demo` runs the monitor, records a bag and writes a report."""
+
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
 
-from planetary_monitor.bag_io import open_bag
+from planetary_monitor.io.bag_io import open_bag
 
 
 def test_short_demo_run(tmp_path):
     env = dict(os.environ)
     domain = str((os.getpid() + 57) % 200 + 10)
     out = tmp_path / 'demo'
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'demo', '--out', str(out), '--duration', '14',
-                           '--profile', 'constant:1500', '--fault', '', '--domain-id', domain, '--quiet'],
-                          capture_output=True, text=True, timeout=240, env=env)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            '-m',
+            'planetary_monitor',
+            'demo',
+            '--out',
+            str(out),
+            '--duration',
+            '14',
+            '--profile',
+            'constant:1500',
+            '--fault',
+            '',
+            '--domain-id',
+            domain,
+            '--quiet',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert 'planetary_monitor: sideband fault' in proc.stdout and 'report:' in proc.stdout
     with open_bag(out / 'bag') as reader:
@@ -26,8 +47,23 @@ def test_short_demo_run(tmp_path):
 
 
 def test_demo_rejects_bad_options(tmp_path):
-    for args, message in ((['--profile', 'warp:1'], 'unknown profile kind'), (['--duration', '500'], 'bounded'),
-                          (['--fault', 'moon:1'], 'sun, planet or ring')):
-        proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'demo', '--out', str(tmp_path / 'x'), *args],
-                              capture_output=True, text=True, timeout=60)
+    for args, message in (
+        (['--profile', 'warp:1'], 'unknown profile kind'),
+        (['--duration', '500'], 'bounded'),
+        (['--fault', 'moon:1'], 'sun, planet or ring'),
+    ):
+        proc = subprocess.run(
+            [
+                sys.executable,
+                '-m',
+                'planetary_monitor',
+                'demo',
+                '--out',
+                str(tmp_path / 'x'),
+                *args,
+            ],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert proc.returncode == 2 and message in proc.stderr and 'Traceback' not in proc.stderr

@@ -1,12 +1,13 @@
 """Figures render to PNG with labelled axes."""
+
 from __future__ import annotations
 
 import numpy as np
 
-from planetary_monitor import figures
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.kinematics import kinematics
-from planetary_monitor.spectrum import amplitude_spectrum, spectrogram
+from planetary_monitor.dsp.spectrum import amplitude_spectrum, spectrogram
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.monitoring import figures
 from planetary_monitor.status import Level
 
 
@@ -22,11 +23,19 @@ def test_spectrum_levels_and_spectrogram_figures(tmp_path):
     figures.plot_spectrum(axes[0, 0], spec, lines, predicted=spec, max_x=1500)
     assert axes[0, 0].get_xlabel() == 'frequency (Hz)' and 'amplitude' in axes[0, 0].get_ylabel()
     names = ['planetary_monitor: a', 'planetary_monitor: b']
-    figures.plot_levels(axes[1, 0], [0, 1, 2], {names[0]: [Level.OK, Level.WARN, Level.ERROR],
-                                                names[1]: [Level.STALE, Level.OK, Level.OK]})
+    figures.plot_levels(
+        axes[1, 0],
+        [0, 1, 2],
+        {
+            names[0]: [Level.OK, Level.WARN, Level.ERROR],
+            names[1]: [Level.STALE, Level.OK, Level.OK],
+        },
+    )
     assert [tl.get_text() for tl in axes[1, 0].get_yticklabels()] == ['a', 'b']
     ts, fr, val = spectrogram(x, fs, nperseg=1024)
-    figures.plot_spectrogram(axes[2, 0], ts, fr, val, speed=(ts, np.full(ts.size, 1500.0)), mesh_hz_per_rpm=0.24)
+    figures.plot_spectrogram(
+        axes[2, 0], ts, fr, val, speed=(ts, np.full(ts.size, 1500.0)), mesh_hz_per_rpm=0.24
+    )
     path = figures.save_figure(fig, tmp_path / 'r' / 'report.png')
     data = path.read_bytes()
     assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10_000

@@ -1,4 +1,5 @@
 """Gear-set files: the bundled files load, and every validation error names file, key, reason."""
+
 from __future__ import annotations
 
 import math
@@ -6,8 +7,14 @@ import math
 import pytest
 import yaml
 
-from planetary_monitor.gearset import (GearSetError, apply_overrides, bundled_gearsets,
-                                       gearset_from_dict, load_gearset, schema_markdown)
+from planetary_monitor.gearbox.gearset import (
+    GearSetError,
+    apply_overrides,
+    bundled_gearsets,
+    gearset_from_dict,
+    load_gearset,
+    schema_markdown,
+)
 
 BUNDLED = ('dong2021', 'dong2021_consistent', 'lin_parker_1999')
 
@@ -52,7 +59,10 @@ def test_consistent_variant_differs_only_in_inertia():
     a = load_gearset('dong2021').to_dict()
     b = load_gearset('dong2021_consistent').to_dict()
     for member in ('sun', 'planet', 'carrier'):
-        ia, ib = a['members'][member].pop('inertia_kg_m2'), b['members'][member].pop('inertia_kg_m2')
+        ia, ib = (
+            a['members'][member].pop('inertia_kg_m2'),
+            b['members'][member].pop('inertia_kg_m2'),
+        )
         assert ib < ia / 100
     for key in ('name', 'description'):
         a.pop(key), b.pop(key)
@@ -77,34 +87,69 @@ def test_overrides_change_values_and_revalidate():
     assert gs2.faults[0].planet_index == 0
 
 
-@pytest.mark.parametrize('override, key, reason', [
-    ('members.sun.mass_kg=-1', 'members.sun.mass_kg', 'must be > 0'),
-    ('members.planet.mass_kg=0', 'members.planet.mass_kg', 'must be > 0'),
-    ('meshes.sun_planet.mean_stiffness_n_per_m=0', 'meshes.sun_planet.mean_stiffness_n_per_m', 'must be > 0'),
-    ('supports.sun.stiffness_n_per_m=-5', 'supports.sun.stiffness_n_per_m', 'must be > 0'),
-    ('supports.sun.clearance_m=-1e-6', 'supports.sun.clearance_m', 'must be >= 0'),
-    ('meshes.ring_planet.backlash_m=-1e-6', 'meshes.ring_planet.backlash_m', 'must be >= 0'),
-    ('geometry.ring_teeth=70', 'geometry.ring_teeth', 'teeth cannot assemble'),
-    ('planets.count=4', 'planets.count', 'cannot assemble: \\(Z_s \\+ Z_r\\) / N'),
-    ('planets.count=9', 'planets.count', '9 planets overlap'),
-    ('geometry.sun_pressure_angle_deg=60', 'geometry.sun_pressure_angle_deg', 'pressure angle'),
-    ('geometry.ring_pressure_angle_deg=1', 'geometry.ring_pressure_angle_deg', 'pressure angle'),
-    ('planets.count=three', 'planets.count', 'expected an integer'),
-    ('planets.count=2.5', 'planets.count', 'expected an integer'),
-    ('members.sun.mass_kg=true', 'members.sun.mass_kg', 'expected a number'),
-    ('planets.mesh_phasing=1', 'planets.mesh_phasing', 'expected true or false'),
-    ('meshes.sun_planet.foo=1', 'meshes.sun_planet.foo', 'unknown key'),
-    ('members.sun.inertia_kg_m2=null', 'members.sun', 'exactly one of'),
-    ('excitation.convention=wrong', 'excitation.convention', 'one of physical, paper'),
-    ('meshes.sun_planet.stiffness_harmonics[0].amplitude=1.5', 'stiffness_harmonics\\[0\\].amplitude', 'within \\(-1, 1\\)'),
-    ('faults[0]={member: moon, severity: 0.3}', 'faults\\[0\\].member', 'one of sun, planet, ring'),
-    ('faults[0]={member: sun, severity: 1.5}', 'faults\\[0\\].severity', 'within \\[0, 1\\]'),
-    ('faults[0]={member: sun, severity: 0.5, tooth_index: 18}', 'faults\\[0\\].tooth_index', 'does not exist'),
-    ('faults[0]={member: planet, severity: 0.5, planet_index: 3}', 'faults\\[0\\].planet_index', 'does not exist'),
-    ('planets.position_angles_deg=[0, 120]', 'planets.position_angles_deg', 'lists 2 angles for 3 planets'),
-    ('schema_version=2', 'schema_version', 'unsupported schema version'),
-    ('ring.fixed=false', 'members.ring', 'required when ring.fixed is false'),
-])
+@pytest.mark.parametrize(
+    'override, key, reason',
+    [
+        ('members.sun.mass_kg=-1', 'members.sun.mass_kg', 'must be > 0'),
+        ('members.planet.mass_kg=0', 'members.planet.mass_kg', 'must be > 0'),
+        (
+            'meshes.sun_planet.mean_stiffness_n_per_m=0',
+            'meshes.sun_planet.mean_stiffness_n_per_m',
+            'must be > 0',
+        ),
+        ('supports.sun.stiffness_n_per_m=-5', 'supports.sun.stiffness_n_per_m', 'must be > 0'),
+        ('supports.sun.clearance_m=-1e-6', 'supports.sun.clearance_m', 'must be >= 0'),
+        ('meshes.ring_planet.backlash_m=-1e-6', 'meshes.ring_planet.backlash_m', 'must be >= 0'),
+        ('geometry.ring_teeth=70', 'geometry.ring_teeth', 'teeth cannot assemble'),
+        ('planets.count=4', 'planets.count', 'cannot assemble: \\(Z_s \\+ Z_r\\) / N'),
+        ('planets.count=9', 'planets.count', '9 planets overlap'),
+        (
+            'geometry.sun_pressure_angle_deg=60',
+            'geometry.sun_pressure_angle_deg',
+            'pressure angle',
+        ),
+        (
+            'geometry.ring_pressure_angle_deg=1',
+            'geometry.ring_pressure_angle_deg',
+            'pressure angle',
+        ),
+        ('planets.count=three', 'planets.count', 'expected an integer'),
+        ('planets.count=2.5', 'planets.count', 'expected an integer'),
+        ('members.sun.mass_kg=true', 'members.sun.mass_kg', 'expected a number'),
+        ('planets.mesh_phasing=1', 'planets.mesh_phasing', 'expected true or false'),
+        ('meshes.sun_planet.foo=1', 'meshes.sun_planet.foo', 'unknown key'),
+        ('members.sun.inertia_kg_m2=null', 'members.sun', 'exactly one of'),
+        ('excitation.convention=wrong', 'excitation.convention', 'one of physical, paper'),
+        (
+            'meshes.sun_planet.stiffness_harmonics[0].amplitude=1.5',
+            'stiffness_harmonics\\[0\\].amplitude',
+            'within \\(-1, 1\\)',
+        ),
+        (
+            'faults[0]={member: moon, severity: 0.3}',
+            'faults\\[0\\].member',
+            'one of sun, planet, ring',
+        ),
+        ('faults[0]={member: sun, severity: 1.5}', 'faults\\[0\\].severity', 'within \\[0, 1\\]'),
+        (
+            'faults[0]={member: sun, severity: 0.5, tooth_index: 18}',
+            'faults\\[0\\].tooth_index',
+            'does not exist',
+        ),
+        (
+            'faults[0]={member: planet, severity: 0.5, planet_index: 3}',
+            'faults\\[0\\].planet_index',
+            'does not exist',
+        ),
+        (
+            'planets.position_angles_deg=[0, 120]',
+            'planets.position_angles_deg',
+            'lists 2 angles for 3 planets',
+        ),
+        ('schema_version=2', 'schema_version', 'unsupported schema version'),
+        ('ring.fixed=false', 'members.ring', 'required when ring.fixed is false'),
+    ],
+)
 def test_each_validation_error_names_file_key_and_reason(override, key, reason):
     with pytest.raises(GearSetError, match=rf'dong2021\.yaml: .*{key}.*: .*{reason}'):
         load_gearset('dong2021', [override])
@@ -113,7 +158,10 @@ def test_each_validation_error_names_file_key_and_reason(override, key, reason):
 def test_missing_key_is_named(tmp_path, raw):
     del raw['meshes']['ring_planet']['mean_stiffness_n_per_m']
     path = write(tmp_path, raw)
-    with pytest.raises(GearSetError, match=r'bad\.yaml: meshes\.ring_planet\.mean_stiffness_n_per_m: missing required key'):
+    with pytest.raises(
+        GearSetError,
+        match=r'bad\.yaml: meshes\.ring_planet\.mean_stiffness_n_per_m: missing required key',
+    ):
         load_gearset(path)
 
 
@@ -148,7 +196,10 @@ def test_bad_yaml_empty_and_non_mapping_files(tmp_path):
 
 
 def test_unknown_name():
-    with pytest.raises(GearSetError, match=r'no_such_set: no such file, and not a bundled gear set \(bundled: dong2021'):
+    with pytest.raises(
+        GearSetError,
+        match=r'no_such_set: no such file, and not a bundled gear set \(bundled: dong2021',
+    ):
         load_gearset('no_such_set')
 
 
@@ -185,8 +236,14 @@ def test_gearset_from_dict_roundtrip():
 
 def test_schema_markdown_lists_every_key():
     md = schema_markdown()
-    for key in ('geometry.sun_teeth', 'planets.count', 'meshes.sun_planet.stiffness_harmonics[i].phase_rad',
-                'supports.carrier.torsional_stiffness_n_per_m', 'faults[i].severity', 'excitation.convention'):
+    for key in (
+        'geometry.sun_teeth',
+        'planets.count',
+        'meshes.sun_planet.stiffness_harmonics[i].phase_rad',
+        'supports.carrier.torsional_stiffness_n_per_m',
+        'faults[i].severity',
+        'excitation.convention',
+    ):
         assert f'`{key}`' in md
 
 
@@ -195,13 +252,18 @@ def test_readme_schema_table_is_current(repo_root):
     begin, end = '<!-- schema:begin -->\n', '<!-- schema:end -->'
     assert begin in text and end in text
     table = text.split(begin, 1)[1].split(end, 1)[0].strip()
-    assert table == schema_markdown(), 'README schema table is stale: regenerate it from schema_markdown()'
+    assert table == schema_markdown(), (
+        'README schema table is stale: regenerate it from schema_markdown()'
+    )
 
 
 def test_readme_parallel_schema_table_is_current(repo_root):
-    from planetary_monitor.gearset import PARALLEL_SCHEMA
+    from planetary_monitor.gearbox.gearset import PARALLEL_SCHEMA
+
     text = (repo_root / 'README.md').read_text()
-    table = text.split('<!-- parallel-schema:begin -->\n', 1)[1].split('<!-- parallel-schema:end -->', 1)[0]
+    table = text.split('<!-- parallel-schema:begin -->\n', 1)[1].split(
+        '<!-- parallel-schema:end -->', 1
+    )[0]
     assert table.strip() == schema_markdown(PARALLEL_SCHEMA)
 
 
@@ -209,11 +271,22 @@ def test_parallel_stage():
     gs = load_gearset('spectraquest_gfd')
     assert not gs.is_planetary and gs.geometry.pinion_teeth == 32
     with pytest.raises(GearSetError, match=r'geometry\.pinion_teeth: missing required key'):
-        gearset_from_dict({'name': 'x', 'kind': 'parallel', 'geometry': {'gear_teeth': 40}}, 'p.yaml')
+        gearset_from_dict(
+            {'name': 'x', 'kind': 'parallel', 'geometry': {'gear_teeth': 40}}, 'p.yaml'
+        )
     with pytest.raises(GearSetError, match=r'planets: unknown key'):
-        gearset_from_dict({'name': 'x', 'kind': 'parallel', 'planets': {'count': 3},
-                           'geometry': {'pinion_teeth': 20, 'gear_teeth': 40}}, 'p.yaml')
+        gearset_from_dict(
+            {
+                'name': 'x',
+                'kind': 'parallel',
+                'planets': {'count': 3},
+                'geometry': {'pinion_teeth': 20, 'gear_teeth': 40},
+            },
+            'p.yaml',
+        )
     with pytest.raises(GearSetError, match=r'faults\[0\]\.tooth_index: tooth 40 does not exist'):
-        load_gearset('spectraquest_gfd', ['faults[0]={member: pinion, severity: 1, tooth_index: 40}'])
+        load_gearset(
+            'spectraquest_gfd', ['faults[0]={member: pinion, severity: 1, tooth_index: 40}']
+        )
     with pytest.raises(GearSetError, match='a parallel stage has no planets'):
         gs.n_planets

@@ -1,4 +1,5 @@
 """import: recordings to wire-format bags, and the real GFD recordings told apart."""
+
 from __future__ import annotations
 
 import gzip
@@ -11,30 +12,38 @@ import numpy as np
 import pytest
 from scipy.io import savemat, wavfile
 
-from planetary_monitor.bag_io import open_bag
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.offline import analyze_bag
-from planetary_monitor.pipeline import Baseline, PipelineConfig
-from planetary_monitor.recording_import import ImportError_, import_recording
+from planetary_monitor.blocks import SampleBlock, SpeedSample
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.io.bag_io import open_bag
+from planetary_monitor.io.recording_import import ImportError_, import_recording
+from planetary_monitor.monitoring.offline import analyze_bag
+from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
-from planetary_monitor.wire_format import SampleBlock, SpeedSample
 
 GFD = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'gfd'
-F0 = 0.0023245          # input-shaft cycles per sample (../shared/data/gfd/README.md)
+F0 = 0.0023245  # input-shaft cycles per sample (../shared/data/gfd/README.md)
 
 
 def blocks_of(bag):
     with open_bag(bag) as r:
         items = list(r.decoded())
-    return ([o for _, _, o in items if isinstance(o, SampleBlock)],
-            [o for _, _, o in items if isinstance(o, SpeedSample)])
+    return (
+        [o for _, _, o in items if isinstance(o, SampleBlock)],
+        [o for _, _, o in items if isinstance(o, SpeedSample)],
+    )
 
 
 def test_npy_import_round_trip(tmp_path):
     x = np.random.default_rng(0).standard_normal((2, 2500))
     np.save(tmp_path / 'r.npy', x)
-    s = import_recording(tmp_path / 'r.npy', tmp_path / 'bag', sample_rate_hz=1000, speed_rpm=1500,
-                         channels='ax,ay', block_s=0.1)
+    s = import_recording(
+        tmp_path / 'r.npy',
+        tmp_path / 'bag',
+        sample_rate_hz=1000,
+        speed_rpm=1500,
+        channels='ax,ay',
+        block_s=0.1,
+    )
     assert (s.blocks, s.samples, s.channels) == (25, 2500, ('ax', 'ay'))
     blocks, speeds = blocks_of(tmp_path / 'bag')
     assert [b.sequence for b in blocks] == list(range(25))
@@ -44,14 +53,18 @@ def test_npy_import_round_trip(tmp_path):
 
 
 def test_csv_gz_with_speed_column_and_wav_and_mat(tmp_path):
-    rows = ['a,b,speed_col'] + [f'{np.sin(i / 5):.6f},{i % 7},{1200 + i / 100:.3f}' for i in range(2000)]
+    rows = ['a,b,speed_col'] + [
+        f'{np.sin(i / 5):.6f},{i % 7},{1200 + i / 100:.3f}' for i in range(2000)
+    ]
     with gzip.open(tmp_path / 'r.csv.gz', 'wt') as fh:
         fh.write('\n'.join(rows) + '\n')
-    s = import_recording(tmp_path / 'r.csv.gz', tmp_path / 'b1', sample_rate_hz=2000, speed_column='speed_col')
+    s = import_recording(
+        tmp_path / 'r.csv.gz', tmp_path / 'b1', sample_rate_hz=2000, speed_column='speed_col'
+    )
     assert s.channels == ('a', 'b') and 1200 < s.speed_rpm < 1220
     wavfile.write(tmp_path / 'r.wav', 8000, (np.sin(np.arange(8000) / 3) * 20000).astype(np.int16))
     s = import_recording(tmp_path / 'r.wav', tmp_path / 'b2')
-    assert s.sample_rate_hz == 8000 and s.speed_rpm != s.speed_rpm          # speed unknown: NaN
+    assert s.sample_rate_hz == 8000 and s.speed_rpm != s.speed_rpm  # speed unknown: NaN
     blocks, speeds = blocks_of(tmp_path / 'b2')
     assert speeds == [] and np.isnan(blocks[0].input_speed_rad_s)
     savemat(tmp_path / 'r.mat', {'vib': np.ones((3, 500)), 'fs': 500.0})
@@ -59,12 +72,18 @@ def test_csv_gz_with_speed_column_and_wav_and_mat(tmp_path):
     assert s.sample_rate_hz == 500 and len(s.channels) == 3
 
 
-@pytest.mark.parametrize('kwargs, message', [
-    ({}, 'no sample rate'),
-    ({'sample_rate_hz': 100, 'speed_column': 'zz'}, "no column 'zz'"),
-    ({'sample_rate_hz': 100, 'speed_rpm': 10, 'reference_cycles_per_sample': 0.1}, 'only one of'),
-    ({'sample_rate_hz': 100, 'fmt': 'xls'}, 'unknown format'),
-])
+@pytest.mark.parametrize(
+    'kwargs, message',
+    [
+        ({}, 'no sample rate'),
+        ({'sample_rate_hz': 100, 'speed_column': 'zz'}, "no column 'zz'"),
+        (
+            {'sample_rate_hz': 100, 'speed_rpm': 10, 'reference_cycles_per_sample': 0.1},
+            'only one of',
+        ),
+        ({'sample_rate_hz': 100, 'fmt': 'xls'}, 'unknown format'),
+    ],
+)
 def test_import_errors_name_the_problem(tmp_path, kwargs, message):
     np.save(tmp_path / 'r.npy', np.zeros(100))
     with pytest.raises(ImportError_, match=message):
@@ -72,10 +91,25 @@ def test_import_errors_name_the_problem(tmp_path, kwargs, message):
 
 
 def test_cli_import_errors(tmp_path):
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'import', str(tmp_path / 'none.csv'),
-                           '--sample-rate', '10', '--out', str(tmp_path / 'b')], capture_output=True, text=True,
-                          timeout=60)
-    assert proc.returncode == 2 and 'no such file' in proc.stderr and 'Traceback' not in proc.stderr
+    proc = subprocess.run(
+        [
+            sys.executable,
+            '-m',
+            'planetary_monitor',
+            'import',
+            str(tmp_path / 'none.csv'),
+            '--sample-rate',
+            '10',
+            '--out',
+            str(tmp_path / 'b'),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert (
+        proc.returncode == 2 and 'no such file' in proc.stderr and 'Traceback' not in proc.stderr
+    )
 
 
 @pytest.fixture(scope='module')
@@ -85,16 +119,25 @@ def gfd_bags(tmp_path_factory):
     bags = {}
     for name, fn in (('healthy', 'h30hz0.csv.gz'), ('broken', 'b30hz0.csv.gz')):
         bags[name] = out / name
-        import_recording(GFD / fn, bags[name], sample_rate_hz=10000.0, reference_cycles_per_sample=F0)
+        import_recording(
+            GFD / fn, bags[name], sample_rate_hz=10000.0, reference_cycles_per_sample=F0
+        )
     x = np.loadtxt(gzip.open(GFD / 'h30hz0.csv.gz'), delimiter=',', skiprows=1)
     np.save(out / 'first_half.npy', x[: x.shape[0] // 2].T)
     bags['healthy_first_half'] = out / 'healthy_first_half'
-    import_recording(out / 'first_half.npy', bags['healthy_first_half'], sample_rate_hz=10000.0,
-                     reference_cycles_per_sample=F0, channels='a1,a2,a3,a4')
+    import_recording(
+        out / 'first_half.npy',
+        bags['healthy_first_half'],
+        sample_rate_hz=10000.0,
+        reference_cycles_per_sample=F0,
+        channels='a1,a2,a3,a4',
+    )
     return bags
 
 
-GFD_CONFIG = PipelineConfig(window_revs=16.0)   # the defaults otherwise: no threshold tuned to the data
+GFD_CONFIG = PipelineConfig(
+    window_revs=16.0
+)  # the defaults otherwise: no threshold tuned to the data
 
 
 def test_gfd_healthy_and_broken_are_told_apart(gfd_bags, tmp_path):
@@ -105,8 +148,12 @@ def test_gfd_healthy_and_broken_are_told_apart(gfd_bags, tmp_path):
     healthy.baseline.save(path)
     broken = analyze_bag(gfd_bags['broken'], gs, GFD_CONFIG, Baseline.load(path))
     assert broken.worst_level() == Level.ERROR
-    pairs = list(zip(broken.levels('planetary_monitor: sideband fault'),
-                     broken.levels('planetary_monitor: mesh family')))
+    pairs = list(
+        zip(
+            broken.levels('planetary_monitor: sideband fault'),
+            broken.levels('planetary_monitor: mesh family'),
+        )
+    )
     flagged = sum(a != Level.OK or b != Level.OK for a, b in pairs)
     assert flagged >= 0.9 * len(pairs)
     assert set(broken.levels('planetary_monitor: speed consistency')) == {Level.OK}

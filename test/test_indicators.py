@@ -1,11 +1,12 @@
-"""Tests for planetary_monitor.indicators against analytic signals."""
+"""Tests for planetary_monitor.dsp.indicators against analytic signals."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import scipy.stats
 
-from planetary_monitor.indicators import (
+from planetary_monitor.dsp.indicators import (
     band_energy,
     crest_factor,
     default_halfwidth,
@@ -21,7 +22,11 @@ from planetary_monitor.indicators import (
     sideband_energy,
     sideband_energy_ratio,
 )
-from planetary_monitor.spectrum import amplitude_spectrum, order_spectrum, power_spectral_density
+from planetary_monitor.dsp.spectrum import (
+    amplitude_spectrum,
+    order_spectrum,
+    power_spectral_density,
+)
 
 FS = 10_000.0
 N = 40_000
@@ -67,7 +72,7 @@ def test_peak_near_snr_and_floor():
     # white noise sigma: welch 'spectrum' power per bin 2 sigma^2 ENBW / N,
     # so the amplitude bin (sqrt(2 P)) has RMS sqrt(4 sigma^2 ENBW / N); with
     # 19 averages the median sits within 10 % of it
-    expected_rms = np.sqrt(4 * 0.01 ** 2 * 1.5 / NPERSEG)
+    expected_rms = np.sqrt(4 * 0.01**2 * 1.5 / NPERSEG)
     assert floor == pytest.approx(expected_rms, rel=0.1)
     assert noise_floor(spec, 3000.0) == pytest.approx(expected_rms, rel=0.1)
     p = peak_near(spec, 1000.0)
@@ -100,8 +105,7 @@ def test_default_tolerance_and_halfwidth():
 
 # ------------------------------------------------------------ match_lines
 def test_match_lines_finds_lines_and_reports_unmatched():
-    x = (0.5 * np.sin(2 * np.pi * 300.0 * T) + 0.2 * np.sin(2 * np.pi * 1201.0 * T)
-         + noise(0.01))
+    x = 0.5 * np.sin(2 * np.pi * 300.0 * T) + 0.2 * np.sin(2 * np.pi * 1201.0 * T) + noise(0.01)
     spec = amplitude_spectrum(x, FS, nperseg=NPERSEG)
     expected = [('shaft_x12', 300.0), ('mesh', 1200.0), ('bearing', 2345.0)]
     result = match_lines(spec, expected, tolerance=5.0, min_snr_db=10.0)
@@ -121,7 +125,7 @@ def test_match_lines_finds_lines_and_reports_unmatched():
 
 def test_match_lines_on_order_spectrum():
     t = np.arange(int(4.0 * 8192)) / 8192.0
-    angle = 10.0 * t + 1.25 * t ** 2
+    angle = 10.0 * t + 1.25 * t**2
     x = np.sin(2 * np.pi * 32.0 * angle) + 0.1 * np.sin(2 * np.pi * 64.0 * angle)
     spec = order_spectrum(x, 8192.0, 10.0 + 2.5 * t, max_order=100)
     res = match_lines(spec, [('mesh', 32.0), ('2x mesh', 64.0), ('ghost', 47.0)])
@@ -158,7 +162,8 @@ def test_ser_of_pure_carrier_is_zero():
 
 def test_ser_multiple_carriers_and_psd_input():
     x = am_signal(0.4) + 0.5 * (1 + 0.2 * np.cos(2 * np.pi * FMOD * T)) * np.cos(
-        2 * np.pi * 2 * FC * T)
+        2 * np.pi * 2 * FC * T
+    )
     amp = amplitude_spectrum(x, FS, nperseg=NPERSEG)
     r = sideband_energy_ratio(amp, [FC, 2 * FC], FMOD, n_sidebands=3)
     np.testing.assert_allclose(r.ser, [0.4, 0.2], atol=1e-3)
@@ -172,14 +177,16 @@ def test_ser_multiple_carriers_and_psd_input():
 def test_sideband_energy_of_am_signal():
     m, a = 0.4, 2.0
     x = am_signal(m, a) + noise(1e-4)
-    for spec in (amplitude_spectrum(x, FS, nperseg=NPERSEG),
-                 amplitude_spectrum(x, FS, nperseg=NPERSEG, window='flattop'),
-                 power_spectral_density(x, FS, nperseg=NPERSEG)):
+    for spec in (
+        amplitude_spectrum(x, FS, nperseg=NPERSEG),
+        amplitude_spectrum(x, FS, nperseg=NPERSEG, window='flattop'),
+        power_spectral_density(x, FS, nperseg=NPERSEG),
+    ):
         # two sidebands of amplitude a m/2 -> mean square 2 * (a m/2)^2 / 2
         expected = (a * m / 2) ** 2
         assert sideband_energy(spec, FC, FMOD, n_sidebands=3) == pytest.approx(expected, rel=1e-3)
         # the carrier itself is excluded but measurable on its own
-        assert band_energy(spec, FC) == pytest.approx(a ** 2 / 2, rel=1e-3)
+        assert band_energy(spec, FC) == pytest.approx(a**2 / 2, rel=1e-3)
     clean = amplitude_spectrum(np.cos(2 * np.pi * FC * T), FS, nperseg=NPERSEG)
     assert sideband_energy(clean, FC, FMOD) < 1e-12
 
@@ -189,7 +196,7 @@ def test_sideband_energy_counts_overlapping_bins_once():
     # carriers 1000 and 1100 with spacing 50: sideband 1050 shared, 1100-50
     # is the other's -1 and 1000+50 is this one's +1 -> counted once
     one = sideband_energy(spec, [FC, FC + 100.0], FMOD, n_sidebands=1)
-    assert one == pytest.approx(2 * 0.2 ** 2 / 2, rel=1e-3)
+    assert one == pytest.approx(2 * 0.2**2 / 2, rel=1e-3)
 
 
 # ------------------------------------------------------ time-domain indicators
@@ -216,7 +223,7 @@ def test_time_domain_indicators_ignore_nonfinite_and_work_per_channel():
     finite0 = dirty[0][np.isfinite(dirty[0])]
     r = rms(dirty)
     assert r.shape == (3,)
-    assert r[0] == pytest.approx(np.sqrt(np.mean(finite0 ** 2)), rel=1e-12)
+    assert r[0] == pytest.approx(np.sqrt(np.mean(finite0**2)), rel=1e-12)
     assert np.isnan(r[1]) and r[2] == pytest.approx(4.0)
     p = peak(dirty)
     assert p[0] == pytest.approx(np.max(np.abs(finite0))) and np.isnan(p[1]) and p[2] == 4.0

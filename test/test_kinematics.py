@@ -1,10 +1,11 @@
 """Kinematics: Table 3 of the paper from Eqs. 9-11, fault and sideband frequencies."""
+
 from __future__ import annotations
 
 import pytest
 
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.kinematics import kinematics, rpm_from_mesh_hz, sideband_lines
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.kinematics import kinematics, rpm_from_mesh_hz, sideband_lines
 
 
 @pytest.fixture(scope='module')
@@ -13,11 +14,14 @@ def gs():
 
 
 # Table 3 (labels f_s and f_c swapped and values rounded in the paper, model-notes item 1).
-@pytest.mark.parametrize('rpm, f_s, f_c, f_m', [
-    (1500, 25.0, 5.0, 360.0),
-    (2000, 100 / 3, 20 / 3, 480.0),
-    (2500, 125 / 3, 25 / 3, 600.0),
-])
+@pytest.mark.parametrize(
+    'rpm, f_s, f_c, f_m',
+    [
+        (1500, 25.0, 5.0, 360.0),
+        (2000, 100 / 3, 20 / 3, 480.0),
+        (2500, 125 / 3, 25 / 3, 600.0),
+    ],
+)
 def test_table3_from_equations(gs, rpm, f_s, f_c, f_m):
     k = kinematics(gs, rpm)
     assert k.sun_hz == pytest.approx(f_s, rel=1e-12)
@@ -72,6 +76,6 @@ def test_parallel_stage_kinematics():
     assert k.gear_hz == pytest.approx(12.0) and k.mesh_hz == pytest.approx(960.0)
     assert k.fault_hz == pytest.approx({'pinion': 30.0, 'gear': 12.0})
     g = load_gearset('spectraquest_gfd', ['geometry.input=gear'])
-    k2 = kinematics(g, 720)                 # gear shaft at 12 Hz -> pinion at 30 Hz
+    k2 = kinematics(g, 720)  # gear shaft at 12 Hz -> pinion at 30 Hz
     assert k2.pinion_hz == pytest.approx(30.0) and k2.mesh_hz == pytest.approx(960.0)
     assert rpm_from_mesh_hz(gs, 960.0) == pytest.approx(1800.0)

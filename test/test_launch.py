@@ -6,6 +6,7 @@ against minimal stand-ins of launch/launch_ros that record what it asks for (eve
 parameter it sets is one the node declares). Where ``launch`` is installed,
 ``generate_launch_description()`` is run with the real library as well.
 """
+
 from __future__ import annotations
 
 import ast
@@ -14,8 +15,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from planetary_monitor.pipeline import CHECK_NAMES, MonitoringPipeline, check_name
-from planetary_monitor.gearset import load_gearset
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.pipeline import CHECK_NAMES, MonitoringPipeline, check_name
 
 REPO = Path(__file__).resolve().parents[1]
 LAUNCH = REPO / 'launch' / 'monitor.launch.py'
@@ -33,9 +34,13 @@ def _console_scripts() -> set[str]:
 
 
 def _keyword_constants(tree: ast.AST, name: str) -> list:
-    return [kw.value.value for node in ast.walk(tree) if isinstance(node, ast.Call)
-            for kw in node.keywords
-            if kw.arg == name and isinstance(kw.value, ast.Constant)]
+    return [
+        kw.value.value
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call)
+        for kw in node.keywords
+        if kw.arg == name and isinstance(kw.value, ast.Constant)
+    ]
 
 
 def test_launch_file_parses_and_starts_installed_executables():
@@ -47,20 +52,28 @@ def test_launch_file_parses_and_starts_installed_executables():
     assert set(executables) <= _console_scripts()
     # node names = executables, so the /**/<node> sections of monitor.yaml apply
     assert sorted(_keyword_constants(tree, 'name')) == sorted(executables)
-    strings = {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
-               and isinstance(n.value, str)}
+    strings = {
+        n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str)
+    }
     assert 'monitor.yaml' in strings and (REPO / 'config' / 'monitor.yaml').is_file()
     assert 'planetary_monitor' in strings
-    declared = [c.args[0].value for c in ast.walk(tree) if isinstance(c, ast.Call)
-                and getattr(c.func, 'id', '') == 'DeclareLaunchArgument']
+    declared = [
+        c.args[0].value
+        for c in ast.walk(tree)
+        if isinstance(c, ast.Call) and getattr(c.func, 'id', '') == 'DeclareLaunchArgument'
+    ]
     assert {'gearset', 'source', 'profile', 'namespace'} <= set(declared)
 
 
 def test_setup_installs_the_launch_and_config_files():
     text = (REPO / 'setup.py').read_text()
     assert "glob('launch/*.launch.py')" in text and "glob('config/*.yaml')" in text
-    assert {'simulator_node', 'sensor_node', 'spectral_comparison_node', 'monitor'} \
-        <= _console_scripts()
+    assert {
+        'simulator_node',
+        'sensor_node',
+        'spectral_comparison_node',
+        'monitor',
+    } <= _console_scripts()
 
 
 def test_generate_launch_description_with_launch_installed():
@@ -71,8 +84,9 @@ def test_generate_launch_description_with_launch_installed():
         pytest.skip(reason)
     import importlib.util
 
-    from launch import LaunchDescription
     from launch_ros.actions import Node
+
+    from launch import LaunchDescription
 
     spec = importlib.util.spec_from_file_location('monitor_launch', LAUNCH)
     module = importlib.util.module_from_spec(spec)
@@ -88,6 +102,7 @@ def test_generate_launch_description_with_launch_installed():
 # --------------------------------------------------------------------------- stub launch
 class _Recorder:
     """Stands in for a launch/launch_ros class: keeps its constructor arguments."""
+
     made: list = []
 
     def __init__(self, *args, **kwargs):
@@ -99,14 +114,17 @@ def _stub_modules():
     """Minimal stand-ins for launch and launch_ros: just enough to run the launch file's
     generate_launch_description() and see what it asks for."""
     import types
+
     kinds = {}
     mods = {}
-    for modname, classes in (('launch', ['LaunchDescription']),
-                             ('launch.actions', ['DeclareLaunchArgument']),
-                             ('launch.substitutions', ['LaunchConfiguration', 'PathJoinSubstitution']),
-                             ('launch_ros', []),
-                             ('launch_ros.actions', ['Node']),
-                             ('launch_ros.substitutions', ['FindPackageShare'])):
+    for modname, classes in (
+        ('launch', ['LaunchDescription']),
+        ('launch.actions', ['DeclareLaunchArgument']),
+        ('launch.substitutions', ['LaunchConfiguration', 'PathJoinSubstitution']),
+        ('launch_ros', []),
+        ('launch_ros.actions', ['Node']),
+        ('launch_ros.substitutions', ['FindPackageShare']),
+    ):
         mod = types.ModuleType(modname)
         for cls in classes:
             kinds[cls] = type(cls, (_Recorder,), {'made': []})
@@ -150,14 +168,20 @@ def test_launch_description_wires_declared_parameters(monkeypatch):
         for extra in overrides:
             assert set(extra) <= names, (exe, set(extra) - names)
             for key, value in extra.items():
-                assert isinstance(value, kinds['LaunchConfiguration']) and value.args[0] in declared, key
+                assert (
+                    isinstance(value, kinds['LaunchConfiguration']) and value.args[0] in declared
+                ), key
     default = declared['params_file'].kwargs['default_value']
     share, *rest = default.args[0]
     assert isinstance(share, kinds['FindPackageShare']) and share.args == ('planetary_monitor',)
     assert (REPO.joinpath(*rest)).is_file() and rest == ['config', 'monitor.yaml']
     # the launch arguments' defaults are valid values of the parameters they set
-    defaults = {n: (s.default if not isinstance(s.default, tuple) else list(s.default))
-                for exe in specs for s in specs[exe] for n in [s.name]}
+    defaults = {
+        n: (s.default if not isinstance(s.default, tuple) else list(s.default))
+        for exe in specs
+        for s in specs[exe]
+        for n in [s.name]
+    }
     for arg in ('gearset', 'source', 'profile'):
         assert declared[arg].kwargs['default_value'] == defaults[arg], arg
 

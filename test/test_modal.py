@@ -1,4 +1,5 @@
 """Linear modal analysis: Lin & Parker (1999) validation, mode classes, ring fixed/elastic."""
+
 from __future__ import annotations
 
 import json
@@ -6,14 +7,20 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.modal import (
-    MODE_TYPES, ModalResult, class_projectors, modal_analysis, planet_block_frequencies_hz,
-    planets_equally_spaced)
-from planetary_monitor.structure import build_structure
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.modal import (
+    MODE_TYPES,
+    ModalResult,
+    class_projectors,
+    modal_analysis,
+    planet_block_frequencies_hz,
+    planets_equally_spaced,
+)
+from planetary_monitor.gearbox.structure import build_structure
 
 # Lin & Parker 1999, Table 1 system, N = 3 (docs/model-notes.md) [Hz]
 LP_ROTATIONAL = [0.0, 1475.7, 1930.3, 2658.3, 7462.8, 11775.3]
@@ -29,14 +36,20 @@ def lin_parker(n: int = 3, *extra: str):
 
 
 def central_dofs(result: ModalResult, coords: tuple[str, ...]) -> list[int]:
-    return [k for k, name in enumerate(result.dof_names)
-            if not name.startswith('planet') and name.split('.')[1] in coords]
+    return [
+        k
+        for k, name in enumerate(result.dof_names)
+        if not name.startswith('planet') and name.split('.')[1] in coords
+    ]
 
 
 def planet_block(result: ModalResult, shapes: np.ndarray) -> np.ndarray:
     """(N, 3, m) planet coordinates (zeta, eta, u) of the given mode columns."""
     n = result.n_planets
-    idx = [[result.dof_names.index(f'planet{i + 1}.{c}') for c in ('zeta', 'eta', 'u')] for i in range(n)]
+    idx = [
+        [result.dof_names.index(f'planet{i + 1}.{c}') for c in ('zeta', 'eta', 'u')]
+        for i in range(n)
+    ]
     return np.stack([shapes[row] for row in idx])
 
 
@@ -101,7 +114,9 @@ def test_mass_normalised_and_orthogonal(name):
     for g in r.groups:
         cols = phi[:, list(g.indices)]
         lam = (2 * math.pi * g.frequency_hz) ** 2
-        np.testing.assert_allclose(K @ cols, lam * (M @ cols), atol=1e-8 * w2.max() * np.abs(M @ cols).max())
+        np.testing.assert_allclose(
+            K @ cols, lam * (M @ cols), atol=1e-8 * w2.max() * np.abs(M @ cols).max()
+        )
     assert sorted(i for g in r.groups for i in g.indices) == list(range(r.ndof))
     assert sum(g.multiplicity for g in r.groups) == r.ndof
     for g in r.groups:
@@ -114,7 +129,7 @@ def test_ring_fixed_paper_sets(name):
     r = modal_analysis(load_gearset(name))
     assert r.ring_fixed and r.ndof == 15 and r.n_planets == 3
     assert all(not d.startswith('ring') for d in r.dof_names)
-    assert np.all(r.frequencies_hz > 0)          # the carrier torsional anchor removes the 0 Hz mode
+    assert np.all(r.frequencies_hz > 0)  # the carrier torsional anchor removes the 0 Hz mode
     # ring fixed: 2 central members -> 5 rotational, 5 translational pairs, no planet modes
     assert r.count('rotational') == 5 and r.count('translational') == 5
     assert r.count('planet') == 0 and r.count('mixed') == 0
@@ -127,17 +142,28 @@ def test_dong2021_lowest_modes():
     then model-notes item 7's lowest torsional modes "near 219 (double), 228 and 384 Hz"."""
     r = modal_analysis(load_gearset('dong2021'))
     low = [(round(g.frequency_hz, 1), g.type, g.multiplicity) for g in r.groups[:5]]
-    assert low == [(2.4, 'rotational', 1), (219.2, 'translational', 2), (227.4, 'rotational', 1),
-                   (384.4, 'rotational', 1), (4401.3, 'translational', 2)]
+    assert low == [
+        (2.4, 'rotational', 1),
+        (219.2, 'translational', 2),
+        (227.4, 'rotational', 1),
+        (384.4, 'rotational', 1),
+        (4401.3, 'translational', 2),
+    ]
 
 
 def test_dong2021_stiff_anchor_modes():
     """A stiff anchor (1e8 N/m) lifts the rigid-train mode to 23.5 Hz and the first
     rotational mode to 234.3 Hz; the planet pair at 219.2 Hz does not involve the anchor."""
-    r = modal_analysis(load_gearset('dong2021', ['supports.carrier.torsional_stiffness_n_per_m=1e8']))
+    r = modal_analysis(
+        load_gearset('dong2021', ['supports.carrier.torsional_stiffness_n_per_m=1e8'])
+    )
     low = [(round(g.frequency_hz, 1), g.type, g.multiplicity) for g in r.groups[:4]]
-    assert low == [(23.5, 'rotational', 1), (219.2, 'translational', 2), (234.3, 'rotational', 1),
-                   (384.5, 'rotational', 1)]
+    assert low == [
+        (23.5, 'rotational', 1),
+        (219.2, 'translational', 2),
+        (234.3, 'rotational', 1),
+        (384.5, 'rotational', 1),
+    ]
 
 
 # --------------------------------------------------------------------------- N = 4, 5, 6
@@ -164,17 +190,17 @@ def test_mode_shapes_have_lin_parker_properties(n):
     for g in r.groups:
         phi = r.mode_shapes[:, list(g.indices)]
         scale = np.abs(phi).max()
-        p = planet_block(r, phi)                                  # (N, 3, m)
-        if g.type == 'rotational':                                 # central members only rotate
+        p = planet_block(r, phi)  # (N, 3, m)
+        if g.type == 'rotational':  # central members only rotate
             assert np.abs(phi[xy]).max() < 1e-9 * scale
-            assert np.abs(p - p[0]).max() < 1e-9 * scale           # all planets move identically
-        elif g.type == 'translational':                            # central members only translate
+            assert np.abs(p - p[0]).max() < 1e-9 * scale  # all planets move identically
+        elif g.type == 'translational':  # central members only translate
             assert np.abs(phi[u]).max() < 1e-9 * scale
             assert np.abs(phi[xy]).max() > 1e-6 * scale
-        else:                                                      # planet modes: centre at rest
+        else:  # planet modes: centre at rest
             assert g.type == 'planet'
             assert np.abs(phi[xy + u]).max() < 1e-9 * scale
-            for w in (np.ones(n), np.cos(psi), np.sin(psi)):       # sum_n w_n p_n = 0
+            for w in (np.ones(n), np.cos(psi), np.sin(psi)):  # sum_n w_n p_n = 0
                 assert np.abs(np.einsum('n,nkm->km', w, p)).max() < 1e-9 * scale
 
 
@@ -188,7 +214,11 @@ def test_planet_mode_frequencies_do_not_depend_on_n_and_match_the_hand_formula()
     f_eta = math.sqrt((2 * k * math.cos(a) ** 2 + kp) / mp) / (2 * math.pi)
     # quadratic in w^2: mp mu w^4 - (mu (2k s^2 + kp) + 2k mp) w^2 + (2k s^2 + kp) 2k - 4k^2 s^2 = 0
     s2 = math.sin(a) ** 2
-    A, B, C = mp * mu, -(mu * (2 * k * s2 + kp) + 2 * k * mp), (2 * k * s2 + kp) * 2 * k - 4 * k * k * s2
+    A, B, C = (
+        mp * mu,
+        -(mu * (2 * k * s2 + kp) + 2 * k * mp),
+        (2 * k * s2 + kp) * 2 * k - 4 * k * k * s2,
+    )
     roots = [(-B + sgn * math.sqrt(B * B - 4 * A * C)) / (2 * A) for sgn in (-1, 1)]
     hand = sorted([f_eta] + [math.sqrt(w2) / (2 * math.pi) for w2 in roots])
     np.testing.assert_allclose(planet_block_frequencies_hz(lin_parker(3)), hand, rtol=1e-12)
@@ -203,11 +233,13 @@ def test_single_planet_decoupled_translations():
     (cos a_s, -sin a_s), strains no mesh, so it is an exact mode at sqrt(k_s / m_s);
     likewise the ring along (cos a_r, sin a_r) at sqrt(k_r / m_r)."""
     r = modal_analysis(lin_parker(1))
-    assert r.ndof == 12 and r.notes                      # N = 1 is outside Lin & Parker's classes
+    assert r.ndof == 12 and r.notes  # N = 1 is outside Lin & Parker's classes
     tr = {round(g.frequency_hz, 6): g for g in r.groups if g.type == 'translational'}
     a = math.radians(24.6)
-    for member, k, m, direction in (('sun', 1e8, 0.4, (math.cos(a), -math.sin(a))),
-                                    ('ring', 1e8, 2.35, (math.cos(a), math.sin(a)))):
+    for member, k, m, direction in (
+        ('sun', 1e8, 0.4, (math.cos(a), -math.sin(a))),
+        ('ring', 1e8, 2.35, (math.cos(a), math.sin(a))),
+    ):
         f = math.sqrt(k / m) / (2 * math.pi)
         g = min(tr.values(), key=lambda g: abs(g.frequency_hz - f))
         assert g.frequency_hz == pytest.approx(f, rel=1e-10) and g.multiplicity == 1
@@ -220,14 +252,23 @@ def test_single_planet_decoupled_translations():
 
 def test_elastic_ring_tends_to_fixed_ring():
     """A very stiff ring support (3N+9 model) reproduces the ring-fixed 3N+6 frequencies."""
-    stiff = ['supports.ring.stiffness_n_per_m=1e16', 'supports.ring.torsional_stiffness_n_per_m=1e16']
+    stiff = [
+        'supports.ring.stiffness_n_per_m=1e16',
+        'supports.ring.torsional_stiffness_n_per_m=1e16',
+    ]
     elastic = modal_analysis(lin_parker(4, *stiff))
     fixed = modal_analysis(lin_parker(4, 'ring.fixed=true'))
     assert elastic.ndof == 21 and fixed.ndof == 18 and fixed.ring_fixed
-    np.testing.assert_allclose(elastic.frequencies_hz[:18], fixed.frequencies_hz, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(
+        elastic.frequencies_hz[:18], fixed.frequencies_hz, rtol=1e-5, atol=1e-6
+    )
     # ring fixed, N = 4: 5 rotational, 5 translational pairs, 3 planet modes (N - 3 = 1)
-    assert (fixed.count('rotational'), fixed.count('translational'), fixed.count('planet')) == (5, 5, 3)
-    assert fixed.groups[0].frequency_hz == 0.0       # k_su = k_cu = 0: the free rotation stays
+    assert (fixed.count('rotational'), fixed.count('translational'), fixed.count('planet')) == (
+        5,
+        5,
+        3,
+    )
+    assert fixed.groups[0].frequency_hz == 0.0  # k_su = k_cu = 0: the free rotation stays
 
 
 def test_accidental_coincidence_is_split_by_class():
@@ -239,7 +280,9 @@ def test_accidental_coincidence_is_split_by_class():
     f_planet = planet_block_frequencies_hz(gs)[2]
 
     def gap(m_e):
-        r = modal_analysis(gs.with_overrides([f'members.sun.equivalent_mass_kg={m_e!r}']), rtol=0.0)
+        r = modal_analysis(
+            gs.with_overrides([f'members.sun.equivalent_mass_kg={m_e!r}']), rtol=0.0
+        )
         return r.frequencies_of('rotational')[4] - f_planet
 
     m_e = brentq(gap, 2.0, 5.0, xtol=1e-14, rtol=1e-15)
@@ -247,7 +290,12 @@ def test_accidental_coincidence_is_split_by_class():
     near = [g for g in r.groups if abs(g.frequency_hz - f_planet) < 1e-3]
     assert sorted(g.type for g in near) == ['planet', 'rotational']
     assert all(g.multiplicity == 1 for g in near)
-    assert (r.count('rotational'), r.count('translational'), r.count('planet'), r.count('mixed')) == (6, 6, 3, 0)
+    assert (
+        r.count('rotational'),
+        r.count('translational'),
+        r.count('planet'),
+        r.count('mixed'),
+    ) == (6, 6, 3, 0)
     assert any('coincide' in note for note in r.notes)
     phi, M = r.mode_shapes, np.diag(r.mass)
     np.testing.assert_allclose(phi.T @ M @ phi, np.eye(r.ndof), atol=1e-9)
@@ -270,8 +318,12 @@ def test_diametrically_opposed_planets_keep_rotational_and_planet_modes():
     equal = modal_analysis(lin_parker(4))
     pairs = modal_analysis(lin_parker(4, 'planets.position_angles_deg=[0, 80, 180, 260]'))
     assert not pairs.equally_spaced and pairs.count('mixed') == 0
-    np.testing.assert_allclose(pairs.frequencies_of('rotational'), equal.frequencies_of('rotational'), rtol=1e-9)
-    np.testing.assert_allclose(pairs.frequencies_of('planet'), equal.frequencies_of('planet'), rtol=1e-9)
+    np.testing.assert_allclose(
+        pairs.frequencies_of('rotational'), equal.frequencies_of('rotational'), rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        pairs.frequencies_of('planet'), equal.frequencies_of('planet'), rtol=1e-9
+    )
     assert pairs.count('translational') == 12
     assert all(g.multiplicity == 1 for g in pairs.groups)
 
@@ -295,22 +347,30 @@ def test_class_projectors_partition_the_space():
 
 # --------------------------------------------------------------------------- property test
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(n=st.sampled_from([3, 4, 5]), ring_fixed=st.booleans(),
-       scales=st.lists(st.floats(0.3, 3.0), min_size=8, max_size=8),
-       alpha=st.floats(15.0, 30.0), anchor=st.sampled_from([0.0, 1e7, 1e9]))
+@given(
+    n=st.sampled_from([3, 4, 5]),
+    ring_fixed=st.booleans(),
+    scales=st.lists(st.floats(0.3, 3.0), min_size=8, max_size=8),
+    alpha=st.floats(15.0, 30.0),
+    anchor=st.sampled_from([0.0, 1e7, 1e9]),
+)
 def test_class_counts_hold_for_any_parameters(n, ring_fixed, scales, alpha, anchor):
     ms, mp, ks, kr, kb, kp, me_s, me_c = scales
-    gs = lin_parker(n, f'ring.fixed={str(ring_fixed).lower()}',
-                    f'members.sun.mass_kg={0.4 * ms!r}', f'members.planet.mass_kg={0.66 * mp!r}',
-                    f'members.sun.equivalent_mass_kg={0.39 * me_s!r}',
-                    f'members.carrier.equivalent_mass_kg={6.29 * me_c!r}',
-                    f'meshes.sun_planet.mean_stiffness_n_per_m={5e8 * ks!r}',
-                    f'meshes.ring_planet.mean_stiffness_n_per_m={5e8 * kr!r}',
-                    f'supports.sun.stiffness_n_per_m={1e8 * kb!r}',
-                    f'supports.planet.stiffness_n_per_m={1e8 * kp!r}',
-                    f'supports.carrier.torsional_stiffness_n_per_m={anchor!r}',
-                    f'geometry.sun_pressure_angle_deg={alpha!r}',
-                    f'geometry.ring_pressure_angle_deg={alpha + 1.0!r}')
+    gs = lin_parker(
+        n,
+        f'ring.fixed={str(ring_fixed).lower()}',
+        f'members.sun.mass_kg={0.4 * ms!r}',
+        f'members.planet.mass_kg={0.66 * mp!r}',
+        f'members.sun.equivalent_mass_kg={0.39 * me_s!r}',
+        f'members.carrier.equivalent_mass_kg={6.29 * me_c!r}',
+        f'meshes.sun_planet.mean_stiffness_n_per_m={5e8 * ks!r}',
+        f'meshes.ring_planet.mean_stiffness_n_per_m={5e8 * kr!r}',
+        f'supports.sun.stiffness_n_per_m={1e8 * kb!r}',
+        f'supports.planet.stiffness_n_per_m={1e8 * kp!r}',
+        f'supports.carrier.torsional_stiffness_n_per_m={anchor!r}',
+        f'geometry.sun_pressure_angle_deg={alpha!r}',
+        f'geometry.ring_pressure_angle_deg={alpha + 1.0!r}',
+    )
     r = modal_analysis(gs)
     central = 2 if ring_fixed else 3
     assert r.ndof == 3 * n + 3 * central
@@ -323,4 +383,6 @@ def test_class_counts_hold_for_any_parameters(n, ring_fixed, scales, alpha, anch
     # the drive train is free (0 Hz) exactly when the carrier is not anchored (k_su = 0)
     assert (r.groups[0].frequency_hz == 0.0) == (anchor == 0.0)
     if n >= 4:
-        np.testing.assert_allclose(r.frequencies_of('planet'), planet_block_frequencies_hz(gs), rtol=1e-8)
+        np.testing.assert_allclose(
+            r.frequencies_of('planet'), planet_block_frequencies_hz(gs), rtol=1e-8
+        )

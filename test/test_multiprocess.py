@@ -4,6 +4,7 @@ A test subscriber (rclpy in this process) reads ``/diagnostics``. Every run uses
 ``ROS_DOMAIN_ID`` (from the pid) so that parallel runs do not hear each other; children are
 always stopped (SIGINT, then kill) and must exit cleanly.
 """
+
 from __future__ import annotations
 
 import os
@@ -17,17 +18,25 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 import rclpy  # noqa: E402
+from conftest import installed_env  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-from conftest import installed_env  # noqa: E402
+from planetary_monitor.io.wire_format import from_diagnostic_array, rclpy_types  # noqa: E402
 from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
-from planetary_monitor.wire_format import from_diagnostic_array, rclpy_types  # noqa: E402
 
 DOMAIN_ID = 1 + (os.getpid() + 66) % 100
-FAST = ['-p', 'sample_rate_hz:=5120.0', '-p', 'window_s:=1.0', '-p', 'overlap:=0.5',
-        '-p', 'publish_rate_hz:=4.0']
+FAST = [
+    '-p',
+    'sample_rate_hz:=5120.0',
+    '-p',
+    'window_s:=1.0',
+    '-p',
+    'overlap:=0.5',
+    '-p',
+    'publish_rate_hz:=4.0',
+]
 
 
 class Children:
@@ -37,22 +46,28 @@ class Children:
         self.procs: list[tuple[str, subprocess.Popen, object]] = []
         self.env = installed_env(install)
         self.env.pop('ROS_LOCALHOST_ONLY', None)
-        self.env.update(ROS_DOMAIN_ID=str(DOMAIN_ID), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-                        PYTHONUNBUFFERED='1')
+        self.env.update(
+            ROS_DOMAIN_ID=str(DOMAIN_ID),
+            ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+            PYTHONUNBUFFERED='1',
+        )
         self.config = install / 'planetary_monitor' / 'share' / 'planetary_monitor' / 'config'
 
     def start(self, exe, *args):
         path = self.install / 'planetary_monitor' / 'lib' / 'planetary_monitor' / exe
         log = open(self.workdir / f'{exe}.log', 'w')
         cmd = [str(path), '--ros-args', '--params-file', str(self.config / 'monitor.yaml'), *args]
-        proc = subprocess.Popen(cmd, env=self.env, cwd=self.workdir, stdout=log,
-                                stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(
+            cmd, env=self.env, cwd=self.workdir, stdout=log, stderr=subprocess.STDOUT
+        )
         self.procs.append((exe, proc, log))
         return proc
 
     def logs(self):
-        return '\n'.join(f'--- {exe} (rc {p.poll()}):\n' + (self.workdir / f'{exe}.log').read_text()
-                         for exe, p, _ in self.procs)
+        return '\n'.join(
+            f'--- {exe} (rc {p.poll()}):\n' + (self.workdir / f'{exe}.log').read_text()
+            for exe, p, _ in self.procs
+        )
 
     def assert_running(self):
         dead = [exe for exe, p, _ in self.procs if p.poll() is not None]
@@ -93,8 +108,12 @@ def diagnostics():
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
     received = []
-    node.create_subscription(rclpy_types().DiagnosticArray, '/diagnostics',
-                             lambda m: received.append(from_diagnostic_array(m)), DIAGNOSTICS_QOS)
+    node.create_subscription(
+        rclpy_types().DiagnosticArray,
+        '/diagnostics',
+        lambda m: received.append(from_diagnostic_array(m)),
+        DIAGNOSTICS_QOS,
+    )
 
     def wait_for(condition, children, timeout):
         end = time.monotonic() + timeout
@@ -103,8 +122,10 @@ def diagnostics():
             if received and condition(_latest(received)):
                 return _latest(received)
             children.assert_running()
-        pytest.fail(f'timed out; last statuses: {_latest(received) if received else None}\n'
-                    f'{children.logs()}')
+        pytest.fail(
+            f'timed out; last statuses: {_latest(received) if received else None}\n'
+            f'{children.logs()}'
+        )
 
     try:
         yield wait_for
@@ -125,33 +146,53 @@ def _levels(latest):
 def test_three_installed_nodes_report_a_healthy_gearbox(children, diagnostics):
     """The sensor node on its embedded default, the virtual rig (healthy, 1500 rpm)."""
     children.start('simulator_node', *FAST)
-    children.start('sensor_node', *FAST, '-p', 'source:=virtual_rig', '-p', 'profile:=constant:1500')
+    children.start(
+        'sensor_node', *FAST, '-p', 'source:=virtual_rig', '-p', 'profile:=constant:1500'
+    )
     children.start('spectral_comparison_node', *FAST, '-p', 'hardware_id:=mp_gearbox')
-    want = ('speed consistency', 'data quality', 'input vibration', 'input speed',
-            'input prediction')
+    want = (
+        'speed consistency',
+        'data quality',
+        'input vibration',
+        'input speed',
+        'input prediction',
+    )
 
     def healthy(statuses):
         family = statuses.get('planetary_monitor: mesh family')
-        return (all(_levels(statuses).get(c) == Level.OK for c in want) and family is not None
-                and family.values_dict().get('source') == 'prediction')   # compared with the model
+        return (
+            all(_levels(statuses).get(c) == Level.OK for c in want)
+            and family is not None
+            and family.values_dict().get('source') == 'prediction'
+        )  # compared with the model
 
     latest = diagnostics(healthy, children, timeout=45.0)
     assert all(name.startswith('planetary_monitor: ') for name in latest)
     assert len(latest) == 8
     assert {s.hardware_id for s in latest.values()} == {'mp_gearbox'}
     codes = children.stop()
-    assert codes == {'simulator_node': 0, 'sensor_node': 0, 'spectral_comparison_node': 0}, \
+    assert codes == {'simulator_node': 0, 'sensor_node': 0, 'spectral_comparison_node': 0}, (
         children.logs()
-    assert 'Traceback' not in children.logs(), children.logs()   # threads stop cleanly
+    )
+    assert 'Traceback' not in children.logs(), children.logs()  # threads stop cleanly
 
 
 def test_installed_monitor_flags_a_speed_mismatch(children, diagnostics):
     """`monitor` (all three in one process): the DAQ's mesh tones are for 1600 rpm, the
     reported speed is 1500 rpm: speed consistency is an ERROR."""
-    children.start('monitor', *FAST, '-p', 'source:=daq', '-p', 'daq_speed_rpm:=1500.0',
-                   '-p', 'daq_fake_rpm:=1600.0')
-    latest = diagnostics(lambda st: _levels(st).get('speed consistency') == Level.ERROR,
-                         children, timeout=45.0)
+    children.start(
+        'monitor',
+        *FAST,
+        '-p',
+        'source:=daq',
+        '-p',
+        'daq_speed_rpm:=1500.0',
+        '-p',
+        'daq_fake_rpm:=1600.0',
+    )
+    latest = diagnostics(
+        lambda st: _levels(st).get('speed consistency') == Level.ERROR, children, timeout=45.0
+    )
     levels = _levels(latest)
     assert levels['input vibration'] == Level.OK and levels['input speed'] == Level.OK
     message = latest['planetary_monitor: speed consistency'].message

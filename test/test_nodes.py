@@ -4,6 +4,7 @@ Each test gets its own rclpy context on a domain id unique to this test run, one
 SingleThreadedExecutor, and a probe node for publishers/subscribers; everything is destroyed
 after the test.
 """
+
 from __future__ import annotations
 
 import os
@@ -23,22 +24,31 @@ from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
-from planetary_monitor.kinematics import kinematics  # noqa: E402
-from planetary_monitor.gearset import load_gearset  # noqa: E402
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.gearbox.gearset import load_gearset  # noqa: E402
+from planetary_monitor.gearbox.kinematics import kinematics  # noqa: E402
+from planetary_monitor.io.wire_format import (
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+    from_diagnostic_array,
+    from_multiarray,
+    rclpy_types,
+    speed_from_joint_state,
+    to_joint_state,
+    to_multiarray,
+)
 from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS  # noqa: E402
 from planetary_monitor.sources import FakeDaq, PeriodicResponse  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
-from planetary_monitor.wire_format import (  # noqa: E402
-    INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC, VIBRATION_TOPIC, SampleBlock, from_diagnostic_array,
-    from_multiarray, rad_s_to_rpm, rclpy_types, rpm_to_rad_s, speed_from_joint_state, to_joint_state,
-    to_multiarray)
+from planetary_monitor.units import rad_s_to_rpm, rpm_to_rad_s
 
 DOMAIN_ID = 1 + os.getpid() % 100
 T = rclpy_types()
 FS = 5120.0
-N = 512                          # 0.1 s blocks
+N = 512  # 0.1 s blocks
 RPM = 1500.0
-F_M = kinematics(load_gearset('dong2021'), RPM).mesh_hz   # 360 Hz
+F_M = kinematics(load_gearset('dong2021'), RPM).mesh_hz  # 360 Hz
 
 
 class Ros:
@@ -101,9 +111,12 @@ def params(**values):
 # --------------------------------------------------------------------------- comparison node
 def _comparison(ros, **extra):
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
     values = dict(window_s=1.0, overlap=0.5, publish_rate_hz=10.0, hardware_id='test_box')
     values.update(extra)
-    return ros.add(SpectralComparisonNode(context=ros.context, parameter_overrides=params(**values)))
+    return ros.add(
+        SpectralComparisonNode(context=ros.context, parameter_overrides=params(**values))
+    )
 
 
 def _tone_blocks(start_s, count, mesh_hz, seq0=0, speed_rpm=RPM, rng=None):
@@ -111,11 +124,22 @@ def _tone_blocks(start_s, count, mesh_hz, seq0=0, speed_rpm=RPM, rng=None):
     out = []
     for k in range(count):
         t = start_s + ((seq0 + k) * N + np.arange(N)) / FS
-        x = np.sin(2 * np.pi * mesh_hz * t) + 0.5 * np.sin(2 * np.pi * 2 * mesh_hz * t) \
+        x = (
+            np.sin(2 * np.pi * mesh_hz * t)
+            + 0.5 * np.sin(2 * np.pi * 2 * mesh_hz * t)
             + 0.25 * np.sin(2 * np.pi * 3 * mesh_hz * t)
+        )
         samples = np.vstack([x, 0.8 * x, 0.6 * x]) + 0.05 * rng.normal(size=(3, N))
-        out.append(SampleBlock(start_s + (seq0 + k) * N / FS, FS, seq0 + k,
-                               rpm_to_rad_s(speed_rpm), ('accel_x', 'accel_y', 'accel_z'), samples))
+        out.append(
+            SampleBlock(
+                start_s + (seq0 + k) * N / FS,
+                FS,
+                seq0 + k,
+                rpm_to_rad_s(speed_rpm),
+                ('accel_x', 'accel_y', 'accel_z'),
+                samples,
+            )
+        )
     return out
 
 
@@ -139,8 +163,9 @@ class Feeder:
             if every is not None:
                 msg = every(self.seq, msg)
             self.vib.publish(msg)
-            self.speed.publish(to_joint_state(block.stamp_s, rpm_to_rad_s(self.speed_rpm),
-                                              'input_shaft', T))
+            self.speed.publish(
+                to_joint_state(block.stamp_s, rpm_to_rad_s(self.speed_rpm), 'input_shaft', T)
+            )
             self.seq += 1
             self.ros.spin(0.01)
 
@@ -150,9 +175,11 @@ def _latest(diags):
 
 
 def _wait_level(ros, diags, check, level, timeout=10.0):
-    ros.spin_until(lambda: _latest(diags).get(check) is not None
-                   and _latest(diags)[check].level == level, timeout,
-                   f'{check} = {level.name}; last: {_latest(diags).get(check)}')
+    ros.spin_until(
+        lambda: _latest(diags).get(check) is not None and _latest(diags)[check].level == level,
+        timeout,
+        f'{check} = {level.name}; last: {_latest(diags).get(check)}',
+    )
     return _latest(diags)
 
 
@@ -165,14 +192,23 @@ def test_comparison_speed_consistency_ok_with_a_consistent_mesh_tone(ros):
     feeder.feed(0.3)
     latest = _latest(diags)
     assert [s.name for s in diags[-1][1]] == [
-        f'planetary_monitor: {c}' for c in ('speed consistency', 'mesh family', 'sideband fault',
-                                            'vibration level', 'data quality', 'input vibration',
-                                            'input speed', 'input prediction')]
+        f'planetary_monitor: {c}'
+        for c in (
+            'speed consistency',
+            'mesh family',
+            'sideband fault',
+            'vibration level',
+            'data quality',
+            'input vibration',
+            'input speed',
+            'input prediction',
+        )
+    ]
     assert all(s.hardware_id == 'test_box' for s in diags[-1][1])
     assert latest['data quality'].level == Level.OK, latest['data quality']
     assert latest['input vibration'].level == Level.OK
     assert latest['input speed'].level == Level.OK
-    assert latest['input prediction'].level == Level.STALE       # no simulator here
+    assert latest['input prediction'].level == Level.STALE  # no simulator here
     assert latest['mesh family'].level == Level.OK, latest['mesh family']
     measured = float(latest['speed consistency'].values_dict()['measured_mesh'])
     assert measured == pytest.approx(F_M, rel=0.01)
@@ -262,8 +298,12 @@ def test_comparison_saves_and_loads_a_baseline(ros, tmp_path):
 # --------------------------------------------------------------------------- sensor node
 def _sensor(ros, sample_source=None, **values):
     from planetary_monitor.nodes.sensor_node import SensorNode
-    return ros.add(SensorNode(sample_source=sample_source, context=ros.context,
-                              parameter_overrides=params(**values)))
+
+    return ros.add(
+        SensorNode(
+            sample_source=sample_source, context=ros.context, parameter_overrides=params(**values)
+        )
+    )
 
 
 def _check_contiguous(blocks, n, fs):
@@ -285,20 +325,28 @@ def test_sensor_fake_daq_publishes_gap_free_stamped_blocks_and_speed(ros):
     blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
     speeds = ros.collect(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, speed_from_joint_state)
     before = ros.now()
-    _sensor(ros, source='daq', daq_speed_rpm=RPM, sample_rate_hz=FS, block_rate_hz=10.0,
-            channels=['x', 'y'])
+    _sensor(
+        ros,
+        source='daq',
+        daq_speed_rpm=RPM,
+        sample_rate_hz=FS,
+        block_rate_hz=10.0,
+        channels=['x', 'y'],
+    )
     ros.spin_until(lambda: len(blocks) >= 8, 10.0, '8 vibration blocks')
     after = ros.now()
     assert blocks[0].sequence == 0
     _check_contiguous(blocks, N, FS)
     assert blocks[0].channels == ('x', 'y')
     assert before - 0.5 <= blocks[0].stamp_s <= after
-    assert blocks[-1].end_stamp_s <= after + 0.2          # not ahead of the clock
+    assert blocks[-1].end_stamp_s <= after + 0.2  # not ahead of the clock
     assert all(b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM)) for b in blocks)
     # one speed message per block: the block's mean speed, stamped at the block's mid-time
     by_stamp = {round(s.stamp_s, 6): s.speed_rad_s for s in speeds}
-    for b in blocks[:len(speeds)]:
-        assert by_stamp[round(b.stamp_s + 0.5 * b.duration_s, 6)] == pytest.approx(rpm_to_rad_s(RPM))
+    for b in blocks[: len(speeds)]:
+        assert by_stamp[round(b.stamp_s + 0.5 * b.duration_s, 6)] == pytest.approx(
+            rpm_to_rad_s(RPM)
+        )
     # the fake DAQ's mesh tones are there
     x = np.concatenate([b.samples[0] for b in blocks[:8]])
     spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
@@ -313,8 +361,15 @@ def test_sensor_file_source_replays_a_csv_once(ros, tmp_path):
     np.savetxt(path, data, delimiter=',', header='ax,ay,az', comments='')
     blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
     speeds = ros.collect(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, speed_from_joint_state)
-    node = _sensor(ros, source='file', file_path=str(path), file_sample_rate_hz=2000.0,
-                   file_speed_rpm=1200.0, file_loop=False, block_rate_hz=20.0)
+    node = _sensor(
+        ros,
+        source='file',
+        file_path=str(path),
+        file_sample_rate_hz=2000.0,
+        file_speed_rpm=1200.0,
+        file_loop=False,
+        block_rate_hz=20.0,
+    )
     ros.spin_until(lambda: node.streamer.exhausted and len(blocks) == 13, 5.0, 'the whole file')
     ros.spin(0.2)
     assert len(blocks) == 13
@@ -327,7 +382,7 @@ def test_sensor_file_source_replays_a_csv_once(ros, tmp_path):
 
 
 def test_sensor_virtual_rig_gets_its_parameters(ros, monkeypatch):
-    """The contract with planetary_monitor.virtual_rig.VirtualRig (a stand-in here)."""
+    """The contract with planetary_monitor.sources.virtual_rig.VirtualRig (a stand-in here)."""
     made = {}
 
     class VirtualRig:
@@ -335,28 +390,47 @@ def test_sensor_virtual_rig_gets_its_parameters(ros, monkeypatch):
             made.update(kwargs)
             self.channels = tuple(kwargs['channels'])
             self.sample_rate_hz = kwargs['sample_rate_hz']
-            self._daq = FakeDaq(self.channels, self.sample_rate_hz, realtime=False, speed_rpm=2000.0)
+            self._daq = FakeDaq(
+                self.channels, self.sample_rate_hz, realtime=False, speed_rpm=2000.0
+            )
             self._daq.start()
 
         def read(self, n):
             from planetary_monitor.sources import SourceChunk
+
             return SourceChunk(self._daq.read(n), self._daq.speed_rad_s())
 
         def close(self):
             made['closed'] = True
 
-    monkeypatch.setitem(sys.modules, 'planetary_monitor.virtual_rig',
-                        types.SimpleNamespace(VirtualRig=VirtualRig))
+    monkeypatch.setitem(
+        sys.modules,
+        'planetary_monitor.sources.virtual_rig',
+        types.SimpleNamespace(VirtualRig=VirtualRig),
+    )
     blocks = ros.collect(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, from_multiarray)
-    node = _sensor(ros, source='virtual_rig', profile='steps:1500@0,2000@20', fault='sun:0.3@20',
-                   seed=5, noise_m_s2=0.2, sample_rate_hz=FS)
+    node = _sensor(
+        ros,
+        source='virtual_rig',
+        profile='steps:1500@0,2000@20',
+        fault='sun:0.3@20',
+        seed=5,
+        noise_m_s2=0.2,
+        sample_rate_hz=FS,
+    )
     ros.spin_until(lambda: len(blocks) >= 3, 5.0, 'rig blocks')
     assert made['gearset'].name == 'dong2021'
-    assert {k: made[k] for k in ('profile', 'sample_rate_hz', 'channels', 'noise_m_s2', 'fault',
-                                 'seed')} == {
-        'profile': 'steps:1500@0,2000@20', 'sample_rate_hz': FS,
-        'channels': ('accel_x', 'accel_y', 'accel_z'), 'noise_m_s2': 0.2, 'fault': 'sun:0.3@20',
-        'seed': 5}
+    assert {
+        k: made[k]
+        for k in ('profile', 'sample_rate_hz', 'channels', 'noise_m_s2', 'fault', 'seed')
+    } == {
+        'profile': 'steps:1500@0,2000@20',
+        'sample_rate_hz': FS,
+        'channels': ('accel_x', 'accel_y', 'accel_z'),
+        'noise_m_s2': 0.2,
+        'fault': 'sun:0.3@20',
+        'seed': 5,
+    }
     _check_contiguous(blocks, N, FS)
     assert blocks[0].input_speed_rad_s == pytest.approx(rpm_to_rad_s(2000.0))
     node.destroy_node()
@@ -381,17 +455,21 @@ def _fake_response(speed_rpm, n_planets=3):
     s = np.arange(32) / 32
     base = 2e-5 + 1e-6 * np.cos(2 * np.pi * s)
     samples = np.vstack([base * (1 + 0.01 * i) for i in range(2 * n_planets)])
-    from planetary_monitor.prediction import mesh_channels
-    return PeriodicResponse(mesh_channels(n_planets), samples, 1.0, 0.24 * speed_rpm,
-                            rpm_to_rad_s(speed_rpm))
+    from planetary_monitor.sources.prediction import mesh_channels
+
+    return PeriodicResponse(
+        mesh_channels(n_planets), samples, 1.0, 0.24 * speed_rpm, rpm_to_rad_s(speed_rpm)
+    )
 
 
 def _simulator(ros, compute=None, **values):
     from planetary_monitor.nodes.simulator_node import SimulatorNode
+
     values.setdefault('sample_rate_hz', FS)
     kwargs = {'compute': compute, 'model': object()} if compute is not None else {}
-    return ros.add(SimulatorNode(context=ros.context, parameter_overrides=params(**values),
-                                 **kwargs))
+    return ros.add(
+        SimulatorNode(context=ros.context, parameter_overrides=params(**values), **kwargs)
+    )
 
 
 def test_simulator_follows_the_speed_off_the_executor_thread(ros):
@@ -401,7 +479,7 @@ def test_simulator_follows_the_speed_off_the_executor_thread(ros):
     def compute(model, speed_rpm):
         calls.append((speed_rpm, threading.current_thread().name))
         if len(calls) == 2:
-            release.wait(5.0)          # a slow computation
+            release.wait(5.0)  # a slow computation
         return _fake_response(speed_rpm)
 
     node = _simulator(ros, compute, speed_tolerance_rpm=20.0)
@@ -412,34 +490,46 @@ def test_simulator_follows_the_speed_off_the_executor_thread(ros):
         speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
 
     ros.spin(0.3)
-    assert blocks == []                             # nothing before a speed
+    assert blocks == []  # nothing before a speed
     say(1500.0)
     ros.spin_until(lambda: len(blocks) >= 3, 5.0, 'predicted blocks')
     assert calls[0][0] == pytest.approx(1500.0)
     assert calls[0][1] != threading.current_thread().name
     b = blocks[-1]
-    assert b.channels == ('sun_planet_1', 'sun_planet_2', 'sun_planet_3',
-                          'ring_planet_1', 'ring_planet_2', 'ring_planet_3')
+    assert b.channels == (
+        'sun_planet_1',
+        'sun_planet_2',
+        'sun_planet_3',
+        'ring_planet_1',
+        'ring_planet_2',
+        'ring_planet_3',
+    )
     assert b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0))
     assert b.n_samples == N and b.sample_rate_hz == FS
-    say(1510.0)                                     # within the tolerance: no recomputation
+    say(1510.0)  # within the tolerance: no recomputation
     ros.spin(0.3)
     assert len(calls) == 1
-    say(1600.0)                                     # a slow computation starts ...
+    say(1600.0)  # a slow computation starts ...
     ros.spin_until(lambda: len(calls) == 2, 5.0, 'the second computation')
     n = len(blocks)
     t = time.monotonic()
-    ros.spin(0.6)                                   # ... and the node keeps publishing
+    ros.spin(0.6)  # ... and the node keeps publishing
     assert len(blocks) >= n + 3, 'the executor was blocked by the computation'
     assert blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0))
     release.set()
-    ros.spin_until(lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1600.0)),
-                   5.0, 'the 1600 rpm response')
+    ros.spin_until(
+        lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1600.0)),
+        5.0,
+        'the 1600 rpm response',
+    )
     assert time.monotonic() - t < 5.0
     _check_contiguous(blocks, N, FS)
-    say(1500.0)                                     # cached: no computation
-    ros.spin_until(lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0)),
-                   5.0, 'back to 1500 rpm')
+    say(1500.0)  # cached: no computation
+    ros.spin_until(
+        lambda: blocks[-1].input_speed_rad_s == pytest.approx(rpm_to_rad_s(1500.0)),
+        5.0,
+        'back to 1500 rpm',
+    )
     assert len(calls) == 2
     _check_contiguous(blocks, N, FS)
     assert node.computations == 2
@@ -453,13 +543,13 @@ def test_simulator_publishes_the_model_response_at_the_current_speed(ros):
     assert b.input_speed_rad_s == pytest.approx(rpm_to_rad_s(RPM))
     assert len(b.channels) == 6 and b.n_samples == 1024
     assert np.all(np.isfinite(b.samples))
-    assert 1e-7 < float(np.mean(b.samples)) < 1e-3          # mesh deflections, m
+    assert 1e-7 < float(np.mean(b.samples)) < 1e-3  # mesh deflections, m
     _check_contiguous(blocks, 1024, FS)
     x = np.concatenate([blk.samples[0] for blk in blocks[-3:]])
     x = x - x.mean()
     spec = np.abs(np.fft.rfft(x * np.hanning(x.size)))
     f = np.fft.rfftfreq(x.size, 1 / FS)
-    assert f[np.argmax(spec)] == pytest.approx(F_M, abs=3.0)   # the mesh frequency
+    assert f[np.argmax(spec)] == pytest.approx(F_M, abs=3.0)  # the mesh frequency
 
 
 def test_simulator_rejects_a_bad_tolerance_at_run_time(ros):
@@ -478,10 +568,14 @@ def test_simulator_publishes_from_its_own_thread_and_stops_on_destroy(ros):
     """The simulator is on no executor here: its blocks come from its own thread, which
     destroy_node stops and joins."""
     from planetary_monitor.nodes.simulator_node import SimulatorNode
+
     blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
-    node = SimulatorNode(context=ros.context, compute=lambda m, rpm: _fake_response(rpm),
-                         model=object(), parameter_overrides=params(
-                             sample_rate_hz=FS, initial_speed_rpm=RPM, publish_rate_hz=20.0))
+    node = SimulatorNode(
+        context=ros.context,
+        compute=lambda m, rpm: _fake_response(rpm),
+        model=object(),
+        parameter_overrides=params(sample_rate_hz=FS, initial_speed_rpm=RPM, publish_rate_hz=20.0),
+    )
     try:
         ros.spin_until(lambda: len(blocks) >= 6, 5.0, 'blocks of a simulator on no executor')
         _check_contiguous(blocks, N // 2, FS)
@@ -491,7 +585,7 @@ def test_simulator_publishes_from_its_own_thread_and_stops_on_destroy(ros):
         node.destroy_node()
     destroyed = ros.now()
     assert _threads_named('simulator_node.publisher') == []
-    ros.spin(0.6)                              # what was in flight arrives; nothing new
+    ros.spin(0.6)  # what was in flight arrives; nothing new
     assert blocks[-1].end_stamp_s <= destroyed + 1e-3, 'a block published after destroy_node'
 
 
@@ -499,10 +593,16 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
     """Speed callbacks switch the response while the publishing thread reads blocks: a
     switch must wait for the read to finish, and every block must be the response of the
     speed in its header."""
-    def compute(model, rpm):   # a constant response whose value tells the speed
+
+    def compute(model, rpm):  # a constant response whose value tells the speed
         r = _fake_response(rpm)
-        return PeriodicResponse(r.channels, np.full_like(r.samples, rpm * 1e-8), r.period_cycles,
-                                r.mesh_hz, r.speed_rad_s)
+        return PeriodicResponse(
+            r.channels,
+            np.full_like(r.samples, rpm * 1e-8),
+            r.period_cycles,
+            r.mesh_hz,
+            r.speed_rad_s,
+        )
 
     node = _simulator(ros, compute, speed_tolerance_rpm=20.0, publish_rate_hz=20.0)
     blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
@@ -511,7 +611,7 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
     state = {'reading': False, 'overlaps': 0, 'switches': 0, 'reads': 0}
     read, set_response = source.read, source.set_response
 
-    def slow_read(n):          # widen the window in which a switch would interleave
+    def slow_read(n):  # widen the window in which a switch would interleave
         state['reading'] = True
         try:
             time.sleep(0.01)
@@ -526,18 +626,18 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
         set_response(response)
 
     source.read, source.set_response = slow_read, counted_set_response
-    for rpm in (1500.0, 1600.0):               # compute both bins first
+    for rpm in (1500.0, 1600.0):  # compute both bins first
         speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
         ros.spin_until(lambda: node.computations == (1 if rpm == 1500.0 else 2), 5.0, f'{rpm} rpm')
     end = time.monotonic() + 2.0
     k = 0
-    while time.monotonic() < end:              # switch between the cached bins at ~100 Hz
+    while time.monotonic() < end:  # switch between the cached bins at ~100 Hz
         k += 1
         rpm = 1500.0 if k % 2 else 1600.0
         speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
         ros.spin(0.01)
     ros.spin(0.3)
-    assert state['switches'] >= 20 and state['reads'] >= 10, state   # chances to interleave
+    assert state['switches'] >= 20 and state['reads'] >= 10, state  # chances to interleave
     assert state['overlaps'] == 0, state
     assert len(blocks) > 20
     _check_contiguous(blocks, N // 2, FS)
@@ -548,8 +648,12 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
 
 def _subscription_event_handlers(node):
     from rclpy.event_handler import QoSSubscriptionEventType
-    return [w for w in node.waitables
-            if isinstance(getattr(w, 'event_type', None), QoSSubscriptionEventType)]
+
+    return [
+        w
+        for w in node.waitables
+        if isinstance(getattr(w, 'event_type', None), QoSSubscriptionEventType)
+    ]
 
 
 def test_subscriptions_without_qos_event_handlers_on_request(ros):
@@ -559,10 +663,23 @@ def test_subscriptions_without_qos_event_handlers_on_request(ros):
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
 
     def make(cls, **kwargs):
-        extra = {'compute': lambda m, rpm: _fake_response(rpm), 'model': object(),
-                 'parameter_overrides': params(sample_rate_hz=FS)} if cls is SimulatorNode else {}
-        return ros.add(cls(context=ros.context, node_name=f'{cls.__name__}_{len(ros.nodes)}',
-                           **extra, **kwargs))
+        extra = (
+            {
+                'compute': lambda m, rpm: _fake_response(rpm),
+                'model': object(),
+                'parameter_overrides': params(sample_rate_hz=FS),
+            }
+            if cls is SimulatorNode
+            else {}
+        )
+        return ros.add(
+            cls(
+                context=ros.context,
+                node_name=f'{cls.__name__}_{len(ros.nodes)}',
+                **extra,
+                **kwargs,
+            )
+        )
 
     for cls, subscriptions in ((SimulatorNode, 1), (SpectralComparisonNode, 3)):
         default = make(cls)
@@ -580,11 +697,15 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
     node = ros.add(SpectralComparisonNode(context=ros.context, subscription_events=False))
     watch = node.publisher_watch
-    ros.probe.create_publisher(T.Float64MultiArray, VIBRATION_TOPIC,
-                               QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
-    ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)       # fine
+    ros.probe.create_publisher(
+        T.Float64MultiArray,
+        VIBRATION_TOPIC,
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT),
+    )
+    ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)  # fine
     # a wrong type on a topic needs another participant (DDS refuses it in the same one)
     other = Context()
     rclpy.init(context=other, domain_id=DOMAIN_ID)
@@ -595,6 +716,7 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
         def seen():
             watch.check()
             return len(watch.warnings) >= 2
+
         ros.spin_until(seen, 10.0, 'two publisher warnings')
         ros.spin(0.3)
         watch.check()
@@ -602,24 +724,37 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
         rclpy.shutdown(context=other)
     assert len(watch.warnings) == 2, watch.warnings
     text = ' | '.join(watch.warnings)
-    assert f'/{VIBRATION_TOPIC} offers an incompatible QoS (Best effort publisher and reliable subscription' in text
-    assert f'/{PREDICTED_MESH_TOPIC} publishes sensor_msgs/msg/JointState, expected std_msgs/msg/Float64MultiArray' in text
+    assert (
+        f'/{VIBRATION_TOPIC} offers an incompatible QoS (Best effort publisher and reliable subscription'
+        in text
+    )
+    assert (
+        f'/{PREDICTED_MESH_TOPIC} publishes sensor_msgs/msg/JointState, expected std_msgs/msg/Float64MultiArray'
+        in text
+    )
     assert 'input_speed' not in text
-    assert not hasattr(ros.add(SpectralComparisonNode(context=ros.context, node_name='with_events')),
-                       'publisher_watch')
+    assert not hasattr(
+        ros.add(SpectralComparisonNode(context=ros.context, node_name='with_events')),
+        'publisher_watch',
+    )
 
 
 def test_monitor_makes_its_nodes_without_subscription_event_handlers(monkeypatch):
-    from planetary_monitor.nodes import monitor
-    from planetary_monitor.nodes import simulator_node, spectral_comparison_node
+    from planetary_monitor.nodes import monitor, simulator_node, spectral_comparison_node
+
     made = {}
     monkeypatch.setattr(simulator_node, 'SimulatorNode', lambda **kw: made.setdefault('sim', kw))
-    monkeypatch.setattr(spectral_comparison_node, 'SpectralComparisonNode',
-                        lambda **kw: made.setdefault('comparison', kw))
+    monkeypatch.setattr(
+        spectral_comparison_node,
+        'SpectralComparisonNode',
+        lambda **kw: made.setdefault('comparison', kw),
+    )
     monitor._simulator()
     monitor._comparison()
-    assert made == {'sim': {'subscription_events': False},
-                    'comparison': {'subscription_events': False}}
+    assert made == {
+        'sim': {'subscription_events': False},
+        'comparison': {'subscription_events': False},
+    }
 
 
 # --------------------------------------------------------------------------- together
@@ -632,9 +767,16 @@ def test_three_nodes_in_one_executor_report_ok(ros):
 
     def all_ok():
         latest = _latest(diags)
-        return latest and all(latest[c].level == Level.OK for c in (
-            'speed consistency', 'data quality', 'input vibration', 'input speed',
-            'input prediction'))
+        return latest and all(
+            latest[c].level == Level.OK
+            for c in (
+                'speed consistency',
+                'data quality',
+                'input vibration',
+                'input speed',
+                'input prediction',
+            )
+        )
 
     ros.spin_until(all_ok, 20.0, f'OK statuses; last {_latest(diags)}')
     assert _latest(diags)['mesh family'].values_dict()['source'] == 'prediction'

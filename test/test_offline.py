@@ -1,4 +1,5 @@
 """analyze-bag: the live pipeline over a bag, outputs and exit status."""
+
 from __future__ import annotations
 
 import json
@@ -7,14 +8,15 @@ import sys
 
 import numpy as np
 import pytest
-
 from gear_signals import BlockStream, gear_signal
-from planetary_monitor.bag_io import BagWriter
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.offline import analyze_bag, write_outputs
-from planetary_monitor.pipeline import PipelineConfig
+
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.io.bag_io import BagWriter
+from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC
+from planetary_monitor.monitoring.offline import analyze_bag, write_outputs
+from planetary_monitor.monitoring.pipeline import PipelineConfig
 from planetary_monitor.status import Level
-from planetary_monitor.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC, rpm_to_rad_s
+from planetary_monitor.units import rpm_to_rad_s
 
 RPM = 1500.0
 
@@ -32,9 +34,12 @@ def make_bag(path, seconds=14, fault_after=None, member='sun', nan_at=None):
                 if nan_at is not None and t[0] <= nan_at < t[-1]:
                     x[:50] = np.nan
                 return x
+
             block = stream.next(fn, RPM)
             w.write_speed(INPUT_SPEED_TOPIC, block.stamp_s + 1.0, float(rpm_to_rad_s(RPM)))
-            w.write_block(VIBRATION_TOPIC, block, receive_time_ns=int((block.end_stamp_s + 1.0) * 1e9))
+            w.write_block(
+                VIBRATION_TOPIC, block, receive_time_ns=int((block.end_stamp_s + 1.0) * 1e9)
+            )
     return path
 
 
@@ -47,13 +52,27 @@ def test_healthy_bag_is_ok(tmp_path):
     assert len(res.windows) >= 8
     doc = res.to_json()
     by = {c['name']: c for c in doc['checks']}
-    for name in ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality',
-                 'input vibration', 'input speed'):
+    for name in (
+        'speed consistency',
+        'mesh family',
+        'sideband fault',
+        'vibration level',
+        'data quality',
+        'input vibration',
+        'input speed',
+    ):
         assert by[f'planetary_monitor: {name}']['worst_level'] == 'OK', name
     assert by['planetary_monitor: input prediction']['evaluated'] is False
     assert res.worst_level() == Level.OK
     paths = write_outputs(res, tmp_path / 'out')
-    for key in ('timeline_json', 'timeline_csv', 'levels_png', 'spectrum_png', 'spectrogram_png', 'report'):
+    for key in (
+        'timeline_json',
+        'timeline_csv',
+        'levels_png',
+        'spectrum_png',
+        'spectrogram_png',
+        'report',
+    ):
         assert paths[key].is_file() and paths[key].stat().st_size > 0, key
     timeline = json.loads(paths['timeline_json'].read_text())
     assert timeline['summary']['windows'] == len(res.windows)
@@ -62,9 +81,24 @@ def test_healthy_bag_is_ok(tmp_path):
 
 def test_cli_on_a_fault_bag_gives_json_and_exit_status(tmp_path):
     bag = make_bag(tmp_path / 'fault', seconds=20, fault_after=10.0, member='ring')
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(bag), 'dong2021',
-                           '--json', '--param', 'baseline_windows=4', '--out', str(tmp_path / 'o')],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            '-m',
+            'planetary_monitor',
+            'analyze-bag',
+            str(bag),
+            'dong2021',
+            '--json',
+            '--param',
+            'baseline_windows=4',
+            '--out',
+            str(tmp_path / 'o'),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     doc = json.loads(proc.stdout)
     by = {c['name']: c for c in doc['checks']}
     side = by['planetary_monitor: sideband fault']
@@ -88,11 +122,19 @@ def test_baseline_files_round_trip(tmp_path):
     faulty = make_bag(tmp_path / 'f', seconds=10, fault_after=0.0, member='planet')
     base = tmp_path / 'base.json'
     cmd = [sys.executable, '-m', 'planetary_monitor', 'analyze-bag']
-    p1 = subprocess.run(cmd + [str(healthy), '--param', 'baseline_windows=4', '--save-baseline', str(base)],
-                        capture_output=True, text=True, timeout=120)
+    p1 = subprocess.run(
+        cmd + [str(healthy), '--param', 'baseline_windows=4', '--save-baseline', str(base)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p1.returncode == 0, p1.stderr
-    p2 = subprocess.run(cmd + [str(faulty), '--baseline', str(base), '--json'], capture_output=True, text=True,
-                        timeout=120)
+    p2 = subprocess.run(
+        cmd + [str(faulty), '--baseline', str(base), '--json'],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     doc = json.loads(p2.stdout)
     side = {c['name']: c for c in doc['checks']}['planetary_monitor: sideband fault']
     assert side['levels'] and all(lv in ('WARN', 'ERROR') for lv in side['levels'])
@@ -107,30 +149,46 @@ def _truncated(path):
 
 
 def _foreign(path):
-    from planetary_monitor.bag_io import BagWriter
+    from planetary_monitor.io.bag_io import BagWriter
+
     with BagWriter(path) as w:
         w.add_topic('/chatter', 'std_msgs/msg/String')
     return path
 
 
-@pytest.mark.parametrize('make, message', [
-    (_truncated, ''),
-    (_foreign, 'gearbox/vibration'),
-    (lambda p: p, 'no such'),
-    (lambda p: (p.mkdir(), p)[1], ''),
-    (lambda p: (p.write_text('garbage'), p)[1], ''),
-])
+@pytest.mark.parametrize(
+    'make, message',
+    [
+        (_truncated, ''),
+        (_foreign, 'gearbox/vibration'),
+        (lambda p: p, 'no such'),
+        (lambda p: (p.mkdir(), p)[1], ''),
+        (lambda p: (p.write_text('garbage'), p)[1], ''),
+    ],
+)
 def test_bad_bags_give_one_line_and_exit_2(tmp_path, make, message):
     path = make(tmp_path / 'bad')
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(path)],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2
-    assert proc.stderr.count('\n') == 1 and 'analyze-bag: error:' in proc.stderr and str(path) in proc.stderr
+    assert (
+        proc.stderr.count('\n') == 1
+        and 'analyze-bag: error:' in proc.stderr
+        and str(path) in proc.stderr
+    )
     assert message in proc.stderr
     assert 'Traceback' not in proc.stderr
 
 
 def test_bad_param_is_one_line():
-    proc = subprocess.run([sys.executable, '-m', 'planetary_monitor', 'analyze-bag', 'x', '--param', 'window_s=-1'],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, '-m', 'planetary_monitor', 'analyze-bag', 'x', '--param', 'window_s=-1'],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2 and 'window_s must be > 0' in proc.stderr

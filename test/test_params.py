@@ -1,5 +1,6 @@
 """Node parameters: start-up errors (one line, exit 2), run-time rejection through the parameter
 service, config/monitor.yaml, descriptors and the generated tables of docs/nodes.md."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -19,9 +20,9 @@ import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
+from planetary_monitor.monitoring.pipeline import PipelineConfig  # noqa: E402
 from planetary_monitor.nodes import _params  # noqa: E402
 from planetary_monitor.nodes._params import check_value  # noqa: E402
-from planetary_monitor.pipeline import PipelineConfig  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 MONITOR_YAML = REPO / 'config' / 'monitor.yaml'
@@ -30,7 +31,7 @@ DOMAIN_ID = 1 + (os.getpid() + 33) % 100
 
 def _env():
     env = dict(os.environ)
-    env.pop('ROS_LOCALHOST_ONLY', None)          # its deprecation warning is not ours
+    env.pop('ROS_LOCALHOST_ONLY', None)  # its deprecation warning is not ours
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
     env['PYTHONUNBUFFERED'] = '1'
@@ -38,30 +39,66 @@ def _env():
 
 
 STARTUP_ERRORS = [
-    ('sensor_node', ['-p', 'gearset:=no_such_gearset'],
-     r"invalid parameter 'gearset': no_such_gearset: no such file, and not a bundled gear set"),
-    ('sensor_node', ['-p', 'profile:=ramp:1000:fast'],
-     r"invalid parameter 'profile': 'ramp:1000:fast': a ramp is ramp:FROM_RPM:TO_RPM:DURATION_S"),
-    ('sensor_node', ['-p', 'source:=tape'],
-     r"invalid parameter 'source': must be one of virtual_rig, file, daq; got 'tape'"),
-    ('sensor_node', ['-p', 'source:=file', '-p', 'file_path:=/nonexistent/run1.wav'],
-     r'source file: /nonexistent/run1.wav: no such file'),
-    ('sensor_node', ['-p', 'block_rate_hz:=0.0'],
-     r"invalid parameter 'block_rate_hz': must be within \[0.1, 1000\], got 0.0"),
-    ('spectral_comparison_node', ['-p', 'window_s:=0.0'],
-     r"invalid parameter 'window_s': must be > 0, got 0.0"),
-    ('spectral_comparison_node', ['-p', 'window_s:=fast'],
-     r"invalid parameter 'window_s': must be of type double"),
-    ('spectral_comparison_node', ['-p', 'baseline_file:=/nonexistent/base.json'],
-     r"invalid parameter 'baseline_file': /nonexistent/base.json: cannot read"),
-    ('spectral_comparison_node', ['-p', 'sideband_warn_db:=20.0'],
-     r'invalid parameters: sideband_error_db must be >= sideband_warn_db'),
-    ('simulator_node', ['-p', 'gearset_overrides:=[planets.count=0]'],
-     r"invalid parameter 'gearset': .*planets.count"),
-    ('simulator_node', ['-p', 'speed_tolerance_rpm:=0.0'],
-     r"invalid parameter 'speed_tolerance_rpm': must be > 0, got 0.0"),
-    ('monitor', ['-p', 'source:=daq', '-p', 'window_s:=-1.0'],
-     r"invalid parameter 'window_s': must be > 0, got -1.0"),
+    (
+        'sensor_node',
+        ['-p', 'gearset:=no_such_gearset'],
+        r"invalid parameter 'gearset': no_such_gearset: no such file, and not a bundled gear set",
+    ),
+    (
+        'sensor_node',
+        ['-p', 'profile:=ramp:1000:fast'],
+        r"invalid parameter 'profile': 'ramp:1000:fast': a ramp is ramp:FROM_RPM:TO_RPM:DURATION_S",
+    ),
+    (
+        'sensor_node',
+        ['-p', 'source:=tape'],
+        r"invalid parameter 'source': must be one of virtual_rig, file, daq; got 'tape'",
+    ),
+    (
+        'sensor_node',
+        ['-p', 'source:=file', '-p', 'file_path:=/nonexistent/run1.wav'],
+        r'source file: /nonexistent/run1.wav: no such file',
+    ),
+    (
+        'sensor_node',
+        ['-p', 'block_rate_hz:=0.0'],
+        r"invalid parameter 'block_rate_hz': must be within \[0.1, 1000\], got 0.0",
+    ),
+    (
+        'spectral_comparison_node',
+        ['-p', 'window_s:=0.0'],
+        r"invalid parameter 'window_s': must be > 0, got 0.0",
+    ),
+    (
+        'spectral_comparison_node',
+        ['-p', 'window_s:=fast'],
+        r"invalid parameter 'window_s': must be of type double",
+    ),
+    (
+        'spectral_comparison_node',
+        ['-p', 'baseline_file:=/nonexistent/base.json'],
+        r"invalid parameter 'baseline_file': /nonexistent/base.json: cannot read",
+    ),
+    (
+        'spectral_comparison_node',
+        ['-p', 'sideband_warn_db:=20.0'],
+        r'invalid parameters: sideband_error_db must be >= sideband_warn_db',
+    ),
+    (
+        'simulator_node',
+        ['-p', 'gearset_overrides:=[planets.count=0]'],
+        r"invalid parameter 'gearset': .*planets.count",
+    ),
+    (
+        'simulator_node',
+        ['-p', 'speed_tolerance_rpm:=0.0'],
+        r"invalid parameter 'speed_tolerance_rpm': must be > 0, got 0.0",
+    ),
+    (
+        'monitor',
+        ['-p', 'source:=daq', '-p', 'window_s:=-1.0'],
+        r"invalid parameter 'window_s': must be > 0, got -1.0",
+    ),
 ]
 
 
@@ -73,8 +110,13 @@ def startup_runs():
         for module, args, _ in STARTUP_ERRORS:
             cmd = [sys.executable, '-m', f'planetary_monitor.nodes.{module}', '--ros-args', *args]
             procs[(module, tuple(args))] = subprocess.Popen(
-                cmd, env=_env(), cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                text=True)
+                cmd,
+                env=_env(),
+                cwd=REPO,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+            )
         results = {}
         for key, proc in procs.items():
             out, _ = proc.communicate(timeout=60)
@@ -87,10 +129,12 @@ def startup_runs():
                 proc.communicate()
 
 
-@pytest.mark.parametrize('module, args, pattern', STARTUP_ERRORS,
-                         ids=[f'{m}:{a[-1]}' for m, a, _ in STARTUP_ERRORS])
+@pytest.mark.parametrize(
+    'module, args, pattern', STARTUP_ERRORS, ids=[f'{m}:{a[-1]}' for m, a, _ in STARTUP_ERRORS]
+)
 def test_bad_startup_value_is_one_line_and_exit_2(startup_runs, module, args, pattern):
     import re
+
     code, lines = startup_runs[(module, tuple(args))]
     assert code == 2, lines
     assert len(lines) == 1, lines
@@ -103,6 +147,7 @@ def test_integer_for_a_double_is_accepted():
     rclpy.init(context=rclpy_ctx, domain_id=DOMAIN_ID, args=['--ros-args', '-p', 'window_s:=2'])
     try:
         from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
         node = SpectralComparisonNode(context=rclpy_ctx)
         assert node.get_parameter('window_s').value == 2.0
         assert node.pipeline.config.window_s == 2.0
@@ -114,6 +159,7 @@ def test_integer_for_a_double_is_accepted():
 def test_run_time_rejection_through_the_parameter_service():
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter_client import AsyncParameterClient
+
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
 
     ctx = Context()
@@ -183,9 +229,13 @@ def test_monitor_yaml_names_only_declared_parameters_with_valid_values():
 
 def test_monitor_yaml_loads_through_rcl_in_a_namespace():
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=DOMAIN_ID,
-               args=['--ros-args', '--params-file', str(MONITOR_YAML), '-p', 'window_s:=2.0'])
+    rclpy.init(
+        context=ctx,
+        domain_id=DOMAIN_ID,
+        args=['--ros-args', '--params-file', str(MONITOR_YAML), '-p', 'window_s:=2.0'],
+    )
     try:
         node = SpectralComparisonNode(context=ctx, namespace='/rig1')
         doc = yaml.safe_load(MONITOR_YAML.read_text())
@@ -193,7 +243,7 @@ def test_monitor_yaml_loads_through_rcl_in_a_namespace():
         for key, value in want.items():
             if key != 'window_s':
                 assert node.get_parameter(key).value == value, key
-        assert node.get_parameter('window_s').value == 2.0       # -p after the file wins
+        assert node.get_parameter('window_s').value == 2.0  # -p after the file wins
         assert node.get_parameter('gearset').value == 'dong2021'  # from /**
         node.destroy_node()
     finally:
@@ -202,6 +252,7 @@ def test_monitor_yaml_loads_through_rcl_in_a_namespace():
 
 def test_empty_string_array_parameter_and_override():
     from planetary_monitor.nodes.simulator_node import SimulatorNode
+
     ctx = Context()
     rclpy.init(context=ctx, domain_id=DOMAIN_ID)
     try:
@@ -209,9 +260,12 @@ def test_empty_string_array_parameter_and_override():
         assert node.get_parameter('gearset_overrides').value == []
         assert node.describe_parameter('gearset_overrides').read_only
         node.destroy_node()
-        node = SimulatorNode(context=ctx, compute=lambda m, s: None, model=object(),
-                             parameter_overrides=[Parameter('gearset_overrides', value=[
-                                 'planets.count=2'])])
+        node = SimulatorNode(
+            context=ctx,
+            compute=lambda m, s: None,
+            model=object(),
+            parameter_overrides=[Parameter('gearset_overrides', value=['planets.count=2'])],
+        )
         assert node.gearset.n_planets == 2
         node.destroy_node()
     finally:
@@ -221,15 +275,19 @@ def test_empty_string_array_parameter_and_override():
 # --------------------------------------------------------------------------- descriptors
 def test_descriptors_carry_description_range_and_read_only():
     from planetary_monitor.nodes.sensor_node import SensorNode
+
     ctx = Context()
     rclpy.init(context=ctx, domain_id=DOMAIN_ID)
     try:
         node = SensorNode(context=ctx, parameter_overrides=[Parameter('source', value='daq')])
         d = node.describe_parameter('block_rate_hz')
         assert d.read_only and d.description.startswith('blocks published per second')
-        assert (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value) == (0.1, 1000.0)
+        assert (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value) == (
+            0.1,
+            1000.0,
+        )
         d = node.describe_parameter('seed')
-        assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (0, 2 ** 31 - 1)
+        assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (0, 2**31 - 1)
         assert 'one of' in node.describe_parameter('source').additional_constraints
         for spec in _specs()['sensor_node']:
             assert node.describe_parameter(spec.name).description == spec.description
@@ -240,6 +298,7 @@ def test_descriptors_carry_description_range_and_read_only():
 
 def test_every_pipeline_field_is_a_documented_parameter():
     from planetary_monitor.nodes.spectral_comparison_node import PARAMS, PIPELINE_PARAM_DOCS
+
     fields = [f.name for f in dataclasses.fields(PipelineConfig)]
     missing = [f for f in fields if f not in PIPELINE_PARAM_DOCS]
     assert not missing, f'describe these PipelineConfig fields in PIPELINE_PARAM_DOCS: {missing}'
@@ -252,7 +311,8 @@ def test_every_pipeline_field_is_a_documented_parameter():
 
 def test_docs_parameter_tables_are_current():
     text = (REPO / 'docs' / 'nodes.md').read_text()
-    assert _params.update_docs(text) == text, \
+    assert _params.update_docs(text) == text, (
         'docs/nodes.md is out of date: run python -m planetary_monitor.nodes._params'
+    )
     for node in _specs():
         assert f'<!-- params:{node}:begin -->' in text

@@ -1,5 +1,6 @@
 """planetary_monitor.nodes._periodic.PeriodicThread (the sensor's and simulator's own threads),
 against a stand-in node: schedule, errors, stopping."""
+
 from __future__ import annotations
 
 import threading
@@ -45,7 +46,7 @@ def test_ticks_on_schedule_and_stop_joins():
     n = len(ticks)
     assert not any(th.name == 'test.periodic' for th in threading.enumerate())
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]
-    assert sum(gaps) / len(gaps) == pytest.approx(0.02, rel=0.25)       # no drift, no bunching
+    assert sum(gaps) / len(gaps) == pytest.approx(0.02, rel=0.25)  # no drift, no bunching
     time.sleep(0.1)
     assert len(ticks) == n
 
@@ -56,13 +57,13 @@ def test_a_stall_does_not_bunch_the_following_ticks():
     def tick():
         ticks.append(time.monotonic())
         if len(ticks) == 3:
-            time.sleep(0.2)                 # ten periods late
+            time.sleep(0.2)  # ten periods late
 
     t = PeriodicThread(node, 0.02, tick, 'test.stall').start()
     _wait(lambda: len(ticks) >= 8)
     t.stop()
     after = [b - a for a, b in zip(ticks[3:], ticks[4:])]
-    assert min(after) >= 0.015             # the late ticks are not made up in a burst
+    assert min(after) >= 0.015  # the late ticks are not made up in a burst
 
 
 def test_an_exception_is_logged_and_the_thread_goes_on():
@@ -81,13 +82,15 @@ def test_an_exception_is_logged_and_the_thread_goes_on():
 
 def test_request_stop_from_the_tick_and_context_shutdown():
     node, calls = FakeNode(), []
-    t = PeriodicThread(node, 0.01, lambda: (calls.append(1), t.request_stop()), 'test.self_stop').start()
+    t = PeriodicThread(
+        node, 0.01, lambda: (calls.append(1), t.request_stop()), 'test.self_stop'
+    ).start()
     _wait(lambda: not t._thread.is_alive())
     assert len(calls) == 1
     node2, calls2 = FakeNode(), []
     t2 = PeriodicThread(node2, 0.01, lambda: calls2.append(1), 'test.shutdown').start()
     _wait(lambda: len(calls2) >= 2)
-    node2.context.running = False           # rclpy.shutdown(): the thread ends by itself
+    node2.context.running = False  # rclpy.shutdown(): the thread ends by itself
     _wait(lambda: not t2._thread.is_alive())
     t2.stop()
 

@@ -1,16 +1,23 @@
 """The monitoring pipeline on synthetic gear vibration: every check, both ways."""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
 import pytest
-
 from gear_signals import BlockStream, gear_signal
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.pipeline import Baseline, BaselineError, MonitoringPipeline, PipelineConfig
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.pipeline import (
+    Baseline,
+    BaselineError,
+    MonitoringPipeline,
+    PipelineConfig,
+)
 from planetary_monitor.status import Level
-from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
+from planetary_monitor.units import rpm_to_rad_s
 
 RPM = 1500.0
 
@@ -49,7 +56,13 @@ def test_healthy_signal_is_all_ok_and_learns_the_baseline(gs):
     pipe = MonitoringPipeline(gs, config())
     res = feed(pipe, BlockStream(), 16, healthy(gs))
     assert len(res) >= 10
-    for check in ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality'):
+    for check in (
+        'speed consistency',
+        'mesh family',
+        'sideband fault',
+        'vibration level',
+        'data quality',
+    ):
         assert set(levels(res, check)) == {Level.OK}, check
     assert pipe.baseline.lookup(RPM) is not None
     assert 'learning baseline' in res[0].statuses[2].message
@@ -66,7 +79,9 @@ def test_fault_sidebands_name_the_member(gs, member):
     stream = BlockStream()
     feed(pipe, stream, 10, healthy(gs))
     rng = np.random.default_rng(7)
-    res = feed(pipe, stream, 8, lambda t: gear_signal(gs, t, RPM, fault=member, fault_depth=0.4, rng=rng))
+    res = feed(
+        pipe, stream, 8, lambda t: gear_signal(gs, t, RPM, fault=member, fault_depth=0.4, rng=rng)
+    )
     late = [r for r in res if r.start_s > 11.0]
     assert late
     for r in late:
@@ -76,7 +91,9 @@ def test_fault_sidebands_name_the_member(gs, member):
         assert f'{member} fault suspected' in s.message
 
 
-@pytest.mark.parametrize('factor, level', [(1.04, Level.WARN), (1.09, Level.ERROR), (1.005, Level.OK)])
+@pytest.mark.parametrize(
+    'factor, level', [(1.04, Level.WARN), (1.09, Level.ERROR), (1.005, Level.OK)]
+)
 def test_speed_input_against_measured_mesh_frequency(gs, factor, level):
     pipe = MonitoringPipeline(gs, config())
     res = feed(pipe, BlockStream(), 8, healthy(gs), speed_input_rpm=RPM * factor)
@@ -117,7 +134,12 @@ def test_a_weak_predicted_line_is_not_required(gs):
     pipe.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
     rng = np.random.default_rng(1)
     # measured: f_m at 1 in strong noise: the predicted 6 % line (x 9 in acceleration) would sit at the floor
-    res = feed(pipe, BlockStream(), 6, lambda t: np.sin(2 * np.pi * 360.0 * t) + 25.0 * rng.standard_normal(t.size))
+    res = feed(
+        pipe,
+        BlockStream(),
+        6,
+        lambda t: np.sin(2 * np.pi * 360.0 * t) + 25.0 * rng.standard_normal(t.size),
+    )
     assert set(levels(res, 'mesh family')) == {Level.OK}
 
 
@@ -128,9 +150,9 @@ def test_level_rise_against_baseline(gs):
     rng = np.random.default_rng(5)
     res = feed(pipe, stream, 8, lambda t: gear_signal(gs, t, RPM, rng=rng, level=3.0))
     late = [r for r in res if r.start_s > 11.0]
-    assert {r.level('vibration level') for r in late} == {Level.WARN}   # 3x = +9.5 dB
+    assert {r.level('vibration level') for r in late} == {Level.WARN}  # 3x = +9.5 dB
     res = feed(pipe, stream, 8, lambda t: gear_signal(gs, t, RPM, rng=rng, level=6.0))
-    assert res[-1].level('vibration level') == Level.ERROR               # 6x = +15.6 dB
+    assert res[-1].level('vibration level') == Level.ERROR  # 6x = +15.6 dB
 
 
 def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
@@ -143,6 +165,7 @@ def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
         x = fn(t)
         x[100:300] = np.nan
         return x
+
     block = stream.next(nan_burst, RPM)
     pipe.add_speed(block.stamp_s, float(rpm_to_rad_s(RPM)))
     res = pipe.add_vibration(block) + feed(pipe, stream, 1, fn)
@@ -150,21 +173,36 @@ def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
     assert '200 non-finite samples' in res[0].statuses[4].message
     # the analysis goes on after the burst
     res = feed(pipe, stream, 6, fn)
-    assert res[-1].level('data quality') == Level.OK and res[-1].level('speed consistency') == Level.OK
+    assert (
+        res[-1].level('data quality') == Level.OK
+        and res[-1].level('speed consistency') == Level.OK
+    )
     # two blocks lost
     block = stream.next(fn, RPM, skip=2)
     pipe.add_vibration(block)
     res = feed(pipe, stream, 5, fn)
-    assert res[0].level('data quality') == Level.ERROR and '2 blocks lost' in res[0].statuses[4].message
+    assert (
+        res[0].level('data quality') == Level.ERROR
+        and '2 blocks lost' in res[0].statuses[4].message
+    )
     # a sample-rate change
-    changed = SampleBlock(stream.t0, stream.fs * 2, stream.seq, block.input_speed_rad_s, block.channels,
-                          np.zeros((1, stream.n)))
+    changed = SampleBlock(
+        stream.t0,
+        stream.fs * 2,
+        stream.seq,
+        block.input_speed_rad_s,
+        block.channels,
+        np.zeros((1, stream.n)),
+    )
     pipe.add_vibration(changed)
     stream.fs *= 2
     stream.seq += 1
     stream.t0 += stream.n / stream.fs
     res = feed(pipe, stream, 5, fn)
-    assert res[0].level('data quality') == Level.ERROR and 'sample-rate change' in res[0].statuses[4].message
+    assert (
+        res[0].level('data quality') == Level.ERROR
+        and 'sample-rate change' in res[0].statuses[4].message
+    )
 
 
 def test_rejected_messages_count_as_data_quality(gs):
@@ -173,7 +211,10 @@ def test_rejected_messages_count_as_data_quality(gs):
     pipe.reject(0.0, 'layout.data_offset is 0, expected 4')
     res = feed(pipe, stream, 7, healthy(gs))
     assert res[0].level('data quality') == Level.ERROR
-    assert '1 malformed messages rejected (last: layout.data_offset is 0' in res[0].statuses[4].message
+    assert (
+        '1 malformed messages rejected (last: layout.data_offset is 0'
+        in res[0].statuses[4].message
+    )
     assert res[-1].level('data quality') == Level.OK
 
 
@@ -196,8 +237,11 @@ def test_clipping_is_a_warning(gs):
 def test_staleness_of_each_input(gs):
     pipe = MonitoringPipeline(gs, config(stale_after_s=2.0))
     names = [s.name for s in pipe.statuses(0.0)]
-    assert names[-3:] == ['planetary_monitor: input vibration', 'planetary_monitor: input speed',
-                          'planetary_monitor: input prediction']
+    assert names[-3:] == [
+        'planetary_monitor: input vibration',
+        'planetary_monitor: input speed',
+        'planetary_monitor: input prediction',
+    ]
     assert all(s.level == Level.STALE for s in pipe.statuses(0.0))
     stream = BlockStream()
     feed(pipe, stream, 5, healthy(gs))
@@ -212,15 +256,16 @@ def test_staleness_of_each_input(gs):
 def test_no_speed_input_uses_block_header_or_goes_stale(gs):
     pipe = MonitoringPipeline(gs, config())
     res = feed(pipe, BlockStream(), 6, healthy(gs), with_speed=False)
-    assert set(levels(res, 'speed consistency')) == {Level.OK}     # header speed
+    assert set(levels(res, 'speed consistency')) == {Level.OK}  # header speed
     pipe = MonitoringPipeline(gs, config())
     stream = BlockStream()
     fn = healthy(gs)
     res = []
     for _ in range(24):
         b = stream.next(fn, RPM)
-        res += pipe.add_vibration(SampleBlock(b.stamp_s, b.sample_rate_hz, b.sequence, math.nan, b.channels,
-                                              b.samples))
+        res += pipe.add_vibration(
+            SampleBlock(b.stamp_s, b.sample_rate_hz, b.sequence, math.nan, b.channels, b.samples)
+        )
     assert set(levels(res, 'speed consistency')) == {Level.STALE}
     assert 'no input speed' in res[-1].statuses[0].message
 
@@ -232,15 +277,19 @@ def test_prediction_defines_the_family(gs):
     f_m = 360.0
     pred = (1e-6 * np.sin(2 * np.pi * f_m * t) + 3e-7 * np.sin(2 * np.pi * 0.5 * f_m * t))[None, :]
     pipe.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
-    res = feed(pipe, BlockStream(), 6, healthy(gs))          # measured has no 0.5 f_m line
+    res = feed(pipe, BlockStream(), 6, healthy(gs))  # measured has no 0.5 f_m line
     s = res[-1].statuses[1]
     assert s.values_dict()['source'] == 'prediction'
     assert s.level == Level.WARN and '0.5 f_m' in s.message
     rng = np.random.default_rng(2)
     pipe2 = MonitoringPipeline(gs, config())
     pipe2.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
-    res = feed(pipe2, BlockStream(), 6,
-               lambda t: gear_signal(gs, t, RPM, rng=rng) + 0.5 * np.sin(2 * np.pi * 180.0 * t))
+    res = feed(
+        pipe2,
+        BlockStream(),
+        6,
+        lambda t: gear_signal(gs, t, RPM, rng=rng) + 0.5 * np.sin(2 * np.pi * 180.0 * t),
+    )
     assert res[-1].level('mesh family') == Level.OK
 
 
@@ -252,11 +301,13 @@ def test_speed_ramp_switches_to_orders(gs):
     res = []
     for _ in range(40):
         t = t0 + np.arange(n) / fs
-        rpm = 1400.0 + 20.0 * t                                    # +20 rpm/s
-        phase = 2 * np.pi * 0.24 * (1400.0 * t + 10.0 * t ** 2)      # integral of f_m = 0.24 rpm
+        rpm = 1400.0 + 20.0 * t  # +20 rpm/s
+        phase = 2 * np.pi * 0.24 * (1400.0 * t + 10.0 * t**2)  # integral of f_m = 0.24 rpm
         x = np.sin(phase) + 0.05 * rng.standard_normal(n)
         pipe.add_speed(t0, float(rpm_to_rad_s(rpm[0])))
-        res += pipe.add_vibration(SampleBlock(t0, fs, seq, float(rpm_to_rad_s(rpm[0])), ('a',), x[None, :]))
+        res += pipe.add_vibration(
+            SampleBlock(t0, fs, seq, float(rpm_to_rad_s(rpm[0])), ('a',), x[None, :])
+        )
         seq += 1
         t0 += n / fs
     assert res and all(r.axis == 'order' for r in res)
@@ -288,22 +339,33 @@ def test_publisher_restart_is_reported_and_analysis_resumes(gs):
     stream = BlockStream()
     fn = healthy(gs)
     feed(pipe, stream, 6, fn)
-    stream.seq = 0                      # sensor restarted: sequence from 0, time goes on
+    stream.seq = 0  # sensor restarted: sequence from 0, time goes on
     res = feed(pipe, stream, 6, fn)
     assert res, 'analysis must resume after a restart'
-    assert res[0].level('data quality') == Level.ERROR and 'sequence restarted' in res[0].statuses[4].message
+    assert (
+        res[0].level('data quality') == Level.ERROR
+        and 'sequence restarted' in res[0].statuses[4].message
+    )
     assert res[-1].level('data quality') == Level.OK
 
 
-@pytest.mark.parametrize('text, message', [
-    ('{"format": "other"}', 'not a planetary_monitor baseline'),
-    ('{"format": "planetary_monitor.baseline", "version": 9}', 'unsupported baseline version'),
-    ('{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, "windows": 4, "bins": []}',
-     'no speed bins'),
-    ('{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, "windows": 4, '
-     '"bins": [{"speed_rpm": 1}]}', 'malformed baseline'),
-    ('not json', 'not JSON'),
-])
+@pytest.mark.parametrize(
+    'text, message',
+    [
+        ('{"format": "other"}', 'not a planetary_monitor baseline'),
+        ('{"format": "planetary_monitor.baseline", "version": 9}', 'unsupported baseline version'),
+        (
+            '{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, "windows": 4, "bins": []}',
+            'no speed bins',
+        ),
+        (
+            '{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, "windows": 4, '
+            '"bins": [{"speed_rpm": 1}]}',
+            'malformed baseline',
+        ),
+        ('not json', 'not JSON'),
+    ],
+)
 def test_bad_baseline_files(tmp_path, text, message):
     path = tmp_path / 'b.json'
     path.write_text(text)
@@ -316,13 +378,19 @@ def test_saving_an_empty_baseline_is_an_error(gs, tmp_path):
         MonitoringPipeline(gs, config()).baseline.save(tmp_path / 'x.json')
 
 
-@pytest.mark.parametrize('kw, message', [
-    ({'window_s': 0}, 'window_s must be > 0'),
-    ({'overlap': 1.0}, 'overlap must be within'),
-    ({'averages': 0}, 'averages must be an integer'),
-    ({'sideband_warn_db': 10, 'sideband_error_db': 5}, 'sideband_error_db must be >= sideband_warn_db'),
-    ({'full_scale': -1}, 'full_scale must be >= 0'),
-])
+@pytest.mark.parametrize(
+    'kw, message',
+    [
+        ({'window_s': 0}, 'window_s must be > 0'),
+        ({'overlap': 1.0}, 'overlap must be within'),
+        ({'averages': 0}, 'averages must be an integer'),
+        (
+            {'sideband_warn_db': 10, 'sideband_error_db': 5},
+            'sideband_error_db must be >= sideband_warn_db',
+        ),
+        ({'full_scale': -1}, 'full_scale must be >= 0'),
+    ],
+)
 def test_config_validation(kw, message):
     with pytest.raises(ValueError, match=message):
         PipelineConfig(**kw)
@@ -347,7 +415,7 @@ def test_parallel_stage_and_window_in_revolutions():
     gs = load_gearset('spectraquest_gfd')
     cfg = PipelineConfig(window_s=100.0, window_revs=16.0, overlap=0.75, baseline_windows=4)
     pipe = MonitoringPipeline(gs, cfg)
-    fs, rpm = 10000.0, 1394.7          # nominal rate; the GFD base line at 0.0023245 cycles/sample
+    fs, rpm = 10000.0, 1394.7  # nominal rate; the GFD base line at 0.0023245 cycles/sample
     rng = np.random.default_rng(0)
     f1 = rpm / 60
     seq, t0, n = 0, 0.0, 1000
@@ -356,16 +424,20 @@ def test_parallel_stage_and_window_in_revolutions():
         t = t0 + np.arange(n) / fs
         x = (1 + 0.2 * np.cos(2 * np.pi * 0.4 * f1 * t)) * np.sin(2 * np.pi * 32 * f1 * t)
         x = x + 0.05 * rng.standard_normal(n)
-        res += pipe.add_vibration(SampleBlock(t0, fs, seq, float(rpm_to_rad_s(rpm)), ('a1',), x[None, :]))
+        res += pipe.add_vibration(
+            SampleBlock(t0, fs, seq, float(rpm_to_rad_s(rpm)), ('a1',), x[None, :])
+        )
         seq += 1
         t0 += n / fs
     assert res
-    assert res[0].end_s - res[0].start_s == pytest.approx(16 / f1, rel=1e-3)   # 16 revolutions
+    assert res[0].end_s - res[0].start_s == pytest.approx(16 / f1, rel=1e-3)  # 16 revolutions
     assert set(levels(res, 'speed consistency')) == {Level.OK}
     assert set(res[-1].indicators) >= {'sideband_pinion', 'sideband_gear', 'rms'}
 
 
 def test_baseline_of_another_gearset_is_refused(gs, tmp_path):
     other = Baseline(100.0, 4, 'spectraquest_gfd', frozen=True)
-    with pytest.raises(BaselineError, match="learned on gear set 'spectraquest_gfd', not 'dong2021'"):
+    with pytest.raises(
+        BaselineError, match="learned on gear set 'spectraquest_gfd', not 'dong2021'"
+    ):
         MonitoringPipeline(gs, config(), baseline=other)

@@ -1,6 +1,7 @@
 """The reproduction report's explanations follow the numbers they explain (scripts/
 reproduce_paper.py): each text function is fed a synthetic result and must say what that
 result shows, never a sentence written for another outcome."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -16,9 +17,11 @@ PNG = b'\x89PNG\r\n\x1a\n'
 
 @pytest.fixture(scope='module')
 def rp():
-    spec = importlib.util.spec_from_file_location('reproduce_paper', REPO / 'scripts' / 'reproduce_paper.py')
+    spec = importlib.util.spec_from_file_location(
+        'reproduce_paper', REPO / 'scripts' / 'reproduce_paper.py'
+    )
     mod = importlib.util.module_from_spec(spec)
-    sys.modules['reproduce_paper'] = mod            # dataclasses look their module up
+    sys.modules['reproduce_paper'] = mod  # dataclasses look their module up
     try:
         spec.loader.exec_module(mod)
     finally:
@@ -27,45 +30,88 @@ def rp():
 
 
 def metrics(n_jumps=0, jump_speeds=(), regions=(), kinds=('none',), gap=0.0, pp=0.3, x_min=1.8):
-    return {'n_jumps': n_jumps, 'jump_speeds_rpm': list(jump_speeds), 'jumps': [],
-            'impact_regions': [{'direction': 'up', 'impact': k, 'start_rpm': a, 'end_rpm': e} for a, e, k in regions],
-            'speed_step_rpm': 100.0, 'impact_kinds': list(kinds), 'hysteresis_gap': gap, 'max_peak_to_peak': pp,
-            'min_x_min': x_min, 'min_x_min_in_contact': x_min, 'backlash_over_bc': 1.0, 'mean_level': 2.1}
+    return {
+        'n_jumps': n_jumps,
+        'jump_speeds_rpm': list(jump_speeds),
+        'jumps': [],
+        'impact_regions': [
+            {'direction': 'up', 'impact': k, 'start_rpm': a, 'end_rpm': e} for a, e, k in regions
+        ],
+        'speed_step_rpm': 100.0,
+        'impact_kinds': list(kinds),
+        'hysteresis_gap': gap,
+        'max_peak_to_peak': pp,
+        'min_x_min': x_min,
+        'min_x_min_in_contact': x_min,
+        'backlash_over_bc': 1.0,
+        'mean_level': 2.1,
+    }
 
 
 def case(label, **kw):
-    return {'label': label, 'metrics': {m: metrics(**kw) for m in ('sun_planet', 'ring_planet')},
-            'lowest_mode': {'frequency_hz': 2.4, 'damping_ratio': 0.3}}
+    return {
+        'label': label,
+        'metrics': {m: metrics(**kw) for m in ('sun_planet', 'ring_planet')},
+        'lowest_mode': {'frequency_hz': 2.4, 'damping_ratio': 0.3},
+    }
 
 
 def convention(name, *, fig9=None, bif=None, bif_free=None, sweep=None, anchor_ratio=2.0, f0=2.4):
-    r = {'convention': name,
-         'model': {'excitation_hz_per_rpm': 0.24 if name == 'physical' else 0.24 / 6.283185307179586},
-         'modes': [{'frequency_hz': f0, 'damping_ratio': 0.3, 'multiplicity': 1},
-                   {'frequency_hz': 227.4, 'damping_ratio': 0.033, 'multiplicity': 1}],
-         'anchor': {'stiffness_n_per_m': 1e6, 'damping_n_s_per_m': 4e4, 'lowest_mode_hz': f0,
-                    'lowest_mode_hz_stiffer_anchor': anchor_ratio * f0, 'ratio': anchor_ratio},
-         'studies': {'fig9': {'cases': fig9 or [case('b = 10 µm'), case('b = 5 µm'), case('b = 0')]}},
-         'bifurcation_periods': bif or {'1': {'count': 240, 'min_rpm': 50.0, 'max_rpm': 12000.0}},
-         'sweep': sweep or {m: metrics() for m in ('sun_planet', 'ring_planet')}}
+    r = {
+        'convention': name,
+        'model': {
+            'excitation_hz_per_rpm': 0.24 if name == 'physical' else 0.24 / 6.283185307179586
+        },
+        'modes': [
+            {'frequency_hz': f0, 'damping_ratio': 0.3, 'multiplicity': 1},
+            {'frequency_hz': 227.4, 'damping_ratio': 0.033, 'multiplicity': 1},
+        ],
+        'anchor': {
+            'stiffness_n_per_m': 1e6,
+            'damping_n_s_per_m': 4e4,
+            'lowest_mode_hz': f0,
+            'lowest_mode_hz_stiffer_anchor': anchor_ratio * f0,
+            'ratio': anchor_ratio,
+        },
+        'studies': {
+            'fig9': {'cases': fig9 or [case('b = 10 µm'), case('b = 5 µm'), case('b = 0')]}
+        },
+        'bifurcation_periods': bif or {'1': {'count': 240, 'min_rpm': 50.0, 'max_rpm': 12000.0}},
+        'sweep': sweep or {m: metrics() for m in ('sun_planet', 'ring_planet')},
+    }
     for m in r['modes']:
         m['speed_rpm_f_exc'] = m['frequency_hz'] / r['model']['excitation_hz_per_rpm']
     if bif_free:
-        r['bifurcation_without_planet_clearance'] = {'override': 'supports.planet.clearance_m=0', 'periods': bif_free}
+        r['bifurcation_without_planet_clearance'] = {
+            'override': 'supports.planet.clearance_m=0',
+            'periods': bif_free,
+        }
     return r
 
 
 def test_zero_backlash_linear_says_so(rp):
     res = {c: convention(c) for c in rp.CONVENTIONS}
     txt = rp._zero_backlash_text(res)
-    assert txt.count('no jump') == 2 and 'only nonlinearity' not in txt and 'contact is lost' not in txt
+    assert (
+        txt.count('no jump') == 2
+        and 'only nonlinearity' not in txt
+        and 'contact is lost' not in txt
+    )
 
 
 def test_zero_backlash_with_remaining_jumps_names_them(rp):
     """The case the old canned text got wrong: jumps at b = 0 must be reported, with their
     speeds, and put down to the support clearances (the only nonlinearity left)."""
-    fig9 = [case('b = 10 µm', regions=[(900.0, 1000.0, 'single_sided')], kinds=('none', 'single_sided'), n_jumps=2),
-            case('b = 5 µm'), case('b = 0', n_jumps=3, jump_speeds=(2550.0, 2600.0), gap=0.04)]
+    fig9 = [
+        case(
+            'b = 10 µm',
+            regions=[(900.0, 1000.0, 'single_sided')],
+            kinds=('none', 'single_sided'),
+            n_jumps=2,
+        ),
+        case('b = 5 µm'),
+        case('b = 0', n_jumps=3, jump_speeds=(2550.0, 2600.0), gap=0.04),
+    ]
     res = {'physical': convention('physical', fig9=fig9), 'paper': convention('paper')}
     txt = rp._zero_backlash_text(res)
     phys, paper = txt.split('; paper:')
@@ -76,12 +122,20 @@ def test_zero_backlash_with_remaining_jumps_names_them(rp):
 
 
 def test_transition_names_the_planet_bearings_only_when_the_rerun_shows_it(rp):
-    odd = {'1': {'count': 200, 'min_rpm': 1000.0, 'max_rpm': 12000.0},
-           '4': {'count': 30, 'min_rpm': 100.0, 'max_rpm': 1900.0},
-           'none': {'count': 10, 'min_rpm': 50.0, 'max_rpm': 950.0}}
+    odd = {
+        '1': {'count': 200, 'min_rpm': 1000.0, 'max_rpm': 12000.0},
+        '4': {'count': 30, 'min_rpm': 100.0, 'max_rpm': 1900.0},
+        'none': {'count': 10, 'min_rpm': 50.0, 'max_rpm': 950.0},
+    }
     cleared = {'1': {'count': 40, 'min_rpm': 50.0, 'max_rpm': 1900.0}}
-    still = {'1': {'count': 10, 'min_rpm': 50.0, 'max_rpm': 950.0}, '4': {'count': 30, 'min_rpm': 100.0, 'max_rpm': 1900.0}}
-    res = {'physical': convention('physical', bif=odd, bif_free=cleared), 'paper': convention('paper', bif=odd, bif_free=still)}
+    still = {
+        '1': {'count': 10, 'min_rpm': 50.0, 'max_rpm': 950.0},
+        '4': {'count': 30, 'min_rpm': 100.0, 'max_rpm': 1900.0},
+    }
+    res = {
+        'physical': convention('physical', bif=odd, bif_free=cleared),
+        'paper': convention('paper', bif=odd, bif_free=still),
+    }
     txt = rp._transition_text(res)
     phys, paper = txt.split('Paper:')
     assert 'period-4 at 30 speeds (100–1900 rpm)' in phys and 'not periodic at 10 speeds' in phys
@@ -100,8 +154,10 @@ def test_contact_story_and_anchor_mode(rp):
     the anchor only when the probe shows that mode scales with the anchor (x2 for 4x)."""
     r = convention('physical')
     assert rp.contact_story(r).startswith('physical: no contact loss (smallest X_min 1.80')
-    lossy = {m: metrics(regions=[(100.0, 100.0, 'double_sided')], kinds=('none', 'double_sided'))
-             for m in ('sun_planet', 'ring_planet')}
+    lossy = {
+        m: metrics(regions=[(100.0, 100.0, 'double_sided')], kinds=('none', 'double_sided'))
+        for m in ('sun_planet', 'ring_planet')
+    }
     for ratio, named in ((2.0, True), (1.02, False)):
         r = convention('physical', sweep=lossy, f0=24.0, anchor_ratio=ratio)
         txt = rp.contact_story(r)
@@ -114,15 +170,22 @@ def test_quick_run_writes_the_table_and_renders_again(rp, tmp_path):
     assert mod.main(['--out', str(tmp_path), '--quick', '--quiet']) == 0
     text = (tmp_path / 'paper_reproduction.md').read_text()
     assert 'quick smoke-test mode' in text
-    rows = [l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()]
+    rows = [
+        l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()
+    ]
     assert len(rows) == len(mod.CLAIMS)
     for row in rows:
         verdicts = [c.strip() for c in row.split('|') if c.strip().startswith('**')]
         assert len(verdicts) == 2
         assert all(v.strip('*') in ('reproduced', 'partly', 'not reproduced') for v in verdicts)
     figs = tmp_path / 'figures'
-    for name in ('fig3_external_physical.png', 'fig5_sweep_paper.png', 'fig9_physical.png', 'spectra_paper.png',
-                 'bifurcation_physical.png'):
+    for name in (
+        'fig3_external_physical.png',
+        'fig5_sweep_paper.png',
+        'fig9_physical.png',
+        'spectra_paper.png',
+        'bifurcation_physical.png',
+    ):
         assert (figs / name).read_bytes()[:8] == PNG
         assert f'figures/{name}' in text
     summary = json.loads((figs / 'reproduction_summary.json').read_text())

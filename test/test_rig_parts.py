@@ -1,10 +1,16 @@
 """Speed profiles, fault schedules and the housing transfer path of the virtual rig."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from planetary_monitor.rig_parts import HousingPath, ProfileError, SpeedProfile, parse_faults
+from planetary_monitor.sources.rig_parts import (
+    HousingPath,
+    ProfileError,
+    SpeedProfile,
+    parse_faults,
+)
 
 
 def test_profiles():
@@ -13,17 +19,31 @@ def test_profiles():
     assert list(ramp.speed_rpm([0, 30, 60, 90])) == [1000, 2000, 3000, 3000]
     assert ramp.revolutions(0, 60) == pytest.approx(2000 / 60 * 60)
     steps = SpeedProfile.parse('steps:1500@0,2000@20,2500@40')
-    assert list(steps.speed_rpm([0, 19.99, 20, 39.9, 40, 99])) == [1500, 1500, 2000, 2000, 2500, 2500]
+    assert list(steps.speed_rpm([0, 19.99, 20, 39.9, 40, 99])) == [
+        1500,
+        1500,
+        2000,
+        2000,
+        2500,
+        2500,
+    ]
     assert steps.revolutions(0, 40) == pytest.approx((1500 * 20 + 2000 * 20) / 60)
     assert steps.end_s == 40
 
 
-@pytest.mark.parametrize('spec, message', [
-    ('fast:1', 'unknown profile kind'), ('ramp:1:2', 'ramp:FROM_RPM:TO_RPM:DURATION_S'),
-    ('ramp:1:2:0', 'duration must be > 0'), ('steps:1500@5', 'start at 0 and increase'),
-    ('steps:1500', 'RPM@START_S'), ('constant:x', "speed 'x' is not a number"),
-    ('constant:-5', 'speeds must be >= 0'), ('steps:', 'no steps given'),
-])
+@pytest.mark.parametrize(
+    'spec, message',
+    [
+        ('fast:1', 'unknown profile kind'),
+        ('ramp:1:2', 'ramp:FROM_RPM:TO_RPM:DURATION_S'),
+        ('ramp:1:2:0', 'duration must be > 0'),
+        ('steps:1500@5', 'start at 0 and increase'),
+        ('steps:1500', 'RPM@START_S'),
+        ('constant:x', "speed 'x' is not a number"),
+        ('constant:-5', 'speeds must be >= 0'),
+        ('steps:', 'no steps given'),
+    ],
+)
 def test_bad_profiles(spec, message):
     with pytest.raises(ProfileError, match=message):
         SpeedProfile.parse(spec)
@@ -34,8 +54,12 @@ def test_faults():
     (a, b) = parse_faults('sun:0.3@20, ring:0.2')
     assert (a.member, a.severity, a.start_s) == ('sun', 0.3, 20.0)
     assert (b.member, b.start_s) == ('ring', 0.0)
-    for bad, msg in (('moon:0.1', 'sun, planet or ring'), ('sun', 'MEMBER:SEVERITY'),
-                     ('sun:2', 'within \\(0, 1\\]'), ('sun:0.2@-1', '>= 0')):
+    for bad, msg in (
+        ('moon:0.1', 'sun, planet or ring'),
+        ('sun', 'MEMBER:SEVERITY'),
+        ('sun:2', 'within \\(0, 1\\]'),
+        ('sun:0.2@-1', '>= 0'),
+    ):
         with pytest.raises(ProfileError, match=msg):
             parse_faults(bad)
 
@@ -47,8 +71,8 @@ def test_housing_path_resonance_and_continuity():
     near = path(np.vstack([np.sin(2 * np.pi * 1850 * t), 0 * t]))
     path2 = HousingPath(fs, ('accel_x', 'accel_y', 'accel_z'))
     far = path2(np.vstack([np.sin(2 * np.pi * 300 * t), 0 * t]))
-    assert np.abs(near[0, 5000:]).max() > 50 * np.abs(far[0, 5000:]).max()    # resonance amplifies
-    assert np.abs(near[1]).max() == 0.0                                         # y sees no x force
+    assert np.abs(near[0, 5000:]).max() > 50 * np.abs(far[0, 5000:]).max()  # resonance amplifies
+    assert np.abs(near[1]).max() == 0.0  # y sees no x force
     # block-wise filtering equals one-shot filtering (state carried)
     u = np.random.default_rng(0).standard_normal((2, 4000))
     whole = HousingPath(fs, ('accel_x',))(u)

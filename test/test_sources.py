@@ -1,4 +1,5 @@
 """Sample sources of the sensor node (ROS-free): file formats, looping, errors, DAQ, streaming."""
+
 from __future__ import annotations
 
 import math
@@ -9,9 +10,18 @@ import numpy as np
 import pytest
 
 from planetary_monitor import sources
-from planetary_monitor.sources import (BlockStreamer, DaqError, DaqSource, FakeDaq, FileSource,
-                                       PeriodicResponse, PeriodicResponseSource, SampleSource,
-                                       SourceError, make_source)
+from planetary_monitor.sources import (
+    BlockStreamer,
+    DaqError,
+    DaqSource,
+    FakeDaq,
+    FileSource,
+    PeriodicResponse,
+    PeriodicResponseSource,
+    SampleSource,
+    SourceError,
+    make_source,
+)
 
 FS = 1000.0
 
@@ -75,6 +85,7 @@ def test_npy_either_orientation(tmp_path):
 
 def test_wav_int16_scaled_and_rate_from_file(tmp_path):
     from scipy.io import wavfile
+
     x = _signal(channels=2) / 2.5
     pcm = np.round(x.T * 32767).astype(np.int16)
     path = tmp_path / 'rec.wav'
@@ -90,21 +101,26 @@ def test_wav_int16_scaled_and_rate_from_file(tmp_path):
 
 def test_wav_float32(tmp_path):
     from scipy.io import wavfile
+
     x = _signal(channels=1).astype(np.float32)
     wavfile.write(tmp_path / 'f.wav', 1000, x[0])
-    np.testing.assert_allclose(_read_all(FileSource(tmp_path / 'f.wav', loop=False), 50), x,
-                               rtol=1e-6)
+    np.testing.assert_allclose(
+        _read_all(FileSource(tmp_path / 'f.wav', loop=False), 50), x, rtol=1e-6
+    )
 
 
 def test_mat_variable_and_rate(tmp_path):
     from scipy.io import savemat
+
     x = _signal(channels=2)
     savemat(tmp_path / 'one.mat', {'accel': x.T, 'fs': FS})
     src = FileSource(tmp_path / 'one.mat', loop=False)
     assert src.sample_rate_hz == FS
     np.testing.assert_allclose(_read_all(src, 100), x)
     savemat(tmp_path / 'two.mat', {'accel': x.T, 'other': x, 'fs': FS})
-    with pytest.raises(SourceError, match=r'two\.mat: several arrays .*accel, other.*file_variable'):
+    with pytest.raises(
+        SourceError, match=r'two\.mat: several arrays .*accel, other.*file_variable'
+    ):
         FileSource(tmp_path / 'two.mat')
     src = FileSource(tmp_path / 'two.mat', variable='other', loop=False)
     np.testing.assert_allclose(_read_all(src, 100), x)
@@ -129,17 +145,24 @@ def test_loop_wraps_and_no_loop_ends_with_a_short_chunk(tmp_path):
 
 
 # --------------------------------------------------------------------------- errors
-@pytest.mark.parametrize('name, content, pattern', [
-    ('missing.csv', None, r'missing\.csv: no such file'),
-    ('data.xyz', b'1,2\n', r"data\.xyz: unknown file format '\.xyz'"),
-    ('empty.csv', b'# nothing\n', r'empty\.csv: the file holds no samples'),
-    ('ragged.csv', b'a,b\n1,2\n3\n', r'ragged\.csv: line 3: 1 values, expected 2'),
-    ('text.csv', b'a,b\n1,2\n3,x\n', r"text\.csv: line 3: not a number in '3,x'"),
-    ('bad.wav', b'RIFF not really a wave file', r'bad\.wav: cannot read WAV file'),
-    ('bad.mat', b'garbage' * 40, r'bad\.mat: '),
-    ('bad.npy', b'not numpy', r'bad\.npy: not an NPY file'),
-    ('jitter.csv', b't,x\n0,1\n0.001,2\n0.003,3\n', r"jitter\.csv: column 't' is not uniformly"),
-])
+@pytest.mark.parametrize(
+    'name, content, pattern',
+    [
+        ('missing.csv', None, r'missing\.csv: no such file'),
+        ('data.xyz', b'1,2\n', r"data\.xyz: unknown file format '\.xyz'"),
+        ('empty.csv', b'# nothing\n', r'empty\.csv: the file holds no samples'),
+        ('ragged.csv', b'a,b\n1,2\n3\n', r'ragged\.csv: line 3: 1 values, expected 2'),
+        ('text.csv', b'a,b\n1,2\n3,x\n', r"text\.csv: line 3: not a number in '3,x'"),
+        ('bad.wav', b'RIFF not really a wave file', r'bad\.wav: cannot read WAV file'),
+        ('bad.mat', b'garbage' * 40, r'bad\.mat: '),
+        ('bad.npy', b'not numpy', r'bad\.npy: not an NPY file'),
+        (
+            'jitter.csv',
+            b't,x\n0,1\n0.001,2\n0.003,3\n',
+            r"jitter\.csv: column 't' is not uniformly",
+        ),
+    ],
+)
 def test_bad_files_name_the_file_and_the_problem(tmp_path, name, content, pattern):
     path = tmp_path / name
     if content is not None:
@@ -161,10 +184,13 @@ def test_channel_count_mismatch_and_bad_names(tmp_path):
 def test_make_source_kinds(tmp_path):
     np.save(tmp_path / 'x.npy', _signal())
     assert isinstance(make_source('file', path=tmp_path / 'x.npy', sample_rate_hz=FS), FileSource)
-    daq = make_source('daq', device='fake', speed_rpm=1500.0, channels=['a'], sample_rate_hz=FS,
-                      realtime=False)
+    daq = make_source(
+        'daq', device='fake', speed_rpm=1500.0, channels=['a'], sample_rate_hz=FS, realtime=False
+    )
     assert isinstance(daq, DaqSource) and daq.channels == ('a',)
-    with pytest.raises(SourceError, match=r"unknown source 'bogus' \(expected one of virtual_rig, file, daq\)"):
+    with pytest.raises(
+        SourceError, match=r"unknown source 'bogus' \(expected one of virtual_rig, file, daq\)"
+    ):
         make_source('bogus')
     with pytest.raises(SourceError, match="unknown DAQ device 'nidaq'"):
         make_source('daq', device='nidaq')
@@ -181,8 +207,14 @@ class FakeClock:
 
 def test_fake_daq_is_paced_by_its_clock_and_continuous():
     clock = FakeClock()
-    dev = FakeDaq(channels=('x', 'y'), sample_rate_hz=FS, tones=((50.0, 2.0),), noise_m_s2=0.0,
-                  speed_rpm=1500.0, clock=clock)
+    dev = FakeDaq(
+        channels=('x', 'y'),
+        sample_rate_hz=FS,
+        tones=((50.0, 2.0),),
+        noise_m_s2=0.0,
+        speed_rpm=1500.0,
+        clock=clock,
+    )
     assert isinstance(dev, sources.DaqDevice)
     src = DaqSource(dev)
     assert src.available() == 0
@@ -192,12 +224,13 @@ def test_fake_daq_is_paced_by_its_clock_and_continuous():
     b = src.read(150)
     assert src.available() == 0
     t = np.arange(250) / FS
-    np.testing.assert_allclose(np.hstack([a, b.samples])[0], 2.0 * np.sin(2 * np.pi * 50 * t),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        np.hstack([a, b.samples])[0], 2.0 * np.sin(2 * np.pi * 50 * t), atol=1e-12
+    )
     assert b.speed_rad_s == pytest.approx(1500 * 2 * math.pi / 60)
     with pytest.raises(DaqError, match='timeout'):
         src.timeout_s = 0.01
-        src.read(100)   # the fake clock does not advance
+        src.read(100)  # the fake clock does not advance
     src.close()
 
 
@@ -210,7 +243,7 @@ def test_fake_daq_disconnect_raises_daq_error():
 
 
 def test_sounddevice_missing_is_a_clear_error(monkeypatch):
-    monkeypatch.setitem(sys.modules, 'sounddevice', None)   # import fails
+    monkeypatch.setitem(sys.modules, 'sounddevice', None)  # import fails
     with pytest.raises(DaqError, match='optional package sounddevice'):
         make_source('daq', device='sounddevice', channels=['a'], sample_rate_hz=FS)
 
@@ -236,12 +269,21 @@ def test_sounddevice_source_with_a_stub_module(monkeypatch):
             self.closed = True
 
     monkeypatch.setitem(sys.modules, 'sounddevice', types.SimpleNamespace(InputStream=InputStream))
-    src = make_source('daq', device='sounddevice', channels=['l', 'r'], sample_rate_hz=FS,
-                      device_name='2', scale=10.0, speed_rpm=900.0)
+    src = make_source(
+        'daq',
+        device='sounddevice',
+        channels=['l', 'r'],
+        sample_rate_hz=FS,
+        device_name='2',
+        scale=10.0,
+        speed_rpm=900.0,
+    )
     stream = streams[0]
-    assert not stream.started              # started at the first use
+    assert not stream.started  # started at the first use
     assert src.available() == 0
-    assert stream.started and stream.kw == dict(samplerate=FS, channels=2, dtype='float32', device=2)
+    assert stream.started and stream.kw == dict(
+        samplerate=FS, channels=2, dtype='float32', device=2
+    )
     frames = np.arange(60, dtype=np.float32).reshape(30, 2) / 100
     stream.callback(frames[:20], 20, None, None)
     stream.callback(frames[20:], 10, None, None)
@@ -266,7 +308,7 @@ def test_block_streamer_clock_paced_is_gap_free_and_drift_free(tmp_path):
     blocks = []
     now = 10.0
     for _ in range(37):
-        now += 0.0333          # a timer at ~30 Hz with blocks at 10 Hz
+        now += 0.0333  # a timer at ~30 Hz with blocks at 10 Hz
         blocks += st.poll(now)
     assert len(blocks) == int((now - 10.0) * FS) // 100
     for k, b in enumerate(blocks):
@@ -284,7 +326,7 @@ def test_block_streamer_bursts_then_reanchors_after_a_long_stall():
     del dev  # realtime=False: always available -> burst limit applies
     st = BlockStreamer(src, block_size=100, max_burst=4)
     st.start(0.0)
-    assert len(st.poll(100.0)) == 4       # paced sources: only the burst limit
+    assert len(st.poll(100.0)) == 4  # paced sources: only the burst limit
 
     class Clocked:
         channels, sample_rate_hz = ('x',), FS
@@ -299,10 +341,10 @@ def test_block_streamer_bursts_then_reanchors_after_a_long_stall():
     st.start(0.0)
     assert len(st.poll(0.55)) == 5
     assert st.jumps == 0
-    blocks = st.poll(60.0)                 # stalled for a minute
+    blocks = st.poll(60.0)  # stalled for a minute
     assert st.jumps == 1 and len(blocks) == 1
     assert blocks[0].end_stamp_s == pytest.approx(60.0)
-    blocks = st.poll(5.0)                  # the clock went back (a bag replayed again)
+    blocks = st.poll(5.0)  # the clock went back (a bag replayed again)
     assert st.jumps == 2 and len(blocks) == 1
     assert blocks[0].end_stamp_s == pytest.approx(5.0)
     assert [b.sequence for b in st.poll(5.25)] == [blocks[0].sequence + 1, blocks[0].sequence + 2]

@@ -1,4 +1,5 @@
-"""Tests for planetary_monitor.spectrum against analytic signals."""
+"""Tests for planetary_monitor.dsp.spectrum against analytic signals."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -6,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planetary_monitor.spectrum import (
+from planetary_monitor.dsp.spectrum import (
     Spectrum,
     amplitude_spectral_density,
     amplitude_spectrum,
@@ -109,7 +110,7 @@ def test_parseval_psd_integral_equals_variance(window):
     # Welch/Parseval: within 2 % of the variance for this record length
     assert np.sum(psd.amplitude) * psd.resolution_hz == pytest.approx(np.var(x), rel=0.02)
     asd = amplitude_spectral_density(x, FS, window=window, nperseg=2048)
-    np.testing.assert_allclose(asd.amplitude ** 2, psd.amplitude, rtol=1e-12)
+    np.testing.assert_allclose(asd.amplitude**2, psd.amplitude, rtol=1e-12)
     # bin_mean_square agrees between kinds and with the variance
     amp = amplitude_spectrum(x, FS, window=window, nperseg=2048)
     assert np.sum(amp.bin_mean_square()) == pytest.approx(np.var(x), rel=0.02)
@@ -120,7 +121,7 @@ def test_white_noise_psd_level():
     sigma = 2.0
     psd = power_spectral_density(sigma * rng.standard_normal(200_000), FS, nperseg=1024)
     # white noise: PSD = sigma^2 / (fs/2) one-sided; mean over bins within 1 %
-    assert np.mean(psd.amplitude[1:-1]) == pytest.approx(sigma ** 2 / (FS / 2), rel=0.01)
+    assert np.mean(psd.amplitude[1:-1]) == pytest.approx(sigma**2 / (FS / 2), rel=0.01)
 
 
 def test_enbw_values():
@@ -142,7 +143,8 @@ def test_band_and_to_orders():
     assert orders.resolution_hz == pytest.approx(psd.resolution_hz / ref)
     # integral (mean square) is preserved by the density rescaling
     assert np.sum(orders.amplitude) * orders.resolution == pytest.approx(
-        np.sum(psd.amplitude) * psd.resolution_hz, rel=1e-12)
+        np.sum(psd.amplitude) * psd.resolution_hz, rel=1e-12
+    )
     with pytest.raises(ValueError):
         orders.to_orders(ref)
     with pytest.raises(ValueError):
@@ -162,8 +164,11 @@ def test_spectrum_is_immutable_and_validated():
 
 
 @settings(max_examples=25, deadline=None)
-@given(amplitude=st.floats(0.01, 100.0), bin_index=st.integers(5, 495),
-       phase=st.floats(0.0, 2 * np.pi))
+@given(
+    amplitude=st.floats(0.01, 100.0),
+    bin_index=st.integers(5, 495),
+    phase=st.floats(0.0, 2 * np.pi),
+)
 def test_property_on_bin_amplitude(amplitude, bin_index, phase):
     fs, nper = 1000.0, 1000
     t = np.arange(4000) / fs
@@ -176,8 +181,8 @@ def test_property_on_bin_amplitude(amplitude, bin_index, phase):
 # ---------------------------------------------------------- order tracking
 FS_OT = 8192.0
 T_OT = np.arange(int(4.0 * FS_OT)) / FS_OT
-SPEED_HZ = 10.0 + 2.5 * T_OT          # shaft ramps 10 -> 20 Hz in 4 s
-ANGLE_REV = 10.0 * T_OT + 1.25 * T_OT ** 2
+SPEED_HZ = 10.0 + 2.5 * T_OT  # shaft ramps 10 -> 20 Hz in 4 s
+ANGLE_REV = 10.0 * T_OT + 1.25 * T_OT**2
 CHIRP = np.sin(2 * np.pi * 32.0 * ANGLE_REV)  # 32x shaft: 320 -> 640 Hz
 
 
@@ -199,8 +204,9 @@ def test_order_tracking_sharp_peak_at_order_32():
 def test_order_tracking_with_sparse_speed_profile():
     # tacho-derived speed at 10 Hz, linearly interpolated
     t_tach = np.linspace(0.0, 4.0, 41)
-    spec = order_spectrum(CHIRP, FS_OT, 10.0 + 2.5 * t_tach, t_tach,
-                          revs_per_segment=8, max_order=64)
+    spec = order_spectrum(
+        CHIRP, FS_OT, 10.0 + 2.5 * t_tach, t_tach, revs_per_segment=8, max_order=64
+    )
     assert spec.resolution == pytest.approx(1 / 8)
     k = int(np.argmax(spec.amplitude))
     assert spec.orders[k] == pytest.approx(32.0, abs=1e-9)
@@ -218,8 +224,9 @@ def test_order_tracking_antialias_with_coarse_angular_sampling():
     others = np.abs(spec.orders - 4.0) > 1.0
     assert spec.amplitude[others].max() < 1e-2
     # without the filter the 1500 Hz tone folds into the order axis
-    raw = order_spectrum(x, FS_OT, SPEED_HZ, samples_per_rev=64, revs_per_segment=8,
-                         antialias=False)
+    raw = order_spectrum(
+        x, FS_OT, SPEED_HZ, samples_per_rev=64, revs_per_segment=8, antialias=False
+    )
     assert raw.amplitude[others].max() > 5 * spec.amplitude[others].max()
 
 

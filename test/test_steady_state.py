@@ -1,5 +1,6 @@
 """Steady state: Poincare period classification, contact classes, X_max / X_min, time
 histories, conventions and faults."""
+
 from __future__ import annotations
 
 import math
@@ -7,10 +8,15 @@ import math
 import numpy as np
 import pytest
 
-from planetary_monitor import solvers
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.model import BacklashOscillator, build_model
-from planetary_monitor.steady_state import classify_impact, classify_period, steady_state, steady_states
+from planetary_monitor.gearbox import solvers
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.model import BacklashOscillator, build_model
+from planetary_monitor.gearbox.steady_state import (
+    classify_impact,
+    classify_period,
+    steady_state,
+    steady_states,
+)
 
 TWO_PI = 2.0 * math.pi
 
@@ -29,7 +35,7 @@ def test_classify_period_synthetic():
     assert classify_period(p2, amp) == 2
     p3 = np.c_[np.sin(TWO_PI * n / 3), np.cos(TWO_PI * n / 3)]
     assert classify_period(p3, amp) == 3
-    qp = np.c_[np.sin(TWO_PI * n * (math.sqrt(5) - 1) / 2), np.zeros(60)]      # quasi-periodic
+    qp = np.c_[np.sin(TWO_PI * n * (math.sqrt(5) - 1) / 2), np.zeros(60)]  # quasi-periodic
     assert classify_period(qp, amp) is None
     # tolerance is relative to the amplitude: a 0.1 % wobble is still period 1 ...
     assert classify_period(p1 + 1e-3 * amp * 0.5 * np.sin(n)[:, None], amp) == 1
@@ -40,7 +46,7 @@ def test_classify_period_synthetic():
     assert classify_period(p1, amp, base=18) == 18
     p5 = np.c_[np.sin(TWO_PI * n / 5), np.zeros(60)]
     assert classify_period(p5, amp) == 5
-    assert classify_period(p5, amp, base=18) is None        # 90 cycles would need 180 samples
+    assert classify_period(p5, amp, base=18) is None  # 90 cycles would need 180 samples
 
 
 def test_classify_impact():
@@ -49,7 +55,7 @@ def test_classify_impact():
     assert classify_impact(0.99, b) == 'single_sided'
     assert classify_impact(-0.5, b) == 'single_sided'
     assert classify_impact(-1.01, b) == 'double_sided'
-    assert classify_impact(-5.0, 0.0) == 'none'          # no dead zone: linear mesh
+    assert classify_impact(-5.0, 0.0) == 'none'  # no dead zone: linear mesh
 
 
 @pytest.fixture(scope='module')
@@ -57,8 +63,15 @@ def osc():
     return BacklashOscillator(zeta=0.02, backlash=1.0, mean_force=0.1, alternating_force=0.3)
 
 
-@pytest.mark.parametrize('omega, period, impact', [(1.95, 2, 'single_sided'), (1.6, None, 'single_sided'),
-                                                   (1.0, None, 'double_sided'), (3.0, 1, 'none')])
+@pytest.mark.parametrize(
+    'omega, period, impact',
+    [
+        (1.95, 2, 'single_sided'),
+        (1.6, None, 'single_sided'),
+        (1.0, None, 'double_sided'),
+        (3.0, 1, 'none'),
+    ],
+)
 def test_sdof_periods_confirmed_by_reference(osc, omega, period, impact):
     """Period-2, non-periodic and double-sided responses of the backlash oscillator; the
     adaptive reference started from the same state gives the same classification."""
@@ -66,8 +79,15 @@ def test_sdof_periods_confirmed_by_reference(osc, omega, period, impact):
     assert st.period == period
     assert st.impact['mesh'] == impact
     fs = st.final_state
-    ref = solvers.integrate_reference(osc.system, omega, np.r_[fs.q, fs.v], fs.phase_cycles, 60, rtol=1e-10,
-                                      t_eval=np.arange(61) * TWO_PI / omega)
+    ref = solvers.integrate_reference(
+        osc.system,
+        omega,
+        np.r_[fs.q, fs.v],
+        fs.phase_cycles,
+        60,
+        rtol=1e-10,
+        t_eval=np.arange(61) * TWO_PI / omega,
+    )
     pts = np.c_[ref.y[0], ref.y[1] / omega]
     assert classify_period(pts, st.amplitude) == period
     assert classify_impact(float(ref.y[0].min()), 1.0) == impact or period is None
@@ -90,21 +110,31 @@ def test_gear_steady_state_physical(dong_ss):
     np.testing.assert_allclose(np.diff(st.time_s), 1 / (480.0 * 32))
     # all planets equal (no phasing, no fault), and X brackets the static value
     np.testing.assert_allclose(st.x_max['sun_planet'], st.x_max['sun_planet'][0], rtol=1e-9)
-    x_static = (m.system.G @ m.static_state()[0] - m.system.e0)[m.mesh_groups['sun_planet'][0]] / 1e-5
+    x_static = (m.system.G @ m.static_state()[0] - m.system.e0)[
+        m.mesh_groups['sun_planet'][0]
+    ] / 1e-5
     assert st.x_min['sun_planet'][0] < x_static < st.x_max['sun_planet'][0]
     assert st.x_max['sun_planet'][0] == pytest.approx(2.198, abs=0.01)
     assert st.x_min['sun_planet'][0] == pytest.approx(1.935, abs=0.01)
     # the sampled history agrees with the tracked extremes (sampling error only)
     X = st.mesh_deflection_m['sun_planet'][0] / 1e-5
-    assert X.max() <= st.x_max['sun_planet'][0] + 1e-9 and X.max() > st.x_max['sun_planet'][0] - 0.01
+    assert (
+        X.max() <= st.x_max['sun_planet'][0] + 1e-9 and X.max() > st.x_max['sun_planet'][0] - 0.01
+    )
     # one mesh period of Poincare points per kept period
     assert st.poincare['ring_planet'].shape == (3, 51)
     d = st.to_dict('up')
-    assert d['period'] == 1 and d['direction'] == 'up' and set(d['meshes']) == {'sun_planet', 'ring_planet'}
+    assert (
+        d['period'] == 1
+        and d['direction'] == 'up'
+        and set(d['meshes']) == {'sun_planet', 'ring_planet'}
+    )
     assert set(d['meshes']['sun_planet']) == {'max', 'min', 'impact'}
     assert st.housing_force_n.shape == (2, S)
     assert st.mesh_force_n['sun_planet'].shape == (3, S)
-    np.testing.assert_allclose(st.mesh_force_n['sun_planet'].mean(), 12598, rtol=0.02)   # mean mesh load
+    np.testing.assert_allclose(
+        st.mesh_force_n['sun_planet'].mean(), 12598, rtol=0.02
+    )  # mean mesh load
 
 
 def _peak_hz(x, fs):
@@ -126,7 +156,9 @@ def test_spectrum_and_conventions(dong_ss):
     sp = steady_state(paper, 2500.0, 60, 50, 32)
     assert sp.mesh_hz == pytest.approx(600.0 / TWO_PI)
     fs = 1 / (sp.time_s[1] - sp.time_s[0])
-    assert _peak_hz(sp.mesh_deflection_m['sun_planet'][0], fs) == pytest.approx(600.0 / TWO_PI, rel=0.01)
+    assert _peak_hz(sp.mesh_deflection_m['sun_planet'][0], fs) == pytest.approx(
+        600.0 / TWO_PI, rel=0.01
+    )
     H = st.housing_force_n
     assert np.all(np.isfinite(H))
 
@@ -135,7 +167,9 @@ def test_fault_response_period():
     """A sun-tooth fault: the excitation repeats every Z_s = 18 mesh cycles; the Poincare
     classification (once per mesh period) reports period 18, and the kept window is
     extended to 2 x 18 periods."""
-    gs = load_gearset('dong2021', ['faults=[{member: sun, severity: 0.3, engagement_fraction: 1.0}]'])
+    gs = load_gearset(
+        'dong2021', ['faults=[{member: sun, severity: 0.3, engagement_fraction: 1.0}]']
+    )
     m = build_model(gs)
     assert m.excitation_period_cycles == 18
     st = steady_state(m, 3000.0, 150, 20, 8)
@@ -152,6 +186,10 @@ def test_continuation_and_batch():
     b = steady_state(m, 3000.0, 0, 20, 0, initial_state=a.final_state)
     # continuing from a steady state gives the same steady state immediately
     np.testing.assert_allclose(b.x_max['sun_planet'], a.x_max['sun_planet'], rtol=1e-4)
-    assert b.final_state.time_s == pytest.approx(a.final_state.time_s + 20 * TWO_PI / m.excitation_omega(3000.0))
-    many = steady_states(m, [2000.0, 3000.0], transient_periods=100, kept_periods=20, samples_per_period=0)
+    assert b.final_state.time_s == pytest.approx(
+        a.final_state.time_s + 20 * TWO_PI / m.excitation_omega(3000.0)
+    )
+    many = steady_states(
+        m, [2000.0, 3000.0], transient_periods=100, kept_periods=20, samples_per_period=0
+    )
     np.testing.assert_allclose(many[1].x_max['sun_planet'], a.x_max['sun_planet'], rtol=1e-12)

@@ -1,6 +1,7 @@
 """Speed sweeps: SDOF backlash hysteresis through the same code (checked against the
 adaptive reference), no jumps without backlash, jumps and impact regions with it, the
 JSON form, progress reporting, planet selection and the jump criterion."""
+
 from __future__ import annotations
 
 import math
@@ -8,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from planetary_monitor import solvers
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.model import BacklashOscillator, build_model
-from planetary_monitor.steady_state import IMPACT_KINDS, steady_state
-from planetary_monitor.sweep import SweepPoint, detect_jumps, impact_regions, sweep
+from planetary_monitor.gearbox import solvers
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.model import BacklashOscillator, build_model
+from planetary_monitor.gearbox.steady_state import IMPACT_KINDS, steady_state
+from planetary_monitor.gearbox.sweep import SweepPoint, detect_jumps, impact_regions, sweep
 
 TWO_PI = 2.0 * math.pi
 
@@ -40,7 +41,7 @@ def test_sdof_hysteresis(sdof_sweep):
     s, xu, nu = r.curve('mesh', 'up')
     _, xd, nd = r.curve('mesh', 'down')
     bist = (s > down) & (s < up)
-    assert np.all(xd[bist] - xu[bist] > 0.1)              # the down branch rides the resonant branch
+    assert np.all(xd[bist] - xu[bist] > 0.1)  # the down branch rides the resonant branch
     assert np.all(np.abs(xd[s > up + 0.03] - xu[s > up + 0.03]) < 1e-3)  # unique elsewhere
     regions = {(g.direction, g.impact): (g.start_rpm, g.end_rpm) for g in r.impact_regions}
     assert regions[('up', 'single_sided')][0] == pytest.approx(up, abs=0.05)
@@ -59,13 +60,22 @@ def test_sdof_branches_confirmed_by_reference(sdof_sweep):
         seq = [x for x in seq if x <= W] if direction == 'up' else [x for x in seq[::-1] if x >= W]
         st = None
         for x in seq:
-            st = steady_state(osc, x, 150 if st else 450, 50, 0, initial_state=st.final_state if st else None)
+            st = steady_state(
+                osc, x, 150 if st else 450, 50, 0, initial_state=st.final_state if st else None
+            )
         p = next(p for p in r.points if p.direction == direction and abs(p.speed_rpm - W) < 1e-9)
         assert p.meshes['mesh']['max'] == pytest.approx(st.x_max['mesh'][0], rel=1e-9)
         fs = st.final_state
-        ref = solvers.integrate_reference(osc.system, W, np.r_[fs.q, fs.v], fs.phase_cycles, 50, rtol=1e-10,
-                                          t_eval=np.linspace(0, 50 * TWO_PI / W, 50 * 256 + 1))
-        tail = ref.y[0][-30 * 256:]
+        ref = solvers.integrate_reference(
+            osc.system,
+            W,
+            np.r_[fs.q, fs.v],
+            fs.phase_cycles,
+            50,
+            rtol=1e-10,
+            t_eval=np.linspace(0, 50 * TWO_PI / W, 50 * 256 + 1),
+        )
+        tail = ref.y[0][-30 * 256 :]
         assert tail.max() == pytest.approx(p.meshes['mesh']['max'], rel=5e-3)
         assert tail.min() == pytest.approx(p.meshes['mesh']['min'], rel=5e-3)
 
@@ -74,12 +84,23 @@ def test_sdof_branches_confirmed_by_reference(sdof_sweep):
 # then damped at 1.6 % (3.3 % with the file's soft, damped anchor), and at F_1 = 0.1 the
 # backlash gives a clear softening hysteresis loop there, which these tests of the jump and
 # impact detection need. (With the file's anchor contact is lost only marginally, no jumps.)
-STIFF_ANCHOR = ['supports.carrier.torsional_stiffness_n_per_m=1e8', 'supports.carrier.torsional_damping_n_s_per_m=1e3']
+STIFF_ANCHOR = [
+    'supports.carrier.torsional_stiffness_n_per_m=1e8',
+    'supports.carrier.torsional_damping_n_s_per_m=1e3',
+]
 
 
 def _light(backlash: bool):
-    ov = [] if backlash else ['meshes.sun_planet.backlash_m=0', 'meshes.ring_planet.backlash_m=0',
-                              'supports.sun.clearance_m=0', 'supports.planet.clearance_m=0']
+    ov = (
+        []
+        if backlash
+        else [
+            'meshes.sun_planet.backlash_m=0',
+            'meshes.ring_planet.backlash_m=0',
+            'supports.sun.clearance_m=0',
+            'supports.planet.clearance_m=0',
+        ]
+    )
     return build_model(load_gearset('dong2021', STIFF_ANCHOR + ov + ['excitation.mean_force=0.1']))
 
 
@@ -95,7 +116,7 @@ def test_no_backlash_no_jumps_no_impacts():
         s, xu, nu = r.curve(mesh, 'up')
         _, xd, nd = r.curve(mesh, 'down')
         np.testing.assert_allclose(xu, xd, rtol=2e-3)
-        assert xu.max() - xu.min() > 0.05                       # there is a resonance
+        assert xu.max() - xu.min() > 0.05  # there is a resonance
     assert all(p.period == 1 for p in r.points)
     assert all(p.meshes[m]['impact'] == 'none' for p in r.points for m in p.meshes)
 
@@ -105,10 +126,15 @@ def test_backlash_jumps_and_impact_regions():
     a softening hysteresis loop, jumps on both branches and impact regions."""
     r = sweep(_light(True), SPEEDS, 'both', 150, 30)
     dirs = {(j.direction, j.mesh) for j in r.jumps}
-    assert {('up', 'sun_planet'), ('down', 'sun_planet'), ('up', 'ring_planet'), ('down', 'ring_planet')} <= dirs
+    assert {
+        ('up', 'sun_planet'),
+        ('down', 'sun_planet'),
+        ('up', 'ring_planet'),
+        ('down', 'ring_planet'),
+    } <= dirs
     up = min(j.speed_rpm for j in r.jumps if j.direction == 'up')
     down = max(j.speed_rpm for j in r.jumps if j.direction == 'down')
-    assert down < up                                             # hysteresis
+    assert down < up  # hysteresis
     assert any(g.impact == 'single_sided' for g in r.impact_regions)
     for g in r.impact_regions:
         assert 850 <= g.start_rpm <= g.end_rpm <= 1150
@@ -131,7 +157,14 @@ def test_sweep_json_and_progress():
     assert sum(ticks) == 6 and bar.n == 3
     d = r.to_dict()
     assert set(d) >= {'points', 'jumps'}
-    assert [p['speed_rpm'] for p in d['points']] == [2000.0, 3000.0, 4000.0, 4000.0, 3000.0, 2000.0]
+    assert [p['speed_rpm'] for p in d['points']] == [
+        2000.0,
+        3000.0,
+        4000.0,
+        4000.0,
+        3000.0,
+        2000.0,
+    ]
     for p in d['points']:
         assert set(p) == {'speed_rpm', 'direction', 'period', 'meshes'}
         assert p['direction'] in ('up', 'down')
@@ -142,6 +175,7 @@ def test_sweep_json_and_progress():
             assert isinstance(p['meshes'][mesh]['max'], float)
     assert [p.speed_rpm for p in r2.points] == [2000.0, 3000.0, 4000.0]
     import json
+
     json.dumps(d)
     with pytest.raises(ValueError):
         sweep(m, speeds, 'sideways')
@@ -156,14 +190,18 @@ def test_planet_selection():
     assert st.x_max['sun_planet'][1] > st.x_max['sun_planet'][0] + 0.01
     for planet in (0, 1):
         r = sweep(m, [3000.0], 'up', 60, 54, planet=planet, first_transient_factor=1)
-        assert r.points[0].meshes['sun_planet']['max'] == pytest.approx(st.x_max['sun_planet'][planet], rel=1e-9)
+        assert r.points[0].meshes['sun_planet']['max'] == pytest.approx(
+            st.x_max['sun_planet'][planet], rel=1e-9
+        )
         assert r.points[0].period == 27
 
 
 def _pts(direction, speeds, xmax, xmin, impact=None, period=1):
     impact = impact or ['none'] * len(speeds)
-    return [SweepPoint(float(s), direction, period, {'m': {'max': a, 'min': b, 'impact': c}})
-            for s, a, b, c in zip(speeds, xmax, xmin, impact)]
+    return [
+        SweepPoint(float(s), direction, period, {'m': {'max': a, 'min': b, 'impact': c}})
+        for s, a, b, c in zip(speeds, xmax, xmin, impact)
+    ]
 
 
 def test_jump_criterion_synthetic():
@@ -178,7 +216,12 @@ def test_jump_criterion_synthetic():
     j = detect_jumps(_pts('up', s, xmax, 2 - xmax, imp), ['m'])
     assert [(x.direction, x.speed_rpm) for x in j] == [('up', 4.0)]
     assert impact_regions(_pts('up', s, xmax, 2 - xmax, imp), ['m'])[0].to_dict() == {
-        'mesh': 'm', 'direction': 'up', 'impact': 'single_sided', 'start_rpm': 4.0, 'end_rpm': 9.0}
+        'mesh': 'm',
+        'direction': 'up',
+        'impact': 'single_sided',
+        'start_rpm': 4.0,
+        'end_rpm': 9.0,
+    }
     # a hysteresis loop: the branches differ on 3..5; up leaves it at 6, down at 2
     up = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.5, 1.4, 1.3, 1.2])
     dn = np.array([1.0, 1.0, 1.0, 1.8, 1.7, 1.6, 1.5, 1.4, 1.3, 1.2])

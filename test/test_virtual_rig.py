@@ -1,18 +1,20 @@
 """The virtual rig: the nonlinear model through the housing path, watched by the pipeline.
 Healthy stays OK; each tooth fault drives the sideband check to WARN/ERROR naming the member."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from planetary_monitor.gearset import load_gearset
-from planetary_monitor.kinematics import kinematics
-from planetary_monitor.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.dsp.spectrum import amplitude_spectrum
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
 from planetary_monitor.sources import SourceError
-from planetary_monitor.spectrum import amplitude_spectrum
+from planetary_monitor.sources.virtual_rig import VirtualRig
 from planetary_monitor.status import Level
-from planetary_monitor.virtual_rig import VirtualRig
-from planetary_monitor.wire_format import SampleBlock, rpm_to_rad_s
+from planetary_monitor.units import rpm_to_rad_s
 
 FS = 12800.0
 
@@ -31,18 +33,19 @@ def run(rig, seconds, block_s=0.1):
 
 def test_rig_signal_has_the_mesh_family_and_planet_pass_sidebands():
     rig = VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=3)
-    rig.read(int(FS))                                       # settle
+    rig.read(int(FS))  # settle
     x = rig.read(int(4 * FS)).samples[0]
     spec = amplitude_spectrum(x, FS, nperseg=x.size)
     k = kinematics(load_gearset('dong2021'), 1500)
 
     def amp(f):
         i = np.argmin(np.abs(spec.frequency_hz - f))
-        return spec.amplitude[i - 2:i + 3].max()
+        return spec.amplitude[i - 2 : i + 3].max()
+
     floor = np.median(spec.amplitude)
     assert amp(k.mesh_hz) > 100 * floor
-    assert amp(k.mesh_hz + k.planet_pass_hz) > 10 * floor     # carrier-rotation modulation
-    assert 0.01 < np.std(x) < 100                            # m/s^2, a plausible level
+    assert amp(k.mesh_hz + k.planet_pass_hz) > 10 * floor  # carrier-rotation modulation
+    assert 0.01 < np.std(x) < 100  # m/s^2, a plausible level
 
 
 def test_rig_is_deterministic_and_continuous():
@@ -63,13 +66,21 @@ def test_speed_profile_is_followed():
 def test_healthy_rig_stays_ok():
     res = run(VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=1), 20)
     assert len(res) >= 15
-    for check in ('speed consistency', 'mesh family', 'sideband fault', 'vibration level', 'data quality'):
+    for check in (
+        'speed consistency',
+        'mesh family',
+        'sideband fault',
+        'vibration level',
+        'data quality',
+    ):
         assert {r.level(check) for r in res} == {Level.OK}, check
 
 
 @pytest.mark.parametrize('member', ['sun', 'planet', 'ring'])
 def test_each_tooth_fault_is_flagged_and_named(member):
-    rig = VirtualRig('dong2021', profile='constant:1500', sample_rate_hz=FS, seed=2, fault=f'{member}:0.3@12')
+    rig = VirtualRig(
+        'dong2021', profile='constant:1500', sample_rate_hz=FS, seed=2, fault=f'{member}:0.3@12'
+    )
     res = run(rig, 22)
     before = [r for r in res if r.end_s <= 12.0]
     after = [r for r in res if r.start_s >= 12.5]
@@ -81,13 +92,16 @@ def test_each_tooth_fault_is_flagged_and_named(member):
         assert s.values_dict()['likely_member'] == member, s.message
 
 
-@pytest.mark.parametrize('kwargs, message', [
-    ({'profile': 'warp:9'}, 'unknown profile kind'),
-    ({'fault': 'moon:0.2'}, 'sun, planet or ring'),
-    ({'gearset': 'spectraquest_gfd'}, 'not a planetary stage'),
-    ({'sample_rate_hz': 0.0}, 'sample_rate_hz must be > 0'),
-    ({'noise_m_s2': -1.0}, 'noise_m_s2 must be >= 0'),
-])
+@pytest.mark.parametrize(
+    'kwargs, message',
+    [
+        ({'profile': 'warp:9'}, 'unknown profile kind'),
+        ({'fault': 'moon:0.2'}, 'sun, planet or ring'),
+        ({'gearset': 'spectraquest_gfd'}, 'not a planetary stage'),
+        ({'sample_rate_hz': 0.0}, 'sample_rate_hz must be > 0'),
+        ({'noise_m_s2': -1.0}, 'noise_m_s2 must be >= 0'),
+    ],
+)
 def test_bad_settings(kwargs, message):
     with pytest.raises(SourceError, match=message):
         VirtualRig(**kwargs)

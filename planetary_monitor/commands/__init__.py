@@ -1,5 +1,16 @@
 """Subcommands of ``planetary-monitor``, one module each (``add_parser``, ``run``)."""
 
 #: Module names under planetary_monitor.commands, in help order.
-COMMANDS = ['demo', 'kinematics', 'modes', 'analyze_bag', 'import_recording', 'record', 'replay',
-            'simulate', 'sweep', 'study', 'bifurcation']
+COMMANDS = [
+    'demo',
+    'kinematics',
+    'modes',
+    'analyze_bag',
+    'import_recording',
+    'record',
+    'replay',
+    'simulate',
+    'sweep',
+    'study',
+    'bifurcation',
+]

@@ -1,45 +1,85 @@
 """``planetary-monitor analyze-bag BAG [GEARSET] [--out DIR] [--json]``: offline analysis
 through the pipeline the live comparison node runs."""
+
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import sys
 
-from ..bag_io import BagError
-from ..gearset import GearSetError, load_gearset
-from ..offline import EXIT_CODES, analyze_bag, exit_code_for, write_outputs
-from ..pipeline import Baseline, BaselineError, PipelineConfig
-from .common import UserError, print_json
+from planetary_monitor.commands.common import UserError, print_json
+from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
+from planetary_monitor.io.bag_io import BagError
+from planetary_monitor.monitoring.offline import (
+    EXIT_CODES,
+    analyze_bag,
+    exit_code_for,
+    write_outputs,
+)
+from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, PipelineConfig
 
 
 def _config_override(text: str) -> tuple[str, str]:
     key, sep, value = text.partition('=')
     if not sep or key not in PipelineConfig.field_names():
         raise argparse.ArgumentTypeError(
-            f'expected FIELD=VALUE with FIELD one of {", ".join(PipelineConfig.field_names())}; got {text!r}')
+            f'expected FIELD=VALUE with FIELD one of {", ".join(PipelineConfig.field_names())}; got {text!r}'
+        )
     return key, value
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser('analyze-bag', help='analyse a recorded bag offline',
-                       description='Runs the monitoring pipeline of spectral_comparison_node over a bag and '
-                                   'writes the diagnostics timeline (JSON, CSV), figures and a report. '
-                                   'Exit status by worst level: ' +
-                                   ', '.join(f'{lv.name} {code}' for lv, code in EXIT_CODES.items()) +
-                                   '; 2 for a bad bag or option.')
-    p.add_argument('bag', metavar='BAG', help='rosbag2 directory (mcap or sqlite3) or a single .mcap/.db3')
-    p.add_argument('gearset', nargs='?', default='dong2021', metavar='GEARSET',
-                   help='gear-set file or bundled name (default dong2021)')
-    p.add_argument('--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE',
-                   help='override a gear-set value (repeatable)')
-    p.add_argument('--param', dest='params', action='append', default=[], type=_config_override,
-                   metavar='FIELD=VALUE', help='a pipeline parameter, as the node takes it (repeatable), '
-                                               'e.g. --param window_revs=16')
-    p.add_argument('--out', metavar='DIR', help='write diagnostics.json/.csv, PNG figures and report.md here')
-    p.add_argument('--baseline', metavar='FILE', help='apply a saved healthy baseline instead of learning one')
-    p.add_argument('--save-baseline', metavar='FILE', help='save the baseline learned from this bag')
-    p.add_argument('--joint', default='input_shaft', help='joint name of the input speed (default input_shaft)')
+    p = sub.add_parser(
+        'analyze-bag',
+        help='analyse a recorded bag offline',
+        description='Runs the monitoring pipeline of spectral_comparison_node over a bag and '
+        'writes the diagnostics timeline (JSON, CSV), figures and a report. '
+        'Exit status by worst level: '
+        + ', '.join(f'{lv.name} {code}' for lv, code in EXIT_CODES.items())
+        + '; 2 for a bad bag or option.',
+    )
+    p.add_argument(
+        'bag', metavar='BAG', help='rosbag2 directory (mcap or sqlite3) or a single .mcap/.db3'
+    )
+    p.add_argument(
+        'gearset',
+        nargs='?',
+        default='dong2021',
+        metavar='GEARSET',
+        help='gear-set file or bundled name (default dong2021)',
+    )
+    p.add_argument(
+        '--set',
+        dest='overrides',
+        action='append',
+        default=[],
+        metavar='KEY=VALUE',
+        help='override a gear-set value (repeatable)',
+    )
+    p.add_argument(
+        '--param',
+        dest='params',
+        action='append',
+        default=[],
+        type=_config_override,
+        metavar='FIELD=VALUE',
+        help='a pipeline parameter, as the node takes it (repeatable), '
+        'e.g. --param window_revs=16',
+    )
+    p.add_argument(
+        '--out', metavar='DIR', help='write diagnostics.json/.csv, PNG figures and report.md here'
+    )
+    p.add_argument(
+        '--baseline', metavar='FILE', help='apply a saved healthy baseline instead of learning one'
+    )
+    p.add_argument(
+        '--save-baseline', metavar='FILE', help='save the baseline learned from this bag'
+    )
+    p.add_argument(
+        '--joint',
+        default='input_shaft',
+        help='joint name of the input speed (default input_shaft)',
+    )
     p.add_argument('--json', action='store_true', help='print one JSON document (checks, windows)')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
     p.set_defaults(func=run)
@@ -78,6 +118,7 @@ def run(args) -> int:
 
         def progress(it):
             return tqdm(it, total=len(it), unit='msg', desc='analyze-bag', file=sys.stderr)
+
     try:
         result = analyze_bag(args.bag, gs, config, baseline, joint=args.joint, progress=progress)
     except (BagError, BaselineError) as exc:
@@ -90,13 +131,13 @@ def run(args) -> int:
     if args.out:
         paths = write_outputs(result, args.out)
         if not args.json:
-            print(f"wrote {', '.join(str(p) for p in paths.values())}", file=sys.stderr)
+            print(f'wrote {", ".join(str(p) for p in paths.values())}', file=sys.stderr)
     doc = result.to_json()
     if args.json:
         print_json(doc)
     else:
-        print(f"{doc['bag']}: {doc['windows']} windows, worst level {doc['worst_level']}")
+        print(f'{doc["bag"]}: {doc["windows"]} windows, worst level {doc["worst_level"]}')
         for c in doc['checks']:
             note = '' if c['evaluated'] else '  (input not in the bag)'
-            print(f"  {c['name']:<42s} {c['worst_level']}{note}")
+            print(f'  {c["name"]:<42s} {c["worst_level"]}{note}')
     return exit_code_for(result.worst_level())

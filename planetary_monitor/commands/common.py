@@ -1,4 +1,5 @@
 """Shared pieces of the subcommands: gear-set options, JSON output, user errors."""
+
 from __future__ import annotations
 
 import argparse
@@ -7,10 +8,18 @@ import math
 import sys
 from typing import Any
 
-from ..gearset import GearSet, GearSetError, load_gearset
+from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
 
-__all__ = ['UserError', 'add_gearset_arguments', 'gearset_from_args', 'print_json', 'positive_float',
-           'non_negative_float', 'positive_int', 'non_negative_int']
+__all__ = [
+    'UserError',
+    'add_gearset_arguments',
+    'gearset_from_args',
+    'print_json',
+    'positive_float',
+    'non_negative_float',
+    'positive_int',
+    'non_negative_int',
+]
 
 
 class UserError(Exception):
@@ -20,13 +29,25 @@ class UserError(Exception):
 def add_gearset_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:
     """GEARSET (a path or a bundled name) and the repeatable ``--set dotted.key=value``."""
     if optional:
-        parser.add_argument('gearset', nargs='?', default=None, metavar='GEARSET',
-                            help='gear-set file or bundled name (e.g. dong2021)')
+        parser.add_argument(
+            'gearset',
+            nargs='?',
+            default=None,
+            metavar='GEARSET',
+            help='gear-set file or bundled name (e.g. dong2021)',
+        )
     else:
-        parser.add_argument('gearset', metavar='GEARSET',
-                            help='gear-set file or bundled name (e.g. dong2021)')
-    parser.add_argument('--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE',
-                        help='override a gear-set value, e.g. --set planets.count=4 (repeatable)')
+        parser.add_argument(
+            'gearset', metavar='GEARSET', help='gear-set file or bundled name (e.g. dong2021)'
+        )
+    parser.add_argument(
+        '--set',
+        dest='overrides',
+        action='append',
+        default=[],
+        metavar='KEY=VALUE',
+        help='override a gear-set value, e.g. --set planets.count=4 (repeatable)',
+    )
 
 
 def gearset_from_args(args: argparse.Namespace) -> GearSet:
@@ -39,6 +60,7 @@ def gearset_from_args(args: argparse.Namespace) -> GearSet:
 def _json_default(obj: Any) -> Any:
     try:
         import numpy as np
+
         if isinstance(obj, np.generic):
             return obj.item()
         if isinstance(obj, np.ndarray):
@@ -78,6 +100,7 @@ def _number_parser(kind: type, accept, rule: str):
         if (kind is float and not math.isfinite(v)) or not accept(v):
             raise argparse.ArgumentTypeError(f'must be {rule}, got {text!r}')
         return v
+
     return parse
 
 

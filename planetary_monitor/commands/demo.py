@@ -7,6 +7,7 @@ the diagnostics, stops after ``--duration`` seconds of data, prints a summary an
 the report PNG (measured and predicted spectra with the characteristic frequencies, the
 diagnostic levels over time) next to the bag.
 """
+
 from __future__ import annotations
 
 import os
@@ -18,7 +19,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from .common import UserError, positive_float
+from planetary_monitor.commands.common import UserError, positive_float
 
 #: 1500 -> 2000 -> 2500 rpm, then back to 1500 rpm, where the healthy baseline is known, with a
 #: sun-tooth fault (30 % stiffness loss) switched on at 62 s.
@@ -26,32 +27,55 @@ DEFAULT_PROFILE = 'steps:1500@0,2000@20,2500@40,1500@60'
 DEFAULT_FAULT = 'sun:0.3@62'
 DEFAULT_DURATION_S = 80.0
 STARTUP_TIMEOUT_S = 60.0
-BLOCK_S = 0.1          # sensor_node's default block length (block_rate_hz 10)
+BLOCK_S = 0.1  # sensor_node's default block length (block_rate_hz 10)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser('demo', help='run the monitoring suite on the virtual rig (the main job)',
-                       description='Runs the monitor executable with the virtual rig over a speed profile '
-                                   'with a tooth fault switched on part-way, records all topics to a bag, '
-                                   'shows the diagnostics as they change and writes a PNG report.')
+    p = sub.add_parser(
+        'demo',
+        help='run the monitoring suite on the virtual rig (the main job)',
+        description='Runs the monitor executable with the virtual rig over a speed profile '
+        'with a tooth fault switched on part-way, records all topics to a bag, '
+        'shows the diagnostics as they change and writes a PNG report.',
+    )
     p.add_argument('--out', metavar='DIR', help='output folder (default out/demo-<date-time>)')
-    p.add_argument('--duration', type=positive_float, default=DEFAULT_DURATION_S, metavar='S',
-                   help=f'seconds of rig data to run (default {DEFAULT_DURATION_S:g}; at most 110)')
-    p.add_argument('--profile', default=DEFAULT_PROFILE, help=f'speed profile (default {DEFAULT_PROFILE})')
-    p.add_argument('--fault', default=DEFAULT_FAULT, help=f"fault schedule, '' for none (default {DEFAULT_FAULT})")
+    p.add_argument(
+        '--duration',
+        type=positive_float,
+        default=DEFAULT_DURATION_S,
+        metavar='S',
+        help=f'seconds of rig data to run (default {DEFAULT_DURATION_S:g}; at most 110)',
+    )
+    p.add_argument(
+        '--profile', default=DEFAULT_PROFILE, help=f'speed profile (default {DEFAULT_PROFILE})'
+    )
+    p.add_argument(
+        '--fault',
+        default=DEFAULT_FAULT,
+        help=f"fault schedule, '' for none (default {DEFAULT_FAULT})",
+    )
     p.add_argument('--gearset', default='dong2021', help='gear set (default dong2021)')
     p.add_argument('--seed', type=int, default=0, help='random seed of the rig (default 0)')
-    p.add_argument('--domain-id', type=int, default=None,
-                   help='ROS_DOMAIN_ID for the run (default: the environment\'s, else 0)')
-    p.add_argument('--quiet', action='store_true', help='no progress bar (the summary is still printed)')
+    p.add_argument(
+        '--domain-id',
+        type=int,
+        default=None,
+        help="ROS_DOMAIN_ID for the run (default: the environment's, else 0)",
+    )
+    p.add_argument(
+        '--quiet', action='store_true', help='no progress bar (the summary is still printed)'
+    )
     p.set_defaults(func=run)
 
 
 def _check(args) -> None:
-    from ..gearset import GearSetError, load_gearset
-    from ..rig_parts import ProfileError, SpeedProfile, parse_faults
+    from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
+    from planetary_monitor.sources.rig_parts import ProfileError, SpeedProfile, parse_faults
+
     if args.duration > 110:
-        raise UserError('--duration: the demo is bounded to 110 s of data (use the nodes for longer runs)')
+        raise UserError(
+            '--duration: the demo is bounded to 110 s of data (use the nodes for longer runs)'
+        )
     try:
         SpeedProfile.parse(args.profile)
         parse_faults(args.fault)
@@ -62,7 +86,7 @@ def _check(args) -> None:
 
 def run(args) -> int:
     _check(args)
-    out = Path(args.out or Path('out') / f"demo-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
+    out = Path(args.out or Path('out') / f'demo-{datetime.now().strftime("%Y%m%d-%H%M%S")}')
     bag = out / 'bag'
     if bag.exists():
         raise UserError(f'{bag} exists already: choose another --out')
@@ -70,12 +94,27 @@ def run(args) -> int:
     env = dict(os.environ)
     if args.domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
-    ros = ['--ros-args', '-p', f'gearset:={args.gearset}', '-p', 'source:=virtual_rig',
-           '-p', f'profile:={args.profile}', '-p', f"fault:='{args.fault}'", '-p', f'seed:={args.seed}']
+    ros = [
+        '--ros-args',
+        '-p',
+        f'gearset:={args.gearset}',
+        '-p',
+        'source:=virtual_rig',
+        '-p',
+        f'profile:={args.profile}',
+        '-p',
+        f"fault:='{args.fault}'",
+        '-p',
+        f'seed:={args.seed}',
+    ]
     log_path = out / 'monitor.log'
     with log_path.open('w') as log:
-        monitor = subprocess.Popen([sys.executable, '-m', 'planetary_monitor.nodes.monitor', *ros],
-                                   stdout=log, stderr=subprocess.STDOUT, env=env)
+        monitor = subprocess.Popen(
+            [sys.executable, '-m', 'planetary_monitor.nodes.monitor', *ros],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            env=env,
+        )
         try:
             recorded = _watch(args, bag, env, monitor, log_path)
         finally:
@@ -97,21 +136,23 @@ def _watch(args, bag: Path, env: dict, monitor: subprocess.Popen, log_path: Path
     """Record and display until ``duration`` seconds of vibration data have arrived."""
     if args.domain_id is not None:
         os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor
     from tqdm import tqdm
 
-    from diagnostic_msgs.msg import DiagnosticArray
-    from ..nodes.bag_recorder import BagRecorder
-    from ..nodes.qos import DIAGNOSTICS_QOS
-    from ..wire_format import from_diagnostic_array
-    from .record import StopSignals, ros_context
+    from planetary_monitor.commands.record import StopSignals, ros_context
+    from planetary_monitor.io.wire_format import from_diagnostic_array
+    from planetary_monitor.nodes.bag_recorder import BagRecorder
+    from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS
 
     changes: list[str] = []
     state: dict[str, str] = {}
     first_data = {}
     with ros_context(None) as context, StopSignals() as stop:
         recorder = BagRecorder(bag, context=context, node_name='demo_recorder')
-        listener = recorder.create_subscription(DiagnosticArray, '/diagnostics', lambda m: _on_diag(m), DIAGNOSTICS_QOS)
+        listener = recorder.create_subscription(
+            DiagnosticArray, '/diagnostics', lambda m: _on_diag(m), DIAGNOSTICS_QOS
+        )
 
         def _on_diag(msg):
             stamp, statuses = from_diagnostic_array(msg)
@@ -120,8 +161,10 @@ def _watch(args, bag: Path, env: dict, monitor: subprocess.Popen, log_path: Path
                 level = s.level.name
                 if state.get(s.name) != level:
                     if s.name in state or level != 'OK':
-                        changes.append(f'{t:6.1f} s  {s.name[19:]:<18s} {state.get(s.name, "-"):>5s} -> {level:<5s} '
-                                       f'{s.message}')
+                        changes.append(
+                            f'{t:6.1f} s  {s.name[19:]:<18s} {state.get(s.name, "-"):>5s} -> {level:<5s} '
+                            f'{s.message}'
+                        )
                     state[s.name] = level
 
         executor = SingleThreadedExecutor(context=context)
@@ -134,20 +177,34 @@ def _watch(args, bag: Path, env: dict, monitor: subprocess.Popen, log_path: Path
         try:
             while not stop.event.is_set():
                 if monitor.poll() is not None:
-                    raise UserError(f'the monitor exited with status {monitor.returncode}; see {log_path}')
+                    raise UserError(
+                        f'the monitor exited with status {monitor.returncode}; see {log_path}'
+                    )
                 counts = recorder.counts()
                 if 't' not in first_data:
                     if any(counts.get(t, 0) for t in counts if t.endswith('gearbox/vibration')):
                         first_data['t'] = time.monotonic()
-                        bar = None if args.quiet else tqdm(total=args.duration, unit='s', desc='demo',
-                                                           bar_format='{l_bar}{bar}| {n:.0f}/{total:.0f} s {postfix}')
+                        bar = (
+                            None
+                            if args.quiet
+                            else tqdm(
+                                total=args.duration,
+                                unit='s',
+                                desc='demo',
+                                bar_format='{l_bar}{bar}| {n:.0f}/{total:.0f} s {postfix}',
+                            )
+                        )
                     elif time.monotonic() - started > STARTUP_TIMEOUT_S:
-                        raise UserError(f'no vibration data after {STARTUP_TIMEOUT_S:.0f} s; see {log_path}')
+                        raise UserError(
+                            f'no vibration data after {STARTUP_TIMEOUT_S:.0f} s; see {log_path}'
+                        )
                     time.sleep(0.2)
                     continue
                 # progress in seconds of rig data recorded (the sensor publishes 0.1 s blocks)
-                elapsed = sum(n for t, n in recorder.counts().items()
-                              if t.endswith('gearbox/vibration')) * BLOCK_S
+                elapsed = (
+                    sum(n for t, n in recorder.counts().items() if t.endswith('gearbox/vibration'))
+                    * BLOCK_S
+                )
                 while shown < len(changes):
                     (bar.write if bar else print)(changes[shown])
                     shown += 1
@@ -178,23 +235,32 @@ def _worst(state: dict[str, str]) -> str:
 
 
 def _finish(args, out: Path, bag: Path, counts: dict, monitor_status) -> int:
-    from ..demo_report import load_run, run_report, summarise_diagnostics
-    from ..gearset import load_gearset
+    from planetary_monitor.gearbox.gearset import load_gearset
+    from planetary_monitor.monitoring.report import load_run, run_report, summarise_diagnostics
+
     data = load_run(bag)
     png = run_report(bag, load_gearset(args.gearset), out / 'report.png', data=data)
     summary = summarise_diagnostics(data.diagnostics)
     print()
-    print(f'demo: {args.duration:g} s on the virtual rig, profile {args.profile}, fault {args.fault or "none"}')
-    print(f'  recorded {sum(counts.values())} messages: ' +
-          ', '.join(f'{t} {n}' for t, n in sorted(counts.items())))
-    print(f"  {'check':<44s} {'worst':<6s} {'OK':>4s} {'WARN':>5s} {'ERROR':>6s} {'STALE':>6s}  first problem")
+    print(
+        f'demo: {args.duration:g} s on the virtual rig, profile {args.profile}, fault {args.fault or "none"}'
+    )
+    print(
+        f'  recorded {sum(counts.values())} messages: '
+        + ', '.join(f'{t} {n}' for t, n in sorted(counts.items()))
+    )
+    print(
+        f'  {"check":<44s} {"worst":<6s} {"OK":>4s} {"WARN":>5s} {"ERROR":>6s} {"STALE":>6s}  first problem'
+    )
     for name, e in sorted(summary.items()):
         c = e['counts']
-        first = f"{e['first_problem_s']:.0f} s" if e['first_problem_s'] is not None else '-'
-        print(f"  {name:<44s} {e['worst'].name:<6s} {c['OK']:>4d} {c['WARN']:>5d} {c['ERROR']:>6d} {c['STALE']:>6d}  {first}")
+        first = f'{e["first_problem_s"]:.0f} s' if e['first_problem_s'] is not None else '-'
+        print(
+            f'  {name:<44s} {e["worst"].name:<6s} {c["OK"]:>4d} {c["WARN"]:>5d} {c["ERROR"]:>6d} {c["STALE"]:>6d}  {first}'
+        )
     side = summary.get('planetary_monitor: sideband fault')
     if side:
-        print(f"  last sideband-fault message: {side['last_message']}")
+        print(f'  last sideband-fault message: {side["last_message"]}')
     print(f'  bag:    {bag}')
     print(f'  report: {png}')
     return 0

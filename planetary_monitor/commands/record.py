@@ -5,6 +5,7 @@ parses the options, spins the node until Ctrl-C (SIGINT), SIGTERM or ``--duratio
 always finalises the bag. rclpy is imported only when the command runs. See
 ``docs/record_replay.md``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,7 +18,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from .common import UserError, positive_float
+from planetary_monitor.commands.common import UserError, positive_float
 
 __all__ = ['add_parser', 'run', 'StopSignals', 'ros_context', 'add_ros_args']
 
@@ -101,32 +102,63 @@ def ros_context(ros_args: list[str] | None) -> Iterator[Any]:
 
 
 def add_ros_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument('--ros-args', dest='ros_args', nargs=argparse.REMAINDER, default=None,
-                        metavar='ARG',
-                        help='ROS arguments for the node, to the end of the line '
-                             '(e.g. --ros-args -r __ns:=/rig1 -p use_sim_time:=true)')
+    parser.add_argument(
+        '--ros-args',
+        dest='ros_args',
+        nargs=argparse.REMAINDER,
+        default=None,
+        metavar='ARG',
+        help='ROS arguments for the node, to the end of the line '
+        '(e.g. --ros-args -r __ns:=/rig1 -p use_sim_time:=true)',
+    )
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        'record', help='record live topics to a rosbag2 bag',
-        description='Record the node suite\'s topics (default: gearbox/vibration, '
-                    'gearbox/predicted_mesh, gearbox/input_speed, /diagnostics) to a rosbag2 '
-                    'bag, as raw CDR with the receive time as bag time (like ros2 bag record). '
-                    'Stops on Ctrl-C, SIGTERM or after --duration; the bag is always '
-                    'finalised.')
-    p.add_argument('--out', '-o', required=True, metavar='DIR',
-                   help='bag directory to create (must not exist)')
-    p.add_argument('--storage', '-s', choices=('mcap', 'sqlite3'), default='mcap',
-                   help='storage format (default mcap, as Jazzy)')
-    p.add_argument('--duration', '-d', type=positive_float, default=None, metavar='S',
-                   help='stop after S seconds (default: until Ctrl-C or SIGTERM)')
-    p.add_argument('--topics', nargs='+', default=None, metavar='TOPIC',
-                   help='topics to record instead of the default: a suite topic name, or '
-                        'NAME:TYPE[:QOS] for others (e.g. /chatter:std_msgs/msg/String, '
-                        '/scan:sensor_msgs/msg/LaserScan:best_effort)')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace an existing bag at DIR (only if it holds nothing but bag files)')
+        'record',
+        help='record live topics to a rosbag2 bag',
+        description="Record the node suite's topics (default: gearbox/vibration, "
+        'gearbox/predicted_mesh, gearbox/input_speed, /diagnostics) to a rosbag2 '
+        'bag, as raw CDR with the receive time as bag time (like ros2 bag record). '
+        'Stops on Ctrl-C, SIGTERM or after --duration; the bag is always '
+        'finalised.',
+    )
+    p.add_argument(
+        '--out',
+        '-o',
+        required=True,
+        metavar='DIR',
+        help='bag directory to create (must not exist)',
+    )
+    p.add_argument(
+        '--storage',
+        '-s',
+        choices=('mcap', 'sqlite3'),
+        default='mcap',
+        help='storage format (default mcap, as Jazzy)',
+    )
+    p.add_argument(
+        '--duration',
+        '-d',
+        type=positive_float,
+        default=None,
+        metavar='S',
+        help='stop after S seconds (default: until Ctrl-C or SIGTERM)',
+    )
+    p.add_argument(
+        '--topics',
+        nargs='+',
+        default=None,
+        metavar='TOPIC',
+        help='topics to record instead of the default: a suite topic name, or '
+        'NAME:TYPE[:QOS] for others (e.g. /chatter:std_msgs/msg/String, '
+        '/scan:sensor_msgs/msg/LaserScan:best_effort)',
+    )
+    p.add_argument(
+        '--overwrite',
+        action='store_true',
+        help='replace an existing bag at DIR (only if it holds nothing but bag files)',
+    )
     p.add_argument('--node-name', default='bag_recorder', help='node name (default bag_recorder)')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress or summary on stderr')
     add_ros_args(p)
@@ -140,11 +172,13 @@ def _fmt_counts(counts: dict[str, int]) -> str:
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if (out.exists() or out.is_symlink()) and not args.overwrite:
-        raise UserError(f'{out}: output path exists already; choose another path or pass '
-                        f'--overwrite')
-    from ..bag_io import BagError
-    from ..nodes.bag_recorder import import_message_type, parse_topic_spec
-    try:   # topics and types are checked before ROS starts
+        raise UserError(
+            f'{out}: output path exists already; choose another path or pass --overwrite'
+        )
+    from planetary_monitor.io.bag_io import BagError
+    from planetary_monitor.nodes.bag_recorder import import_message_type, parse_topic_spec
+
+    try:  # topics and types are checked before ROS starts
         specs = None if args.topics is None else [parse_topic_spec(t) for t in args.topics]
         for spec in specs or ():
             import_message_type(spec.msgtype)
@@ -159,11 +193,17 @@ def run(args: argparse.Namespace) -> int:
     with StopSignals() as stop, ros_context(args.ros_args) as context:
         from rclpy.executors import SingleThreadedExecutor
 
-        from ..nodes.bag_recorder import BagRecorder
+        from planetary_monitor.nodes.bag_recorder import BagRecorder
+
         try:
-            recorder = BagRecorder(out, topics=specs, storage=args.storage,
-                                   overwrite=args.overwrite, node_name=args.node_name,
-                                   context=context)
+            recorder = BagRecorder(
+                out,
+                topics=specs,
+                storage=args.storage,
+                overwrite=args.overwrite,
+                node_name=args.node_name,
+                context=context,
+            )
         except (BagError, ValueError) as exc:
             raise UserError(str(exc)) from None
         executor = SingleThreadedExecutor(context=context)
@@ -171,16 +211,21 @@ def run(args: argparse.Namespace) -> int:
         counts: dict[str, int] = {}
         start = time.monotonic()
         try:
-            say(f'recording {", ".join(recorder.topics)} to {recorder.path} ({recorder.storage})'
-                + (f' for {args.duration:g} s' if args.duration else '') + '; Ctrl-C to stop')
+            say(
+                f'recording {", ".join(recorder.topics)} to {recorder.path} ({recorder.storage})'
+                + (f' for {args.duration:g} s' if args.duration else '')
+                + '; Ctrl-C to stop'
+            )
             next_status = start + (STATUS_INTERVAL_TTY_S if tty else STATUS_INTERVAL_S)
             while not stop.event.is_set():
                 now = time.monotonic()
                 if args.duration is not None and now - start >= args.duration:
                     break
                 if now >= next_status:
-                    line = (f'{now - start:7.1f} s  {recorder.message_count} msgs  '
-                            f'({_fmt_counts(recorder.counts())})')
+                    line = (
+                        f'{now - start:7.1f} s  {recorder.message_count} msgs  '
+                        f'({_fmt_counts(recorder.counts())})'
+                    )
                     say('\r' + line if tty else line, end='' if tty else '\n')
                     next_status = now + (STATUS_INTERVAL_TTY_S if tty else STATUS_INTERVAL_S)
                 timeout = 0.1
@@ -200,10 +245,14 @@ def run(args: argparse.Namespace) -> int:
                     executor.shutdown(timeout_sec=1.0)
                     recorder.destroy_node()
         why = f' (stopped by {stop.received})' if stop.received else ''
-        say(f'{recorder.path}: {sum(counts.values())} messages in {elapsed:.1f} s{why}: '
-            f'{_fmt_counts(counts)}')
+        say(
+            f'{recorder.path}: {sum(counts.values())} messages in {elapsed:.1f} s{why}: '
+            f'{_fmt_counts(counts)}'
+        )
         silent = [name for name, n in counts.items() if n == 0]
         if silent:
-            say(f'warning: no messages on {", ".join(silent)} (no publisher, or a QoS '
-                f'mismatch such as a best-effort publisher)')
+            say(
+                f'warning: no messages on {", ".join(silent)} (no publisher, or a QoS '
+                f'mismatch such as a best-effort publisher)'
+            )
     return 0

@@ -8,34 +8,66 @@ number of values), e.g. three stiffness harmonics at once. Values are YAML; comm
 brackets do not split (``meshes.*.stiffness_harmonics=[],[{amplitude: 0.1}]``).
 ``--out DIR`` writes ``study.csv``, ``study.json`` and ``study.png``.
 """
+
 from __future__ import annotations
 
 import time
 
-from .common import UserError
-from .sweep import (add_model_arguments, add_speed_arguments, finish, out_dir, planetary_gearset, progress_bar,
-                    speeds_from_args)
+from planetary_monitor.commands.common import UserError
+from planetary_monitor.commands.sweep import (
+    add_model_arguments,
+    add_speed_arguments,
+    finish,
+    out_dir,
+    planetary_gearset,
+    progress_bar,
+    speeds_from_args,
+)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser('study', help='overlaid sweeps for several values of a gear-set parameter (Figs. 6-9)',
-                       description='Runs the speed sweep for each value of one gear-set parameter and overlays '
-                                   'the X_max / X_min curves. KEY: any dotted gear-set key; "*" expands over a '
-                                   "section's keys (meshes.*.backlash_m); repeated --vary options change in "
-                                   'lockstep. --out writes study.csv, study.json and study.png.')
+    p = sub.add_parser(
+        'study',
+        help='overlaid sweeps for several values of a gear-set parameter (Figs. 6-9)',
+        description='Runs the speed sweep for each value of one gear-set parameter and overlays '
+        'the X_max / X_min curves. KEY: any dotted gear-set key; "*" expands over a '
+        "section's keys (meshes.*.backlash_m); repeated --vary options change in "
+        'lockstep. --out writes study.csv, study.json and study.png.',
+    )
     add_model_arguments(p)
     add_speed_arguments(p)
-    p.add_argument('--vary', action='append', default=[], metavar='KEY=V1,V2,...', required=True,
-                   help='parameter and its values (repeatable: lockstep)')
-    p.add_argument('--label', dest='labels', action='append', default=None, metavar='TEXT',
-                   help='legend label of a value, repeated once per value in order (default "KEY = value")')
+    p.add_argument(
+        '--vary',
+        action='append',
+        default=[],
+        metavar='KEY=V1,V2,...',
+        required=True,
+        help='parameter and its values (repeatable: lockstep)',
+    )
+    p.add_argument(
+        '--label',
+        dest='labels',
+        action='append',
+        default=None,
+        metavar='TEXT',
+        help='legend label of a value, repeated once per value in order (default "KEY = value")',
+    )
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..analyses import STUDY_HEADER, AnalysisError, parse_vary, plot_study, run_study, study_cases, write_csv
-    from ..figures import save_figure
-    from ..gearset import GearSetError
+    from planetary_monitor.gearbox.analyses import (
+        STUDY_HEADER,
+        AnalysisError,
+        parse_vary,
+        plot_study,
+        run_study,
+        study_cases,
+        write_csv,
+    )
+    from planetary_monitor.gearbox.gearset import GearSetError
+    from planetary_monitor.plotting import save_figure
+
     gs = planetary_gearset(args)
     speeds = speeds_from_args(args)
     try:
@@ -46,13 +78,25 @@ def run(args) -> int:
         raise UserError(str(exc)) from None
     for c in cases:
         if not 1 <= args.planet <= c.gearset.n_planets:
-            raise UserError(f'--planet {args.planet}: case {c.label!r} has planets 1..{c.gearset.n_planets}')
+            raise UserError(
+                f'--planet {args.planet}: case {c.label!r} has planets 1..{c.gearset.n_planets}'
+            )
     out = out_dir(args)
     n = len(cases) * len(speeds) * (2 if args.direction == 'both' else 1)
     t0 = time.perf_counter()
     with progress_bar(args, n, 'study') as bar:
-        study = run_study(gs, cases, variations, speeds, args.direction, args.transient_periods, args.kept_periods,
-                          args.planet - 1, args.convention, progress=bar.update)
+        study = run_study(
+            gs,
+            cases,
+            variations,
+            speeds,
+            args.direction,
+            args.transient_periods,
+            args.kept_periods,
+            args.planet - 1,
+            args.convention,
+            progress=bar.update,
+        )
     doc = study.to_dict()
     doc['elapsed_s'] = time.perf_counter() - t0
     files = {}
@@ -62,12 +106,17 @@ def run(args) -> int:
         files['json'] = out / 'study.json'
 
     def text():
-        yield (f"{doc['gearset']} ({doc['convention']} convention): {len(cases)} cases x {len(speeds)} speeds "
-               f"{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, {doc['elapsed_s']:.1f} s")
+        yield (
+            f'{doc["gearset"]} ({doc["convention"]} convention): {len(cases)} cases x {len(speeds)} speeds '
+            f'{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, {doc["elapsed_s"]:.1f} s'
+        )
         for c in doc['cases']:
-            yield f"  {c['label']}"
+            yield f'  {c["label"]}'
             for m, x in c['metrics'].items():
-                yield (f"    {m:<12s} jumps {x['n_jumps']} {x['jump_speeds_rpm']}, impact "
-                       f"{'/'.join(x['impact_kinds'])}, max X_max-X_min {x['max_peak_to_peak']:.4f} at "
-                       f"{x['max_peak_to_peak_at_rpm']:g} rpm, mean X {x['mean_level']:.4f}")
+                yield (
+                    f'    {m:<12s} jumps {x["n_jumps"]} {x["jump_speeds_rpm"]}, impact '
+                    f'{"/".join(x["impact_kinds"])}, max X_max-X_min {x["max_peak_to_peak"]:.4f} at '
+                    f'{x["max_peak_to_peak_at_rpm"]:g} rpm, mean X {x["mean_level"]:.4f}'
+                )
+
     return finish(args, doc, files, text)

@@ -8,6 +8,7 @@ the model identity); ``--out DIR`` writes ``sweep.csv``, ``sweep.json`` and ``sw
 This module also holds the options and helpers the other analysis subcommands
 (``simulate``, ``study``, ``bifurcation``) share.
 """
+
 from __future__ import annotations
 
 import json
@@ -15,8 +16,15 @@ import sys
 import time
 from pathlib import Path
 
-from .common import (UserError, add_gearset_arguments, gearset_from_args, non_negative_int, positive_float,
-                     positive_int, print_json)
+from planetary_monitor.commands.common import (
+    UserError,
+    add_gearset_arguments,
+    gearset_from_args,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    print_json,
+)
 
 DEFAULT_FROM, DEFAULT_TO, DEFAULT_STEP = 500.0, 12000.0, 100.0
 
@@ -26,34 +34,81 @@ def add_model_arguments(p, transient: int = 150, kept: int = 50) -> None:
     """GEARSET, --set, --convention, --planet, --transient-periods, --kept-periods, --json,
     --out, --progress."""
     add_gearset_arguments(p)
-    p.add_argument('--convention', choices=('physical', 'paper'), default=None,
-                   help="mesh-frequency convention: 'physical' w_m = 2 pi f_m, 'paper' w_m = f_m "
-                        "(default: the gear set's excitation.convention)")
-    p.add_argument('--planet', type=positive_int, default=1, metavar='I',
-                   help='planet whose meshes are reported, 1..N (default 1)')
-    p.add_argument('--transient-periods', type=non_negative_int, default=transient, metavar='P',
-                   help=f'excitation periods discarded before the steady state (default {transient})')
-    p.add_argument('--kept-periods', type=positive_int, default=kept, metavar='P',
-                   help=f'excitation periods analysed in the steady state (default {kept})')
+    p.add_argument(
+        '--convention',
+        choices=('physical', 'paper'),
+        default=None,
+        help="mesh-frequency convention: 'physical' w_m = 2 pi f_m, 'paper' w_m = f_m "
+        "(default: the gear set's excitation.convention)",
+    )
+    p.add_argument(
+        '--planet',
+        type=positive_int,
+        default=1,
+        metavar='I',
+        help='planet whose meshes are reported, 1..N (default 1)',
+    )
+    p.add_argument(
+        '--transient-periods',
+        type=non_negative_int,
+        default=transient,
+        metavar='P',
+        help=f'excitation periods discarded before the steady state (default {transient})',
+    )
+    p.add_argument(
+        '--kept-periods',
+        type=positive_int,
+        default=kept,
+        metavar='P',
+        help=f'excitation periods analysed in the steady state (default {kept})',
+    )
     p.add_argument('--json', action='store_true', help='print one JSON document on stdout')
     p.add_argument('--out', metavar='DIR', help='write CSV, JSON and PNG files to DIR')
-    p.add_argument('--progress', action='store_true',
-                   help='show a progress bar on stderr even when it is not a terminal')
+    p.add_argument(
+        '--progress',
+        action='store_true',
+        help='show a progress bar on stderr even when it is not a terminal',
+    )
 
 
-def add_speed_arguments(p, start=DEFAULT_FROM, stop=DEFAULT_TO, step=DEFAULT_STEP, direction='both') -> None:
-    p.add_argument('--from', dest='speed_from', type=positive_float, default=start, metavar='RPM',
-                   help=f'first speed (default {start:g} rpm)')
-    p.add_argument('--to', dest='speed_to', type=positive_float, default=stop, metavar='RPM',
-                   help=f'last speed, included (default {stop:g} rpm)')
-    p.add_argument('--step', dest='speed_step', type=positive_float, default=step, metavar='RPM',
-                   help=f'speed step (default {step:g} rpm)')
-    p.add_argument('--direction', choices=('up', 'down', 'both'), default=direction,
-                   help=f'continuation direction (default {direction})')
+def add_speed_arguments(
+    p, start=DEFAULT_FROM, stop=DEFAULT_TO, step=DEFAULT_STEP, direction='both'
+) -> None:
+    p.add_argument(
+        '--from',
+        dest='speed_from',
+        type=positive_float,
+        default=start,
+        metavar='RPM',
+        help=f'first speed (default {start:g} rpm)',
+    )
+    p.add_argument(
+        '--to',
+        dest='speed_to',
+        type=positive_float,
+        default=stop,
+        metavar='RPM',
+        help=f'last speed, included (default {stop:g} rpm)',
+    )
+    p.add_argument(
+        '--step',
+        dest='speed_step',
+        type=positive_float,
+        default=step,
+        metavar='RPM',
+        help=f'speed step (default {step:g} rpm)',
+    )
+    p.add_argument(
+        '--direction',
+        choices=('up', 'down', 'both'),
+        default=direction,
+        help=f'continuation direction (default {direction})',
+    )
 
 
 def speeds_from_args(args):
-    from ..analyses import AnalysisError, speed_grid
+    from planetary_monitor.gearbox.analyses import AnalysisError, speed_grid
+
     try:
         return speed_grid(args.speed_from, args.speed_to, args.speed_step)
     except AnalysisError as exc:
@@ -63,14 +118,17 @@ def speeds_from_args(args):
 def planetary_gearset(args):
     gs = gearset_from_args(args)
     if not gs.is_planetary:
-        raise UserError(f'{gs.name} is a {gs.kind} stage: the dynamic model needs a planetary gear set')
+        raise UserError(
+            f'{gs.name} is a {gs.kind} stage: the dynamic model needs a planetary gear set'
+        )
     if not 1 <= args.planet <= gs.n_planets:
         raise UserError(f'--planet {args.planet}: the gear set has planets 1..{gs.n_planets}')
     return gs
 
 
 def model_from_args(args, gs=None):
-    from ..model import build_model
+    from planetary_monitor.gearbox.model import build_model
+
     gs = gs if gs is not None else planetary_gearset(args)
     return build_model(gs, convention=args.convention)
 
@@ -78,9 +136,17 @@ def model_from_args(args, gs=None):
 def progress_bar(args, total: int, desc: str):
     """tqdm on stderr: shown when stderr is a terminal or with --progress."""
     from tqdm import tqdm
+
     enabled = bool(getattr(args, 'progress', False)) or sys.stderr.isatty()
-    return tqdm(total=total, desc=desc, unit='pt', file=sys.stderr, disable=not enabled, dynamic_ncols=True,
-                leave=False)
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit='pt',
+        file=sys.stderr,
+        disable=not enabled,
+        dynamic_ncols=True,
+        leave=False,
+    )
 
 
 def out_dir(args) -> Path | None:
@@ -95,8 +161,11 @@ def out_dir(args) -> Path | None:
 
 
 def write_json(path: Path, doc) -> Path:
-    from .common import _finite, _json_default
-    path.write_text(json.dumps(_finite(doc), indent=2, default=_json_default, allow_nan=False) + '\n')
+    from planetary_monitor.commands.common import _finite, _json_default
+
+    path.write_text(
+        json.dumps(_finite(doc), indent=2, default=_json_default, allow_nan=False) + '\n'
+    )
     return path
 
 
@@ -118,12 +187,15 @@ def finish(args, doc: dict, files: dict, text_lines) -> int:
 
 # --------------------------------------------------------------------------- sweep
 def add_parser(sub) -> None:
-    p = sub.add_parser('sweep', help='X_max / X_min vs speed with jumps and impact regions (Fig. 5)',
-                       description='Continuation speed sweep of the nonlinear model: the maximum and minimum '
-                                   'relative mesh deflection X = (delta - e)/b_c of the sun-planet and ring-planet '
-                                   'meshes vs input speed, up and/or down, with jumps and impact regions '
-                                   '(none / single_sided / double_sided). --out writes sweep.csv, sweep.json '
-                                   'and sweep.png.')
+    p = sub.add_parser(
+        'sweep',
+        help='X_max / X_min vs speed with jumps and impact regions (Fig. 5)',
+        description='Continuation speed sweep of the nonlinear model: the maximum and minimum '
+        'relative mesh deflection X = (delta - e)/b_c of the sun-planet and ring-planet '
+        'meshes vs input speed, up and/or down, with jumps and impact regions '
+        '(none / single_sided / double_sided). --out writes sweep.csv, sweep.json '
+        'and sweep.png.',
+    )
     add_model_arguments(p)
     add_speed_arguments(p)
     p.set_defaults(func=run)
@@ -139,14 +211,29 @@ def run_over_speeds(args, label: str, compute):
     n = len(speeds) * (2 if args.direction == 'both' else 1)
     t0 = time.perf_counter()
     with progress_bar(args, n, label) as bar:
-        result = compute(model, speeds, args.direction, args.transient_periods, args.kept_periods,
-                         args.planet - 1, progress=bar.update)
+        result = compute(
+            model,
+            speeds,
+            args.direction,
+            args.transient_periods,
+            args.kept_periods,
+            args.planet - 1,
+            progress=bar.update,
+        )
     return speeds, model, out, result, time.perf_counter() - t0
 
 
 def run(args) -> int:
-    from ..analyses import SWEEP_HEADER, plot_sweep, run_sweep, sweep_document, sweep_rows, write_csv
-    from ..figures import save_figure
+    from planetary_monitor.gearbox.analyses import (
+        SWEEP_HEADER,
+        plot_sweep,
+        run_sweep,
+        sweep_document,
+        sweep_rows,
+        write_csv,
+    )
+    from planetary_monitor.plotting import save_figure
+
     speeds, model, out, result, elapsed = run_over_speeds(args, 'sweep', run_sweep)
     doc = sweep_document(result, model, speeds)
     doc['elapsed_s'] = elapsed
@@ -157,18 +244,33 @@ def run(args) -> int:
         files['json'] = out / 'sweep.json'
 
     def text():
-        yield (f"{doc['gearset']} ({doc['convention']} convention): {len(speeds)} speeds "
-               f"{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, planet {args.planet}, "
-               f"{doc['elapsed_s']:.1f} s")
-        yield f"  {'rpm':>8s} {'dir':<4s} {'period':>6s}  " + '  '.join(
-            f"{m + ' max':>15s} {'min':>7s} {'impact':<12s}" for m in ('sun_planet', 'ring_planet'))
+        yield (
+            f'{doc["gearset"]} ({doc["convention"]} convention): {len(speeds)} speeds '
+            f'{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, planet {args.planet}, '
+            f'{doc["elapsed_s"]:.1f} s'
+        )
+        yield f'  {"rpm":>8s} {"dir":<4s} {"period":>6s}  ' + '  '.join(
+            f'{m + " max":>15s} {"min":>7s} {"impact":<12s}' for m in ('sun_planet', 'ring_planet')
+        )
         for p in doc['points']:
             per = '-' if p['period'] is None else str(p['period'])
-            yield f"  {p['speed_rpm']:8.1f} {p['direction']:<4s} {per:>6s}  " + '  '.join(
-                f"{p['meshes'][m]['max']:15.4f} {p['meshes'][m]['min']:7.4f} {p['meshes'][m]['impact']:<12s}"
-                for m in ('sun_planet', 'ring_planet'))
-        yield 'jumps: ' + (', '.join(f"{j['mesh']} {j['direction']} at {j['speed_rpm']:g} rpm" for j in doc['jumps'])
-                           or 'none')
-        yield 'impact regions: ' + (', '.join(f"{r['mesh']} {r['direction']} {r['impact']} {r['start_rpm']:g}-"
-                                              f"{r['end_rpm']:g} rpm" for r in doc['impact_regions']) or 'none')
+            yield f'  {p["speed_rpm"]:8.1f} {p["direction"]:<4s} {per:>6s}  ' + '  '.join(
+                f'{p["meshes"][m]["max"]:15.4f} {p["meshes"][m]["min"]:7.4f} {p["meshes"][m]["impact"]:<12s}'
+                for m in ('sun_planet', 'ring_planet')
+            )
+        yield 'jumps: ' + (
+            ', '.join(
+                f'{j["mesh"]} {j["direction"]} at {j["speed_rpm"]:g} rpm' for j in doc['jumps']
+            )
+            or 'none'
+        )
+        yield 'impact regions: ' + (
+            ', '.join(
+                f'{r["mesh"]} {r["direction"]} {r["impact"]} {r["start_rpm"]:g}-'
+                f'{r["end_rpm"]:g} rpm'
+                for r in doc['impact_regions']
+            )
+            or 'none'
+        )
+
     return finish(args, doc, files, text)

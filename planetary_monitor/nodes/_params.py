@@ -19,18 +19,30 @@ The ``main`` helper :func:`run_nodes` follows ros2/demos ``demo_nodes_py``: ``rc
 spin, ``KeyboardInterrupt`` / ``ExternalShutdownException`` end the spin quietly, nodes are
 destroyed and ``rclpy.try_shutdown()`` is called.
 """
+
 from __future__ import annotations
 
 import math
 import re
 import sys
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any
 
-__all__ = ['ParamSpec', 'StartupError', 'declare_parameters', 'ParameterHandler', 'run_nodes',
-           'markdown_table', 'update_docs', 'check_value', 'positive', 'non_negative',
-           'all_node_specs']
+__all__ = [
+    'ParamSpec',
+    'StartupError',
+    'declare_parameters',
+    'ParameterHandler',
+    'run_nodes',
+    'markdown_table',
+    'update_docs',
+    'check_value',
+    'positive',
+    'non_negative',
+    'all_node_specs',
+]
 
 EXIT_CONFIG_ERROR = 2
 
@@ -40,10 +52,14 @@ _KINDS = {
     'integer': ('integer', lambda v: isinstance(v, int) and not isinstance(v, bool)),
     'string': ('string', lambda v: isinstance(v, str)),
     'bool': ('bool', lambda v: isinstance(v, bool)),
-    'string_array': ('string[]', lambda v: isinstance(v, (list, tuple))
-                     and all(isinstance(x, str) for x in v)),
-    'double_array': ('double[]', lambda v: isinstance(v, (list, tuple))
-                     and all(isinstance(x, float) for x in v)),
+    'string_array': (
+        'string[]',
+        lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v),
+    ),
+    'double_array': (
+        'double[]',
+        lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, float) for x in v),
+    ),
 }
 
 
@@ -125,22 +141,35 @@ class ParamSpec:
     def descriptor(self):
         """The ``rcl_interfaces/ParameterDescriptor`` of this parameter."""
         from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-        d = ParameterDescriptor(description=self.description, read_only=self.read_only,
-                                additional_constraints=self.constraint_text)
+
+        d = ParameterDescriptor(
+            description=self.description,
+            read_only=self.read_only,
+            additional_constraints=self.constraint_text,
+        )
         if self.range is not None and self.kind == 'double':
-            d.floating_point_range = [FloatingPointRange(
-                from_value=float(self.range[0]), to_value=float(self.range[1]), step=0.0)]
+            d.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(self.range[0]), to_value=float(self.range[1]), step=0.0
+                )
+            ]
         elif self.range is not None and self.kind == 'integer':
-            d.integer_range = [IntegerRange(from_value=int(self.range[0]),
-                                            to_value=int(self.range[1]), step=1)]
+            d.integer_range = [
+                IntegerRange(from_value=int(self.range[0]), to_value=int(self.range[1]), step=1)
+            ]
         return d
 
     def ros_type(self):
         from rclpy.parameter import Parameter
-        return {'double': Parameter.Type.DOUBLE, 'integer': Parameter.Type.INTEGER,
-                'string': Parameter.Type.STRING, 'bool': Parameter.Type.BOOL,
-                'string_array': Parameter.Type.STRING_ARRAY,
-                'double_array': Parameter.Type.DOUBLE_ARRAY}[self.kind]
+
+        return {
+            'double': Parameter.Type.DOUBLE,
+            'integer': Parameter.Type.INTEGER,
+            'string': Parameter.Type.STRING,
+            'bool': Parameter.Type.BOOL,
+            'string_array': Parameter.Type.STRING_ARRAY,
+            'double_array': Parameter.Type.DOUBLE_ARRAY,
+        }[self.kind]
 
 
 def _infer_kind(default: Any) -> str:
@@ -204,14 +233,16 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
     for spec in specs:
         ov = overrides.get(spec.name)
         if spec.kind == 'double' and ov is not None and ov.type_ == Parameter.Type.INTEGER:
-            ov = overrides[spec.name] = Parameter(spec.name, Parameter.Type.DOUBLE,
-                                                  float(ov.value))
+            ov = overrides[spec.name] = Parameter(
+                spec.name, Parameter.Type.DOUBLE, float(ov.value)
+            )
         if ov is not None and ov.type_ != Parameter.Type.NOT_SET and spec.ros_type() == ov.type_:
             value = ov.value
             problem = check_value(spec, tuple(value) if spec.kind.endswith('_array') else value)
             if problem:  # our wording, before rclpy's range check words it
-                raise StartupError(f"invalid parameter '{spec.name}': {problem}",
-                                   node.get_logger().name)
+                raise StartupError(
+                    f"invalid parameter '{spec.name}': {problem}", node.get_logger().name
+                )
         try:
             if spec.kind in ('string_array', 'double_array') and not spec.default:
                 # rclpy types a default of [] as byte[]: declare by type, then store the
@@ -231,17 +262,22 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
                 default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
                 param = node.declare_parameter(spec.name, default, spec.descriptor())
         except ParameterException as exc:
-            raise StartupError(f"invalid parameter '{spec.name}': {_exception_reason(exc, spec)}",
-                               node.get_logger().name) from None
+            raise StartupError(
+                f"invalid parameter '{spec.name}': {_exception_reason(exc, spec)}",
+                node.get_logger().name,
+            ) from None
         value = param.value
         if value is None and spec.kind.endswith('_array'):
-            value = ()     # ROS reads an empty list as "not set"
-        if isinstance(value, list) or (spec.kind.endswith('_array') and value is not None
-                                       and not isinstance(value, str)):
+            value = ()  # ROS reads an empty list as "not set"
+        if isinstance(value, list) or (
+            spec.kind.endswith('_array') and value is not None and not isinstance(value, str)
+        ):
             value = tuple(value)
         problem = check_value(spec, value)
         if problem:
-            raise StartupError(f"invalid parameter '{spec.name}': {problem}", node.get_logger().name)
+            raise StartupError(
+                f"invalid parameter '{spec.name}': {problem}", node.get_logger().name
+            )
         values[spec.name] = value
     return values
 
@@ -261,9 +297,13 @@ class ParameterHandler:
     reason to refuse, or None. ``apply(changes)`` is called after rclpy stored the values.
     """
 
-    def __init__(self, node, specs: Sequence[ParamSpec],
-                 validate: Callable[[dict[str, Any]], str | None] | None = None,
-                 apply: Callable[[dict[str, Any]], None] | None = None):
+    def __init__(
+        self,
+        node,
+        specs: Sequence[ParamSpec],
+        validate: Callable[[dict[str, Any]], str | None] | None = None,
+        apply: Callable[[dict[str, Any]], None] | None = None,
+    ):
         self._node = node
         self._specs = {s.name: s for s in specs}
         self._validate = validate
@@ -276,13 +316,21 @@ class ParameterHandler:
         for p in params:
             if p.name in self._specs:
                 value = p.value
-                out[p.name] = tuple(value) if isinstance(value, (list, tuple)) or (
-                    self._specs[p.name].kind.endswith('_array') and value is not None
-                    and not isinstance(value, str)) else value
+                out[p.name] = (
+                    tuple(value)
+                    if isinstance(value, (list, tuple))
+                    or (
+                        self._specs[p.name].kind.endswith('_array')
+                        and value is not None
+                        and not isinstance(value, str)
+                    )
+                    else value
+                )
         return out
 
     def _on_set(self, params):
         from rcl_interfaces.msg import SetParametersResult
+
         changes = self._changes(params)
         for name, value in changes.items():
             problem = check_value(self._specs[name], value)
@@ -302,26 +350,42 @@ class ParameterHandler:
         if self._apply is not None and changes:
             self._apply(changes)
             self._node.get_logger().info(
-                'parameters changed: ' + ', '.join(f'{k}={v!r}' for k, v in changes.items()))
+                'parameters changed: ' + ', '.join(f'{k}={v!r}' for k, v in changes.items())
+            )
 
 
 # --------------------------------------------------------------------------- shared specs
 def gearset_specs() -> tuple[ParamSpec, ...]:
     """``gearset`` and ``gearset_overrides``, common to every node."""
     return (
-        ParamSpec('gearset', 'dong2021', 'gear-set file: a path or the name of a bundled set '
-                  '(dong2021, dong2021_consistent, lin_parker_1999)', read_only=True,
-                  check=lambda v: None if v.strip() else 'must not be empty'),
-        ParamSpec('gearset_overrides', (), 'gear-set overrides `dotted.key=value` (values read '
-                  'as YAML), e.g. `[meshes.sun_planet.backlash_m=5e-6, supports.sun.clearance_m=1e-5]`',
-                  kind='string_array', read_only=True),
+        ParamSpec(
+            'gearset',
+            'dong2021',
+            'gear-set file: a path or the name of a bundled set '
+            '(dong2021, dong2021_consistent, lin_parker_1999)',
+            read_only=True,
+            check=lambda v: None if v.strip() else 'must not be empty',
+        ),
+        ParamSpec(
+            'gearset_overrides',
+            (),
+            'gear-set overrides `dotted.key=value` (values read '
+            'as YAML), e.g. `[meshes.sun_planet.backlash_m=5e-6, supports.sun.clearance_m=1e-5]`',
+            kind='string_array',
+            read_only=True,
+        ),
     )
 
 
 def input_joint_spec() -> ParamSpec:
-    return ParamSpec('input_joint', 'input_shaft', 'joint of `gearbox/input_speed` '
-                     '(sensor_msgs/JointState) whose velocity [rad/s] is the input speed',
-                     read_only=True, check=lambda v: None if v.strip() else 'must not be empty')
+    return ParamSpec(
+        'input_joint',
+        'input_shaft',
+        'joint of `gearbox/input_speed` '
+        '(sensor_msgs/JointState) whose velocity [rad/s] is the input speed',
+        read_only=True,
+        check=lambda v: None if v.strip() else 'must not be empty',
+    )
 
 
 def load_gearset_param(values: Mapping[str, Any], node_name: str):
@@ -330,7 +394,8 @@ def load_gearset_param(values: Mapping[str, Any], node_name: str):
     Raises:
         StartupError: one line naming the file, the key and the reason.
     """
-    from planetary_monitor.gearset import GearSetError, load_gearset
+    from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
+
     try:
         return load_gearset(values['gearset'], tuple(values.get('gearset_overrides', ())))
     except GearSetError as exc:
@@ -338,16 +403,22 @@ def load_gearset_param(values: Mapping[str, Any], node_name: str):
 
 
 # --------------------------------------------------------------------------- main
-def run_nodes(factories: Iterable[Callable[[], Any]], args: list[str] | None = None,
-              multithreaded: bool = False) -> int:
+def run_nodes(
+    factories: Iterable[Callable[[], Any]],
+    args: list[str] | None = None,
+    multithreaded: bool = False,
+) -> int:
     """Create the nodes, spin them until Ctrl-C / shutdown, clean up; returns the exit status.
 
     A :class:`StartupError` while creating a node is logged as one fatal line (the node's
     logger) and gives exit status 2.
     """
     import rclpy
-    from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
-                                 SingleThreadedExecutor)
+    from rclpy.executors import (
+        ExternalShutdownException,
+        MultiThreadedExecutor,
+        SingleThreadedExecutor,
+    )
 
     try:
         rclpy.init(args=args)
@@ -367,7 +438,7 @@ def run_nodes(factories: Iterable[Callable[[], Any]], args: list[str] | None = N
         for node in nodes:
             executor.add_node(node)
             message = getattr(node, 'startup_message', '')
-            if message:   # after every node started: a start-up error stays the only line
+            if message:  # after every node started: a start-up error stays the only line
                 node.get_logger().info(message)
         try:
             executor.spin()
@@ -395,8 +466,10 @@ def exit_with(status: int) -> None:
 # --------------------------------------------------------------------------- docs
 def markdown_table(specs: Sequence[ParamSpec]) -> str:
     """The parameter table of docs/nodes.md for one node."""
-    rows = ['| name | type | default | range / allowed | read-only | meaning |',
-            '|---|---|---|---|---|---|']
+    rows = [
+        '| name | type | default | range / allowed | read-only | meaning |',
+        '|---|---|---|---|---|---|',
+    ]
     for s in specs:
         if isinstance(s.default, tuple):
             default = '[' + ', '.join(_fmt(v) for v in s.default) + ']'
@@ -404,17 +477,22 @@ def markdown_table(specs: Sequence[ParamSpec]) -> str:
             default = s.default if s.default else "''"
         else:
             default = _fmt(s.default)
-        rows.append(f'| `{s.name}` | {s.type_name} | `{default}` | {s.constraint_text} | '
-                    f'{"yes" if s.read_only else "no"} | {s.description} |')
+        rows.append(
+            f'| `{s.name}` | {s.type_name} | `{default}` | {s.constraint_text} | '
+            f'{"yes" if s.read_only else "no"} | {s.description} |'
+        )
     return '\n'.join(rows) + '\n'
 
 
 def all_node_specs() -> dict[str, Sequence[ParamSpec]]:
     """``{node name: specs}`` of every node (imports the node modules)."""
     from planetary_monitor.nodes import sensor_node, simulator_node, spectral_comparison_node
-    return {'sensor_node': sensor_node.PARAMS,
-            'simulator_node': simulator_node.PARAMS,
-            'spectral_comparison_node': spectral_comparison_node.PARAMS}
+
+    return {
+        'sensor_node': sensor_node.PARAMS,
+        'simulator_node': simulator_node.PARAMS,
+        'spectral_comparison_node': spectral_comparison_node.PARAMS,
+    }
 
 
 def update_docs(text: str, tables: Mapping[str, Sequence[ParamSpec]] | None = None) -> str:
@@ -425,8 +503,10 @@ def update_docs(text: str, tables: Mapping[str, Sequence[ParamSpec]] | None = No
         node = match.group(1)
         if node not in tables:
             raise KeyError(f'docs refer to unknown node {node!r}')
-        return (f'<!-- params:{node}:begin -->\n{markdown_table(tables[node])}'
-                f'<!-- params:{node}:end -->')
+        return (
+            f'<!-- params:{node}:begin -->\n{markdown_table(tables[node])}'
+            f'<!-- params:{node}:end -->'
+        )
 
     return re.sub(r'<!-- params:(\w+):begin -->.*?<!-- params:\1:end -->', sub, text, flags=re.S)
 

@@ -3,11 +3,12 @@ publishing run on one of these instead of an executor timer, so the executor cal
 short (a long callback holds a pool thread of the ``monitor`` process's
 ``MultiThreadedExecutor`` and the other nodes' callbacks wait behind it).
 """
+
 from __future__ import annotations
 
 import threading
 import time
-from typing import Callable
+from collections.abc import Callable
 
 __all__ = ['PeriodicThread']
 
@@ -35,7 +36,7 @@ class PeriodicThread:
     def name(self) -> str:
         return self._thread.name
 
-    def start(self) -> 'PeriodicThread':
+    def start(self) -> PeriodicThread:
         self._thread.start()
         return self
 
@@ -63,5 +64,6 @@ class PeriodicThread:
             except Exception as exc:  # noqa: BLE001 - the thread must outlive one bad tick
                 if not self._node.context.ok():
                     return
-                self._node.get_logger().error(f'{self.name}: {type(exc).__name__}: {exc}',
-                                              throttle_duration_sec=10.0)
+                self._node.get_logger().error(
+                    f'{self.name}: {type(exc).__name__}: {exc}', throttle_duration_sec=10.0
+                )

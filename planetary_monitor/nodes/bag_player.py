@@ -1,6 +1,6 @@
 """``BagPlayer``: publish a rosbag2 bag into live topics, paced by bag time (``ros2 bag play``).
 
-A thin rclpy node over :func:`planetary_monitor.bag_io.open_bag`: one publisher per
+A thin rclpy node over :func:`planetary_monitor.io.bag_io.open_bag`: one publisher per
 topic, created with the QoS stored in the bag, publishing the stored CDR bytes unchanged
 (``Publisher.publish(bytes)`` is rclpy's ``publish_raw``). Messages go out in bag-time
 order at ``wall = t0 + (bag_time - bag_start - start_offset) / rate``; the stamps inside
@@ -19,6 +19,7 @@ Programmatic use::
 
 The player needs no executor: publishing does not spin.
 """
+
 from __future__ import annotations
 
 import threading
@@ -32,7 +33,7 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from planetary_monitor.bag_io import BagMessage, BagReader, QosProfile, open_bag
+from planetary_monitor.io.bag_io import BagMessage, BagReader, QosProfile, open_bag
 from planetary_monitor.nodes.bag_recorder import import_message_type
 
 __all__ = ['BagPlayer', 'PlaybackPlan', 'plan_playback', 'publisher_qos']
@@ -40,7 +41,7 @@ __all__ = ['BagPlayer', 'PlaybackPlan', 'plan_playback', 'publisher_qos']
 NODE_NAME = 'bag_player'
 DEFAULT_DEPTH = 10
 _NS_PER_S = 1_000_000_000
-_MAX_SLEEP_S = 0.05          # stop() is noticed within this time
+_MAX_SLEEP_S = 0.05  # stop() is noticed within this time
 DEFAULT_LINGER_S = 0.5
 CLOCK_TOPIC = '/clock'
 
@@ -64,8 +65,10 @@ def publisher_qos(stored: Iterable[QosProfile]) -> tuple[QoSProfile, str | None]
         if len(kinds) == 1:
             reliability, durability = kinds.pop()
         else:
-            warning = (f'the bag stores {len(stored)} differing QoS profiles; publishing '
-                       f'reliable, volatile')
+            warning = (
+                f'the bag stores {len(stored)} differing QoS profiles; publishing '
+                f'reliable, volatile'
+            )
         depths = [p.depth for p in stored if p.history == 'keep_last' and p.depth > 0]
         if depths:
             depth = max(depths)
@@ -74,11 +77,15 @@ def publisher_qos(stored: Iterable[QosProfile]) -> tuple[QoSProfile, str | None]
     if durability not in ('volatile', 'transient_local'):
         durability = 'volatile'
     profile = QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=ReliabilityPolicy.BEST_EFFORT if reliability == 'best_effort'
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.BEST_EFFORT
+        if reliability == 'best_effort'
         else ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if durability == 'transient_local'
-        else DurabilityPolicy.VOLATILE)
+        durability=DurabilityPolicy.TRANSIENT_LOCAL
+        if durability == 'transient_local'
+        else DurabilityPolicy.VOLATILE,
+    )
     return profile, warning
 
 
@@ -99,12 +106,13 @@ class PlaybackPlan:
     """Bag time where playback starts [ns] (bag start + start offset)."""
 
 
-def plan_playback(reader: BagReader, topics: Iterable[str] | None = None,
-                  start_offset_s: float = 0.0) -> PlaybackPlan:
+def plan_playback(
+    reader: BagReader, topics: Iterable[str] | None = None, start_offset_s: float = 0.0
+) -> PlaybackPlan:
     """Check a playback request against an open bag and plan it (no rclpy.init needed).
 
     Raises:
-        planetary_monitor.bag_io.BagError: a name of ``topics`` matches no topic.
+        planetary_monitor.io.bag_io.BagError: a name of ``topics`` matches no topic.
         ValueError: an explicitly selected topic whose type cannot be imported, nothing to
             play, or ``start_offset_s`` negative or beyond the end of the bag.
     """
@@ -113,7 +121,7 @@ def plan_playback(reader: BagReader, topics: Iterable[str] | None = None,
     infos = reader.topics()
     if topics is not None:
         topics = [topics] if isinstance(topics, str) else list(topics)
-        reader.count(topics)      # BagError naming a topic that is not in the bag
+        reader.count(topics)  # BagError naming a topic that is not in the bag
         names = sorted(n for n in infos if any(_matches(p, n) for p in topics))
     else:
         names = sorted(infos)
@@ -134,15 +142,19 @@ def plan_playback(reader: BagReader, topics: Iterable[str] | None = None,
         if warning:
             warnings[name] = warning
     if not classes:
-        raise ValueError(f'{reader.path}: no topic to replay'
-                         + (f' (skipped: {"; ".join(skipped.values())})' if skipped else ''))
+        raise ValueError(
+            f'{reader.path}: no topic to replay'
+            + (f' (skipped: {"; ".join(skipped.values())})' if skipped else '')
+        )
     total = reader.count(list(classes))
     if total == 0:
         raise ValueError(f'{reader.path}: no messages to replay on {", ".join(classes)}')
     start_ns = reader.start_ns + round(float(start_offset_s) * _NS_PER_S)
     if start_ns > reader.end_ns:
-        raise ValueError(f'{reader.path}: start offset {start_offset_s:g} s is beyond the end '
-                         f'of the bag (duration {reader.duration_s:.3f} s)')
+        raise ValueError(
+            f'{reader.path}: start offset {start_offset_s:g} s is beyond the end '
+            f'of the bag (duration {reader.duration_s:.3f} s)'
+        )
     return PlaybackPlan(classes, qos, warnings, skipped, total, start_ns)
 
 
@@ -151,7 +163,7 @@ class BagPlayer(Node):
 
     Args:
         bag: bag path (directory or ``.mcap``/``.db3``), or an open
-            :class:`~planetary_monitor.bag_io.BagReader` (then closed by
+            :class:`~planetary_monitor.io.bag_io.BagReader` (then closed by
             :meth:`destroy_node` too).
         topics: topic names to play (as :meth:`BagReader.messages`: a relative name
             matches it in any namespace); None for all topics whose message type is
@@ -164,16 +176,25 @@ class BagPlayer(Node):
         **node_kwargs: passed to :class:`rclpy.node.Node` (``context``, ``namespace`` ...).
 
     Raises:
-        planetary_monitor.bag_io.BagError: missing, foreign or corrupt bag; a topic of
+        planetary_monitor.io.bag_io.BagError: missing, foreign or corrupt bag; a topic of
             ``topics`` not in the bag.
         ValueError: bad ``rate``/``start_offset_s``/``clock_hz``, an explicitly selected
             topic whose type cannot be imported, nothing to play, or ``start_offset_s``
             beyond the end of the bag.
     """
 
-    def __init__(self, bag: Path | str | BagReader, topics: Iterable[str] | None = None, *,
-                 rate: float = 1.0, start_offset_s: float = 0.0, loop: bool = False,
-                 clock_hz: float = 0.0, node_name: str = NODE_NAME, **node_kwargs: Any):
+    def __init__(
+        self,
+        bag: Path | str | BagReader,
+        topics: Iterable[str] | None = None,
+        *,
+        rate: float = 1.0,
+        start_offset_s: float = 0.0,
+        loop: bool = False,
+        clock_hz: float = 0.0,
+        node_name: str = NODE_NAME,
+        **node_kwargs: Any,
+    ):
         if not rate > 0 or rate == float('inf'):
             raise ValueError(f'rate must be a positive number, got {rate!r}')
         if not 0 <= clock_hz < float('inf'):
@@ -210,10 +231,13 @@ class BagPlayer(Node):
             self._clock_pub = None
             if self.clock_hz > 0:
                 from rosgraph_msgs.msg import Clock
+
                 self._clock_cls = Clock
                 self._clock_pub = self.create_publisher(
-                    Clock, CLOCK_TOPIC,
-                    QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+                    Clock,
+                    CLOCK_TOPIC,
+                    QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT),
+                )
         except BaseException:
             super().destroy_node()
             reader.close()
@@ -255,9 +279,12 @@ class BagPlayer(Node):
             if remaining <= 0 or self._stop.wait(min(_MAX_SLEEP_S, remaining)):
                 return False
 
-    def play(self, on_message: Callable[[BagMessage, bool], None] | None = None,
-             on_pass: Callable[[int], None] | None = None,
-             linger_s: float = DEFAULT_LINGER_S) -> int:
+    def play(
+        self,
+        on_message: Callable[[BagMessage, bool], None] | None = None,
+        on_pass: Callable[[int], None] | None = None,
+        linger_s: float = DEFAULT_LINGER_S,
+    ) -> int:
         """Publish the bag (all passes with ``loop``); returns the messages published.
 
         Blocks until the end of the bag (or, with ``loop``, until :meth:`stop`).
@@ -274,7 +301,7 @@ class BagPlayer(Node):
                 ends early on :meth:`stop`.
 
         Raises:
-            planetary_monitor.bag_io.BagError: storage damage found while reading.
+            planetary_monitor.io.bag_io.BagError: storage damage found while reading.
         """
         topics = list(self.topic_publishers)
         try:
@@ -289,8 +316,9 @@ class BagPlayer(Node):
             self._flush(linger_s)
         return self.published
 
-    def _play_once(self, topics: list[str],
-                   on_message: Callable[[BagMessage, bool], None] | None) -> None:
+    def _play_once(
+        self, topics: list[str], on_message: Callable[[BagMessage, bool], None] | None
+    ) -> None:
         wall0 = time.monotonic()
         next_clock = wall0
         self._last_clock_ns = -1
@@ -306,15 +334,19 @@ class BagPlayer(Node):
                 now = time.monotonic()
                 if self._clock_pub is not None and now >= next_clock:
                     # bag time now, never past the message it paces
-                    self._publish_clock(min(msg.timestamp_ns, self.start_ns + round(
-                        (now - wall0) * self.rate * _NS_PER_S)))
+                    self._publish_clock(
+                        min(
+                            msg.timestamp_ns,
+                            self.start_ns + round((now - wall0) * self.rate * _NS_PER_S),
+                        )
+                    )
                     next_clock = max(next_clock + 1.0 / self.clock_hz, now)
                 if now >= target:
                     break
                 wake = target if self._clock_pub is None else min(target, next_clock)
                 if self._stop.wait(min(_MAX_SLEEP_S, max(0.0, wake - now))):
                     return
-            if self._clock_pub is not None:   # the clock has reached the message's time
+            if self._clock_pub is not None:  # the clock has reached the message's time
                 self._publish_clock(msg.timestamp_ns)
             self.topic_publishers[msg.topic].publish(msg.raw)
             self.published += 1

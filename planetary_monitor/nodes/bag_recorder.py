@@ -1,8 +1,8 @@
 """``BagRecorder``: record live topics to a rosbag2 bag (``ros2 bag record`` without rosbag2).
 
-A thin rclpy node over :class:`planetary_monitor.bag_io.BagWriter`: one ``raw=True``
+A thin rclpy node over :class:`planetary_monitor.io.bag_io.BagWriter`: one ``raw=True``
 subscription per topic, whose serialized CDR bytes are written unchanged with
-:meth:`~planetary_monitor.bag_io.BagWriter.write_raw`. Bag time is the **receive time** on
+:meth:`~planetary_monitor.io.bag_io.BagWriter.write_raw`. Bag time is the **receive time** on
 the node clock (``node.get_clock().now()``, so ``use_sim_time`` gives sim time), as
 ``ros2 bag record`` does; the message stamps stay inside the messages. See
 ``docs/record_replay.md``.
@@ -18,6 +18,7 @@ Programmatic use (e.g. next to the monitor nodes in one executor)::
 ``close()`` is idempotent and also called by ``destroy_node()``; the bag is finalised even
 if the interpreter exits (``BagWriter`` guarantees), so it always opens.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -33,18 +34,33 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from planetary_monitor.bag_io import EXPECTED_TYPES, BagError, BagWriter
+from planetary_monitor.io.bag_io import EXPECTED_TYPES, BagError, BagWriter
+from planetary_monitor.io.wire_format import (
+    DIAGNOSTICS_TOPIC,
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+)
 from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS
-from planetary_monitor.wire_format import (DIAGNOSTICS_TOPIC, INPUT_SPEED_TOPIC,
-                                           PREDICTED_MESH_TOPIC, VIBRATION_TOPIC)
 
-__all__ = ['BagRecorder', 'DEFAULT_TOPICS', 'TopicSpec', 'import_message_type',
-           'normalize_msgtype', 'parse_topic_spec', 'suite_type']
+__all__ = [
+    'BagRecorder',
+    'DEFAULT_TOPICS',
+    'TopicSpec',
+    'import_message_type',
+    'normalize_msgtype',
+    'parse_topic_spec',
+    'suite_type',
+]
 
 NODE_NAME = 'bag_recorder'
 
-DEFAULT_TOPICS: tuple[str, ...] = (VIBRATION_TOPIC, PREDICTED_MESH_TOPIC, INPUT_SPEED_TOPIC,
-                                   DIAGNOSTICS_TOPIC)
+DEFAULT_TOPICS: tuple[str, ...] = (
+    VIBRATION_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    INPUT_SPEED_TOPIC,
+    DIAGNOSTICS_TOPIC,
+)
 """Topics recorded by default (relative ones resolve in the recorder's namespace)."""
 
 _TOPIC_RE = re.compile(r'(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*')
@@ -57,8 +73,9 @@ def normalize_msgtype(text: str) -> str:
     """``pkg/msg/Type`` from ``pkg/msg/Type`` or ``pkg/Type``; ValueError otherwise."""
     text = text.strip()
     if not _TYPE_RE.fullmatch(text):
-        raise ValueError(f'invalid message type {text!r}: expected pkg/msg/Type '
-                         f'(e.g. std_msgs/msg/String)')
+        raise ValueError(
+            f'invalid message type {text!r}: expected pkg/msg/Type (e.g. std_msgs/msg/String)'
+        )
     pkg, *_, name = text.split('/')
     return f'{pkg}/msg/{name}'
 
@@ -74,8 +91,10 @@ def import_message_type(msgtype: str) -> type:
     try:
         module = importlib.import_module(f'{pkg}.msg')
     except ImportError as exc:
-        raise ValueError(f'message type {msgtype}: cannot import {pkg}.msg ({exc}); is the '
-                         f'interface package installed?') from None
+        raise ValueError(
+            f'message type {msgtype}: cannot import {pkg}.msg ({exc}); is the '
+            f'interface package installed?'
+        ) from None
     cls = getattr(module, name, None)
     if not isinstance(cls, type) or not hasattr(cls, '_TYPE_SUPPORT'):
         raise ValueError(f'message type {msgtype}: {pkg}.msg has no message {name!r}')
@@ -133,23 +152,32 @@ def parse_topic_spec(text: str) -> TopicSpec:
     if not name:
         raise ValueError(f'{text!r}: missing topic name')
     if not _TOPIC_RE.fullmatch(name):
-        raise ValueError(f'invalid topic name {name!r}: expected ROS name tokens '
-                         f'[A-Za-z_][A-Za-z0-9_]* separated by "/"')
+        raise ValueError(
+            f'invalid topic name {name!r}: expected ROS name tokens '
+            f'[A-Za-z_][A-Za-z0-9_]* separated by "/"'
+        )
     msgtype_text, _, qos_text = rest.partition(':')
     known = suite_type(name)
     if not sep or not msgtype_text:
         if known is None:
-            raise ValueError(f'{name!r} is not a planetary_monitor topic; give its type as '
-                             f'NAME:TYPE (e.g. /chatter:std_msgs/msg/String)')
+            raise ValueError(
+                f'{name!r} is not a planetary_monitor topic; give its type as '
+                f'NAME:TYPE (e.g. /chatter:std_msgs/msg/String)'
+            )
         msgtype = known
     else:
         msgtype = normalize_msgtype(msgtype_text)
         if known is not None and msgtype != known:
-            raise ValueError(f'{name} is a planetary_monitor topic of type {known}, '
-                             f'not {msgtype}')
-    qos = _suite_qos(name) if known is not None else QoSProfile(
-        depth=DEFAULT_EXTRA_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.VOLATILE)
+            raise ValueError(f'{name} is a planetary_monitor topic of type {known}, not {msgtype}')
+    qos = (
+        _suite_qos(name)
+        if known is not None
+        else QoSProfile(
+            depth=DEFAULT_EXTRA_DEPTH,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.VOLATILE,
+        )
+    )
     if qos_text:
         qos = _parse_qos(qos_text, qos)
     return TopicSpec(name, msgtype, qos)
@@ -174,10 +202,13 @@ def _parse_qos(text: str, base: QoSProfile) -> QoSProfile:
             if depth < 1:
                 raise ValueError(f'invalid QoS {word!r}: depth must be an integer >= 1')
         else:
-            raise ValueError(f'invalid QoS {word!r}: expected {", ".join(_QOS_WORDS)} or '
-                             f'depth=N')
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=reliability,
-                      durability=durability)
+            raise ValueError(f'invalid QoS {word!r}: expected {", ".join(_QOS_WORDS)} or depth=N')
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=reliability,
+        durability=durability,
+    )
 
 
 def _as_specs(topics: Iterable[str | TopicSpec] | Mapping[str, str] | None) -> list[TopicSpec]:
@@ -198,7 +229,7 @@ class BagRecorder(Node):
 
     Args:
         path: bag directory to create (must not exist unless ``overwrite``; see
-            :class:`~planetary_monitor.bag_io.BagWriter`).
+            :class:`~planetary_monitor.io.bag_io.BagWriter`).
         topics: None for :data:`DEFAULT_TOPICS`; else an iterable of topic specs
             (``'gearbox/vibration'``, ``'/chatter:std_msgs/msg/String'``,
             ``'/scan:sensor_msgs/msg/LaserScan:best_effort'``, or :class:`TopicSpec`),
@@ -212,26 +243,38 @@ class BagRecorder(Node):
 
     Raises:
         ValueError: for a bad topic spec or a message type that cannot be imported.
-        planetary_monitor.bag_io.BagError: if the bag cannot be created (path exists ...)
+        planetary_monitor.io.bag_io.BagError: if the bag cannot be created (path exists ...)
             or a type is not in the rosbags typestore. Nothing is left on disk then.
 
     Callbacks may run on any executor thread; writing and :meth:`close` are serialised
     by a lock.
     """
 
-    def __init__(self, path: Path | str, topics: Iterable[str | TopicSpec] | Mapping[str, str]
-                 | None = None, storage: str = 'mcap', *, overwrite: bool = False,
-                 node_name: str = NODE_NAME, typestore: Any = None, **node_kwargs: Any):
+    def __init__(
+        self,
+        path: Path | str,
+        topics: Iterable[str | TopicSpec] | Mapping[str, str] | None = None,
+        storage: str = 'mcap',
+        *,
+        overwrite: bool = False,
+        node_name: str = NODE_NAME,
+        typestore: Any = None,
+        **node_kwargs: Any,
+    ):
         specs = _as_specs(topics)
         classes = {spec.msgtype: import_message_type(spec.msgtype) for spec in specs}
         if typestore is None:
             from rosbags.typesys import Stores, get_typestore
+
             typestore = get_typestore(Stores.ROS2_JAZZY)
         for spec in specs:
             if spec.msgtype not in typestore.types:
-                raise BagError(path, f'message type {spec.msgtype} of topic {spec.name} is not '
-                                     f'in the rosbags typestore (ROS 2 Jazzy); it cannot be '
-                                     f'recorded')
+                raise BagError(
+                    path,
+                    f'message type {spec.msgtype} of topic {spec.name} is not '
+                    f'in the rosbags typestore (ROS 2 Jazzy); it cannot be '
+                    f'recorded',
+                )
         super().__init__(node_name, **node_kwargs)
         self._lock = threading.Lock()
         self._writer: BagWriter | None = None
@@ -242,26 +285,35 @@ class BagRecorder(Node):
             for spec in specs:
                 name = self.resolve_topic_name(spec.name)
                 if name in resolved and resolved[name].msgtype != spec.msgtype:
-                    raise ValueError(f'topic {name} given twice, as {resolved[name].msgtype} '
-                                     f'and {spec.msgtype}')
+                    raise ValueError(
+                        f'topic {name} given twice, as {resolved[name].msgtype} and {spec.msgtype}'
+                    )
                 resolved.setdefault(name, spec)
             self._specs = resolved
             self._writer = BagWriter(path, storage, typestore, overwrite=overwrite)
             for name, spec in resolved.items():
                 self._writer.add_topic(
-                    name, spec.msgtype,
-                    qos='best_effort' if spec.qos.reliability == ReliabilityPolicy.BEST_EFFORT
+                    name,
+                    spec.msgtype,
+                    qos='best_effort'
+                    if spec.qos.reliability == ReliabilityPolicy.BEST_EFFORT
                     else 'reliable',
                     depth=max(1, int(spec.qos.depth)),
                     durability='transient_local'
-                    if spec.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else 'volatile')
+                    if spec.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                    else 'volatile',
+                )
             self.path = self._writer.path
             self.storage = self._writer.storage
             self.started_monotonic = time.monotonic()
             for name, spec in resolved.items():
                 self._subscriptions_by_topic[name] = self.create_subscription(
-                    classes[spec.msgtype], name, self._callback(name, spec.msgtype), spec.qos,
-                    raw=True)
+                    classes[spec.msgtype],
+                    name,
+                    self._callback(name, spec.msgtype),
+                    spec.qos,
+                    raw=True,
+                )
         except BaseException:
             self._abandon()
             raise
@@ -276,6 +328,7 @@ class BagRecorder(Node):
                 if self._writer is None or self._writer.closed:
                     return
                 self._writer.write_raw(name, msgtype, stamp, raw)
+
         return on_message
 
     @property
@@ -314,7 +367,7 @@ class BagRecorder(Node):
         The subscriptions are destroyed first, so nothing arrives after the bag is closed.
 
         Raises:
-            planetary_monitor.bag_io.BagError: if finalising failed (the directory was
+            planetary_monitor.io.bag_io.BagError: if finalising failed (the directory was
                 renamed to ``<path>.incomplete``; ``path`` never holds a broken bag).
         """
         for sub in list(self._subscriptions_by_topic.values()):

@@ -24,6 +24,7 @@ Parameters are given per node as usual::
 (``-p name:=value`` applies to every node of the process that declares ``name``.) A bad
 start-up value of any node gives one fatal log line and exit status 2.
 """
+
 from __future__ import annotations
 
 import sys
@@ -35,16 +36,19 @@ __all__ = ['main', 'NODE_FACTORIES']
 
 def _simulator():
     from planetary_monitor.nodes.simulator_node import SimulatorNode
+
     return SimulatorNode(subscription_events=False)
 
 
 def _sensor():
     from planetary_monitor.nodes.sensor_node import SensorNode
+
     return SensorNode()
 
 
 def _comparison():
     from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
     return SpectralComparisonNode(subscription_events=False)
 
 

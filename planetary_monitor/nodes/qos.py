@@ -18,26 +18,44 @@ event handlers (the "incompatible QoS / type" warnings); the ``monitor`` process
 them (see :mod:`planetary_monitor.nodes.monitor`); :class:`PublisherWatch` then reports
 incompatible publishers from the ROS graph instead.
 """
+
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ['BLOCK_QOS', 'SPEED_QOS', 'DIAGNOSTICS_QOS', 'BLOCK_DEPTH',
-           'subscription_event_callbacks', 'PublisherWatch']
+__all__ = [
+    'BLOCK_QOS',
+    'SPEED_QOS',
+    'DIAGNOSTICS_QOS',
+    'BLOCK_DEPTH',
+    'subscription_event_callbacks',
+    'PublisherWatch',
+]
 
 BLOCK_DEPTH = 20
 
-BLOCK_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                       depth=BLOCK_DEPTH, durability=DurabilityPolicy.VOLATILE)
+BLOCK_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=BLOCK_DEPTH,
+    durability=DurabilityPolicy.VOLATILE,
+)
 """Sample blocks (``gearbox/vibration``, ``gearbox/predicted_mesh``)."""
 
-SPEED_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                       depth=10, durability=DurabilityPolicy.VOLATILE)
+SPEED_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    durability=DurabilityPolicy.VOLATILE,
+)
 """Input speed (``gearbox/input_speed``, ``sensor_msgs/JointState``)."""
 
-DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
-                             history=HistoryPolicy.KEEP_LAST, depth=10,
-                             durability=DurabilityPolicy.VOLATILE)
+DIAGNOSTICS_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    durability=DurabilityPolicy.VOLATILE,
+)
 """``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
 
 
@@ -55,12 +73,13 @@ def subscription_event_callbacks(enabled: bool):
     if enabled:
         return None
     from rclpy.event_handler import SubscriptionEventCallbacks
+
     return SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
 def message_type_name(msg_type) -> str:
     """'pkg/msg/Type' of a generated rclpy message class (as the ROS graph names it)."""
-    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+    return f'{msg_type.__module__.split(".")[0]}/msg/{msg_type.__name__}'
 
 
 class PublisherWatch:
@@ -76,14 +95,17 @@ class PublisherWatch:
 
     def __init__(self, node, subscriptions, period_s: float = 5.0):
         self._node = node
-        self._subs = [(node.resolve_topic_name(topic), message_type_name(msg_type), qos)
-                      for topic, msg_type, qos in subscriptions]
+        self._subs = [
+            (node.resolve_topic_name(topic), message_type_name(msg_type), qos)
+            for topic, msg_type, qos in subscriptions
+        ]
         self._seen: set[tuple[str, bytes]] = set()
         self.warnings: list[str] = []
         self.timer = node.create_timer(period_s, self.check)
 
     def check(self) -> None:
         from rclpy.qos import QoSCompatibility, qos_check_compatible
+
         for topic, type_name, qos in self._subs:
             for info in self._node.get_publishers_info_by_topic(topic):
                 key = (topic, bytes(info.endpoint_gid))
@@ -96,8 +118,10 @@ class PublisherWatch:
                     compatible, reason = qos_check_compatible(info.qos_profile, qos)
                     if compatible != QoSCompatibility.ERROR:
                         continue
-                    problem = f"offers an incompatible QoS ({reason.removeprefix('ERROR: ').strip()})"
-                who = f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                    problem = (
+                        f'offers an incompatible QoS ({reason.removeprefix("ERROR: ").strip()})'
+                    )
+                who = f'{info.node_namespace.rstrip("/")}/{info.node_name}'
                 msg = f'publisher {who} on {topic} {problem}: no message will be received from it'
                 self.warnings.append(msg)
                 self._node.get_logger().warning(msg)

@@ -13,6 +13,7 @@ Reads samples from the source named by parameter ``source`` (:mod:`planetary_mon
 The node is thin: the source and :class:`~planetary_monitor.sources.BlockStreamer` (ROS-free)
 do the work. See docs/nodes.md.
 """
+
 from __future__ import annotations
 
 import math
@@ -21,15 +22,27 @@ from typing import Any
 
 from rclpy.node import Node
 
-from planetary_monitor.kinematics import kinematics
+from planetary_monitor.errors import WireFormatError
+from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.io.wire_format import (
+    INPUT_SPEED_TOPIC,
+    VIBRATION_TOPIC,
+    rclpy_types,
+    to_joint_state,
+    to_multiarray,
+)
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes._periodic import PeriodicThread
 from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
-from planetary_monitor.sources import (DAQ_DEVICES, SOURCE_KINDS, BlockStreamer, SourceError,
-                                       make_source, parse_channels)
-from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, VIBRATION_TOPIC, WireFormatError,
-                                           rclpy_types, to_joint_state, to_multiarray)
+from planetary_monitor.sources import (
+    DAQ_DEVICES,
+    SOURCE_KINDS,
+    BlockStreamer,
+    SourceError,
+    make_source,
+    parse_channels,
+)
 
 __all__ = ['SensorNode', 'PARAMS', 'main']
 
@@ -45,65 +58,164 @@ def _channel_names(names) -> str | None:
 
 
 PARAMS: tuple[ParamSpec, ...] = (
-    ParamSpec('source', 'virtual_rig', 'where the samples come from: `virtual_rig` (simulated '
-              'rig), `file` (a recording replayed in real time), `daq` (DAQ hardware)',
-              read_only=True, choices=SOURCE_KINDS),
+    ParamSpec(
+        'source',
+        'virtual_rig',
+        'where the samples come from: `virtual_rig` (simulated '
+        'rig), `file` (a recording replayed in real time), `daq` (DAQ hardware)',
+        read_only=True,
+        choices=SOURCE_KINDS,
+    ),
     *_params.gearset_specs(),
     _params.input_joint_spec(),
-    ParamSpec('sample_rate_hz', 25600.0, 'sampling rate [Hz] of the virtual rig and the DAQ '
-              '(a file source uses file_sample_rate_hz)', range=(1.0, 1.0e6), read_only=True),
-    ParamSpec('channels', ('accel_x', 'accel_y', 'accel_z'), 'vibration channel names of the '
-              'virtual rig and the DAQ (a file source uses file_channels)',
-              kind='string_array', read_only=True, check=_channel_names,
-              constraints='at least one; unique, no commas or edge spaces'),
-    ParamSpec('block_rate_hz', 10.0, 'blocks published per second; a block holds '
-              'round(sample rate / block_rate_hz) samples', range=(0.1, 1000.0), read_only=True),
-    ParamSpec('speed_rate_hz', 0.0, 'extra input-speed messages per second, stamped with the '
-              'node clock (0 = only one with every block)', range=(0.0, 1000.0),
-              read_only=True),
+    ParamSpec(
+        'sample_rate_hz',
+        25600.0,
+        'sampling rate [Hz] of the virtual rig and the DAQ '
+        '(a file source uses file_sample_rate_hz)',
+        range=(1.0, 1.0e6),
+        read_only=True,
+    ),
+    ParamSpec(
+        'channels',
+        ('accel_x', 'accel_y', 'accel_z'),
+        'vibration channel names of the '
+        'virtual rig and the DAQ (a file source uses file_channels)',
+        kind='string_array',
+        read_only=True,
+        check=_channel_names,
+        constraints='at least one; unique, no commas or edge spaces',
+    ),
+    ParamSpec(
+        'block_rate_hz',
+        10.0,
+        'blocks published per second; a block holds round(sample rate / block_rate_hz) samples',
+        range=(0.1, 1000.0),
+        read_only=True,
+    ),
+    ParamSpec(
+        'speed_rate_hz',
+        0.0,
+        'extra input-speed messages per second, stamped with the '
+        'node clock (0 = only one with every block)',
+        range=(0.0, 1000.0),
+        read_only=True,
+    ),
     # virtual rig
-    ParamSpec('profile', 'constant:1500', 'virtual rig speed profile [rpm]: `constant:RPM`, '
-              '`ramp:FROM:TO:SECONDS`, `steps:RPM@START_S,RPM@START_S,...`', read_only=True),
-    ParamSpec('noise_m_s2', 0.05, 'virtual rig / fake DAQ sensor noise, standard deviation '
-              '[m/s^2]', range=(0.0, 1.0e3), read_only=True),
-    ParamSpec('fault', '', "virtual rig seeded fault `member:severity@start_s` (member sun, "
-              "planet or ring; severity 0..1), several separated by commas; '' = healthy",
-              read_only=True),
-    ParamSpec('seed', 0, 'virtual rig / fake DAQ random seed', range=(0, 2 ** 31 - 1),
-              read_only=True),
+    ParamSpec(
+        'profile',
+        'constant:1500',
+        'virtual rig speed profile [rpm]: `constant:RPM`, '
+        '`ramp:FROM:TO:SECONDS`, `steps:RPM@START_S,RPM@START_S,...`',
+        read_only=True,
+    ),
+    ParamSpec(
+        'noise_m_s2',
+        0.05,
+        'virtual rig / fake DAQ sensor noise, standard deviation [m/s^2]',
+        range=(0.0, 1.0e3),
+        read_only=True,
+    ),
+    ParamSpec(
+        'fault',
+        '',
+        'virtual rig seeded fault `member:severity@start_s` (member sun, '
+        "planet or ring; severity 0..1), several separated by commas; '' = healthy",
+        read_only=True,
+    ),
+    ParamSpec(
+        'seed', 0, 'virtual rig / fake DAQ random seed', range=(0, 2**31 - 1), read_only=True
+    ),
     # file
-    ParamSpec('file_path', '', 'recording to replay (source file): .csv, .txt, .npy, .npz, '
-              '.wav or .mat', read_only=True),
-    ParamSpec('file_sample_rate_hz', 0.0, 'sampling rate of the recording [Hz]; 0 = from the '
-              'file (WAV, a MAT rate variable, a CSV time column)', range=(0.0, 1.0e6),
-              read_only=True),
-    ParamSpec('file_speed_rpm', 0.0, 'input speed of the recording [rpm]; 0 = unknown (or '
-              'from a CSV speed_rpm / speed_rad_s column)', range=(0.0, 1.0e5), read_only=True),
-    ParamSpec('file_channels', (), 'channel names of the recording; empty = the CSV header '
-              'names, else ch0, ch1, ...', kind='string_array', read_only=True,
-              check=lambda v: _channel_names(v) if v else None),
-    ParamSpec('file_loop', True, 'replay the recording in a loop (else publishing stops at '
-              'its end)', read_only=True),
-    ParamSpec('file_scale', 1.0, 'factor from file units to m/s^2 (WAV integer PCM is '
-              'first scaled to [-1, 1))', read_only=True,
-              check=lambda v: None if math.isfinite(v) and v != 0 else 'must be non-zero'),
-    ParamSpec('file_variable', '', "array to use in a MAT or NPZ file ('' = the only one)",
-              read_only=True),
+    ParamSpec(
+        'file_path',
+        '',
+        'recording to replay (source file): .csv, .txt, .npy, .npz, .wav or .mat',
+        read_only=True,
+    ),
+    ParamSpec(
+        'file_sample_rate_hz',
+        0.0,
+        'sampling rate of the recording [Hz]; 0 = from the '
+        'file (WAV, a MAT rate variable, a CSV time column)',
+        range=(0.0, 1.0e6),
+        read_only=True,
+    ),
+    ParamSpec(
+        'file_speed_rpm',
+        0.0,
+        'input speed of the recording [rpm]; 0 = unknown (or '
+        'from a CSV speed_rpm / speed_rad_s column)',
+        range=(0.0, 1.0e5),
+        read_only=True,
+    ),
+    ParamSpec(
+        'file_channels',
+        (),
+        'channel names of the recording; empty = the CSV header names, else ch0, ch1, ...',
+        kind='string_array',
+        read_only=True,
+        check=lambda v: _channel_names(v) if v else None,
+    ),
+    ParamSpec(
+        'file_loop',
+        True,
+        'replay the recording in a loop (else publishing stops at its end)',
+        read_only=True,
+    ),
+    ParamSpec(
+        'file_scale',
+        1.0,
+        'factor from file units to m/s^2 (WAV integer PCM is first scaled to [-1, 1))',
+        read_only=True,
+        check=lambda v: None if math.isfinite(v) and v != 0 else 'must be non-zero',
+    ),
+    ParamSpec(
+        'file_variable',
+        '',
+        "array to use in a MAT or NPZ file ('' = the only one)",
+        read_only=True,
+    ),
     # DAQ
-    ParamSpec('daq_device', 'fake', 'DAQ driver: `fake` (synthetic mesh tones, for tests) or '
-              '`sounddevice` (sound card / audio interface; optional package)',
-              read_only=True, choices=DAQ_DEVICES),
-    ParamSpec('daq_device_name', '', "sounddevice input device (name or index; '' = default)",
-              read_only=True),
-    ParamSpec('daq_scale', 1.0, 'sounddevice: m/s^2 per full-scale unit', read_only=True,
-              check=positive),
-    ParamSpec('daq_speed_rpm', 0.0, 'input speed [rpm] reported with DAQ data (no tachometer '
-              'input); 0 = unknown', range=(0.0, 1.0e5), read_only=True),
-    ParamSpec('daq_fake_rpm', 0.0, 'fake DAQ: the speed [rpm] whose mesh harmonics it '
-              'generates (1, 2, 3 f_m at 1, 0.5, 0.25 m/s^2); 0 = daq_speed_rpm',
-              range=(0.0, 1.0e5), read_only=True),
-    ParamSpec('daq_timeout_s', 1.0, 'longest wait for DAQ samples in one read [s]',
-              range=(0.001, 60.0), read_only=True),
+    ParamSpec(
+        'daq_device',
+        'fake',
+        'DAQ driver: `fake` (synthetic mesh tones, for tests) or '
+        '`sounddevice` (sound card / audio interface; optional package)',
+        read_only=True,
+        choices=DAQ_DEVICES,
+    ),
+    ParamSpec(
+        'daq_device_name',
+        '',
+        "sounddevice input device (name or index; '' = default)",
+        read_only=True,
+    ),
+    ParamSpec(
+        'daq_scale', 1.0, 'sounddevice: m/s^2 per full-scale unit', read_only=True, check=positive
+    ),
+    ParamSpec(
+        'daq_speed_rpm',
+        0.0,
+        'input speed [rpm] reported with DAQ data (no tachometer input); 0 = unknown',
+        range=(0.0, 1.0e5),
+        read_only=True,
+    ),
+    ParamSpec(
+        'daq_fake_rpm',
+        0.0,
+        'fake DAQ: the speed [rpm] whose mesh harmonics it '
+        'generates (1, 2, 3 f_m at 1, 0.5, 0.25 m/s^2); 0 = daq_speed_rpm',
+        range=(0.0, 1.0e5),
+        read_only=True,
+    ),
+    ParamSpec(
+        'daq_timeout_s',
+        1.0,
+        'longest wait for DAQ samples in one read [s]',
+        range=(0.001, 60.0),
+        read_only=True,
+    ),
 )
 
 
@@ -130,27 +242,34 @@ class SensorNode(Node):
         fs = float(self.source.sample_rate_hz)
         block_size = int(round(fs / p['block_rate_hz']))
         if block_size < 1:
-            raise StartupError(f"invalid parameter 'block_rate_hz': {p['block_rate_hz']} Hz is "
-                               f'more than the sample rate {fs:g} Hz', self.get_logger().name)
+            raise StartupError(
+                f"invalid parameter 'block_rate_hz': {p['block_rate_hz']} Hz is "
+                f'more than the sample rate {fs:g} Hz',
+                self.get_logger().name,
+            )
         self.streamer = BlockStreamer(self.source, block_size)
         self._joint = p['input_joint']
-        self._pub_block = self.create_publisher(self._types.Float64MultiArray, VIBRATION_TOPIC,
-                                                BLOCK_QOS)
-        self._pub_speed = self.create_publisher(self._types.JointState, INPUT_SPEED_TOPIC,
-                                                SPEED_QOS)
+        self._pub_block = self.create_publisher(
+            self._types.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS
+        )
+        self._pub_speed = self.create_publisher(
+            self._types.JointState, INPUT_SPEED_TOPIC, SPEED_QOS
+        )
         self._last_speed = math.nan
         # The source is read and the blocks published by a thread of the node's own, paced at
         # block_rate_hz (the streamer decides what is due by the node clock): reading a source
         # (the virtual rig integrates the model) takes tens of ms (nodes/_periodic.py).
-        self._producer = PeriodicThread(self, 1.0 / p['block_rate_hz'], self._on_timer,
-                                        'sensor_node.source').start()
+        self._producer = PeriodicThread(
+            self, 1.0 / p['block_rate_hz'], self._on_timer, 'sensor_node.source'
+        ).start()
         if p['speed_rate_hz'] > 0:
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
         _params.ParameterHandler(self, PARAMS)
         self.startup_message = (
-            f"source {p['source']}: {len(self.source.channels)} channel(s) "
-            f"({','.join(self.source.channels)}) at {fs:g} Hz, blocks of {block_size} samples "
-            f"every {block_size / fs * 1e3:.4g} ms on {self.resolve_topic_name(VIBRATION_TOPIC)}")
+            f'source {p["source"]}: {len(self.source.channels)} channel(s) '
+            f'({",".join(self.source.channels)}) at {fs:g} Hz, blocks of {block_size} samples '
+            f'every {block_size / fs * 1e3:.4g} ms on {self.resolve_topic_name(VIBRATION_TOPIC)}'
+        )
 
     # ------------------------------------------------------------------ set-up
     def _open_source(self, p: dict[str, Any]):
@@ -159,31 +278,59 @@ class SensorNode(Node):
             if kind == 'virtual_rig':
                 gearset = _params.load_gearset_param(p, self.get_logger().name)
                 self._check_rig_strings(p)
-                return make_source('virtual_rig', gearset=gearset, profile=p['profile'],
-                                   sample_rate_hz=p['sample_rate_hz'], channels=p['channels'],
-                                   noise_m_s2=p['noise_m_s2'], fault=p['fault'], seed=p['seed'])
+                return make_source(
+                    'virtual_rig',
+                    gearset=gearset,
+                    profile=p['profile'],
+                    sample_rate_hz=p['sample_rate_hz'],
+                    channels=p['channels'],
+                    noise_m_s2=p['noise_m_s2'],
+                    fault=p['fault'],
+                    seed=p['seed'],
+                )
             if kind == 'file':
-                return make_source('file', path=p['file_path'],
-                                   sample_rate_hz=p['file_sample_rate_hz'],
-                                   speed_rpm=p['file_speed_rpm'], channels=p['file_channels'],
-                                   loop=p['file_loop'], scale=p['file_scale'],
-                                   variable=p['file_variable'])
+                return make_source(
+                    'file',
+                    path=p['file_path'],
+                    sample_rate_hz=p['file_sample_rate_hz'],
+                    speed_rpm=p['file_speed_rpm'],
+                    channels=p['file_channels'],
+                    loop=p['file_loop'],
+                    scale=p['file_scale'],
+                    variable=p['file_variable'],
+                )
             if p['daq_device'] == 'fake':
                 gearset = _params.load_gearset_param(p, self.get_logger().name)
                 rpm = p['daq_fake_rpm'] or p['daq_speed_rpm']
                 tones = ()
                 if rpm > 0:
                     f_m = kinematics(gearset, rpm).mesh_hz
-                    tones = tuple((h * f_m, a) for h, a in ((1, 1.0), (2, 0.5), (3, 0.25))
-                                  if h * f_m < p['sample_rate_hz'] / 2)
-                return make_source('daq', device='fake', speed_rpm=p['daq_speed_rpm'],
-                                   timeout_s=p['daq_timeout_s'], channels=p['channels'],
-                                   sample_rate_hz=p['sample_rate_hz'], tones=tones,
-                                   noise_m_s2=p['noise_m_s2'], seed=p['seed'])
-            return make_source('daq', device='sounddevice', speed_rpm=p['daq_speed_rpm'],
-                               timeout_s=p['daq_timeout_s'], channels=p['channels'],
-                               sample_rate_hz=p['sample_rate_hz'],
-                               device_name=p['daq_device_name'], scale=p['daq_scale'])
+                    tones = tuple(
+                        (h * f_m, a)
+                        for h, a in ((1, 1.0), (2, 0.5), (3, 0.25))
+                        if h * f_m < p['sample_rate_hz'] / 2
+                    )
+                return make_source(
+                    'daq',
+                    device='fake',
+                    speed_rpm=p['daq_speed_rpm'],
+                    timeout_s=p['daq_timeout_s'],
+                    channels=p['channels'],
+                    sample_rate_hz=p['sample_rate_hz'],
+                    tones=tones,
+                    noise_m_s2=p['noise_m_s2'],
+                    seed=p['seed'],
+                )
+            return make_source(
+                'daq',
+                device='sounddevice',
+                speed_rpm=p['daq_speed_rpm'],
+                timeout_s=p['daq_timeout_s'],
+                channels=p['channels'],
+                sample_rate_hz=p['sample_rate_hz'],
+                device_name=p['daq_device_name'],
+                scale=p['daq_scale'],
+            )
         except StartupError:
             raise
         except (SourceError, ValueError, TypeError) as exc:  # GearSetError/ProfileError too
@@ -192,15 +339,16 @@ class SensorNode(Node):
     def _check_rig_strings(self, p: dict[str, Any]) -> None:
         """The profile and fault strings, checked before the rig is built (clear errors)."""
         try:
-            from planetary_monitor.rig_parts import SpeedProfile, parse_faults  # noqa: PLC0415
+            from planetary_monitor.sources.rig_parts import SpeedProfile, parse_faults  # noqa: PLC0415
         except ImportError:  # pragma: no cover - the rig checks them itself
             return
         for name, parse in (('profile', SpeedProfile.parse), ('fault', parse_faults)):
             try:
                 parse(p[name])
             except ValueError as exc:
-                raise StartupError(f"invalid parameter '{name}': {exc}",
-                                   self.get_logger().name) from None
+                raise StartupError(
+                    f"invalid parameter '{name}': {exc}", self.get_logger().name
+                ) from None
 
     # ------------------------------------------------------------------ publishing
     def _now_s(self) -> float:
@@ -208,28 +356,34 @@ class SensorNode(Node):
 
     def _on_timer(self) -> None:
         now = self._now_s()
-        if now <= 0.0:          # use_sim_time before the first /clock message
+        if now <= 0.0:  # use_sim_time before the first /clock message
             return
         jumps = self.streamer.jumps
         try:
             blocks = self.streamer.poll(now)
         except Exception as exc:  # noqa: BLE001 - a failing source must not kill the node
-            self.get_logger().error(f'source read failed: {type(exc).__name__}: {exc}',
-                                    throttle_duration_sec=5.0)
+            self.get_logger().error(
+                f'source read failed: {type(exc).__name__}: {exc}', throttle_duration_sec=5.0
+            )
             return
         if self.streamer.jumps != jumps:
-            self.get_logger().warning('the stream was more than 2 s off the clock (a stall, or '
-                                      'the clock jumped); re-anchored: a time jump in the blocks',
-                                      throttle_duration_sec=10.0)
+            self.get_logger().warning(
+                'the stream was more than 2 s off the clock (a stall, or '
+                'the clock jumped); re-anchored: a time jump in the blocks',
+                throttle_duration_sec=10.0,
+            )
         for block in blocks:
             self._pub_block.publish(to_multiarray(block, self._types))
             if math.isfinite(block.input_speed_rad_s):
                 self._last_speed = block.input_speed_rad_s
                 # the block's mean speed, stamped at the block's mid-time (docs/wire_format.md)
-                self._publish_speed(block.stamp_s + 0.5 * block.duration_s, block.input_speed_rad_s)
+                self._publish_speed(
+                    block.stamp_s + 0.5 * block.duration_s, block.input_speed_rad_s
+                )
         if self.streamer.exhausted:
-            self.get_logger().info(f'end of the recording after {self.streamer.sequence} '
-                                   f'blocks; publishing stopped')
+            self.get_logger().info(
+                f'end of the recording after {self.streamer.sequence} blocks; publishing stopped'
+            )
             self._producer.request_stop()
 
     def _on_speed_timer(self) -> None:

@@ -3,7 +3,7 @@
 Follows ``gearbox/input_speed`` (JointState, joint ``input_joint``) and publishes
 ``gearbox/predicted_mesh`` blocks (``std_msgs/Float64MultiArray``, m): one channel per mesh
 (``sun_planet_1..N``, ``ring_planet_1..N``), the steady-state periodic response of the
-nonlinear model (:func:`planetary_monitor.steady_state.steady_state`) laid on the time axis at
+nonlinear model (:func:`planetary_monitor.gearbox.steady_state.steady_state`) laid on the time axis at
 ``sample_rate_hz``, continuously in phase across blocks, in blocks at ``publish_rate_hz``,
 stamped with the node clock (drift-free, like the sensor node); the block header carries the
 speed the response was computed for.
@@ -22,6 +22,7 @@ callbacks would wait behind it. One lock serialises the speed / parameter callba
 tick (the speed, the cache, the computation and the response source), so a response switch
 never falls inside a block read; it is not held while publishing.
 """
+
 from __future__ import annotations
 
 import collections
@@ -31,20 +32,36 @@ import queue
 import sys
 import threading
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from rclpy.node import Node
 
-from planetary_monitor.prediction import compute_response, mesh_channels
+from planetary_monitor.errors import WireFormatError
+from planetary_monitor.io.wire_format import (
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    rclpy_types,
+    speed_from_joint_state,
+    to_multiarray,
+)
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes._periodic import PeriodicThread
-from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS, PublisherWatch, subscription_event_callbacks
-from planetary_monitor.sources import (BlockStreamer, PeriodicResponse, PeriodicResponseSource,
-                                       SourceError)
-from planetary_monitor.wire_format import (INPUT_SPEED_TOPIC, PREDICTED_MESH_TOPIC,
-                                           WireFormatError, rad_s_to_rpm, rclpy_types,
-                                           rpm_to_rad_s, speed_from_joint_state, to_multiarray)
+from planetary_monitor.nodes.qos import (
+    BLOCK_QOS,
+    SPEED_QOS,
+    PublisherWatch,
+    subscription_event_callbacks,
+)
+from planetary_monitor.sources import (
+    BlockStreamer,
+    PeriodicResponse,
+    PeriodicResponseSource,
+    SourceError,
+)
+from planetary_monitor.sources.prediction import compute_response
+from planetary_monitor.units import rad_s_to_rpm
 
 __all__ = ['SimulatorNode', 'PARAMS', 'main']
 
@@ -53,29 +70,79 @@ NODE_NAME = 'simulator_node'
 PARAMS: tuple[ParamSpec, ...] = (
     *_params.gearset_specs(),
     _params.input_joint_spec(),
-    ParamSpec('sample_rate_hz', 25600.0, 'sampling rate of the predicted blocks [Hz]',
-              range=(1.0, 1.0e6), read_only=True),
-    ParamSpec('publish_rate_hz', 10.0, 'predicted blocks per second; a block holds '
-              'round(sample_rate_hz / publish_rate_hz) samples', range=(0.1, 1000.0),
-              read_only=True),
-    ParamSpec('speed_tolerance_rpm', 10.0, 'the response is recomputed when the input speed '
-              'moves more than this from the speed it was computed for; also the width of '
-              'the cache bins [rpm]', range=(0.0, 1.0e4), check=positive),
-    ParamSpec('min_speed_rpm', 60.0, 'no response is computed below this input speed [rpm]',
-              range=(0.0, 1.0e5)),
-    ParamSpec('initial_speed_rpm', 0.0, 'compute a response for this speed at start-up, '
-              'before any speed message (0 = wait for the speed)', range=(0.0, 1.0e5),
-              read_only=True),
-    ParamSpec('cache_size', 32, 'responses kept (least recently used are dropped)',
-              range=(1, 10000), read_only=True),
-    ParamSpec('samples_per_period', 32, 'samples of the computed response per mesh period '
-              '(harmonics up to half of it are reproduced)', range=(4, 4096), read_only=True),
-    ParamSpec('transient_periods', 150, 'mesh periods integrated before the steady state is '
-              'taken', range=(0, 100000), read_only=True),
-    ParamSpec('kept_periods', 50, 'mesh periods of steady state analysed (period detection)',
-              range=(1, 100000), read_only=True),
-    ParamSpec('retry_after_s', 30.0, 'a speed bin whose computation failed is retried after '
-              'this long [s]', range=(0.0, 1.0e5)),
+    ParamSpec(
+        'sample_rate_hz',
+        25600.0,
+        'sampling rate of the predicted blocks [Hz]',
+        range=(1.0, 1.0e6),
+        read_only=True,
+    ),
+    ParamSpec(
+        'publish_rate_hz',
+        10.0,
+        'predicted blocks per second; a block holds '
+        'round(sample_rate_hz / publish_rate_hz) samples',
+        range=(0.1, 1000.0),
+        read_only=True,
+    ),
+    ParamSpec(
+        'speed_tolerance_rpm',
+        10.0,
+        'the response is recomputed when the input speed '
+        'moves more than this from the speed it was computed for; also the width of '
+        'the cache bins [rpm]',
+        range=(0.0, 1.0e4),
+        check=positive,
+    ),
+    ParamSpec(
+        'min_speed_rpm',
+        60.0,
+        'no response is computed below this input speed [rpm]',
+        range=(0.0, 1.0e5),
+    ),
+    ParamSpec(
+        'initial_speed_rpm',
+        0.0,
+        'compute a response for this speed at start-up, '
+        'before any speed message (0 = wait for the speed)',
+        range=(0.0, 1.0e5),
+        read_only=True,
+    ),
+    ParamSpec(
+        'cache_size',
+        32,
+        'responses kept (least recently used are dropped)',
+        range=(1, 10000),
+        read_only=True,
+    ),
+    ParamSpec(
+        'samples_per_period',
+        32,
+        'samples of the computed response per mesh period '
+        '(harmonics up to half of it are reproduced)',
+        range=(4, 4096),
+        read_only=True,
+    ),
+    ParamSpec(
+        'transient_periods',
+        150,
+        'mesh periods integrated before the steady state is taken',
+        range=(0, 100000),
+        read_only=True,
+    ),
+    ParamSpec(
+        'kept_periods',
+        50,
+        'mesh periods of steady state analysed (period detection)',
+        range=(1, 100000),
+        read_only=True,
+    ),
+    ParamSpec(
+        'retry_after_s',
+        30.0,
+        'a speed bin whose computation failed is retried after this long [s]',
+        range=(0.0, 1.0e5),
+    ),
 )
 
 
@@ -117,8 +184,14 @@ class _Worker:
 class SimulatorNode(Node):
     """Predicted mesh-deflection publisher (see the module docstring)."""
 
-    def __init__(self, compute: Callable[[Any, float], PeriodicResponse] | None = None,
-                 model=None, *, subscription_events: bool = True, **kwargs: Any):
+    def __init__(
+        self,
+        compute: Callable[[Any, float], PeriodicResponse] | None = None,
+        model=None,
+        *,
+        subscription_events: bool = True,
+        **kwargs: Any,
+    ):
         """``compute(model, speed_rpm) -> PeriodicResponse`` and ``model`` replace the
         nonlinear model (tests); ``subscription_events=False`` leaves out rclpy's QoS event
         handlers of the speed subscription (the ``monitor`` process; see
@@ -141,18 +214,22 @@ class SimulatorNode(Node):
         self._compute = compute or (lambda m, rpm: compute_response(m, rpm, **options))
         if model is None and compute is None:
             try:
-                from planetary_monitor.model import NonlinearModel  # noqa: PLC0415 - lazy
-                from planetary_monitor.solvers import warm_up  # noqa: PLC0415 - lazy
+                from planetary_monitor.gearbox.model import NonlinearModel  # noqa: PLC0415 - lazy
+                from planetary_monitor.gearbox.solvers import warm_up  # noqa: PLC0415 - lazy
+
                 model = NonlinearModel.from_gearset(self.gearset)
                 # Compile (or load) the numba kernels now: compiling holds the GIL for seconds
                 # and would stall every node of the process if it happened on first use.
                 warm_up()
             except ImportError as exc:
-                raise StartupError(f'the nonlinear model is not available: {exc}',
-                                   self.get_logger().name) from None
+                raise StartupError(
+                    f'the nonlinear model is not available: {exc}', self.get_logger().name
+                ) from None
             except (ValueError, TypeError) as exc:
-                raise StartupError(f"invalid parameter 'gearset': the model cannot be built: "
-                                   f'{exc}', self.get_logger().name) from None
+                raise StartupError(
+                    f"invalid parameter 'gearset': the model cannot be built: {exc}",
+                    self.get_logger().name,
+                ) from None
         self.model = model
         self._tolerance = p['speed_tolerance_rpm']
         self._min_speed = p['min_speed_rpm']
@@ -171,30 +248,39 @@ class SimulatorNode(Node):
         self.streamer: BlockStreamer | None = None
         self.computations = 0
         self._joint = p['input_joint']
-        self._pub = self.create_publisher(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
-                                          BLOCK_QOS)
-        self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
-                                 SPEED_QOS,
-                                 event_callbacks=subscription_event_callbacks(subscription_events))
-        if not subscription_events:     # what the event handlers would have reported
-            self.publisher_watch = PublisherWatch(self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)])
+        self._pub = self.create_publisher(
+            self._types.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS
+        )
+        self.create_subscription(
+            self._types.JointState,
+            INPUT_SPEED_TOPIC,
+            self._on_speed,
+            SPEED_QOS,
+            event_callbacks=subscription_event_callbacks(subscription_events),
+        )
+        if not subscription_events:  # what the event handlers would have reported
+            self.publisher_watch = PublisherWatch(
+                self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)]
+            )
         _params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
         self.startup_message = (
             f'predicting mesh deflections of {self.gearset.name!r} on '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} at {p["sample_rate_hz"]:g} Hz, '
-            f'blocks of {self._block_size}; following {self.resolve_topic_name(INPUT_SPEED_TOPIC)}')
+            f'blocks of {self._block_size}; following {self.resolve_topic_name(INPUT_SPEED_TOPIC)}'
+        )
         if p['initial_speed_rpm'] > 0:
-            self._speed_rpm = p['initial_speed_rpm']   # requested at the first tick
+            self._speed_rpm = p['initial_speed_rpm']  # requested at the first tick
         # The publishing thread (see the module docstring); stopped and joined by destroy_node.
-        self._publishing = PeriodicThread(self, 1.0 / p['publish_rate_hz'], self._tick,
-                                          f'{self.get_name()}.publisher').start()
+        self._publishing = PeriodicThread(
+            self, 1.0 / p['publish_rate_hz'], self._tick, f'{self.get_name()}.publisher'
+        ).start()
 
     # ------------------------------------------------------------------ parameters
     def _apply_changes(self, changes: dict[str, Any]) -> None:
         with self._lock:
             if 'speed_tolerance_rpm' in changes:
                 self._tolerance = changes['speed_tolerance_rpm']
-                self._cache.clear()         # the bins changed meaning
+                self._cache.clear()  # the bins changed meaning
                 self._failed.clear()
             if 'min_speed_rpm' in changes:
                 self._min_speed = changes['min_speed_rpm']
@@ -212,8 +298,9 @@ class SimulatorNode(Node):
         try:
             sample = speed_from_joint_state(msg, self._joint)
         except WireFormatError as exc:
-            self.get_logger().warning(f'rejected a speed message: {exc}',
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f'rejected a speed message: {exc}', throttle_duration_sec=5.0
+            )
             return
         with self._lock:
             self._speed_rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
@@ -230,7 +317,10 @@ class SimulatorNode(Node):
         if not math.isfinite(speed) or speed < self._min_speed:
             return
         current = self.response
-        if current is not None and abs(rad_s_to_rpm(current.speed_rad_s) - speed) <= self._tolerance:
+        if (
+            current is not None
+            and abs(rad_s_to_rpm(current.speed_rad_s) - speed) <= self._tolerance
+        ):
             return
         key = self._key(speed)
         cached = self._cache.get(key)
@@ -239,7 +329,7 @@ class SimulatorNode(Node):
             self._switch(cached)
             return
         if self._future is not None:
-            return                      # one at a time; re-checked when it is done
+            return  # one at a time; re-checked when it is done
         failed = self._failed.get(key)
         if failed is not None and time.monotonic() - failed < self._retry_after:
             return
@@ -257,26 +347,31 @@ class SimulatorNode(Node):
             response = future.result()
         except Exception as exc:  # noqa: BLE001 - a failed computation must not kill the node
             self._failed[key] = time.monotonic()
-            self.get_logger().error(f'steady-state computation failed at '
-                                    f'{key * self._tolerance:.6g} rpm: {type(exc).__name__}: '
-                                    f'{exc}', throttle_duration_sec=10.0)
+            self.get_logger().error(
+                f'steady-state computation failed at '
+                f'{key * self._tolerance:.6g} rpm: {type(exc).__name__}: '
+                f'{exc}',
+                throttle_duration_sec=10.0,
+            )
         else:
             self.computations += 1
             self._cache[key] = response
             while len(self._cache) > self.params['cache_size']:
                 self._cache.popitem(last=False)
             self._switch(response)
-        self._request()                 # the speed may have moved on meanwhile
+        self._request()  # the speed may have moved on meanwhile
 
     def _switch(self, response: PeriodicResponse) -> None:
         try:
             self.source.set_response(response)
         except (SourceError, AttributeError, TypeError, ValueError) as exc:
-            self.get_logger().error(f'unusable response: {type(exc).__name__}: {exc}',
-                                    throttle_duration_sec=10.0)
+            self.get_logger().error(
+                f'unusable response: {type(exc).__name__}: {exc}', throttle_duration_sec=10.0
+            )
             return
-        self.get_logger().info(f'publishing the response for '
-                               f'{rad_s_to_rpm(response.speed_rad_s):.6g} rpm')
+        self.get_logger().info(
+            f'publishing the response for {rad_s_to_rpm(response.speed_rad_s):.6g} rpm'
+        )
 
     # ------------------------------------------------------------------ publishing
     def _tick(self) -> None:
@@ -289,10 +384,10 @@ class SimulatorNode(Node):
                 return
             now = self.get_clock().now().nanoseconds * 1e-9
             if now <= 0.0:
-                return                  # use_sim_time before the first /clock message
+                return  # use_sim_time before the first /clock message
             if self.streamer is None:
                 self.streamer = BlockStreamer(self.source, self._block_size)
-            blocks = self.streamer.poll(now)   # reads self.source: not during a switch
+            blocks = self.streamer.poll(now)  # reads self.source: not during a switch
         for block in blocks:
             self._pub.publish(to_multiarray(block, self._types))
 

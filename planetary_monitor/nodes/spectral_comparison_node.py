@@ -2,7 +2,7 @@
 
 Subscribes to ``gearbox/vibration`` (measured blocks), ``gearbox/predicted_mesh``
 (predicted mesh-deflection blocks) and ``gearbox/input_speed`` (JointState), feeds a
-:class:`~planetary_monitor.pipeline.MonitoringPipeline` (which does all the science) and
+:class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline` (which does all the science) and
 publishes ``pipeline.statuses(now)`` as a ``diagnostic_msgs/DiagnosticArray`` on
 ``/diagnostics`` at ``publish_rate_hz``: one status per check, named
 ``planetary_monitor: <check>``, ``hardware_id`` from the parameter of that name.
@@ -11,12 +11,13 @@ Data are timed by their message stamps; staleness is judged against the node clo
 (``use_sim_time`` works). A message that breaks the wire format is rejected: counted by
 the pipeline under ``data quality`` and logged as a throttled warning; the node keeps running.
 
-Parameters: the fields of :class:`~planetary_monitor.pipeline.PipelineConfig` (descriptors
+Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig` (descriptors
 generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
 ``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint`` and
 ``publish_rate_hz``. Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -28,17 +29,33 @@ from typing import Any
 
 from rclpy.node import Node
 
+from planetary_monitor.errors import WireFormatError
+from planetary_monitor.io.wire_format import (
+    DIAGNOSTICS_TOPIC,
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+    from_multiarray,
+    rclpy_types,
+    speed_from_joint_state,
+    to_diagnostic_array,
+)
+from planetary_monitor.monitoring.pipeline import (
+    Baseline,
+    BaselineError,
+    MonitoringPipeline,
+    PipelineConfig,
+)
 from planetary_monitor.nodes import _params
 from planetary_monitor.nodes._params import ParamSpec, StartupError, non_negative, positive
-from planetary_monitor.nodes.qos import (BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS, PublisherWatch,
-                                        subscription_event_callbacks)
-from planetary_monitor.pipeline import (Baseline, BaselineError, MonitoringPipeline,
-                                        PipelineConfig)
+from planetary_monitor.nodes.qos import (
+    BLOCK_QOS,
+    DIAGNOSTICS_QOS,
+    SPEED_QOS,
+    PublisherWatch,
+    subscription_event_callbacks,
+)
 from planetary_monitor.status import Level
-from planetary_monitor.wire_format import (DIAGNOSTICS_TOPIC, INPUT_SPEED_TOPIC,
-                                           PREDICTED_MESH_TOPIC, VIBRATION_TOPIC,
-                                           WireFormatError, from_multiarray, rclpy_types,
-                                           speed_from_joint_state, to_diagnostic_array)
 
 __all__ = ['SpectralComparisonNode', 'PARAMS', 'PIPELINE_PARAM_DOCS', 'pipeline_specs', 'main']
 
@@ -47,6 +64,7 @@ NODE_NAME = 'spectral_comparison_node'
 
 def _window_ok(name: str) -> str | None:
     from scipy.signal import get_window
+
     try:
         get_window(name, 16)
     except (ValueError, TypeError) as exc:
@@ -56,48 +74,110 @@ def _window_ok(name: str) -> str | None:
 
 # name: (meaning, read_only, range, check)
 PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]] = {
-    'hardware_id': ('`hardware_id` of every published DiagnosticStatus (the monitored gearbox)',
-                    True, None, None),
+    'hardware_id': (
+        '`hardware_id` of every published DiagnosticStatus (the monitored gearbox)',
+        True,
+        None,
+        None,
+    ),
     'channel': ("vibration channel analysed ('' = the first of the block)", True, None, None),
     'window_s': ('analysis window length [s]', True, None, positive),
-    'window_revs': ('analysis window length in input-shaft revolutions (0 = use window_s); '
-                    'keeps the order resolution constant across speeds', True, None,
-                    non_negative),
+    'window_revs': (
+        'analysis window length in input-shaft revolutions (0 = use window_s); '
+        'keeps the order resolution constant across speeds',
+        True,
+        None,
+        non_negative,
+    ),
     'overlap': ('overlap of successive windows, 0 <= overlap < 1', True, (0.0, 0.99), None),
-    'window_function': ('spectral window (any scipy.signal.get_window name)', True, None,
-                        _window_ok),
+    'window_function': (
+        'spectral window (any scipy.signal.get_window name)',
+        True,
+        None,
+        _window_ok,
+    ),
     'averages': ('Welch segments per window (50 % overlap)', True, (1, 1000), None),
     'n_harmonics': ('mesh harmonics examined', True, (1, 100), None),
     'n_sidebands': ('sidebands per side and harmonic', True, (1, 100), None),
-    'speed_tolerance': ('relative deviation of the measured from the expected mesh frequency '
-                        'for WARN (ERROR at 3x)', False, (0.0, 1.0), positive),
-    'speed_search_fraction': ('search band for the measured mesh frequency, relative to f_m',
-                              False, (0.0, 1.0), positive),
-    'order_tracking_threshold': ('relative speed variation in a window above which the '
-                                 'spectrum is order-tracked', False, (0.0, 10.0), positive),
-    'min_snr_db': ('a spectral line is present this far above the noise floor [dB]', False,
-                   (0.0, 200.0), None),
-    'predicted_line_fraction': ('predicted lines weaker than this fraction of the strongest are '
-                                'ignored', False, (0.0, 1.0), positive),
+    'speed_tolerance': (
+        'relative deviation of the measured from the expected mesh frequency '
+        'for WARN (ERROR at 3x)',
+        False,
+        (0.0, 1.0),
+        positive,
+    ),
+    'speed_search_fraction': (
+        'search band for the measured mesh frequency, relative to f_m',
+        False,
+        (0.0, 1.0),
+        positive,
+    ),
+    'order_tracking_threshold': (
+        'relative speed variation in a window above which the spectrum is order-tracked',
+        False,
+        (0.0, 10.0),
+        positive,
+    ),
+    'min_snr_db': (
+        'a spectral line is present this far above the noise floor [dB]',
+        False,
+        (0.0, 200.0),
+        None,
+    ),
+    'predicted_line_fraction': (
+        'predicted lines weaker than this fraction of the strongest are ignored',
+        False,
+        (0.0, 1.0),
+        positive,
+    ),
     'sideband_warn_db': ('sideband rise over the baseline for WARN [dB]', False, None, None),
-    'sideband_error_db': ('sideband rise over the baseline for ERROR [dB] (>= warn)', False,
-                          None, None),
+    'sideband_error_db': (
+        'sideband rise over the baseline for ERROR [dB] (>= warn)',
+        False,
+        None,
+        None,
+    ),
     'level_warn_db': ('RMS rise over the baseline for WARN [dB]', False, None, None),
     'level_error_db': ('RMS rise over the baseline for ERROR [dB] (>= warn)', False, None, None),
     'baseline_windows': ('healthy windows learned per speed bin', True, (1, 100000), None),
     'baseline_speed_bin_rpm': ('width of a baseline speed bin [rpm]', True, None, positive),
-    'stale_after_s': ('an input is STALE after this long without a message [s]', False, None,
-                      positive),
-    'full_scale': ('sensor full scale for clipping detection [m/s^2]; 0 = unknown', False,
-                   None, non_negative),
-    'clip_warn_fraction': ('fraction of clipped samples for a data-quality WARN', False,
-                           (0.0, 1.0), None),
-    'nonfinite_error_fraction': ('fraction of NaN/inf samples tolerated before a data-quality '
-                                 'ERROR', False, (0.0, 1.0), None),
-    'min_speed_rpm': ('below this input speed the spectral checks are not run [rpm]', False,
-                      None, non_negative),
-    'input_delay_s': ('a window is analysed once this much more data has arrived, so that speed '
-                      'and prediction messages up to its end are in [s]', True, None, non_negative),
+    'stale_after_s': (
+        'an input is STALE after this long without a message [s]',
+        False,
+        None,
+        positive,
+    ),
+    'full_scale': (
+        'sensor full scale for clipping detection [m/s^2]; 0 = unknown',
+        False,
+        None,
+        non_negative,
+    ),
+    'clip_warn_fraction': (
+        'fraction of clipped samples for a data-quality WARN',
+        False,
+        (0.0, 1.0),
+        None,
+    ),
+    'nonfinite_error_fraction': (
+        'fraction of NaN/inf samples tolerated before a data-quality ERROR',
+        False,
+        (0.0, 1.0),
+        None,
+    ),
+    'min_speed_rpm': (
+        'below this input speed the spectral checks are not run [rpm]',
+        False,
+        None,
+        non_negative,
+    ),
+    'input_delay_s': (
+        'a window is analysed once this much more data has arrived, so that speed '
+        'and prediction messages up to its end are in [s]',
+        True,
+        None,
+        non_negative,
+    ),
 }
 
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
@@ -112,21 +192,41 @@ def pipeline_specs() -> tuple[ParamSpec, ...]:
         if type_ is float:
             default = float(default)
         doc, read_only, rng, check = PIPELINE_PARAM_DOCS.get(
-            f.name, ('pipeline parameter (see planetary_monitor/pipeline.py)', True, None, None))
-        specs.append(ParamSpec(f.name, default, doc, read_only=read_only, range=rng,
-                               check=check))
+            f.name,
+            (
+                'pipeline parameter (see planetary_monitor/monitoring/pipeline.py)',
+                True,
+                None,
+                None,
+            ),
+        )
+        specs.append(ParamSpec(f.name, default, doc, read_only=read_only, range=rng, check=check))
     return tuple(specs)
 
 
 PARAMS: tuple[ParamSpec, ...] = (
     *_params.gearset_specs(),
     _params.input_joint_spec(),
-    ParamSpec('baseline_file', '', "healthy baseline to compare with (JSON written by "
-              "baseline_save_file or `planetary-monitor`); '' = learn it on line", read_only=True),
-    ParamSpec('baseline_save_file', '', "write the learned baseline here at shutdown "
-              "('' = do not)", read_only=True),
-    ParamSpec('publish_rate_hz', 1.0, '/diagnostics publication rate [Hz]', range=(0.01, 100.0),
-              read_only=True),
+    ParamSpec(
+        'baseline_file',
+        '',
+        'healthy baseline to compare with (JSON written by '
+        "baseline_save_file or `planetary-monitor`); '' = learn it on line",
+        read_only=True,
+    ),
+    ParamSpec(
+        'baseline_save_file',
+        '',
+        "write the learned baseline here at shutdown ('' = do not)",
+        read_only=True,
+    ),
+    ParamSpec(
+        'publish_rate_hz',
+        1.0,
+        '/diagnostics publication rate [Hz]',
+        range=(0.01, 100.0),
+        read_only=True,
+    ),
     *pipeline_specs(),
 )
 
@@ -134,7 +234,7 @@ _CONFIG_FIELDS = frozenset(PipelineConfig.field_names())
 
 
 class SpectralComparisonNode(Node):
-    """Thin node over :class:`~planetary_monitor.pipeline.MonitoringPipeline`."""
+    """Thin node over :class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline`."""
 
     def __init__(self, *, subscription_events: bool = True, **kwargs: Any):
         """``subscription_events=False`` leaves out rclpy's QoS event handlers of the
@@ -163,8 +263,9 @@ class SpectralComparisonNode(Node):
             try:
                 baseline = Baseline.load(p['baseline_file'])
             except BaselineError as exc:
-                raise StartupError(f"invalid parameter 'baseline_file': {exc}",
-                                   self.get_logger().name) from None
+                raise StartupError(
+                    f"invalid parameter 'baseline_file': {exc}", self.get_logger().name
+                ) from None
         self.pipeline = MonitoringPipeline(gearset, config, baseline)
         # The pipeline runs on a worker thread of its own, fed in arrival order: the
         # subscription callbacks only decode and enqueue, so they never hold the executor
@@ -174,35 +275,57 @@ class SpectralComparisonNode(Node):
         # and the timer.
         self._lock = threading.Lock()
         self._inbox: queue.Queue = queue.Queue()
-        self._worker = threading.Thread(target=self._work, name='spectral_comparison.pipeline', daemon=True)
+        self._worker = threading.Thread(
+            target=self._work, name='spectral_comparison.pipeline', daemon=True
+        )
         self._worker.start()
         self._joint = p['input_joint']
         self._levels: dict[str, Level] = {}
         self.rejected = 0
         events = subscription_events
-        self.create_subscription(self._types.Float64MultiArray, VIBRATION_TOPIC,
-                                 self._on_vibration, BLOCK_QOS,
-                                 event_callbacks=subscription_event_callbacks(events))
-        self.create_subscription(self._types.Float64MultiArray, PREDICTED_MESH_TOPIC,
-                                 self._on_predicted, BLOCK_QOS,
-                                 event_callbacks=subscription_event_callbacks(events))
-        self.create_subscription(self._types.JointState, INPUT_SPEED_TOPIC, self._on_speed,
-                                 SPEED_QOS, event_callbacks=subscription_event_callbacks(events))
-        if not events:                  # what the event handlers would have reported
-            self.publisher_watch = PublisherWatch(self, [
-                (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)])
-        self._pub = self.create_publisher(self._types.DiagnosticArray, DIAGNOSTICS_TOPIC,
-                                          DIAGNOSTICS_QOS)
+        self.create_subscription(
+            self._types.Float64MultiArray,
+            VIBRATION_TOPIC,
+            self._on_vibration,
+            BLOCK_QOS,
+            event_callbacks=subscription_event_callbacks(events),
+        )
+        self.create_subscription(
+            self._types.Float64MultiArray,
+            PREDICTED_MESH_TOPIC,
+            self._on_predicted,
+            BLOCK_QOS,
+            event_callbacks=subscription_event_callbacks(events),
+        )
+        self.create_subscription(
+            self._types.JointState,
+            INPUT_SPEED_TOPIC,
+            self._on_speed,
+            SPEED_QOS,
+            event_callbacks=subscription_event_callbacks(events),
+        )
+        if not events:  # what the event handlers would have reported
+            self.publisher_watch = PublisherWatch(
+                self,
+                [
+                    (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                    (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                    (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS),
+                ],
+            )
+        self._pub = self.create_publisher(
+            self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
+        )
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
-        _params.ParameterHandler(self, PARAMS, validate=self._validate_changes,
-                                 apply=self._apply_changes)
+        _params.ParameterHandler(
+            self, PARAMS, validate=self._validate_changes, apply=self._apply_changes
+        )
         self.startup_message = (
-            f"comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with "
-            f"{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} for gear set {gearset.name!r} "
-            f"({'baseline ' + p['baseline_file'] if p['baseline_file'] else 'learning baseline'}); "
-            f"diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}")
+            f'comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with '
+            f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} for gear set {gearset.name!r} '
+            f'({"baseline " + p["baseline_file"] if p["baseline_file"] else "learning baseline"}); '
+            f'diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}'
+        )
 
     # ------------------------------------------------------------------ parameters
     def _validate_changes(self, changes: dict[str, Any]) -> str | None:
@@ -229,8 +352,10 @@ class SpectralComparisonNode(Node):
     def _reject(self, topic: str, reason: str) -> None:
         self.rejected += 1
         self._inbox.put((topic, self.pipeline.reject, (self._now_s(), f'{topic}: {reason}'), None))
-        self.get_logger().warning(f'rejected a message on {self.resolve_topic_name(topic)}: '
-                                  f'{reason}', throttle_duration_sec=5.0)
+        self.get_logger().warning(
+            f'rejected a message on {self.resolve_topic_name(topic)}: {reason}',
+            throttle_duration_sec=5.0,
+        )
 
     def _on_vibration(self, msg) -> None:
         try:
@@ -246,7 +371,9 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(PREDICTED_MESH_TOPIC, str(exc))
             return
-        self._inbox.put((PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s()))
+        self._inbox.put(
+            (PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s())
+        )
 
     def _on_speed(self, msg) -> None:
         try:
@@ -254,8 +381,14 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(INPUT_SPEED_TOPIC, str(exc))
             return
-        self._inbox.put((INPUT_SPEED_TOPIC, self.pipeline.add_speed, (sample.stamp_s, sample.speed_rad_s),
-                         self._now_s()))
+        self._inbox.put(
+            (
+                INPUT_SPEED_TOPIC,
+                self.pipeline.add_speed,
+                (sample.stamp_s, sample.speed_rad_s),
+                self._now_s(),
+            )
+        )
 
     def _work(self) -> None:
         """The pipeline's thread: messages in arrival order, until None."""
@@ -287,8 +420,10 @@ class SpectralComparisonNode(Node):
         try:
             call(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001
-            self.get_logger().error(f'pipeline failed on a {topic} message: '
-                                    f'{type(exc).__name__}: {exc}', throttle_duration_sec=5.0)
+            self.get_logger().error(
+                f'pipeline failed on a {topic} message: {type(exc).__name__}: {exc}',
+                throttle_duration_sec=5.0,
+            )
             self._reject(topic, f'not analysable ({type(exc).__name__}: {exc})')
 
     # ------------------------------------------------------------------ output

@@ -1,0 +1,1 @@
+"""Signal processing (ROS-free): spectra, condition indicators, data quality."""

@@ -1,0 +1,584 @@
+"""Condition indicators and spectral line matching (ROS-free).
+
+Spectral functions take a 1-D :class:`~planetary_monitor.dsp.spectrum.Spectrum`
+(use ``Spectrum.channel(i)`` for multi-channel spectra) and plain expected
+frequencies in the spectrum's axis units (Hz, or orders for an order
+spectrum), so this module does not depend on the gear model.
+
+Conventions
+-----------
+* Tolerances/halfwidths are absolute, in axis units.
+* Default peak search tolerance: ``max(3 * resolution, rel_tolerance * |f|)``
+  (``rel_tolerance`` defaults to 0).
+* Default line halfwidth ("main lobe") for energy and noise-floor exclusion:
+  ``(1.5 * enbw_bins + 1) * resolution`` -- 3.25 bins Hann, 2.5 bins boxcar,
+  ~6.7 bins flattop.
+* SNR / prominence is in dB of *power*: ``20 log10(peak / floor)`` for
+  amplitude and ASD spectra, ``10 log10(peak / floor)`` for PSD.
+* Time-domain indicators ignore non-finite samples (NaN, +-inf): they are
+  computed on the finite samples only, and return NaN when there are none
+  (kurtosis: fewer than 2 finite samples or zero variance).
+"""
+
+from __future__ import annotations
+
+import ast
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import interpolate, optimize, signal, stats
+
+from planetary_monitor.dsp.spectrum import Spectrum
+
+__all__ = [
+    'Peak',
+    'LineMatch',
+    'SidebandRatio',
+    'default_tolerance',
+    'default_halfwidth',
+    'peak_near',
+    'noise_floor',
+    'match_lines',
+    'band_energy',
+    'sideband_energy',
+    'sideband_energy_ratio',
+    'rms',
+    'peak',
+    'peak_to_peak',
+    'crest_factor',
+    'kurtosis',
+    'fm0',
+]
+
+
+# ---------------------------------------------------------------------------
+# results
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Peak:
+    """Result of :func:`peak_near` (axis units; amplitude in spectrum units).
+
+    ``frequency``/``amplitude`` are interpolated from the three bins around
+    the maximum (window-aware, see ``_interpolate``; exact for an isolated
+    stationary tone); ``bin_frequency``/``bin_amplitude`` are the raw
+    maximum bin. ``found`` is True when the search window holds a
+    local maximum (not a slope running into the window edge) whose SNR over
+    the local median floor is ``>= min_snr_db``.
+    """
+
+    target: float
+    tolerance: float
+    frequency: float
+    amplitude: float
+    index: int
+    bin_frequency: float
+    bin_amplitude: float
+    floor: float
+    snr_db: float
+    found: bool
+
+
+@dataclass(frozen=True)
+class LineMatch:
+    """One expected line vs. the spectrum (see :func:`match_lines`).
+
+    ``deviation = measured - expected`` (signed, axis units),
+    ``relative_deviation = deviation / expected``.
+    """
+
+    label: str
+    expected: float
+    measured: float
+    deviation: float
+    relative_deviation: float
+    amplitude: float
+    snr_db: float
+    matched: bool
+
+
+@dataclass(frozen=True)
+class SidebandRatio:
+    """Sideband energy ratio per carrier (see :func:`sideband_energy_ratio`).
+
+    ``sideband_amplitude[i]`` holds, for carrier ``i``, the amplitudes at
+    ``carrier + j * spacing`` for ``j = -n..-1, +1..+n`` (in that order);
+    out-of-range sidebands are 0.
+    """
+
+    carrier_frequency: np.ndarray
+    carrier_amplitude: np.ndarray
+    sideband_amplitude: np.ndarray
+    ser: np.ndarray
+    ser_total: float
+
+
+# ---------------------------------------------------------------------------
+# helpers
+# ---------------------------------------------------------------------------
+def _check_1d(spectrum: Spectrum) -> None:
+    if spectrum.amplitude.ndim != 1:
+        raise ValueError('multi-channel spectrum: select one channel with spectrum.channel(i)')
+
+
+def _db(ratio: float | np.ndarray, kind: str) -> float | np.ndarray:
+    factor = 10.0 if kind == 'psd' else 20.0
+    with np.errstate(divide='ignore', invalid='ignore'):
+        return factor * np.log10(ratio)
+
+
+def default_tolerance(spectrum: Spectrum, frequency: float, rel_tolerance: float = 0.0) -> float:
+    """``max(3 * resolution, rel_tolerance * |frequency|)`` in axis units."""
+    return float(max(3.0 * spectrum.resolution_hz, rel_tolerance * abs(float(frequency))))
+
+
+def default_halfwidth(spectrum: Spectrum) -> float:
+    """Main-lobe halfwidth ``(1.5 * enbw_bins + 1) * resolution`` (axis units)."""
+    return float((1.5 * spectrum.enbw_bins + 1.0) * spectrum.resolution_hz)
+
+
+def _log_parabolic(values: np.ndarray, k: int) -> tuple[float, float]:
+    """Quadratic interpolation on log values of bins k-1, k, k+1.
+
+    With ``a, b, c = log(v[k-1]), log(v[k]), log(v[k+1])``:
+    ``p = 0.5 (a - c) / (a - 2b + c)`` (bins, clipped to +-0.5),
+    ``peak = exp(b - 0.25 (a - c) p)``. Returns ``(p, peak)``; falls back
+    to ``(0, v[k])`` at the edges, for zero neighbours or a non-maximum.
+    """
+    n = values.shape[0]
+    b = values[k]
+    if k <= 0 or k >= n - 1 or b <= 0:
+        return 0.0, float(b)
+    nb = values[k - 1 : k + 2]
+    if np.any(nb <= 0):
+        return 0.0, float(b)
+    la, lb, lc = np.log(nb)
+    denom = la - 2.0 * lb + lc
+    if denom >= 0:
+        return 0.0, float(b)
+    p = float(np.clip(0.5 * (la - lc) / denom, -0.5, 0.5))
+    return p, float(np.exp(lb - 0.25 * (la - lc) * p))
+
+
+@lru_cache(maxsize=32)
+def _window_for(window: str, nperseg: int) -> np.ndarray | None:
+    """Rebuild the (periodic) analysis window from its stored description."""
+    try:
+        spec = ast.literal_eval(window)
+    except (ValueError, SyntaxError):
+        spec = window
+    try:
+        w = signal.get_window(spec, nperseg, fftbins=True)
+    except (ValueError, TypeError):
+        return None
+    w.setflags(write=False)
+    return w
+
+
+_KERNEL_OVERSAMPLE = 64
+
+
+#: Window length used to tabulate the kernel. In units of bins the kernel of an N-point
+#: window converges as N grows (the difference is O(1/N^2)); tabulating at most this many
+#: points keeps the FFT small and its length a power of two whatever nperseg is.
+_KERNEL_MAX_POINTS = 2048
+
+
+@lru_cache(maxsize=16)
+def _kernel_table(window: str, nperseg: int) -> interpolate.CubicSpline | None:
+    """``W(d)`` tabulated once per window shape: the zero-padded FFT of the window
+    (``_KERNEL_OVERSAMPLE`` points per bin, ``|d| <= 2`` bins), cubic-spline interpolated."""
+    n = nperseg if nperseg <= _KERNEL_MAX_POINTS else _KERNEL_MAX_POINTS
+    w = _window_for(window, n)
+    if w is None:
+        return None
+    n_points = 2 * _KERNEL_OVERSAMPLE + 2
+    values = np.abs(np.fft.rfft(w, _KERNEL_OVERSAMPLE * n)[:n_points]) / np.sum(w)
+    return interpolate.CubicSpline(np.arange(n_points) / _KERNEL_OVERSAMPLE, values)
+
+
+def _kernel_key(nperseg: int) -> int:
+    """Cache key of the table for an nperseg (all long windows share one table)."""
+    return nperseg if nperseg <= _KERNEL_MAX_POINTS else _KERNEL_MAX_POINTS
+
+
+def _kernel(table: interpolate.CubicSpline, d: np.ndarray) -> np.ndarray:
+    """``W(d) = |sum_n w_n exp(-2 pi i d n / N)| / sum_n w_n`` (d in N-bins, even in d)."""
+    return table(np.abs(d))
+
+
+def _window_aware(
+    mag: np.ndarray, k: int, w: interpolate.CubicSpline, nperseg: int, nfft: int
+) -> tuple[float, float]:
+    """Offset ``u`` (FFT bins, ``|u| <= 0.5``) and amplitude of a tone at
+    bin ``k + u`` from the three bins around the peak.
+
+    For a tone at ``k + u`` the bins read ``A W(s(1+u)), A W(s u),
+    A W(s(1-u))`` with ``s = nperseg / nfft``; ``u`` solves
+    ``(W(s(1-u)) - W(s(1+u))) / W(s u) = (v[k+1] - v[k-1]) / v[k]``
+    (``scipy.optimize.brentq``) and ``A = v[k] / W(s u)``. Exact for an
+    isolated stationary tone (up to leakage from other components).
+    """
+    s = nperseg / nfft
+    target = (mag[k + 1] - mag[k - 1]) / mag[k]
+
+    def rho(u: float) -> float:
+        w0, wp, wm = _kernel(w, s * np.array([u, 1.0 - u, 1.0 + u]))
+        return (wp - wm) / w0 - target
+
+    lo, hi = rho(-0.5), rho(0.5)
+    if lo >= 0:
+        u = -0.5
+    elif hi <= 0:
+        u = 0.5
+    else:
+        u = optimize.brentq(rho, -0.5, 0.5, xtol=1e-12)
+    return u, float(mag[k] / _kernel(w, np.array([s * u]))[0])
+
+
+def _interpolate(spectrum: Spectrum, k: int) -> tuple[float, float]:
+    """Refined ``(frequency offset in axis units, peak value)`` around bin k.
+
+    Window-aware (:func:`_window_aware`) when the spectrum records
+    ``nperseg``/``nfft`` and a ``scipy.signal.get_window`` window. PSD values
+    are square-rooted for the fit and squared back. Otherwise (custom window)
+    :func:`_log_parabolic`.
+    """
+    vals = spectrum.amplitude
+    psd = spectrum.kind == 'psd'
+    mag = np.sqrt(np.maximum(vals, 0.0)) if psd else vals
+    n = mag.shape[0]
+    w = None
+    if spectrum.nperseg and spectrum.nfft and spectrum.window != 'custom':
+        w = _kernel_table(spectrum.window, _kernel_key(int(spectrum.nperseg)))
+    if w is None or k <= 0 or k >= n - 1 or mag[k] <= 0:
+        p, a = _log_parabolic(mag, k)
+    else:
+        p, a = _window_aware(mag, k, w, int(spectrum.nperseg), int(spectrum.nfft))
+    return p * spectrum.resolution_hz, (a * a if psd else a)
+
+
+# ---------------------------------------------------------------------------
+# spectral indicators
+# ---------------------------------------------------------------------------
+def noise_floor(
+    spectrum: Spectrum,
+    frequency: float,
+    halfwidth: float | None = None,
+    exclude: float | None = None,
+) -> float:
+    """Robust local noise floor: median of the bins with
+    ``exclude < |x - frequency| <= halfwidth``.
+
+    Defaults: ``halfwidth = 25 * resolution``, ``exclude =``
+    :func:`default_halfwidth` (the line's own main lobe). Median of the
+    spectrum values in their own units (amplitude, ASD or PSD). Returns NaN
+    if no bin qualifies.
+    """
+    _check_1d(spectrum)
+    hw = 25.0 * spectrum.resolution_hz if halfwidth is None else float(halfwidth)
+    ex = default_halfwidth(spectrum) if exclude is None else float(exclude)
+    dist = np.abs(spectrum.frequency_hz - float(frequency))
+    sel = (dist <= hw) & (dist > ex)
+    if not np.any(sel):
+        return float('nan')
+    return float(np.median(spectrum.amplitude[sel]))
+
+
+def peak_near(
+    spectrum: Spectrum,
+    frequency: float,
+    tolerance: float | None = None,
+    *,
+    rel_tolerance: float = 0.0,
+    min_snr_db: float = 0.0,
+    floor_halfwidth: float | None = None,
+) -> Peak:
+    """Largest bin within ``frequency +- tolerance``, refined by interpolation.
+
+    Tolerance default :func:`default_tolerance`. SNR (dB of power) is the
+    interpolated peak over :func:`noise_floor` around the found bin. If no
+    bin lies in the window, returns ``found=False`` with NaN values and
+    ``index=-1``.
+    """
+    _check_1d(spectrum)
+    f0 = float(frequency)
+    tol = default_tolerance(spectrum, f0, rel_tolerance) if tolerance is None else float(tolerance)
+    fx = spectrum.frequency_hz
+    vals = spectrum.amplitude
+    idx = np.flatnonzero(np.abs(fx - f0) <= tol)
+    if idx.size == 0:
+        nan = float('nan')
+        return Peak(f0, tol, nan, nan, -1, nan, nan, nan, nan, False)
+    k = int(idx[np.argmax(vals[idx])])
+    left = vals[k - 1] if k > 0 else -np.inf
+    right = vals[k + 1] if k < vals.shape[0] - 1 else -np.inf
+    local_max = bool(vals[k] >= left and vals[k] >= right and vals[k] > 0)
+    if local_max:
+        df, amp = _interpolate(spectrum, k)
+    else:  # a slope into the window edge: report the raw bin
+        df, amp = 0.0, float(vals[k])
+    floor = noise_floor(spectrum, fx[k], floor_halfwidth)
+    if floor > 0:
+        snr = float(_db(amp / floor, spectrum.kind))
+    elif floor == 0 and amp > 0:
+        snr = float('inf')
+    else:
+        snr = float('nan')
+    found = bool(local_max and snr >= min_snr_db)  # NaN SNR -> False
+    return Peak(
+        target=f0,
+        tolerance=tol,
+        frequency=float(fx[k] + df),
+        amplitude=amp,
+        index=k,
+        bin_frequency=float(fx[k]),
+        bin_amplitude=float(vals[k]),
+        floor=floor,
+        snr_db=snr,
+        found=found,
+    )
+
+
+def _expected_items(
+    expected: Mapping[str, float] | Iterable[tuple[str, float]],
+) -> list[tuple[str, float]]:
+    items = expected.items() if isinstance(expected, Mapping) else expected
+    return [(str(label), float(freq)) for label, freq in items]
+
+
+def match_lines(
+    spectrum: Spectrum,
+    expected: Mapping[str, float] | Sequence[tuple[str, float]],
+    tolerance: float | None = None,
+    min_snr_db: float = 6.0,
+    *,
+    rel_tolerance: float = 0.0,
+) -> list[LineMatch]:
+    """Match expected lines ``(label, frequency)`` against spectral peaks.
+
+    For each line, :func:`peak_near` with the given (or default) tolerance;
+    ``matched`` requires a local maximum in the window with SNR
+    ``>= min_snr_db`` (dB of power over the local median floor). Unmatched
+    lines still report what was measured in their window (NaN if the window
+    is outside the spectrum).
+    """
+    out = []
+    for label, f in _expected_items(expected):
+        p = peak_near(spectrum, f, tolerance, rel_tolerance=rel_tolerance, min_snr_db=min_snr_db)
+        dev = p.frequency - f
+        rel = dev / f if f != 0 else float('nan')
+        out.append(
+            LineMatch(
+                label=label,
+                expected=f,
+                measured=p.frequency,
+                deviation=float(dev),
+                relative_deviation=float(rel),
+                amplitude=p.amplitude,
+                snr_db=p.snr_db,
+                matched=p.found,
+            )
+        )
+    return out
+
+
+def _lines_mask(fx: np.ndarray, centres: np.ndarray, halfwidth: float) -> np.ndarray:
+    centres = np.asarray(centres, dtype=float).reshape(-1)
+    if centres.size == 0:
+        return np.zeros(fx.shape, dtype=bool)
+    return np.any(np.abs(fx[None, :] - centres[:, None]) <= halfwidth, axis=0)
+
+
+def band_energy(
+    spectrum: Spectrum,
+    centres: float | Sequence[float],
+    halfwidth: float | None = None,
+) -> float:
+    """Mean square (units^2) in the union of the bands ``centre +- halfwidth``.
+
+    Sums :meth:`Spectrum.bin_mean_square` over the selected bins (each bin
+    counted once even when bands overlap): ``sum A^2 / (2 ENBW)`` for
+    amplitude spectra, ``sum PSD * df`` for PSD, ``sum ASD^2 * df`` for ASD.
+    A sinusoid of amplitude ``A`` inside a band contributes ``A^2 / 2``.
+    Default halfwidth :func:`default_halfwidth`.
+    """
+    _check_1d(spectrum)
+    hw = default_halfwidth(spectrum) if halfwidth is None else float(halfwidth)
+    mask = _lines_mask(spectrum.frequency_hz, np.atleast_1d(centres), hw)
+    return float(np.sum(spectrum.bin_mean_square()[mask]))
+
+
+def _sideband_frequencies(carriers: np.ndarray, spacing: float, n_sidebands: int) -> np.ndarray:
+    j = np.concatenate([np.arange(-n_sidebands, 0), np.arange(1, n_sidebands + 1)])
+    return carriers[:, None] + j[None, :] * float(spacing)
+
+
+def sideband_energy(
+    spectrum: Spectrum,
+    carrier_frequencies: float | Sequence[float],
+    spacing: float,
+    n_sidebands: int = 3,
+    halfwidth: float | None = None,
+) -> float:
+    """Mean square (units^2) in the sidebands ``carrier +- j * spacing``,
+    ``j = 1..n_sidebands``, summed over all carriers.
+
+    Energy = sum of :meth:`Spectrum.bin_mean_square` (i.e. squares of the
+    amplitude, normalised by ENBW, or PSD*df) over bins within
+    ``+- halfwidth`` of any sideband, excluding bins within ``+- halfwidth``
+    of any carrier; each bin counted once. Halfwidth default
+    :func:`default_halfwidth`; keep it below ``spacing / 2``.
+    """
+    _check_1d(spectrum)
+    if n_sidebands < 1:
+        raise ValueError('n_sidebands must be >= 1')
+    hw = default_halfwidth(spectrum) if halfwidth is None else float(halfwidth)
+    carriers = np.atleast_1d(np.asarray(carrier_frequencies, dtype=float))
+    sb = _sideband_frequencies(carriers, spacing, n_sidebands)
+    fx = spectrum.frequency_hz
+    mask = _lines_mask(fx, sb, hw) & ~_lines_mask(fx, carriers, hw)
+    return float(np.sum(spectrum.bin_mean_square()[mask]))
+
+
+def sideband_energy_ratio(
+    spectrum: Spectrum,
+    carrier_frequencies: float | Sequence[float],
+    spacing: float,
+    n_sidebands: int = 6,
+    tolerance: float | None = None,
+) -> SidebandRatio:
+    """Sideband energy ratio (SER), the gear-diagnostics definition
+    (Hanna et al., GE Bently Nevada): sum of the amplitudes of the first
+    ``n_sidebands`` sideband *pairs* divided by the carrier (mesh) amplitude::
+
+        SER_c = sum_{j=1..n} (A(c - j*spacing) + A(c + j*spacing)) / A(c)
+
+    For an AM tone ``A (1 + m cos(2 pi fm t)) cos(2 pi fc t)`` the sidebands
+    have amplitude ``A m / 2`` each, so SER = m (= m/2 per sideband).
+    ``ser_total = sum(all sideband amplitudes) / sum(carrier amplitudes)``.
+
+    Amplitudes are :func:`peak_near` interpolated peak values within
+    ``tolerance`` (default ``min(3 bins, 0.45 * spacing)``), taken whether or
+    not a peak stands out of the noise (so noise gives a small positive
+    bias). Works on amplitude and ASD spectra directly and on PSD via
+    ``sqrt(PSD)`` (ratios are scale-free). Sidebands outside the spectrum
+    count as 0.
+    """
+    _check_1d(spectrum)
+    if n_sidebands < 1:
+        raise ValueError('n_sidebands must be >= 1')
+    carriers = np.atleast_1d(np.asarray(carrier_frequencies, dtype=float))
+    tol = (
+        min(3.0 * spectrum.resolution_hz, 0.45 * abs(float(spacing)))
+        if tolerance is None
+        else float(tolerance)
+    )
+
+    def amp_at(f: float) -> float:
+        if f < spectrum.frequency_hz[0] - tol or f > spectrum.frequency_hz[-1] + tol:
+            return 0.0
+        a = peak_near(spectrum, f, tol).amplitude
+        a = 0.0 if not np.isfinite(a) else a
+        return float(np.sqrt(a)) if spectrum.kind == 'psd' else a
+
+    sb_f = _sideband_frequencies(carriers, spacing, n_sidebands)
+    carrier_amp = np.array([amp_at(c) for c in carriers])
+    sb_amp = np.array([[amp_at(f) for f in row] for row in sb_f])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        ser = np.sum(sb_amp, axis=1) / carrier_amp
+        total = float(np.sum(sb_amp) / np.sum(carrier_amp))
+    return SidebandRatio(
+        carrier_frequency=carriers,
+        carrier_amplitude=carrier_amp,
+        sideband_amplitude=sb_amp,
+        ser=ser,
+        ser_total=total,
+    )
+
+
+# ---------------------------------------------------------------------------
+# time-domain indicators (NaN/inf ignored)
+# ---------------------------------------------------------------------------
+def _finite_parts(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    arr = np.asarray(x, dtype=float)
+    finite = np.isfinite(arr)
+    return arr, finite, np.sum(finite, axis=-1)
+
+
+def rms(x: np.ndarray) -> float | np.ndarray:
+    """Root mean square over the last axis, ``sqrt(mean(x^2))`` (no mean
+    removal), finite samples only; NaN if none."""
+    arr, finite, n = _finite_parts(x)
+    s = np.sum(np.where(finite, arr, 0.0) ** 2, axis=-1)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        out = np.sqrt(s / n)
+    return out[()] if np.ndim(out) == 0 else out
+
+
+def peak(x: np.ndarray) -> float | np.ndarray:
+    """``max |x|`` over the last axis, finite samples only; NaN if none."""
+    arr, finite, n = _finite_parts(x)
+    m = np.max(np.where(finite, np.abs(arr), -np.inf), axis=-1, initial=-np.inf)
+    out = np.where(n > 0, m, np.nan)
+    return out[()] if np.ndim(out) == 0 else out
+
+
+def peak_to_peak(x: np.ndarray) -> float | np.ndarray:
+    """``max(x) - min(x)`` over the last axis, finite samples only; NaN if none."""
+    arr, finite, n = _finite_parts(x)
+    hi = np.max(np.where(finite, arr, -np.inf), axis=-1, initial=-np.inf)
+    lo = np.min(np.where(finite, arr, np.inf), axis=-1, initial=np.inf)
+    out = np.where(n > 0, hi - lo, np.nan)
+    return out[()] if np.ndim(out) == 0 else out
+
+
+def crest_factor(x: np.ndarray) -> float | np.ndarray:
+    """``peak(x) / rms(x)`` (sqrt(2) for a sinusoid); NaN if rms is 0 or no
+    finite samples."""
+    p = np.asarray(peak(x))
+    r = np.asarray(rms(x))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        out = np.where(r > 0, p / r, np.nan)
+    return out[()] if np.ndim(out) == 0 else out
+
+
+def kurtosis(x: np.ndarray) -> float | np.ndarray:
+    """Pearson kurtosis ``m4 / m2^2`` over the last axis (3 for Gaussian,
+    1.5 for a sinusoid): ``scipy.stats.kurtosis(fisher=False, bias=True)`` on
+    the finite samples. NaN with fewer than 2 finite samples or zero
+    variance."""
+    arr = np.asarray(x, dtype=float)
+    arr = np.where(np.isfinite(arr), arr, np.nan)
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')  # small-sample / zero-variance warnings
+        with np.errstate(all='ignore'):
+            k = stats.kurtosis(arr, axis=-1, fisher=False, bias=True, nan_policy='omit')
+            var = np.nanvar(arr, axis=-1)
+    k = np.asarray(np.ma.filled(k, np.nan), dtype=float)
+    k = np.where(np.asarray(var) > 0, k, np.nan)  # zero variance / empty -> NaN
+    return k[()] if np.ndim(k) == 0 else k
+
+
+def fm0(
+    x: np.ndarray,
+    spectrum: Spectrum,
+    mesh_harmonics: Sequence[float],
+    tolerance: float | None = None,
+) -> float:
+    """FM0 (Stewart): ``peak_to_peak(x) / sum_h A(h)``, with ``A(h)`` the
+    :func:`peak_near` amplitude of each mesh harmonic ``h`` in an
+    ``'amplitude'`` spectrum of the same signal. Strictly defined on the
+    time-synchronous average; on raw signals it is only a trend indicator.
+    NaN if no harmonic is inside the spectrum.
+    """
+    _check_1d(spectrum)
+    if spectrum.kind != 'amplitude':
+        raise ValueError("fm0 needs an 'amplitude' spectrum")
+    amps = np.array([peak_near(spectrum, h, tolerance).amplitude for h in mesh_harmonics])
+    total = np.nansum(amps)
+    if not np.any(np.isfinite(amps)) or total <= 0:
+        return float('nan')
+    return float(peak_to_peak(np.asarray(x, dtype=float).reshape(-1)) / total)

@@ -1,0 +1,963 @@
+"""Gear-set files: the schema, loading, ``--set`` overrides and validation.
+
+A gear-set file is YAML with nested sections and SI units in the key names
+(``mass_kg``, ``mean_stiffness_n_per_m``). :data:`SCHEMA` is the single source of
+truth: it lists every key with its type, default, constraint and meaning; the
+loader rejects a file that does not follow it, naming the file, the dotted key
+and the reason, and the README's schema table is generated from it
+(:func:`schema_markdown`).
+
+Loading returns a :class:`GearSet`: read-only nested sections with attribute
+access (``gs.members.sun.mass_kg``) plus derived geometry (base radii, planet
+position angles, equivalent masses ``m_e = I / r_b**2``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import re
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = [
+    'GearSetError',
+    'GearSet',
+    'Section',
+    'SCHEMA',
+    'PARALLEL_SCHEMA',
+    'load_gearset',
+    'gearset_from_dict',
+    'apply_overrides',
+    'parse_override',
+    'bundled_gearsets',
+    'resolve_gearset_path',
+    'schema_markdown',
+    'yaml_load',
+]
+
+
+class GearSetError(ValueError):
+    """A gear-set file (or an override) breaks the schema. The message names the
+    file, the dotted key and the reason."""
+
+    def __init__(self, source: str, key: str, reason: str):
+        self.source, self.key, self.reason = source, key, reason
+        where = f'{source}: ' if source else ''
+        super().__init__(f'{where}{key or "<top level>"}: {reason}' if key else f'{where}{reason}')
+
+
+# --------------------------------------------------------------------------- YAML
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads floats the YAML 1.2 way, so ``1e9`` and ``10e-6`` are
+    numbers (PyYAML's YAML 1.1 resolver reads them as strings)."""
+
+
+_Loader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list('-+0123456789.'),
+)
+
+
+def yaml_load(text: str) -> Any:
+    """Parse YAML text with :class:`_Loader` (YAML 1.2 floats)."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+
+
+# --------------------------------------------------------------------------- schema
+_REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key of the schema.
+
+    ``kind`` is one of 'float', 'int', 'bool', 'str', 'float_list', 'section',
+    'section_list'. ``check`` returns an error text or None. ``default`` may be
+    ``None`` (optional, no value) or :data:`_REQUIRED`.
+    """
+
+    kind: str
+    doc: str
+    default: Any = _REQUIRED
+    check: Callable[[Any], str | None] | None = None
+    children: Mapping[str, Field] | None = None
+    choices: tuple[str, ...] | None = None
+    unit: str = ''
+
+
+def _positive(v):
+    return None if v > 0 else f'must be > 0, got {v!r}'
+
+
+def _non_negative(v):
+    return None if v >= 0 else f'must be >= 0, got {v!r}'
+
+
+def _fraction(v):
+    return None if 0.0 <= v <= 1.0 else f'must be within [0, 1], got {v!r}'
+
+
+def _pressure_angle(v):
+    return (
+        None if 5.0 <= v <= 45.0 else f'pressure angle must be within [5, 45] degrees, got {v!r}'
+    )
+
+
+def _at_least(n):
+    def check(v):
+        return None if v >= n else f'must be >= {n}, got {v!r}'
+
+    return check
+
+
+def _harmonic_amplitude(v):
+    return (
+        None
+        if -1.0 < v < 1.0
+        else f'relative harmonic amplitude must be within (-1, 1), got {v!r}'
+    )
+
+
+def _harmonics(doc: str) -> Field:
+    return Field(
+        'section_list',
+        doc,
+        default=(),
+        children={
+            'amplitude': Field(
+                'float',
+                'relative amplitude of harmonic l (fraction of the mean)',
+                check=_harmonic_amplitude,
+            ),
+            'phase_rad': Field('float', 'phase of harmonic l', default=0.0, unit='rad'),
+        },
+    )
+
+
+def _mesh(name: str, eq_stiff: str) -> Field:
+    return Field(
+        'section',
+        f'{name} mesh (every planet has one)',
+        children={
+            'mean_stiffness_n_per_m': Field(
+                'float', f'mean mesh stiffness k_m ({eq_stiff})', check=_positive, unit='N/m'
+            ),
+            'stiffness_harmonics': _harmonics(
+                'harmonics k_l, lambda_l of k(t) = k_m (1 + sum k_l cos(l w_m t + lambda_l)) (Eq. 20)'
+            ),
+            'damping_ratio': Field(
+                'float',
+                'mesh damping ratio xi; c = 2 xi sqrt(k_m / (1/m_e1 + 1/m_e2)) (Eq. 23)',
+                check=_non_negative,
+            ),
+            'backlash_m': Field(
+                'float',
+                'half-width b of the backlash dead zone f(delta) (Eq. 22)',
+                check=_non_negative,
+                unit='m',
+            ),
+            'transmission_error': Field(
+                'section',
+                'static transmission error e(t) = e_0 (1 + sum e_l sin(l w_m t + phi_l)) (Eq. 21)',
+                default={},
+                children={
+                    'mean_m': Field('float', 'mean transmission error e_0', default=0.0, unit='m'),
+                    'harmonics': _harmonics('harmonics e_l, phi_l of e(t)'),
+                },
+            ),
+        },
+    )
+
+
+def _support(name: str, torsional: bool, clearance: bool = True, required: bool = True) -> Field:
+    children = {
+        'stiffness_n_per_m': Field(
+            'float', f'{name} support stiffness, x and y', check=_positive, unit='N/m'
+        ),
+        'damping_n_s_per_m': Field(
+            'float',
+            f'{name} support damping, x and y',
+            default=0.0,
+            check=_non_negative,
+            unit='N s/m',
+        ),
+    }
+    if clearance:
+        children['clearance_m'] = Field(
+            'float',
+            f'{name} support clearance (dead-zone half-width), x and y',
+            default=0.0,
+            check=_non_negative,
+            unit='m',
+        )
+    if torsional:
+        children['torsional_stiffness_n_per_m'] = Field(
+            'float',
+            f'{name} torsional stiffness in translational units (k_u acting on u = r theta)',
+            default=0.0,
+            check=_non_negative,
+            unit='N/m',
+        )
+        children['torsional_damping_n_s_per_m'] = Field(
+            'float',
+            f'{name} torsional damping in translational units',
+            default=0.0,
+            check=_non_negative,
+            unit='N s/m',
+        )
+    return Field(
+        'section',
+        f'{name} support (bearing)',
+        children=children,
+        default=_REQUIRED if required else None,
+    )
+
+
+def _member(name: str, required: bool = True) -> Field:
+    return Field(
+        'section',
+        f'{name}: mass and rotary inertia (give inertia_kg_m2 or equivalent_mass_kg)',
+        default=_REQUIRED if required else None,
+        children={
+            'mass_kg': Field('float', f'{name} mass', check=_positive, unit='kg'),
+            'inertia_kg_m2': Field(
+                'float',
+                f'{name} polar moment of inertia I',
+                default=None,
+                check=_positive,
+                unit='kg m^2',
+            ),
+            'equivalent_mass_kg': Field(
+                'float',
+                f'{name} I / r^2 (r: base radius; carrier: planet-centre radius)',
+                default=None,
+                check=_positive,
+                unit='kg',
+            ),
+        },
+    )
+
+
+SCHEMA: dict[str, Field] = {
+    'schema_version': Field(
+        'int',
+        'gear-set schema version (1)',
+        default=1,
+        check=lambda v: (
+            None if v == 1 else f'unsupported schema version {v!r} (this build reads 1)'
+        ),
+    ),
+    'name': Field(
+        'str',
+        'short name of the gear set',
+        check=lambda v: None if v.strip() else 'must not be empty',
+    ),
+    'description': Field('str', 'free text', default=''),
+    'source': Field('str', 'where the numbers come from', default=''),
+    'kind': Field(
+        'str',
+        'gear-train type: a planetary stage, or a single parallel-shaft stage '
+        '(then the keys are those of PARALLEL_SCHEMA)',
+        default='planetary',
+        choices=('planetary', 'parallel'),
+    ),
+    'geometry': Field(
+        'section',
+        'tooth numbers and tooth geometry',
+        children={
+            'module_m': Field('float', 'normal module', check=_positive, unit='m'),
+            'sun_teeth': Field('int', 'sun tooth count Z_s', check=_at_least(6)),
+            'planet_teeth': Field('int', 'planet tooth count Z_p', check=_at_least(6)),
+            'ring_teeth': Field('int', 'ring tooth count Z_r = Z_s + 2 Z_p', check=_at_least(12)),
+            'sun_pressure_angle_deg': Field(
+                'float',
+                'operating pressure angle alpha_s of the sun-planet mesh',
+                check=_pressure_angle,
+                unit='deg',
+            ),
+            'ring_pressure_angle_deg': Field(
+                'float',
+                'operating pressure angle alpha_r of the ring-planet mesh',
+                check=_pressure_angle,
+                unit='deg',
+            ),
+            'carrier_radius_m': Field(
+                'float',
+                'radius of the planet centres; default module (Z_s + Z_p) / 2',
+                default=None,
+                check=_positive,
+                unit='m',
+            ),
+        },
+    ),
+    'planets': Field(
+        'section',
+        'planet arrangement',
+        children={
+            'count': Field('int', 'number of planets N', check=_at_least(1)),
+            'position_angles_deg': Field(
+                'float_list',
+                'planet position angles psi_n; default equally spaced 360 n / N',
+                default=None,
+                unit='deg',
+            ),
+            'mesh_phasing': Field(
+                'bool',
+                'apply planet mesh phasing (sun-planet Z_s psi_n / 2 pi, ring-planet Z_r psi_n / 2 pi cycles)',
+                default=False,
+            ),
+            'sun_ring_phase_cycles': Field(
+                'float',
+                "with mesh phasing: phase of each planet's ring-planet mesh "
+                'relative to its sun-planet mesh, in mesh cycles (0: both start together)',
+                default=0.0,
+                unit='cycles',
+            ),
+        },
+    ),
+    'members': Field(
+        'section',
+        'inertial properties',
+        children={
+            'sun': _member('sun'),
+            'planet': _member('planet (each)'),
+            'ring': _member('ring (used when ring.fixed is false)', required=False),
+            'carrier': _member('carrier'),
+        },
+    ),
+    'ring': Field(
+        'section',
+        'ring gear',
+        default={},
+        children={
+            'fixed': Field(
+                'bool',
+                'ring fixed to the housing (3N+6 DOF, the paper) or elastic (3N+9, Lin-Parker)',
+                default=True,
+            ),
+        },
+    ),
+    'meshes': Field(
+        'section',
+        'gear meshes',
+        children={
+            'sun_planet': _mesh('sun-planet (external)', 'k_sm'),
+            'ring_planet': _mesh('ring-planet (internal)', 'k_rm'),
+        },
+    ),
+    'supports': Field(
+        'section',
+        'bearings; torsional stiffness anchors the free rotation',
+        children={
+            'sun': _support('sun', torsional=True),
+            'planet': _support('planet', torsional=False),
+            'carrier': _support('carrier', torsional=True),
+            'ring': _support('ring', torsional=True, clearance=False, required=False),
+        },
+    ),
+    'excitation': Field(
+        'section',
+        'external excitation',
+        default={},
+        children={
+            'convention': Field(
+                'str',
+                "mesh frequency convention: 'physical' w_m = 2 pi f_m, or 'paper' w_m = f_m numerically (model-notes item 7)",
+                default='physical',
+                choices=('physical', 'paper'),
+            ),
+            'mean_force': Field(
+                'float',
+                'dimensionless mean force F_1 (Eq. 13-14); T_1 = F_1 b_c w_n^2 m_es r_bs '
+                '(docs/model.md)',
+                default=1.0,
+            ),
+            'input_torque_n_m': Field(
+                'float',
+                'mean input torque on the sun; when given it replaces the F_1 mapping',
+                default=None,
+                unit='N m',
+            ),
+            'force_harmonics': _harmonics(
+                'harmonics f_l of F_m(t) = F_1 + sum f_l cos(l w_m t) (Eq. 14), relative'
+            ),
+        },
+    ),
+    'nondimensional': Field(
+        'section',
+        'scaling',
+        default={},
+        children={
+            'length_scale_m': Field(
+                'float',
+                'nominal length scale b_c (Eq. 13)',
+                default=1e-5,
+                check=_positive,
+                unit='m',
+            ),
+        },
+    ),
+    'faults': Field(
+        'section_list',
+        'local tooth faults',
+        default=(),
+        children={
+            'member': Field('str', 'faulty member', choices=('sun', 'planet', 'ring')),
+            'severity': Field(
+                'float',
+                'relative mesh-stiffness loss while the faulty tooth is engaged',
+                check=_fraction,
+            ),
+            'planet_index': Field(
+                'int',
+                'planet carrying the fault, or whose mesh sees a ring fault first',
+                default=0,
+                check=_non_negative,
+            ),
+            'tooth_index': Field(
+                'int', 'index of the faulty tooth on its gear', default=0, check=_non_negative
+            ),
+            'engagement_fraction': Field(
+                'float',
+                'fraction of one tooth-mesh period during which the faulty tooth is loaded',
+                default=1.0,
+                check=lambda v: None if 0 < v <= 2.0 else f'must be within (0, 2], got {v!r}',
+            ),
+        },
+    ),
+}
+
+
+#: Schema of a single parallel-shaft stage (``kind: parallel``): enough for kinematics and
+#: the monitoring pipeline (no dynamic model). The input (reference) shaft carries the pinion
+#: unless ``geometry.input`` says ``gear``.
+PARALLEL_SCHEMA: dict[str, Field] = {
+    key: SCHEMA[key] for key in ('schema_version', 'name', 'description', 'source', 'kind')
+}
+PARALLEL_SCHEMA.update(
+    {
+        'geometry': Field(
+            'section',
+            'tooth numbers of the stage',
+            children={
+                'pinion_teeth': Field('int', 'pinion tooth count Z_1', check=_at_least(6)),
+                'gear_teeth': Field('int', 'gear tooth count Z_2', check=_at_least(6)),
+                'input': Field(
+                    'str',
+                    'shaft whose speed is the input (reference) speed',
+                    default='pinion',
+                    choices=('pinion', 'gear'),
+                ),
+                'module_m': Field(
+                    'float', 'module (informative)', default=None, check=_positive, unit='m'
+                ),
+            },
+        ),
+        'faults': Field(
+            'section_list',
+            'local tooth faults (informative: documents a recording)',
+            default=(),
+            children={
+                'member': Field('str', 'faulty member', choices=('pinion', 'gear')),
+                'severity': Field('float', 'fault severity', check=_fraction),
+                'tooth_index': Field(
+                    'int', 'index of the faulty tooth', default=0, check=_non_negative
+                ),
+            },
+        ),
+    }
+)
+
+
+# --------------------------------------------------------------------------- values
+class Section(Mapping[str, Any]):
+    """A read-only nested section of a gear set: attribute and item access."""
+
+    __slots__ = ('_data', '_path')
+
+    def __init__(self, data: Mapping[str, Any], path: str = ''):
+        object.__setattr__(self, '_data', dict(data))
+        object.__setattr__(self, '_path', path)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(f'gear set has no key {self._path + name!r}') from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError('gear-set sections are read-only; use apply_overrides')
+
+    def __getitem__(self, key: str) -> Any:
+        return self._data[key]
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __repr__(self) -> str:
+        return f'Section({self._path or "<root>"}: {", ".join(self._data)})'
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict/list copy (YAML/JSON-serialisable)."""
+        return _plain(self)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Section):
+        return {k: _plain(v) for k, v in value._data.items()}
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _type_name(v: Any) -> str:
+    return type(v).__name__ if v is not None else 'null'
+
+
+def _coerce(field_: Field, value: Any, key: str, src: str) -> Any:
+    """Check one value against its field; returns the normalised value."""
+    kind = field_.kind
+    if kind == 'float':
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise GearSetError(src, key, f'expected a number, got {_type_name(value)} {value!r}')
+        value = float(value)
+        if not math.isfinite(value):
+            raise GearSetError(src, key, f'must be finite, got {value!r}')
+    elif kind == 'int':
+        if isinstance(value, bool) or not (
+            isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+        ):
+            raise GearSetError(src, key, f'expected an integer, got {_type_name(value)} {value!r}')
+        value = int(value)
+    elif kind == 'bool':
+        if not isinstance(value, bool):
+            raise GearSetError(
+                src, key, f'expected true or false, got {_type_name(value)} {value!r}'
+            )
+    elif kind == 'str':
+        if not isinstance(value, str):
+            raise GearSetError(src, key, f'expected a string, got {_type_name(value)} {value!r}')
+        if field_.choices and value not in field_.choices:
+            raise GearSetError(
+                src, key, f'must be one of {", ".join(field_.choices)}; got {value!r}'
+            )
+    elif kind == 'float_list':
+        if not isinstance(value, (list, tuple)):
+            raise GearSetError(
+                src, key, f'expected a list of numbers, got {_type_name(value)} {value!r}'
+            )
+        out = []
+        for i, v in enumerate(value):
+            out.append(_coerce(Field('float', ''), v, f'{key}[{i}]', src))
+        value = tuple(out)
+    elif kind == 'section':
+        return _validate_section(field_.children, value, key + '.', src)
+    elif kind == 'section_list':
+        if not isinstance(value, (list, tuple)):
+            raise GearSetError(src, key, f'expected a list, got {_type_name(value)} {value!r}')
+        return tuple(
+            _validate_section(field_.children, v, f'{key}[{i}].', src) for i, v in enumerate(value)
+        )
+    else:  # pragma: no cover - schema programming error
+        raise AssertionError(kind)
+    if field_.check is not None:
+        problem = field_.check(value)
+        if problem:
+            raise GearSetError(src, key, problem)
+    return value
+
+
+def _validate_section(children: Mapping[str, Field], data: Any, prefix: str, src: str) -> Section:
+    where = prefix.rstrip('.')
+    if not isinstance(data, Mapping):
+        raise GearSetError(
+            src, where, f'expected a mapping of keys, got {_type_name(data)} {data!r}'
+        )
+    unknown = [k for k in data if k not in children]
+    if unknown:
+        raise GearSetError(
+            src, prefix + str(unknown[0]), f'unknown key (known here: {", ".join(children)})'
+        )
+    out: dict[str, Any] = {}
+    for name, fld in children.items():
+        key = prefix + name
+        if name not in data or data[name] is None:
+            if fld.default is _REQUIRED:
+                raise GearSetError(src, key, 'missing required key')
+            if fld.default is None:
+                out[name] = None
+            elif fld.kind in ('section',):
+                out[name] = _validate_section(fld.children, fld.default, key + '.', src)
+            else:
+                out[name] = (
+                    _coerce(fld, copy.deepcopy(fld.default), key, src)
+                    if fld.kind != 'section_list'
+                    else ()
+                )
+            continue
+        out[name] = _coerce(fld, data[name], key, src)
+    return Section(out, prefix)
+
+
+# --------------------------------------------------------------------------- gear set
+@dataclass(frozen=True)
+class GearSet:
+    """A validated gear set.
+
+    ``data`` is the validated tree; the properties give derived geometry in SI units.
+    """
+
+    data: Section
+    source: str = '<dict>'
+    overrides: tuple[str, ...] = field(default=())
+
+    def __getattr__(self, name: str) -> Any:
+        # Only called when normal lookup fails: delegate to the top-level section.
+        if name in ('data', 'source', 'overrides'):
+            raise AttributeError(name)
+        return getattr(self.data, name)
+
+    # -- geometry ---------------------------------------------------------------
+    @property
+    def is_planetary(self) -> bool:
+        return self.data.kind == 'planetary'
+
+    @property
+    def n_planets(self) -> int:
+        if not self.is_planetary:
+            raise GearSetError(self.source, 'kind', 'a parallel stage has no planets')
+        return self.data.planets.count
+
+    @property
+    def sun_pressure_angle_rad(self) -> float:
+        return math.radians(self.data.geometry.sun_pressure_angle_deg)
+
+    @property
+    def ring_pressure_angle_rad(self) -> float:
+        return math.radians(self.data.geometry.ring_pressure_angle_deg)
+
+    def pitch_radius_m(self, member: str) -> float:
+        """Pitch radius m Z / 2 of 'sun', 'planet' or 'ring' [m]."""
+        g = self.data.geometry
+        return g.module_m * g[f'{member}_teeth'] / 2.0
+
+    def base_radius_m(self, member: str) -> float:
+        """Base radius r_b = (m Z / 2) cos(alpha) [m]; the planet uses the sun-mesh angle.
+        The carrier's 'base radius' is the planet-centre radius."""
+        if member == 'carrier':
+            return self.carrier_radius_m
+        alpha = self.ring_pressure_angle_rad if member == 'ring' else self.sun_pressure_angle_rad
+        return self.pitch_radius_m(member) * math.cos(alpha)
+
+    @property
+    def carrier_radius_m(self) -> float:
+        g = self.data.geometry
+        if g.carrier_radius_m is not None:
+            return g.carrier_radius_m
+        return g.module_m * (g.sun_teeth + g.planet_teeth) / 2.0
+
+    @property
+    def planet_angles_rad(self) -> tuple[float, ...]:
+        """Planet position angles psi_n [rad], measured in the carrier frame."""
+        p = self.data.planets
+        if p.position_angles_deg is not None:
+            return tuple(math.radians(a) for a in p.position_angles_deg)
+        return tuple(2.0 * math.pi * n / p.count for n in range(p.count))
+
+    def equivalent_mass_kg(self, member: str) -> float:
+        """Rotary inertia in translational units, m_e = I / r_b**2 [kg] (model-notes item 4)."""
+        m = self.data.members[member]
+        if m is None:
+            raise GearSetError(self.source, f'members.{member}', 'missing (needed by this model)')
+        if m.equivalent_mass_kg is not None:
+            return m.equivalent_mass_kg
+        return m.inertia_kg_m2 / self.base_radius_m(member) ** 2
+
+    def inertia_kg_m2(self, member: str) -> float:
+        m = self.data.members[member]
+        if m.inertia_kg_m2 is not None:
+            return m.inertia_kg_m2
+        return m.equivalent_mass_kg * self.base_radius_m(member) ** 2
+
+    def to_dict(self) -> dict[str, Any]:
+        return self.data.to_dict()
+
+    def with_overrides(self, overrides: Iterable[str]) -> GearSet:
+        """A new gear set with ``dotted.key=value`` overrides applied and re-validated."""
+        overrides = tuple(overrides)
+        raw = apply_overrides(self.to_dict(), overrides, self.source)
+        return gearset_from_dict(raw, self.source, self.overrides + overrides)
+
+
+def _cross_checks(gs: GearSet) -> None:
+    src, d = gs.source, gs.data
+    g = d.geometry
+    if g.ring_teeth != g.sun_teeth + 2 * g.planet_teeth:
+        raise GearSetError(
+            src,
+            'geometry.ring_teeth',
+            f'teeth cannot assemble: Z_r = {g.ring_teeth} but Z_s + 2 Z_p = '
+            f'{g.sun_teeth} + 2*{g.planet_teeth} = {g.sun_teeth + 2 * g.planet_teeth}',
+        )
+    n = d.planets.count
+    angles = d.planets.position_angles_deg
+    if angles is None:
+        if (g.sun_teeth + g.ring_teeth) % n:
+            raise GearSetError(
+                src,
+                'planets.count',
+                f'{n} equally spaced planets cannot assemble: (Z_s + Z_r) / N = '
+                f'({g.sun_teeth} + {g.ring_teeth}) / {n} is not an integer',
+            )
+    else:
+        if len(angles) != n:
+            raise GearSetError(
+                src, 'planets.position_angles_deg', f'lists {len(angles)} angles for {n} planets'
+            )
+        if any(not 0.0 <= a < 360.0 for a in angles) or len(set(angles)) != n:
+            raise GearSetError(
+                src,
+                'planets.position_angles_deg',
+                'angles must be distinct and within [0, 360) degrees',
+            )
+    # Planets must not overlap: centre distance between neighbours > planet tip diameter.
+    ang = sorted(gs.planet_angles_rad)
+    if n > 1:
+        gaps = [(ang[(i + 1) % n] - ang[i]) % (2 * math.pi) or 2 * math.pi for i in range(n)]
+        chord = 2 * gs.carrier_radius_m * math.sin(min(gaps) / 2)
+        tip_d = g.module_m * (g.planet_teeth + 2)
+        if chord <= tip_d:
+            raise GearSetError(
+                src,
+                'planets.count',
+                f'{n} planets overlap: neighbouring centres {chord * 1e3:.2f} mm apart, '
+                f'planet tip diameter {tip_d * 1e3:.2f} mm',
+            )
+    for member in ('sun', 'planet', 'ring', 'carrier'):
+        m = d.members[member]
+        if m is None:
+            continue
+        if (m.inertia_kg_m2 is None) == (m.equivalent_mass_kg is None):
+            raise GearSetError(
+                src,
+                f'members.{member}',
+                'give exactly one of inertia_kg_m2 and equivalent_mass_kg',
+            )
+    if not d.ring.fixed:
+        if d.members.ring is None:
+            raise GearSetError(src, 'members.ring', 'missing: required when ring.fixed is false')
+        if d.supports.ring is None:
+            raise GearSetError(src, 'supports.ring', 'missing: required when ring.fixed is false')
+    for i, f in enumerate(d.faults):
+        if f.member == 'planet' and f.planet_index >= n:
+            raise GearSetError(
+                src,
+                f'faults[{i}].planet_index',
+                f'planet {f.planet_index} does not exist (N = {n})',
+            )
+        teeth = g[f'{f.member}_teeth']
+        if f.tooth_index >= teeth:
+            raise GearSetError(
+                src,
+                f'faults[{i}].tooth_index',
+                f'tooth {f.tooth_index} does not exist on the {f.member} ({teeth} teeth)',
+            )
+
+
+def gearset_from_dict(
+    raw: Any, source: str = '<dict>', overrides: tuple[str, ...] = ()
+) -> GearSet:
+    """Validate a parsed gear-set tree. Raises :class:`GearSetError`."""
+    kind = raw.get('kind', 'planetary') if isinstance(raw, Mapping) else 'planetary'
+    data = _validate_section(PARALLEL_SCHEMA if kind == 'parallel' else SCHEMA, raw, '', source)
+    gs = GearSet(data, source, tuple(overrides))
+    if gs.kind == 'planetary':
+        _cross_checks(gs)
+    else:
+        for i, f in enumerate(gs.faults):
+            teeth = gs.geometry[f'{f.member}_teeth']
+            if f.tooth_index >= teeth:
+                raise GearSetError(
+                    source,
+                    f'faults[{i}].tooth_index',
+                    f'tooth {f.tooth_index} does not exist on the {f.member} ({teeth} teeth)',
+                )
+    return gs
+
+
+# --------------------------------------------------------------------------- files
+def _config_dirs() -> list[Path]:
+    """Where bundled gear sets live: $PLANETARY_MONITOR_CONFIG, the source tree's
+    config/ and an installed share/planetary_monitor/config (colcon or pip prefix)."""
+    here = Path(__file__).resolve().parents[1]   # the planetary_monitor package folder
+    dirs = []
+    env = os.environ.get('PLANETARY_MONITOR_CONFIG')
+    if env:
+        dirs.append(Path(env))
+    dirs.append(here.parent / 'config')
+    # <prefix>/lib/python3.X/site-packages/planetary_monitor -> <prefix>/share/planetary_monitor
+    for up in (here.parents[2], here.parents[3]) if len(here.parents) > 3 else ():
+        dirs.append(up / 'share' / 'planetary_monitor' / 'config')
+    return [d for d in dirs if d.is_dir()]
+
+
+def bundled_gearsets() -> dict[str, Path]:
+    """Name -> path of every bundled gear-set file."""
+    out: dict[str, Path] = {}
+    for d in reversed(_config_dirs()):
+        for p in sorted((d / 'gearsets').glob('*.yaml')):
+            out[p.stem] = p
+    return dict(sorted(out.items()))
+
+
+def resolve_gearset_path(name_or_path: str | os.PathLike) -> Path:
+    """A path to an existing file, or the name of a bundled gear set ('dong2021')."""
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    bundled = bundled_gearsets()
+    if str(name_or_path) in bundled:
+        return bundled[str(name_or_path)]
+    raise GearSetError(
+        str(name_or_path),
+        '',
+        f'no such file, and not a bundled gear set (bundled: {", ".join(bundled) or "none found"})',
+    )
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Parse one ``dotted.key=value``; the value is read as YAML (numbers, booleans, lists)."""
+    key, sep, value = text.partition('=')
+    key = key.strip()
+    if not sep or not key:
+        raise GearSetError('--set', text, 'expected dotted.key=value')
+    try:
+        parsed = yaml_load(value) if value.strip() else ''
+    except yaml.YAMLError as exc:
+        raise GearSetError('--set', key, f'value {value!r} is not valid YAML: {exc}') from None
+    return key, parsed
+
+
+def _split_key(key: str) -> list[str | int]:
+    parts: list[str | int] = []
+    for part in key.split('.'):
+        name, _, rest = part.partition('[')
+        if name:
+            parts.append(name)
+        while rest:
+            idx, _, rest = rest.partition(']')
+            if not idx.isdigit():
+                raise GearSetError('--set', key, f'bad list index [{idx}]')
+            parts.append(int(idx))
+            rest = rest.lstrip('[')
+    return parts
+
+
+def apply_overrides(
+    raw: Mapping[str, Any], overrides: Iterable[str], source: str = ''
+) -> dict[str, Any]:
+    """Apply ``dotted.key=value`` overrides (``meshes.sun_planet.backlash_m=5e-6``,
+    ``faults[0].severity=0.3``) to a raw tree; returns a new tree. Unknown keys are
+    caught by validation afterwards, which names them."""
+    tree = copy.deepcopy(dict(raw))
+    for text in overrides:
+        key, value = parse_override(text)
+        parts = _split_key(key)
+        node: Any = tree
+        for i, part in enumerate(parts[:-1]):
+            nxt = parts[i + 1]
+            if isinstance(part, int):
+                if not isinstance(node, list) or part >= len(node):
+                    raise GearSetError('--set', key, f'list index {part} out of range')
+                if node[part] is None:
+                    node[part] = [] if isinstance(nxt, int) else {}
+                node = node[part]
+            else:
+                if not isinstance(node, dict):
+                    raise GearSetError('--set', key, f'{part!r} is not inside a section')
+                if node.get(part) is None:
+                    node[part] = [] if isinstance(nxt, int) else {}
+                node = node[part]
+        last = parts[-1]
+        if isinstance(last, int):
+            if not isinstance(node, list) or last > len(node):
+                raise GearSetError('--set', key, f'list index {last} out of range')
+            if last == len(node):
+                node.append(value)
+            else:
+                node[last] = value
+        else:
+            if not isinstance(node, dict):
+                raise GearSetError('--set', key, 'not inside a section')
+            node[last] = value
+    return tree
+
+
+def load_gearset(name_or_path: str | os.PathLike, overrides: Iterable[str] = ()) -> GearSet:
+    """Load, override and validate a gear-set file (a path or a bundled name)."""
+    path = resolve_gearset_path(name_or_path)
+    src = str(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as exc:
+        raise GearSetError(src, '', f'cannot read: {exc.strerror}') from None
+    try:
+        raw = yaml_load(text)
+    except yaml.YAMLError as exc:
+        raise GearSetError(src, '', f'not valid YAML: {exc}') from None
+    if raw is None:
+        raise GearSetError(src, '', 'the file is empty')
+    if not isinstance(raw, dict):
+        raise GearSetError(src, '', f'expected a mapping at the top level, got {_type_name(raw)}')
+    overrides = tuple(overrides)
+    if overrides:
+        raw = apply_overrides(raw, overrides, src)
+    return gearset_from_dict(raw, src, overrides)
+
+
+# --------------------------------------------------------------------------- docs
+def schema_markdown(schema: Mapping[str, Field] | None = None) -> str:
+    """The schema as a Markdown table (key, type, unit, default, meaning)."""
+    schema = SCHEMA if schema is None else schema
+    rows = ['| key | type | unit | default | meaning |', '|---|---|---|---|---|']
+
+    def walk(children: Mapping[str, Field], prefix: str):
+        for name, f in children.items():
+            key = prefix + name
+            if f.default is _REQUIRED:
+                default = 'required'
+            elif f.default is None:
+                default = 'optional'
+            elif f.kind in ('section', 'section_list'):
+                default = '(defaults)' if f.kind == 'section' else '[]'
+            else:
+                default = f'`{f.default}`'
+            kind = f.kind.replace('_', ' ')
+            doc = f.doc.replace('|', '\\|')
+            if f.choices:
+                doc += ' (one of ' + ', '.join(f'`{c}`' for c in f.choices) + ')'
+            rows.append(f'| `{key}` | {kind} | {f.unit} | {default} | {doc} |')
+            if f.kind == 'section':
+                walk(f.children, key + '.')
+            elif f.kind == 'section_list':
+                walk(f.children, key + '[i].')
+
+    walk(schema, '')
+    return '\n'.join(rows)

@@ -1,0 +1,316 @@
+"""Steady-state response at one speed: transient, Poincare section, period and contact
+classification, X_max / X_min and a sampled steady-state time history.
+
+Conventions (docs/model.md, "Steady state"):
+
+- X is the *relative* mesh deflection (delta - e) / b_c, the argument of the backlash
+  dead zone (the paper's delta_spi of Eqs. 5-6 includes - e, and Fig. 5 plots its extremes).
+- Poincare section: the state at every integer excitation phase s (once per mesh period,
+  at a fixed excitation phase). With local faults the excitation period is P mesh cycles
+  (``model.excitation_period_cycles``); only multiples of P are then candidate periods, so
+  the reported period is k = m P mesh cycles (m = 1..8), and ``kept_periods`` is raised to
+  at least 2 P.
+- Period: the smallest candidate k with max_i |X_{i+k} - X_i| <= ``period_tol`` x the
+  peak-to-peak response amplitude, over every mesh of every planet and all kept samples
+  (needs at least 2 k kept periods); None ('not periodic': quasi-periodic or chaotic).
+- Contact per mesh: 'none' (X_min > b / b_c: never leaves the drive flank),
+  'single_sided' (-b < X_min <= b: enters the backlash), 'double_sided' (X_min <= -b:
+  back-flank contact). A mesh without backlash (b = 0) is linear: always 'none'.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from planetary_monitor.gearbox.model import TWO_PI, spring_state
+from planetary_monitor.gearbox.solvers import (
+    DEFAULT_METHOD,
+    SimState,
+    integrate_periods,
+    run_batch,
+)
+
+__all__ = [
+    'SteadyState',
+    'steady_state',
+    'steady_states',
+    'classify_period',
+    'classify_impact',
+    'PERIOD_TOL',
+    'MAX_PERIOD',
+    'IMPACT_KINDS',
+]
+
+#: relative tolerance of the Poincare period test (fraction of the peak-to-peak amplitude)
+PERIOD_TOL = 5e-3
+#: largest period tested (in units of the excitation period)
+MAX_PERIOD = 8
+IMPACT_KINDS = ('none', 'single_sided', 'double_sided')
+
+
+def classify_period(
+    points: np.ndarray,
+    amplitude: float,
+    base: int = 1,
+    max_period: int = MAX_PERIOD,
+    tol: float = PERIOD_TOL,
+) -> int | None:
+    """Smallest period k = m * base (m = 1..max_period) of the Poincare sequence ``points``
+    (shape (n_samples, n_features)) with max |p_{i+k} - p_i| <= tol * amplitude over all
+    available pairs; requires n_samples - 1 >= 2 k. None if no candidate fits."""
+    pts = np.asarray(points, dtype=float)
+    n = pts.shape[0]
+    scale = max(float(amplitude), 1e-12)
+    for m in range(1, int(max_period) + 1):
+        k = m * int(base)
+        if n - 1 < 2 * k:
+            break
+        d = np.max(np.abs(pts[k:] - pts[:-k]))
+        if d <= tol * scale:
+            return k
+    return None
+
+
+def classify_impact(x_min: float, backlash: float) -> str:
+    """'none' | 'single_sided' | 'double_sided' from the minimum relative deflection and
+    the backlash half-width b (same units). b = 0: no dead zone, 'none'."""
+    if backlash <= 0.0:
+        return 'none'
+    margin = 1e-9 * backlash
+    if x_min <= -backlash - margin:
+        return 'double_sided'
+    if x_min < backlash - margin:
+        return 'single_sided'
+    return 'none'
+
+
+@dataclass(eq=False)
+class SteadyState:
+    """Steady-state response at one speed.
+
+    Attributes:
+        speed: input speed (rpm for the gear model).
+        omega: excitation frequency w_m [rad/s]; ``mesh_hz`` = w_m / 2 pi, the frequency of
+            the simulated mesh excitation (= kinematic f_m in the physical convention).
+        time_s, phase_cycles: (S,) sample times (from the start of the kept window) and
+            excitation phases; ``samples_per_period`` samples per mesh period.
+        q, v: (ndof, S) sampled states.
+        mesh_deflection_m: {'sun_planet': (N, S), 'ring_planet': (N, S)} relative deflections
+            delta - e [m].
+        x_max, x_min: {mesh: (N,)} extremes of (delta - e) / b_c over the kept window.
+        poincare: {mesh: (N, kept + 1)} X at every mesh period of the kept window.
+        period: int (mesh periods) or None (not periodic).
+        impact: {mesh: str} for the reported planet ``planet``; impact_all: {mesh: [str] * N}.
+        final_state: :class:`SimState` at the end (continue from it).
+    """
+
+    model: object
+    speed: float
+    omega: float
+    planet: int
+    time_s: np.ndarray
+    phase_cycles: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    mesh_deflection_m: dict
+    x_max: dict
+    x_min: dict
+    poincare: dict
+    period: int | None
+    impact: dict
+    impact_all: dict
+    final_state: SimState
+    transient_periods: int
+    kept_periods: int
+    steps_per_period: int
+    method: str
+    amplitude: float = 0.0
+    period_mismatch: dict = field(default_factory=dict)
+
+    @property
+    def mesh_hz(self) -> float:
+        return self.omega / TWO_PI
+
+    @property
+    def samples_per_period(self) -> int:
+        return int(round(len(self.time_s) / self.kept_periods)) if self.kept_periods else 0
+
+    @cached_property
+    def mesh_force_n(self) -> dict:
+        """Dynamic mesh forces [N]: {mesh: (N, S)}."""
+        st = spring_state(self.model.system, self.phase_cycles, self.q, self.v, self.omega)
+        return {name: st['force'][idx] for name, idx in self.model.mesh_groups.items()}
+
+    @cached_property
+    def housing_force_n(self) -> np.ndarray:
+        """Net force on the housing, fixed frame [N], shape (2, S) (gear models only)."""
+        return self.model.housing_force(
+            self.q, self.v, self.phase_cycles, self.speed, frame='fixed'
+        )
+
+    def mesh_summary(self, planet: int | None = None) -> dict:
+        """{mesh: {'max', 'min', 'impact'}} for one planet (default the reported one)."""
+        p = self.planet if planet is None else int(planet)
+        b_c = self.model.length_scale_m
+        out = {}
+        for name, idx in self.model.mesh_groups.items():
+            out[name] = {
+                'max': float(self.x_max[name][p]),
+                'min': float(self.x_min[name][p]),
+                'impact': classify_impact(
+                    float(self.x_min[name][p]), float(self.model.system.clearance[idx[p]]) / b_c
+                ),
+            }
+        return out
+
+    def to_dict(self, direction: str | None = None) -> dict:
+        """The sweep-point JSON form: speed_rpm, [direction,] period, meshes."""
+        d = {'speed_rpm': float(self.speed)}
+        if direction is not None:
+            d['direction'] = direction
+        d['period'] = self.period
+        d['meshes'] = self.mesh_summary()
+        return d
+
+
+def _prepare(model, transient_periods, kept_periods):
+    P = max(1, int(getattr(model, 'excitation_period_cycles', 1)))
+    kept = max(int(kept_periods), 2 * P) if P > 1 else int(kept_periods)
+    if kept < 1:
+        raise ValueError('kept_periods must be >= 1')
+    transient = max(0, int(transient_periods))
+    return P, transient, kept
+
+
+def _finish(model, speed, omega, run, transient, kept, P, planet, method, spp, period_tol):
+    sysm = model.system
+    b_c = model.length_scale_m
+    nd = sysm.ndof
+    track_names = list(model.mesh_groups)
+    sizes = [len(model.mesh_groups[n]) for n in track_names]
+    offs = np.cumsum([0] + sizes)
+    x_max = {n: run.x_max[offs[i] : offs[i + 1]] / b_c for i, n in enumerate(track_names)}
+    x_min = {n: run.x_min[offs[i] : offs[i + 1]] / b_c for i, n in enumerate(track_names)}
+    # Poincare points of every tracked mesh (and its rate, scaled to the same units)
+    pq = run.poincare[:, :nd].T
+    pv = run.poincare[:, nd:].T
+    s_p = run.s - kept + np.arange(kept + 1)
+    e, edot = sysm.transmission_error(s_p, omega)
+    track = np.concatenate([model.mesh_groups[n] for n in track_names])
+    X = (sysm.G[track] @ pq - e[track]) / b_c
+    Xd = (sysm.G[track] @ pv - edot[track]) / (b_c * omega)
+    poincare = {n: X[offs[i] : offs[i + 1]] for i, n in enumerate(track_names)}
+    amplitude = float(max(np.max(x_max[n] - x_min[n]) for n in track_names))
+    feats = np.vstack((X, Xd)).T
+    period = classify_period(feats, amplitude, base=P, tol=period_tol)
+    mism = {}
+    for m in range(1, MAX_PERIOD + 1):
+        k = m * P
+        if feats.shape[0] - 1 >= 2 * k:
+            mism[k] = float(np.max(np.abs(feats[k:] - feats[:-k])) / max(amplitude, 1e-12))
+    impact_all = {}
+    for i, n in enumerate(track_names):
+        idx = model.mesh_groups[n]
+        impact_all[n] = [
+            classify_impact(float(x_min[n][j]), float(sysm.clearance[idx[j]]) / b_c)
+            for j in range(len(idx))
+        ]
+    impact = {n: impact_all[n][planet] for n in track_names}
+    S = run.samples.shape[0]
+    if S:
+        t_rel = np.arange(S) * (TWO_PI / omega) / spp
+        phase = run.s - kept + np.arange(S) / spp
+        qs = run.samples[:, :nd].T.copy()
+        vs = run.samples[:, nd:].T.copy()
+        e_s, _ = sysm.transmission_error(phase, omega)
+        xs = sysm.G @ qs - e_s
+        defl = {n: xs[model.mesh_groups[n]] for n in track_names}
+    else:
+        t_rel = np.zeros(0)
+        phase = np.zeros(0)
+        qs = np.zeros((nd, 0))
+        vs = np.zeros((nd, 0))
+        defl = {n: np.zeros((len(model.mesh_groups[n]), 0)) for n in track_names}
+    wrap = getattr(model, 'phase_wrap_cycles', None) or P
+    final = SimState(run.q.copy(), run.v.copy(), float(run.s % wrap), 0.0)
+    return SteadyState(
+        model=model,
+        speed=float(speed),
+        omega=float(omega),
+        planet=int(planet),
+        time_s=t_rel,
+        phase_cycles=phase,
+        q=qs,
+        v=vs,
+        mesh_deflection_m=defl,
+        x_max=x_max,
+        x_min=x_min,
+        poincare=poincare,
+        period=period,
+        impact=impact,
+        impact_all=impact_all,
+        final_state=final,
+        transient_periods=transient,
+        kept_periods=kept,
+        steps_per_period=run.n_per,
+        method=method,
+        amplitude=amplitude,
+        period_mismatch=mism,
+    )
+
+
+def steady_state(
+    model,
+    speed: float,
+    transient_periods: int = 150,
+    kept_periods: int = 50,
+    samples_per_period: int = 32,
+    initial_state: SimState | None = None,
+    planet: int = 0,
+    method: str = DEFAULT_METHOD,
+    steps_per_period: int | None = None,
+    period_tol: float = PERIOD_TOL,
+) -> SteadyState:
+    """Steady state of ``model`` at ``speed`` (rpm for the gear model): integrate
+    ``transient_periods`` mesh periods from ``initial_state`` (default the static
+    equilibrium at phase 0), then ``kept_periods`` periods that are analysed and sampled
+    at ``samples_per_period`` points per period (0: no time history). ``planet`` selects
+    whose meshes ``impact`` / :meth:`SteadyState.to_dict` report (0 = planet 1)."""
+    P, transient, kept = _prepare(model, transient_periods, kept_periods)
+    omega = float(model.excitation_omega(speed))
+    if initial_state is None:
+        q0, v0 = model.static_state()
+        s0 = 0.0
+    else:
+        q0, v0, s0 = initial_state.q, initial_state.v, float(initial_state.phase_cycles)
+    track = np.concatenate([np.asarray(i) for i in model.mesh_groups.values()])
+    spp = int(samples_per_period)
+    run = integrate_periods(
+        model.system,
+        omega,
+        q0,
+        v0,
+        s0,
+        transient + kept,
+        kept,
+        track=track,
+        samples_per_period=spp,
+        n_per=steps_per_period,
+        method=method,
+    )
+    st = _finish(model, speed, omega, run, transient, kept, P, planet, method, spp, period_tol)
+    if initial_state is not None:
+        st.final_state.time_s = initial_state.time_s + (transient + kept) * TWO_PI / omega
+    else:
+        st.final_state.time_s = (transient + kept) * TWO_PI / omega
+    return st
+
+
+def steady_states(model, speeds, workers: int | None = None, **kwargs) -> list[SteadyState]:
+    """Independent steady states (each from the static equilibrium, or ``initial_state``)
+    at several speeds, in parallel threads."""
+    jobs = [lambda s=s: steady_state(model, s, **kwargs) for s in speeds]
+    return run_batch(jobs, workers)

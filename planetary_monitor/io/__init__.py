@@ -1,0 +1,1 @@
+"""Data in and out (ROS-free): the wire format, bags, imported recordings, bundled bags."""

@@ -1,0 +1,192 @@
+"""The bundled bags of ``bags/``: what the node suite publishes, made offline (ROS-free).
+
+:func:`make_rig_bag` writes, for one scenario, exactly the topics the suite publishes:
+``gearbox/vibration`` blocks from the virtual rig (as ``sensor_node`` does),
+``gearbox/input_speed`` with every block, and ``gearbox/predicted_mesh`` blocks of the
+healthy model's steady state at the current speed (as ``simulator_node`` does, here one
+short block every ``predicted_every_s``). Data-quality events (a NaN burst, dropped
+blocks, a sample-rate change) can be injected. :data:`SCENARIOS` lists the bundled set;
+``scripts/make_bags.py`` writes them all, with fixed seeds, plus the real SpectraQuest
+recordings through the importer.
+
+To stay small (``bags/`` is under 20 MB) the bundled bags use one accelerometer channel at
+6400 Hz, which covers three mesh harmonics up to 2500 rpm; the live suite defaults to
+three channels at 25.6 kHz.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.gearbox.model import build_model
+from planetary_monitor.io.bag_io import BagWriter
+from planetary_monitor.io.wire_format import (
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+)
+from planetary_monitor.sources import PeriodicResponseSource
+from planetary_monitor.sources.prediction import compute_response
+from planetary_monitor.sources.virtual_rig import VirtualRig
+from planetary_monitor.units import rpm_to_rad_s
+
+__all__ = [
+    'Scenario',
+    'SCENARIOS',
+    'make_rig_bag',
+    'GFD_RECORDINGS',
+    'GFD_REFERENCE_CYCLES_PER_SAMPLE',
+    'GFD_NOMINAL_RATE_HZ',
+]
+
+#: Input-shaft frequency of the SpectraQuest recordings in cycles per sample (their README).
+GFD_REFERENCE_CYCLES_PER_SAMPLE = 0.0023245
+#: Nominal sample rate given to them (the real one is not documented; orders are exact).
+GFD_NOMINAL_RATE_HZ = 10000.0
+GFD_RECORDINGS = {'gfd_healthy': 'h30hz0.csv.gz', 'gfd_broken_tooth': 'b30hz0.csv.gz'}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One bundled rig bag. ``quality``: events as (kind, time_s) with kind ``nan`` (a
+    50 ms NaN burst), ``drop`` (three blocks not published) or ``rate`` (the sample rate
+    changes to 5120 Hz from then on)."""
+
+    name: str
+    profile: str
+    seconds: float
+    fault: str = ''
+    seed: int = 0
+    quality: tuple[tuple[str, float], ...] = field(default=())
+    description: str = ''
+
+
+SCENARIOS = (
+    Scenario('healthy_1500rpm', 'constant:1500', 20.0, seed=11, description='healthy, 1500 rpm'),
+    Scenario('healthy_2000rpm', 'constant:2000', 20.0, seed=12, description='healthy, 2000 rpm'),
+    Scenario('healthy_2500rpm', 'constant:2500', 20.0, seed=13, description='healthy, 2500 rpm'),
+    Scenario(
+        'ramp_1000_3000rpm',
+        'ramp:1000:3000:20',
+        20.0,
+        seed=14,
+        description='healthy, speed ramp 1000 -> 3000 rpm over 20 s',
+    ),
+    Scenario(
+        'sun_fault_1500rpm',
+        'constant:1500',
+        24.0,
+        'sun:0.3@12',
+        seed=15,
+        description='sun-tooth fault (30 % stiffness loss) from 12 s, 1500 rpm',
+    ),
+    Scenario(
+        'planet_fault_1500rpm',
+        'constant:1500',
+        24.0,
+        'planet:0.3@12',
+        seed=16,
+        description='planet-tooth fault (30 %) from 12 s, 1500 rpm',
+    ),
+    Scenario(
+        'ring_fault_1500rpm',
+        'constant:1500',
+        24.0,
+        'ring:0.3@12',
+        seed=17,
+        description='ring-tooth fault (30 %) from 12 s, 1500 rpm',
+    ),
+    Scenario(
+        'data_quality_1500rpm',
+        'constant:1500',
+        24.0,
+        seed=18,
+        quality=(('nan', 9.0), ('drop', 13.0), ('rate', 18.0)),
+        description='healthy, with a NaN burst at 9 s, 3 dropped blocks at 13 s, '
+        'a sample-rate change 6400 -> 5120 Hz at 18 s',
+    ),
+)
+
+
+def make_rig_bag(
+    path: str | Path,
+    scenario: Scenario,
+    *,
+    gearset: str = 'dong2021',
+    sample_rate_hz: float = 6400.0,
+    channels: tuple[str, ...] = ('accel_x',),
+    block_s: float = 0.1,
+    predicted_every_s: float = 2.0,
+    predicted_block_s: float = 0.125,
+    storage: str = 'mcap',
+    overwrite: bool = False,
+) -> dict:
+    """Write one scenario's bag; returns {topic: messages written}."""
+    gs = load_gearset(gearset)
+    rig = VirtualRig(
+        gs,
+        profile=scenario.profile,
+        sample_rate_hz=sample_rate_hz,
+        channels=channels,
+        fault=scenario.fault,
+        seed=scenario.seed,
+    )
+    healthy = build_model(gs)
+    events = dict(scenario.quality)
+    counts = {VIBRATION_TOPIC: 0, INPUT_SPEED_TOPIC: 0, PREDICTED_MESH_TOPIC: 0}
+    fs = sample_rate_hz
+    t = 0.0
+    seq = 0
+    pred_seq = 0
+    next_prediction = 0.0
+    dropped = 0
+    with BagWriter(path, storage=storage, overwrite=overwrite) as writer:
+        while t < scenario.seconds - 1e-9:
+            if 'rate' in events and t >= events['rate'] and fs == sample_rate_hz:
+                fs = 5120.0
+                rig = rig.at_sample_rate(fs, scenario.seed + 1000)
+            n = int(round(block_s * fs))
+            chunk = rig.read(n)
+            samples = np.array(chunk.samples)
+            if 'nan' in events and t <= events['nan'] < t + block_s:
+                samples[:, : int(0.05 * fs)] = np.nan
+            speed = chunk.speed_rad_s
+            stamp_ns = int(round(t * 1e9))
+            if 'drop' in events and events['drop'] <= t and dropped < 3:
+                dropped += 1  # published by nobody: a gap
+            else:
+                block = SampleBlock(t, fs, seq, speed, tuple(channels), samples)
+                writer.write_speed(
+                    INPUT_SPEED_TOPIC, t + 0.5 * n / fs, speed, receive_time_ns=stamp_ns
+                )
+                writer.write_block(
+                    VIBRATION_TOPIC, block, receive_time_ns=stamp_ns + int(block_s * 1e9)
+                )
+                counts[VIBRATION_TOPIC] += 1
+                counts[INPUT_SPEED_TOPIC] += 1
+            if t >= next_prediction - 1e-9:
+                rpm = speed * 60.0 / (2 * math.pi)
+                response = compute_response(healthy, rpm)
+                source = PeriodicResponseSource(fs, response)
+                m = int(round(predicted_block_s * fs))
+                pred = SampleBlock(
+                    t,
+                    fs,
+                    pred_seq,
+                    float(rpm_to_rad_s(rpm)),
+                    source.channels,
+                    source.read(m).samples,
+                )
+                writer.write_block(PREDICTED_MESH_TOPIC, pred, receive_time_ns=stamp_ns + 1000)
+                counts[PREDICTED_MESH_TOPIC] += 1
+                pred_seq += 1
+                next_prediction += predicted_every_s
+            seq += 1
+            t = round(t + n / fs, 9)
+    return counts

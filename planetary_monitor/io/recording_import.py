@@ -1,0 +1,174 @@
+"""Turning lab recordings into bags in the wire format (ROS-free).
+
+:func:`import_recording` reads a recording with :class:`~planetary_monitor.sources.FileSource`
+(CSV, NPY/NPZ, WAV, MAT; gzip-compressed files ``*.csv.gz`` etc. too), cuts it into
+consecutive sample blocks and writes them, with the input speed where known, to a rosbag2
+bag (``bag_io``), exactly as ``sensor_node`` publishes them.
+
+Speed: a constant ``speed_rpm``; or a column of the file (``speed_column``, in rpm) that
+is then not a channel; or, for recordings whose sample rate and speed are both unknown, a
+*nominal* sample rate together with the input-shaft frequency as a fraction of the sample
+rate (``reference_cycles_per_sample``, read off the spectrum). The speed is then nominal
+too, but every frequency scales alike, so the analysis in orders (multiples of the input
+shaft frequency) is exact; Hz reported for such a bag are nominal Hz.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.io.bag_io import BagWriter
+from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC
+from planetary_monitor.sources import FILE_FORMATS, FileSource, SourceError, parse_channels
+from planetary_monitor.units import rpm_to_rad_s
+
+__all__ = ['ImportError_', 'ImportSummary', 'import_recording', 'FORMATS']
+
+FORMATS = ('csv', 'npy', 'npz', 'wav', 'mat')
+
+
+class ImportError_(ValueError):
+    """A recording that cannot be imported (the message names the file and the problem)."""
+
+
+@dataclass(frozen=True)
+class ImportSummary:
+    bag: str
+    channels: tuple[str, ...]
+    sample_rate_hz: float
+    samples: int
+    blocks: int
+    speed_rpm: float  # mean input speed, NaN if unknown
+    duration_s: float
+
+
+def _materialise(path: Path, fmt: str | None, tmp: Path) -> Path:
+    """A path with the extension FileSource expects: decompress ``.gz``, or copy a file whose
+    extension does not match ``fmt``."""
+    suffixes = [s.lower() for s in path.suffixes]
+    gz = bool(suffixes) and suffixes[-1] == '.gz'
+    inner = suffixes[-2] if gz and len(suffixes) > 1 else (suffixes[-1] if suffixes else '')
+    want = f'.{fmt}' if fmt else inner
+    if want not in FILE_FORMATS:
+        raise ImportError_(
+            f'{path}: cannot tell the format from the name; give --format ({", ".join(FORMATS)})'
+        )
+    if not gz and inner == want:
+        return path
+    target = tmp / (path.name.split('.')[0] + want)
+    try:
+        if gz:
+            with gzip.open(path, 'rb') as src, target.open('wb') as dst:
+                shutil.copyfileobj(src, dst)
+        else:
+            shutil.copyfile(path, target)
+    except (OSError, EOFError, gzip.BadGzipFile) as exc:
+        raise ImportError_(f'{path}: cannot read: {exc}') from None
+    return target
+
+
+def import_recording(
+    path: str | Path,
+    out: str | Path,
+    *,
+    fmt: str | None = None,
+    sample_rate_hz: float = 0.0,
+    speed_rpm: float = 0.0,
+    speed_column: str = '',
+    reference_cycles_per_sample: float = 0.0,
+    channels: Sequence[str] | str = (),
+    block_s: float = 0.1,
+    start_s: float = 0.0,
+    scale: float = 1.0,
+    storage: str = 'mcap',
+    overwrite: bool = False,
+    variable: str = '',
+    joint: str = 'input_shaft',
+    progress: Callable | None = None,
+) -> ImportSummary:
+    """Import one recording into a bag; see the module docstring. Raises :class:`ImportError_`."""
+    path = Path(path)
+    if fmt is not None and fmt not in FORMATS:
+        raise ImportError_(f'{path}: unknown format {fmt!r} (one of {", ".join(FORMATS)})')
+    if not path.is_file():
+        raise ImportError_(f'{path}: no such file')
+    if sum(bool(x) for x in (speed_rpm, speed_column, reference_cycles_per_sample)) > 1:
+        raise ImportError_(
+            'give only one of --speed-rpm, --speed-column, --reference-cycles-per-sample'
+        )
+    if not (block_s > 0 and math.isfinite(block_s)):
+        raise ImportError_(f'block length must be > 0 s, got {block_s!r}')
+    if reference_cycles_per_sample and not 0 < reference_cycles_per_sample < 0.5:
+        raise ImportError_(
+            f'reference cycles per sample must be within (0, 0.5), got {reference_cycles_per_sample!r}'
+        )
+    with tempfile.TemporaryDirectory(prefix='pm-import-') as tmp:
+        real = _materialise(path, fmt, Path(tmp))
+        try:
+            want = parse_channels(channels, f'{path}: channels') if channels else ()
+            src = FileSource(
+                real,
+                sample_rate_hz=sample_rate_hz,
+                speed_rpm=speed_rpm,
+                loop=False,
+                scale=scale,
+                variable=variable,
+                channels=() if speed_column else want,
+            )
+        except SourceError as exc:
+            raise ImportError_(str(exc).replace(str(real), str(path))) from None
+        samples = src.read(src.n_samples).samples
+        names = list(src.channels)
+        per_sample_speed = src._speed
+        if speed_column:
+            if speed_column not in names:
+                raise ImportError_(
+                    f'{path}: no column {speed_column!r} (columns: {", ".join(names)})'
+                )
+            j = names.index(speed_column)
+            per_sample_speed = samples[j] / scale * rpm_to_rad_s(1.0)
+            samples = np.delete(samples, j, axis=0)
+            names.pop(j)
+            if want:
+                if len(want) != len(names):
+                    raise ImportError_(
+                        f'{path}: {len(want)} channel names for {len(names)} channels'
+                    )
+                names = list(want)
+        fs = src.sample_rate_hz
+        if reference_cycles_per_sample:
+            speed_rpm = reference_cycles_per_sample * fs * 60.0
+        const_speed = float(rpm_to_rad_s(speed_rpm)) if speed_rpm else math.nan
+    n_total = samples.shape[1]
+    n_block = max(1, int(round(block_s * fs)))
+    n_blocks = -(-n_total // n_block)
+    speeds = []
+    with BagWriter(out, storage=storage, overwrite=overwrite) as writer:
+        blocks = range(n_blocks)
+        if progress is not None:
+            blocks = progress(blocks)
+        for i in blocks:
+            a, b = i * n_block, min(n_total, (i + 1) * n_block)
+            stamp = start_s + a / fs
+            if per_sample_speed is not None:
+                speed = float(np.nanmean(per_sample_speed[a:b]))
+            else:
+                speed = const_speed
+            block = SampleBlock(stamp, fs, i, speed, tuple(names), samples[:, a:b])
+            if math.isfinite(speed):
+                writer.write_speed(
+                    INPUT_SPEED_TOPIC, stamp + 0.5 * (b - a) / fs, speed, joint
+                )  # mid-block
+                speeds.append(speed)
+            writer.write_block(VIBRATION_TOPIC, block)
+    mean_rpm = float(np.mean(speeds)) * 60.0 / (2 * math.pi) if speeds else math.nan
+    return ImportSummary(str(out), tuple(names), fs, n_total, n_blocks, mean_rpm, n_total / fs)

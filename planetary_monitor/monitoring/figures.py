@@ -1,0 +1,215 @@
+"""Figures (matplotlib, Agg backend; ROS-free): spectra with the characteristic
+frequencies marked, diagnostic levels over time, spectrograms against speed.
+
+Every function draws on a given Axes and labels its axes with units, so reports can
+compose them; :func:`planetary_monitor.plotting.save_figure` writes a PNG.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from planetary_monitor.dsp.spectrum import Spectrum  # noqa: E402
+from planetary_monitor.gearbox.kinematics import Kinematics  # noqa: E402
+from planetary_monitor.plotting import new_figure, save_figure  # noqa: E402,F401 (re-exported)
+from planetary_monitor.status import Level  # noqa: E402
+
+__all__ = [
+    'characteristic_lines',
+    'plot_spectrum',
+    'plot_levels',
+    'plot_spectrogram',
+    'save_figure',
+    'new_figure',
+    'LEVEL_COLOURS',
+]
+
+LEVEL_COLOURS = {
+    Level.OK: '#2ca02c',
+    Level.WARN: '#ff7f0e',
+    Level.ERROR: '#d62728',
+    Level.STALE: '#7f7f7f',
+}
+
+
+def characteristic_lines(
+    k: Kinematics, n_harmonics: int = 3, fractional: bool = True, shaft_lines: bool = True
+) -> dict[str, float]:
+    """Label → frequency [Hz] of the lines worth marking on a spectrum (``shaft_lines``: also
+    the shaft, planet-pass and fault frequencies themselves, which sit low in the spectrum)."""
+    lines = {}
+    if shaft_lines:
+        lines.update({'f_s': k.sun_hz, 'f_c': k.carrier_hz, 'N f_c': k.planet_pass_hz})
+        for name, f in k.fault_hz.items():
+            lines[f'f_{name} fault'] = f
+    for h in range(1, n_harmonics + 1):
+        lines[f'{h} f_m'] = h * k.mesh_hz
+    if fractional:
+        for frac in (0.25, 0.5, 0.75):
+            lines[f'{frac:g} f_m'] = frac * k.mesh_hz
+    return lines
+
+
+def plot_spectrum(
+    ax,
+    spectrum: Spectrum,
+    lines: Mapping[str, float] | None = None,
+    *,
+    label: str = 'measured',
+    unit: str = 'm/s²',
+    predicted: Spectrum | None = None,
+    predicted_unit: str = 'm',
+    max_x: float | None = None,
+    log: bool = True,
+    title: str | None = None,
+) -> None:
+    """Amplitude spectrum (log scale) with vertical markers at ``lines``; an optional
+    predicted spectrum on a twin axis (its units differ: mesh deflection)."""
+    x = spectrum.frequency_hz
+    y = np.asarray(spectrum.amplitude)
+    if y.ndim == 2:
+        y = y[0]
+    if max_x is not None:
+        keep = x <= max_x
+        x, y = x[keep], y[keep]
+    plot = ax.semilogy if log else ax.plot
+    plot(x, np.maximum(y, 1e-300), lw=0.8, color='#1f77b4', label=label)
+    if log and y.size and np.max(y) > 0:
+        positive = y[y > 0]
+        ax.set_ylim(max(np.percentile(positive, 5) / 3, np.max(y) * 1e-8), np.max(y) * 3)
+    axis_unit = 'order (input shaft)' if spectrum.axis == 'order' else 'frequency (Hz)'
+    ax.set_xlabel(axis_unit)
+    ax.set_ylabel(f'amplitude ({unit})')
+    if predicted is not None:
+        twin = ax.twinx()
+        px, py = predicted.frequency_hz, np.asarray(predicted.amplitude)
+        if py.ndim == 2:
+            py = py[0]
+        if max_x is not None:
+            keep = px <= max_x
+            px, py = px[keep], py[keep]
+        (twin.semilogy if log else twin.plot)(
+            px, np.maximum(py, 1e-300), lw=0.8, color='#9467bd', alpha=0.8, label='predicted'
+        )
+        if log and py.size and np.max(py) > 0:
+            twin.set_ylim(
+                np.max(py) * 1e-6, np.max(py) * 3
+            )  # the model's numerical floor is not data
+        twin.set_ylabel(f'predicted mesh deflection ({predicted_unit})', color='#9467bd')
+    if lines:
+        top = x[-1] if len(x) else 0.0
+        colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
+        min_gap = 0.012 * top  # closer labels would overprint: the line stays, unlabelled
+        labelled = -math.inf
+        for i, (name, f) in enumerate(sorted(lines.items(), key=lambda kv: kv[1])):
+            if not (math.isfinite(f) and 0 < f <= top):
+                continue
+            c = colours[(i + 2) % len(colours)]
+            ax.axvline(f, color=c, lw=0.8, ls='--', alpha=0.7)
+            if f - labelled >= min_gap:
+                ax.text(
+                    f,
+                    0.98,
+                    f' {name}',
+                    rotation=90,
+                    va='top',
+                    ha='right',
+                    fontsize=7,
+                    color=c,
+                    transform=ax.get_xaxis_transform(),
+                )
+                labelled = f
+    ax.grid(True, which='both', alpha=0.3)
+    if title:
+        ax.set_title(title)
+
+
+def plot_levels(
+    ax,
+    times_s: Sequence[float],
+    levels: Mapping[str, Sequence[Level]],
+    *,
+    title: str = 'diagnostic levels over time',
+) -> None:
+    """One row per check, coloured by level (OK green, WARN orange, ERROR red, STALE grey)."""
+    names = list(levels)
+    t = np.asarray(times_s, dtype=float)
+    if t.size:
+        width = np.diff(t, append=t[-1] + (np.median(np.diff(t)) if t.size > 1 else 1.0))
+    for row, name in enumerate(names):
+        for ti, wi, lv in zip(t, width if t.size else [], levels[name]):
+            ax.barh(
+                row,
+                wi,
+                left=ti,
+                height=0.8,
+                color=LEVEL_COLOURS[Level.parse(lv)],
+                edgecolor='none',
+            )
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels([n.replace('planetary_monitor: ', '') for n in names], fontsize=8)
+    ax.set_xlabel('time (s)')
+    ax.invert_yaxis()
+    handles = [matplotlib.patches.Patch(color=c, label=lv.name) for lv, c in LEVEL_COLOURS.items()]
+    ax.legend(handles=handles, loc='upper left', bbox_to_anchor=(1.0, 1.0), fontsize=8)
+    ax.set_title(title)
+
+
+def plot_spectrogram(
+    ax,
+    times_s: np.ndarray,
+    frequency_hz: np.ndarray,
+    values: np.ndarray,
+    *,
+    speed: tuple[np.ndarray, np.ndarray] | None = None,
+    mesh_hz_per_rpm: float | None = None,
+    unit: str = 'm/s²',
+    max_hz: float | None = None,
+    title: str = 'spectrogram',
+) -> None:
+    """Spectrogram in dB; with ``speed`` = (times, rpm) and ``mesh_hz_per_rpm`` the mesh
+    frequency track is overlaid."""
+    f = np.asarray(frequency_hz)
+    v = np.asarray(values)
+    if max_hz is not None:
+        keep = f <= max_hz
+        f, v = f[keep], v[keep]
+    db = 20 * np.log10(np.maximum(v, 1e-12))
+    mesh = ax.pcolormesh(
+        times_s, f, db, shading='auto', cmap='viridis', vmin=np.percentile(db, 5), vmax=db.max()
+    )
+    cb = ax.figure.colorbar(mesh, ax=ax)
+    cb.set_label(f'amplitude (dB re 1 {unit})')
+    if speed is not None and mesh_hz_per_rpm:
+        ts, rpm = speed
+        ax.plot(
+            ts,
+            np.asarray(rpm) * mesh_hz_per_rpm,
+            color='w',
+            lw=1.0,
+            ls='--',
+            label='f_m from speed',
+        )
+        ax.legend(loc='upper right', fontsize=8)
+    ax.set_xlabel('time (s)')
+    ax.set_ylabel('frequency (Hz)')
+    ax.set_title(title)
+
+
+def level_series(
+    timeline: Iterable[tuple[float, Sequence]], names: Sequence[str]
+) -> dict[str, list[Level]]:
+    """From [(t, [CheckStatus...]), ...] to name → levels (STALE where a check is absent)."""
+    out = {n: [] for n in names}
+    for _, statuses in timeline:
+        by = {s.name: s.level for s in statuses}
+        for n in names:
+            out[n].append(by.get(n, Level.STALE))
+    return out

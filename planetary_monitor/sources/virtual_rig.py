@@ -1,0 +1,184 @@
+"""The virtual test rig: the nonlinear gear model driving a housing transfer path (ROS-free).
+
+A :class:`VirtualRig` is a :class:`~planetary_monitor.sources.SampleSource`: each
+:meth:`~VirtualRig.read` integrates the nonlinear model (:func:`planetary_monitor.gearbox.solvers.simulate`,
+state carried across reads, so the response is continuous through speed changes and fault
+onsets) over the next samples at the profile's speed, and turns the mesh forces into
+accelerometer signals:
+
+1. **Transmission path of the planets** (McFadden & Smith 1985): an accelerometer on the
+   housing above the ring at angle ``sensor_angle_deg`` hears the ring–planet mesh of
+   planet n through a path whose gain depends on the planet's angle to the sensor,
+   w_n(t) = ([1 + cos(phi_n(t) − theta_sensor)] / 2)^4 with phi_n = psi_n + carrier angle
+   (the carrier angle comes from the model's own phase, so it is exact on any profile).
+   The weighted dynamic mesh forces act along each mesh's line of action in the housing
+   frame, (−sin(phi_n + alpha_r), cos(phi_n + alpha_r)): this is what produces the
+   carrier (planet-pass) sidebands of real planetary gearboxes.
+2. **Housing modes**: :class:`~planetary_monitor.sources.rig_parts.HousingPath`, a few damped
+   resonances per channel, filtered with carried state.
+3. **Sensor noise**: white Gaussian, ``noise_m_s2`` RMS, from a fixed seed.
+
+The speed follows :class:`~planetary_monitor.sources.rig_parts.SpeedProfile`; faults from
+:func:`~planetary_monitor.sources.rig_parts.parse_faults` switch the model to one with that tooth
+fault at their start time (the gear set's ``faults`` list, with severity as given).
+Within a read the speed is held at the profile's value at the read's midpoint; reads are
+short (the sensor node reads 0.1 s), so a ramp is followed in steps of that length.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from planetary_monitor.gearbox.gearset import GearSet, load_gearset
+from planetary_monitor.gearbox.model import build_model
+from planetary_monitor.gearbox.solvers import SimState, simulate, warm_up
+from planetary_monitor.sources import SourceChunk, SourceError, parse_channels
+from planetary_monitor.sources.rig_parts import FaultEvent, HousingPath, SpeedProfile, parse_faults
+from planetary_monitor.units import rpm_to_rad_s
+
+__all__ = ['VirtualRig', 'WINDOW_POWER']
+
+#: Exponent p of the planet-to-sensor path window w = ((1 + cos(angle)) / 2)^p. p = 1 would
+#: not modulate at all for three equally spaced planets (the cos terms cancel); p = 4 gives a
+#: window about 80 degrees wide (half power), as a sensor on a stiff ring hears mainly the
+#: nearest planet.
+WINDOW_POWER = 4
+
+
+class VirtualRig:
+    """The simulated rig (see the module docstring). Raises SourceError for bad settings."""
+
+    def __init__(
+        self,
+        gearset: GearSet | str = 'dong2021',
+        profile: str = 'constant:1500',
+        sample_rate_hz: float = 25600.0,
+        channels: Sequence[str] | str = ('accel_x', 'accel_y', 'accel_z'),
+        noise_m_s2: float = 0.02,
+        fault: str = '',
+        seed: int = 0,
+        sensor_angle_deg: float = 90.0,
+        steps_per_period: int | None = None,
+    ):
+        try:
+            self.gearset = load_gearset(gearset) if isinstance(gearset, str) else gearset
+            self.profile = SpeedProfile.parse(profile)
+            self.faults: tuple[FaultEvent, ...] = parse_faults(fault)
+        except ValueError as exc:
+            raise SourceError(f'virtual rig: {exc}') from None
+        if not self.gearset.is_planetary:
+            raise SourceError(
+                f'virtual rig: gear set {self.gearset.name!r} is not a planetary stage'
+            )
+        if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+            raise SourceError(f'virtual rig: sample_rate_hz must be > 0, got {sample_rate_hz!r}')
+        if not (math.isfinite(noise_m_s2) and noise_m_s2 >= 0):
+            raise SourceError(f'virtual rig: noise_m_s2 must be >= 0, got {noise_m_s2!r}')
+        self.sample_rate_hz = float(sample_rate_hz)
+        self.channels = parse_channels(channels, 'virtual rig: channels')
+        self.noise_m_s2 = float(noise_m_s2)
+        self.sensor_angle_rad = math.radians(sensor_angle_deg)
+        self.steps_per_period = steps_per_period
+        warm_up()  # compile the kernels before samples are due (compiling holds the GIL)
+        self._rng = np.random.default_rng(seed)
+        self._path = HousingPath(self.sample_rate_hz, self.channels)
+        self._models: dict[tuple, object] = {}
+        self._state: SimState | None = None
+        self._t = 0.0
+        self._n = 0
+        self._alpha_r = self.gearset.ring_pressure_angle_rad
+        self._psi = np.asarray(self.gearset.planet_angles_rad)[:, None]
+        self.last_speed_rpm = float(self.profile.speed_rpm(0.0))
+
+    # ------------------------------------------------------------------ helpers
+    def active_faults(self, t_s: float) -> tuple[FaultEvent, ...]:
+        return tuple(f for f in self.faults if f.start_s <= t_s)
+
+    def _model(self, faults: tuple[FaultEvent, ...]):
+        key = tuple((f.member, f.severity) for f in faults)
+        if key not in self._models:
+            gs = self.gearset
+            if faults:
+                raw = gs.to_dict()
+                raw['faults'] = list(raw.get('faults', [])) + [
+                    {'member': f.member, 'severity': f.severity} for f in faults
+                ]
+                from planetary_monitor.gearbox.gearset import gearset_from_dict
+
+                gs = gearset_from_dict(raw, gs.source)
+            self._models[key] = build_model(gs)
+        return self._models[key]
+
+    @property
+    def time_s(self) -> float:
+        """Rig time of the next sample [s]."""
+        return self._t
+
+    # ------------------------------------------------------------------ source protocol
+    def read(self, n_samples: int) -> SourceChunk:
+        """The next ``n_samples`` of every channel [m/s^2] and the input speed [rad/s]."""
+        n = int(n_samples)
+        if n <= 0:
+            return SourceChunk(
+                np.zeros((len(self.channels), 0)), float(rpm_to_rad_s(self.last_speed_rpm))
+            )
+        duration = n / self.sample_rate_hz
+        t0 = self._t
+        speed_rpm = float(self.profile.speed_rpm(t0 + duration / 2))
+        self.last_speed_rpm = speed_rpm
+        model = self._model(self.active_faults(t0))
+        if speed_rpm <= 0:
+            accel = self._rng.standard_normal((len(self.channels), n)) * self.noise_m_s2
+            self._advance(n)
+            return SourceChunk(accel, 0.0)
+        result = simulate(
+            model,
+            speed_rpm,
+            duration_s=duration,
+            initial_state=self._state,
+            sample_rate_hz=self.sample_rate_hz,
+            steps_per_period=self.steps_per_period,
+        )
+        self._state = result.state
+        forces = result.mesh_force_n()['ring_planet']  # (N, n) along each line of action
+        phi = self._psi + model.carrier_angle_rad(result.phase_cycles)[None, :]
+        weight = (0.5 * (1.0 + np.cos(phi - self.sensor_angle_rad))) ** WINDOW_POWER
+        wf = weight * forces
+        fx = np.sum(-np.sin(phi + self._alpha_r) * wf, axis=0)
+        fy = np.sum(np.cos(phi + self._alpha_r) * wf, axis=0)
+        accel = self._path(np.vstack([fx, fy]))
+        if self.noise_m_s2:
+            accel += self._rng.standard_normal(accel.shape) * self.noise_m_s2
+        self._advance(n)
+        return SourceChunk(accel, float(rpm_to_rad_s(speed_rpm)))
+
+    def at_sample_rate(self, sample_rate_hz: float, seed: int) -> VirtualRig:
+        """The same rig, continued from this one's time and model state, sampled at another
+        rate (a DAQ reconfigured mid-run); the housing filters start afresh."""
+        new = VirtualRig(
+            self.gearset,
+            self.profile.spec,
+            sample_rate_hz,
+            self.channels,
+            self.noise_m_s2,
+            '',
+            seed,
+            math.degrees(self.sensor_angle_rad),
+            self.steps_per_period,
+        )
+        new.faults = self.faults
+        new._models = self._models
+        new._state = self._state
+        new._n = int(round(self._t * new.sample_rate_hz))
+        new._t = new._n / new.sample_rate_hz
+        return new
+
+    def _advance(self, n: int) -> None:
+        self._n += n
+        self._t = self._n / self.sample_rate_hz
+
+    def close(self) -> None:
+        self._models.clear()
