@@ -24,7 +24,7 @@ from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
 
-BAGS = Path(__file__).resolve().parents[1] / 'bags'
+BAGS = Path(__file__).resolve().parents[2] / 'bags'
 WINDOW_CHECKS = (
     'speed consistency',
     'mesh family',

@@ -113,7 +113,7 @@ def test_core_imports_without_ros():
         'bad = [m for m in ("rclpy", "std_msgs", "sensor_msgs", "diagnostic_msgs", '
         '"rosbags") if m in sys.modules]; print(*bad); sys.exit(bool(bad))'
     )
-    package_root = Path(planetary_monitor.io.wire_format.__file__).resolve().parents[1]
+    package_root = Path(planetary_monitor.io.wire_format.__file__).resolve().parents[2]
     result = subprocess.run(
         [sys.executable, '-c', code], capture_output=True, text=True, check=False, cwd=package_root
     )

@@ -24,7 +24,7 @@ from planetary_monitor.monitoring.pipeline import PipelineConfig  # noqa: E402
 from planetary_monitor.nodes import _params  # noqa: E402
 from planetary_monitor.nodes._params import check_value  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 MONITOR_YAML = REPO / 'config' / 'monitor.yaml'
 DOMAIN_ID = 1 + (os.getpid() + 33) % 100
 

@@ -20,7 +20,7 @@ from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
 
-GFD = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'gfd'
+GFD = Path(__file__).resolve().parents[3] / 'shared' / 'data' / 'gfd'
 F0 = 0.0023245  # input-shaft cycles per sample (../shared/data/gfd/README.md)
 
 

@@ -18,7 +18,7 @@ import yaml
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring.pipeline import CHECK_NAMES, MonitoringPipeline, check_name
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 LAUNCH = REPO / 'launch' / 'monitor.launch.py'
 AGGREGATOR = REPO / 'config' / 'diagnostic_aggregator.yaml'
 
