@@ -15,6 +15,7 @@ import sys
 from planetary_monitor import __version__
 from planetary_monitor.commands import COMMANDS
 from planetary_monitor.commands.common import UserError
+from planetary_monitor.errors import PlanetaryMonitorError
 
 __all__ = ['main', 'build_parser']
 
@@ -38,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except UserError as exc:
+    except (UserError, PlanetaryMonitorError) as exc:
         if args.debug:
             raise
         print(f'planetary-monitor {args.command}: error: {exc}', file=sys.stderr)

@@ -25,12 +25,17 @@ from typing import Any
 
 import yaml
 
+from planetary_monitor.errors import PlanetaryMonitorError
+
 __all__ = [
     'GearSetError',
     'GearSet',
     'Section',
     'SCHEMA',
     'PARALLEL_SCHEMA',
+    'PLAUSIBLE_RANGES',
+    'plausible_range',
+    'plausible_ranges_markdown',
     'load_gearset',
     'gearset_from_dict',
     'apply_overrides',
@@ -38,18 +43,21 @@ __all__ = [
     'bundled_gearsets',
     'resolve_gearset_path',
     'schema_markdown',
+    'yaml_error_text',
     'yaml_load',
 ]
 
 
-class GearSetError(ValueError):
+class GearSetError(PlanetaryMonitorError, ValueError):
     """A gear-set file (or an override) breaks the schema. The message names the
     file, the dotted key and the reason."""
 
     def __init__(self, source: str, key: str, reason: str):
         self.source, self.key, self.reason = source, key, reason
         where = f'{source}: ' if source else ''
-        super().__init__(f'{where}{key or "<top level>"}: {reason}' if key else f'{where}{reason}')
+        text = f'{where}{key or "<top level>"}: {reason}' if key else f'{where}{reason}'
+        # One line, always (a name or key read from a file may hold line breaks).
+        super().__init__(text.replace('\r', '\\r').replace('\n', '\\n'))
 
 
 # --------------------------------------------------------------------------- YAML
@@ -75,6 +83,22 @@ _Loader.add_implicit_resolver(
 def yaml_load(text: str) -> Any:
     """Parse YAML text with :class:`_Loader` (YAML 1.2 floats)."""
     return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+
+
+def yaml_error_text(exc: yaml.YAMLError) -> str:
+    """One line for a YAML syntax error: ``line L, column C: <problem> (<context>)``.
+
+    PyYAML's own text spans 4-8 lines (the marks with a quoted excerpt of the file);
+    the line and column (1-based) and the reason are all a user needs to find it.
+    """
+    mark = getattr(exc, 'problem_mark', None) or getattr(exc, 'context_mark', None)
+    problem = getattr(exc, 'problem', None) or ''
+    context = getattr(exc, 'context', None) or ''
+    reason = ' '.join(str(problem or exc).split())
+    if context and context != problem:
+        reason += f' ({" ".join(str(context).split())})'
+    where = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark is not None else ''
+    return where + reason
 
 
 # --------------------------------------------------------------------------- schema
@@ -483,6 +507,94 @@ PARALLEL_SCHEMA.update(
 )
 
 
+# --------------------------------------------------------------------------- plausible ranges
+#: Plausible range ``(low, high)`` (inclusive, in the key's unit) of every number a gear-set
+#: file holds, by dotted key (``*`` any one name, ``[i]`` any list index; the first matching
+#: pattern applies). A value that passes its type and sign checks but lies outside its range
+#: is rejected, naming the key and the range: such numbers are typing errors (a stiffness of
+#: 1e300 N/m, a module of 2 m), and a model built from them gives meaningless results
+#: (natural frequencies of 1e149 Hz) instead of an error. The ranges span every industrial
+#: planetary or parallel stage, from instrument gearheads to multi-megawatt wind turbines,
+#: with a decade of margin; they are listed in the schema table (``schema_markdown``).
+PLAUSIBLE_RANGES: dict[str, tuple[float, float]] = {
+    'schema_version': (1, 1),
+    'geometry.module_m': (1e-4, 0.1),
+    'geometry.*_teeth': (6, 2000),
+    'geometry.*_pressure_angle_deg': (5.0, 45.0),
+    'geometry.carrier_radius_m': (1e-4, 10.0),
+    'planets.count': (1, 24),
+    'planets.position_angles_deg[i]': (0.0, 360.0),
+    'planets.sun_ring_phase_cycles': (-1.0, 1.0),
+    'members.*.mass_kg': (1e-4, 1e6),
+    'members.*.inertia_kg_m2': (1e-10, 1e7),
+    'members.*.equivalent_mass_kg': (1e-6, 1e8),
+    'meshes.*.mean_stiffness_n_per_m': (1e5, 1e12),
+    'meshes.*.damping_ratio': (0.0, 1.0),
+    'meshes.*.backlash_m': (0.0, 1e-3),
+    'meshes.*.transmission_error.mean_m': (-1e-3, 1e-3),
+    '*.amplitude': (-1.0, 1.0),
+    '*.phase_rad': (-2 * math.pi, 2 * math.pi),
+    'supports.*.stiffness_n_per_m': (1e3, 1e13),
+    'supports.*.damping_n_s_per_m': (0.0, 1e8),
+    'supports.*.clearance_m': (0.0, 1e-3),
+    'supports.*.torsional_stiffness_n_per_m': (0.0, 1e13),
+    'supports.*.torsional_damping_n_s_per_m': (0.0, 1e8),
+    'excitation.mean_force': (-1e3, 1e3),
+    'excitation.input_torque_n_m': (-1e8, 1e8),
+    'nondimensional.length_scale_m': (1e-9, 1e-2),
+    'faults[i].severity': (0.0, 1.0),
+    'faults[i].planet_index': (0, 23),
+    'faults[i].tooth_index': (0, 1999),
+    'faults[i].engagement_fraction': (0.0, 2.0),
+}
+
+_INDEX_RE = re.compile(r'\[\d+\]')
+
+
+def plausible_range(key: str) -> tuple[float, float] | None:
+    """The plausible ``(low, high)`` of a dotted gear-set key (``faults[0].severity``), or None.
+
+    Looked up in :data:`PLAUSIBLE_RANGES`; list indices match ``[i]``.
+    """
+    generic = _INDEX_RE.sub('[i]', key)
+    for pattern, bounds in PLAUSIBLE_RANGES.items():
+        if _pattern_matches(pattern, generic):
+            return bounds
+    return None
+
+
+def _pattern_matches(pattern: str, key: str) -> bool:
+    """``*`` is one key name; a leading ``*.`` is any prefix (``*.amplitude``)."""
+
+    def regex(text: str) -> str:
+        return re.escape(text).replace(r'\*', r'[^.\[\]]+')
+
+    if pattern.startswith('*.'):
+        return re.fullmatch(r'(?:.*\.)?' + regex(pattern[2:]), key) is not None
+    return re.fullmatch(regex(pattern), key) is not None
+
+
+def plausible_ranges_markdown() -> str:
+    """:data:`PLAUSIBLE_RANGES` as a Markdown table (key pattern, low, high)."""
+    rows = ['| key | low | high |', '|---|---|---|']
+    rows += [f'| `{k}` | {lo:g} | {hi:g} |' for k, (lo, hi) in PLAUSIBLE_RANGES.items()]
+    return '\n'.join(rows)
+
+
+def _check_plausible(value: float, key: str, src: str) -> None:
+    bounds = plausible_range(key)
+    if bounds is None:
+        return
+    low, high = bounds
+    if not low <= value <= high:
+        raise GearSetError(
+            src,
+            key,
+            f'{value:g} is outside the plausible range [{low:g}, {high:g}] '
+            f'(docs/reliability.md lists the ranges); check the value and its unit',
+        )
+
+
 # --------------------------------------------------------------------------- values
 class Section(Mapping[str, Any]):
     """A read-only nested section of a gear set: attribute and item access."""
@@ -581,7 +693,12 @@ def _coerce(field_: Field, value: Any, key: str, src: str) -> Any:
         problem = field_.check(value)
         if problem:
             raise GearSetError(src, key, problem)
+    if kind in ('float', 'int'):
+        _check_plausible(value, key, src)
     return value
+
+
+_KEY_RE = re.compile(r'[A-Za-z0-9_]+')
 
 
 def _validate_section(children: Mapping[str, Field], data: Any, prefix: str, src: str) -> Section:
@@ -592,9 +709,9 @@ def _validate_section(children: Mapping[str, Field], data: Any, prefix: str, src
         )
     unknown = [k for k in data if k not in children]
     if unknown:
-        raise GearSetError(
-            src, prefix + str(unknown[0]), f'unknown key (known here: {", ".join(children)})'
-        )
+        name = unknown[0]
+        shown = name if isinstance(name, str) and _KEY_RE.fullmatch(name) else repr(name)
+        raise GearSetError(src, prefix + shown, f'unknown key (known here: {", ".join(children)})')
     out: dict[str, Any] = {}
     for name, fld in children.items():
         key = prefix + name
@@ -806,7 +923,7 @@ def gearset_from_dict(
 def _config_dirs() -> list[Path]:
     """Where bundled gear sets live: $PLANETARY_MONITOR_CONFIG, the source tree's
     config/ and an installed share/planetary_monitor/config (colcon or pip prefix)."""
-    here = Path(__file__).resolve().parents[1]   # the planetary_monitor package folder
+    here = Path(__file__).resolve().parents[1]  # the planetary_monitor package folder
     dirs = []
     env = os.environ.get('PLANETARY_MONITOR_CONFIG')
     if env:
@@ -851,6 +968,10 @@ def parse_override(text: str) -> tuple[str, Any]:
     try:
         parsed = yaml_load(value) if value.strip() else ''
     except yaml.YAMLError as exc:
+        raise GearSetError(
+            '--set', key, f'value {value!r} is not valid YAML: {yaml_error_text(exc)}'
+        ) from None
+    except (ValueError, TypeError, RecursionError) as exc:
         raise GearSetError('--set', key, f'value {value!r} is not valid YAML: {exc}') from None
     return key, parsed
 
@@ -918,9 +1039,15 @@ def load_gearset(name_or_path: str | os.PathLike, overrides: Iterable[str] = ())
         text = path.read_text(encoding='utf-8')
     except OSError as exc:
         raise GearSetError(src, '', f'cannot read: {exc.strerror}') from None
+    except UnicodeDecodeError as exc:
+        raise GearSetError(
+            src, '', f'not a text file: byte {exc.start} is not UTF-8 ({exc.reason})'
+        ) from None
     try:
         raw = yaml_load(text)
     except yaml.YAMLError as exc:
+        raise GearSetError(src, '', f'not valid YAML: {yaml_error_text(exc)}') from None
+    except (ValueError, TypeError, RecursionError) as exc:  # e.g. a date 2001-02-30
         raise GearSetError(src, '', f'not valid YAML: {exc}') from None
     if raw is None:
         raise GearSetError(src, '', 'the file is empty')
