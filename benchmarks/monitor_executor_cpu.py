@@ -21,9 +21,9 @@ from pathlib import Path
 
 CHILD = """
 import sys
-from planetary_monitor.nodes import _params
+from planetary_monitor.nodes import runtime
 from planetary_monitor.nodes.monitor import NODE_FACTORIES
-sys.exit(_params.run_nodes(NODE_FACTORIES, args=None, multithreaded=(sys.argv[1] == 'mt')))
+sys.exit(runtime.run_nodes(NODE_FACTORIES, args=None, multithreaded=(sys.argv[1] == 'mt')))
 """
 
 

@@ -32,6 +32,7 @@ from typing import Any
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 from planetary_monitor.io.bag_io import BagMessage, BagReader, QosProfile, open_bag
 from planetary_monitor.nodes.bag_recorder import import_message_type
@@ -230,8 +231,6 @@ class BagPlayer(Node):
                 self.topic_publishers[name] = self.create_publisher(cls, name, plan.qos[name])
             self._clock_pub = None
             if self.clock_hz > 0:
-                from rosgraph_msgs.msg import Clock
-
                 self._clock_cls = Clock
                 self._clock_pub = self.create_publisher(
                     Clock,

@@ -33,6 +33,7 @@ from typing import Any
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.typesys import Stores, get_typestore
 
 from planetary_monitor.io.bag_io import EXPECTED_TYPES, BagError, BagWriter
 from planetary_monitor.io.wire_format import (
@@ -264,8 +265,6 @@ class BagRecorder(Node):
         specs = _as_specs(topics)
         classes = {spec.msgtype: import_message_type(spec.msgtype) for spec in specs}
         if typestore is None:
-            from rosbags.typesys import Stores, get_typestore
-
             typestore = get_typestore(Stores.ROS2_JAZZY)
         for spec in specs:
             if spec.msgtype not in typestore.types:

@@ -29,26 +29,23 @@ from __future__ import annotations
 
 import sys
 
-from planetary_monitor.nodes import _params
+from planetary_monitor.nodes import runtime
+from planetary_monitor.nodes.sensor_node import SensorNode
+from planetary_monitor.nodes.simulator_node import SimulatorNode
+from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
 
 __all__ = ['main', 'NODE_FACTORIES']
 
 
 def _simulator():
-    from planetary_monitor.nodes.simulator_node import SimulatorNode
-
     return SimulatorNode(subscription_events=False)
 
 
 def _sensor():
-    from planetary_monitor.nodes.sensor_node import SensorNode
-
     return SensorNode()
 
 
 def _comparison():
-    from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
-
     return SpectralComparisonNode(subscription_events=False)
 
 
@@ -57,7 +54,7 @@ NODE_FACTORIES = (_simulator, _sensor, _comparison)
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run planetary_monitor monitor [--ros-args ...]``."""
-    return _params.run_nodes(NODE_FACTORIES, args=args, multithreaded=True)
+    return runtime.run_nodes(NODE_FACTORIES, args=args, multithreaded=True)
 
 
 if __name__ == '__main__':

@@ -21,7 +21,15 @@ incompatible publishers from the ROS graph instead.
 
 from __future__ import annotations
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSCompatibility,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_check_compatible,
+)
 
 __all__ = [
     'BLOCK_QOS',
@@ -72,8 +80,6 @@ def subscription_event_callbacks(enabled: bool):
     """
     if enabled:
         return None
-    from rclpy.event_handler import SubscriptionEventCallbacks
-
     return SubscriptionEventCallbacks(use_default_callbacks=False)
 
 
@@ -104,8 +110,6 @@ class PublisherWatch:
         self.timer = node.create_timer(period_s, self.check)
 
     def check(self) -> None:
-        from rclpy.qos import QoSCompatibility, qos_check_compatible
-
         for topic, type_name, qos in self._subs:
             for info in self._node.get_publishers_info_by_topic(topic):
                 key = (topic, bytes(info.endpoint_gid))

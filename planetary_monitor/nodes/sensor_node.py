@@ -31,9 +31,9 @@ from planetary_monitor.io.wire_format import (
     to_joint_state,
     to_multiarray,
 )
-from planetary_monitor.nodes import _params
-from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
+from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
 from planetary_monitor.sources import (
     DAQ_DEVICES,
@@ -43,6 +43,7 @@ from planetary_monitor.sources import (
     make_source,
     parse_channels,
 )
+from planetary_monitor.sources.rig_parts import SpeedProfile, parse_faults
 
 __all__ = ['SensorNode', 'PARAMS', 'main']
 
@@ -66,8 +67,8 @@ PARAMS: tuple[ParamSpec, ...] = (
         read_only=True,
         choices=SOURCE_KINDS,
     ),
-    *_params.gearset_specs(),
-    _params.input_joint_spec(),
+    *params.gearset_specs(),
+    params.input_joint_spec(),
     ParamSpec(
         'sample_rate_hz',
         25600.0,
@@ -236,7 +237,7 @@ class SensorNode(Node):
 
     def _setup(self, source) -> None:
         self._types = rclpy_types()
-        p = _params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, PARAMS)
         self.params = p
         self.source = source if source is not None else self._open_source(p)
         fs = float(self.source.sample_rate_hz)
@@ -264,7 +265,7 @@ class SensorNode(Node):
         ).start()
         if p['speed_rate_hz'] > 0:
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
-        _params.ParameterHandler(self, PARAMS)
+        params.ParameterHandler(self, PARAMS)
         self.startup_message = (
             f'source {p["source"]}: {len(self.source.channels)} channel(s) '
             f'({",".join(self.source.channels)}) at {fs:g} Hz, blocks of {block_size} samples '
@@ -276,7 +277,7 @@ class SensorNode(Node):
         kind = p['source']
         try:
             if kind == 'virtual_rig':
-                gearset = _params.load_gearset_param(p, self.get_logger().name)
+                gearset = params.load_gearset_param(p, self.get_logger().name)
                 self._check_rig_strings(p)
                 return make_source(
                     'virtual_rig',
@@ -300,7 +301,7 @@ class SensorNode(Node):
                     variable=p['file_variable'],
                 )
             if p['daq_device'] == 'fake':
-                gearset = _params.load_gearset_param(p, self.get_logger().name)
+                gearset = params.load_gearset_param(p, self.get_logger().name)
                 rpm = p['daq_fake_rpm'] or p['daq_speed_rpm']
                 tones = ()
                 if rpm > 0:
@@ -338,10 +339,6 @@ class SensorNode(Node):
 
     def _check_rig_strings(self, p: dict[str, Any]) -> None:
         """The profile and fault strings, checked before the rig is built (clear errors)."""
-        try:
-            from planetary_monitor.sources.rig_parts import SpeedProfile, parse_faults  # noqa: PLC0415
-        except ImportError:  # pragma: no cover - the rig checks them itself
-            return
         for name, parse in (('profile', SpeedProfile.parse), ('fault', parse_faults)):
             try:
                 parse(p[name])
@@ -412,7 +409,7 @@ class SensorNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run planetary_monitor sensor_node [--ros-args ...]``."""
-    return _params.run_nodes([SensorNode], args=args)
+    return runtime.run_nodes([SensorNode], args=args)
 
 
 if __name__ == '__main__':

@@ -3,8 +3,8 @@
 Follows ``gearbox/input_speed`` (JointState, joint ``input_joint``) and publishes
 ``gearbox/predicted_mesh`` blocks (``std_msgs/Float64MultiArray``, m): one channel per mesh
 (``sun_planet_1..N``, ``ring_planet_1..N``), the steady-state periodic response of the
-nonlinear model (:func:`planetary_monitor.gearbox.steady_state.steady_state`) laid on the time axis at
-``sample_rate_hz``, continuously in phase across blocks, in blocks at ``publish_rate_hz``,
+nonlinear model (:func:`planetary_monitor.gearbox.steady_state.steady_state`) laid on the time
+axis at ``sample_rate_hz``, continuously in phase across blocks, in blocks at ``publish_rate_hz``,
 stamped with the node clock (drift-free, like the sensor node); the block header carries the
 speed the response was computed for.
 
@@ -45,9 +45,9 @@ from planetary_monitor.io.wire_format import (
     speed_from_joint_state,
     to_multiarray,
 )
-from planetary_monitor.nodes import _params
-from planetary_monitor.nodes._params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
+from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
     SPEED_QOS,
@@ -68,8 +68,8 @@ __all__ = ['SimulatorNode', 'PARAMS', 'main']
 NODE_NAME = 'simulator_node'
 
 PARAMS: tuple[ParamSpec, ...] = (
-    *_params.gearset_specs(),
-    _params.input_joint_spec(),
+    *params.gearset_specs(),
+    params.input_joint_spec(),
     ParamSpec(
         'sample_rate_hz',
         25600.0,
@@ -207,9 +207,9 @@ class SimulatorNode(Node):
 
     def _setup(self, compute, model, subscription_events: bool) -> None:
         self._types = rclpy_types()
-        p = _params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, PARAMS)
         self.params = p
-        self.gearset = _params.load_gearset_param(p, self.get_logger().name)
+        self.gearset = params.load_gearset_param(p, self.get_logger().name)
         options = {k: p[k] for k in ('samples_per_period', 'transient_periods', 'kept_periods')}
         self._compute = compute or (lambda m, rpm: compute_response(m, rpm, **options))
         if model is None and compute is None:
@@ -262,7 +262,7 @@ class SimulatorNode(Node):
             self.publisher_watch = PublisherWatch(
                 self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)]
             )
-        _params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
+        params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
         self.startup_message = (
             f'predicting mesh deflections of {self.gearset.name!r} on '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} at {p["sample_rate_hz"]:g} Hz, '
@@ -404,7 +404,7 @@ class SimulatorNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run planetary_monitor simulator_node [--ros-args ...]``."""
-    return _params.run_nodes([SimulatorNode], args=args)
+    return runtime.run_nodes([SimulatorNode], args=args)
 
 
 if __name__ == '__main__':

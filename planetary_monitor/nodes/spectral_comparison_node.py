@@ -11,8 +11,8 @@ Data are timed by their message stamps; staleness is judged against the node clo
 (``use_sim_time`` works). A message that breaks the wire format is rejected: counted by
 the pipeline under ``data quality`` and logged as a throttled warning; the node keeps running.
 
-Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig` (descriptors
-generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
+Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig`
+(descriptors generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
 ``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint`` and
 ``publish_rate_hz``. Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
@@ -28,6 +28,7 @@ import time
 from typing import Any
 
 from rclpy.node import Node
+from scipy.signal import get_window
 
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.wire_format import (
@@ -46,8 +47,8 @@ from planetary_monitor.monitoring.pipeline import (
     MonitoringPipeline,
     PipelineConfig,
 )
-from planetary_monitor.nodes import _params
-from planetary_monitor.nodes._params import ParamSpec, StartupError, non_negative, positive
+from planetary_monitor.nodes import params, runtime
+from planetary_monitor.nodes.params import ParamSpec, StartupError, non_negative, positive
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
     DIAGNOSTICS_QOS,
@@ -63,8 +64,6 @@ NODE_NAME = 'spectral_comparison_node'
 
 
 def _window_ok(name: str) -> str | None:
-    from scipy.signal import get_window
-
     try:
         get_window(name, 16)
     except (ValueError, TypeError) as exc:
@@ -205,8 +204,8 @@ def pipeline_specs() -> tuple[ParamSpec, ...]:
 
 
 PARAMS: tuple[ParamSpec, ...] = (
-    *_params.gearset_specs(),
-    _params.input_joint_spec(),
+    *params.gearset_specs(),
+    params.input_joint_spec(),
     ParamSpec(
         'baseline_file',
         '',
@@ -251,9 +250,9 @@ class SpectralComparisonNode(Node):
 
     def _setup(self, subscription_events: bool) -> None:
         self._types = rclpy_types()
-        p = _params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, PARAMS)
         self.params = p
-        gearset = _params.load_gearset_param(p, self.get_logger().name)
+        gearset = params.load_gearset_param(p, self.get_logger().name)
         try:
             config = PipelineConfig(**{k: p[k] for k in _CONFIG_FIELDS})
         except (ValueError, TypeError) as exc:
@@ -317,13 +316,14 @@ class SpectralComparisonNode(Node):
             self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
         )
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
-        _params.ParameterHandler(
+        params.ParameterHandler(
             self, PARAMS, validate=self._validate_changes, apply=self._apply_changes
         )
         self.startup_message = (
             f'comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} for gear set {gearset.name!r} '
-            f'({"baseline " + p["baseline_file"] if p["baseline_file"] else "learning baseline"}); '
+            f'({"baseline " + p["baseline_file"] if p["baseline_file"] else "learning baseline"});'
+            ' '
             f'diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}'
         )
 
@@ -468,7 +468,7 @@ class SpectralComparisonNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """``ros2 run planetary_monitor spectral_comparison_node [--ros-args ...]``."""
-    return _params.run_nodes([SpectralComparisonNode], args=args)
+    return runtime.run_nodes([SpectralComparisonNode], args=args)
 
 
 if __name__ == '__main__':

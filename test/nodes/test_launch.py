@@ -141,7 +141,7 @@ def test_launch_description_wires_declared_parameters(monkeypatch):
     import importlib.util
     import sys
 
-    from planetary_monitor.nodes._params import all_node_specs
+    from planetary_monitor.nodes.param_docs import all_node_specs
 
     mods, kinds = _stub_modules()
     for name, mod in mods.items():

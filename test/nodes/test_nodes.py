@@ -740,12 +740,12 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
 
 
 def test_monitor_makes_its_nodes_without_subscription_event_handlers(monkeypatch):
-    from planetary_monitor.nodes import monitor, simulator_node, spectral_comparison_node
+    from planetary_monitor.nodes import monitor
 
     made = {}
-    monkeypatch.setattr(simulator_node, 'SimulatorNode', lambda **kw: made.setdefault('sim', kw))
+    monkeypatch.setattr(monitor, 'SimulatorNode', lambda **kw: made.setdefault('sim', kw))
     monkeypatch.setattr(
-        spectral_comparison_node,
+        monitor,
         'SpectralComparisonNode',
         lambda **kw: made.setdefault('comparison', kw),
     )

@@ -21,8 +21,8 @@ from rclpy.context import Context  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
 from planetary_monitor.monitoring.pipeline import PipelineConfig  # noqa: E402
-from planetary_monitor.nodes import _params  # noqa: E402
-from planetary_monitor.nodes._params import check_value  # noqa: E402
+from planetary_monitor.nodes import param_docs  # noqa: E402
+from planetary_monitor.nodes.params import check_value  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 MONITOR_YAML = REPO / 'config' / 'monitor.yaml'
@@ -201,7 +201,7 @@ def test_run_time_rejection_through_the_parameter_service():
 
 # --------------------------------------------------------------------------- monitor.yaml
 def _specs():
-    return _params.all_node_specs()
+    return param_docs.all_node_specs()
 
 
 def test_monitor_yaml_names_only_declared_parameters_with_valid_values():
@@ -311,8 +311,8 @@ def test_every_pipeline_field_is_a_documented_parameter():
 
 def test_docs_parameter_tables_are_current():
     text = (REPO / 'docs' / 'nodes.md').read_text()
-    assert _params.update_docs(text) == text, (
-        'docs/nodes.md is out of date: run python -m planetary_monitor.nodes._params'
+    assert param_docs.update_docs(text) == text, (
+        'docs/nodes.md is out of date: run python -m planetary_monitor.nodes.param_docs'
     )
     for node in _specs():
         assert f'<!-- params:{node}:begin -->' in text

@@ -1,4 +1,4 @@
-"""Shared parameter machinery of the planetary_monitor nodes.
+"""Parameter tables of the planetary_monitor nodes.
 
 Every node describes its parameters with a tuple of :class:`ParamSpec` (name, default,
 type, range, read-only flag, meaning, extra checks). From that one table come
@@ -6,45 +6,51 @@ type, range, read-only flag, meaning, extra checks). From that one table come
 * the declarations (:func:`declare_parameters`) with a ``ParameterDescriptor`` each
   (description, ``FloatingPointRange`` / ``IntegerRange``, ``read_only``,
   ``additional_constraints``),
-* the start-up validation: a bad value raises :class:`StartupError`, which
-  :func:`run_nodes` turns into ONE fatal log line and exit status 2,
+* the start-up validation: a bad value raises
+  :class:`~planetary_monitor.nodes.runtime.StartupError`, which
+  :func:`~planetary_monitor.nodes.runtime.run_nodes` turns into ONE fatal log line and exit
+  status 2,
 * the run-time validation (:class:`ParameterHandler`): ``add_on_set_parameters_callback``
   rejects a bad value with ``SetParametersResult(successful=False, reason=...)``; accepted
   changes are applied in ``add_post_set_parameters_callback``,
-* the parameter tables of ``docs/nodes.md`` (:func:`markdown_table`, :func:`update_docs`;
-  ``python -m planetary_monitor.nodes._params`` rewrites the tables, a test checks they are
-  current).
+* the parameter tables of ``docs/nodes.md`` (:mod:`planetary_monitor.nodes.param_docs`).
 
-The ``main`` helper :func:`run_nodes` follows ros2/demos ``demo_nodes_py``: ``rclpy.init``,
-spin, ``KeyboardInterrupt`` / ``ExternalShutdownException`` end the spin quietly, nodes are
-destroyed and ``rclpy.try_shutdown()`` is called.
+This module imports no node module (the node modules import it) and reaches rclpy's
+internals only through :mod:`planetary_monitor.nodes.runtime`.
 """
 
 from __future__ import annotations
 
 import math
-import re
-import sys
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
+
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.exceptions import ParameterException
+from rclpy.parameter import Parameter
+
+from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
+from planetary_monitor.nodes.runtime import StartupError, parameter_overrides, store_empty_array
 
 __all__ = [
     'ParamSpec',
     'StartupError',
     'declare_parameters',
     'ParameterHandler',
-    'run_nodes',
-    'markdown_table',
-    'update_docs',
     'check_value',
     'positive',
     'non_negative',
-    'all_node_specs',
+    'format_value',
+    'gearset_specs',
+    'input_joint_spec',
+    'load_gearset_param',
 ]
-
-EXIT_CONFIG_ERROR = 2
 
 _KINDS = {
     # kind: (ROS type name for docs, python check)
@@ -61,14 +67,6 @@ _KINDS = {
         lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, float) for x in v),
     ),
 }
-
-
-class StartupError(Exception):
-    """A node cannot start with its parameters; the message is the one log line shown."""
-
-    def __init__(self, message: str, node_name: str = ''):
-        super().__init__(message)
-        self.node_name = node_name
 
 
 def positive(value: Any) -> str | None:
@@ -129,7 +127,7 @@ class ParamSpec:
             return self.constraints
         parts = []
         if self.range is not None:
-            parts.append(f'[{_fmt(self.range[0])}, {_fmt(self.range[1])}]')
+            parts.append(f'[{format_value(self.range[0])}, {format_value(self.range[1])}]')
         if self.choices:
             parts.append('one of ' + ', '.join(f'`{c}`' for c in self.choices))
         if self.check is positive:
@@ -140,8 +138,6 @@ class ParamSpec:
 
     def descriptor(self):
         """The ``rcl_interfaces/ParameterDescriptor`` of this parameter."""
-        from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-
         d = ParameterDescriptor(
             description=self.description,
             read_only=self.read_only,
@@ -160,8 +156,6 @@ class ParamSpec:
         return d
 
     def ros_type(self):
-        from rclpy.parameter import Parameter
-
         return {
             'double': Parameter.Type.DOUBLE,
             'integer': Parameter.Type.INTEGER,
@@ -188,7 +182,8 @@ def _infer_kind(default: Any) -> str:
     raise ValueError(f'cannot infer a parameter type from {default!r}')
 
 
-def _fmt(value: Any) -> str:
+def format_value(value: Any) -> str:
+    """A parameter value as docs and error messages print it (``inf``, ``%g``)."""
     if isinstance(value, float):
         if math.isinf(value):
             return 'inf' if value > 0 else '-inf'
@@ -203,7 +198,8 @@ def check_value(spec: ParamSpec, value: Any) -> str | None:
     if spec.kind == 'double' and not math.isfinite(value):
         return f'must be finite, got {value!r}'
     if spec.range is not None and not spec.range[0] <= value <= spec.range[1]:
-        return f'must be within [{_fmt(spec.range[0])}, {_fmt(spec.range[1])}], got {value!r}'
+        low, high = (format_value(v) for v in spec.range)
+        return f'must be within [{low}, {high}], got {value!r}'
     if spec.choices and value not in spec.choices:
         return f'must be one of {", ".join(spec.choices)}; got {value!r}'
     if spec.check is not None:
@@ -225,10 +221,7 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
         StartupError: naming the parameter, for a value of the wrong type, out of range or
             failing its check.
     """
-    from rclpy.exceptions import ParameterException
-    from rclpy.parameter import Parameter
-
-    overrides = getattr(node, '_parameter_overrides', {})  # rclpy keeps no public accessor
+    overrides = parameter_overrides(node)
     values: dict[str, Any] = {}
     for spec in specs:
         ov = overrides.get(spec.name)
@@ -249,15 +242,7 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
                 # empty array (through the declaration path, which may set read-only ones).
                 param = node.declare_parameter(spec.name, spec.ros_type(), spec.descriptor())
                 if param.type_ == Parameter.Type.NOT_SET:
-                    empty = Parameter(spec.name, spec.ros_type(), [])
-                    fill = getattr(node, '_declare_parameter_common', None)
-                    if fill is not None:
-                        descriptor = spec.descriptor()
-                        descriptor.type = spec.ros_type().value
-                        fill([empty], {spec.name: descriptor})
-                        param = node.get_parameter(spec.name)
-                    else:  # pragma: no cover - other rclpy versions: leave it unset
-                        param = empty
+                    param = store_empty_array(node, spec.name, spec.ros_type(), spec.descriptor())
             else:
                 default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
                 param = node.declare_parameter(spec.name, default, spec.descriptor())
@@ -329,8 +314,6 @@ class ParameterHandler:
         return out
 
     def _on_set(self, params):
-        from rcl_interfaces.msg import SetParametersResult
-
         changes = self._changes(params)
         for name, value in changes.items():
             problem = check_value(self._specs[name], value)
@@ -394,138 +377,7 @@ def load_gearset_param(values: Mapping[str, Any], node_name: str):
     Raises:
         StartupError: one line naming the file, the key and the reason.
     """
-    from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
-
     try:
         return load_gearset(values['gearset'], tuple(values.get('gearset_overrides', ())))
     except GearSetError as exc:
         raise StartupError(f"invalid parameter 'gearset': {exc}", node_name) from None
-
-
-# --------------------------------------------------------------------------- main
-def run_nodes(
-    factories: Iterable[Callable[[], Any]],
-    args: list[str] | None = None,
-    multithreaded: bool = False,
-) -> int:
-    """Create the nodes, spin them until Ctrl-C / shutdown, clean up; returns the exit status.
-
-    A :class:`StartupError` while creating a node is logged as one fatal line (the node's
-    logger) and gives exit status 2.
-    """
-    import rclpy
-    from rclpy.executors import (
-        ExternalShutdownException,
-        MultiThreadedExecutor,
-        SingleThreadedExecutor,
-    )
-
-    try:
-        rclpy.init(args=args)
-    except RuntimeError as exc:  # RCLError: e.g. a params file that cannot be read or parsed
-        print(f'planetary_monitor: cannot start ROS: {exc}', file=sys.stderr)
-        return EXIT_CONFIG_ERROR
-    nodes = []
-    status = 0
-    try:
-        try:
-            for factory in factories:
-                nodes.append(factory())
-        except StartupError as exc:
-            rclpy.logging.get_logger(exc.node_name or 'planetary_monitor').fatal(str(exc))
-            return EXIT_CONFIG_ERROR
-        executor = MultiThreadedExecutor() if multithreaded else SingleThreadedExecutor()
-        for node in nodes:
-            executor.add_node(node)
-            message = getattr(node, 'startup_message', '')
-            if message:  # after every node started: a start-up error stays the only line
-                node.get_logger().info(message)
-        try:
-            executor.spin()
-        finally:
-            executor.shutdown()
-            # rclpy (Jazzy) does not wait for callbacks still running on the
-            # MultiThreadedExecutor's threads; wait before the nodes are destroyed.
-            pool = getattr(executor, '_executor', None)
-            if pool is not None:
-                pool.shutdown(wait=True, cancel_futures=True)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        for node in reversed(nodes):
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
-
-
-def exit_with(status: int) -> None:
-    """``sys.exit`` for ``if __name__ == '__main__'`` blocks."""
-    sys.exit(status)
-
-
-# --------------------------------------------------------------------------- docs
-def markdown_table(specs: Sequence[ParamSpec]) -> str:
-    """The parameter table of docs/nodes.md for one node."""
-    rows = [
-        '| name | type | default | range / allowed | read-only | meaning |',
-        '|---|---|---|---|---|---|',
-    ]
-    for s in specs:
-        if isinstance(s.default, tuple):
-            default = '[' + ', '.join(_fmt(v) for v in s.default) + ']'
-        elif isinstance(s.default, str):
-            default = s.default if s.default else "''"
-        else:
-            default = _fmt(s.default)
-        rows.append(
-            f'| `{s.name}` | {s.type_name} | `{default}` | {s.constraint_text} | '
-            f'{"yes" if s.read_only else "no"} | {s.description} |'
-        )
-    return '\n'.join(rows) + '\n'
-
-
-def all_node_specs() -> dict[str, Sequence[ParamSpec]]:
-    """``{node name: specs}`` of every node (imports the node modules)."""
-    from planetary_monitor.nodes import sensor_node, simulator_node, spectral_comparison_node
-
-    return {
-        'sensor_node': sensor_node.PARAMS,
-        'simulator_node': simulator_node.PARAMS,
-        'spectral_comparison_node': spectral_comparison_node.PARAMS,
-    }
-
-
-def update_docs(text: str, tables: Mapping[str, Sequence[ParamSpec]] | None = None) -> str:
-    """Replace every ``<!-- params:NODE:begin -->...<!-- params:NODE:end -->`` block."""
-    tables = all_node_specs() if tables is None else tables
-
-    def sub(match: re.Match) -> str:
-        node = match.group(1)
-        if node not in tables:
-            raise KeyError(f'docs refer to unknown node {node!r}')
-        return (
-            f'<!-- params:{node}:begin -->\n{markdown_table(tables[node])}'
-            f'<!-- params:{node}:end -->'
-        )
-
-    return re.sub(r'<!-- params:(\w+):begin -->.*?<!-- params:\1:end -->', sub, text, flags=re.S)
-
-
-DOCS_PATH = Path(__file__).resolve().parents[2] / 'docs' / 'nodes.md'
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Rewrite the parameter tables of docs/nodes.md from the code."""
-    path = Path(argv[0]) if argv else DOCS_PATH
-    text = path.read_text()
-    new = update_docs(text)
-    if new != text:
-        path.write_text(new)
-        print(f'{path}: parameter tables updated')
-    else:
-        print(f'{path}: up to date')
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main(sys.argv[1:]))

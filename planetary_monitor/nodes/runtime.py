@@ -1,0 +1,147 @@
+"""The process side of the planetary_monitor nodes, and every private-rclpy access of the package.
+
+:func:`run_nodes` is the ``main`` of every executable, in the manner of ros2/demos
+``demo_nodes_py``: ``rclpy.init``, create the nodes, spin, ``KeyboardInterrupt`` /
+``ExternalShutdownException`` end the spin quietly, nodes are destroyed and
+``rclpy.try_shutdown()`` is called. A :class:`StartupError` raised while a node is created
+becomes ONE fatal log line and exit status 2.
+
+rclpy (Jazzy) has no public API for three things the nodes need; the attributes they rely on
+are read here and nowhere else in the package, each behind a function that degrades to the
+public behaviour when the attribute is missing (another rclpy version):
+
+* :func:`parameter_overrides` - the ``-p`` / ``--params-file`` / ``parameter_overrides=``
+  values a node was started with (``Node._parameter_overrides``), read before a declaration so
+  that a bad override is reported in the package's own words;
+* :func:`store_empty_array` - stores ``[]`` into a just-declared array parameter through the
+  declaration path (``Node._declare_parameter_common``), since rclpy types a ``[]`` default as
+  ``byte[]`` and refuses to set a read-only parameter afterwards;
+* :func:`join_executor_pool` - waits for callbacks still running on a
+  ``MultiThreadedExecutor``'s thread pool (``Executor._executor``) before nodes are destroyed.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import rclpy
+from rclpy.executors import (
+    ExternalShutdownException,
+    MultiThreadedExecutor,
+    SingleThreadedExecutor,
+)
+from rclpy.parameter import Parameter
+
+from planetary_monitor.errors import PlanetaryMonitorError
+
+__all__ = [
+    'EXIT_CONFIG_ERROR',
+    'StartupError',
+    'run_nodes',
+    'exit_with',
+    'parameter_overrides',
+    'store_empty_array',
+    'join_executor_pool',
+]
+
+EXIT_CONFIG_ERROR = 2
+
+
+class StartupError(PlanetaryMonitorError):
+    """A node cannot start with its parameters; the message is the one log line shown."""
+
+    def __init__(self, message: str, node_name: str = ''):
+        super().__init__(message)
+        self.node_name = node_name
+
+
+# --------------------------------------------------------------------------- private rclpy
+def parameter_overrides(node) -> dict[str, Any]:
+    """The node's parameter overrides ``{name: rclpy.parameter.Parameter}`` (mutable: a value
+    replaced here is what the next ``declare_parameter`` sees); ``{}`` if rclpy hides them."""
+    return getattr(node, '_parameter_overrides', {})
+
+
+def store_empty_array(node, name: str, ros_type, descriptor):
+    """Store an empty array of ``ros_type`` into the declared, unset parameter ``name`` and
+    return the parameter; the unset parameter where rclpy offers no way to do so."""
+    empty = Parameter(name, ros_type, [])
+    fill = getattr(node, '_declare_parameter_common', None)
+    if fill is None:  # pragma: no cover - other rclpy versions: leave it unset
+        return empty
+    descriptor.type = ros_type.value
+    fill([empty], {name: descriptor})
+    return node.get_parameter(name)
+
+
+def join_executor_pool(executor) -> None:
+    """Wait for the callbacks still running on a ``MultiThreadedExecutor``'s pool threads
+    (rclpy Jazzy's ``shutdown`` does not); nothing for other executors."""
+    pool = getattr(executor, '_executor', None)
+    if pool is not None:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+# --------------------------------------------------------------------------- main
+def run_nodes(
+    factories: Iterable[Callable[[], Any]],
+    args: list[str] | None = None,
+    multithreaded: bool = False,
+) -> int:
+    """Create the nodes, spin them until Ctrl-C / shutdown, clean up; returns the exit status.
+
+    Parameters
+    ----------
+    factories : iterable of callables
+        Each returns one started node (called after ``rclpy.init``, in order).
+    args : list of str, optional
+        Command-line arguments for ``rclpy.init`` (``None``: ``sys.argv``).
+    multithreaded : bool
+        Spin on a ``MultiThreadedExecutor`` (the one-process ``monitor``) instead of a
+        ``SingleThreadedExecutor``.
+
+    Returns
+    -------
+    int
+        0, or :data:`EXIT_CONFIG_ERROR` when ROS cannot start or a node raised
+        :class:`StartupError` (logged as one fatal line on that node's logger).
+    """
+    try:
+        rclpy.init(args=args)
+    except RuntimeError as exc:  # RCLError: e.g. a params file that cannot be read or parsed
+        print(f'planetary_monitor: cannot start ROS: {exc}', file=sys.stderr)
+        return EXIT_CONFIG_ERROR
+    nodes = []
+    status = 0
+    try:
+        try:
+            for factory in factories:
+                nodes.append(factory())
+        except StartupError as exc:
+            rclpy.logging.get_logger(exc.node_name or 'planetary_monitor').fatal(str(exc))
+            return EXIT_CONFIG_ERROR
+        executor = MultiThreadedExecutor() if multithreaded else SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+            message = getattr(node, 'startup_message', '')
+            if message:  # after every node started: a start-up error stays the only line
+                node.get_logger().info(message)
+        try:
+            executor.spin()
+        finally:
+            executor.shutdown()
+            join_executor_pool(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in reversed(nodes):
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+def exit_with(status: int) -> None:
+    """``sys.exit`` for ``if __name__ == '__main__'`` blocks."""
+    sys.exit(status)
