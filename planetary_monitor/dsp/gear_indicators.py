@@ -1,0 +1,261 @@
+"""Gear condition indicators on a time-synchronous average (ROS-free).
+
+Inputs are one-revolution synchronous averages (:class:`~planetary_monitor.dsp.tsa.
+SynchronousAverage`, or a plain array with its tooth count): ``L = Z * M`` points, ``Z``
+mesh cycles of ``M`` points. In the FFT ``X[q]`` of the average, bin ``q`` is shaft order
+``q``; the mesh harmonics are the bins ``q = h Z`` (h = 1, 2, ...).
+
+Signals (Stewart 1977; Zakrajsek, Townsend & Decker 1993; Samuel & Pines 2005):
+
+- **regular signal**: the mesh harmonics ``q = h Z`` and their first-order sidebands
+  ``q = h Z +- 1`` (plus the shaft order 1 and its harmonics below the first mesh
+  harmonic are *not* included: they are shaft-rate content);
+- **residual signal** ``r``: the average without DC and the mesh harmonics
+  (``X[h Z] := 0``);
+- **difference signal** ``d``: the average without DC, the mesh harmonics and their
+  first-order sidebands (``X[h Z], X[h Z +- 1] := 0``).
+
+Indicators:
+
+- ``FM0 = PP(a) / sum_h |A_h|`` (Stewart 1977): peak-to-peak of the average over the sum
+  of the mesh-harmonic amplitudes ``A_h = 2 |X[h Z]| / L``. 2 for a pure mesh sinusoid;
+  grows with a broken tooth (PP up, mesh energy unchanged).
+- ``FM4 = L sum (d - dbar)^4 / (sum (d - dbar)^2)^2`` (Stewart 1977): kurtosis of the
+  difference signal; 3 for Gaussian d, 1.5 for a sinusoid, large for a local defect.
+- ``NA4 = m4(r) / (mean_j m2(r_j))^2`` (Zakrajsek, Townsend & Decker 1993,
+  NASA TM-105950): the fourth moment of the current residual over the square of the
+  *running mean* of the residual variance of all averages so far in the run. With a
+  constant variance NA4 equals the kurtosis of r; as damage spreads the numerator grows
+  faster than the averaged denominator. NA4* (Decker, Handschuh & Zakrajsek 1994, NASA
+  TM-106553) freezes the denominator at its healthy value: :class:`RunningVariance` with
+  ``freeze()``.
+- ``NB4 = m4(E) / (mean_j m2(E_j))^2`` (Zakrajsek 1994, NASA TM-106467): the same on the
+  envelope ``E = |x_bp + j H{x_bp}|`` of the average band-passed around the mesh frequency
+  (``q`` within ``Z +- band_orders``); a local tooth defect modulates the mesh load.
+
+``m_k(x) = (1/L) sum (x - xbar)^k``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal as _signal
+
+from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError
+
+__all__ = [
+    'GearIndicators',
+    'RunningVariance',
+    'mesh_bins',
+    'regular_signal',
+    'residual_signal',
+    'difference_signal',
+    'mesh_envelope',
+    'fm0',
+    'fm4',
+    'na4',
+    'nb4',
+    'gear_indicators',
+]
+
+
+def _parts(avg: SynchronousAverage | np.ndarray, teeth: int | None) -> tuple[np.ndarray, int]:
+    if isinstance(avg, SynchronousAverage):
+        return np.asarray(avg.average, dtype=float), int(avg.teeth)
+    if teeth is None:
+        raise TSAError('a plain array needs its tooth count (teeth=...)')
+    a = np.asarray(avg, dtype=float)
+    if a.ndim != 1 or a.size < 4 * teeth:
+        raise TSAError(f'need a 1-D average of at least 4 points per tooth ({4 * teeth})')
+    return a, int(teeth)
+
+
+def mesh_bins(n_points: int, teeth: int, sidebands: int = 0) -> np.ndarray:
+    """FFT bins (shaft orders) of the mesh harmonics ``h Z`` below Nyquist, with their
+    sidebands ``h Z +- 1 .. +- sidebands``."""
+    nyq = n_points // 2
+    bins = []
+    for h in range(1, nyq // teeth + 1):
+        for j in range(-sidebands, sidebands + 1):
+            q = h * teeth + j
+            if 0 < q <= nyq:
+                bins.append(q)
+    return np.unique(np.array(bins, dtype=int))
+
+
+def _filtered(a: np.ndarray, drop: np.ndarray, keep_only: bool = False) -> np.ndarray:
+    spec = np.fft.rfft(a)
+    if keep_only:
+        out = np.zeros_like(spec)
+        out[drop] = spec[drop]
+    else:
+        out = spec.copy()
+        out[0] = 0.0
+        out[drop] = 0.0
+    return np.fft.irfft(out, a.size)
+
+
+def regular_signal(avg, teeth: int | None = None) -> np.ndarray:
+    """The mesh harmonics and their first-order sidebands of the average [signal units]."""
+    a, z = _parts(avg, teeth)
+    return _filtered(a, mesh_bins(a.size, z, 1), keep_only=True)
+
+
+def residual_signal(avg, teeth: int | None = None) -> np.ndarray:
+    """The average without DC and the mesh harmonics ``X[h Z]`` [signal units]."""
+    a, z = _parts(avg, teeth)
+    return _filtered(a, mesh_bins(a.size, z, 0))
+
+
+def difference_signal(avg, teeth: int | None = None) -> np.ndarray:
+    """The average without DC, mesh harmonics and first-order sidebands [signal units]."""
+    a, z = _parts(avg, teeth)
+    return _filtered(a, mesh_bins(a.size, z, 1))
+
+
+def mesh_envelope(avg, teeth: int | None = None, band_orders: int | None = None) -> np.ndarray:
+    """Envelope of the average band-passed around the first mesh harmonic.
+
+    Band: shaft orders ``Z - b .. Z + b`` with ``b = band_orders`` (default ``Z // 2``,
+    the half-way points to the neighbouring harmonics), ideal (FFT) band-pass; envelope
+    ``E = |analytic signal|`` (``scipy.signal.hilbert``) [signal units].
+    """
+    a, z = _parts(avg, teeth)
+    b = z // 2 if band_orders is None else int(band_orders)
+    q = np.arange(max(1, z - b), min(a.size // 2, z + b) + 1)
+    band = _filtered(a, q, keep_only=True)
+    return np.abs(_signal.hilbert(band))
+
+
+def _m(x: np.ndarray, k: int) -> float:
+    return float(np.mean((x - np.mean(x)) ** k))
+
+
+def _normalised_kurtosis(x: np.ndarray, variance: float | None = None) -> float:
+    m2 = _m(x, 2) if variance is None else float(variance)
+    if not m2 > 0:
+        return math.nan
+    return _m(x, 4) / (m2 * m2)
+
+
+def fm0(avg, teeth: int | None = None) -> float:
+    """``FM0 = (max a - min a) / sum_h A_h``, ``A_h = 2 |X[h Z]| / L`` (Stewart 1977).
+
+    Dimensionless; 2 for ``a = A cos(2 pi Z theta)``.
+    """
+    a, z = _parts(avg, teeth)
+    spec = np.fft.rfft(a)
+    q = mesh_bins(a.size, z, 0)
+    amps = 2.0 * np.abs(spec[q]) / a.size
+    amps[q == a.size // 2] /= 2.0  # the Nyquist bin is not doubled
+    total = float(np.sum(amps))
+    return float(np.ptp(a)) / total if total > 0 else math.nan
+
+
+def fm4(avg, teeth: int | None = None) -> float:
+    """``FM4 = m4(d) / m2(d)^2`` of the difference signal (Stewart 1977).
+
+    Dimensionless; 3 for a Gaussian difference signal.
+    """
+    return _normalised_kurtosis(difference_signal(avg, teeth))
+
+
+def na4(residual: np.ndarray, mean_variance: float) -> float:
+    """``NA4 = m4(r) / (mean_j m2(r_j))^2`` (Zakrajsek, Townsend & Decker 1993).
+
+    Parameters
+    ----------
+    residual : ndarray
+        The current residual signal (:func:`residual_signal`) [signal units].
+    mean_variance : float
+        Mean residual variance of the averages of the run so far, the current one
+        included (:class:`RunningVariance`) [signal units^2].
+    """
+    return _normalised_kurtosis(np.asarray(residual, dtype=float), mean_variance)
+
+
+def nb4(envelope: np.ndarray, mean_variance: float) -> float:
+    """``NB4 = m4(E) / (mean_j m2(E_j))^2`` on the mesh-band envelope (Zakrajsek 1994)."""
+    return _normalised_kurtosis(np.asarray(envelope, dtype=float), mean_variance)
+
+
+class RunningVariance:
+    """The NA4/NB4 denominator: the running mean of a variance over a run.
+
+    ``update(v)`` adds one average's variance and returns the mean so far; after
+    ``freeze()`` (end of the healthy learning period) the mean stays at its healthy
+    value, which makes NA4 into NA4* (Decker et al. 1994).
+    """
+
+    def __init__(self) -> None:
+        self.total = 0.0
+        self.count = 0
+        self.frozen = False
+
+    def update(self, variance: float) -> float:
+        if not self.frozen and math.isfinite(variance):
+            self.total += float(variance)
+            self.count += 1
+        return self.mean
+
+    @property
+    def mean(self) -> float:
+        return self.total / self.count if self.count else math.nan
+
+    def freeze(self) -> None:
+        self.frozen = True
+
+
+@dataclass(frozen=True)
+class GearIndicators:
+    """The indicators of one shaft's average (dimensionless unless stated)."""
+
+    shaft: str
+    fm0: float
+    fm4: float
+    na4: float
+    nb4: float
+    residual_rms: float  # [signal units]
+    residual_kurtosis: float
+    n_averages: float
+
+    def as_dict(self, prefix: str = '') -> dict[str, float]:
+        p = prefix or f'{self.shaft}_'
+        return {
+            f'{p}fm0': self.fm0,
+            f'{p}fm4': self.fm4,
+            f'{p}na4': self.na4,
+            f'{p}nb4': self.nb4,
+            f'{p}residual_rms': self.residual_rms,
+            f'{p}averages': self.n_averages,
+        }
+
+
+def gear_indicators(
+    avg: SynchronousAverage,
+    residual_variance: RunningVariance | None = None,
+    envelope_variance: RunningVariance | None = None,
+) -> GearIndicators:
+    """FM0, FM4, NA4 and NB4 of one average; the running variances are updated.
+
+    Without running variances NA4/NB4 use the current average's own variance (then
+    they equal the kurtosis of the residual / envelope).
+    """
+    r = residual_signal(avg)
+    e = mesh_envelope(avg)
+    vr, ve = _m(r, 2), _m(e, 2)
+    mr = residual_variance.update(vr) if residual_variance is not None else vr
+    me = envelope_variance.update(ve) if envelope_variance is not None else ve
+    return GearIndicators(
+        shaft=avg.shaft,
+        fm0=fm0(avg),
+        fm4=fm4(avg),
+        na4=na4(r, mr),
+        nb4=nb4(e, me),
+        residual_rms=math.sqrt(vr),
+        residual_kurtosis=_normalised_kurtosis(r),
+        n_averages=avg.n_averages,
+    )

@@ -1,0 +1,377 @@
+"""Time-synchronous averaging (TSA) by angular resampling, with planet separation (ROS-free).
+
+Everything here works in the *mesh-phase domain*: the vibration is resampled at equal
+increments of the gear-mesh phase (``samples_per_tooth`` points per mesh cycle), so a
+tooth-mesh period is always the same number of samples whatever the speed did. In a
+planetary stage with the ring fixed every period of interest is a whole number of mesh
+cycles:
+
+=================  ===================================  ==================
+shaft              one revolution (relative to carrier)  mesh cycles / rev
+=================  ===================================  ==================
+sun                f_m / Z_s                             Z_s
+planet             f_m / Z_p                             Z_p
+carrier (ring)     f_c = f_m / Z_r                       Z_r
+=================  ===================================  ==================
+
+so the synchronous average of a shaft is the mean of successive blocks of
+``teeth * samples_per_tooth`` resampled points (Braun 1975; McFadden 1987, "A revised model
+for the extraction of periodic waveforms by time domain averaging", MSSP 1(1) 83-95).
+Averaging ``M`` periods keeps the synchronous part and divides the variance of anything
+asynchronous by ``M``.
+
+The mesh phase comes from the speed input (:func:`mesh_phase_from_speed`,
+``phi_m(t) = integral of f_m(t) dt`` with ``f_m = Z_r Z_s / (Z_s + Z_r) f_s``), or, when
+there is no speed input, from the mesh line itself (:func:`mesh_phase_from_signal`: the
+unwrapped phase of the analytic signal of a narrow band around f_m).
+
+**Planet separation** (McFadden 1991, "Window functions for the calculation of the time
+domain averages of the vibration of the individual planet gears and sun gear in an
+epicyclic gearbox", J. Vib. Acoust. 116: 179-187; McFadden & Howard 1990): a sensor on the
+ring hears mostly the planet nearest to it. Each mesh cycle ``k`` is weighted, for planet
+``n``, by a window of the angle between that planet and the sensor, and its samples are
+added to the slot of the planet tooth in mesh with the ring, ``k mod Z_p`` (one planet
+tooth per mesh cycle). The planet-pass instants follow from the carrier phase; without a
+once-per-revolution reference it is estimated from the data (:func:`planet_pass_phase`:
+the phase of the N-th harmonic of the mesh-cycle energy over a carrier revolution), so the
+planets are numbered by passage order from the start of the record.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from planetary_monitor.errors import PlanetaryMonitorError
+
+__all__ = [
+    'TSAError',
+    'SynchronousAverage',
+    'mesh_phase_from_speed',
+    'mesh_phase_from_signal',
+    'angular_resample',
+    'synchronous_average',
+    'planet_pass_phase',
+    'planet_averages',
+    'planetary_averages',
+]
+
+
+class TSAError(PlanetaryMonitorError, ValueError):
+    """Input that a synchronous average cannot be computed from."""
+
+
+@dataclass(frozen=True)
+class SynchronousAverage:
+    """One revolution of a shaft, averaged.
+
+    Attributes
+    ----------
+    shaft : str
+        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'carrier'`` (the ring as seen by the
+        passing planets), or a caller's name.
+    average : ndarray, shape (teeth * samples_per_tooth,)
+        The averaged waveform [signal units], one shaft revolution.
+    teeth : int
+        Mesh cycles per revolution (the shaft's tooth count, Z_r for the carrier).
+    samples_per_tooth : int
+        Points per mesh cycle.
+    n_averages : float
+        Revolutions averaged (for a windowed planet average: the sum of the weights per
+        tooth slot divided by the window's peak, i.e. equivalent full passes).
+    """
+
+    shaft: str
+    average: np.ndarray
+    teeth: int
+    samples_per_tooth: int
+    n_averages: float
+
+    @property
+    def n_points(self) -> int:
+        return int(self.average.size)
+
+
+# --------------------------------------------------------------------------- phase
+def mesh_phase_from_speed(
+    t_s: np.ndarray, times_s: np.ndarray, shaft_hz: np.ndarray, mesh_per_rev: float
+) -> np.ndarray:
+    """Mesh phase [cycles] at the sample times from a shaft-speed record.
+
+    ``phi_m(t) = mesh_per_rev * integral_{t_0}^{t} f_s(tau) dtau`` with ``f_s`` linearly
+    interpolated between the speed samples (held outside them) and integrated by the
+    trapezoidal rule on the sample grid; ``phi_m(t_0) = 0``.
+
+    Parameters
+    ----------
+    t_s : ndarray
+        Sample times [s], increasing.
+    times_s, shaft_hz : ndarray
+        Speed record: stamps [s] and shaft rotation frequency [Hz].
+    mesh_per_rev : float
+        Mesh cycles per shaft revolution (for the sun input of a planetary stage with
+        fixed ring: ``Z_s Z_r / (Z_s + Z_r)``).
+    """
+    t = np.asarray(t_s, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise TSAError('mesh phase: need at least 2 sample times')
+    f = np.interp(t, np.asarray(times_s, dtype=float), np.asarray(shaft_hz, dtype=float))
+    if not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise TSAError('mesh phase: the shaft speed must be finite and > 0 over the record')
+    dt = np.diff(t)
+    phase = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * dt)])
+    return mesh_per_rev * phase
+
+
+def mesh_phase_from_signal(
+    x: np.ndarray, sample_rate_hz: float, mesh_hz: float, bandwidth_hz: float
+) -> np.ndarray:
+    """Mesh phase [cycles] tracked from the mesh line itself (no speed input).
+
+    The signal is band-passed to ``mesh_hz +- bandwidth_hz`` (4th-order Butterworth,
+    zero phase), and ``phi_m(t) = unwrap(arg(x_bp(t) + j H{x_bp}(t))) / (2 pi)`` (H: Hilbert
+    transform), shifted to start at 0. ``bandwidth_hz`` must hold the speed variation of
+    the record and exclude the strongest sidebands (for a planetary stage keep it below
+    ``N f_c``, the planet-pass spacing).
+    """
+    arr = np.asarray(x, dtype=float)
+    fs = float(sample_rate_hz)
+    lo, hi = mesh_hz - bandwidth_hz, mesh_hz + bandwidth_hz
+    if not (0 < lo < hi < fs / 2):
+        raise TSAError(
+            f'mesh phase: the band {lo:.4g}-{hi:.4g} Hz must lie within (0, {fs / 2:.4g}) Hz'
+        )
+    if arr.ndim != 1 or arr.size < 64 or not np.all(np.isfinite(arr)):
+        raise TSAError('mesh phase: need a finite 1-D record of at least 64 samples')
+    sos = signal.butter(4, [lo, hi], btype='bandpass', fs=fs, output='sos')
+    analytic = signal.hilbert(signal.sosfiltfilt(sos, arr))
+    phase = np.unwrap(np.angle(analytic)) / (2 * math.pi)
+    return phase - phase[0]
+
+
+# --------------------------------------------------------------------------- resampling
+def angular_resample(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    phase_cycles: np.ndarray,
+    samples_per_cycle: int,
+) -> tuple[np.ndarray, int]:
+    """Resample a signal at equal increments of a phase (computed order tracking).
+
+    The signal is first low-passed (8th-order Butterworth, zero phase) to ``0.4 *
+    samples_per_cycle * f_min`` when that is below ``0.45 fs`` (``f_min``: the lowest
+    phase rate of the record), so the angle-domain grid does not alias; then evaluated at
+    the times where ``phi(t) = k / samples_per_cycle`` for every whole cycle in the record
+    (cubic interpolation of the signal, linear inversion of the phase).
+
+    Returns
+    -------
+    y : ndarray, shape (n_cycles * samples_per_cycle,)
+        Samples at ``phi = c0 + k / samples_per_cycle`` [signal units].
+    c0 : int
+        The first whole cycle (``ceil(phi[0])``).
+    """
+    arr = np.asarray(x, dtype=float)
+    phi = np.asarray(phase_cycles, dtype=float)
+    if arr.shape != phi.shape or arr.ndim != 1:
+        raise TSAError('angular resampling: signal and phase must be 1-D of the same length')
+    if samples_per_cycle < 4:
+        raise TSAError('angular resampling: samples_per_cycle must be >= 4')
+    if not np.all(np.diff(phi) > 0):
+        raise TSAError('angular resampling: the phase must increase (speed > 0)')
+    fs = float(sample_rate_hz)
+    rate_min = float(np.min(np.diff(phi))) * fs
+    cutoff = 0.4 * samples_per_cycle * rate_min
+    if cutoff < 0.45 * fs:
+        sos = signal.butter(8, cutoff, fs=fs, output='sos')
+        arr = signal.sosfiltfilt(sos, arr)
+    c0 = int(math.ceil(phi[0]))
+    c1 = int(math.floor(phi[-1]))
+    n_cycles = c1 - c0
+    if n_cycles < 1:
+        raise TSAError('angular resampling: the record holds less than one whole cycle')
+    targets = c0 + np.arange(n_cycles * samples_per_cycle) / samples_per_cycle
+    t_idx = np.interp(targets, phi, np.arange(phi.size, dtype=float))
+    # cubic (Catmull-Rom) interpolation of the signal at fractional sample indices
+    i = np.clip(np.floor(t_idx).astype(int), 1, arr.size - 3)
+    u = t_idx - i
+    p0, p1, p2, p3 = arr[i - 1], arr[i], arr[i + 1], arr[i + 2]
+    y = p1 + 0.5 * u * (
+        p2 - p0 + u * (2 * p0 - 5 * p1 + 4 * p2 - p3 + u * (3 * (p1 - p2) + p3 - p0))
+    )
+    return y, c0
+
+
+def synchronous_average(
+    y: np.ndarray,
+    teeth: int,
+    samples_per_tooth: int,
+    *,
+    first_cycle: int = 0,
+    weights: np.ndarray | None = None,
+    slot_of_cycle: np.ndarray | None = None,
+    shaft: str = '',
+) -> SynchronousAverage:
+    """Average mesh-phase samples over revolutions of a ``teeth``-cycle period.
+
+    Plain TSA (no weights): ``a[i] = (1/M) sum_{r=0}^{M-1} y[r L + i]`` over the ``M``
+    whole revolutions of ``L = teeth * samples_per_tooth`` points, revolutions counted
+    from mesh cycle ``first_cycle`` (a multiple of ``teeth`` aligns revolutions with
+    cycle 0).
+
+    Weighted, slotted (planet separation): each mesh cycle ``k`` carries a weight
+    ``w_k`` and goes to tooth slot ``s_k`` (``0 <= s_k < teeth``); slot ``s`` is
+    ``sum_k w_k y_k / sum_k w_k`` over the cycles with ``s_k = s``.
+
+    Parameters
+    ----------
+    y : ndarray
+        Mesh-phase samples (:func:`angular_resample`), ``samples_per_tooth`` per cycle.
+    weights, slot_of_cycle : ndarray, shape (n_cycles,), optional
+        Per-cycle weight and tooth slot (both or neither).
+    """
+    arr = np.asarray(y, dtype=float)
+    m = int(samples_per_tooth)
+    n_cycles = arr.size // m
+    cycles = arr[: n_cycles * m].reshape(n_cycles, m)
+    if weights is None:
+        offset = (-first_cycle) % teeth
+        revs = (n_cycles - offset) // teeth
+        if revs < 1:
+            raise TSAError(
+                f'synchronous average {shaft!r}: the record holds less than one revolution '
+                f'({n_cycles} mesh cycles, {teeth} per revolution)'
+            )
+        block = cycles[offset : offset + revs * teeth].reshape(revs, teeth * m)
+        return SynchronousAverage(shaft, block.mean(axis=0), int(teeth), m, float(revs))
+    w = np.asarray(weights, dtype=float)[:n_cycles]
+    s = np.asarray(slot_of_cycle, dtype=int)[:n_cycles]
+    total = np.bincount(s, weights=w, minlength=teeth)
+    if np.any(total <= 0):
+        raise TSAError(
+            f'synchronous average {shaft!r}: some tooth slots were never seen through the '
+            f'window (record too short)'
+        )
+    acc = np.zeros((teeth, m))
+    np.add.at(acc, s, w[:, None] * cycles)
+    avg = (acc / total[:, None]).reshape(-1)
+    peak = float(np.max(w)) if w.size else 1.0
+    return SynchronousAverage(shaft, avg, int(teeth), m, float(np.min(total)) / max(peak, 1e-300))
+
+
+# --------------------------------------------------------------------------- planets
+def planet_pass_phase(
+    y: np.ndarray, ring_teeth: int, n_planets: int, samples_per_tooth: int, first_cycle: int = 0
+) -> float:
+    """Carrier phase [rev, in [0, 1/N)] at which a planet passes the sensor, estimated.
+
+    The energy of each mesh cycle, ``e_k = sum of y^2`` over the cycle, is largest when a
+    planet is nearest the sensor. Over a carrier revolution (``Z_r`` cycles) the planets
+    pass ``N`` times; with ``theta_k = (k + 1/2) / Z_r`` the carrier phase of cycle ``k``
+    (counted from mesh cycle 0; ``first_cycle`` is the index of the first cycle in ``y``),
+    ``e_k ~ cos(2 pi N (theta_k - theta_0))`` gives the pass phase
+    ``theta_0 = -arg(sum_k e_k exp(-2 pi j N theta_k)) / (2 pi N)`` (mod 1 / N).
+    """
+    m = int(samples_per_tooth)
+    n_cycles = np.asarray(y).size // m
+    e = np.sum(np.asarray(y, dtype=float)[: n_cycles * m].reshape(n_cycles, m) ** 2, axis=1)
+    theta = (first_cycle + np.arange(n_cycles) + 0.5) / ring_teeth
+    z = np.sum((e - e.mean()) * np.exp(-2j * math.pi * n_planets * theta))
+    return float((-np.angle(z) / (2 * math.pi)) % 1.0) / n_planets
+
+
+def planet_averages(
+    y: np.ndarray,
+    *,
+    planet_teeth: int,
+    ring_teeth: int,
+    planet_angles_rad: Sequence[float],
+    samples_per_tooth: int,
+    first_cycle: int = 0,
+    pass_phase_rev: float | None = None,
+    window_width: float = 1.0,
+) -> list[SynchronousAverage]:
+    """McFadden's planet separation: one synchronous average per planet.
+
+    Carrier phase at mesh cycle ``k``: ``theta_c(k) = (k + 1/2) / Z_r`` [rev]. Planet ``n``
+    (angle ``psi_n`` on the carrier, planets numbered so that planet 1 is the one passing
+    at ``pass_phase_rev``) is at the sensor when
+    ``theta_c + (psi_n - psi_1) / 2 pi = pass_phase_rev`` (mod 1). Its window is a Hann
+    window of the angular distance ``d`` from that point,
+
+        w_n(k) = cos^2(pi d / D)  for |d| < D / 2, else 0,   D = window_width / N [rev],
+
+    (``window_width = 1``: the windows of neighbouring planets just touch and sum to one,
+    McFadden 1991), and cycle ``k`` goes to planet tooth slot ``k mod Z_p``.
+
+    ``pass_phase_rev`` defaults to :func:`planet_pass_phase` of the record.
+    """
+    n = len(planet_angles_rad)
+    if n < 1:
+        raise TSAError('planet separation: no planets')
+    if not 0 < window_width <= 2:
+        raise TSAError('planet separation: window_width must be within (0, 2]')
+    m = int(samples_per_tooth)
+    n_cycles = np.asarray(y).size // m
+    if pass_phase_rev is None:
+        pass_phase_rev = planet_pass_phase(y, ring_teeth, n, m, first_cycle)
+    k = first_cycle + np.arange(n_cycles)
+    theta = (k + 0.5) / ring_teeth
+    psi = np.asarray(planet_angles_rad, dtype=float) / (2 * math.pi)
+    slots = k % planet_teeth
+    width = window_width / n
+    out = []
+    for i in range(n):
+        d = (theta + (psi[i] - psi[0]) - pass_phase_rev + 0.5) % 1.0 - 0.5
+        w = np.where(np.abs(d) < width / 2, np.cos(math.pi * d / width) ** 2, 0.0)
+        out.append(
+            synchronous_average(
+                y, planet_teeth, m, weights=w, slot_of_cycle=slots, shaft=f'planet{i + 1}'
+            )
+        )
+    return out
+
+
+def planetary_averages(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    mesh_phase_cycles: np.ndarray,
+    *,
+    sun_teeth: int,
+    planet_teeth: int,
+    ring_teeth: int,
+    planet_angles_rad: Sequence[float],
+    samples_per_tooth: int = 16,
+    window_width: float = 1.0,
+) -> dict[str, SynchronousAverage]:
+    """Synchronous averages of a planetary stage (ring fixed) from one record.
+
+    ``'sun'`` (period Z_s mesh cycles: one sun turn relative to the carrier),
+    ``'planet1'`` .. ``'planetN'`` (:func:`planet_averages`) and ``'carrier'`` (period
+    Z_r: one carrier turn, where a ring-tooth fault shows once per planet pass). The
+    mesh phase must count from a mesh cycle that starts a carrier revolution for the
+    carrier and sun averages to line up from window to window; within one record any
+    origin works (the indicators do not depend on a circular shift).
+    """
+    y, c0 = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    out = {
+        'sun': synchronous_average(y, sun_teeth, samples_per_tooth, first_cycle=c0, shaft='sun'),
+    }
+    for avg in planet_averages(
+        y,
+        planet_teeth=planet_teeth,
+        ring_teeth=ring_teeth,
+        planet_angles_rad=planet_angles_rad,
+        samples_per_tooth=samples_per_tooth,
+        first_cycle=c0,
+        window_width=window_width,
+    ):
+        out[avg.shaft] = avg
+    out['carrier'] = synchronous_average(
+        y, ring_teeth, samples_per_tooth, first_cycle=c0, shaft='carrier'
+    )
+    return out
