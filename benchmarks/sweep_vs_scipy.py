@@ -24,7 +24,6 @@ sweep, 1000-10000 rpm in 50 rpm steps, up and down, 150 + 50 periods) and
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
@@ -38,8 +37,7 @@ from planetary_monitor.gearbox import solvers  # noqa: E402
 from planetary_monitor.gearbox.model import build_model, reference_rhs  # noqa: E402
 from planetary_monitor.gearbox.steady_state import steady_state  # noqa: E402
 from planetary_monitor.gearbox.sweep import sweep  # noqa: E402
-
-TWO_PI = 2.0 * math.pi
+from planetary_monitor.units import TWO_PI  # noqa: E402
 
 
 def scipy_sweep(model, speeds, direction, transient, kept, samples=64, rtol=1e-6):

@@ -2,8 +2,9 @@
 
 Each subcommand lives in a module of :mod:`planetary_monitor.commands` with
 ``add_parser(subparsers)`` and ``run(args) -> int``. User mistakes (bad gear set, bad
-option value, missing file) end as one line on stderr and exit status 2, without a
-traceback; ``--debug`` shows the traceback.
+option value, missing file, bad bag) raise a :class:`~planetary_monitor.errors.PlanetaryMonitorError`
+and end here as one line on stderr and exit status 2, without a traceback; ``--debug`` shows
+the traceback.
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import sys
 
 from planetary_monitor import __version__
 from planetary_monitor.commands import COMMANDS
-from planetary_monitor.commands.common import UserError
 from planetary_monitor.errors import PlanetaryMonitorError
 
 __all__ = ['main', 'build_parser']
@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (UserError, PlanetaryMonitorError) as exc:
+    except PlanetaryMonitorError as exc:
         if args.debug:
             raise
         print(f'planetary-monitor {args.command}: error: {exc}', file=sys.stderr)

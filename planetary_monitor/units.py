@@ -10,8 +10,17 @@ import math
 
 import numpy as np
 
-__all__ = ['TWO_PI', 'hz_to_rpm', 'rad_s_to_rpm', 'rpm_to_hz', 'rpm_to_rad_s']
+__all__ = [
+    'TWO_PI',
+    'hz_to_rad_s',
+    'hz_to_rpm',
+    'rad_s_to_hz',
+    'rad_s_to_rpm',
+    'rpm_to_hz',
+    'rpm_to_rad_s',
+]
 
+#: 2 pi, the one definition of the package (radians per revolution or per cycle).
 TWO_PI = 2.0 * math.pi
 
 
@@ -77,3 +86,35 @@ def hz_to_rpm(hz: float | np.ndarray) -> float | np.ndarray:
         Speed n [rev/min].
     """
     return hz * 60.0
+
+
+def rad_s_to_hz(rad_s: float | np.ndarray) -> float | np.ndarray:
+    """Convert an angular frequency [rad/s] to a frequency [Hz]: f = omega / (2 pi).
+
+    Parameters
+    ----------
+    rad_s : float or ndarray
+        Angular frequency omega [rad/s].
+
+    Returns
+    -------
+    float or ndarray
+        Frequency f [Hz].
+    """
+    return rad_s / TWO_PI
+
+
+def hz_to_rad_s(hz: float | np.ndarray) -> float | np.ndarray:
+    """Convert a frequency [Hz] to an angular frequency [rad/s]: omega = 2 pi f.
+
+    Parameters
+    ----------
+    hz : float or ndarray
+        Frequency f [Hz].
+
+    Returns
+    -------
+    float or ndarray
+        Angular frequency omega [rad/s].
+    """
+    return hz * TWO_PI

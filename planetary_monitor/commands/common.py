@@ -8,6 +8,7 @@ import math
 import sys
 from typing import Any
 
+from planetary_monitor.errors import UserError
 from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
 
 __all__ = [
@@ -20,10 +21,6 @@ __all__ = [
     'positive_int',
     'non_negative_int',
 ]
-
-
-class UserError(Exception):
-    """A mistake of the user's (bad input, option or file): reported as one line."""
 
 
 def add_gearset_arguments(parser: argparse.ArgumentParser, optional: bool = False) -> None:

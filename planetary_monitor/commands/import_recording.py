@@ -6,7 +6,7 @@ import sys
 
 from planetary_monitor.commands.common import UserError, non_negative_float, positive_float
 from planetary_monitor.io.bag_io import BagError
-from planetary_monitor.io.recording_import import FORMATS, ImportError_, import_recording
+from planetary_monitor.io.recording_import import FORMATS, RecordingImportError, import_recording
 
 
 def add_parser(sub) -> None:
@@ -73,7 +73,7 @@ def run(args) -> int:
             overwrite=args.overwrite,
             variable=args.variable,
         )
-    except (ImportError_, BagError) as exc:
+    except (RecordingImportError, BagError) as exc:
         raise UserError(str(exc)) from None
     speed = (
         f'{summary.speed_rpm:.1f} rpm'

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planetary_monitor.dsp.spectrum import power_spectral_density
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import SeverityError
 
 __all__ = [
     'SeverityError',
@@ -55,10 +55,6 @@ __all__ = [
     'velocity_rms_mm_s',
     'zone',
 ]
-
-
-class SeverityError(PlanetaryMonitorError, ValueError):
-    """Bad input to a severity computation (band, boundaries, record)."""
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import TSAError
 
 __all__ = [
     'TSAError',
@@ -59,10 +59,6 @@ __all__ = [
     'planet_averages',
     'planetary_averages',
 ]
-
-
-class TSAError(PlanetaryMonitorError, ValueError):
-    """Input that a synchronous average cannot be computed from."""
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum
+from planetary_monitor.errors import AnalysisError
 from planetary_monitor.gearbox.gearset import GearSet
-from planetary_monitor.gearbox.model import TWO_PI, build_model
+from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.gearbox.solvers import SimState
 from planetary_monitor.gearbox.steady_state import (
     IMPACT_KINDS,
@@ -41,6 +42,7 @@ from planetary_monitor.gearbox.steady_state import (
 )
 from planetary_monitor.gearbox.sweep import SweepResult, continuation, sweep
 from planetary_monitor.plotting import new_figure
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'MESHES',
@@ -92,10 +94,6 @@ X_LABEL = r'$X = (\delta - e)/b_c$ (–)'
 V_LABEL = r'$\mathrm{d}X/\mathrm{d}\tau$ (–), $\tau = \omega_n t$'
 SPEED_LABEL = 'input speed n (rpm)'
 IMPACT_COLOURS = {'single_sided': '#ff7f0e', 'double_sided': '#d62728'}
-
-
-class AnalysisError(ValueError):
-    """A bad analysis request (speed grid, --vary syntax, ...): one line for the user."""
 
 
 ProgressFn = Callable[[int], None] | None

@@ -25,7 +25,8 @@ from typing import Any
 
 import yaml
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import GearSetError
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'GearSetError',
@@ -46,18 +47,6 @@ __all__ = [
     'yaml_error_text',
     'yaml_load',
 ]
-
-
-class GearSetError(PlanetaryMonitorError, ValueError):
-    """A gear-set file (or an override) breaks the schema. The message names the
-    file, the dotted key and the reason."""
-
-    def __init__(self, source: str, key: str, reason: str):
-        self.source, self.key, self.reason = source, key, reason
-        where = f'{source}: ' if source else ''
-        text = f'{where}{key or "<top level>"}: {reason}' if key else f'{where}{reason}'
-        # One line, always (a name or key read from a file may hold line breaks).
-        super().__init__(text.replace('\r', '\\r').replace('\n', '\\n'))
 
 
 # --------------------------------------------------------------------------- YAML
@@ -796,7 +785,7 @@ class GearSet:
         p = self.data.planets
         if p.position_angles_deg is not None:
             return tuple(math.radians(a) for a in p.position_angles_deg)
-        return tuple(2.0 * math.pi * n / p.count for n in range(p.count))
+        return tuple(TWO_PI * n / p.count for n in range(p.count))
 
     def equivalent_mass_kg(self, member: str) -> float:
         """Rotary inertia in translational units, m_e = I / r_b**2 [kg] (model-notes item 4)."""
@@ -857,7 +846,7 @@ def _cross_checks(gs: GearSet) -> None:
     # Planets must not overlap: centre distance between neighbours > planet tip diameter.
     ang = sorted(gs.planet_angles_rad)
     if n > 1:
-        gaps = [(ang[(i + 1) % n] - ang[i]) % (2 * math.pi) or 2 * math.pi for i in range(n)]
+        gaps = [(ang[(i + 1) % n] - ang[i]) % TWO_PI or TWO_PI for i in range(n)]
         chord = 2 * gs.carrier_radius_m * math.sin(min(gaps) / 2)
         tip_d = g.module_m * (g.planet_teeth + 2)
         if chord <= tip_d:

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 
 from planetary_monitor.gearbox.gearset import GearSet
+from planetary_monitor.units import rpm_to_hz
 
 __all__ = [
     'Kinematics',
@@ -51,7 +52,7 @@ class Kinematics:
     @property
     def sun_hz(self) -> float:
         """Absolute sun rotation frequency f_s = n / 60 (Eq. 10)."""
-        return self.speed_rpm / 60.0
+        return rpm_to_hz(self.speed_rpm)
 
     @property
     def input_hz(self) -> float:
@@ -179,7 +180,7 @@ class ParallelKinematics:
 
     @property
     def input_hz(self) -> float:
-        return self.speed_rpm / 60.0
+        return rpm_to_hz(self.speed_rpm)
 
     @property
     def pinion_hz(self) -> float:
@@ -249,4 +250,4 @@ def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinem
 
 def rpm_from_mesh_hz(gearset: GearSet, mesh_hz: float) -> float:
     """Input speed [rpm] at which the mesh frequency is ``mesh_hz`` (inverse of Eqs. 9-11)."""
-    return 60.0 * mesh_hz / kinematics(gearset, 60.0).mesh_hz
+    return mesh_hz / kinematics(gearset, 1.0).mesh_hz  # f_m is linear in n

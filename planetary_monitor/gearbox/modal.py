@@ -81,6 +81,7 @@ import scipy.linalg
 
 from planetary_monitor.gearbox.gearset import GearSet
 from planetary_monitor.gearbox.structure import Structure, build_structure
+from planetary_monitor.units import TWO_PI, rad_s_to_hz
 
 __all__ = [
     'MODE_TYPES',
@@ -222,9 +223,9 @@ def planets_equally_spaced(angles_rad, tol_rad: float = 1e-8) -> bool:
     n = len(angles_rad)
     if n <= 1:
         return True
-    a = np.sort(np.mod(np.asarray(angles_rad, dtype=float), 2 * math.pi))
-    gaps = np.diff(np.append(a, a[0] + 2 * math.pi))
-    return bool(np.all(np.abs(gaps - 2 * math.pi / n) <= tol_rad))
+    a = np.sort(np.mod(np.asarray(angles_rad, dtype=float), TWO_PI))
+    gaps = np.diff(np.append(a, a[0] + TWO_PI))
+    return bool(np.all(np.abs(gaps - TWO_PI / n) <= tol_rad))
 
 
 def _orthonormal_columns(a: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
@@ -301,7 +302,7 @@ def planet_block_frequencies_hz(gearset: GearSet) -> np.ndarray:
     K = st.mean_stiffness_matrix(gearset)
     idx = [st.index(f'planet1.{c}') for c in ('zeta', 'eta', 'u')]
     w2 = scipy.linalg.eigh(K[np.ix_(idx, idx)], np.diag(st.mass[idx]), eigvals_only=True)
-    return np.sqrt(np.clip(w2, 0.0, None)) / (2 * math.pi)
+    return rad_s_to_hz(np.sqrt(np.clip(w2, 0.0, None)))
 
 
 def _group_eigenvalues(freqs: np.ndarray, rtol: float) -> list[list[int]]:
@@ -360,7 +361,7 @@ def modal_analysis(
     y = sqrt_m[:, None] * phi
     lead = np.argmax(np.abs(y), axis=0)
     phi = phi * np.where(y[lead, np.arange(y.shape[1])] < 0, -1.0, 1.0)
-    freqs = np.sqrt(lam) / (2 * math.pi)
+    freqs = rad_s_to_hz(np.sqrt(lam))
 
     equal = planets_equally_spaced(st.planet_angles_rad)
     proj = class_projectors(st)
@@ -440,7 +441,7 @@ def modal_analysis(
                 ci = np.asarray(chunk)
                 w2 = np.einsum('ik,ij,jk->k', phi[:, ci], K, phi[:, ci])
                 f = (
-                    float(np.sqrt(max(float(np.mean(w2)), 0.0)) / (2 * math.pi))
+                    float(rad_s_to_hz(np.sqrt(max(float(np.mean(w2)), 0.0))))
                     if lam[ci].any()
                     else 0.0
                 )

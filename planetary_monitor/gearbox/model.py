@@ -40,6 +40,7 @@ import numpy as np
 from planetary_monitor.gearbox.gearset import GearSet, load_gearset
 from planetary_monitor.gearbox.kinematics import kinematics
 from planetary_monitor.gearbox.structure import Structure, build_structure
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'SpringSystem',
@@ -53,10 +54,7 @@ __all__ = [
     'spring_state',
     'static_equilibrium',
     'lcm_int',
-    'TWO_PI',
 ]
-
-TWO_PI = 2.0 * math.pi
 
 
 # --------------------------------------------------------------------------- helpers

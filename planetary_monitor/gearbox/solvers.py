@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from planetary_monitor.gearbox.model import TWO_PI, SpringSystem, reference_rhs, spring_state
+from planetary_monitor.gearbox.model import SpringSystem, reference_rhs, spring_state
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'SimState',
@@ -88,7 +89,7 @@ def _timefun(
     ns = kmean.shape[0]
     nd = f0.shape[0]
     if L > 0:
-        ph = 2.0 * math.pi * s
+        ph = TWO_PI * s
         c1 = math.cos(ph)
         s1 = math.sin(ph)
         cl[0] = c1
@@ -284,7 +285,7 @@ def _rk4_run(
     ns = kmean.shape[0]
     L = kc.shape[1]
     nt = track.shape[0]
-    ds = omega * h / (2.0 * math.pi)
+    ds = omega * h / (TWO_PI)
     cl = np.zeros(max(L, 1))
     sl = np.zeros(max(L, 1))
     kt = np.zeros(ns)
@@ -633,7 +634,7 @@ def _trbdf2_run(
     d = 0.5 * gm * h
     c1 = 1.0 / (gm * (2.0 - gm))
     c0 = (1.0 - gm) * (1.0 - gm) / (gm * (2.0 - gm))
-    ds = omega * h / (2.0 * math.pi)
+    ds = omega * h / (TWO_PI)
     cl = np.zeros(max(L, 1))
     sl = np.zeros(max(L, 1))
     kt = np.zeros(ns)

@@ -25,13 +25,14 @@ from functools import cached_property
 
 import numpy as np
 
-from planetary_monitor.gearbox.model import TWO_PI, spring_state
+from planetary_monitor.gearbox.model import spring_state
 from planetary_monitor.gearbox.solvers import (
     DEFAULT_METHOD,
     SimState,
     integrate_periods,
     run_batch,
 )
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'SteadyState',

@@ -35,7 +35,7 @@ from typing import Any, Generic, NamedTuple, TypeVar
 
 from planetary_monitor import __version__
 from planetary_monitor.blocks import SampleBlock, SpeedSample
-from planetary_monitor.errors import WireFormatError
+from planetary_monitor.errors import BagError, WireFormatError
 from planetary_monitor.io.wire_format import (
     DEFAULT_INPUT_JOINT,
     DIAGNOSTIC_ARRAY,
@@ -105,19 +105,6 @@ T = TypeVar('T')
 
 
 # --------------------------------------------------------------------------- errors and records
-
-
-class BagError(ValueError):
-    """A bag cannot be opened, read or written as asked.
-
-    The message is one line, ``'<path>: <problem>'``.  :attr:`path` and
-    :attr:`problem` hold the two parts.
-    """
-
-    def __init__(self, path: Path | str, problem: str) -> None:
-        self.path = Path(path)
-        self.problem = _one_line(problem)
-        super().__init__(f'{self.path}: {self.problem}')
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ three channels at 25.6 kHz.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,7 +33,7 @@ from planetary_monitor.io.wire_format import (
 from planetary_monitor.sources import PeriodicResponseSource
 from planetary_monitor.sources.prediction import compute_response
 from planetary_monitor.sources.virtual_rig import VirtualRig
-from planetary_monitor.units import rpm_to_rad_s
+from planetary_monitor.units import rad_s_to_rpm, rpm_to_rad_s
 
 __all__ = [
     'Scenario',
@@ -171,7 +170,7 @@ def make_rig_bag(
                 counts[VIBRATION_TOPIC] += 1
                 counts[INPUT_SPEED_TOPIC] += 1
             if t >= next_prediction - 1e-9:
-                rpm = speed * 60.0 / (2 * math.pi)
+                rpm = rad_s_to_rpm(speed)
                 response = compute_response(healthy, rpm)
                 source = PeriodicResponseSource(fs, response)
                 m = int(round(predicted_block_s * fs))

@@ -26,18 +26,15 @@ from pathlib import Path
 import numpy as np
 
 from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.errors import RecordingImportError
 from planetary_monitor.io.bag_io import BagWriter
 from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC
 from planetary_monitor.sources import FILE_FORMATS, FileSource, SourceError, parse_channels
-from planetary_monitor.units import rpm_to_rad_s
+from planetary_monitor.units import hz_to_rpm, rad_s_to_rpm, rpm_to_rad_s
 
-__all__ = ['ImportError_', 'ImportSummary', 'import_recording', 'FORMATS']
+__all__ = ['RecordingImportError', 'ImportSummary', 'import_recording', 'FORMATS']
 
 FORMATS = ('csv', 'npy', 'npz', 'wav', 'mat')
-
-
-class ImportError_(ValueError):
-    """A recording that cannot be imported (the message names the file and the problem)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +56,7 @@ def _materialise(path: Path, fmt: str | None, tmp: Path) -> Path:
     inner = suffixes[-2] if gz and len(suffixes) > 1 else (suffixes[-1] if suffixes else '')
     want = f'.{fmt}' if fmt else inner
     if want not in FILE_FORMATS:
-        raise ImportError_(
+        raise RecordingImportError(
             f'{path}: cannot tell the format from the name; give --format ({", ".join(FORMATS)})'
         )
     if not gz and inner == want:
@@ -72,7 +69,7 @@ def _materialise(path: Path, fmt: str | None, tmp: Path) -> Path:
         else:
             shutil.copyfile(path, target)
     except (OSError, EOFError, gzip.BadGzipFile) as exc:
-        raise ImportError_(f'{path}: cannot read: {exc}') from None
+        raise RecordingImportError(f'{path}: cannot read: {exc}') from None
     return target
 
 
@@ -95,20 +92,20 @@ def import_recording(
     joint: str = 'input_shaft',
     progress: Callable | None = None,
 ) -> ImportSummary:
-    """Import one recording into a bag; see the module docstring. Raises :class:`ImportError_`."""
+    """Import one recording into a bag; see the module docstring. Raises :class:`RecordingImportError`."""
     path = Path(path)
     if fmt is not None and fmt not in FORMATS:
-        raise ImportError_(f'{path}: unknown format {fmt!r} (one of {", ".join(FORMATS)})')
+        raise RecordingImportError(f'{path}: unknown format {fmt!r} (one of {", ".join(FORMATS)})')
     if not path.is_file():
-        raise ImportError_(f'{path}: no such file')
+        raise RecordingImportError(f'{path}: no such file')
     if sum(bool(x) for x in (speed_rpm, speed_column, reference_cycles_per_sample)) > 1:
-        raise ImportError_(
+        raise RecordingImportError(
             'give only one of --speed-rpm, --speed-column, --reference-cycles-per-sample'
         )
     if not (block_s > 0 and math.isfinite(block_s)):
-        raise ImportError_(f'block length must be > 0 s, got {block_s!r}')
+        raise RecordingImportError(f'block length must be > 0 s, got {block_s!r}')
     if reference_cycles_per_sample and not 0 < reference_cycles_per_sample < 0.5:
-        raise ImportError_(
+        raise RecordingImportError(
             f'reference cycles per sample must be within (0, 0.5), got {reference_cycles_per_sample!r}'
         )
     with tempfile.TemporaryDirectory(prefix='pm-import-') as tmp:
@@ -125,13 +122,13 @@ def import_recording(
                 channels=() if speed_column else want,
             )
         except SourceError as exc:
-            raise ImportError_(str(exc).replace(str(real), str(path))) from None
+            raise RecordingImportError(str(exc).replace(str(real), str(path))) from None
         samples = src.read(src.n_samples).samples
         names = list(src.channels)
         per_sample_speed = src._speed
         if speed_column:
             if speed_column not in names:
-                raise ImportError_(
+                raise RecordingImportError(
                     f'{path}: no column {speed_column!r} (columns: {", ".join(names)})'
                 )
             j = names.index(speed_column)
@@ -140,13 +137,13 @@ def import_recording(
             names.pop(j)
             if want:
                 if len(want) != len(names):
-                    raise ImportError_(
+                    raise RecordingImportError(
                         f'{path}: {len(want)} channel names for {len(names)} channels'
                     )
                 names = list(want)
         fs = src.sample_rate_hz
         if reference_cycles_per_sample:
-            speed_rpm = reference_cycles_per_sample * fs * 60.0
+            speed_rpm = hz_to_rpm(reference_cycles_per_sample * fs)
         const_speed = float(rpm_to_rad_s(speed_rpm)) if speed_rpm else math.nan
     n_total = samples.shape[1]
     n_block = max(1, int(round(block_s * fs)))
@@ -170,5 +167,5 @@ def import_recording(
                 )  # mid-block
                 speeds.append(speed)
             writer.write_block(VIBRATION_TOPIC, block)
-    mean_rpm = float(np.mean(speeds)) * 60.0 / (2 * math.pi) if speeds else math.nan
+    mean_rpm = float(rad_s_to_rpm(np.mean(speeds))) if speeds else math.nan
     return ImportSummary(str(out), tuple(names), fs, n_total, n_blocks, mean_rpm, n_total / fs)

@@ -40,6 +40,7 @@ from planetary_monitor.monitoring.pipeline import (
     check_name,
 )
 from planetary_monitor.status import CheckStatus, Level
+from planetary_monitor.units import rad_s_to_rpm
 
 __all__ = ['OfflineResult', 'analyze_bag', 'write_outputs', 'exit_code_for', 'EXIT_CODES']
 
@@ -203,7 +204,7 @@ def analyze_bag(
                 pipe.add_predicted(obj, received_s=t)
             elif isinstance(obj, SpeedSample):
                 pipe.add_speed(obj.stamp_s, obj.speed_rad_s, received_s=t)
-                speeds.append((obj.stamp_s, obj.speed_rad_s * 60.0 / (2 * math.pi)))
+                speeds.append((obj.stamp_s, rad_s_to_rpm(obj.speed_rad_s)))
         end = (reader.end_ns or 0) * 1e-9
         while next_tick <= end + period:
             timeline.append((next_tick, pipe.statuses(next_tick)))
@@ -337,7 +338,7 @@ def _figures(result: OfflineResult, out: Path) -> dict[str, Path]:
         if result.speeds:
             st, rpm = np.array(result.speeds).T
             speed = (st - result.vibration[0][0], rpm)
-        mesh_per_rpm = kinematics(result.gearset, 60.0).mesh_hz / 60.0
+        mesh_per_rpm = kinematics(result.gearset, 1.0).mesh_hz  # f_m is linear in n
         figures.plot_spectrogram(
             ax[0, 0],
             ts,

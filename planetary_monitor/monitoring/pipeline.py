@@ -68,9 +68,11 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp import indicators
 from planetary_monitor.dsp.data_quality import BlockContinuityTracker, assess_samples
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
+from planetary_monitor.errors import BaselineError
 from planetary_monitor.gearbox.gearset import GearSet
 from planetary_monitor.gearbox.kinematics import FRACTIONAL_MESH_ORDERS, kinematics
 from planetary_monitor.status import CheckStatus, Level
+from planetary_monitor.units import rad_s_to_hz, rad_s_to_rpm
 
 __all__ = [
     'PipelineConfig',
@@ -95,7 +97,6 @@ CHECK_NAMES = (
     'input prediction',
 )
 WINDOW_CHECKS = CHECK_NAMES[:5]
-TWO_PI = 2.0 * math.pi
 
 
 def check_name(short: str) -> str:
@@ -185,10 +186,6 @@ class PipelineConfig:
 
 # --------------------------------------------------------------------------- baseline
 _BASELINE_KEYS = ('rms',)
-
-
-class BaselineError(ValueError):
-    """A baseline file that cannot be used."""
 
 
 @dataclass
@@ -392,7 +389,7 @@ class MonitoringPipeline:
         x = x - np.mean(x, axis=1, keepdims=True)
         signal = np.sum(x, axis=0)
         speed_rpm = (
-            block.input_speed_rad_s * 60.0 / TWO_PI
+            rad_s_to_rpm(block.input_speed_rad_s)
             if math.isfinite(block.input_speed_rad_s)
             else math.nan
         )
@@ -530,7 +527,7 @@ class MonitoringPipeline:
             if not math.isfinite(speed) and self._buffer_header_speed:
                 speed = self._buffer_header_speed[-1][1]
             if math.isfinite(speed) and speed > 0:
-                return max(16, int(round(c.window_revs / (speed / TWO_PI) * self._fs)))
+                return max(16, int(round(c.window_revs / rad_s_to_hz(speed) * self._fs)))
         return max(16, int(round(c.window_s * self._fs)))
 
     def _reset_buffer(self) -> None:
@@ -565,7 +562,7 @@ class MonitoringPipeline:
             t, v = profile
             grid = start_s + np.arange(0, x.size, max(1, x.size // 64)) / fs
             v_grid = np.interp(grid, t, v)
-            speed_rpm = float(np.mean(v_grid)) * 60.0 / TWO_PI
+            speed_rpm = float(rad_s_to_rpm(np.mean(v_grid)))
         ok_signal = finite.mean() > 0.5
         if ok_signal:
             xf = np.where(finite, x, 0.0) if not finite.all() else x
@@ -593,17 +590,19 @@ class MonitoringPipeline:
         # Baseline comparisons (and learning) only for a quasi-steady window: its speed spread
         # within half a baseline speed bin. A window across a speed step or on a ramp mixes
         # operating points that no single-speed baseline describes.
-        self._spread_rpm = float(v_grid.max() - v_grid.min()) * 60.0 / TWO_PI
+        self._spread_rpm = float(rad_s_to_rpm(v_grid.max() - v_grid.min()))
         self._steady = self._spread_rpm <= 0.5 * c.baseline_speed_bin_rpm
         k = kinematics(self.gearset, speed_rpm)
         nperseg = max(16, int(2 * x.size / (c.averages + 1)))
         if variation > c.order_tracking_threshold:
             axis = 'order'
-            revolutions = float(np.sum(v_grid)) / TWO_PI / fs  # input-shaft turns in the window
+            revolutions = (
+                float(rad_s_to_hz(np.sum(v_grid))) / fs
+            )  # input-shaft turns in the window
             spec = order_spectrum(
                 xf,
                 fs,
-                v_grid / TWO_PI,
+                rad_s_to_hz(v_grid),
                 window=c.window_function,
                 overlap=0.5,
                 revs_per_segment=revolutions * nperseg / x.size,

@@ -30,6 +30,7 @@ from planetary_monitor.io.wire_format import (
 )
 from planetary_monitor.monitoring import figures
 from planetary_monitor.status import CheckStatus, Level
+from planetary_monitor.units import rad_s_to_rpm
 
 __all__ = ['RunData', 'load_run', 'run_report', 'summarise_diagnostics', 'speed_segments']
 
@@ -54,7 +55,7 @@ def load_run(bag: str | Path) -> RunData:
             elif name.endswith(PREDICTED_MESH_TOPIC) and isinstance(obj, SampleBlock):
                 pred.append(obj)
             elif name.endswith(INPUT_SPEED_TOPIC) and hasattr(obj, 'speed_rad_s'):
-                speeds.append((obj.stamp_s, obj.speed_rad_s * 60 / (2 * math.pi)))
+                speeds.append((obj.stamp_s, rad_s_to_rpm(obj.speed_rad_s)))
             elif name == DIAGNOSTICS_TOPIC.lstrip('/') and isinstance(obj, tuple):
                 diags.append((t_ns * 1e-9, obj[1]))
     return RunData(start, vib, pred, speeds, diags)
@@ -118,7 +119,7 @@ def run_report(
             for b in data.predicted
             if b.stamp_s >= t0
             and math.isfinite(b.input_speed_rad_s)
-            and abs(b.input_speed_rad_s * 60 / (2 * math.pi) - rpm) < 0.02 * rpm
+            and abs(rad_s_to_rpm(b.input_speed_rad_s) - rpm) < 0.02 * rpm
         ]
         if pred:
             p = pred[-1]

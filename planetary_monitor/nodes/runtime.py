@@ -34,7 +34,7 @@ from rclpy.executors import (
 )
 from rclpy.parameter import Parameter
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import StartupError
 
 __all__ = [
     'EXIT_CONFIG_ERROR',
@@ -47,14 +47,6 @@ __all__ = [
 ]
 
 EXIT_CONFIG_ERROR = 2
-
-
-class StartupError(PlanetaryMonitorError):
-    """A node cannot start with its parameters; the message is the one log line shown."""
-
-    def __init__(self, message: str, node_name: str = ''):
-        super().__init__(message)
-        self.node_name = node_name
 
 
 # --------------------------------------------------------------------------- private rclpy

@@ -37,6 +37,8 @@ from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
+from planetary_monitor.errors import SourceError
+
 __all__ = ['SourceChunk', 'SampleSource', 'SourceError', 'parse_channels']
 
 
@@ -67,10 +69,6 @@ class SampleSource(Protocol):
     def close(self) -> None:
         """Release files / devices. Reading after close is an error."""
         ...
-
-
-class SourceError(ValueError):
-    """A source cannot be opened or read; the message names the file/device and the problem."""
 
 
 def parse_channels(names: Sequence[str] | str, what: str = 'channels') -> tuple[str, ...]:

@@ -11,8 +11,9 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from planetary_monitor.sources.base import SourceChunk, SourceError, parse_channels
-from planetary_monitor.units import rpm_to_rad_s
+from planetary_monitor.errors import DaqError
+from planetary_monitor.sources.base import SourceChunk, parse_channels
+from planetary_monitor.units import TWO_PI, rpm_to_rad_s
 
 __all__ = ['DaqDevice', 'DaqError', 'DaqSource', 'FakeDaq', 'SoundDeviceDaq', 'DAQ_DEVICES']
 
@@ -20,10 +21,6 @@ DAQ_DEVICES = ('fake', 'sounddevice')
 
 
 # --------------------------------------------------------------------------- DAQ
-class DaqError(SourceError):
-    """A DAQ device failed (not found, overrun, timeout, disconnected)."""
-
-
 @runtime_checkable
 class DaqDevice(Protocol):
     """The interface of a DAQ hardware driver (implemented by :class:`FakeDaq`,
@@ -183,7 +180,7 @@ class FakeDaq:
         for i in range(len(self.channels)):
             x = np.zeros(n_samples)
             for f, a in self.tones:
-                x += a * np.sin(2.0 * math.pi * f * t + 0.7 * i)
+                x += a * np.sin(TWO_PI * f * t + 0.7 * i)
             out[i] = x / (1.0 + 0.25 * i)
         if self.noise_m_s2 > 0:
             out += self._rng.normal(0.0, self.noise_m_s2, out.shape)

@@ -19,7 +19,7 @@ FILE_FORMATS = ('.csv', '.txt', '.npy', '.npz', '.wav', '.mat')
 # --------------------------------------------------------------------------- file source
 _RATE_NAMES = ('fs', 'Fs', 'FS', 'sample_rate_hz', 'sample_rate', 'sampling_rate', 'sr')
 _TIME_COLUMNS = ('time', 'time_s', 't', 'timestamp')
-_SPEED_COLUMNS = {'speed_rpm': 2.0 * math.pi / 60.0, 'speed_rad_s': 1.0}
+_SPEED_COLUMNS = {'speed_rpm': rpm_to_rad_s(1.0), 'speed_rad_s': 1.0}  # [rad/s] per unit
 
 
 @dataclass

@@ -16,7 +16,7 @@ import numpy as np
 
 from planetary_monitor.gearbox.kinematics import kinematics
 from planetary_monitor.sources.base import SourceChunk, SourceError
-from planetary_monitor.units import rpm_to_rad_s
+from planetary_monitor.units import TWO_PI, rpm_to_rad_s
 
 __all__ = [
     'PeriodicResponse',
@@ -147,7 +147,7 @@ class PeriodicResponseSource:
         step = r.mesh_hz / self.sample_rate_hz
         s = self._phase + step * np.arange(int(n_samples))
         self._phase = (self._phase + step * int(n_samples)) % r.period_cycles
-        theta = 2.0 * np.pi * np.outer(self._orders, (s % r.period_cycles) / r.period_cycles)
+        theta = TWO_PI * np.outer(self._orders, (s % r.period_cycles) / r.period_cycles)
         out = self._coef.real @ np.cos(theta) - self._coef.imag @ np.sin(theta)
         return SourceChunk(out, r.speed_rad_s)
 

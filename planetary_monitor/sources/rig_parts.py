@@ -18,11 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
+from planetary_monitor.errors import ProfileError
+from planetary_monitor.units import hz_to_rad_s, rpm_to_hz
+
 __all__ = ['SpeedProfile', 'FaultEvent', 'parse_faults', 'HousingPath', 'ProfileError']
-
-
-class ProfileError(ValueError):
-    """A speed-profile or fault string that cannot be parsed."""
 
 
 def _number(text: str, what: str, spec: str) -> float:
@@ -109,7 +108,7 @@ class SpeedProfile:
             total += (va + slope * (lo - a) + va + slope * (hi - a)) / 2 * (hi - lo)
         if t0_s < t[0]:
             total += v[0] * (min(t[0], t1_s) - t0_s)
-        return total / 60.0
+        return rpm_to_hz(total)  # integral of n [rev/min] dt [s] -> revolutions
 
     @property
     def end_s(self) -> float:
@@ -190,7 +189,7 @@ class HousingPath:
             for m in modes:
                 if m.frequency_hz >= 0.9 * nyq:
                     continue
-                w = 2 * math.pi * m.frequency_hz
+                w = hz_to_rad_s(m.frequency_hz)
                 # Bilinear transform pre-warped at w: s = k (z - 1) / (z + 1), k = w / tan(w / (2 fs)).
                 fs_warped = w / math.tan(w / (2 * self.fs)) / 2
                 b, a = signal.bilinear(

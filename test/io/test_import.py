@@ -15,7 +15,7 @@ from scipy.io import savemat, wavfile
 from planetary_monitor.blocks import SampleBlock, SpeedSample
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.io.bag_io import open_bag
-from planetary_monitor.io.recording_import import ImportError_, import_recording
+from planetary_monitor.io.recording_import import RecordingImportError, import_recording
 from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
@@ -86,7 +86,7 @@ def test_csv_gz_with_speed_column_and_wav_and_mat(tmp_path):
 )
 def test_import_errors_name_the_problem(tmp_path, kwargs, message):
     np.save(tmp_path / 'r.npy', np.zeros(100))
-    with pytest.raises(ImportError_, match=message):
+    with pytest.raises(RecordingImportError, match=message):
         import_recording(tmp_path / 'r.npy', tmp_path / 'bag', **kwargs)
 
 
