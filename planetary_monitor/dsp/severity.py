@@ -46,6 +46,7 @@ import numpy as np
 
 from planetary_monitor.dsp.spectrum import power_spectral_density
 from planetary_monitor.errors import SeverityError
+from planetary_monitor.units import hz_to_rad_s
 
 __all__ = [
     'SeverityError',
@@ -139,7 +140,7 @@ def velocity_rms_mm_s(
     psd = power_spectral_density(a, fs, window='hann', nperseg=nperseg, overlap=0.5)
     f = psd.frequency_hz
     band = (f >= f_lo_hz) & (f <= f_hi_hz)
-    v2 = np.sum(psd.amplitude[band] / (2 * math.pi * f[band]) ** 2) * psd.resolution_hz
+    v2 = np.sum(psd.amplitude[band] / hz_to_rad_s(f[band]) ** 2) * psd.resolution_hz
     return 1000.0 * math.sqrt(float(v2))
 
 

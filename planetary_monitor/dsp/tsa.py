@@ -47,6 +47,7 @@ import numpy as np
 from scipy import signal
 
 from planetary_monitor.errors import TSAError
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'TSAError',
@@ -145,7 +146,7 @@ def mesh_phase_from_signal(
         raise TSAError('mesh phase: need a finite 1-D record of at least 64 samples')
     sos = signal.butter(4, [lo, hi], btype='bandpass', fs=fs, output='sos')
     analytic = signal.hilbert(signal.sosfiltfilt(sos, arr))
-    phase = np.unwrap(np.angle(analytic)) / (2 * math.pi)
+    phase = np.unwrap(np.angle(analytic)) / TWO_PI
     return phase - phase[0]
 
 
@@ -276,8 +277,8 @@ def planet_pass_phase(
     n_cycles = np.asarray(y).size // m
     e = np.sum(np.asarray(y, dtype=float)[: n_cycles * m].reshape(n_cycles, m) ** 2, axis=1)
     theta = (first_cycle + np.arange(n_cycles) + 0.5) / ring_teeth
-    z = np.sum((e - e.mean()) * np.exp(-2j * math.pi * n_planets * theta))
-    return float((-np.angle(z) / (2 * math.pi)) % 1.0) / n_planets
+    z = np.sum((e - e.mean()) * np.exp(-1j * TWO_PI * n_planets * theta))
+    return float((-np.angle(z) / TWO_PI) % 1.0) / n_planets
 
 
 def planet_averages(
@@ -317,7 +318,7 @@ def planet_averages(
         pass_phase_rev = planet_pass_phase(y, ring_teeth, n, m, first_cycle)
     k = first_cycle + np.arange(n_cycles)
     theta = (k + 0.5) / ring_teeth
-    psi = np.asarray(planet_angles_rad, dtype=float) / (2 * math.pi)
+    psi = np.asarray(planet_angles_rad, dtype=float) / TWO_PI
     slots = k % planet_teeth
     width = window_width / n
     out = []

@@ -522,7 +522,7 @@ PLAUSIBLE_RANGES: dict[str, tuple[float, float]] = {
     'meshes.*.backlash_m': (0.0, 1e-3),
     'meshes.*.transmission_error.mean_m': (-1e-3, 1e-3),
     '*.amplitude': (-1.0, 1.0),
-    '*.phase_rad': (-2 * math.pi, 2 * math.pi),
+    '*.phase_rad': (-TWO_PI, TWO_PI),
     'supports.*.stiffness_n_per_m': (1e3, 1e13),
     'supports.*.damping_n_s_per_m': (0.0, 1e8),
     'supports.*.clearance_m': (0.0, 1e-3),
