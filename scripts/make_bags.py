@@ -6,7 +6,7 @@
 Rig bags (planetary_monitor.io.bundled_bags.SCENARIOS, fixed seeds): healthy at 1500, 2000 and
 2500 rpm; a 1000 -> 3000 rpm ramp; a sun, a planet and a ring tooth fault; data-quality
 faults (a NaN burst, dropped blocks, a sample-rate change). Real recordings: the SpectraQuest
-healthy and broken-tooth files of ../shared/data/gfd/ through `planetary-monitor import`
+healthy and broken-tooth files of data/gfd/ through `planetary-monitor import`
 (nominal sample rate, input-shaft frequency 0.0023245 cycles/sample). Also writes
 bags/README.md with the inventory.
 """
@@ -37,7 +37,7 @@ from planetary_monitor.io.recording_import import import_recording  # noqa: E402
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', default=str(ROOT / 'bags'))
-    parser.add_argument('--gfd', default=str(ROOT.parent / 'shared' / 'data' / 'gfd'))
+    parser.add_argument('--gfd', default=str(ROOT / 'data' / 'gfd'))
     parser.add_argument('--only', nargs='*', help='scenario names to (re)write')
     args = parser.parse_args()
     out = Path(args.out)

@@ -20,8 +20,8 @@ from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
 
-GFD = Path(__file__).resolve().parents[3] / 'shared' / 'data' / 'gfd'
-F0 = 0.0023245  # input-shaft cycles per sample (../shared/data/gfd/README.md)
+GFD = Path(__file__).resolve().parents[2] / 'data' / 'gfd'
+F0 = 0.0023245  # input-shaft cycles per sample (data/gfd/README.md)
 
 
 def blocks_of(bag):
