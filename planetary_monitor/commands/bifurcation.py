@@ -32,7 +32,6 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from planetary_monitor.gearbox.analyses import (
         BIFURCATION_HEADER,
-        MESHES,
         bifurcation,
         plot_bifurcation,
         write_csv,
@@ -55,12 +54,12 @@ def run(args) -> int:
             f'{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, {doc["elapsed_s"]:.1f} s'
         )
         yield f'  {"rpm":>8s} {"dir":<4s} {"period":>6s}  ' + '  '.join(
-            f'{m + " distinct":>20s}' for m in MESHES
+            f'{m + " distinct":>20s}' for m in model.mesh_groups
         )
         for p in doc['points']:
             per = '-' if p['period'] is None else str(p['period'])
             yield f'  {p["speed_rpm"]:8.1f} {p["direction"]:<4s} {per:>6s}  ' + '  '.join(
-                f'{p["meshes"][m]["distinct_poincare_points"]:20d}' for m in MESHES
+                f'{p["meshes"][m]["distinct_poincare_points"]:20d}' for m in p['meshes']
             )
 
     return finish(args, doc, files, text)

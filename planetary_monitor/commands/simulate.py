@@ -52,7 +52,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from planetary_monitor.gearbox.analyses import MESHES, plot_time_response, time_response
+    from planetary_monitor.gearbox.analyses import plot_time_response, time_response
     from planetary_monitor.plotting import save_figure
 
     model = model_from_args(args)
@@ -83,7 +83,7 @@ def run(args) -> int:
             f'{doc["mesh_hz"]:.2f} Hz, simulated excitation {doc["excitation_hz"]:.2f} Hz, '
             f'period {per if per is not None else "none (not periodic)"}'
         )
-        for m in MESHES:
+        for m in doc['meshes']:
             s = doc['meshes'][m]
             yield (
                 f'  {m:<12s} X_max {s["max"]:8.4f}  X_min {s["min"]:8.4f}  impact {s["impact"]:<12s} '

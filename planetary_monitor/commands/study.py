@@ -17,9 +17,9 @@ from planetary_monitor.commands.common import UserError
 from planetary_monitor.commands.sweep import (
     add_model_arguments,
     add_speed_arguments,
+    dynamic_gearset,
     finish,
     out_dir,
-    planetary_gearset,
     progress_bar,
     speeds_from_args,
 )
@@ -57,18 +57,18 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from planetary_monitor.gearbox.analyses import (
-        STUDY_HEADER,
         AnalysisError,
         parse_vary,
         plot_study,
         run_study,
         study_cases,
+        sweep_header,
         write_csv,
     )
     from planetary_monitor.gearbox.gearset import GearSetError
     from planetary_monitor.plotting import save_figure
 
-    gs = planetary_gearset(args)
+    gs = dynamic_gearset(args)
     speeds = speeds_from_args(args)
     try:
         variations = parse_vary(args.vary, gs)
@@ -77,10 +77,9 @@ def run(args) -> int:
     except (AnalysisError, GearSetError) as exc:
         raise UserError(str(exc)) from None
     for c in cases:
-        if not 1 <= args.planet <= c.gearset.n_planets:
-            raise UserError(
-                f'--planet {args.planet}: case {c.label!r} has planets 1..{c.gearset.n_planets}'
-            )
+        n = c.gearset.n_planets if c.gearset.is_planetary else 1
+        if not 1 <= args.planet <= n:
+            raise UserError(f'--planet {args.planet}: case {c.label!r} has planets 1..{n}')
     out = out_dir(args)
     n = len(cases) * len(speeds) * (2 if args.direction == 'both' else 1)
     t0 = time.perf_counter()
@@ -101,7 +100,8 @@ def run(args) -> int:
     doc['elapsed_s'] = time.perf_counter() - t0
     files = {}
     if out is not None:
-        files['csv'] = write_csv(out / 'study.csv', STUDY_HEADER, study.rows())
+        header = ['case', 'label'] + sweep_header(study.models[0].mesh_groups)
+        files['csv'] = write_csv(out / 'study.csv', header, study.rows())
         files['png'] = save_figure(plot_study(study), out / 'study.png')
         files['json'] = out / 'study.json'
 

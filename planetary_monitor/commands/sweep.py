@@ -25,6 +25,7 @@ from planetary_monitor.commands.common import (
     positive_int,
     print_json,
 )
+from planetary_monitor.gearbox.gearset import DYNAMIC_KINDS
 
 DEFAULT_FROM, DEFAULT_TO, DEFAULT_STEP = 500.0, 12000.0, 100.0
 
@@ -115,21 +116,25 @@ def speeds_from_args(args):
         raise UserError(str(exc)) from None
 
 
-def planetary_gearset(args):
+def dynamic_gearset(args):
+    """The gear set of GEARSET/--set, checked to have a dynamic model (kinds planetary,
+    mesh_oscillators, oscillator) and the --planet it is asked about."""
     gs = gearset_from_args(args)
-    if not gs.is_planetary:
+    if gs.kind not in DYNAMIC_KINDS:
         raise UserError(
-            f'{gs.name} is a {gs.kind} stage: the dynamic model needs a planetary gear set'
+            f'{gs.name} is a {gs.kind} stage: the dynamic model needs a gear set of kind '
+            + ', '.join(DYNAMIC_KINDS)
         )
-    if not 1 <= args.planet <= gs.n_planets:
-        raise UserError(f'--planet {args.planet}: the gear set has planets 1..{gs.n_planets}')
+    n = gs.n_planets if gs.is_planetary else 1
+    if not 1 <= args.planet <= n:
+        raise UserError(f'--planet {args.planet}: the gear set has planets 1..{n}')
     return gs
 
 
 def model_from_args(args, gs=None):
     from planetary_monitor.gearbox.model import build_model
 
-    gs = gs if gs is not None else planetary_gearset(args)
+    gs = gs if gs is not None else dynamic_gearset(args)
     return build_model(gs, convention=args.convention)
 
 
@@ -225,10 +230,10 @@ def run_over_speeds(args, label: str, compute):
 
 def run(args) -> int:
     from planetary_monitor.gearbox.analyses import (
-        SWEEP_HEADER,
         plot_sweep,
         run_sweep,
         sweep_document,
+        sweep_header,
         sweep_rows,
         write_csv,
     )
@@ -239,7 +244,8 @@ def run(args) -> int:
     doc['elapsed_s'] = elapsed
     files = {}
     if out is not None:
-        files['csv'] = write_csv(out / 'sweep.csv', SWEEP_HEADER, sweep_rows(result))
+        header = sweep_header(model.mesh_groups)
+        files['csv'] = write_csv(out / 'sweep.csv', header, sweep_rows(result))
         files['png'] = save_figure(plot_sweep(result, model), out / 'sweep.png')
         files['json'] = out / 'sweep.json'
 
@@ -250,13 +256,13 @@ def run(args) -> int:
             f'{doc["elapsed_s"]:.1f} s'
         )
         yield f'  {"rpm":>8s} {"dir":<4s} {"period":>6s}  ' + '  '.join(
-            f'{m + " max":>15s} {"min":>7s} {"impact":<12s}' for m in ('sun_planet', 'ring_planet')
+            f'{m + " max":>15s} {"min":>7s} {"impact":<12s}' for m in model.mesh_groups
         )
         for p in doc['points']:
             per = '-' if p['period'] is None else str(p['period'])
             yield f'  {p["speed_rpm"]:8.1f} {p["direction"]:<4s} {per:>6s}  ' + '  '.join(
                 f'{p["meshes"][m]["max"]:15.4f} {p["meshes"][m]["min"]:7.4f} {p["meshes"][m]["impact"]:<12s}'
-                for m in ('sun_planet', 'ring_planet')
+                for m in p['meshes']
             )
         yield 'jumps: ' + (
             ', '.join(

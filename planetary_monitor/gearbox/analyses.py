@@ -46,6 +46,8 @@ from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'MESHES',
+    'meshes_of',
+    'sweep_header',
     'MESH_LABELS',
     'FRACTIONS',
     'speed_grid',
@@ -129,6 +131,16 @@ def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence])
     return path
 
 
+def meshes_of(model) -> tuple[str, ...]:
+    """The mesh groups a model reports: ('sun_planet', 'ring_planet') for the planetary and
+    mesh-oscillator kinds, ('mesh',) for a single oscillator."""
+    return tuple(model.mesh_groups)
+
+
+def mesh_label(mesh: str) -> str:
+    return MESH_LABELS.get(mesh, f'{mesh} oscillator')
+
+
 def _excitation_hz_per_rpm(model) -> float:
     return float(model.excitation_omega(1000.0)) / TWO_PI / 1000.0
 
@@ -151,7 +163,9 @@ def model_info(model) -> dict:
         'mesh_hz_per_rpm': float(model.mesh_frequency_hz(1000.0)) / 1000.0,
         'length_scale_m': model.length_scale_m,
         'omega_n_rad_s': float(model.omega_n),
-        'backlash_over_bc': {m: _backlash(model, m) for m in MESHES},
+        'kind': gs.kind,
+        'meshes_reported': list(meshes_of(model)),
+        'backlash_over_bc': {m: _backlash(model, m) for m in meshes_of(model)},
         'model': model.describe(),
     }
 
@@ -191,7 +205,7 @@ class TimeResponse:
     def summary(self) -> dict:
         st = self.steady
         meshes = {}
-        for m in MESHES:
+        for m in meshes_of(self.model):
             b = _backlash(self.model, m, self.planet)
             meshes[m] = {
                 'max': float(st.x_max[m][self.planet]),
@@ -224,7 +238,7 @@ class TimeResponse:
 
     def csv_header(self) -> list[str]:
         cols = ['time_s', 'phase_cycles']
-        for m in MESHES:
+        for m in meshes_of(self.model):
             for i in range(len(self.model.mesh_groups[m])):
                 cols += [f'{m}{i + 1}_X', f'{m}{i + 1}_dX_dtau']
         return cols
@@ -234,7 +248,7 @@ class TimeResponse:
         b_c = self.model.length_scale_m
         sp = self.model.springs(st.q, st.v, st.phase_cycles, self.speed_rpm)
         cols = [st.time_s, st.phase_cycles]
-        for m in MESHES:
+        for m in meshes_of(self.model):
             for j in self.model.mesh_groups[m]:
                 cols += [sp['x'][j] / b_c, sp['xdot'][j] / (b_c * self.model.omega_n)]
         return zip(*[np.asarray(c, dtype=float).tolist() for c in cols])
@@ -324,7 +338,7 @@ def time_response(
     X, dX, poinc, spectra, peaks = {}, {}, {}, {}, {}
     f_exc = st.omega / TWO_PI
     fs = f_exc * samples_per_period
-    for m in MESHES:
+    for m in meshes_of(model):
         j = model.mesh_groups[m][planet]
         X[m] = sp['x'][j] / b_c
         dX[m] = sp['xdot'][j] / (b_c * model.omega_n)
@@ -433,10 +447,11 @@ def _draw_spectrum(ax, resp: TimeResponse, mesh: str, max_order: float = 3.25) -
 def plot_time_response(resp: TimeResponse, n_periods_shown: int = 12):
     """Figure: time history, phase portrait (with Poincare points) and amplitude spectrum of
     the sun-planet and ring-planet meshes (columns)."""
-    fig, axes = new_figure(3, 2, width=12.0, row_height=3.4)
-    for c, m in enumerate(MESHES):
+    meshes = meshes_of(resp.model)
+    fig, axes = new_figure(3, len(meshes), width=6.0 * len(meshes), row_height=3.4)
+    for c, m in enumerate(meshes):
         _draw_time(axes[0, c], resp, m, n_periods_shown)
-        axes[0, c].set_title(f'{MESH_LABELS[m]}, planet {resp.planet + 1}', fontsize=10)
+        axes[0, c].set_title(f'{mesh_label(m)}, planet {resp.planet + 1}', fontsize=10)
         _draw_phase(axes[1, c], resp, m)
         _draw_spectrum(axes[2, c], resp, m)
     per = resp.steady.period
@@ -459,7 +474,7 @@ def plot_periodicity_grid(responses: Sequence[TimeResponse], mesh: str, n_period
             f'n = {resp.speed_rpm:g} rpm: period {per if per else "none"}', fontsize=9
         )
         axes[r, 1].set_title(f'n = {resp.speed_rpm:g} rpm: phase portrait', fontsize=9)
-    fig.suptitle(f'{MESH_LABELS[mesh]}: {_title(responses[0].model)}', fontsize=10)
+    fig.suptitle(f'{mesh_label(mesh)}: {_title(responses[0].model)}', fontsize=10)
     return fig
 
 
@@ -467,10 +482,10 @@ def plot_spectra_grid(responses: Sequence[TimeResponse]):
     """Figs. 15a-17a layout: one row per speed, spectra of both meshes."""
     fig, axes = new_figure(len(responses), 2, width=12.0, row_height=3.2)
     for r, resp in enumerate(responses):
-        for c, m in enumerate(MESHES):
+        for c, m in enumerate(meshes_of(resp.model)):
             _draw_spectrum(axes[r, c], resp, m)
             axes[r, c].set_title(
-                f'{MESH_LABELS[m]}, n = {resp.speed_rpm:g} rpm '
+                f'{mesh_label(m)}, n = {resp.speed_rpm:g} rpm '
                 f'(f_exc = {resp.excitation_hz:.1f} Hz)',
                 fontsize=9,
             )
@@ -519,16 +534,22 @@ def sweep_document(result: SweepResult, model, speeds_rpm=None) -> dict:
     return out
 
 
-SWEEP_HEADER = ['speed_rpm', 'direction', 'period'] + [
-    f'{m}_{k}' for m in MESHES for k in ('max', 'min', 'impact')
-]
+def sweep_header(meshes: Sequence[str] = MESHES) -> list[str]:
+    """CSV header of :func:`sweep_rows` for the given mesh groups."""
+    return ['speed_rpm', 'direction', 'period'] + [
+        f'{m}_{k}' for m in meshes for k in ('max', 'min', 'impact')
+    ]
+
+
+SWEEP_HEADER = sweep_header()
 
 
 def sweep_rows(result: SweepResult, prefix: Sequence = ()):
+    """CSV rows (see :func:`sweep_header`): up branch then down branch, ascending speed."""
     for d in ('up', 'down'):
         for p in result.branch(d):
             yield [*prefix, float(p.speed_rpm), d, p.period] + [
-                p.meshes[m][k] for m in MESHES for k in ('max', 'min', 'impact')
+                p.meshes[m][k] for m in p.meshes for k in ('max', 'min', 'impact')
             ]
 
 
@@ -561,11 +582,12 @@ def plot_sweep(result: SweepResult, model, title: str | None = None):
     """Fig. 5 layout: X_max and X_min vs speed for each mesh (rows), up branch solid, down
     branch dashed, jumps marked (triangles: up, inverted: down), impact regions shaded
     (orange single-sided, red double-sided), contact boundary X = b/b_c dotted."""
-    fig, axes = new_figure(2, 1, width=10.0, row_height=3.6)
+    meshes = meshes_of(model)
+    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
     hz = _excitation_hz_per_rpm(model)
     dirs = [d for d in ('up', 'down') if result.branch(d)]
     style = {'up': dict(ls='-', lw=1.1), 'down': dict(ls='--', lw=1.0)}
-    for r, m in enumerate(MESHES):
+    for r, m in enumerate(meshes):
         ax = axes[r, 0]
         for d in dirs:
             s, xmax, xmin = result.curve(m, d)
@@ -596,7 +618,7 @@ def plot_sweep(result: SweepResult, model, title: str | None = None):
             )
         ax.set_xlabel(SPEED_LABEL)
         ax.set_ylabel(r'$X_\max$, $X_\min$ (–)')
-        ax.set_title(MESH_LABELS[m], fontsize=10, loc='left')
+        ax.set_title(mesh_label(m), fontsize=10, loc='left')
         _speed_secondary_axis(ax, hz)
         handles, labels = ax.get_legend_handles_labels()
         import matplotlib.patches as mpatches
@@ -789,7 +811,7 @@ class StudyResult:
                 {
                     'label': c.label,
                     'overrides': list(c.overrides),
-                    'metrics': {m: sweep_metrics(r, m, mo) for m in MESHES},
+                    'metrics': {m: sweep_metrics(r, m, mo) for m in meshes_of(mo)},
                     'points': r.to_dict()['points'],
                     'jumps': r.to_dict()['jumps'],
                     'impact_regions': r.to_dict()['impact_regions'],
@@ -841,7 +863,8 @@ def run_study(
 def plot_study(study: StudyResult, title: str | None = None):
     """Figs. 6-9 layout: the sweeps of every case overlaid (one colour per case; X_max and
     X_min, up branch solid, down branch dashed; impact points marked x, jumps o)."""
-    fig, axes = new_figure(2, 1, width=10.0, row_height=3.8)
+    meshes = meshes_of(study.models[0])
+    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.8)
     colours = [
         '#1f77b4',
         '#d62728',
@@ -852,7 +875,7 @@ def plot_study(study: StudyResult, title: str | None = None):
         '#e377c2',
         '#17becf',
     ]
-    for r, m in enumerate(MESHES):
+    for r, m in enumerate(meshes):
         ax = axes[r, 0]
         for i, (c, res) in enumerate(zip(study.cases, study.results)):
             col = colours[i % len(colours)]
@@ -885,7 +908,7 @@ def plot_study(study: StudyResult, title: str | None = None):
         ax.set_xlabel(SPEED_LABEL)
         ax.set_ylabel(r'$X_\max$, $X_\min$ (–)')
         ax.set_title(
-            MESH_LABELS[m] + ' (solid: speed up, dashed: down; x: contact loss, o: jump)',
+            mesh_label(m) + ' (solid: speed up, dashed: down; x: contact loss, o: jump)',
             fontsize=9,
             loc='left',
         )
@@ -934,7 +957,7 @@ class BifurcationResult:
                     'period': p.period,
                     'meshes': {
                         m: {**p.meshes[m], 'distinct_poincare_points': p.distinct(m)}
-                        for m in MESHES
+                        for m in p.meshes
                     },
                 }
                 for p in self.points
@@ -943,7 +966,7 @@ class BifurcationResult:
 
     def rows(self):
         for p in self.points:
-            for m in MESHES:
+            for m in p.meshes:
                 for x in p.poincare[m]:
                     yield [p.speed_rpm, p.direction, p.period, m, float(x)]
 
@@ -975,7 +998,7 @@ def bifurcation(
             sp,
             d,
             st.period,
-            {m: np.asarray(st.poincare[m][planet]) for m in MESHES},
+            {m: np.asarray(st.poincare[m][planet]) for m in meshes_of(model)},
             st.mesh_summary(),
         ),
         planet=planet,
@@ -994,9 +1017,10 @@ def bifurcation(
 
 def plot_bifurcation(result: BifurcationResult, title: str | None = None):
     """Poincare points X vs speed for each mesh (rows); up branch blue, down branch orange."""
-    fig, axes = new_figure(2, 1, width=10.0, row_height=3.6)
+    meshes = meshes_of(result.model)
+    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
     colours = {'up': '#1f77b4', 'down': '#ff7f0e'}
-    for r, m in enumerate(MESHES):
+    for r, m in enumerate(meshes):
         ax = axes[r, 0]
         for d in ('up', 'down'):
             pts = [p for p in result.points if p.direction == d]
@@ -1007,7 +1031,7 @@ def plot_bifurcation(result: BifurcationResult, title: str | None = None):
             ax.plot(s, x, '.', ms=1.5, color=colours[d], alpha=0.7, label=f'speed {d}')
         ax.set_xlabel(SPEED_LABEL)
         ax.set_ylabel(r'$X$ at the Poincaré section (–)')
-        ax.set_title(f'{MESH_LABELS[m]}: one point per excitation period', fontsize=10, loc='left')
+        ax.set_title(f'{mesh_label(m)}: one point per excitation period', fontsize=10, loc='left')
         _speed_secondary_axis(ax, _excitation_hz_per_rpm(result.model))
         ax.legend(fontsize=8, markerscale=6, loc='best')
         ax.grid(True, alpha=0.3)

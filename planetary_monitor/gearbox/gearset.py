@@ -37,6 +37,10 @@ __all__ = [
     'PLAUSIBLE_RANGES',
     'plausible_range',
     'plausible_ranges_markdown',
+    'OSCILLATOR_SCHEMA',
+    'MESH_OSCILLATORS_SCHEMA',
+    'KIND_SCHEMAS',
+    'DYNAMIC_KINDS',
     'load_gearset',
     'gearset_from_dict',
     'apply_overrides',
@@ -263,6 +267,24 @@ def _member(name: str, required: bool = True) -> Field:
             ),
         },
     )
+
+
+#: Physics options of the coupled model (off by default; issue 12). Kept out of SCHEMA's
+#: rendered table until the schema docs move (they are added to ``excitation`` below).
+PHYSICS_OPTIONS: dict[str, Field] = {
+    'force_harmonics_absolute': Field(
+        'bool',
+        'read f_l as Eq. 14 prints it: absolute, in units of the F_1 = 1 force '
+        '(false: relative to F_1, F_m = F_1 (1 + sum f_l cos))',
+        default=False,
+    ),
+    'centrifugal_preload': Field(
+        'bool',
+        'add the centrifugal planet preload m_p r_c Omega_c^2 (radial, carrier frame; '
+        'Omega_c = 2 pi f_c from the input speed)',
+        default=False,
+    ),
+}
 
 
 SCHEMA: dict[str, Field] = {
@@ -584,6 +606,121 @@ def _check_plausible(value: float, key: str, src: str) -> None:
         )
 
 
+def _oscillator_harmonics(doc: str) -> Field:
+    return Field(
+        'section_list',
+        doc,
+        default=(),
+        children={
+            'amplitude': Field('float', 'amplitude of harmonic l', check=_harmonic_amplitude),
+            'phase_rad': Field('float', 'phase of harmonic l', default=0.0, unit='rad'),
+        },
+    )
+
+
+#: Schema of one nondimensional backlash oscillator (``kind: oscillator``), time tau and
+#: deflection x in the oscillator's own units (natural frequency 1, backlash b):
+#: x'' + 2 zeta x' + k(tau) f_b(x) = F_m + F_a cos(Omega tau),
+#: k(tau) = 1 + sum_l k_l cos(l Omega tau + lambda_l). Its swept "speed" is Omega itself.
+def _kind_field(kind: str, doc: str) -> Field:
+    return Field('str', doc, choices=(kind,))
+
+
+OSCILLATOR_SCHEMA: dict[str, Field] = {
+    key: SCHEMA[key] for key in ('schema_version', 'name', 'description', 'source')
+}
+OSCILLATOR_SCHEMA['kind'] = _kind_field('oscillator', 'one nondimensional backlash oscillator')
+OSCILLATOR_SCHEMA['oscillator'] = Field(
+    'section',
+    "x'' + 2 zeta x' + k(tau) f_b(x) = F_m + F_a cos(Omega tau) (nondimensional; the "
+    'swept speed is Omega)',
+    children={
+        'damping_ratio': Field('float', 'damping ratio zeta', check=_non_negative),
+        'backlash': Field(
+            'float',
+            'half-width b of the dead zone f_b (Eq. 22), nondimensional',
+            check=_non_negative,
+        ),
+        'mean_force': Field('float', 'mean force F_m, nondimensional'),
+        'alternating_force': Field('float', 'alternating force amplitude F_a, nondimensional'),
+        'stiffness_harmonics': _oscillator_harmonics(
+            'harmonics k_l, lambda_l of k(tau) = 1 + sum k_l cos(l Omega tau + lambda_l)'
+        ),
+    },
+)
+
+
+def _isolated_mesh(name: str) -> Field:
+    base = _mesh(name, 'k_sm' if name.startswith('sun') else 'k_rm')
+    return Field('section', f'{name} mesh as an isolated oscillator', children=base.children)
+
+
+#: Schema of ``kind: mesh_oscillators``: every mesh of a planetary stage (sun-planet,
+#: ring-planet) as its own isolated single-degree-of-freedom backlash oscillator (the reading
+#: of the seed paper under which its Fig. 5 jump speeds come out, docs/model.md). Each mesh
+#: m_e x'' + c (x' - e') + k(t) f_b(x - e) = F(t), with m_e = 1 / (1/m_e1 + 1/m_e2) (ring
+#: fixed: m_e = m_ep), omega_n^2 = k_m / m_e, c of Eq. 23, F(t) = F_1 b_c k_m (1 + sum f_l
+#: cos(l w_m t)); the excitation frequency w_m follows ``excitation.convention``.
+MESH_OSCILLATORS_SCHEMA: dict[str, Field] = {
+    key: SCHEMA[key] for key in ('schema_version', 'name', 'description', 'source')
+}
+MESH_OSCILLATORS_SCHEMA.update(
+    {
+        'kind': _kind_field(
+            'mesh_oscillators', "each of a planetary stage's meshes as its own oscillator"
+        ),
+        'nondimensional': SCHEMA['nondimensional'],
+        'geometry': Field(
+            'section',
+            'tooth numbers (for f_m) and tooth geometry (for the base radii)',
+            children={
+                k: v for k, v in SCHEMA['geometry'].children.items() if k != 'carrier_radius_m'
+            },
+        ),
+        'members': Field(
+            'section',
+            'inertial properties of the gears (the equivalent masses m_e = I / r_b^2)',
+            children={'sun': _member('sun'), 'planet': _member('planet (each)')},
+        ),
+        'meshes': Field(
+            'section',
+            'the two meshes, each its own oscillator',
+            children={
+                'sun_planet': _isolated_mesh('sun-planet (external)'),
+                'ring_planet': _isolated_mesh('ring-planet (internal)'),
+            },
+        ),
+        'excitation': Field(
+            'section',
+            'excitation of every mesh oscillator',
+            default={},
+            children={
+                k: SCHEMA['excitation'].children[k] for k in ('convention', 'force_harmonics')
+            }
+            | {'force_harmonics_absolute': PHYSICS_OPTIONS['force_harmonics_absolute']}
+            | {
+                'mean_force': Field(
+                    'float',
+                    'dimensionless mean force F_1: mean load F_1 b_c k_m on each mesh '
+                    '(F_1 = T_1 / (b_c w_n^2 m_e r_b), Eq. 13)',
+                    default=1.0,
+                ),
+            },
+        ),
+    }
+)
+
+#: Gear-set kind -> schema.
+KIND_SCHEMAS: dict[str, dict[str, Field]] = {
+    'planetary': SCHEMA,
+    'parallel': PARALLEL_SCHEMA,
+    'oscillator': OSCILLATOR_SCHEMA,
+    'mesh_oscillators': MESH_OSCILLATORS_SCHEMA,
+}
+#: Kinds with a dynamic model (simulate, sweep, study, bifurcation).
+DYNAMIC_KINDS = ('planetary', 'oscillator', 'mesh_oscillators')
+
+
 # --------------------------------------------------------------------------- values
 class Section(Mapping[str, Any]):
     """A read-only nested section of a gear set: attribute and item access."""
@@ -746,9 +883,14 @@ class GearSet:
         return self.data.kind == 'planetary'
 
     @property
+    def is_dynamic(self) -> bool:
+        """The gear set has a dynamic model (kinds in :data:`DYNAMIC_KINDS`)."""
+        return self.data.kind in DYNAMIC_KINDS
+
+    @property
     def n_planets(self) -> int:
         if not self.is_planetary:
-            raise GearSetError(self.source, 'kind', 'a parallel stage has no planets')
+            raise GearSetError(self.source, 'kind', f'{self.data.kind} gear sets have no planets')
         return self.data.planets.count
 
     @property
@@ -887,15 +1029,52 @@ def _cross_checks(gs: GearSet) -> None:
             )
 
 
+def _teeth_check(src: str, g) -> None:
+    if g.ring_teeth != g.sun_teeth + 2 * g.planet_teeth:
+        raise GearSetError(
+            src,
+            'geometry.ring_teeth',
+            f'teeth cannot assemble: Z_r = {g.ring_teeth} but Z_s + 2 Z_p = '
+            f'{g.sun_teeth} + 2*{g.planet_teeth} = {g.sun_teeth + 2 * g.planet_teeth}',
+        )
+
+
+def _member_check(src: str, members, names) -> None:
+    for member in names:
+        m = members[member]
+        if m is None:
+            continue
+        if (m.inertia_kg_m2 is None) == (m.equivalent_mass_kg is None):
+            raise GearSetError(
+                src,
+                f'members.{member}',
+                'give exactly one of inertia_kg_m2 and equivalent_mass_kg',
+            )
+
+
+def _mesh_oscillator_checks(gs: GearSet) -> None:
+    _teeth_check(gs.source, gs.data.geometry)
+    _member_check(gs.source, gs.data.members, ('sun', 'planet'))
+
+
 def gearset_from_dict(
     raw: Any, source: str = '<dict>', overrides: tuple[str, ...] = ()
 ) -> GearSet:
     """Validate a parsed gear-set tree. Raises :class:`GearSetError`."""
     kind = raw.get('kind', 'planetary') if isinstance(raw, Mapping) else 'planetary'
-    data = _validate_section(PARALLEL_SCHEMA if kind == 'parallel' else SCHEMA, raw, '', source)
+    if isinstance(kind, str) and kind not in KIND_SCHEMAS:
+        raise GearSetError(
+            source, 'kind', f'must be one of {", ".join(KIND_SCHEMAS)}; got {kind!r}'
+        )
+    schema = KIND_SCHEMAS.get(kind, SCHEMA) if isinstance(kind, str) else SCHEMA
+    data = _validate_section(schema, raw, '', source)
     gs = GearSet(data, source, tuple(overrides))
     if gs.kind == 'planetary':
         _cross_checks(gs)
+    elif gs.kind == 'mesh_oscillators':
+        _mesh_oscillator_checks(gs)
+    elif gs.kind == 'oscillator':
+        pass
     else:
         for i, f in enumerate(gs.faults):
             teeth = gs.geometry[f'{f.member}_teeth']

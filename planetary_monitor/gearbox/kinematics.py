@@ -242,7 +242,11 @@ def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinem
     speed_rpm = float(speed_rpm)
     if not math.isfinite(speed_rpm) or speed_rpm < 0:
         raise ValueError(f'speed_rpm must be finite and >= 0, got {speed_rpm!r}')
+    if gearset.kind == 'oscillator':
+        raise ValueError(f'{gearset.name}: an oscillator gear set has no gear kinematics')
     g = gearset.geometry
+    if gearset.kind == 'mesh_oscillators':  # the stage's tooth numbers, one planet's meshes
+        return Kinematics(speed_rpm, g.sun_teeth, g.planet_teeth, g.ring_teeth, 1)
     if not gearset.is_planetary:
         return ParallelKinematics(speed_rpm, g.pinion_teeth, g.gear_teeth, g.input)
     return Kinematics(speed_rpm, g.sun_teeth, g.planet_teeth, g.ring_teeth, gearset.n_planets)

@@ -29,6 +29,7 @@ Models follow a small protocol used by :mod:`planetary_monitor.gearbox.steady_st
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -37,7 +38,7 @@ from typing import Protocol
 
 import numpy as np
 
-from planetary_monitor.gearbox.gearset import GearSet, load_gearset
+from planetary_monitor.gearbox.gearset import DYNAMIC_KINDS, GearSet, GearSetError, load_gearset
 from planetary_monitor.gearbox.kinematics import kinematics
 from planetary_monitor.gearbox.structure import Structure, build_structure
 from planetary_monitor.units import TWO_PI
@@ -47,6 +48,8 @@ __all__ = [
     'DynamicModel',
     'NonlinearModel',
     'BacklashOscillator',
+    'OscillatorModel',
+    'MeshOscillatorModel',
     'build_model',
     'dead_zone',
     'fault_window',
@@ -470,6 +473,9 @@ class NonlinearModel:
     excitation_period_cycles: int
     mesh_phase_cycles: dict = field(default_factory=dict)
     spring_index: dict = field(default_factory=dict)
+    #: (ndof,) centrifugal force per (rad/s)^2 of carrier speed (zero unless
+    #: ``excitation.centrifugal_preload``): m_p r_c on every planet's radial coordinate
+    centrifugal_force_per_rad2: np.ndarray | None = None
 
     # -- construction ------------------------------------------------------------------
     @classmethod
@@ -479,11 +485,19 @@ class NonlinearModel:
         *,
         convention: str | None = None,
         mean_force: float | None = None,
+        force_harmonics_absolute: bool | None = None,
+        centrifugal_preload: bool | None = None,
     ) -> NonlinearModel:
         """Build the model. ``convention`` ('physical' | 'paper') and ``mean_force`` (F_1)
-        override the gear set's ``excitation`` section."""
+        override the gear set's ``excitation`` section; the physics options (off by default,
+        docs/model.md) ``force_harmonics_absolute`` (Eq. 14 read literally: f_l in units of
+        the F_1 = 1 force) and ``centrifugal_preload`` (m_p r_c Omega_c^2 on every planet,
+        see :meth:`system_for`) override ``excitation.force_harmonics_absolute`` /
+        ``excitation.centrifugal_preload`` where the file has them."""
         gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
-        return _build_planetary(gs, convention, mean_force)
+        return _build_planetary(
+            gs, convention, mean_force, force_harmonics_absolute, centrifugal_preload
+        )
 
     # -- protocol ------------------------------------------------------------------------
     def mesh_frequency_hz(self, speed_rpm: float) -> float:
@@ -498,6 +512,21 @@ class NonlinearModel:
     def excitation_hz(self, speed_rpm: float) -> float:
         """Frequency of the simulated mesh excitation, w_m / 2 pi [Hz] (= f_m, physical)."""
         return self.excitation_omega(speed_rpm) / TWO_PI
+
+    def carrier_omega(self, speed_rpm: float) -> float:
+        """Physical carrier speed Omega_c = 2 pi f_c [rad/s] at ``speed_rpm`` (either
+        convention: the preload is a real-speed effect)."""
+        return TWO_PI * kinematics(self.gearset, speed_rpm).carrier_hz
+
+    def system_for(self, speed_rpm: float) -> SpringSystem:
+        """The spring system at ``speed_rpm``: :attr:`system`, plus the centrifugal planet
+        preload F_zeta = m_p r_c Omega_c^2 in f0 when ``excitation.centrifugal_preload`` is
+        on (the only speed-dependent term; gyroscopic terms are neglected, docs/model.md)."""
+        cf = self.centrifugal_force_per_rad2
+        if cf is None or not np.any(cf):
+            return self.system
+        f0 = self.system.f0 + cf * self.carrier_omega(speed_rpm) ** 2
+        return dataclasses.replace(self.system, f0=f0)
 
     @cached_property
     def _static(self) -> np.ndarray:
@@ -622,9 +651,26 @@ class NonlinearModel:
         }
 
 
-def build_model(gearset: GearSet | str, **options) -> NonlinearModel:
-    """Shorthand for :meth:`NonlinearModel.from_gearset`."""
-    return NonlinearModel.from_gearset(gearset, **options)
+def build_model(gearset: GearSet | str, **options):
+    """The dynamic model of a gear set, by its ``kind``: :class:`NonlinearModel`
+    ('planetary', :meth:`NonlinearModel.from_gearset`), :class:`MeshOscillatorModel`
+    ('mesh_oscillators') or :class:`OscillatorModel` ('oscillator'). ``options``:
+    ``convention`` ('physical' | 'paper'; ignored by 'oscillator') and ``mean_force`` (F_1)
+    override the file's ``excitation`` section."""
+    gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
+    if gs.kind == 'mesh_oscillators':
+        return MeshOscillatorModel.from_gearset(gs, **options)
+    if gs.kind == 'oscillator':
+        return OscillatorModel.from_gearset(gs, **options)
+    if gs.kind != 'planetary':
+        raise GearSetError(
+            gs.source,
+            'kind',
+            f'{gs.kind} gear sets have no dynamic model (kinds with one: '
+            + ', '.join(DYNAMIC_KINDS)
+            + ')',
+        )
+    return NonlinearModel.from_gearset(gs, **options)
 
 
 def _harmonic_list(items) -> list[tuple[float, float]]:
@@ -632,7 +678,11 @@ def _harmonic_list(items) -> list[tuple[float, float]]:
 
 
 def _build_planetary(
-    gs: GearSet, convention: str | None, mean_force: float | None
+    gs: GearSet,
+    convention: str | None,
+    mean_force: float | None,
+    force_harmonics_absolute: bool | None = None,
+    centrifugal_preload: bool | None = None,
 ) -> NonlinearModel:
     st = build_structure(gs)
     n = st.n_planets
@@ -798,9 +848,23 @@ def _build_planetary(
     fs = np.zeros((L, ndof))
     iu = st.index('sun.u')
     f0[iu] = T1 / r_bs  # torque on the sun in u = r_bs theta units
+    # Eq. 14: f_l relative to F_1 (default) or, read literally, absolute in units of the
+    # F_1 = 1 force b_c w_n^2 m_es (``excitation.force_harmonics_absolute``)
+    T_unit = b_c * omega_n**2 * m_es * r_bs
+    if force_harmonics_absolute is None:
+        force_harmonics_absolute = bool(_get(exc, 'force_harmonics_absolute', False))
+    if centrifugal_preload is None:
+        centrifugal_preload = bool(_get(exc, 'centrifugal_preload', False))
+    T_harm = T_unit if force_harmonics_absolute else T1
     for l, (a, p) in enumerate(fh, start=1):
-        fc[l - 1, iu] = T1 / r_bs * a * math.cos(p)
-        fs[l - 1, iu] = T1 / r_bs * a * math.sin(p)
+        fc[l - 1, iu] = T_harm / r_bs * a * math.cos(p)
+        fs[l - 1, iu] = T_harm / r_bs * a * math.sin(p)
+    # centrifugal planet preload m_p r_c Omega_c^2 (radial, outward; per (rad/s)^2 of Omega_c)
+    centrifugal = np.zeros(ndof)
+    if centrifugal_preload:
+        r_c = gs.carrier_radius_m
+        for i in range(n):
+            centrifugal[st.index(f'planet{i + 1}.zeta')] = gs.members.planet.mass_kg * r_c
 
     # ---- local tooth faults
     f_spring, f_sev, f_per, f_cen, f_wid = [], [], [], [], []
@@ -865,6 +929,7 @@ def _build_planetary(
         excitation_period_cycles=lcm_int(periods),
         mesh_phase_cycles={'sun_planet': g_s, 'ring_planet': g_r},
         spring_index=spring_index,
+        centrifugal_force_per_rad2=centrifugal,
     )
 
 
@@ -920,3 +985,275 @@ class BacklashOscillator:
 
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
         return static_equilibrium(self.system), np.zeros(1)
+
+
+# --------------------------------------------------------------------------- oscillator kinds
+def _single_spring_system(
+    mass, k, c, b, e0=None, kharm=None, eharm=None, f0=None, fharm=None
+) -> SpringSystem:
+    """A SpringSystem of independent single-DOF oscillators (one spring per coordinate,
+    G = identity). ``kharm``/``eharm``: per oscillator lists of (amplitude, phase) of
+    k(s) = k (1 + sum k_l cos(l phi + lambda_l)) and e(s) = e0 (1 + sum e_l sin(l phi +
+    phi_l)); ``fharm``: per oscillator lists of (absolute force amplitude, phase) of
+    F(s) = f0 + sum F_l cos(l phi + p_l), phi = 2 pi s."""
+    n = len(mass)
+    e0 = np.zeros(n) if e0 is None else np.asarray(e0, dtype=float)
+    f0 = np.zeros(n) if f0 is None else np.asarray(f0, dtype=float)
+    kharm = kharm or [()] * n
+    eharm = eharm or [()] * n
+    fharm = fharm or [()] * n
+    L = max(1, *(len(h) for h in (*kharm, *eharm, *fharm)))
+    kc, ks, ec, es = (np.zeros((n, L)) for _ in range(4))
+    fc, fs = np.zeros((L, n)), np.zeros((L, n))
+    for j in range(n):
+        for h, (a, p) in enumerate(kharm[j]):
+            kc[j, h], ks[j, h] = a * math.cos(p), a * math.sin(p)
+        for h, (a, p) in enumerate(eharm[j]):
+            ec[j, h], es[j, h] = a * math.cos(p), a * math.sin(p)
+        for h, (a, p) in enumerate(fharm[j]):
+            fc[h, j], fs[h, j] = a * math.cos(p), a * math.sin(p)
+    return SpringSystem(
+        mass=np.asarray(mass, dtype=float),
+        G=np.eye(n),
+        k_mean=np.asarray(k, dtype=float),
+        damping=np.asarray(c, dtype=float),
+        clearance=np.asarray(b, dtype=float),
+        kc=kc,
+        ks=ks,
+        e0=e0,
+        ec=ec,
+        es=es,
+        f0=f0,
+        fc=fc,
+        fs=fs,
+        fault_spring=np.zeros(0, dtype=np.int64),
+        fault_severity=np.zeros(0),
+        fault_period=np.zeros(0),
+        fault_center=np.zeros(0),
+        fault_width=np.zeros(0),
+        names=tuple(f'osc{j}' for j in range(n)),
+    )
+
+
+class _SingleSpringOutputs:
+    """Outputs shared by the oscillator kinds (every coordinate is one mesh's deflection)."""
+
+    system: SpringSystem
+    mesh_groups: dict
+    excitation_period_cycles: int = 1
+    phase_wrap_cycles: int = 1
+
+    @property
+    def ndof(self) -> int:
+        return self.system.ndof
+
+    @property
+    def n_planets(self) -> int:
+        return 1
+
+    @property
+    def backlash_m(self) -> dict:
+        c = self.system.clearance
+        return {name: c[idx] for name, idx in self.mesh_groups.items()}
+
+    def excitation_hz(self, speed: float) -> float:
+        return self.excitation_omega(speed) / TWO_PI
+
+    def static_state(self) -> tuple[np.ndarray, np.ndarray]:
+        q = static_equilibrium(self.system)
+        return q, np.zeros(self.system.ndof)
+
+    def springs(self, q, v, s, speed: float) -> dict:
+        """:func:`spring_state` at this speed (one spring per mesh)."""
+        return spring_state(self.system, s, q, v, self.excitation_omega(speed))
+
+    def mesh_deflection(self, q, s) -> dict:
+        """Relative deflections x - e per mesh, {mesh: (1, S)}."""
+        q = np.asarray(q, dtype=float).reshape(self.ndof, -1)
+        s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
+        e, _ = self.system.transmission_error(s)
+        x = self.system.G @ q - e
+        return {name: x[idx] for name, idx in self.mesh_groups.items()}
+
+    def mesh_force(self, q, v, s, speed: float) -> dict:
+        st = self.springs(q, v, s, speed)
+        return {name: st['force'][idx] for name, idx in self.mesh_groups.items()}
+
+    def housing_force(self, *args, **kwargs):
+        raise GearSetError(
+            self.gearset.source,
+            'kind',
+            f'{self.gearset.kind} gear sets have no housing: their meshes are isolated',
+        )
+
+
+@dataclass(eq=False)
+class MeshOscillatorModel(_SingleSpringOutputs):
+    """``kind: mesh_oscillators``: each mesh of a planetary stage as its own isolated
+    single-DOF backlash oscillator (the uncoupled reading of the seed paper, docs/model.md).
+
+    Mesh j (sun-planet, ring-planet) in physical units, x_j its deflection [m]:
+
+        m_j x_j'' + c_j (x_j' - e_j') + k_j(t) f_b(x_j - e_j(t)) = F_j(t)
+
+    with m_sp = 1 / (1/m_es + 1/m_ep), m_rp = m_ep (ring fixed), omega_j = sqrt(k_j / m_j),
+    c_j = 2 xi_j sqrt(k_j m_j) (Eq. 23), k_j(t) of Eq. 20, e_j(t) of Eq. 21 and the force
+    F_j(t) = F_1 b_c k_j (1 + sum_l f_l cos(l w_m t)) (``force_harmonics_absolute``:
+    F_1 b_c k_j + sum_l f_l b_c k_j cos(l w_m t), Eq. 14 read literally). Divided by
+    b_c omega_j^2 m_j this is the paper's dimensionless form with tau = omega_j t, F_1 and
+    Omega = w_m / omega_j. w_m = f_m numerically ('paper', the paper's convention) or
+    2 pi f_m ('physical'). Coordinates, springs and ``mesh_groups`` are 0: 'sun_planet',
+    1: 'ring_planet'; ``omega_n`` (the dX/dtau scale of the reports) is the sun-planet one.
+    """
+
+    gearset: GearSet
+    system: SpringSystem
+    mesh_groups: dict
+    length_scale_m: float
+    convention: str
+    omega_n: float
+    mesh_omega_n: dict
+    equivalent_mass_kg: dict
+    input_torque_n_m: float = float('nan')
+
+    @classmethod
+    def from_gearset(
+        cls, gearset: GearSet | str, *, convention: str | None = None, mean_force=None
+    ) -> MeshOscillatorModel:
+        gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
+        exc = gs.excitation
+        conv = convention or exc.convention
+        if conv not in ('physical', 'paper'):
+            raise ValueError(f"convention must be 'physical' or 'paper', got {conv!r}")
+        b_c = gs.nondimensional.length_scale_m
+        m_es = gs.equivalent_mass_kg('sun')
+        m_ep = gs.equivalent_mass_kg('planet')
+        masses = {'sun_planet': 1.0 / (1.0 / m_es + 1.0 / m_ep), 'ring_planet': m_ep}
+        F1 = exc.mean_force if mean_force is None else float(mean_force)
+        fh = _harmonic_list(exc.force_harmonics)
+        mass, k, c, b, e0, kh, eh, f0, fhs = ([] for _ in range(9))
+        for name in MESH_NAMES:
+            mesh = gs.meshes[name]
+            m, km = masses[name], mesh.mean_stiffness_n_per_m
+            mass.append(m)
+            k.append(km)
+            c.append(2.0 * mesh.damping_ratio * math.sqrt(km * m))
+            b.append(mesh.backlash_m)
+            e0.append(mesh.transmission_error.mean_m)
+            kh.append(_harmonic_list(mesh.stiffness_harmonics))
+            eh.append(_harmonic_list(mesh.transmission_error.harmonics))
+            f_unit = b_c * km  # the force of F_1 = 1: b_c omega_j^2 m_j
+            f0.append(F1 * f_unit)
+            scale = f_unit if exc.force_harmonics_absolute else F1 * f_unit
+            fhs.append([(a * scale, p) for a, p in fh])
+        system = _single_spring_system(mass, k, c, b, e0, kh, eh, f0, fhs)
+        omegas = {n: math.sqrt(kj / mj) for n, kj, mj in zip(MESH_NAMES, k, mass)}
+        return cls(
+            gearset=gs,
+            system=system,
+            mesh_groups={n: np.array([j]) for j, n in enumerate(MESH_NAMES)},
+            length_scale_m=b_c,
+            convention=conv,
+            omega_n=omegas['sun_planet'],
+            mesh_omega_n=omegas,
+            equivalent_mass_kg=masses,
+        )
+
+    def mesh_frequency_hz(self, speed_rpm: float) -> float:
+        """Kinematic gear-mesh frequency f_m [Hz] (Eqs. 9-11)."""
+        return kinematics(self.gearset, speed_rpm).mesh_hz
+
+    def excitation_omega(self, speed_rpm: float) -> float:
+        """w_m [rad/s]: 2 pi f_m ('physical') or f_m numerically ('paper')."""
+        fm = self.mesh_frequency_hz(speed_rpm)
+        return TWO_PI * fm if self.convention == 'physical' else fm
+
+    def frequency_ratio(self, speed_rpm: float) -> dict:
+        """Omega_j = w_m / omega_j of each mesh oscillator at ``speed_rpm``."""
+        w = self.excitation_omega(speed_rpm)
+        return {n: w / om for n, om in self.mesh_omega_n.items()}
+
+    def resonance_rpm(self, order: float = 1.0) -> dict:
+        """Input speed [rpm] at which Omega_j = ``order`` (1: primary resonance) per mesh."""
+        per_rpm = self.excitation_omega(1000.0) / 1000.0
+        return {n: order * om / per_rpm for n, om in self.mesh_omega_n.items()}
+
+    def describe(self) -> dict:
+        sy = self.system
+        return {
+            'ndof': self.ndof,
+            'kind': 'mesh_oscillators',
+            'convention': self.convention,
+            'omega_n_rad_s': self.omega_n,
+            'mesh_omega_n_rad_s': dict(self.mesh_omega_n),
+            'equivalent_mass_kg': dict(self.equivalent_mass_kg),
+            'primary_resonance_rpm': self.resonance_rpm(),
+            'mesh_damping_n_s_per_m': {
+                n: float(sy.damping[i[0]]) for n, i in self.mesh_groups.items()
+            },
+            'mean_mesh_load_n': {n: float(sy.f0[i[0]]) for n, i in self.mesh_groups.items()},
+            'excitation_period_cycles': 1,
+        }
+
+
+#: mesh names of the planetary and mesh-oscillator models
+MESH_NAMES = ('sun_planet', 'ring_planet')
+
+
+@dataclass(eq=False)
+class OscillatorModel(_SingleSpringOutputs):
+    """``kind: oscillator``: one nondimensional backlash oscillator (time tau, natural
+    frequency 1),
+
+        x'' + 2 zeta x' + k(tau) f_b(x) = F_m + F_a cos(Omega tau),
+        k(tau) = 1 + sum_l k_l cos(l Omega tau + lambda_l),
+
+    built from a gear-set file's ``oscillator`` section (the :class:`BacklashOscillator` of
+    the tests, with file, validation and the commands). Its "speed" is Omega itself, its
+    mesh group ``'mesh'`` and its length scale 1 (x is reported as is)."""
+
+    gearset: GearSet
+    system: SpringSystem
+    mesh_groups: dict
+    length_scale_m: float = 1.0
+    convention: str = 'nondimensional'
+    omega_n: float = 1.0
+    input_torque_n_m: float = float('nan')
+
+    @classmethod
+    def from_gearset(
+        cls, gearset: GearSet | str, *, convention: str | None = None, mean_force=None
+    ) -> OscillatorModel:
+        gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
+        o = gs.oscillator
+        fm = o.mean_force if mean_force is None else float(mean_force)
+        system = _single_spring_system(
+            [1.0],
+            [1.0],
+            [2.0 * o.damping_ratio],
+            [o.backlash],
+            kharm=[_harmonic_list(o.stiffness_harmonics)],
+            f0=[fm],
+            fharm=[[(o.alternating_force, 0.0)]],
+        )
+        return cls(gearset=gs, system=system, mesh_groups={'mesh': np.array([0])})
+
+    def mesh_frequency_hz(self, speed: float) -> float:
+        """Excitation frequency Omega / 2 pi (per unit tau)."""
+        return float(speed) / TWO_PI
+
+    def excitation_omega(self, speed: float) -> float:
+        """Omega: the swept 'speed' of an oscillator is the frequency ratio itself."""
+        return float(speed)
+
+    def describe(self) -> dict:
+        o = self.gearset.oscillator
+        return {
+            'ndof': 1,
+            'kind': 'oscillator',
+            'damping_ratio': o.damping_ratio,
+            'backlash': o.backlash,
+            'mean_force': float(self.system.f0[0]),
+            'alternating_force': o.alternating_force,
+            'excitation_period_cycles': 1,
+        }

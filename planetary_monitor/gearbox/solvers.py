@@ -1446,7 +1446,8 @@ def simulate(
     n_samp = int(math.ceil(duration / dt_s - 1e-9)) if duration > 0 else 0
     t_rel = np.arange(n_samp) * dt_s
     tau = t_rel / h if h > 0 else np.zeros(0)
-    sysm = model.system
+    system_for = getattr(model, 'system_for', None)
+    sysm = system_for(speed) if system_for is not None else model.system
     q = np.array(initial_state.q, dtype=float)
     v = np.array(initial_state.v, dtype=float)
     samples = np.zeros((n_samp, 2 * sysm.ndof))

@@ -289,8 +289,9 @@ def steady_state(
         q0, v0, s0 = initial_state.q, initial_state.v, float(initial_state.phase_cycles)
     track = np.concatenate([np.asarray(i) for i in model.mesh_groups.values()])
     spp = int(samples_per_period)
+    system_for = getattr(model, 'system_for', None)
     run = integrate_periods(
-        model.system,
+        system_for(speed) if system_for is not None else model.system,
         omega,
         q0,
         v0,

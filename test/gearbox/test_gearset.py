@@ -198,7 +198,7 @@ def test_bad_yaml_empty_and_non_mapping_files(tmp_path):
 def test_unknown_name():
     with pytest.raises(
         GearSetError,
-        match=r'no_such_set: no such file, and not a bundled gear set \(bundled: dong2021',
+        match=r'no_such_set: no such file, and not a bundled gear set \(bundled: .*dong2021, ',
     ):
         load_gearset('no_such_set')
 
@@ -288,5 +288,5 @@ def test_parallel_stage():
         load_gearset(
             'spectraquest_gfd', ['faults[0]={member: pinion, severity: 1, tooth_index: 40}']
         )
-    with pytest.raises(GearSetError, match='a parallel stage has no planets'):
+    with pytest.raises(GearSetError, match='parallel gear sets have no planets'):
         gs.n_planets
