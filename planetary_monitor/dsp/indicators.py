@@ -43,6 +43,7 @@ __all__ = [
     'noise_floor',
     'match_lines',
     'band_energy',
+    'line_energies',
     'sideband_energy',
     'sideband_energy_ratio',
     'rms',
@@ -409,6 +410,33 @@ def band_energy(
     hw = default_halfwidth(spectrum) if halfwidth is None else float(halfwidth)
     mask = _lines_mask(spectrum.frequency_hz, np.atleast_1d(centres), hw)
     return float(np.sum(spectrum.bin_mean_square()[mask]))
+
+
+def line_energies(
+    spectrum: Spectrum,
+    centres: float | Sequence[float] | np.ndarray,
+    halfwidth: float | Sequence[float] | np.ndarray | None = None,
+) -> np.ndarray:
+    """Mean square (units^2) in each band ``centre +- halfwidth``, one value per centre.
+
+    Unlike :func:`band_energy` (the union of the bands), every band is summed on its own
+    (overlapping bands share bins), vectorised over any number of centres: with the
+    cumulative bin mean square ``C_k = sum_{i<k} e_i`` (``e_i`` =
+    :meth:`Spectrum.bin_mean_square`), band ``[f - hw, f + hw]`` (closed) gets
+    ``C[hi] - C[lo]``, ``lo``/``hi`` found by ``searchsorted``, so ``m`` centres cost
+    ``O(n + m log n)`` for ``n`` bins. A sinusoid of amplitude ``A`` inside a band
+    contributes ``A^2 / 2``. ``halfwidth`` (axis units) is one value or one per centre
+    (broadcast against ``centres``); default :func:`default_halfwidth`. Returns an array of
+    the broadcast shape.
+    """
+    _check_1d(spectrum)
+    hw = default_halfwidth(spectrum) if halfwidth is None else np.asarray(halfwidth, float)
+    f = np.asarray(centres, dtype=float)
+    x = spectrum.frequency_hz
+    cum = np.concatenate([[0.0], np.cumsum(spectrum.bin_mean_square())])
+    lo = np.searchsorted(x, f - hw, side='left')
+    hi = np.searchsorted(x, f + hw, side='right')
+    return cum[hi] - cum[lo]
 
 
 def _sideband_frequencies(carriers: np.ndarray, spacing: float, n_sidebands: int) -> np.ndarray:

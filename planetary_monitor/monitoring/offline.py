@@ -79,10 +79,10 @@ class OfflineResult:
     def evaluated_checks(self) -> list[str]:
         """Check names that count for the verdict: the window checks, and the staleness
         of inputs whose topic is in the bag."""
-        names = [check_name(n) for n in CHECK_NAMES[:5]]
+        names = [check_name(n, self.config.namespace) for n in CHECK_NAMES[:5]]
         for short, topic in _INPUT_TOPICS.items():
             if _short(topic) in self.topics_present:
-                names.append(check_name(short))
+                names.append(check_name(short, self.config.namespace))
         return names
 
     def levels(self, name: str) -> list[Level]:
@@ -111,7 +111,7 @@ class OfflineResult:
         table = self._window_levels()
         return {
             name: Level.worst(table.get(name, [])) if table.get(name) else Level.STALE
-            for name in [check_name(n) for n in CHECK_NAMES]
+            for name in [check_name(n, self.config.namespace) for n in CHECK_NAMES]
         }
 
     def worst_level(self) -> Level:
@@ -126,7 +126,7 @@ class OfflineResult:
         table = self._window_levels()
         worst = self.worst_levels()
         checks = []
-        for name in [check_name(n) for n in CHECK_NAMES]:
+        for name in [check_name(n, self.config.namespace) for n in CHECK_NAMES]:
             checks.append(
                 {
                     'name': name,
@@ -290,7 +290,7 @@ def _figures(result: OfflineResult, out: Path) -> dict[str, Path]:
     paths = {}
     t0 = result.start_s
     # levels over time
-    names = [check_name(n) for n in CHECK_NAMES]
+    names = [check_name(n, result.config.namespace) for n in CHECK_NAMES]
     times = [t - t0 for t, _ in result.timeline]
     fig, ax = figures.new_figure(1, 1, row_height=3.0)
     figures.plot_levels(ax[0, 0], times, figures.level_series(result.timeline, names))

@@ -1,0 +1,523 @@
+"""The checks of the monitoring pipeline: small named objects, composed in tuples (ROS-free).
+
+In the manner of ros/diagnostics' ``diagnostic_updater`` (``DiagnosticTask``,
+``FrequencyStatus``, ``TimeStampStatus``), each check is an object with a ``name`` (its short
+name: the published status is ``[<namespace>/]planetary_monitor: <name>``, see
+:func:`~planetary_monitor.monitoring.config.check_name`) and a method
+``run(subject, config) -> CheckStatus``. Two kinds exist:
+
+- *window checks* run on every analysis window: ``run(window, config)`` reads a frozen
+  :class:`~planetary_monitor.monitoring.window.Window` and nothing else;
+- *input checks* run at every publication: ``run(inputs, config)`` reads the arrival times of
+  the inputs (:class:`InputTimes`) at the publication time.
+
+:data:`WINDOW_CHECKS` and :data:`INPUT_CHECKS` are the default compositions, in publication
+order. A new check is one more class here and one more entry in a tuple.
+
+The checks
+----------
+``speed consistency``
+    The measured mesh frequency against f_m from the speed input: the scale ``1 + e`` of the
+    whole harmonic family ``h f_m`` (h = 1..n_harmonics) that best fits the spectrum (largest
+    sum of log amplitudes over ``|e| <= speed_search_fraction``), refined on the nearest peak.
+    WARN above ``speed_tolerance`` relative deviation or when no mesh peak is found, ERROR
+    above 3 x ``speed_tolerance``.
+``mesh family``
+    The lines of the predicted spectrum (k f_m and the fractional 0.25/0.5/0.75 f_m lines
+    the model predicts above ``predicted_line_fraction`` of its strongest line; only f_m when
+    no prediction is fresh) must stand ``min_snr_db`` above the noise floor: WARN when a
+    harmonic is missing, ERROR when f_m is. Against the baseline, the share of each mesh
+    harmonic in the window energy: WARN/ERROR when one changes by ``sideband_warn_db`` /
+    ``sideband_error_db``.
+``sideband fault``
+    For each member m (sun, planet, ring) the energy of the sideband lines
+    ``h f_m +- j f_fault,m`` against the baseline, line by line; WARN above
+    ``sideband_warn_db``, ERROR above ``sideband_error_db``; the member whose lines rose most
+    is named (see :class:`SidebandFault`).
+``vibration level``
+    Window RMS against the baseline RMS: ``20 log10(rms / rms_0)``; WARN/ERROR above
+    ``level_warn_db`` / ``level_error_db``.
+``data quality``
+    Non-finite samples, clipping, dead channels, lost, duplicate or reordered blocks,
+    sample-rate changes, timestamp jumps, publisher restarts, rejected (malformed) messages,
+    implausible speeds, windows that could not be analysed, since the previous window: ERROR
+    for lost or corrupt data, WARN for clipping.
+``input vibration``, ``input speed``, ``input prediction``
+    One :class:`Freshness` check per input: STALE after ``stale_after_s`` without a message on
+    the receiver's clock, else OK with the age.
+
+While a speed bin of the baseline is learning (or the window is not quasi-steady) the
+baseline comparisons report OK with the reason; a window that is not analysed spectrally
+(no or too low a speed: STALE; too few finite samples: ERROR) reports ``not evaluated`` in the
+four spectral checks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from planetary_monitor.dsp import indicators
+from planetary_monitor.monitoring.baseline import BaselineError
+from planetary_monitor.monitoring.config import PipelineConfig, check_name
+from planetary_monitor.monitoring.window import QualityCounts, Window
+from planetary_monitor.status import CheckStatus, Level
+
+__all__ = [
+    'Check',
+    'SpeedConsistency',
+    'MeshFamily',
+    'SidebandFault',
+    'VibrationLevel',
+    'DataQuality',
+    'Freshness',
+    'InputTimes',
+    'WINDOW_CHECKS',
+    'INPUT_CHECKS',
+    'db',
+    'graded',
+]
+
+
+def db(ratio: float) -> float:
+    """``10 log10(ratio)`` [dB] of a power ratio; ``-inf`` for a ratio <= 0."""
+    return 10.0 * math.log10(ratio) if ratio > 0 else -math.inf
+
+
+def graded(value: float, warn: float, error: float) -> Level:
+    """OK below ``warn``, WARN below ``error``, else ERROR."""
+    return Level.OK if value < warn else (Level.WARN if value < error else Level.ERROR)
+
+
+class Check:
+    """Base of the checks: a ``name`` and ``run(subject, config) -> CheckStatus``."""
+
+    name: str = ''
+
+    def run(self, subject, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
+        raise NotImplementedError
+
+    def status(
+        self, config: PipelineConfig, level: Level, message: str, values: Mapping | None = None
+    ) -> CheckStatus:
+        """A status of this check, named and attributed from ``config``."""
+        return CheckStatus.make(
+            check_name(self.name, config.namespace), level, message, config.hardware_id, values
+        )
+
+    def __repr__(self) -> str:
+        return f'{type(self).__name__}({self.name!r})'
+
+
+class SpectralCheck(Check):
+    """A window check that needs the spectrum: ``not evaluated`` when the window has none."""
+
+    def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        if window.spectrum is None:
+            return self.status(
+                config, window.skipped_level, f'not evaluated: {window.skipped}', {}
+            )
+        return self.evaluate(window, config)
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
+        raise NotImplementedError
+
+
+class SpeedConsistency(SpectralCheck):
+    """Measured mesh frequency against f_m from the speed input (see the module docstring).
+
+    The measured f_m is ``f_m (1 + e*)`` with
+    ``e* = argmax_e sum_h log(A(h f_m (1 + e)) + floor)`` over ``|e| <= speed_search_fraction``
+    (step a quarter bin at the highest harmonic, ``floor`` the median amplitude), refined by
+    :func:`~planetary_monitor.dsp.indicators.peak_near` within 2 bins; a fixed-offset sideband
+    cannot win this fit the way it can win a plain search for the largest peak near f_m.
+    """
+
+    name = 'speed consistency'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        spec = window.spectrum
+        f_m = window.mesh
+        unit = 'order' if window.axis == 'order' else 'Hz'
+        values = {
+            'expected_mesh': f_m,
+            'unit': unit,
+            'expected_mesh_hz': window.kinematics.mesh_hz,
+            'threshold_relative': c.speed_tolerance,
+        }
+        x = spec.frequency_hz
+        amp = np.asarray(spec.amplitude)
+        top = x[-1] * 0.98
+        harmonics = [
+            h for h in range(1, c.n_harmonics + 1) if h * f_m * (1 + c.speed_search_fraction) < top
+        ] or [1]
+        step = spec.resolution_hz / (4 * max(harmonics) * f_m)
+        eps = np.arange(-c.speed_search_fraction, c.speed_search_fraction + step / 2, step)
+        floor = max(float(np.median(amp)), 1e-300)
+        score = sum(np.log(np.interp(h * f_m * (1 + eps), x, amp) + floor) for h in harmonics)
+        best = float(eps[int(np.argmax(score))])
+        p = indicators.peak_near(
+            spec, f_m * (1 + best), tolerance=2 * spec.resolution_hz, min_snr_db=c.min_snr_db
+        )
+        if not p.found:
+            return self.status(
+                c,
+                Level.WARN,
+                f'no mesh peak within ±{100 * c.speed_search_fraction:.0f} % '
+                f'of f_m = {f_m:.4g} {unit}',
+                values,
+            )
+        dev = (p.frequency - f_m) / f_m
+        values.update(
+            measured_mesh=p.frequency,
+            deviation_relative=dev,
+            amplitude=p.amplitude,
+            snr_db=p.snr_db,
+        )
+        level = (
+            Level.OK
+            if abs(dev) <= c.speed_tolerance
+            else (Level.WARN if abs(dev) <= 3 * c.speed_tolerance else Level.ERROR)
+        )
+        msg = (
+            f'measured f_m {p.frequency:.4g} {unit} vs {f_m:.4g} {unit} from the speed input '
+            f'({100 * dev:+.2f} %)'
+        )
+        return self.status(c, level, msg, values)
+
+
+class MeshFamily(SpectralCheck):
+    """Presence of the mesh line family, and each mesh harmonic's share against the baseline.
+
+    The family is the predicted one when a prediction for this speed is fresh (its speed within
+    ``max(2 %, 10 rpm)`` of the window's): every predicted line (k f_m and the fractional
+    0.25/0.5/0.75 f_m lines above ``predicted_line_fraction`` of its strongest) that should
+    stand out of the measured noise floor, i.e. whose expected level, the measured fundamental
+    times the predicted amplitude ratio times o^2 (deflection to acceleration), is at least
+    ``min_snr_db + 6`` dB above the floor. A line that should be there and is not is a WARN; a
+    missing f_m is an ERROR. Without a fresh prediction only f_m is required (which harmonics
+    a transfer path lets through is not known without one; the baseline comparison still
+    watches every harmonic: ``10 log10(share / share_0)`` beyond ``sideband_warn_db`` /
+    ``sideband_error_db`` is a WARN / ERROR).
+    """
+
+    name = 'mesh family'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        spec = window.spectrum
+        f_m = window.mesh
+        speed_rpm = window.speed_rpm
+        nyquist = spec.frequency_hz[-1]
+        ind = window.indicators
+        pred = window.prediction
+        fresh = pred is not None and abs(pred.speed_rpm - speed_rpm) <= max(0.02 * speed_rpm, 10.0)
+        orders = pred.orders if fresh else (1.0,)
+        orders = tuple(o for o in orders if o * f_m < nyquist * 0.98) or (1.0,)
+        tol = max(3 * spec.resolution_hz, 0.5 * c.speed_tolerance * f_m)
+        fundamental = indicators.peak_near(spec, f_m, tolerance=tol, min_snr_db=c.min_snr_db)
+        required = []
+        for o in orders:
+            if o == 1.0 or not fresh:
+                required.append(o)
+                continue
+            ratio = pred.amplitude_m.get(o, 0.0) / max(pred.amplitude_m.get(1.0, math.inf), 1e-300)
+            floor = indicators.noise_floor(spec, o * f_m)
+            if fundamental.found and floor > 0:
+                expected_db = 20 * math.log10(
+                    max(fundamental.amplitude * ratio * o**2, 1e-300) / floor
+                )
+                if expected_db >= c.min_snr_db + 6.0:
+                    required.append(o)
+        lines = [(f'{o:g} f_m', o * f_m) for o in required]
+        matches = indicators.match_lines(spec, lines, tolerance=tol, min_snr_db=c.min_snr_db)
+        missing = [m.label for m in matches if not m.matched]
+        values = {
+            'source': 'prediction' if fresh else 'kinematics',
+            'lines': len(lines),
+            'matched': len(lines) - len(missing),
+            'min_snr_db': c.min_snr_db,
+            'warn_db': c.sideband_warn_db,
+            'error_db': c.sideband_error_db,
+        }
+        for m in matches:
+            values[f'{m.label} expected'] = m.expected
+            values[f'{m.label} measured'] = m.measured
+            values[f'{m.label} snr_db'] = m.snr_db
+        if fresh:
+            values['predicted_amplitude_f_m_m'] = pred.amplitude_m.get(1.0, math.nan)
+        src = 'predicted' if fresh else 'kinematic (no fresh prediction)'
+        base = window.baseline
+        changes = {}
+        if base is not None:
+            for key, value in ind.items():
+                if key.startswith('mesh_h') and key in base and base[key] > 0 and value > 0:
+                    changes[key] = db(value / base[key])
+                    values[f'{key[5:]} change_db'] = changes[key]
+        if missing:
+            level = Level.ERROR if '1 f_m' in missing else Level.WARN
+            return self.status(c, level, f'{src} lines missing: {", ".join(missing)}', values)
+        if changes:
+            key = max(changes, key=lambda k: abs(changes[k]))
+            top = abs(changes[key])
+            if top >= c.sideband_warn_db:
+                return self.status(
+                    c,
+                    graded(top, c.sideband_warn_db, c.sideband_error_db),
+                    f'mesh harmonic {key[6:]} f_m {changes[key]:+.1f} dB against baseline '
+                    f'(share of the window energy)',
+                    values,
+                )
+        present = ', '.join(label for label, _ in lines)
+        return self.status(c, Level.OK, f'{src} mesh lines present: {present}', values)
+
+
+class SidebandFault(SpectralCheck):
+    """Sideband energy against the baseline, line by line (``r_i = 10 log10(E_i / B_i)``).
+
+    - Level: the largest, over the members, of ``10 log10(mean_i E_i / B_i)`` over the
+      member's lines (sensitive to a single risen line, averaged against noise).
+    - Member: a local tooth fault feeds a comb on all its member's lines, so each member is
+      scored by the median r_i over its *exclusive* lines (lines no other member has; all its
+      lines if it has none). The member named is the best-scored one with exclusive lines,
+      unless a member without exclusive lines (a fault frequency that is a multiple of
+      another's, like the sun's 60 Hz against the ring's 15 Hz for Z_s = 18, Z_r = 72, N = 3)
+      scores ``sideband_warn_db`` more: its lines then stand out of the finer comb. If no
+      median passes the WARN threshold, the member with the largest level term is named.
+    """
+
+    name = 'sideband fault'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        k = window.kinematics
+        ind = window.indicators
+        members = tuple(k.fault_hz)
+        values = {f'{m}_share': ind[f'sideband_{m}'] for m in members}
+        values.update(warn_db=c.sideband_warn_db, error_db=c.sideband_error_db)
+        base = window.baseline
+        if base is None:
+            return self.status(c, Level.OK, window.baseline_note, values)
+        member = window.lines.member
+        n_lines = window.lines.offsets.size
+        now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
+        ref = np.array([base.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
+        if not np.all(np.isfinite(ref)):
+            raise BaselineError("the baseline does not hold this gear set's sideband lines")
+        tiny = 1e-30
+        ratio = (now + tiny) / (ref + tiny)
+        r_db = 10.0 * np.log10(ratio)
+        count = np.sum([member[m] for m in members], axis=0)
+        rise, score, has_exclusive = {}, {}, {}
+        for m in members:
+            mask = member[m]
+            rise[m] = db(float(np.mean(ratio[mask])))
+            exclusive = mask & (count == 1)
+            has_exclusive[m] = bool(exclusive.any())
+            score[m] = float(np.median(r_db[exclusive if has_exclusive[m] else mask]))
+            values[f'{m}_rise_db'] = rise[m]
+            values[f'{m}_median_rise_db'] = score[m]
+            values[f'{m}_fault_hz'] = k.fault_hz[m]
+        top_member = max(members, key=lambda m: rise[m])
+        top = rise[top_member]
+        level = graded(top, c.sideband_warn_db, c.sideband_error_db)
+        if level == Level.OK:
+            values['likely_member'] = 'none'
+            return self.status(
+                c,
+                Level.OK,
+                f'sidebands within {c.sideband_warn_db:g} dB of baseline '
+                f'(largest: {top_member} {top:+.1f} dB)',
+                values,
+            )
+        owners = [m for m in members if has_exclusive[m]] or list(members)
+        worst = max(owners, key=lambda m: score[m])
+        for m in members:
+            if not has_exclusive[m] and score[m] >= score[worst] + c.sideband_warn_db:
+                worst = m
+        if score[worst] < c.sideband_warn_db:
+            worst = top_member
+        values['likely_member'] = worst
+        return self.status(
+            c,
+            level,
+            f'{worst} fault suspected: sidebands at ±j·{k.fault_hz[worst]:.4g} Hz around the mesh '
+            f'harmonics {score[worst]:+.1f} dB (median), up to {top:+.1f} dB over baseline',
+            values,
+        )
+
+
+class VibrationLevel(SpectralCheck):
+    """Window RMS against the baseline RMS: ``rise = 20 log10(rms / rms_0)`` [dB]."""
+
+    name = 'vibration level'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        rms_value = window.indicators['rms']
+        base = window.baseline
+        values = {'rms': rms_value, 'warn_db': c.level_warn_db, 'error_db': c.level_error_db}
+        if base is None:
+            return self.status(c, Level.OK, f'RMS {rms_value:.4g}; {window.baseline_note}', values)
+        rise = db((rms_value / base['rms']) ** 2) if base['rms'] > 0 else math.inf
+        values.update(baseline_rms=base['rms'], rise_db=rise)
+        return self.status(
+            c,
+            graded(rise, c.level_warn_db, c.level_error_db),
+            f'RMS {rms_value:.4g}, {rise:+.1f} dB against baseline {base["rms"]:.4g}',
+            values,
+        )
+
+
+class DataQuality(Check):
+    """Data quality of the vibration input since the previous window.
+
+    Its values also carry the analysed window's span (``window_start_s``, ``window_end_s``:
+    sample stamps, full precision), which tells an integrator what data the window statuses
+    describe.
+    """
+
+    name = 'data quality'
+
+    def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        q = window.quality
+        counts = q.continuity
+        problems, warnings = [], []
+        n = max(q.samples, 1)
+        if q.nonfinite and q.nonfinite / n > c.nonfinite_error_fraction:
+            problems.append(f'{q.nonfinite} non-finite samples')
+        if counts.missing_blocks:
+            problems.append(f'{counts.missing_blocks} blocks lost')
+        if counts.rate_changes:
+            problems.append(f'{counts.rate_changes} sample-rate changes')
+        if counts.duplicates or counts.out_of_order:
+            problems.append(
+                f'{counts.duplicates + counts.out_of_order} duplicate/out-of-order blocks'
+            )
+        if counts.time_discontinuities:
+            problems.append(f'{counts.time_discontinuities} timestamp jumps')
+        if counts.restarts:
+            problems.append(f'{counts.restarts} sequence restarts')
+        if q.rejected:
+            problems.append(f'{q.rejected} malformed messages rejected (last: {q.last_rejected})')
+        if q.implausible:
+            problems.append(_implausible_text(q))
+        if q.lost:
+            problems.append(_lost_text(q))
+        if q.failed_windows:
+            problems.append(
+                f'{q.failed_windows} windows not analysable, dropped (last: {q.last_failure})'
+            )
+        if q.dead_channels:
+            problems.append(f'dead channels: {", ".join(sorted(q.dead_channels))}')
+        clip_fraction = q.clipped / n
+        if clip_fraction > c.clip_warn_fraction:
+            warnings.append(f'{100 * clip_fraction:.3g} % samples clipped')
+        problems += q.events
+        values = {
+            'nonfinite_samples': q.nonfinite,
+            'clip_fraction': clip_fraction,
+            'missing_blocks': counts.missing_blocks,
+            'rate_changes': counts.rate_changes,
+            'duplicates': counts.duplicates + counts.out_of_order,
+            'time_jumps': counts.time_discontinuities,
+            'rejected_messages': q.rejected,
+            'samples': q.samples,
+            'last_rejected': q.last_rejected,
+            'window_start_s': f'{window.start_s:.6f}',
+            'window_end_s': f'{window.end_s:.6f}',
+        }
+        if q.implausible:
+            values.update(implausible_readings=q.implausible, last_implausible=q.last_implausible)
+        if q.lost:
+            values.update(lost_messages=q.lost, last_lost=q.last_lost)
+        if q.failed_windows:
+            values.update(failed_windows=q.failed_windows, last_failure=q.last_failure)
+        if problems:
+            return self.status(c, Level.ERROR, '; '.join(problems + warnings), values)
+        if warnings:
+            return self.status(c, Level.WARN, '; '.join(warnings), values)
+        return self.status(c, Level.OK, 'no data-quality problems', values)
+
+    def interim(self, q: QualityCounts, config: PipelineConfig) -> CheckStatus:
+        """Rejected messages and readings reported at once, not only when the next window
+        completes (a stream of nothing but malformed blocks or implausible speeds completes
+        none). ``q``: the counts since the last window."""
+        parts = []
+        values = {'rejected_messages': q.rejected, 'last_rejected': q.last_rejected}
+        if q.rejected:
+            parts.append(
+                f'{q.rejected} malformed messages rejected since the last window '
+                f'(last: {q.last_rejected})'
+            )
+        if q.implausible:
+            parts.append(_implausible_text(q))
+            values.update(implausible_readings=q.implausible, last_implausible=q.last_implausible)
+        if q.lost:
+            parts.append(_lost_text(q))
+            values.update(lost_messages=q.lost, last_lost=q.last_lost)
+        return self.status(config, Level.ERROR, '; '.join(parts), values)
+
+
+def _lost_text(q: QualityCounts) -> str:
+    return f'{q.lost} messages lost before analysis (last: {q.last_lost})'
+
+
+def _implausible_text(q: QualityCounts) -> str:
+    return f'{q.implausible} implausible readings rejected (last: {q.last_implausible})'
+
+
+@dataclass(frozen=True)
+class InputTimes:
+    """What the input checks read: the publication time and each input's last arrival
+    (receiver's clock [s]; None when nothing has arrived)."""
+
+    now_s: float
+    last_seen: Mapping[str, float | None]
+
+
+class Freshness(Check):
+    """Freshness of one input, like diagnostic_updater's ``TimeStampStatus``: STALE after
+    ``stale_after_s`` without a message (age on the receiver's clock; a stamp ahead of the
+    clock counts as fresh), else OK with the age."""
+
+    def __init__(self, key: str):
+        self.key = key
+        self.name = f'input {key}'
+
+    def run(self, inputs: InputTimes, config: PipelineConfig) -> CheckStatus:
+        c = config
+        seen = inputs.last_seen.get(self.key)
+        if seen is None:
+            return self.status(
+                c,
+                Level.STALE,
+                f'no {self.key} message received',
+                {'stale_after_s': c.stale_after_s},
+            )
+        age = max(0.0, inputs.now_s - seen)
+        values = {'age_s': age, 'stale_after_s': c.stale_after_s}
+        if age > c.stale_after_s:
+            return self.status(c, Level.STALE, f'last {self.key} message {age:.1f} s ago', values)
+        return self.status(c, Level.OK, f'{self.key} fresh ({age:.2f} s)', values)
+
+
+#: The window checks, in publication order.
+WINDOW_CHECKS: tuple[Check, ...] = (
+    SpeedConsistency(),
+    MeshFamily(),
+    SidebandFault(),
+    VibrationLevel(),
+    DataQuality(),
+)
+#: The input checks, in publication order.
+INPUT_CHECKS: tuple[Freshness, ...] = (
+    Freshness('vibration'),
+    Freshness('speed'),
+    Freshness('prediction'),
+)

@@ -1,0 +1,166 @@
+"""Parameters of the monitoring pipeline and the names of its checks (ROS-free).
+
+:class:`PipelineConfig` holds every parameter of the pipeline and of its checks (the
+``spectral_comparison_node`` declares one ROS parameter per field, of the same name);
+:func:`check_name` is the one function that builds a published status name,
+``[<namespace>/]planetary_monitor: <check>``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from planetary_monitor.errors import PlanetaryMonitorError
+
+__all__ = [
+    'PipelineConfig',
+    'PipelineConfigError',
+    'PREFIX',
+    'CHECK_NAMES',
+    'WINDOW_CHECK_NAMES',
+    'INPUT_CHECK_NAMES',
+    'DEFAULT_MAX_SPEED_RPM',
+    'check_name',
+    'short_name',
+]
+
+PREFIX = 'planetary_monitor: '
+#: Window checks (run on every analysis window), in publication order.
+WINDOW_CHECK_NAMES = (
+    'speed consistency',
+    'mesh family',
+    'sideband fault',
+    'vibration level',
+    'data quality',
+)
+#: Input checks (run at every publication): the freshness of each input.
+INPUT_CHECK_NAMES = ('input vibration', 'input speed', 'input prediction')
+#: Every check name (without prefix), in publication order.
+CHECK_NAMES = WINDOW_CHECK_NAMES + INPUT_CHECK_NAMES
+
+#: Default plausibility limit of the input speed [rpm]. Industrial planetary gearboxes run
+#: their input (sun) shaft below about 3 000 rpm (wind-turbine and industrial drives; aero
+#: and high-speed sets reach about 15 000 rpm); a reading above 30 000 rpm is a sensor or
+#: transport fault, not a speed to size an order-tracking grid by.
+DEFAULT_MAX_SPEED_RPM = 30000.0
+
+
+def check_name(short: str, namespace: str = '') -> str:
+    """The published name of check ``short``.
+
+    ``'planetary_monitor: <short>'`` at the root namespace (``namespace=''``), else
+    ``'<namespace>/planetary_monitor: <short>'`` (leading and trailing slashes of
+    ``namespace`` ignored), as diagnostic_aggregator analyzers expect per-machine names.
+    """
+    ns = namespace.strip('/')
+    return f'{ns}/{PREFIX}{short}' if ns else PREFIX + short
+
+
+def short_name(name: str) -> str:
+    """The check part of a published status name (inverse of :func:`check_name`)."""
+    return name.split(PREFIX, 1)[1] if PREFIX in name else name
+
+
+class PipelineConfigError(PlanetaryMonitorError, ValueError):
+    """Pipeline parameters that do not make sense together (the message lists each one)."""
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """Parameters of the pipeline (the node's parameters of the same names)."""
+
+    hardware_id: str = 'planetary_gearbox'
+    channel: str = ''  # analysed vibration channel; '' = the first
+    window_s: float = 4.0  # analysis window length [s]
+    window_revs: float = 0.0  # window length in input-shaft revolutions (0 = use window_s)
+    overlap: float = 0.75  # overlap of successive windows (0 <= overlap < 1)
+    window_function: str = 'hann'
+    averages: int = 3  # Welch segments per window (50 % overlap)
+    n_harmonics: int = 3  # mesh harmonics examined
+    n_sidebands: int = 3  # sidebands per side and harmonic
+    speed_tolerance: float = 0.02  # relative f_m deviation for WARN (ERROR at 3x)
+    speed_search_fraction: float = 0.1  # search band for the measured f_m (relative)
+    order_tracking_threshold: float = 0.01  # relative speed variation that switches to orders
+    min_snr_db: float = 6.0  # a line is present this far above the floor
+    predicted_line_fraction: float = 0.05  # predicted lines weaker than this are ignored
+    sideband_warn_db: float = 6.0
+    sideband_error_db: float = 12.0
+    level_warn_db: float = 6.0
+    level_error_db: float = 12.0
+    baseline_windows: int = 8
+    baseline_speed_bin_rpm: float = 100.0
+    stale_after_s: float = 3.0
+    full_scale: float = 0.0  # sensor full scale (same units); 0 = unknown
+    clip_warn_fraction: float = 1e-4
+    nonfinite_error_fraction: float = 0.0  # any NaN/inf above this fraction is an ERROR
+    min_speed_rpm: float = 60.0  # below this the spectral checks are not run
+    input_delay_s: float = 0.5  # a window is analysed once this much more data has come,
+    #                                        so speed and prediction messages up to its end are in
+    max_speed_rpm: float = DEFAULT_MAX_SPEED_RPM  # |speed| above this is rejected as implausible
+    max_window_s: float = 60.0  # longest analysis window (window_revs at a low speed) [s]
+    max_spectrum_points: int = 2**22  # cap on a window's samples and order-tracking grid
+    namespace: str = ''  # status names '<namespace>/planetary_monitor: <check>' ('' = root)
+
+    def __post_init__(self):
+        problems = []
+        positive = (
+            'window_s',
+            'speed_tolerance',
+            'speed_search_fraction',
+            'order_tracking_threshold',
+            'baseline_speed_bin_rpm',
+            'stale_after_s',
+            'predicted_line_fraction',
+            'max_speed_rpm',
+            'max_window_s',
+        )
+        for name in positive:
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                problems.append(f'{name} must be > 0 (got {v!r})')
+        if not 0.0 <= self.overlap < 1.0:
+            problems.append(f'overlap must be within [0, 1) (got {self.overlap!r})')
+        for name in ('averages', 'n_harmonics', 'n_sidebands', 'baseline_windows'):
+            v = getattr(self, name)
+            if not isinstance(v, int) or v < 1:
+                problems.append(f'{name} must be an integer >= 1 (got {v!r})')
+        if not isinstance(self.max_spectrum_points, int) or self.max_spectrum_points < 1024:
+            problems.append(
+                'max_spectrum_points must be an integer >= 1024 '
+                f'(got {self.max_spectrum_points!r})'
+            )
+        if self.sideband_error_db < self.sideband_warn_db:
+            problems.append('sideband_error_db must be >= sideband_warn_db')
+        if self.level_error_db < self.level_warn_db:
+            problems.append('level_error_db must be >= level_warn_db')
+        if (
+            isinstance(self.max_speed_rpm, (int, float))
+            and self.max_speed_rpm <= self.min_speed_rpm
+        ):
+            problems.append('max_speed_rpm must be > min_speed_rpm')
+        for name in (
+            'input_delay_s',
+            'window_revs',
+            'full_scale',
+            'clip_warn_fraction',
+            'nonfinite_error_fraction',
+            'min_speed_rpm',
+            'min_snr_db',
+        ):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                problems.append(f'{name} must be >= 0 (got {v!r})')
+        if not isinstance(self.namespace, str) or any(
+            ch.isspace() or ch == ':' for ch in self.namespace
+        ):
+            problems.append(
+                'namespace must be a ROS namespace without spaces or colons '
+                f'(got {self.namespace!r})'
+            )
+        if problems:
+            raise PipelineConfigError('; '.join(problems))
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))

@@ -1,0 +1,419 @@
+"""One analysis window, computed once and read by every check (ROS-free).
+
+The pipeline cuts the analysed vibration channel into windows and hands each one to
+:func:`analyse_window`, which computes everything the checks need, once, into a frozen
+:class:`Window`:
+
+1. the input speed over the window: the speed samples (speed topic, else the blocks' header
+   speed) interpolated onto the window's samples; ``speed_rpm`` is their mean, ``spread_rpm``
+   their range, and the window is *steady* when ``spread_rpm <= baseline_speed_bin_rpm / 2``;
+2. the spectrum: a Welch amplitude spectrum in Hz (``averages`` segments, 50 % overlap), or,
+   when the relative speed variation ``(max - min) / mean`` exceeds
+   ``order_tracking_threshold``, a computed-order-tracking spectrum with the sun (input)
+   shaft as reference; every expected line is then in orders of the input shaft
+   (``scale = 1 / f_input``, else ``scale = 1``);
+3. the kinematics at ``speed_rpm`` (mesh frequency f_m, fault frequencies f_fault,m);
+4. the sideband lines (:class:`SidebandLines`, computed once per window) and the line-energy
+   indicators (:func:`line_indicators`) as shares of the window's mean square;
+5. the baseline entry of the window's speed bin (None while learning or off-steady, with the
+   reason), the latest prediction stamped at or before the window's end, and the
+   data-quality counts since the previous window (:class:`QualityCounts`).
+
+A window that cannot be analysed spectrally (no speed, a speed below ``min_speed_rpm``, fewer
+than half of its samples finite) has ``spectrum = None`` and says why in ``skipped``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.dsp import indicators
+from planetary_monitor.dsp.data_quality import ContinuityCounts
+from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
+from planetary_monitor.gearbox.gearset import GearSet
+from planetary_monitor.gearbox.kinematics import FRACTIONAL_MESH_ORDERS, kinematics
+from planetary_monitor.monitoring.baseline import Baseline
+from planetary_monitor.monitoring.config import PipelineConfig
+from planetary_monitor.status import Level
+from planetary_monitor.units import TWO_PI, rad_s_to_rpm
+
+__all__ = [
+    'Window',
+    'Prediction',
+    'SidebandLines',
+    'QualityCounts',
+    'WindowTooLarge',
+    'analyse_window',
+    'failed_window',
+    'sideband_lines',
+    'line_indicators',
+    'prediction_from_block',
+    'prediction_orders',
+]
+
+
+class WindowTooLarge(ValueError):
+    """The window's spectrum would exceed ``max_spectrum_points`` (the message says why)."""
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The lines of one predicted mesh-deflection block.
+
+    ``amplitude_m`` maps an order of f_m (0.25, 0.5, 0.75, 1, 2, ...) to the predicted line
+    amplitude [m], for the lines above ``predicted_line_fraction`` of the strongest;
+    ``orders`` are its keys, sorted; ``stamp_s`` the block's stamp.
+    """
+
+    speed_rpm: float
+    orders: tuple[float, ...]
+    amplitude_m: Mapping[float, float]
+    stamp_s: float
+
+
+@dataclass(frozen=True)
+class SidebandLines:
+    """Sideband offsets common to all members, and which member owns each.
+
+    ``offsets`` (axis units) is the union over the members m of ``j f_fault,m`` (j >= 1, up to
+    ``n_sidebands`` times the largest fault frequency, at most f_m / 2), offsets closer than
+    3 bins merged; ``member[m]`` is a boolean mask over ``offsets``. The structure depends only
+    on the tooth numbers, so line i is the same line at every speed.
+    """
+
+    offsets: np.ndarray
+    member: Mapping[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class QualityCounts:
+    """Data-quality events of the vibration input since the previous window."""
+
+    continuity: ContinuityCounts = field(default_factory=ContinuityCounts)
+    nonfinite: int = 0
+    clipped: int = 0
+    samples: int = 0
+    rejected: int = 0
+    last_rejected: str = ''
+    dead_channels: frozenset[str] = frozenset()
+    events: tuple[str, ...] = ()
+    implausible: int = 0  # readings rejected as implausible (speed beyond max_speed_rpm ...)
+    last_implausible: str = ''
+    failed_windows: int = 0  # windows dropped because their analysis failed
+    last_failure: str = ''
+    lost: int = 0  # messages lost before the pipeline (a full inbox)
+    last_lost: str = ''
+
+
+@dataclass(frozen=True)
+class Window:
+    """One analysis window of the analysed channel: everything the checks read.
+
+    Attributes
+    ----------
+    start_s, end_s : float
+        Span (sample stamps) [s].
+    speed_rpm : float
+        Mean input speed over the window [rpm]; NaN when unknown.
+    spread_rpm : float
+        Range (max - min) of the input speed within the window [rpm]; NaN when unknown.
+    steady : bool
+        ``spread_rpm <= baseline_speed_bin_rpm / 2``: baseline comparison and learning allowed.
+    axis : str
+        ``'hz'`` or ``'order'`` (order-tracked spectrum).
+    scale : float
+        Axis units per Hz of the kinematic frequencies: 1, or ``1 / f_input`` for orders.
+    spectrum : Spectrum or None
+        Amplitude spectrum of the window; None when it was not analysed (see ``skipped``).
+    kinematics : Kinematics or None
+        Characteristic frequencies [Hz] at ``speed_rpm``.
+    lines : SidebandLines or None
+        The sideband lines of this window.
+    indicators : Mapping[str, float]
+        ``rms`` and the line-energy shares (:func:`line_indicators`).
+    baseline : Mapping[str, float] or None
+        The healthy baseline entry of this speed bin; None with the reason in
+        ``baseline_note``.
+    prediction : Prediction or None
+        The latest prediction stamped at or before ``end_s``.
+    quality : QualityCounts
+        Data-quality events since the previous window.
+    skipped : str
+        Why the spectral checks are not evaluated ('' when they are).
+    skipped_level : Level
+        The level those checks then report: STALE (no or too low a speed, a failed
+        analysis) or ERROR (too few finite samples).
+    """
+
+    start_s: float
+    end_s: float
+    sample_rate_hz: float
+    speed_rpm: float
+    spread_rpm: float
+    steady: bool
+    axis: str
+    scale: float
+    spectrum: Spectrum | None
+    kinematics: object | None
+    lines: SidebandLines | None
+    indicators: Mapping[str, float]
+    baseline: Mapping[str, float] | None
+    baseline_note: str
+    prediction: Prediction | None
+    quality: QualityCounts
+    skipped: str = ''
+    skipped_level: Level = Level.STALE
+
+    @property
+    def mesh(self) -> float:
+        """The mesh frequency f_m in axis units (NaN when not analysed)."""
+        return self.kinematics.mesh_hz * self.scale if self.kinematics is not None else math.nan
+
+
+def prediction_orders(n_harmonics: int) -> tuple[float, ...]:
+    """Orders of f_m examined in the prediction: 0.25, 0.5, 0.75, 1, then 2..n."""
+    return tuple(FRACTIONAL_MESH_ORDERS) + tuple(float(h) for h in range(2, n_harmonics + 1))
+
+
+def prediction_from_block(
+    block: SampleBlock, gearset: GearSet, config: PipelineConfig
+) -> Prediction | None:
+    """The predicted lines of a mesh-deflection block (sum over its meshes), or None when the
+    block's speed is unknown, below ``min_speed_rpm`` or the block is shorter than 16 samples.
+
+    Each line is the :func:`~planetary_monitor.dsp.indicators.peak_near` amplitude [m] of the
+    Hann spectrum of the block at order o of f_m (tolerance ``max(2 bins, 0.01 o f_m)``).
+    """
+    x = np.asarray(block.samples, dtype=float)
+    x = x - np.mean(x, axis=1, keepdims=True)
+    signal = np.sum(x, axis=0)
+    speed = block.input_speed_rad_s
+    speed_rpm = float(rad_s_to_rpm(speed)) if math.isfinite(speed) else math.nan
+    if not math.isfinite(speed_rpm) or speed_rpm < config.min_speed_rpm or block.n_samples < 16:
+        return None
+    k = kinematics(gearset, speed_rpm)
+    spec = amplitude_spectrum(signal, block.sample_rate_hz, window='hann', nperseg=block.n_samples)
+    lines = {}
+    for order in prediction_orders(config.n_harmonics):
+        f = order * k.mesh_hz
+        if f >= block.sample_rate_hz / 2:
+            continue
+        p = indicators.peak_near(spec, f, tolerance=max(2 * spec.resolution_hz, 0.01 * f))
+        if p.found and math.isfinite(p.amplitude):
+            lines[order] = p.amplitude
+    if lines:
+        strongest = max(lines.values())
+        lines = {o: a for o, a in lines.items() if a >= config.predicted_line_fraction * strongest}
+    return Prediction(speed_rpm, tuple(sorted(lines)), MappingProxyType(lines), block.stamp_s)
+
+
+def sideband_lines(k, scale: float, resolution: float, n_sidebands: int) -> SidebandLines:
+    """The sideband lines of a window (see :class:`SidebandLines`); axis units."""
+    fault = {m: f * scale for m, f in k.fault_hz.items()}
+    span = min(n_sidebands * max(fault.values()), 0.5 * k.mesh_hz * scale)
+    offsets = {m: np.arange(1, max(1, int(span / s + 1e-9)) + 1) * s for m, s in fault.items()}
+    union: list[float] = []
+    for f in sorted(np.concatenate(list(offsets.values()))):
+        if not union or f - union[-1] > 3 * resolution:
+            union.append(float(f))
+    lines = np.array(union)
+    member = {
+        m: np.array([np.min(np.abs(off - u)) <= 3 * resolution for u in lines])
+        for m, off in offsets.items()
+    }
+    return SidebandLines(lines, MappingProxyType(member))
+
+
+def line_indicators(
+    spec: Spectrum,
+    mesh: float,
+    lines: SidebandLines,
+    n_harmonics: int,
+    mean_square: float,
+) -> dict[str, float]:
+    """Line energies as shares of the window's mean square (a pure gain change cancels).
+
+    With ``E(f, hw)`` the mean square in ``f +- hw``
+    (:func:`~planetary_monitor.dsp.indicators.line_energies`) and ``ms`` the window's mean
+    square:
+
+    - ``mesh_h{h} = E(h f_m, hw_c) / ms`` for the mesh harmonics below 0.95 x Nyquist
+      (``hw_c = 1.5`` bins);
+    - ``sideband_line{i} = sum_h [E(h f_m + o_i, hw) + E(h f_m - o_i, hw)] / ms`` for sideband
+      line i (offset ``o_i``), with ``hw = min(hw_c, 0.45 x the smallest line gap)``;
+    - ``sideband_{m}``: the sum over member m's lines.
+
+    All bands are summed in one vectorised call over the cumulative bin energy.
+    """
+    nyquist = spec.frequency_hz[-1]
+    carriers = np.array(
+        [h * mesh for h in range(1, n_harmonics + 1) if h * mesh < nyquist * 0.95] or [mesh]
+    )
+    halfwidth = max(1.5 * spec.resolution_hz, 1e-12)
+    norm = mean_square if mean_square > 0 else math.nan
+    offsets = lines.offsets
+    gaps = np.diff(np.concatenate([[0.0], offsets]))
+    hw = float(min(halfwidth, 0.45 * gaps.min()))
+    both = np.concatenate(
+        [carriers[:, None] + offsets[None, :], carriers[:, None] - offsets[None, :]]
+    )
+    centres = np.concatenate([carriers, both.ravel()])
+    widths = np.concatenate([np.full(carriers.size, halfwidth), np.full(both.size, hw)])
+    energy = indicators.line_energies(spec, centres, widths) / norm
+    ind = {f'mesh_h{h}': float(e) for h, e in enumerate(energy[: carriers.size], start=1)}
+    e = energy[carriers.size :].reshape(both.shape).sum(axis=0)
+    for i, value in enumerate(e):
+        ind[f'sideband_line{i}'] = float(value)
+    for m, mask in lines.member.items():
+        ind[f'sideband_{m}'] = float(e[mask].sum())
+    return ind
+
+
+def failed_window(
+    start_s: float, end_s: float, fs: float, reason: str, quality: QualityCounts
+) -> Window:
+    """The :class:`Window` of a span whose analysis failed: nothing but its span, its
+    data-quality counts and the reason (the spectral checks report STALE with it)."""
+    return Window(
+        start_s=start_s,
+        end_s=end_s,
+        sample_rate_hz=fs,
+        speed_rpm=math.nan,
+        spread_rpm=math.nan,
+        steady=False,
+        axis='hz',
+        scale=1.0,
+        spectrum=None,
+        kinematics=None,
+        lines=None,
+        indicators=MappingProxyType({}),
+        baseline=None,
+        baseline_note=reason,
+        prediction=None,
+        quality=quality,
+        skipped=reason,
+        skipped_level=Level.STALE,
+    )
+
+
+def _order_grid_points(v_grid: np.ndarray, fs: float, n: int) -> int:
+    """Samples of the order-tracking angle grid (see ``order_spectrum``): the lossless angular
+    sampling ``2^ceil(log2(fs / min speed))`` per revolution over the window's revolutions."""
+    speed_hz = v_grid / TWO_PI
+    spr = 2.0 ** math.ceil(math.log2(fs / float(np.min(speed_hz))))
+    return int(float(np.sum(speed_hz)) / fs * spr) + 1
+
+
+def analyse_window(
+    x: np.ndarray,
+    start_s: float,
+    fs: float,
+    profile: tuple[np.ndarray, np.ndarray] | None,
+    gearset: GearSet,
+    config: PipelineConfig,
+    baseline: Baseline,
+    prediction: Prediction | None,
+    quality: QualityCounts,
+) -> Window:
+    """Compute the :class:`Window` of samples ``x`` starting at ``start_s`` (see the module
+    docstring). ``profile`` is ``(stamps [s], speed [rad/s])`` covering the window, or None.
+
+    Raises :class:`WindowTooLarge` when the order-tracking grid would exceed
+    ``config.max_spectrum_points``.
+    """
+    c = config
+    end_s = start_s + x.size / fs
+    finite = np.isfinite(x)
+    speed_rpm = math.nan
+    ind: dict[str, float] = {}
+    if profile is not None:
+        t, v = profile
+        grid = start_s + np.arange(0, x.size, max(1, x.size // 64)) / fs
+        speed_rpm = float(rad_s_to_rpm(float(np.mean(np.interp(grid, t, v)))))
+    ok_signal = finite.mean() > 0.5
+    if ok_signal:
+        xf = np.where(finite, x, 0.0) if not finite.all() else x
+        xf = xf - np.mean(xf[finite])
+        ind['rms'] = float(np.sqrt(np.mean(xf[finite] ** 2)))
+    common = dict(start_s=start_s, end_s=end_s, sample_rate_hz=fs, prediction=prediction)
+    if not math.isfinite(speed_rpm) or speed_rpm < c.min_speed_rpm or not ok_signal:
+        why = (
+            'no input speed'
+            if not math.isfinite(speed_rpm)
+            else f'speed {speed_rpm:.0f} rpm below min_speed_rpm'
+            if ok_signal
+            else 'too few finite samples'
+        )
+        return Window(
+            **common,
+            speed_rpm=speed_rpm,
+            spread_rpm=math.nan,
+            steady=False,
+            axis='hz',
+            scale=1.0,
+            spectrum=None,
+            kinematics=None,
+            lines=None,
+            indicators=MappingProxyType(ind),
+            baseline=None,
+            baseline_note=why,
+            quality=quality,
+            skipped=why,
+            skipped_level=Level.STALE if 'speed' in why else Level.ERROR,
+        )
+    t, v = profile
+    v_grid = np.interp(start_s + np.arange(x.size) / fs, t, v)
+    variation = (v_grid.max() - v_grid.min()) / max(np.mean(v_grid), 1e-9)
+    spread_rpm = float(rad_s_to_rpm(float(v_grid.max() - v_grid.min())))
+    steady = spread_rpm <= 0.5 * c.baseline_speed_bin_rpm
+    k = kinematics(gearset, speed_rpm)
+    nperseg = max(16, int(2 * x.size / (c.averages + 1)))
+    if variation > c.order_tracking_threshold:
+        axis = 'order'
+        if np.min(v_grid) <= 0:
+            raise WindowTooLarge('the input speed reaches zero within an order-tracked window')
+        points = _order_grid_points(v_grid, fs, x.size)
+        if points > c.max_spectrum_points:
+            raise WindowTooLarge(
+                f'order-tracking grid of {points} samples exceeds max_spectrum_points '
+                f'({c.max_spectrum_points}; speed {float(rad_s_to_rpm(v_grid.min())):.4g} to '
+                f'{float(rad_s_to_rpm(v_grid.max())):.4g} rpm in the window)'
+            )
+        revolutions = float(np.sum(v_grid)) / TWO_PI / fs  # input-shaft turns in the window
+        spec = order_spectrum(
+            xf,
+            fs,
+            v_grid / TWO_PI,
+            window=c.window_function,
+            overlap=0.5,
+            revs_per_segment=revolutions * nperseg / x.size,
+        )
+        scale = 1.0 / k.input_hz
+    else:
+        axis = 'hz'
+        spec = amplitude_spectrum(xf, fs, window=c.window_function, nperseg=nperseg, overlap=0.5)
+        scale = 1.0
+    lines = sideband_lines(k, scale, spec.resolution_hz, c.n_sidebands)
+    ind.update(line_indicators(spec, k.mesh_hz * scale, lines, c.n_harmonics, ind['rms'] ** 2))
+    base, note = baseline.entry(speed_rpm, steady, spread_rpm)
+    return Window(
+        **common,
+        speed_rpm=speed_rpm,
+        spread_rpm=spread_rpm,
+        steady=steady,
+        axis=axis,
+        scale=scale,
+        spectrum=spec,
+        kinematics=k,
+        lines=lines,
+        indicators=MappingProxyType(ind),
+        baseline=base,
+        baseline_note=note,
+        quality=quality,
+    )
