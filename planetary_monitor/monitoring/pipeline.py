@@ -312,7 +312,8 @@ class MonitoringPipeline:
         lag = int(round(c.input_delay_s * self._fs))
         if n_win + lag > c.max_spectrum_points:
             # Never buffer what cannot be analysed (an absurd sample rate or window).
-            self._event(
+            self._implausible += 1
+            self._last_implausible = (
                 f'window of {n_win} samples at {self._fs:.6g} Hz exceeds max_spectrum_points '
                 f'({c.max_spectrum_points}): data not analysed'
             )

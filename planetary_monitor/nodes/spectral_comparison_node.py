@@ -21,7 +21,6 @@ new :class:`PipelineConfig` is validated first and a bad value is refused with t
 from __future__ import annotations
 
 import dataclasses
-import queue
 import sys
 import threading
 import time
@@ -48,6 +47,7 @@ from planetary_monitor.monitoring.pipeline import (
     PipelineConfig,
 )
 from planetary_monitor.nodes import params, runtime
+from planetary_monitor.nodes.inbox import BoundedInbox
 from planetary_monitor.nodes.params import ParamSpec, StartupError, non_negative, positive
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
@@ -177,6 +177,33 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         None,
         non_negative,
     ),
+    'max_speed_rpm': (
+        'input speeds beyond this magnitude are implausible: rejected as data-quality '
+        'events, never used [rpm] (default 30000, above any industrial planetary input shaft)',
+        False,
+        None,
+        positive,
+    ),
+    'max_window_s': (
+        'longest analysis window [s] (caps window_revs at low speed)',
+        True,
+        None,
+        positive,
+    ),
+    'max_spectrum_points': (
+        'most samples in an analysis window and in its order-tracking grid; beyond it the '
+        'data are not analysed (a data-quality event)',
+        True,
+        (1024, 2**30),
+        None,
+    ),
+    'namespace': (
+        "prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' "
+        "('' = 'planetary_monitor: <check>')",
+        True,
+        None,
+        None,
+    ),
 }
 
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
@@ -226,6 +253,30 @@ PARAMS: tuple[ParamSpec, ...] = (
         range=(0.01, 100.0),
         read_only=True,
     ),
+    ParamSpec(
+        'max_block_samples',
+        2**20,
+        'blocks with more values than this are rejected before decoding (a data-quality '
+        'event); 2^20 holds 10 s of 3 channels at 25.6 kS/s',
+        range=(16, 2**28),
+        read_only=True,
+    ),
+    ParamSpec(
+        'inbox_max_messages',
+        1024,
+        'messages queued for the pipeline at most; when full the oldest are dropped and '
+        'counted as lost under data quality',
+        range=(1, 1000000),
+        read_only=True,
+    ),
+    ParamSpec(
+        'inbox_max_samples',
+        2**22,
+        'samples queued for the pipeline at most (bounds its memory: 32 MiB at the default); '
+        'when full the oldest messages are dropped and counted as lost',
+        range=(16, 2**30),
+        read_only=True,
+    ),
     *pipeline_specs(),
 )
 
@@ -273,7 +324,8 @@ class SpectralComparisonNode(Node):
         # planetary_monitor.nodes.monitor). The lock guards the pipeline between the worker
         # and the timer.
         self._lock = threading.Lock()
-        self._inbox: queue.Queue = queue.Queue()
+        self._inbox = BoundedInbox(p['inbox_max_messages'], p['inbox_max_samples'])
+        self._max_block_samples = p['max_block_samples']
         self._worker = threading.Thread(
             target=self._work, name='spectral_comparison.pipeline', daemon=True
         )
@@ -281,6 +333,7 @@ class SpectralComparisonNode(Node):
         self._joint = p['input_joint']
         self._levels: dict[str, Level] = {}
         self.rejected = 0
+        self.lost = 0
         events = subscription_events
         self.create_subscription(
             self._types.Float64MultiArray,
@@ -351,29 +404,46 @@ class SpectralComparisonNode(Node):
 
     def _reject(self, topic: str, reason: str) -> None:
         self.rejected += 1
-        self._inbox.put((topic, self.pipeline.reject, (self._now_s(), f'{topic}: {reason}'), None))
+        self._inbox.put(
+            topic, (topic, self.pipeline.reject, (self._now_s(), f'{topic}: {reason}'), None)
+        )
         self.get_logger().warning(
             f'rejected a message on {self.resolve_topic_name(topic)}: {reason}',
             throttle_duration_sec=5.0,
         )
 
-    def _on_vibration(self, msg) -> None:
+    def _decode_block(self, topic: str, msg):
+        """The block of a Float64MultiArray, or None (rejected: malformed, or more values
+        than ``max_block_samples``, checked before decoding)."""
+        n = len(msg.data)
+        if n > self._max_block_samples:
+            self._reject(
+                topic, f'block of {n} values exceeds max_block_samples ({self._max_block_samples})'
+            )
+            return None
         try:
-            block = from_multiarray(msg)
+            return from_multiarray(msg)
         except WireFormatError as exc:
-            self._reject(VIBRATION_TOPIC, str(exc))
-            return
-        self._inbox.put((VIBRATION_TOPIC, self.pipeline.add_vibration, (block,), self._now_s()))
+            self._reject(topic, str(exc))
+            return None
+
+    def _on_vibration(self, msg) -> None:
+        block = self._decode_block(VIBRATION_TOPIC, msg)
+        if block is not None:
+            self._inbox.put(
+                VIBRATION_TOPIC,
+                (VIBRATION_TOPIC, self.pipeline.add_vibration, (block,), self._now_s()),
+                block.samples.size,
+            )
 
     def _on_predicted(self, msg) -> None:
-        try:
-            block = from_multiarray(msg)
-        except WireFormatError as exc:
-            self._reject(PREDICTED_MESH_TOPIC, str(exc))
-            return
-        self._inbox.put(
-            (PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s())
-        )
+        block = self._decode_block(PREDICTED_MESH_TOPIC, msg)
+        if block is not None:
+            self._inbox.put(
+                PREDICTED_MESH_TOPIC,
+                (PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s()),
+                block.samples.size,
+            )
 
     def _on_speed(self, msg) -> None:
         try:
@@ -382,12 +452,13 @@ class SpectralComparisonNode(Node):
             self._reject(INPUT_SPEED_TOPIC, str(exc))
             return
         self._inbox.put(
+            INPUT_SPEED_TOPIC,
             (
                 INPUT_SPEED_TOPIC,
                 self.pipeline.add_speed,
                 (sample.stamp_s, sample.speed_rad_s),
                 self._now_s(),
-            )
+            ),
         )
 
     def _work(self) -> None:
@@ -398,16 +469,25 @@ class SpectralComparisonNode(Node):
                 return
             topic, call, args, received_s = item
             with self._lock:
+                self._report_lost()
                 if received_s is None:
                     self._guard(topic, call, *args)
                 else:
                     self._guard(topic, call, *args, received_s=received_s)
             self._inbox.task_done()
 
+    def _report_lost(self) -> None:
+        """Messages dropped from the full inbox go to the pipeline's data quality (lock held)."""
+        lost = self._inbox.take_lost()
+        if lost:
+            self.lost += sum(lost.values())
+            what = ', '.join(f'{n} on {topic}' for topic, n in sorted(lost.items()))
+            self.pipeline.count_lost(f'inbox full, oldest dropped: {what}', sum(lost.values()))
+
     def wait_idle(self, timeout_s: float = 10.0) -> bool:
         """Wait until every message received so far has been through the pipeline."""
         deadline = time.monotonic() + timeout_s
-        while self._inbox.unfinished_tasks:
+        while self._inbox.unfinished:
             if time.monotonic() > deadline:
                 return False
             time.sleep(0.01)
@@ -430,6 +510,7 @@ class SpectralComparisonNode(Node):
     def _on_timer(self) -> None:
         now = self._now_s()
         with self._lock:
+            self._report_lost()
             statuses = self.pipeline.statuses(now)
         self._pub.publish(to_diagnostic_array(now, statuses, self._types))
         self._log_changes(statuses)
@@ -454,7 +535,7 @@ class SpectralComparisonNode(Node):
     def destroy_node(self) -> None:
         worker = getattr(self, '_worker', None)
         if worker is not None and worker.is_alive():
-            self._inbox.put(None)
+            self._inbox.put('', None, 0)
             worker.join(timeout=30.0)
         path = getattr(self, 'params', {}).get('baseline_save_file')
         if path and self.pipeline is not None:
