@@ -22,6 +22,8 @@ ProfileError            a speed-profile or fault string that cannot be parsed
 BagError                a bag that cannot be opened, read or written as asked
 RecordingImportError    a lab recording that cannot be imported into a bag
 BaselineError           a healthy-baseline file that cannot be used
+PipelineConfigError     monitoring-pipeline parameters that do not make sense together
+WindowError             an analysis window that cannot be analysed (its spectrum too large)
 AnalysisError           a bad model-analysis request (speed grid, ``--vary``)
 StartupError            a node that cannot start with its parameters
 TSAError                a signal that no synchronous average can be computed from
@@ -40,6 +42,7 @@ __all__ = [
     'BaselineError',
     'DaqError',
     'GearSetError',
+    'PipelineConfigError',
     'PlanetaryMonitorError',
     'ProfileError',
     'RecordingImportError',
@@ -48,6 +51,7 @@ __all__ = [
     'StartupError',
     'TSAError',
     'UserError',
+    'WindowError',
     'WireFormatError',
 ]
 
@@ -129,6 +133,15 @@ class RecordingImportError(PlanetaryMonitorError, ValueError):
 
 class BaselineError(PlanetaryMonitorError, ValueError):
     """A baseline file that cannot be used."""
+
+
+class PipelineConfigError(PlanetaryMonitorError, ValueError):
+    """Monitoring-pipeline parameters that do not make sense (the message lists each one)."""
+
+
+class WindowError(PlanetaryMonitorError, ValueError):
+    """An analysis window that cannot be analysed (e.g. its order-tracking grid would exceed
+    ``max_spectrum_points``); the pipeline drops the window and reports the reason."""
 
 
 class AnalysisError(PlanetaryMonitorError, ValueError):

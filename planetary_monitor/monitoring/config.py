@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import PipelineConfigError
 
 __all__ = [
     'PipelineConfig',
@@ -60,10 +60,6 @@ def check_name(short: str, namespace: str = '') -> str:
 def short_name(name: str) -> str:
     """The check part of a published status name (inverse of :func:`check_name`)."""
     return name.split(PREFIX, 1)[1] if PREFIX in name else name
-
-
-class PipelineConfigError(PlanetaryMonitorError, ValueError):
-    """Pipeline parameters that do not make sense together (the message lists each one)."""
 
 
 @dataclass(frozen=True)

@@ -74,7 +74,7 @@ from planetary_monitor.monitoring.window import (
     prediction_from_block,
 )
 from planetary_monitor.status import CheckStatus, Level
-from planetary_monitor.units import TWO_PI, rad_s_to_rpm
+from planetary_monitor.units import rad_s_to_hz, rad_s_to_rpm
 
 __all__ = [
     'PipelineConfig',
@@ -345,7 +345,7 @@ class MonitoringPipeline:
             if not math.isfinite(speed) and self._buffer_header_speed:
                 speed = self._buffer_header_speed[-1][1]
             if math.isfinite(speed) and speed > 0:
-                seconds = min(c.window_revs / (speed / TWO_PI), c.max_window_s)
+                seconds = min(c.window_revs / rad_s_to_hz(speed), c.max_window_s)
                 return max(16, int(round(seconds * self._fs)))
         return max(16, int(round(c.window_s * self._fs)))
 

@@ -36,19 +36,19 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp import indicators
 from planetary_monitor.dsp.data_quality import ContinuityCounts
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
+from planetary_monitor.errors import WindowError
 from planetary_monitor.gearbox.gearset import GearSet
 from planetary_monitor.gearbox.kinematics import FRACTIONAL_MESH_ORDERS, kinematics
 from planetary_monitor.monitoring.baseline import Baseline
 from planetary_monitor.monitoring.config import PipelineConfig
 from planetary_monitor.status import Level
-from planetary_monitor.units import TWO_PI, rad_s_to_rpm
+from planetary_monitor.units import rad_s_to_hz, rad_s_to_rpm
 
 __all__ = [
     'Window',
     'Prediction',
     'SidebandLines',
     'QualityCounts',
-    'WindowTooLarge',
     'analyse_window',
     'failed_window',
     'sideband_lines',
@@ -56,10 +56,6 @@ __all__ = [
     'prediction_from_block',
     'prediction_orders',
 ]
-
-
-class WindowTooLarge(ValueError):
-    """The window's spectrum would exceed ``max_spectrum_points`` (the message says why)."""
 
 
 @dataclass(frozen=True)
@@ -305,7 +301,7 @@ def failed_window(
 def _order_grid_points(v_grid: np.ndarray, fs: float, n: int) -> int:
     """Samples of the order-tracking angle grid (see ``order_spectrum``): the lossless angular
     sampling ``2^ceil(log2(fs / min speed))`` per revolution over the window's revolutions."""
-    speed_hz = v_grid / TWO_PI
+    speed_hz = rad_s_to_hz(v_grid)
     spr = 2.0 ** math.ceil(math.log2(fs / float(np.min(speed_hz))))
     return int(float(np.sum(speed_hz)) / fs * spr) + 1
 
@@ -324,7 +320,7 @@ def analyse_window(
     """Compute the :class:`Window` of samples ``x`` starting at ``start_s`` (see the module
     docstring). ``profile`` is ``(stamps [s], speed [rad/s])`` covering the window, or None.
 
-    Raises :class:`WindowTooLarge` when the order-tracking grid would exceed
+    Raises :class:`WindowError` when the order-tracking grid would exceed
     ``config.max_spectrum_points``.
     """
     c = config
@@ -377,19 +373,19 @@ def analyse_window(
     if variation > c.order_tracking_threshold:
         axis = 'order'
         if np.min(v_grid) <= 0:
-            raise WindowTooLarge('the input speed reaches zero within an order-tracked window')
+            raise WindowError('the input speed reaches zero within an order-tracked window')
         points = _order_grid_points(v_grid, fs, x.size)
         if points > c.max_spectrum_points:
-            raise WindowTooLarge(
+            raise WindowError(
                 f'order-tracking grid of {points} samples exceeds max_spectrum_points '
                 f'({c.max_spectrum_points}; speed {float(rad_s_to_rpm(v_grid.min())):.4g} to '
                 f'{float(rad_s_to_rpm(v_grid.max())):.4g} rpm in the window)'
             )
-        revolutions = float(np.sum(v_grid)) / TWO_PI / fs  # input-shaft turns in the window
+        revolutions = float(rad_s_to_hz(np.sum(v_grid))) / fs  # input-shaft turns in the window
         spec = order_spectrum(
             xf,
             fs,
-            v_grid / TWO_PI,
+            rad_s_to_hz(v_grid),
             window=c.window_function,
             overlap=0.5,
             revs_per_segment=revolutions * nperseg / x.size,

@@ -1,0 +1,167 @@
+"""Property tests of the pipeline (issue 14 item 3): on any sequence of blocks, speeds,
+predictions and rejections it never raises, always publishes its eight statuses, and its
+state stays within bounds set by its parameters."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.errors import WireFormatError
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.status import CheckStatus, Level
+
+GEARSET = load_gearset('dong2021')
+CONFIG = PipelineConfig(
+    window_s=0.25,
+    overlap=0.5,
+    baseline_windows=2,
+    input_delay_s=0.05,
+    max_spectrum_points=2**16,
+)
+
+speeds = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(-400.0, 400.0),  # plausible rad/s, both directions
+    st.sampled_from([0.0, 157.08, 1e9, -1e9, 1e-9]),
+)
+values = st.sampled_from(['sine', 'zeros', 'nan', 'inf', 'huge', 'noise'])
+rates = st.sampled_from([1024.0, 4096.0, 8192.0, 1e9, 1e-3])
+
+
+@st.composite
+def vibration(draw):
+    n = draw(st.integers(1, 1500))
+    return (
+        'vib',
+        draw(st.integers(-3, 5)),  # sequence step (0: duplicate, < 0: back, > 1: gap)
+        draw(st.floats(-2.0, 5.0)),  # stamp step in block durations (a jump when not 1)
+        draw(rates),
+        n,
+        draw(st.integers(1, 3)),
+        draw(values),
+        draw(speeds),
+    )
+
+
+operations = st.lists(
+    st.one_of(
+        vibration(),
+        st.tuples(st.just('speed'), st.floats(-1.0, 2.0), speeds),
+        st.tuples(st.just('pred'), st.integers(1, 600), rates, speeds),
+        st.tuples(st.just('reject'), st.text(max_size=20)),
+        st.tuples(st.just('status'), st.floats(-10.0, 1e6)),
+    ),
+    max_size=40,
+)
+
+
+def samples(kind, channels, n, t, rng):
+    if kind == 'sine':
+        x = np.sin(2 * np.pi * 360.0 * t)
+    elif kind == 'zeros':
+        x = np.zeros(n)
+    elif kind == 'nan':
+        x = np.full(n, np.nan)
+    elif kind == 'inf':
+        x = np.where(np.arange(n) % 3 == 0, np.inf, 1.0)
+    elif kind == 'huge':
+        x = np.full(n, 1e300) * np.sign(np.sin(t * 100.0) + 0.1)
+    else:
+        x = rng.standard_normal(n)
+    return np.repeat(x[None, :], channels, axis=0)
+
+
+def state_size(pipe: MonitoringPipeline) -> dict[str, int]:
+    return {
+        'speeds': len(pipe._speeds),
+        'predictions': len(pipe._predictions),
+        'buffer_samples': pipe._buffer_n,
+        'buffer_header_speed': len(pipe._buffer_header_speed),
+        'events': len(pipe._events),
+        'baseline_bins': len(pipe.baseline.bins),
+        'baseline_samples': sum(len(b.samples) for b in pipe.baseline.bins.values()),
+        'windows': len(pipe.windows),
+    }
+
+
+def run(ops) -> MonitoringPipeline:
+    pipe = MonitoringPipeline(GEARSET, CONFIG)
+    rng = np.random.default_rng(0)
+    seq, stamp, duration = 0, 0.0, 0.1
+    for op in ops:
+        if op[0] == 'vib':
+            _, dseq, dstamp, fs, n, channels, kind, speed = op
+            seq = max(0, seq + dseq)
+            stamp = max(0.0, stamp + dstamp * duration)
+            duration = n / fs
+            t = stamp + np.arange(n) / fs
+            names = tuple(f'c{i}' for i in range(channels))
+            try:  # what the codec refuses never reaches the pipeline: it is a rejection
+                block = SampleBlock(
+                    stamp, fs, seq, speed, names, samples(kind, channels, n, t, rng)
+                )
+            except WireFormatError as exc:
+                pipe.reject(stamp, str(exc))
+                continue
+            results = pipe.add_vibration(block, received_s=stamp)
+            assert isinstance(results, list)
+        elif op[0] == 'speed':
+            pipe.add_speed(stamp + op[1], op[2], received_s=stamp)
+        elif op[0] == 'pred':
+            _, n, fs, speed = op
+            t = np.arange(n) / fs
+            pred = 1e-6 * np.sin(2 * np.pi * 360.0 * t)[None, :]
+            try:
+                block = SampleBlock(stamp, fs, 0, speed, ('sun_planet_1',), pred)
+            except WireFormatError as exc:
+                pipe.reject(stamp, str(exc))
+                continue
+            pipe.add_predicted(block)
+        elif op[0] == 'reject':
+            pipe.reject(stamp, op[1])
+        else:
+            statuses = pipe.statuses(op[1])
+            assert len(statuses) == 8
+        assert_bounded(pipe)
+    return pipe
+
+
+def assert_bounded(pipe: MonitoringPipeline) -> None:
+    c = pipe.config
+    size = state_size(pipe)
+    assert size['speeds'] <= 4096
+    assert size['predictions'] <= 64
+    assert size['buffer_samples'] <= c.max_spectrum_points + 1500
+    assert size['buffer_header_speed'] <= size['buffer_samples'] + 1
+    assert size['events'] <= 17
+    max_bins = 2 * math.ceil(c.max_speed_rpm / c.baseline_speed_bin_rpm) + 1
+    assert size['baseline_bins'] <= max_bins
+    assert size['baseline_samples'] <= max_bins * c.baseline_windows
+    assert size['windows'] == 0  # live: nothing kept
+
+
+@settings(
+    max_examples=60,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(operations)
+def test_the_pipeline_never_raises_and_stays_bounded(ops):
+    pipe = run(ops)
+    statuses = pipe.statuses(1e3)
+    assert [type(s) for s in statuses] == [CheckStatus] * 8
+    assert all(isinstance(s.level, Level) for s in statuses)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(operations)
+def test_repeating_any_input_does_not_grow_the_state(ops):
+    """The same input ten times over: the state after the tenth pass is no larger than a
+    bound set by the parameters, however long the run (checked after every message)."""
+    run(ops * 10)
