@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal as _signal
 
-from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError
+from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError, planetary_averages
 
 __all__ = [
     'GearIndicators',
@@ -59,6 +59,7 @@ __all__ = [
     'na4',
     'nb4',
     'gear_indicators',
+    'planetary_window_indicators',
 ]
 
 
@@ -259,3 +260,57 @@ def gear_indicators(
         residual_kurtosis=_normalised_kurtosis(r),
         n_averages=avg.n_averages,
     )
+
+
+def _moments(x: np.ndarray) -> tuple[float, float]:
+    return _m(x, 2), _m(x, 4)
+
+
+def planetary_window_indicators(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    mesh_phase_cycles: np.ndarray,
+    *,
+    sun_teeth: int,
+    planet_teeth: int,
+    ring_teeth: int,
+    planet_angles_rad,
+    samples_per_tooth: int = 16,
+) -> dict[str, float]:
+    """Every TSA indicator of one analysis window of a planetary stage, as a flat dict.
+
+    For each average of :func:`~planetary_monitor.dsp.tsa.planetary_averages` (``sun``,
+    ``planet1..N``, ``carrier``) with key prefix ``{shaft}_``: ``fm0``, ``fm4``, the
+    residual's second and fourth central moments ``residual_m2``/``residual_m4`` and the
+    mesh-band envelope's ``envelope_m2``/``envelope_m4`` (NA4 and NB4 are
+    ``m4 / m2_ref^2`` with ``m2_ref`` the running or baseline mean of ``m2``: see :func:`na4`),
+    and ``averages``. Signal units: m2 [u^2], m4 [u^4].
+    """
+    avgs = planetary_averages(
+        x,
+        sample_rate_hz,
+        mesh_phase_cycles,
+        sun_teeth=sun_teeth,
+        planet_teeth=planet_teeth,
+        ring_teeth=ring_teeth,
+        planet_angles_rad=planet_angles_rad,
+        samples_per_tooth=samples_per_tooth,
+    )
+    out: dict[str, float] = {}
+    for name, avg in avgs.items():
+        r = residual_signal(avg)
+        e = mesh_envelope(avg)
+        r2, r4 = _moments(r)
+        e2, e4 = _moments(e)
+        out.update(
+            {
+                f'{name}_fm0': fm0(avg),
+                f'{name}_fm4': fm4(avg),
+                f'{name}_residual_m2': r2,
+                f'{name}_residual_m4': r4,
+                f'{name}_envelope_m2': e2,
+                f'{name}_envelope_m4': e4,
+                f'{name}_averages': avg.n_averages,
+            }
+        )
+    return out

@@ -11,7 +11,8 @@ shaft              one revolution (relative to carrier)  mesh cycles / rev
 =================  ===================================  ==================
 sun                f_m / Z_s                             Z_s
 planet             f_m / Z_p                             Z_p
-carrier (ring)     f_c = f_m / Z_r                       Z_r
+carrier            f_c = f_m / Z_r                       Z_r
+planet pass        N f_c                                 Z_r / N
 =================  ===================================  ==================
 
 so the synchronous average of a shaft is the mean of successive blocks of
@@ -69,8 +70,8 @@ class SynchronousAverage:
     Attributes
     ----------
     shaft : str
-        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'carrier'`` (the ring as seen by the
-        passing planets), or a caller's name.
+        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'ring'`` (one planet pass), or a
+        caller's name.
     average : ndarray, shape (teeth * samples_per_tooth,)
         The averaged waveform [signal units], one shaft revolution.
     teeth : int
@@ -348,8 +349,11 @@ def planetary_averages(
     """Synchronous averages of a planetary stage (ring fixed) from one record.
 
     ``'sun'`` (period Z_s mesh cycles: one sun turn relative to the carrier),
-    ``'planet1'`` .. ``'planetN'`` (:func:`planet_averages`) and ``'carrier'`` (period
-    Z_r: one carrier turn, where a ring-tooth fault shows once per planet pass). The
+    ``'planet1'`` .. ``'planetN'`` (:func:`planet_averages`) and ``'ring'`` (period Z_r / N
+    mesh cycles, one planet pass: the ring is fixed, so a ring-tooth fault recurs at every
+    planet pass with the same transfer path to the sensor; in this average the regular
+    planet-pass modulation is the first-order sideband pair of the mesh harmonics; Z_r when
+    N does not divide Z_r). The
     mesh phase must count from a mesh cycle that starts a carrier revolution for the
     carrier and sun averages to line up from window to window; within one record any
     origin works (the indicators do not depend on a circular shift).
@@ -368,7 +372,7 @@ def planetary_averages(
         window_width=window_width,
     ):
         out[avg.shaft] = avg
-    out['carrier'] = synchronous_average(
-        y, ring_teeth, samples_per_tooth, first_cycle=c0, shaft='carrier'
-    )
+    n = len(planet_angles_rad)
+    period = ring_teeth // n if ring_teeth % n == 0 else ring_teeth
+    out['ring'] = synchronous_average(y, period, samples_per_tooth, first_cycle=c0, shaft='ring')
     return out

@@ -134,11 +134,11 @@ def test_planetary_averages_have_the_expected_periods():
         planet_angles_rad=[0, 2 * math.pi / 3, 4 * math.pi / 3],
         samples_per_tooth=16,
     )
-    assert set(avgs) == {'sun', 'planet1', 'planet2', 'planet3', 'carrier'}
-    assert avgs['sun'].n_points == 18 * 16 and avgs['carrier'].n_points == 72 * 16
+    assert set(avgs) == {'sun', 'planet1', 'planet2', 'planet3', 'ring'}
+    assert avgs['sun'].n_points == 18 * 16 and avgs['ring'].n_points == 24 * 16
     assert avgs['planet2'].n_points == 27 * 16
-    # 4 s at 360 Hz: 1439 whole cycles -> 79 sun revolutions, 19 carrier revolutions
-    assert avgs['sun'].n_averages == 79 and avgs['carrier'].n_averages == 19
+    # 4 s at 360 Hz: 1439 whole cycles -> 79 sun revolutions, 59 planet passes
+    assert avgs['sun'].n_averages == 79 and avgs['ring'].n_averages == 59
 
 
 def test_too_short_a_record_is_one_clear_error():
