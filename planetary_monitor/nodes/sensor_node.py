@@ -43,7 +43,7 @@ from planetary_monitor.sources import (
     make_source,
     parse_channels,
 )
-from planetary_monitor.sources.rig_parts import SpeedProfile, parse_faults
+from planetary_monitor.sources.rig_parts import RigConditions, SpeedProfile, parse_faults
 
 __all__ = ['SensorNode', 'PARAMS', 'main']
 
@@ -126,6 +126,14 @@ PARAMS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec(
         'seed', 0, 'virtual rig / fake DAQ random seed', range=(0, 2**31 - 1), read_only=True
+    ),
+    ParamSpec(
+        'rig_conditions',
+        '',
+        'virtual rig realism, `key=value` pairs separated by commas (rig_seed, housing_modes, '
+        'snr_db, line_hz, line_m_s2, unbalance_m_s2, bearing_order, bearing_m_s2, '
+        "speed_jitter, load_steps=F@T;F@T, gain_drift_per_h; see docs/alarms.md); '' = clean",
+        read_only=True,
     ),
     # file
     ParamSpec(
@@ -288,6 +296,7 @@ class SensorNode(Node):
                     noise_m_s2=p['noise_m_s2'],
                     fault=p['fault'],
                     seed=p['seed'],
+                    conditions=p['rig_conditions'],
                 )
             if kind == 'file':
                 return make_source(
@@ -339,7 +348,11 @@ class SensorNode(Node):
 
     def _check_rig_strings(self, p: dict[str, Any]) -> None:
         """The profile and fault strings, checked before the rig is built (clear errors)."""
-        for name, parse in (('profile', SpeedProfile.parse), ('fault', parse_faults)):
+        for name, parse in (
+            ('profile', SpeedProfile.parse),
+            ('fault', parse_faults),
+            ('rig_conditions', RigConditions.parse),
+        ):
             try:
                 parse(p[name])
             except ValueError as exc:

@@ -8,6 +8,8 @@ Profiles and faults are given as short strings so they fit a ROS parameter:
 - fault: ``''`` (healthy) or ``member:severity@start_s`` with member sun|planet|ring,
   severity the relative mesh-stiffness loss (0..1), e.g. ``sun:0.3@20``; several faults
   separated by commas; ``@start_s`` may be left out (from the start).
+- rig conditions (:class:`RigConditions`): ``''`` (the clean rig) or ``key=value`` pairs
+  separated by commas, e.g. ``snr_db=20,speed_jitter=0.005,line_m_s2=0.05,load_steps=1@0;1.3@30``.
 """
 
 from __future__ import annotations
@@ -19,9 +21,19 @@ import numpy as np
 from scipy import signal
 
 from planetary_monitor.errors import ProfileError
-from planetary_monitor.units import hz_to_rad_s, rpm_to_hz
+from planetary_monitor.units import TWO_PI, hz_to_rad_s, rpm_to_hz
 
-__all__ = ['SpeedProfile', 'FaultEvent', 'parse_faults', 'HousingPath', 'ProfileError']
+__all__ = [
+    'SpeedProfile',
+    'FaultEvent',
+    'parse_faults',
+    'HousingPath',
+    'ProfileError',
+    'RigConditions',
+    'SpeedJitter',
+    'OtherMachinery',
+    'random_modes',
+]
 
 
 def _number(text: str, what: str, spec: str) -> float:
@@ -162,6 +174,19 @@ DEFAULT_MODES = {
 }
 
 
+def random_modes(
+    rng: np.random.Generator, n_modes: int, sample_rate_hz: float
+) -> tuple[Resonance, ...]:
+    """``n_modes`` housing modes of one transfer path, drawn from ``rng``: frequencies
+    log-uniform in 800 Hz .. min(8 kHz, 0.4 fs), damping ratios uniform in 0.02-0.08,
+    accelerances uniform in 0.02-0.06 m/s^2 per N (20-50 kg of modal mass)."""
+    top = min(8000.0, 0.4 * float(sample_rate_hz))
+    f = np.exp(rng.uniform(math.log(800.0), math.log(max(top, 900.0)), n_modes))
+    z = rng.uniform(0.02, 0.08, n_modes)
+    g = rng.uniform(0.02, 0.06, n_modes)
+    return tuple(Resonance(float(a), float(b), float(c)) for a, b, c in zip(sorted(f), z, g))
+
+
 class HousingPath:
     """Linear transfer from the force on the housing (x, y) [N] to accelerometer signals
     [m/s^2]: for each channel a sum of damped modes
@@ -170,10 +195,16 @@ class HousingPath:
 
     discretised with the bilinear transform (pre-warped at each w_i) and filtered with
     carried state, so consecutive blocks join without transients. Channel c sees the force
-    component along its direction: x, y, or a 45° mix for other names.
+    component along its direction: x, y, or a 45° mix for other names. ``modes`` replaces
+    the default modes per channel (e.g. :func:`random_modes`).
     """
 
-    def __init__(self, sample_rate_hz: float, channels: tuple[str, ...]):
+    def __init__(
+        self,
+        sample_rate_hz: float,
+        channels: tuple[str, ...],
+        modes: dict[str, tuple[Resonance, ...]] | None = None,
+    ):
         self.fs = float(sample_rate_hz)
         self.channels = tuple(channels)
         self._sos = []
@@ -181,16 +212,21 @@ class HousingPath:
         self._direction = []
         nyq = self.fs / 2
         for i, name in enumerate(self.channels):
-            modes = DEFAULT_MODES.get(name) or tuple(
-                Resonance(f * (1 + 0.13 * i), z, g)
-                for f, z, g in ((2000.0, 0.04, 0.05), (4500.0, 0.05, 0.03))
+            modes_c = (
+                (modes or {}).get(name)
+                or DEFAULT_MODES.get(name)
+                or tuple(
+                    Resonance(f * (1 + 0.13 * i), z, g)
+                    for f, z, g in ((2000.0, 0.04, 0.05), (4500.0, 0.05, 0.03))
+                )
             )
             sections = []
-            for m in modes:
+            for m in modes_c:
                 if m.frequency_hz >= 0.9 * nyq:
                     continue
                 w = hz_to_rad_s(m.frequency_hz)
-                # Bilinear transform pre-warped at w: s = k (z - 1) / (z + 1), k = w / tan(w / (2 fs)).
+                # Bilinear transform pre-warped at w: s = k (z - 1) / (z + 1),
+                # k = w / tan(w / (2 fs)).
                 fs_warped = w / math.tan(w / (2 * self.fs)) / 2
                 b, a = signal.bilinear(
                     [m.gain_m_s2_per_n, 0.0, 0.0],
@@ -220,4 +256,198 @@ class HousingPath:
             for j, sos in enumerate(sections):
                 y, zis[j] = signal.sosfilt(sos, u, zi=zis[j])
                 out[c] += y
+        return out
+
+
+# --------------------------------------------------------------------------- rig conditions
+@dataclass(frozen=True)
+class RigConditions:
+    """What turns the clean virtual rig into a realistic one; every field off by default.
+
+    Attributes
+    ----------
+    rig_seed : int
+        Seed of what makes one rig this rig: its housing modes and how much of each other
+        machine every sensor hears (-1: the run's ``seed``). Runs of the same rig share it;
+        the run's ``seed`` then draws only the noise and the speed jitter.
+    housing_modes : int
+        Random housing modes per channel (:func:`random_modes`, drawn from ``rig_seed``);
+        0 keeps the fixed default modes.
+    snr_db : float
+        Broadband sensor noise ``snr_db`` below each channel's signal power (the power of
+        the channel's first read without noise): ``sigma_c = rms_c 10^(-snr_db / 20)``;
+        ``inf`` leaves only ``noise_m_s2``.
+    line_hz, line_m_s2 : float
+        Drive-motor electrical vibration: lines at 2, 4, 6 x the mains frequency
+        ``line_hz`` [Hz] with amplitudes ``line_m_s2`` x (1, 1/2, 1/3) [m/s^2].
+    unbalance_m_s2 : float
+        Input-shaft unbalance: a 1x line of this amplitude at 1500 rpm, growing with the
+        square of the speed [m/s^2].
+    bearing_order, bearing_m_s2 : float
+        A bearing defect tone at a non-integer order of the input shaft (e.g. an outer-race
+        pass order 3.57) with this amplitude [m/s^2].
+    speed_jitter : float
+        Relative speed fluctuation: the speed is ``n(t) (1 + j(t))``, ``j`` a sum of eight
+        sinusoids of random frequencies (0.05-2 Hz) and phases with peak ``|j| <=
+        speed_jitter`` (0.005: about +-0.5 %).
+    load_steps : str
+        Mean-load factor over time, ``factor@start_s`` separated by ``;`` (``1@0;1.3@30``: 30 %
+        more load from 30 s); ``''`` = constant nominal load.
+    gain_drift_per_h : float
+        Sensor gain drift: channel c's gain is ``1 + d_c t / 3600`` with ``d_c`` drawn
+        within ``+-gain_drift_per_h`` (relative change per hour).
+    """
+
+    rig_seed: int = -1
+    housing_modes: int = 0
+    snr_db: float = math.inf
+    line_hz: float = 50.0
+    line_m_s2: float = 0.0
+    unbalance_m_s2: float = 0.0
+    bearing_order: float = 3.57
+    bearing_m_s2: float = 0.0
+    speed_jitter: float = 0.0
+    load_steps: str = ''
+    gain_drift_per_h: float = 0.0
+
+    def __post_init__(self):
+        problems = []
+        if not (isinstance(self.housing_modes, int) and 0 <= self.housing_modes <= 12):
+            problems.append(
+                f'housing_modes must be an integer within 0..12, got {self.housing_modes!r}'
+            )
+        if not (self.snr_db > -20 and not math.isnan(self.snr_db)):
+            problems.append(f'snr_db must be > -20 dB (inf: no added noise), got {self.snr_db!r}')
+        for name in (
+            'line_hz',
+            'line_m_s2',
+            'unbalance_m_s2',
+            'bearing_order',
+            'bearing_m_s2',
+            'gain_drift_per_h',
+        ):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                problems.append(f'{name} must be finite and >= 0, got {v!r}')
+        if not (math.isfinite(self.speed_jitter) and 0 <= self.speed_jitter < 0.2):
+            problems.append(f'speed_jitter must be within [0, 0.2), got {self.speed_jitter!r}')
+        if not (isinstance(self.rig_seed, int) and self.rig_seed >= -1):
+            problems.append(f'rig_seed must be an integer >= -1, got {self.rig_seed!r}')
+        if problems:
+            raise ProfileError('rig conditions: ' + '; '.join(problems))
+        self.load_profile()  # validates the string
+
+    @property
+    def is_clean(self) -> bool:
+        return self == RigConditions()
+
+    @classmethod
+    def parse(cls, spec: str) -> RigConditions:
+        """``'snr_db=20,speed_jitter=0.005'`` -> RigConditions (``''`` -> the clean rig)."""
+        kwargs: dict = {}
+        names = {f.name: f.type for f in cls.__dataclass_fields__.values()}
+        for item in filter(None, (s.strip() for s in spec.split(','))):
+            key, eq, value = item.partition('=')
+            key = key.strip()
+            if not eq or key not in names:
+                raise ProfileError(
+                    f'{spec!r}: rig conditions are KEY=VALUE with KEY one of '
+                    f'{", ".join(names)}; got {item!r}'
+                )
+            if key == 'load_steps':
+                kwargs[key] = value.strip()
+            elif key in ('housing_modes', 'rig_seed'):
+                try:
+                    kwargs[key] = int(value)
+                except ValueError:
+                    raise ProfileError(
+                        f'{spec!r}: housing_modes {value!r} is not an integer'
+                    ) from None
+            else:
+                try:
+                    kwargs[key] = float(value)
+                except ValueError:
+                    raise ProfileError(f'{spec!r}: {key} {value!r} is not a number') from None
+        return cls(**kwargs)
+
+    def load_profile(self) -> tuple[tuple[float, float], ...]:
+        """``((start_s, factor), ...)`` of the load steps, sorted; ``((0, 1),)`` if none."""
+        if not self.load_steps.strip():
+            return ((0.0, 1.0),)
+        steps = []
+        for item in filter(None, (s.strip() for s in self.load_steps.split(';'))):
+            f_text, at, t_text = item.partition('@')
+            if not at:
+                raise ProfileError(f'load_steps {self.load_steps!r}: each step is FACTOR@START_S')
+            factor = _number(f_text, 'load factor', self.load_steps)
+            start = _number(t_text, 'load step time', self.load_steps)
+            if not (0 < factor <= 5) or start < 0:
+                raise ProfileError(
+                    f'load_steps {self.load_steps!r}: factors within (0, 5], times >= 0'
+                )
+            steps.append((start, factor))
+        steps.sort()
+        if steps[0][0] > 0:
+            steps.insert(0, (0.0, 1.0))
+        return tuple(steps)
+
+    def load_factor(self, t_s: float) -> float:
+        factor = 1.0
+        for start, f in self.load_profile():
+            if start <= t_s:
+                factor = f
+        return factor
+
+
+class SpeedJitter:
+    """``j(t) = a sum_i sin(2 pi f_i t + phi_i)`` with eight random ``f_i`` in 0.05-2 Hz
+    (log-uniform) and ``a = jitter / 8``, so ``|j| <= jitter`` (a function of time only:
+    the same whatever the read lengths)."""
+
+    def __init__(self, jitter: float, rng: np.random.Generator):
+        self.amplitude = float(jitter) / 8.0
+        self.freq = np.exp(rng.uniform(math.log(0.05), math.log(2.0), 8))
+        self.phase = rng.uniform(0, TWO_PI, 8)
+
+    def __call__(self, t_s: float) -> float:
+        if self.amplitude == 0:
+            return 0.0
+        return float(self.amplitude * np.sum(np.sin(TWO_PI * self.freq * t_s + self.phase)))
+
+
+class OtherMachinery:
+    """Lines of other machinery on the rig, per channel [m/s^2]: motor electrical lines
+    (2, 4, 6 x mains), input-shaft unbalance (1x, ~speed^2), a bearing tone (a non-integer
+    order of the input shaft). Each channel hears each source through a gain drawn in
+    0.5-1 and a random phase; shaft-synchronous phases are integrated over the speed."""
+
+    def __init__(self, conditions: RigConditions, n_channels: int, rng: np.random.Generator):
+        self.c = conditions
+        self.gain = rng.uniform(0.5, 1.0, (3, n_channels))
+        self.phase = rng.uniform(0, TWO_PI, (5, n_channels))
+        self._shaft_rev = 0.0  # input-shaft revolutions at the start of the next read
+
+    def __call__(self, t0_s: float, n: int, fs: float, speed_rpm: float) -> np.ndarray:
+        c = self.c
+        t = t0_s + np.arange(n) / fs
+        rev = self._shaft_rev + np.arange(n) * rpm_to_hz(speed_rpm) / fs
+        self._shaft_rev += n * rpm_to_hz(speed_rpm) / fs
+        out = np.zeros((self.gain.shape[1], n))
+        if c.line_m_s2 > 0:
+            for j, h in enumerate((2, 4, 6)):
+                out += (
+                    self.gain[0][:, None]
+                    * c.line_m_s2
+                    / (j + 1)
+                    * np.sin(TWO_PI * h * c.line_hz * t + self.phase[j][:, None])
+                )
+        if c.unbalance_m_s2 > 0:
+            a = c.unbalance_m_s2 * (speed_rpm / 1500.0) ** 2
+            out += self.gain[1][:, None] * a * np.sin(TWO_PI * rev + self.phase[3][:, None])
+        if c.bearing_m_s2 > 0:
+            out += (
+                self.gain[2][:, None]
+                * c.bearing_m_s2
+                * np.sin(TWO_PI * c.bearing_order * rev + self.phase[4][:, None])
+            )
         return out

@@ -17,6 +17,11 @@ accelerometer signals:
 2. **Housing modes**: :class:`~planetary_monitor.sources.rig_parts.HousingPath`, a few damped
    resonances per channel, filtered with carried state.
 3. **Sensor noise**: white Gaussian, ``noise_m_s2`` RMS, from a fixed seed.
+4. **Rig conditions** (:class:`~planetary_monitor.sources.rig_parts.RigConditions`, all off
+   by default, drawn from their own random stream of the seed so the clean rig's output
+   does not change): random housing modes per sensor, other machinery (motor lines, shaft
+   unbalance, a bearing tone), broadband noise at a chosen SNR, speed jitter, load steps
+   (the model's mean load scaled), sensor gain drift.
 
 The speed follows :class:`~planetary_monitor.sources.rig_parts.SpeedProfile`; faults from
 :func:`~planetary_monitor.sources.rig_parts.parse_faults` switch the model to one with that tooth
@@ -36,7 +41,16 @@ from planetary_monitor.gearbox.gearset import GearSet, load_gearset
 from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.gearbox.solvers import SimState, simulate, warm_up
 from planetary_monitor.sources import SourceChunk, SourceError, parse_channels
-from planetary_monitor.sources.rig_parts import FaultEvent, HousingPath, SpeedProfile, parse_faults
+from planetary_monitor.sources.rig_parts import (
+    FaultEvent,
+    HousingPath,
+    OtherMachinery,
+    RigConditions,
+    SpeedJitter,
+    SpeedProfile,
+    parse_faults,
+    random_modes,
+)
 from planetary_monitor.units import rpm_to_rad_s
 
 __all__ = ['VirtualRig', 'WINDOW_POWER']
@@ -62,11 +76,15 @@ class VirtualRig:
         seed: int = 0,
         sensor_angle_deg: float = 90.0,
         steps_per_period: int | None = None,
+        conditions: RigConditions | str = '',
     ):
         try:
             self.gearset = load_gearset(gearset) if isinstance(gearset, str) else gearset
             self.profile = SpeedProfile.parse(profile)
             self.faults: tuple[FaultEvent, ...] = parse_faults(fault)
+            self.conditions = (
+                RigConditions.parse(conditions) if isinstance(conditions, str) else conditions
+            )
         except ValueError as exc:
             raise SourceError(f'virtual rig: {exc}') from None
         if not self.gearset.is_planetary:
@@ -83,8 +101,27 @@ class VirtualRig:
         self.sensor_angle_rad = math.radians(sensor_angle_deg)
         self.steps_per_period = steps_per_period
         warm_up()  # compile the kernels before samples are due (compiling holds the GIL)
+        self.seed = int(seed)
         self._rng = np.random.default_rng(seed)
-        self._path = HousingPath(self.sample_rate_hz, self.channels)
+        cond = self.conditions
+        # the conditions' own streams: the rig's (modes, machinery) and the run's (jitter)
+        rig_seed = int(seed) if cond.rig_seed < 0 else cond.rig_seed
+        rig_rng = np.random.default_rng([rig_seed, 20816])
+        run_rng = np.random.default_rng([int(seed), 20817])
+        modes = (
+            {
+                c: random_modes(rig_rng, cond.housing_modes, self.sample_rate_hz)
+                for c in self.channels
+            }
+            if cond.housing_modes
+            else None
+        )
+        self._path = HousingPath(self.sample_rate_hz, self.channels, modes)
+        self._machinery = OtherMachinery(cond, len(self.channels), rig_rng)
+        self._drift = rig_rng.uniform(-1.0, 1.0, len(self.channels)) * cond.gain_drift_per_h
+        self._jitter = SpeedJitter(cond.speed_jitter, run_rng)
+        self._noise_rng = np.random.default_rng([int(seed), 10])
+        self._snr_sigma: np.ndarray | None = None
         self._models: dict[tuple, object] = {}
         self._state: SimState | None = None
         self._t = 0.0
@@ -97,15 +134,22 @@ class VirtualRig:
     def active_faults(self, t_s: float) -> tuple[FaultEvent, ...]:
         return tuple(f for f in self.faults if f.start_s <= t_s)
 
-    def _model(self, faults: tuple[FaultEvent, ...]):
-        key = tuple((f.member, f.severity) for f in faults)
+    def _model(self, faults: tuple[FaultEvent, ...], load: float = 1.0):
+        key = (tuple((f.member, f.severity) for f in faults), load)
         if key not in self._models:
             gs = self.gearset
-            if faults:
+            if faults or load != 1.0:
                 raw = gs.to_dict()
                 raw['faults'] = list(raw.get('faults', [])) + [
                     {'member': f.member, 'severity': f.severity} for f in faults
                 ]
+                if load != 1.0:
+                    exc = dict(raw.get('excitation') or {})
+                    if exc.get('input_torque_n_m') is not None:
+                        exc['input_torque_n_m'] = float(exc['input_torque_n_m']) * load
+                    else:
+                        exc['mean_force'] = float(exc.get('mean_force', 1.0)) * load
+                    raw['excitation'] = exc
                 from planetary_monitor.gearbox.gearset import gearset_from_dict
 
                 gs = gearset_from_dict(raw, gs.source)
@@ -127,9 +171,10 @@ class VirtualRig:
             )
         duration = n / self.sample_rate_hz
         t0 = self._t
-        speed_rpm = float(self.profile.speed_rpm(t0 + duration / 2))
+        t_mid = t0 + duration / 2
+        speed_rpm = float(self.profile.speed_rpm(t_mid)) * (1.0 + self._jitter(t_mid))
         self.last_speed_rpm = speed_rpm
-        model = self._model(self.active_faults(t0))
+        model = self._model(self.active_faults(t0), self.conditions.load_factor(t0))
         if speed_rpm <= 0:
             accel = self._rng.standard_normal((len(self.channels), n)) * self.noise_m_s2
             self._advance(n)
@@ -150,6 +195,17 @@ class VirtualRig:
         fx = np.sum(-np.sin(phi + self._alpha_r) * wf, axis=0)
         fy = np.sum(np.cos(phi + self._alpha_r) * wf, axis=0)
         accel = self._path(np.vstack([fx, fy]))
+        cond = self.conditions
+        if not cond.is_clean:
+            accel += self._machinery(t0, n, self.sample_rate_hz, speed_rpm)
+            if math.isfinite(cond.snr_db):
+                if self._snr_sigma is None:  # fixed from the first read's signal power
+                    rms = np.sqrt(np.mean((accel - accel.mean(axis=1, keepdims=True)) ** 2, 1))
+                    self._snr_sigma = rms * 10.0 ** (-cond.snr_db / 20.0)
+                accel += self._noise_rng.standard_normal(accel.shape) * self._snr_sigma[:, None]
+            if cond.gain_drift_per_h:
+                t = t0 + np.arange(n) / self.sample_rate_hz
+                accel *= 1.0 + self._drift[:, None] * t[None, :] / 3600.0
         if self.noise_m_s2:
             accel += self._rng.standard_normal(accel.shape) * self.noise_m_s2
         self._advance(n)
@@ -168,6 +224,7 @@ class VirtualRig:
             seed,
             math.degrees(self.sensor_angle_rad),
             self.steps_per_period,
+            self.conditions,
         )
         new.faults = self.faults
         new._models = self._models

@@ -8,6 +8,8 @@ import pytest
 from planetary_monitor.sources.rig_parts import (
     HousingPath,
     ProfileError,
+    RigConditions,
+    SpeedJitter,
     SpeedProfile,
     parse_faults,
 )
@@ -79,3 +81,30 @@ def test_housing_path_resonance_and_continuity():
     split = HousingPath(fs, ('accel_x',))
     parts = np.hstack([split(u[:, :1234]), split(u[:, 1234:])])
     assert np.allclose(whole, parts)
+
+
+# --------------------------------------------------------------------------- rig conditions
+def test_rig_conditions_parse_and_validate():
+    c = RigConditions.parse(
+        'snr_db=20, speed_jitter=0.005, housing_modes=3, load_steps=1@0;1.3@30'
+    )
+    assert (c.snr_db, c.speed_jitter, c.housing_modes) == (20.0, 0.005, 3)
+    assert c.load_profile() == ((0.0, 1.0), (30.0, 1.3))
+    assert c.load_factor(29.9) == 1.0 and c.load_factor(30.0) == 1.3
+    assert RigConditions.parse('').is_clean and not c.is_clean
+    for spec, message in (
+        ('snr=3', 'KEY=VALUE with KEY one of'),
+        ('speed_jitter=0.5', 'speed_jitter must be within'),
+        ('housing_modes=x', 'housing_modes'),
+        ('load_steps=2', 'FACTOR@START_S'),
+        ('line_m_s2=-1', 'line_m_s2 must be finite and >= 0'),
+    ):
+        with pytest.raises(ProfileError, match=message):
+            RigConditions.parse(spec)
+
+
+def test_speed_jitter_stays_within_its_bound_and_does_not_depend_on_reads():
+    j = SpeedJitter(0.005, np.random.default_rng(3))
+    values = np.array([j(t) for t in np.arange(0, 600, 0.05)])
+    assert np.max(np.abs(values)) <= 0.005 and np.std(values) > 0.0005
+    assert j(12.3) == SpeedJitter(0.005, np.random.default_rng(3))(12.3)

@@ -105,3 +105,64 @@ def test_each_tooth_fault_is_flagged_and_named(member):
 def test_bad_settings(kwargs, message):
     with pytest.raises(SourceError, match=message):
         VirtualRig(**kwargs)
+
+
+# --------------------------------------------------------------------------- rig conditions
+def _record(conditions, seed=4, seconds=2.0, **kwargs):
+    rig = VirtualRig(
+        'dong2021',
+        sample_rate_hz=FS,
+        seed=seed,
+        conditions=conditions,
+        channels=('accel_x',),
+        noise_m_s2=0.0,
+        **kwargs,
+    )
+    n = int(FS * 0.1)
+    chunks = [rig.read(n) for _ in range(int(seconds / 0.1))]
+    return np.hstack([c.samples[0] for c in chunks]), np.array([c.speed_rad_s for c in chunks])
+
+
+def test_clean_conditions_leave_the_rig_unchanged():
+    a, _ = _record('')
+    b, _ = _record('rig_seed=3,snr_db=inf')
+    assert np.array_equal(a, b)
+
+
+def test_snr_sets_the_broadband_noise_power():
+    clean, _ = _record('rig_seed=1')
+    noisy, _ = _record('rig_seed=1,snr_db=10')
+    noise = noisy - clean
+    first = clean[: int(0.1 * FS)]
+    snr = 10 * np.log10(np.var(first) / np.var(noise))
+    assert snr == pytest.approx(10.0, abs=0.3)
+
+
+def test_other_machinery_lines_are_where_they_belong():
+    x, _ = _record('line_hz=50,line_m_s2=0.2,unbalance_m_s2=0.2,bearing_m_s2=0.2', seconds=4)
+    spec = amplitude_spectrum(x, FS, nperseg=x.size)
+    floor = np.median(spec.amplitude)
+    for f in (100.0, 200.0, 25.0, 3.57 * 25.0):  # 2x, 4x mains; 1x and the bearing order
+        i = np.argmin(np.abs(spec.frequency_hz - f))
+        assert spec.amplitude[i - 2 : i + 3].max() > 100 * floor, f
+
+
+def test_speed_jitter_and_load_steps_and_gain_drift():
+    _, speeds = _record('speed_jitter=0.005', seconds=4)
+    rel = speeds / rpm_to_rad_s(1500.0) - 1
+    assert np.max(np.abs(rel)) <= 0.005 and np.std(rel) > 1e-4
+    x, _ = _record('load_steps=1@0;2@1', seconds=2)
+    half = int(FS)
+    assert np.std(x[half + 2000 :]) > 1.2 * np.std(x[:half])  # more load, more mesh force
+    clean, _ = _record('', seconds=1)
+    drift, _ = _record('gain_drift_per_h=3600', seed=4, seconds=1)  # 100 % per second
+    ratio = drift[-100:] / clean[-100:]
+    assert np.all(np.abs(np.abs(ratio - 1)) > 0.1)
+
+
+def test_housing_modes_belong_to_the_rig_not_the_run():
+    a, _ = _record('rig_seed=5,housing_modes=3', seed=1)
+    b, _ = _record('rig_seed=5,housing_modes=3', seed=2)
+    c, _ = _record('rig_seed=6,housing_modes=3', seed=1)
+    assert np.array_equal(a, b)  # without noise or jitter the run seed does not matter
+    assert not np.allclose(a, c)
