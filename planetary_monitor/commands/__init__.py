@@ -8,6 +8,7 @@ COMMANDS = [
     'analyze_bag',
     'import_recording',
     'record',
+    'bag_recover',
     'replay',
     'simulate',
     'sweep',

@@ -159,6 +159,23 @@ def add_parser(sub) -> None:
         action='store_true',
         help='replace an existing bag at DIR (only if it holds nothing but bag files)',
     )
+    p.add_argument(
+        '--chunk-s',
+        type=positive_float,
+        default=1.0,
+        metavar='S',
+        help='flush period: an MCAP chunk is closed (sqlite3: a commit) every S seconds, so '
+        'a killed recording loses at most the last S seconds; `planetary-monitor '
+        'bag-recover` rebuilds the rest (default 1)',
+    )
+    p.add_argument(
+        '--optional',
+        nargs='+',
+        default=[],
+        metavar='TOPIC',
+        help='recorded topics that may stay empty; any other topic without messages at '
+        'the end is an error (exit status 1)',
+    )
     p.add_argument('--node-name', default='bag_recorder', help='node name (default bag_recorder)')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress or summary on stderr')
     add_ros_args(p)
@@ -184,6 +201,15 @@ def run(args: argparse.Namespace) -> int:
             import_message_type(spec.msgtype)
     except ValueError as exc:
         raise UserError(str(exc)) from None
+    from planetary_monitor.nodes.bag_recorder import DEFAULT_TOPICS
+
+    names = [spec.name for spec in specs] if specs is not None else list(DEFAULT_TOPICS)
+    if unknown := [
+        t for t in args.optional if t.lstrip('/') not in {n.lstrip('/') for n in names}
+    ]:
+        raise UserError(
+            f'--optional {", ".join(unknown)}: not recorded (recording {", ".join(names)})'
+        )
 
     def say(text: str, end: str = '\n') -> None:
         if not args.quiet:
@@ -202,6 +228,7 @@ def run(args: argparse.Namespace) -> int:
                 storage=args.storage,
                 overwrite=args.overwrite,
                 node_name=args.node_name,
+                chunk_s=args.chunk_s,
                 context=context,
             )
         except (BagError, ValueError) as exc:
@@ -210,6 +237,7 @@ def run(args: argparse.Namespace) -> int:
         executor.add_node(recorder)
         counts: dict[str, int] = {}
         start = time.monotonic()
+        optional = {recorder.resolve_topic_name(t) for t in args.optional}
         try:
             say(
                 f'recording {", ".join(recorder.topics)} to {recorder.path} ({recorder.storage})'
@@ -249,10 +277,16 @@ def run(args: argparse.Namespace) -> int:
             f'{recorder.path}: {sum(counts.values())} messages in {elapsed:.1f} s{why}: '
             f'{_fmt_counts(counts)}'
         )
-        silent = [name for name, n in counts.items() if n == 0]
+        silent = [name for name, n in counts.items() if n == 0 and name not in optional]
         if silent:
-            say(
-                f'warning: no messages on {", ".join(silent)} (no publisher, or a QoS '
-                f'mismatch such as a best-effort publisher)'
+            # An error even with --quiet: a recording without a topic that was asked for
+            # is not the recording the user wanted (issue 14, defect 4). The bag is kept.
+            print(
+                f'planetary-monitor record: error: {recorder.path}: no messages on '
+                f'{", ".join(silent)} (no publisher, or a QoS mismatch such as a '
+                f'best-effort publisher); pass --optional TOPIC for topics that may be empty',
+                file=sys.stderr,
+                flush=True,
             )
+            return 1
     return 0

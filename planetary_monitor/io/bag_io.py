@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 import re
 import shutil
+import sqlite3
 import weakref
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -69,8 +71,10 @@ __all__ = [
     'SizedIterator',
     'TopicInfo',
     'bag_summary',
+    'MCAP_MAGIC',
     'iter_with_progress',
     'open_bag',
+    'unfinished_reason',
 ]
 
 STORAGES = ('mcap', 'sqlite3')
@@ -455,6 +459,28 @@ class BagWriter:
     def counts(self) -> dict[str, int]:
         """Messages written so far per (fully qualified) topic."""
         return {name: self._counts[name] for name in self._topics}
+
+    def flush(self) -> None:
+        """Make everything written so far survive a crash of this process (SIGKILL).
+
+        mcap: the pending chunk is closed (with its message index) and the file is
+        flushed and ``fsync``-ed; sqlite3: the open transaction is committed. A
+        recording killed afterwards lacks only its summary/footer and
+        ``metadata.yaml``, which ``planetary-monitor bag-recover`` rebuilds
+        (:mod:`planetary_monitor.io.bag_recovery`); the messages flushed are all kept.
+        Cost: one chunk record (~100 bytes of index per topic) or one commit per call;
+        :class:`~planetary_monitor.nodes.bag_recorder.BagRecorder` calls it every
+        ``chunk_s`` (1 s).
+        """
+        self._check_open()
+        storage = self._writer.storage
+        if self.storage == 'mcap':
+            if storage.chunk.bio.tell():
+                storage.close_chunk()
+            storage.bio.flush()
+            os.fsync(storage.bio.fileno())
+        else:
+            storage.conn.commit()
 
     def close(self) -> None:
         """Finalise the bag (idempotent: later calls do nothing).
@@ -921,8 +947,8 @@ def _open_error(path: Path, storage: str, exc: BaseException) -> BagError:
     if storage == 'mcap':
         return BagError(
             path,
-            f'corrupt or truncated MCAP file: {text} (a recording that was '
-            f'not closed has no footer; `mcap recover` may salvage it)',
+            f'corrupt or truncated MCAP file: {text} (if it is a recording that was not '
+            f'closed, `planetary-monitor bag-recover {path}` rebuilds it)',
         )
     if storage == 'sqlite3':
         return BagError(path, f'corrupt or truncated SQLite3 file: {text}')
@@ -953,6 +979,60 @@ def _check_sqlite_size(file: Path) -> None:
             f'truncated SQLite3 file: {size} bytes, header says '
             f'{pages} pages x {page_size} bytes = {pages * page_size}',
         )
+
+
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+"""The 8 bytes an MCAP file starts and (when finished) ends with."""
+
+
+def unfinished_reason(path: Path | str) -> str | None:
+    """Why the bag at ``path`` is an unfinished recording, or None if it is not one.
+
+    An unfinished recording is one whose writer never closed it (killed, crashed): an
+    MCAP file that starts as one but has no footer, or a SQLite3 file with a hot
+    journal or with no ``metadata.yaml`` and an empty ``metadata`` table (rosbag2 and
+    rosbags fill both on close). ``planetary-monitor bag-recover`` rebuilds such a bag
+    (:func:`planetary_monitor.io.bag_recovery.recover_bag`). Files that are not
+    recordings at all (garbage, another format) are not "unfinished": None.
+    """
+    path = Path(path)
+    has_metadata = path.is_dir() and (path / 'metadata.yaml').is_file()
+    if path.is_file():
+        files, has_metadata = [path], False
+    elif path.is_dir():
+        files = sorted(p for p in path.iterdir() if p.is_file() and p.suffix in _STORAGE_SUFFIXES)
+    else:
+        return None
+    for file in files:
+        try:
+            size = file.stat().st_size
+            with file.open('rb') as stream:
+                head = stream.read(8)
+                stream.seek(max(0, size - 8))
+                tail = stream.read(8)
+        except OSError:
+            return None
+        if file.suffix == '.mcap':
+            if size == 0 and not has_metadata:
+                return f'{file.name} is empty (the recorder was killed before its first flush)'
+            if head == MCAP_MAGIC and (size < 16 or tail != MCAP_MAGIC):
+                return f'{file.name} has no MCAP footer (the recorder was killed or crashed)'
+            continue
+        journal = file.with_name(file.name + '-journal')
+        if journal.is_file() and journal.stat().st_size > 0:
+            return f'{file.name} has an uncommitted transaction ({journal.name})'
+        if not has_metadata and head == b'SQLite f':
+            try:
+                conn = sqlite3.connect(f'file:{file}?mode=ro', uri=True)
+                try:
+                    rows = conn.execute('SELECT count(*) FROM metadata').fetchone()[0]
+                finally:
+                    conn.close()
+            except sqlite3.DatabaseError:
+                continue  # no metadata table (rosbag2 before Humble) or not a bag
+            if not rows:
+                return f'{file.name} was not closed (no metadata row, no metadata.yaml)'
+    return None
 
 
 def open_bag(path: Path | str, require: Sequence[str] = (), typestore: Any = None) -> BagReader:
@@ -1002,6 +1082,13 @@ def open_bag(path: Path | str, require: Sequence[str] = (), typestore: Any = Non
     elif path.suffix not in _STORAGE_SUFFIXES:
         raise BagError(path, 'not a bag: expected a rosbag2 directory or a .mcap/.db3 file')
     storage = _storage_of(path)
+    if (unfinished := unfinished_reason(path)) is not None:
+        raise BagError(
+            path,
+            f'corrupt or truncated {"MCAP" if storage == "mcap" else "SQLite3"} file: an '
+            f'unfinished recording ({unfinished}); run `planetary-monitor bag-recover {path}` '
+            f'to rebuild its index and metadata.yaml',
+        )
     if storage == 'sqlite3':
         for file in [target] if target.is_file() else sorted(target.glob('*.db3')):
             try:

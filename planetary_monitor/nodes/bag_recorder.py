@@ -68,6 +68,8 @@ _TOPIC_RE = re.compile(r'(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*
 _TYPE_RE = re.compile(r'[A-Za-z][A-Za-z0-9_]*/(msg/)?[A-Za-z][A-Za-z0-9_]*')
 _QOS_WORDS = ('reliable', 'best_effort', 'volatile', 'transient_local')
 DEFAULT_EXTRA_DEPTH = 10
+DEFAULT_CHUNK_S = 1.0
+"""Default flush period [s]: a killed recording loses at most this much (``flush``)."""
 
 
 def normalize_msgtype(text: str) -> str:
@@ -238,6 +240,8 @@ class BagRecorder(Node):
             namespace (and remappings apply), as for any subscription.
         storage: ``'mcap'`` (default) or ``'sqlite3'``.
         overwrite: replace an existing bag at ``path`` (bag files only).
+        chunk_s: flush period [s] (MCAP chunk closed, SQLite commit; :meth:`flush`);
+            None flushes only on close (a crash then loses everything).
         node_name: node name (default ``bag_recorder``).
         **node_kwargs: passed to :class:`rclpy.node.Node` (``namespace``, ``context``,
             ``parameter_overrides``, ``cli_args`` ...).
@@ -260,8 +264,11 @@ class BagRecorder(Node):
         overwrite: bool = False,
         node_name: str = NODE_NAME,
         typestore: Any = None,
+        chunk_s: float | None = DEFAULT_CHUNK_S,
         **node_kwargs: Any,
     ):
+        if chunk_s is not None and not (isinstance(chunk_s, (int, float)) and chunk_s > 0):
+            raise ValueError(f'chunk_s must be a positive number of seconds, got {chunk_s!r}')
         specs = _as_specs(topics)
         classes = {spec.msgtype: import_message_type(spec.msgtype) for spec in specs}
         if typestore is None:
@@ -305,6 +312,13 @@ class BagRecorder(Node):
             self.path = self._writer.path
             self.storage = self._writer.storage
             self.started_monotonic = time.monotonic()
+            self.chunk_s = chunk_s
+            self.flushes = 0
+            self._flush_timer = (
+                self.create_timer(float(chunk_s), self.flush) if chunk_s is not None else None
+            )
+            if chunk_s is not None:
+                self._writer.flush()  # topics on disk at once: a crash keeps them
             for name, spec in resolved.items():
                 self._subscriptions_by_topic[name] = self.create_subscription(
                     classes[spec.msgtype],
@@ -329,6 +343,18 @@ class BagRecorder(Node):
                 self._writer.write_raw(name, msgtype, stamp, raw)
 
         return on_message
+
+    def flush(self) -> None:
+        """Make what was recorded so far survive a crash (``BagWriter.flush``).
+
+        Called every ``chunk_s`` by a node timer, so a SIGKILL loses at most the last
+        ``chunk_s`` of messages; ``planetary-monitor bag-recover`` rebuilds the rest.
+        """
+        with self._lock:
+            if self._writer is None or self._writer.closed:
+                return
+            self._writer.flush()
+            self.flushes += 1
 
     @property
     def topics(self) -> dict[str, str]:
@@ -369,6 +395,12 @@ class BagRecorder(Node):
             planetary_monitor.io.bag_io.BagError: if finalising failed (the directory was
                 renamed to ``<path>.incomplete``; ``path`` never holds a broken bag).
         """
+        timer, self._flush_timer = getattr(self, '_flush_timer', None), None
+        if timer is not None:
+            try:
+                self.destroy_timer(timer)
+            except Exception:  # noqa: BLE001 - the node may be half destroyed already
+                pass
         for sub in list(self._subscriptions_by_topic.values()):
             try:
                 self.destroy_subscription(sub)

@@ -475,7 +475,17 @@ def test_record_subprocess_stopped_by_signal_leaves_a_bag(
     ctx, executor, tmp_path, procs, sig, storage
 ):
     out = tmp_path / 'rec'
-    proc = procs('record', '--out', str(out), '--storage', storage)
+    proc = procs(
+        'record',
+        '--out',
+        str(out),
+        '--storage',
+        storage,
+        '--optional',
+        'gearbox/predicted_mesh',
+        'gearbox/input_speed',
+        '/diagnostics',
+    )
     assert proc.wait_line('recording', 20.0), proc.stderr
     pub = executor.add(SuitePublisher(ctx))
     assert spin_until(executor, lambda: pub.vib.get_subscription_count() > 0, 10.0)
@@ -497,7 +507,16 @@ def test_record_subprocess_stopped_by_signal_leaves_a_bag(
 def test_record_subprocess_duration(tmp_path, procs):
     out = tmp_path / 'rec'
     proc = procs(
-        'record', '--out', str(out), '--duration', '0.5', '--quiet', '--topics', '/diagnostics'
+        'record',
+        '--out',
+        str(out),
+        '--duration',
+        '0.5',
+        '--quiet',
+        '--topics',
+        '/diagnostics',
+        '--optional',
+        '/diagnostics',
     )
     assert proc.wait(20.0) == 0, proc.stderr
     assert [line for line in proc.lines if '[rcl]' not in line] == []  # rcl may warn on env
