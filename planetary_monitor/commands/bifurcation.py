@@ -30,12 +30,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from planetary_monitor.gearbox.analyses import (
-        BIFURCATION_HEADER,
-        bifurcation,
-        plot_bifurcation,
-        write_csv,
-    )
+    from planetary_monitor.gearbox.analyses import bifurcation
+    from planetary_monitor.gearbox.export import BIFURCATION_HEADER, bifurcation_rows, write_csv
+    from planetary_monitor.gearbox.plots import plot_bifurcation
     from planetary_monitor.plotting import save_figure
 
     speeds, model, out, result, elapsed = run_over_speeds(args, 'bifurcation', bifurcation)
@@ -44,7 +41,9 @@ def run(args) -> int:
     doc['elapsed_s'] = elapsed
     files = {}
     if out is not None:
-        files['csv'] = write_csv(out / 'bifurcation.csv', BIFURCATION_HEADER, result.rows())
+        files['csv'] = write_csv(
+            out / 'bifurcation.csv', BIFURCATION_HEADER, bifurcation_rows(result)
+        )
         files['png'] = save_figure(plot_bifurcation(result), out / 'bifurcation.png')
         files['json'] = out / 'bifurcation.json'
 

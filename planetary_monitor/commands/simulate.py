@@ -52,7 +52,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from planetary_monitor.gearbox.analyses import plot_time_response, time_response
+    from planetary_monitor.gearbox.analyses import time_response
+    from planetary_monitor.gearbox.export import write_time_response_csv
+    from planetary_monitor.gearbox.plots import plot_time_response
     from planetary_monitor.plotting import save_figure
 
     model = model_from_args(args)
@@ -70,7 +72,7 @@ def run(args) -> int:
     doc['elapsed_s'] = time.perf_counter() - t0
     files = {}
     if out is not None:
-        files['csv'] = resp.write_csv(out / 'simulate.csv')
+        files['csv'] = write_time_response_csv(resp, out / 'simulate.csv')
         files['png'] = save_figure(
             plot_time_response(resp, args.show_periods), out / 'simulate.png'
         )

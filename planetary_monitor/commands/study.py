@@ -59,13 +59,12 @@ def run(args) -> int:
     from planetary_monitor.gearbox.analyses import (
         AnalysisError,
         parse_vary,
-        plot_study,
         run_study,
         study_cases,
-        sweep_header,
-        write_csv,
     )
+    from planetary_monitor.gearbox.export import study_header, study_rows, write_csv
     from planetary_monitor.gearbox.gearset import GearSetError
+    from planetary_monitor.gearbox.plots import plot_study
     from planetary_monitor.plotting import save_figure
 
     gs = dynamic_gearset(args)
@@ -100,8 +99,7 @@ def run(args) -> int:
     doc['elapsed_s'] = time.perf_counter() - t0
     files = {}
     if out is not None:
-        header = ['case', 'label'] + sweep_header(study.models[0].mesh_groups)
-        files['csv'] = write_csv(out / 'study.csv', header, study.rows())
+        files['csv'] = write_csv(out / 'study.csv', study_header(study), study_rows(study))
         files['png'] = save_figure(plot_study(study), out / 'study.png')
         files['json'] = out / 'study.json'
 

@@ -229,14 +229,14 @@ def run_over_speeds(args, label: str, compute):
 
 
 def run(args) -> int:
-    from planetary_monitor.gearbox.analyses import (
-        plot_sweep,
-        run_sweep,
+    from planetary_monitor.gearbox.analyses import run_sweep
+    from planetary_monitor.gearbox.export import (
         sweep_document,
         sweep_header,
         sweep_rows,
         write_csv,
     )
+    from planetary_monitor.gearbox.plots import plot_sweep
     from planetary_monitor.plotting import save_figure
 
     speeds, model, out, result, elapsed = run_over_speeds(args, 'sweep', run_sweep)

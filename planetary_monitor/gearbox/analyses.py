@@ -1,19 +1,23 @@
-"""Analyses of the nonlinear gear model (ROS-free): steady-state time response with phase
-portrait and spectrum, speed sweeps (X_max / X_min with jumps and impact regions),
+"""Analyses of the nonlinear gear models (ROS-free): steady-state time response with its
+phase portrait and spectrum, speed sweeps (X_max / X_min with jumps and impact regions),
 parameter studies (overlaid sweeps), Poincare bifurcation diagrams, and the metrics the
-paper reproduction (``scripts/reproduce_paper.py``) compares with the seed paper's claims.
+paper reproduction (:mod:`planetary_monitor.reproduction`) compares with the seed paper's
+claims.
 
-Everything here returns data (dataclasses with ``to_dict()`` / CSV rows) and draws
-matplotlib figures (Agg) with labelled axes and units; the ``planetary-monitor``
-subcommands ``simulate``, ``sweep``, ``study`` and ``bifurcation`` are thin wrappers.
+Everything here computes and returns data (dataclasses with ``to_dict()``); the figures are
+drawn by :mod:`planetary_monitor.gearbox.plots` and the CSV/JSON files written by
+:mod:`planetary_monitor.gearbox.export`; the ``planetary-monitor`` subcommands ``simulate``,
+``sweep``, ``study`` and ``bifurcation`` (planetary_monitor.commands) parse the arguments and
+tie the three together. Every function works with any model of
+:func:`planetary_monitor.gearbox.model.build_model` (kinds planetary, mesh_oscillators,
+oscillator): the meshes reported are the model's ``mesh_groups`` (:func:`meshes_of`).
 
 Quantities (the conventions of :mod:`planetary_monitor.gearbox.steady_state`):
 
 - X = (delta - e) / b_c, the relative mesh deflection of one planet's mesh in units of the
   nominal length b_c (gear-set ``nondimensional.length_scale_m``), the argument of the
   backlash dead zone; the mesh is in drive-flank contact for X > b / b_c.
-- dX/dtau = (delta' - e') / (b_c omega_n), tau = omega_n t (Eq. 13), omega_n of
-  :class:`planetary_monitor.gearbox.model.NonlinearModel`.
+- dX/dtau = (delta' - e') / (b_c omega_n), tau = omega_n t (Eq. 13), ``model.omega_n``.
 - The excitation (mesh) frequency of the simulation is f_exc = omega_m / 2 pi: the
   kinematic mesh frequency f_m in the ``physical`` convention, f_m / 2 pi in the
   ``paper`` convention (model-notes item 7). Spectral orders are multiples of f_exc.
@@ -21,11 +25,9 @@ Quantities (the conventions of :mod:`planetary_monitor.gearbox.steady_state`):
 
 from __future__ import annotations
 
-import csv
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -41,61 +43,59 @@ from planetary_monitor.gearbox.steady_state import (
     steady_state,
 )
 from planetary_monitor.gearbox.sweep import SweepResult, continuation, sweep
-from planetary_monitor.plotting import new_figure
 from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'MESHES',
-    'meshes_of',
-    'sweep_header',
     'MESH_LABELS',
     'FRACTIONS',
+    'meshes_of',
+    'mesh_label',
+    'model_info',
     'speed_grid',
     'TimeResponse',
     'time_response',
     'fractional_peaks',
-    'plot_time_response',
-    'plot_periodicity_grid',
-    'plot_spectra_grid',
     'run_sweep',
-    'sweep_document',
-    'sweep_rows',
-    'plot_sweep',
     'Variation',
     'StudyCase',
     'StudyResult',
     'parse_vary',
+    'split_values',
     'study_cases',
     'run_study',
-    'plot_study',
     'BifurcationPoint',
     'BifurcationResult',
     'bifurcation',
-    'plot_bifurcation',
     'sweep_metrics',
     'resonance_peaks',
-    'write_csv',
+    'excitation_hz_per_rpm',
+    'backlash_over_bc',
     'AnalysisError',
 ]
 
 MESHES = ('sun_planet', 'ring_planet')
+
+
 MESH_LABELS = {
     'sun_planet': 'sun–planet (external) mesh',
     'ring_planet': 'ring–planet (internal) mesh',
 }
-#: the fractional mesh orders of the paper's Tables 4-6
+
+
 FRACTIONS = (0.25, 0.5, 0.75, 1.0)
-#: a fractional spectral line counts as present when it is a local maximum at least
-#: PEAK_SNR_DB above the local noise floor and at least PEAK_LEVEL_DB re the 1.0 f_exc line
+
+
 PEAK_SNR_DB = 10.0
+
+
 PEAK_LEVEL_DB = -40.0
-#: search half-width around r f_exc, as a fraction of f_exc
+
+
 PEAK_TOLERANCE = 0.04
+
+
 MAX_POINTS = 20000
-X_LABEL = r'$X = (\delta - e)/b_c$ (–)'
-V_LABEL = r'$\mathrm{d}X/\mathrm{d}\tau$ (–), $\tau = \omega_n t$'
-SPEED_LABEL = 'input speed n (rpm)'
-IMPACT_COLOURS = {'single_sided': '#ff7f0e', 'double_sided': '#d62728'}
 
 
 ProgressFn = Callable[[int], None] | None
@@ -118,19 +118,6 @@ def speed_grid(start: float, stop: float, step: float) -> np.ndarray:
     return start + step * np.arange(n)
 
 
-def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence]) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open('w', newline='') as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow(
-                ['' if v is None else (f'{v:.10g}' if isinstance(v, float) else v) for v in r]
-            )
-    return path
-
-
 def meshes_of(model) -> tuple[str, ...]:
     """The mesh groups a model reports: ('sun_planet', 'ring_planet') for the planetary and
     mesh-oscillator kinds, ('mesh',) for a single oscillator."""
@@ -141,11 +128,11 @@ def mesh_label(mesh: str) -> str:
     return MESH_LABELS.get(mesh, f'{mesh} oscillator')
 
 
-def _excitation_hz_per_rpm(model) -> float:
+def excitation_hz_per_rpm(model) -> float:
     return float(model.excitation_omega(1000.0)) / TWO_PI / 1000.0
 
 
-def _backlash(model, mesh: str, planet: int = 0) -> float:
+def backlash_over_bc(model, mesh: str, planet: int = 0) -> float:
     """b / b_c of one planet's mesh."""
     idx = model.mesh_groups[mesh][planet]
     return float(model.system.clearance[idx]) / model.length_scale_m
@@ -159,18 +146,17 @@ def model_info(model) -> dict:
         'source': str(gs.source),
         'overrides': list(gs.overrides),
         'convention': model.convention,
-        'excitation_hz_per_rpm': _excitation_hz_per_rpm(model),
+        'excitation_hz_per_rpm': excitation_hz_per_rpm(model),
         'mesh_hz_per_rpm': float(model.mesh_frequency_hz(1000.0)) / 1000.0,
         'length_scale_m': model.length_scale_m,
         'omega_n_rad_s': float(model.omega_n),
         'kind': gs.kind,
         'meshes_reported': list(meshes_of(model)),
-        'backlash_over_bc': {m: _backlash(model, m) for m in meshes_of(model)},
+        'backlash_over_bc': {m: backlash_over_bc(model, m) for m in meshes_of(model)},
         'model': model.describe(),
     }
 
 
-# =========================================================================== time response
 @dataclass(eq=False)
 class TimeResponse:
     """Steady-state response at one speed, for one planet's meshes.
@@ -206,7 +192,7 @@ class TimeResponse:
         st = self.steady
         meshes = {}
         for m in meshes_of(self.model):
-            b = _backlash(self.model, m, self.planet)
+            b = backlash_over_bc(self.model, m, self.planet)
             meshes[m] = {
                 'max': float(st.x_max[m][self.planet]),
                 'min': float(st.x_min[m][self.planet]),
@@ -235,26 +221,6 @@ class TimeResponse:
                 'method': st.method,
             },
         }
-
-    def csv_header(self) -> list[str]:
-        cols = ['time_s', 'phase_cycles']
-        for m in meshes_of(self.model):
-            for i in range(len(self.model.mesh_groups[m])):
-                cols += [f'{m}{i + 1}_X', f'{m}{i + 1}_dX_dtau']
-        return cols
-
-    def csv_rows(self):
-        st = self.steady
-        b_c = self.model.length_scale_m
-        sp = self.model.springs(st.q, st.v, st.phase_cycles, self.speed_rpm)
-        cols = [st.time_s, st.phase_cycles]
-        for m in meshes_of(self.model):
-            for j in self.model.mesh_groups[m]:
-                cols += [sp['x'][j] / b_c, sp['xdot'][j] / (b_c * self.model.omega_n)]
-        return zip(*[np.asarray(c, dtype=float).tolist() for c in cols])
-
-    def write_csv(self, path) -> Path:
-        return write_csv(path, self.csv_header(), self.csv_rows())
 
 
 def fractional_peaks(
@@ -350,152 +316,6 @@ def time_response(
     return TimeResponse(model, st, float(speed_rpm), int(planet), X, dX, poinc, spectra, peaks)
 
 
-def _title(model, speed_rpm=None) -> str:
-    conv = model.convention
-    s = f'{model.gearset.name}, {conv} convention'
-    if speed_rpm is not None:
-        s += f', n = {speed_rpm:g} rpm'
-    return s
-
-
-def _backlash_line(ax, b: float, y: np.ndarray) -> None:
-    """Dotted line at the drive-flank contact boundary X = b/b_c when the data come near it."""
-    if b <= 0 or y.size == 0:
-        return
-    lo, hi = float(np.min(y)), float(np.max(y))
-    span = max(hi - lo, 1e-9)
-    drawn = False
-    for level, name in ((b, 'contact edge +b/b_c'), (-b, 'back flank −b/b_c')):
-        if lo - 0.5 * span <= level <= hi + 0.5 * span:
-            ax.axhline(level, color='k', lw=0.8, ls=':', alpha=0.7)
-            ax.text(ax.get_xlim()[0], level, f' {name}', fontsize=7, va='bottom', alpha=0.7)
-            drawn = True
-    if not drawn and lo > b:
-        ax.text(
-            0.01,
-            0.02,
-            f'contact edge X = b/b_c = {b:g} is below the axis (never reached)',
-            transform=ax.transAxes,
-            fontsize=7,
-            alpha=0.8,
-            va='bottom',
-        )
-
-
-def _draw_time(ax, resp: TimeResponse, mesh: str, n_show: int) -> None:
-    spp = resp.steady.samples_per_period
-    k = min(len(resp.time_s), n_show * spp)
-    t = resp.time_s[-k:] * 1e3
-    ax.plot(t, resp.X[mesh][-k:], lw=0.9)
-    ax.set_xlim(t[0], t[-1])
-    ax.set_xlabel('time in the steady-state window (ms)')
-    ax.set_ylabel(X_LABEL)
-    _backlash_line(ax, _backlash(resp.model, mesh, resp.planet), resp.X[mesh][-k:])
-    ax.grid(True, alpha=0.3)
-
-
-def _draw_phase(ax, resp: TimeResponse, mesh: str) -> None:
-    ax.plot(resp.X[mesh], resp.dX[mesh], lw=0.6)
-    # Poincare points: the samples at integer excitation phase
-    spp = resp.steady.samples_per_period
-    ax.plot(
-        resp.X[mesh][::spp],
-        resp.dX[mesh][::spp],
-        'o',
-        ms=3,
-        color='#d62728',
-        label='Poincaré points',
-    )
-    ax.set_xlabel(X_LABEL)
-    ax.set_ylabel(V_LABEL)
-    ax.legend(loc='upper right', fontsize=7)
-    ax.grid(True, alpha=0.3)
-
-
-def _draw_spectrum(ax, resp: TimeResponse, mesh: str, max_order: float = 3.25) -> None:
-    spec = resp.spectra[mesh]
-    f_exc = resp.excitation_hz
-    f = spec.frequency_hz
-    a = np.asarray(spec.amplitude)
-    keep = (f > 0) & (f <= max_order * f_exc)
-    ax.semilogy(f[keep], np.maximum(a[keep], 1e-300), lw=0.8)
-    if np.any(keep) and np.max(a[keep]) > 0:
-        top = float(np.max(a[keep]))
-        ax.set_ylim(top * 1e-7, top * 3)
-    for p in resp.peaks[mesh]:
-        c = '#2ca02c' if p['present'] else '#7f7f7f'
-        ax.axvline(p['expected_hz'], color=c, ls='--', lw=0.8, alpha=0.7)
-        ax.text(
-            p['expected_hz'],
-            0.97,
-            f' {p["fraction"]:g} f_exc' + ('' if p['present'] else ' (absent)'),
-            rotation=90,
-            va='top',
-            ha='right',
-            fontsize=7,
-            color=c,
-            transform=ax.get_xaxis_transform(),
-        )
-    ax.set_xlim(0.0, max_order * f_exc)
-    ax.set_xlabel('frequency of the simulated response (Hz)')
-    ax.set_ylabel(r'amplitude of $\delta - e$ (µm)')
-    sec = ax.secondary_xaxis('top', functions=(lambda x: x / f_exc, lambda o: o * f_exc))
-    sec.set_xlabel(r'order of the mesh excitation, $f / f_\mathrm{exc}$ (–)', fontsize=8)
-    ax.grid(True, which='both', alpha=0.3)
-
-
-def plot_time_response(resp: TimeResponse, n_periods_shown: int = 12):
-    """Figure: time history, phase portrait (with Poincare points) and amplitude spectrum of
-    the sun-planet and ring-planet meshes (columns)."""
-    meshes = meshes_of(resp.model)
-    fig, axes = new_figure(3, len(meshes), width=6.0 * len(meshes), row_height=3.4)
-    for c, m in enumerate(meshes):
-        _draw_time(axes[0, c], resp, m, n_periods_shown)
-        axes[0, c].set_title(f'{mesh_label(m)}, planet {resp.planet + 1}', fontsize=10)
-        _draw_phase(axes[1, c], resp, m)
-        _draw_spectrum(axes[2, c], resp, m)
-    per = resp.steady.period
-    fig.suptitle(
-        f'{_title(resp.model, resp.speed_rpm)}: f_m = {resp.mesh_hz:.1f} Hz, simulated excitation '
-        f'f_exc = {resp.excitation_hz:.2f} Hz, period {per if per else "none (not periodic)"}',
-        fontsize=10,
-    )
-    return fig
-
-
-def plot_periodicity_grid(responses: Sequence[TimeResponse], mesh: str, n_periods_shown: int = 8):
-    """Figs. 3-4 layout: one row per speed, time history and phase portrait of ``mesh``."""
-    fig, axes = new_figure(len(responses), 2, width=11.0, row_height=3.0)
-    for r, resp in enumerate(responses):
-        _draw_time(axes[r, 0], resp, mesh, n_periods_shown)
-        _draw_phase(axes[r, 1], resp, mesh)
-        per = resp.steady.period
-        axes[r, 0].set_title(
-            f'n = {resp.speed_rpm:g} rpm: period {per if per else "none"}', fontsize=9
-        )
-        axes[r, 1].set_title(f'n = {resp.speed_rpm:g} rpm: phase portrait', fontsize=9)
-    fig.suptitle(f'{mesh_label(mesh)}: {_title(responses[0].model)}', fontsize=10)
-    return fig
-
-
-def plot_spectra_grid(responses: Sequence[TimeResponse]):
-    """Figs. 15a-17a layout: one row per speed, spectra of both meshes."""
-    fig, axes = new_figure(len(responses), 2, width=12.0, row_height=3.2)
-    for r, resp in enumerate(responses):
-        for c, m in enumerate(meshes_of(resp.model)):
-            _draw_spectrum(axes[r, c], resp, m)
-            axes[r, c].set_title(
-                f'{mesh_label(m)}, n = {resp.speed_rpm:g} rpm '
-                f'(f_exc = {resp.excitation_hz:.1f} Hz)',
-                fontsize=9,
-            )
-    fig.suptitle(
-        f'amplitude spectra of the mesh deflection: {_title(responses[0].model)}', fontsize=10
-    )
-    return fig
-
-
-# =========================================================================== sweeps
 def run_sweep(
     model,
     speeds_rpm,
@@ -517,130 +337,6 @@ def run_sweep(
     )
 
 
-def sweep_document(result: SweepResult, model, speeds_rpm=None) -> dict:
-    """The CLI JSON of a sweep: SweepResult.to_dict() (points, jumps, impact_regions,
-    settings) plus the model identity and the speed grid."""
-    doc = result.to_dict()
-    out = {
-        **model_info(model),
-        'planet': int(doc['settings'].get('planet', 0)) + 1,
-        'points': doc['points'],
-        'jumps': doc['jumps'],
-        'impact_regions': doc['impact_regions'],
-        'settings': doc['settings'],
-    }
-    if speeds_rpm is not None:
-        out['speeds_rpm'] = [float(s) for s in speeds_rpm]
-    return out
-
-
-def sweep_header(meshes: Sequence[str] = MESHES) -> list[str]:
-    """CSV header of :func:`sweep_rows` for the given mesh groups."""
-    return ['speed_rpm', 'direction', 'period'] + [
-        f'{m}_{k}' for m in meshes for k in ('max', 'min', 'impact')
-    ]
-
-
-SWEEP_HEADER = sweep_header()
-
-
-def sweep_rows(result: SweepResult, prefix: Sequence = ()):
-    """CSV rows (see :func:`sweep_header`): up branch then down branch, ascending speed."""
-    for d in ('up', 'down'):
-        for p in result.branch(d):
-            yield [*prefix, float(p.speed_rpm), d, p.period] + [
-                p.meshes[m][k] for m in p.meshes for k in ('max', 'min', 'impact')
-            ]
-
-
-def _shade_regions(ax, regions, mesh: str, half_step: float = 0.0) -> None:
-    """Shade impact ranges, each widened by half a speed step on either side (a range of
-    one speed is then visible)."""
-    seen = set()
-    for r in regions:
-        if r.mesh != mesh:
-            continue
-        key = (r.start_rpm, r.end_rpm, r.impact)
-        if key in seen:
-            continue
-        seen.add(key)
-        ax.axvspan(
-            r.start_rpm - half_step,
-            r.end_rpm + half_step,
-            color=IMPACT_COLOURS[r.impact],
-            alpha=0.15,
-            lw=0,
-        )
-
-
-def _speed_secondary_axis(ax, hz_per_rpm: float) -> None:
-    sec = ax.secondary_xaxis('top', functions=(lambda n: n * hz_per_rpm, lambda f: f / hz_per_rpm))
-    sec.set_xlabel(r'simulated mesh excitation $f_\mathrm{exc}$ (Hz)', fontsize=8)
-
-
-def plot_sweep(result: SweepResult, model, title: str | None = None):
-    """Fig. 5 layout: X_max and X_min vs speed for each mesh (rows), up branch solid, down
-    branch dashed, jumps marked (triangles: up, inverted: down), impact regions shaded
-    (orange single-sided, red double-sided), contact boundary X = b/b_c dotted."""
-    meshes = meshes_of(model)
-    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
-    hz = _excitation_hz_per_rpm(model)
-    dirs = [d for d in ('up', 'down') if result.branch(d)]
-    style = {'up': dict(ls='-', lw=1.1), 'down': dict(ls='--', lw=1.0)}
-    for r, m in enumerate(meshes):
-        ax = axes[r, 0]
-        for d in dirs:
-            s, xmax, xmin = result.curve(m, d)
-            ax.plot(s, xmax, color='#1f77b4', label=f'$X_\\max$, {d}', **style[d])
-            ax.plot(s, xmin, color='#9467bd', label=f'$X_\\min$, {d}', **style[d])
-        sp = np.unique([p.speed_rpm for p in result.points])
-        _shade_regions(
-            ax, result.impact_regions, m, 0.5 * float(np.min(np.diff(sp))) if sp.size > 1 else 0.5
-        )
-        allv = (
-            np.concatenate([np.r_[result.curve(m, d)[1], result.curve(m, d)[2]] for d in dirs])
-            if dirs
-            else np.zeros(0)
-        )
-        _backlash_line(ax, _backlash(model, m), allv)
-        for j in result.jumps:
-            if j.mesh != m:
-                continue
-            ax.axvline(j.speed_rpm, color='k', lw=0.7, ls=':', alpha=0.6)
-            ax.plot(
-                [j.speed_rpm],
-                [1.0],
-                '^' if j.direction == 'up' else 'v',
-                color='k',
-                ms=6,
-                transform=ax.get_xaxis_transform(),
-                clip_on=False,
-            )
-        ax.set_xlabel(SPEED_LABEL)
-        ax.set_ylabel(r'$X_\max$, $X_\min$ (–)')
-        ax.set_title(mesh_label(m), fontsize=10, loc='left')
-        _speed_secondary_axis(ax, hz)
-        handles, labels = ax.get_legend_handles_labels()
-        import matplotlib.patches as mpatches
-
-        for kind, c in IMPACT_COLOURS.items():
-            if any(x.mesh == m and x.impact == kind for x in result.impact_regions):
-                handles.append(
-                    mpatches.Patch(color=c, alpha=0.3, label=f'{kind.replace("_", "-")} impact')
-                )
-        if any(j.mesh == m for j in result.jumps):
-            from matplotlib.lines import Line2D
-
-            handles.append(
-                Line2D([], [], color='k', ls=':', marker='^', label='jump (▲ up, ▼ down)')
-            )
-        ax.legend(handles=handles, fontsize=7, loc='best', ncol=2)
-        ax.grid(True, alpha=0.3)
-    fig.suptitle(title or f'frequency response: {_title(model)}', fontsize=10)
-    return fig
-
-
-# =========================================================================== studies
 @dataclass(frozen=True)
 class Variation:
     """One ``--vary KEY=V1,V2,...``: the dotted keys it sets (``*`` expanded) and the values
@@ -820,13 +516,6 @@ class StudyResult:
             ],
         }
 
-    def rows(self):
-        for i, (c, r) in enumerate(zip(self.cases, self.results)):
-            yield from sweep_rows(r, (i, c.label))
-
-
-STUDY_HEADER = ['case', 'label'] + SWEEP_HEADER
-
 
 def run_study(
     gearset: GearSet,
@@ -860,67 +549,6 @@ def run_study(
     )
 
 
-def plot_study(study: StudyResult, title: str | None = None):
-    """Figs. 6-9 layout: the sweeps of every case overlaid (one colour per case; X_max and
-    X_min, up branch solid, down branch dashed; impact points marked x, jumps o)."""
-    meshes = meshes_of(study.models[0])
-    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.8)
-    colours = [
-        '#1f77b4',
-        '#d62728',
-        '#2ca02c',
-        '#ff7f0e',
-        '#9467bd',
-        '#8c564b',
-        '#e377c2',
-        '#17becf',
-    ]
-    for r, m in enumerate(meshes):
-        ax = axes[r, 0]
-        for i, (c, res) in enumerate(zip(study.cases, study.results)):
-            col = colours[i % len(colours)]
-            first = True
-            for d, ls in (('up', '-'), ('down', '--')):
-                pts = res.branch(d)
-                if not pts:
-                    continue
-                s, xmax, xmin = res.curve(m, d)
-                ax.plot(
-                    s, xmax, color=col, ls=ls, lw=1.0, label=c.label if first else '_nolegend_'
-                )
-                ax.plot(s, xmin, color=col, ls=ls, lw=1.0, label='_nolegend_')
-                first = False
-                hit = np.array([p.meshes[m]['impact'] != 'none' for p in pts])
-                if hit.any():
-                    ax.plot(s[hit], xmin[hit], 'x', color=col, ms=4, label='_nolegend_')
-            for j in res.jumps:
-                if j.mesh == m:
-                    p = {q.speed_rpm: q for q in res.branch(j.direction)}[j.speed_rpm]
-                    ax.plot(
-                        [j.speed_rpm],
-                        [p.meshes[m]['max']],
-                        'o',
-                        mfc='none',
-                        color=col,
-                        ms=6,
-                        label='_nolegend_',
-                    )
-        ax.set_xlabel(SPEED_LABEL)
-        ax.set_ylabel(r'$X_\max$, $X_\min$ (–)')
-        ax.set_title(
-            mesh_label(m) + ' (solid: speed up, dashed: down; x: contact loss, o: jump)',
-            fontsize=9,
-            loc='left',
-        )
-        _speed_secondary_axis(ax, _excitation_hz_per_rpm(study.models[0]))
-        ax.legend(fontsize=8, loc='best')
-        ax.grid(True, alpha=0.3)
-    varied = '; '.join(v.key for v in study.variations)
-    fig.suptitle(title or f'parameter study ({varied}): {_title(study.models[0])}', fontsize=10)
-    return fig
-
-
-# =========================================================================== bifurcation
 @dataclass
 class BifurcationPoint:
     speed_rpm: float
@@ -964,15 +592,6 @@ class BifurcationResult:
             ],
         }
 
-    def rows(self):
-        for p in self.points:
-            for m in p.meshes:
-                for x in p.poincare[m]:
-                    yield [p.speed_rpm, p.direction, p.period, m, float(x)]
-
-
-BIFURCATION_HEADER = ['speed_rpm', 'direction', 'period', 'mesh', 'X_poincare']
-
 
 def bifurcation(
     model,
@@ -1015,31 +634,6 @@ def bifurcation(
     return BifurcationResult(points, model, settings)
 
 
-def plot_bifurcation(result: BifurcationResult, title: str | None = None):
-    """Poincare points X vs speed for each mesh (rows); up branch blue, down branch orange."""
-    meshes = meshes_of(result.model)
-    fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
-    colours = {'up': '#1f77b4', 'down': '#ff7f0e'}
-    for r, m in enumerate(meshes):
-        ax = axes[r, 0]
-        for d in ('up', 'down'):
-            pts = [p for p in result.points if p.direction == d]
-            if not pts:
-                continue
-            s = np.concatenate([np.full(p.poincare[m].shape, p.speed_rpm) for p in pts])
-            x = np.concatenate([p.poincare[m] for p in pts])
-            ax.plot(s, x, '.', ms=1.5, color=colours[d], alpha=0.7, label=f'speed {d}')
-        ax.set_xlabel(SPEED_LABEL)
-        ax.set_ylabel(r'$X$ at the Poincaré section (–)')
-        ax.set_title(f'{mesh_label(m)}: one point per excitation period', fontsize=10, loc='left')
-        _speed_secondary_axis(ax, _excitation_hz_per_rpm(result.model))
-        ax.legend(fontsize=8, markerscale=6, loc='best')
-        ax.grid(True, alpha=0.3)
-    fig.suptitle(title or f'bifurcation diagram: {_title(result.model)}', fontsize=10)
-    return fig
-
-
-# =========================================================================== metrics
 def resonance_peaks(
     speeds: np.ndarray, amplitude: np.ndarray, prominence: float = 0.15
 ) -> list[float]:
@@ -1129,5 +723,5 @@ def sweep_metrics(result: SweepResult, mesh: str, model=None) -> dict:
         'non_periodic_points': n_np,
     }
     if model is not None:
-        out['backlash_over_bc'] = _backlash(model, mesh)
+        out['backlash_over_bc'] = backlash_over_bc(model, mesh)
     return out

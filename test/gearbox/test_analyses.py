@@ -1,5 +1,5 @@
-"""Analyses and their subcommands (simulate, sweep, study, bifurcation) and the paper
-reproduction script's --quick mode. Small speed ranges and short windows: fast."""
+"""Analyses (computing), their figures (plots) and files (export), through the subcommands
+simulate, sweep, study and bifurcation. Small speed ranges and short windows: fast."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from planetary_monitor.cli import main
-from planetary_monitor.gearbox import analyses
+from planetary_monitor.gearbox import analyses, export, plots
 from planetary_monitor.gearbox.analyses import (
     AnalysisError,
     parse_vary,
@@ -184,7 +184,7 @@ def test_sweep_json_schema_and_files(tmp_path, capsys):
     assert _files_ok(out, 'sweep')['points'] == doc['points']
     with (out / 'sweep.csv').open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == analyses.SWEEP_HEADER and len(rows) == 1 + 6
+    assert rows[0] == export.SWEEP_HEADER and len(rows) == 1 + 6
     doc = _run_json(
         capsys,
         [
@@ -308,7 +308,7 @@ def test_study_overlays_one_curve_set_per_value(tmp_path, capsys):
     _files_ok(out, 'study')
     with (out / 'study.csv').open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == analyses.STUDY_HEADER and len(rows) == 1 + 3 * 2
+    assert rows[0] == export.STUDY_HEADER and len(rows) == 1 + 3 * 2
 
 
 def test_plot_study_legend_has_one_entry_per_case():
@@ -316,7 +316,7 @@ def test_plot_study_legend_has_one_entry_per_case():
     v = parse_vary(['excitation.mean_force=1,1.5'], gs)
     cases = study_cases(gs, v, ['F1 = 1', 'F1 = 1.5'])
     study = analyses.run_study(gs, cases, v, [2000.0, 3000.0], 'both', 10, 6)
-    fig = analyses.plot_study(study)
+    fig = plots.plot_study(study)
     for ax in fig.axes[:2]:
         if not ax.get_xlabel():
             continue
@@ -403,5 +403,5 @@ def test_bifurcation_writes_poincare_points(tmp_path, capsys):
     _files_ok(out, 'bifurcation')
     with (out / 'bifurcation.csv').open() as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == analyses.BIFURCATION_HEADER
+    assert rows[0] == export.BIFURCATION_HEADER
     assert len(rows) == 1 + 3 * 2 * 9  # speeds x meshes x (kept + 1)
