@@ -92,6 +92,10 @@ __all__ = [
     'class_projectors',
     'energy_fractions',
     'planets_equally_spaced',
+    'state_eigenvalues',
+    'n_real_eigenvalues',
+    'damped_modes',
+    'mesh_mode_shares',
 ]
 
 #: Mode types: Lin & Parker's three classes, and 'mixed' for modes outside them.
@@ -480,3 +484,158 @@ def modal_analysis(
         groups=tuple(groups),
         notes=tuple(notes),
     )
+
+
+# --------------------------------------------------------------------------- damped system
+def state_eigenvalues(system) -> np.ndarray:
+    """Eigenvalues lambda [1/s] of the damped linearised system.
+
+    All springs engaged at their mean stiffness (``system.linear_matrices('all', 'mean')``:
+    M, K, C of a :class:`planetary_monitor.gearbox.model.SpringSystem`), in first-order form
+
+        x' = A x,   A = [[0, I], [-M^-1 K, -M^-1 C]],   x = (q, q').
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model (``model.system``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The 2 ndof eigenvalues, complex [1/s].
+    """
+    M, K, C = system.linear_matrices('all', 'mean')
+    n = len(M)
+    mi = 1.0 / np.diag(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K * mi[:, None], -C * mi[:, None]]])
+    return np.linalg.eigvals(A)
+
+
+def n_real_eigenvalues(system) -> int:
+    """Number of real eigenvalues of :func:`state_eigenvalues` (overdamped motions).
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+
+    Returns
+    -------
+    int
+        Count of eigenvalues with |Im lambda| <= 1e-6 max |lambda|.
+    """
+    lam = state_eigenvalues(system)
+    return int(np.sum(np.abs(lam.imag) <= 1e-6 * np.abs(lam).max()))
+
+
+def damped_modes(system, rtol: float = 1e-4) -> list[dict]:
+    """The oscillating modes of the *damped* linearised system, lowest first.
+
+    For each complex pair lambda = -zeta w_n +/- i w_n sqrt(1 - zeta^2) of
+    :func:`state_eigenvalues`: the natural frequency f = |lambda| / 2 pi, the damped
+    frequency f_d = Im(lambda) / 2 pi and the damping ratio zeta = -Re(lambda) / |lambda|.
+    Overdamped (real) eigenvalues are left out (:func:`n_real_eigenvalues` counts them);
+    frequencies within ``rtol`` of the previous one count as one mode of higher
+    multiplicity.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model (``model.system``).
+    rtol : float
+        Relative tolerance for repeated frequencies.
+
+    Returns
+    -------
+    list of dict
+        ``frequency_hz`` (|lambda| / 2 pi), ``damped_frequency_hz``, ``damping_ratio``,
+        ``multiplicity``.
+    """
+    lam = state_eigenvalues(system)
+    cx = lam[lam.imag > 1e-6 * np.abs(lam).max()]
+    w = np.abs(cx)
+    out: list[dict] = []
+    seen: list[float] = []
+    for i in np.argsort(w):
+        f = float(rad_s_to_hz(w[i]))
+        if seen and abs(f - seen[-1]) <= rtol * f:
+            out[-1]['multiplicity'] += 1
+            continue
+        seen.append(f)
+        out.append(
+            {
+                'frequency_hz': f,
+                'damped_frequency_hz': float(rad_s_to_hz(cx[i].imag)),
+                'damping_ratio': float(-cx[i].real / w[i]),
+                'multiplicity': 1,
+            }
+        )
+    return out
+
+
+def mesh_mode_shares(model, mesh: str = 'sun_planet', planet: int = 0, rtol: float = 1e-6):
+    """How much of one mesh's motion each coupled mode carries, and the resonant
+    amplification of the mesh deflection that results.
+
+    Undamped mean-stiffness modes K phi_r = w_r^2 M phi_r (mass-normalised). A force pair
+    F along the mesh (its deflection vector g, delta = g . q) deflects the mesh statically
+    by delta_st = g' K^-1 g F = sum_r (g . phi_r)^2 / w_r^2 F. Mode r's share of that
+    compliance is
+
+        s_r = ((g . phi_r)^2 / w_r^2) / (g' K^-1 g),   sum_r s_r = 1,
+
+    (summed over a degenerate group), and at its resonance the mesh deflection is amplified
+    over the static one by about
+
+        A_r = s_r / (2 zeta_r) + (1 - s_r),   zeta_r = phi_r' C phi_r / (2 w_r)
+
+    (the resonant mode plus the others quasi-statically; modal damping from the diagonal of
+    the modal damping matrix). An isolated mesh has s = 1 and A = 1 / (2 zeta).
+
+    Parameters
+    ----------
+    model : DynamicModel
+        A model with ``system`` and ``mesh_groups`` (e.g. ``build_model('dong2021')``).
+    mesh : str
+        Mesh group (``'sun_planet'`` or ``'ring_planet'``).
+    planet : int
+        Which planet's mesh (0-based).
+    rtol : float
+        Relative tolerance for grouping degenerate frequencies.
+
+    Returns
+    -------
+    list of dict
+        Per mode group, lowest first: ``frequency_hz``, ``multiplicity``, ``damping_ratio``
+        (modal), ``share`` (s_r), ``amplification`` (A_r).
+    """
+    sy = model.system
+    M, K, C = sy.linear_matrices('all', 'mean')
+    w2, phi = scipy.linalg.eigh(K, M)
+    w2 = np.clip(w2, 0.0, None)
+    g = sy.G[int(model.mesh_groups[mesh][planet])]
+    compliance = float(g @ np.linalg.solve(K, g))
+    proj = (g @ phi) ** 2
+    zeta = np.einsum('ir,ij,jr->r', phi, C, phi) / (2.0 * np.sqrt(np.maximum(w2, 1e-300)))
+    f = rad_s_to_hz(np.sqrt(w2))
+    out: list[dict] = []
+    for r in range(len(w2)):
+        if w2[r] <= 0:
+            continue
+        share = float(proj[r] / w2[r] / compliance)
+        if out and abs(f[r] - out[-1]['frequency_hz']) <= rtol * f[r]:
+            out[-1]['multiplicity'] += 1
+            out[-1]['share'] += share
+            continue
+        out.append(
+            {
+                'frequency_hz': float(f[r]),
+                'multiplicity': 1,
+                'damping_ratio': float(zeta[r]),
+                'share': share,
+            }
+        )
+    for o in out:
+        o['amplification'] = o['share'] / (2.0 * o['damping_ratio']) + (1.0 - o['share'])
+    return out

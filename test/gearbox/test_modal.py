@@ -253,14 +253,16 @@ def test_single_planet_decoupled_translations():
 def test_elastic_ring_tends_to_fixed_ring():
     """A very stiff ring support (3N+9 model) reproduces the ring-fixed 3N+6 frequencies."""
     stiff = [
-        'supports.ring.stiffness_n_per_m=1e16',
-        'supports.ring.torsional_stiffness_n_per_m=1e16',
+        'supports.ring.stiffness_n_per_m=1e13',  # the top of its plausible range
+        'supports.ring.torsional_stiffness_n_per_m=1e13',
     ]
     elastic = modal_analysis(lin_parker(4, *stiff))
     fixed = modal_analysis(lin_parker(4, 'ring.fixed=true'))
     assert elastic.ndof == 21 and fixed.ndof == 18 and fixed.ring_fixed
+    # k_ring / k_mesh = 2e4 at the top of the plausible stiffness range: the elastic ring
+    # lowers the frequencies by O(k_mesh / k_ring) = 5e-5
     np.testing.assert_allclose(
-        elastic.frequencies_hz[:18], fixed.frequencies_hz, rtol=1e-5, atol=1e-6
+        elastic.frequencies_hz[:18], fixed.frequencies_hz, rtol=2e-4, atol=1e-6
     )
     # ring fixed, N = 4: 5 rotational, 5 translational pairs, 3 planet modes (N - 3 = 1)
     assert (fixed.count('rotational'), fixed.count('translational'), fixed.count('planet')) == (
@@ -386,3 +388,34 @@ def test_class_counts_hold_for_any_parameters(n, ring_fixed, scales, alpha, anch
         np.testing.assert_allclose(
             r.frequencies_of('planet'), planet_block_frequencies_hz(gs), rtol=1e-8
         )
+
+
+# --------------------------------------------------------------------------- damped system
+def test_damped_modes_of_a_single_oscillator_are_the_textbook_values():
+    from planetary_monitor.gearbox.modal import damped_modes, n_real_eigenvalues
+    from planetary_monitor.gearbox.model import BacklashOscillator
+
+    osc = BacklashOscillator(zeta=0.1)
+    (m,) = damped_modes(osc.system)
+    assert m['frequency_hz'] == pytest.approx(1 / (2 * math.pi))
+    assert m['damping_ratio'] == pytest.approx(0.1)
+    assert m['damped_frequency_hz'] == pytest.approx(math.sqrt(1 - 0.01) / (2 * math.pi))
+    assert n_real_eigenvalues(BacklashOscillator(zeta=2.0).system) == 2
+
+
+def test_mesh_mode_shares_sum_to_one_and_an_isolated_mesh_amplifies_one_over_two_zeta():
+    from planetary_monitor.gearbox.modal import mesh_mode_shares
+    from planetary_monitor.gearbox.model import build_model
+
+    iso = mesh_mode_shares(build_model('dong2021_uncoupled'), 'ring_planet')
+    own = max(iso, key=lambda r: r['share'])
+    assert own['share'] == pytest.approx(1.0)
+    assert own['amplification'] == pytest.approx(1 / (2 * 0.025))
+    coupled = build_model('dong2021')
+    for mesh in ('sun_planet', 'ring_planet'):
+        rows = mesh_mode_shares(coupled, mesh)
+        assert sum(r['share'] for r in rows) == pytest.approx(1.0, abs=1e-9)
+        assert all(r['share'] >= -1e-12 for r in rows)
+        # the coupled meshes share their motion among many modes: no mode amplifies like
+        # the isolated mesh (issue 12: ~4x against ~20x)
+        assert max(r['amplification'] for r in rows) < 0.5 / (2 * 0.025)
