@@ -14,4 +14,5 @@ COMMANDS = [
     'sweep',
     'study',
     'bifurcation',
+    'reproduce',
 ]

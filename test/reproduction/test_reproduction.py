@@ -1,32 +1,22 @@
-"""The reproduction report's explanations follow the numbers they explain (scripts/
-reproduce_paper.py): each text function is fed a synthetic result and must say what that
-result shows, never a sentence written for another outcome."""
+"""The reproduction (planetary_monitor.reproduction): its explanations follow the numbers they
+explain (each text function is fed a synthetic result and must say what that result shows,
+never a sentence written for another outcome), and ``planetary-monitor reproduce --quick``
+writes the report, which ``--render-only`` rewrites identically from its summary."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
+import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from planetary_monitor.cli import main
+from planetary_monitor.reproduction import explain, verdicts
+from planetary_monitor.reproduction.settings import CONVENTIONS
+from planetary_monitor.reproduction.verdicts import CLAIMS
 
 REPO = Path(__file__).resolve().parents[2]
 PNG = b'\x89PNG\r\n\x1a\n'
-
-
-@pytest.fixture(scope='module')
-def rp():
-    spec = importlib.util.spec_from_file_location(
-        'reproduce_paper', REPO / 'scripts' / 'reproduce_paper.py'
-    )
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules['reproduce_paper'] = mod  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(mod)
-    finally:
-        sys.modules.pop('reproduce_paper', None)
-    return mod
 
 
 def metrics(n_jumps=0, jump_speeds=(), regions=(), kinds=('none',), gap=0.0, pp=0.3, x_min=1.8):
@@ -89,9 +79,9 @@ def convention(name, *, fig9=None, bif=None, bif_free=None, sweep=None, anchor_r
     return r
 
 
-def test_zero_backlash_linear_says_so(rp):
-    res = {c: convention(c) for c in rp.CONVENTIONS}
-    txt = rp._zero_backlash_text(res)
+def test_zero_backlash_linear_says_so():
+    res = {c: convention(c) for c in CONVENTIONS}
+    txt = explain._zero_backlash_text(res)
     assert (
         txt.count('no jump') == 2
         and 'only nonlinearity' not in txt
@@ -99,7 +89,7 @@ def test_zero_backlash_linear_says_so(rp):
     )
 
 
-def test_zero_backlash_with_remaining_jumps_names_them(rp):
+def test_zero_backlash_with_remaining_jumps_names_them():
     """The case the old canned text got wrong: jumps at b = 0 must be reported, with their
     speeds, and put down to the support clearances (the only nonlinearity left)."""
     fig9 = [
@@ -113,7 +103,7 @@ def test_zero_backlash_with_remaining_jumps_names_them(rp):
         case('b = 0', n_jumps=3, jump_speeds=(2550.0, 2600.0), gap=0.04),
     ]
     res = {'physical': convention('physical', fig9=fig9), 'paper': convention('paper')}
-    txt = rp._zero_backlash_text(res)
+    txt = explain._zero_backlash_text(res)
     phys, paper = txt.split('; paper:')
     assert '6 jumps at 2550, 2600 rpm' in phys and 'no jump' not in phys
     assert 'support clearances are the only nonlinearity left' in phys
@@ -121,7 +111,7 @@ def test_zero_backlash_with_remaining_jumps_names_them(rp):
     assert 'With backlash (physical) contact is lost at 900–1000 rpm' in txt
 
 
-def test_transition_names_the_planet_bearings_only_when_the_rerun_shows_it(rp):
+def test_transition_names_the_planet_bearings_only_when_the_rerun_shows_it():
     odd = {
         '1': {'count': 200, 'min_rpm': 1000.0, 'max_rpm': 12000.0},
         '4': {'count': 30, 'min_rpm': 100.0, 'max_rpm': 1900.0},
@@ -136,7 +126,7 @@ def test_transition_names_the_planet_bearings_only_when_the_rerun_shows_it(rp):
         'physical': convention('physical', bif=odd, bif_free=cleared),
         'paper': convention('paper', bif=odd, bif_free=still),
     }
-    txt = rp._transition_text(res)
+    txt = explain._transition_text(res)
     phys, paper = txt.split('Paper:')
     assert 'period-4 at 30 speeds (100–1900 rpm)' in phys and 'not periodic at 10 speeds' in phys
     assert '40 of 40 are period-1' in phys and 'planet bearings rattling' in phys
@@ -144,36 +134,35 @@ def test_transition_names_the_planet_bearings_only_when_the_rerun_shows_it(rp):
     assert txt.count('never lose contact') == 2
 
 
-def test_transition_all_period_one(rp):
-    res = {c: convention(c) for c in rp.CONVENTIONS}
-    assert rp._transition_text(res).count('period-1 at every speed') == 2
+def test_transition_all_period_one():
+    res = {c: convention(c) for c in CONVENTIONS}
+    assert explain._transition_text(res).count('period-1 at every speed') == 2
 
 
-def test_contact_story_and_anchor_mode(rp):
+def test_contact_story_and_anchor_mode():
     """No contact loss is reported as such; a contact loss at the lowest mode is put down to
     the anchor only when the probe shows that mode scales with the anchor (x2 for 4x)."""
     r = convention('physical')
-    assert rp.contact_story(r).startswith('physical: no contact loss (smallest X_min 1.80')
+    assert verdicts.contact_story(r).startswith('physical: no contact loss (smallest X_min 1.80')
     lossy = {
         m: metrics(regions=[(100.0, 100.0, 'double_sided')], kinds=('none', 'double_sided'))
         for m in ('sun_planet', 'ring_planet')
     }
     for ratio, named in ((2.0, True), (1.02, False)):
         r = convention('physical', sweep=lossy, f0=24.0, anchor_ratio=ratio)
-        txt = rp.contact_story(r)
+        txt = verdicts.contact_story(r)
         assert 'contact is lost only at 100 rpm (double-sided; 1×f_exc ≈ 24 Hz mode)' in txt
         assert ("carrier's torsional anchor" in txt) is named
 
 
-def test_quick_run_writes_the_table_and_renders_again(rp, tmp_path):
-    mod = rp
-    assert mod.main(['--out', str(tmp_path), '--quick', '--quiet']) == 0
+def test_quick_run_writes_the_table_and_renders_again(tmp_path):
+    assert main(['reproduce', '--out', str(tmp_path), '--quick', '--quiet']) == 0
     text = (tmp_path / 'paper_reproduction.md').read_text()
     assert 'quick smoke-test mode' in text
     rows = [
         l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()
     ]
-    assert len(rows) == len(mod.CLAIMS)
+    assert len(rows) == len(CLAIMS)
     for row in rows:
         verdicts = [c.strip() for c in row.split('|') if c.strip().startswith('**')]
         assert len(verdicts) == 2
@@ -189,9 +178,36 @@ def test_quick_run_writes_the_table_and_renders_again(rp, tmp_path):
         assert (figs / name).read_bytes()[:8] == PNG
         assert f'figures/{name}' in text
     summary = json.loads((figs / 'reproduction_summary.json').read_text())
-    assert set(summary['verdicts']) == {k for k, _, _ in mod.CLAIMS}
+    assert set(summary['verdicts']) == {k for k, _, _ in CLAIMS}
     # --render-only rewrites the same report from the saved summary, without running the model
     (tmp_path / 'paper_reproduction.md').unlink()
-    assert mod.main(['--out', str(tmp_path), '--render-only']) == 0
+    assert main(['reproduce', '--out', str(tmp_path), '--render-only']) == 0
     assert (tmp_path / 'paper_reproduction.md').read_text() == text
-    assert mod.main(['--out', str(tmp_path / 'nothing'), '--render-only']) == 2
+    assert main(['reproduce', '--out', str(tmp_path / 'nothing'), '--render-only']) == 2
+    # the script is a thin entry point to the same command
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / 'scripts' / 'reproduce_paper.py'),
+            '--out',
+            str(tmp_path),
+            '--render-only',
+            '--quiet',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / 'paper_reproduction.md').read_text() == text
+
+
+def test_render_only_gives_the_committed_report(tmp_path):
+    """docs/paper_reproduction.md is what --render-only makes of its committed summary."""
+    figs = tmp_path / 'figures'
+    figs.mkdir()
+    summary = REPO / 'docs' / 'figures' / 'reproduction_summary.json'
+    (figs / summary.name).write_bytes(summary.read_bytes())
+    assert main(['reproduce', '--out', str(tmp_path), '--render-only', '--quiet']) == 0
+    want = (REPO / 'docs' / 'paper_reproduction.md').read_text()
+    assert (tmp_path / 'paper_reproduction.md').read_text() == want

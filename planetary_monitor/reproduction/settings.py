@@ -1,0 +1,139 @@
+"""What the reproduction of the seed paper runs: the gear sets, the claims' speeds and
+tolerances, the Sect. 4.2 parameter studies and the grids (:class:`Settings`: the full run
+or the ``--quick`` smoke test). Shared by runs, verdicts and report."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planetary_monitor.gearbox.analyses import speed_grid
+
+__all__ = [
+    'GEARSET',
+    'CONTEXT_GEARSET',
+    'CONVENTIONS',
+    'PERIOD_SPEEDS',
+    'SPECTRUM_SPEEDS',
+    'JUMP_CLAIMS',
+    'JUMP_TOL',
+    'SENSITIVITY',
+    'NO_PLANET_CLEARANCE',
+    'ANCHOR_PROBE_FACTOR',
+    'STUDIES',
+    'Settings',
+    'Progress',
+]
+
+GEARSET = 'dong2021'
+CONTEXT_GEARSET = 'dong2021_consistent'
+CONVENTIONS = ('physical', 'paper')
+PERIOD_SPEEDS = {2000.0: 3, 4000.0: 2, 8000.0: 1}  # Figs. 3-4
+SPECTRUM_SPEEDS = (1500.0, 2000.0, 2500.0)  # Figs. 15-17, Tables 4-6
+JUMP_CLAIMS = {'sun_planet': 9100.0, 'ring_planet': 7100.0}  # Fig. 5a, 5b
+JUMP_TOL = 0.05  # +-5 % of the claimed speed
+SENSITIVITY = 'excitation.mean_force=0.1'  # context run, not used in the verdicts
+NO_PLANET_CLEARANCE = 'supports.planet.clearance_m=0'  # diagnostic of non-periodic responses
+#: the carrier anchor probe: the lowest mode again with a this-times stiffer anchor
+ANCHOR_PROBE_FACTOR = 4.0
+
+# Sect. 4.2 parameter sets. Sect. 4.1 gives external k = 0.1, 0.04, 0.05 and internal
+# k = 0.05, 0.02, 0.01 (the gear-set file); Figs. 7-9 use external k3 = 0.02.
+K3_FIGS_7_9 = 'meshes.sun_planet.stiffness_harmonics[2].amplitude=0.02'
+STUDIES = {
+    'fig6': dict(
+        title='Fig. 6: time-varying mesh stiffness harmonics (both meshes)',
+        base=['meshes.sun_planet.damping_ratio=0.035', 'meshes.ring_planet.damping_ratio=0.035'],
+        vary=[
+            'meshes.*.stiffness_harmonics[0].amplitude=0,0.05,0.1',
+            'meshes.*.stiffness_harmonics[1].amplitude=0,0.02,0.04',
+            'meshes.*.stiffness_harmonics[2].amplitude=0,0.01,0.05',
+        ],
+        labels=['k = 0, 0, 0', 'k = 0.05, 0.02, 0.01', 'k = 0.1, 0.04, 0.05'],
+    ),
+    'fig7': dict(
+        title='Fig. 7: mesh damping ratio (both meshes)',
+        base=[K3_FIGS_7_9],
+        vary=['meshes.*.damping_ratio=0.025,0.04,0.1'],
+        labels=None,
+    ),
+    'fig8': dict(
+        title='Fig. 8: external exciting force F_1',
+        base=[K3_FIGS_7_9],
+        vary=['excitation.mean_force=1,1.25,1.5'],
+        labels=None,
+    ),
+    'fig9': dict(
+        title='Fig. 9: backlash (both meshes)',
+        base=[K3_FIGS_7_9],
+        vary=['meshes.*.backlash_m=10e-6,5e-6,0'],
+        labels=['b = 10 µm', 'b = 5 µm', 'b = 0'],
+    ),
+}
+
+
+@dataclass
+class Settings:
+    quick: bool
+    speeds: np.ndarray
+    study_speeds: np.ndarray
+    sweep_transient: int
+    sweep_kept: int
+    resp_transient: int
+    resp_kept: int
+    spec_kept: int
+    bif_kept: int
+    persistence_factor: int
+
+    @classmethod
+    def make(cls, quick: bool) -> Settings:
+        if quick:
+            return cls(
+                True,
+                speed_grid(1000, 10000, 1500),
+                speed_grid(1000, 10000, 1500),
+                40,
+                16,
+                60,
+                32,
+                64,
+                16,
+                3,
+            )
+        return cls(
+            False,
+            speed_grid(50, 12000, 50),
+            speed_grid(100, 12000, 100),
+            150,
+            50,
+            300,
+            128,
+            256,
+            64,
+            40,
+        )
+
+    def describe(self) -> str:
+        s, q = self.speeds, self.study_speeds
+        return (
+            f'Fig. 5 and bifurcation diagrams: speeds {s[0]:g}–{s[-1]:g} rpm in steps of {s[1] - s[0]:g} rpm '
+            f'({len(s)} speeds); parameter studies and the context run: {q[0]:g}–{q[-1]:g} rpm in steps of '
+            f'{q[1] - q[0]:g} rpm ({len(q)} speeds); sweeps with continuation up and down; each sweep point {self.sweep_transient} transient + '
+            f'{self.sweep_kept} kept excitation periods (the first point of a branch 3× the transient); '
+            f'time responses {self.resp_transient} + {self.resp_kept} periods; spectra over '
+            f'{self.spec_kept} periods (one Hann window); bifurcation diagrams {self.sweep_transient} + '
+            f'{self.bif_kept} periods per speed, speed up'
+        )
+
+
+class Progress:
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.t0 = time.perf_counter()
+
+    def __call__(self, msg: str) -> None:
+        if self.enabled:
+            print(f'[{time.perf_counter() - self.t0:7.1f} s] {msg}', file=sys.stderr, flush=True)
