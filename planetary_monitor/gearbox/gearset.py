@@ -4,8 +4,8 @@ A gear-set file is YAML with nested sections and SI units in the key names
 (``mass_kg``, ``mean_stiffness_n_per_m``). :data:`SCHEMA` is the single source of
 truth: it lists every key with its type, default, constraint and meaning; the
 loader rejects a file that does not follow it, naming the file, the dotted key
-and the reason, and the README's schema table is generated from it
-(:func:`schema_markdown`).
+and the reason, and the schema tables of docs/gearsets.md are generated from it
+(:func:`schema_markdown`, written by :mod:`planetary_monitor.gearbox.schema_docs`).
 
 Loading returns a :class:`GearSet`: read-only nested sections with attribute
 access (``gs.members.sun.mass_kg``) plus derived geometry (base radii, planet

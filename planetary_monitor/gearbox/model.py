@@ -2,8 +2,8 @@
 
 The 3N+6-DOF (ring fixed, the seed paper) or 3N+9-DOF (ring elastic) bending-torsion
 model of :mod:`planetary_monitor.gearbox.structure`, with every nonlinear and parametric
-ingredient of the seed paper (Dong et al. 2021) in the sound formulation of
-docs/model-notes: backlash dead zones on every mesh, support clearances, time-varying
+ingredient of the seed paper (Dong et al. 2021) in the sound formulation of the model
+notes (docs/model.md): backlash dead zones on every mesh, support clearances, time-varying
 mesh stiffness (Eq. 20), transmission error (Eq. 21) entering as delta - e, mesh damping
 from damping ratios (Eq. 23), input torque with harmonics (Eq. 14), plus planet mesh
 phasing, the excitation-frequency convention and local tooth faults. docs/model.md

@@ -1,6 +1,6 @@
 """Lumped-parameter structure of a planetary stage: degrees of freedom, mass matrix
 and the deflection vectors of every mesh and bearing (Lin & Parker 1999 formulation,
-as in docs/model-notes).
+as in the model notes: docs/model.md).
 
 Coordinates live in the carrier frame. Central members j in (sun, [ring,] carrier) have
 (x_j, y_j, u_j = r_j theta_j), r_j the base radius (carrier: planet-centre radius); planet

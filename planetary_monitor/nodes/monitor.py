@@ -10,7 +10,7 @@ simulator's block publishing and steady-state computations, the comparison pipel
 executor callbacks only decode, enqueue or switch. The subscriptions are made without
 rclpy's QoS event handlers (``subscription_events=False``): with Fast DDS those wake the
 executor's wait set while a subscription's message waits for a pool thread, and rclpy's
-``MultiThreadedExecutor`` then spins (README, "Measured: the one-process monitor"). What
+``MultiThreadedExecutor`` then spins (docs/performance.md, the one-process monitor). What
 those handlers would report, a foreign publisher with an incompatible QoS or the wrong
 type on a subscribed topic, is reported from the ROS graph by
 :class:`~planetary_monitor.nodes.qos.PublisherWatch` every 5 s; a foreign subscriber with an

@@ -40,7 +40,7 @@ import numpy as np
 from planetary_monitor.gearbox.gearset import GearSet, load_gearset
 from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.gearbox.solvers import SimState, simulate, warm_up
-from planetary_monitor.sources import SourceChunk, SourceError, parse_channels
+from planetary_monitor.sources.base import SourceChunk, SourceError, parse_channels
 from planetary_monitor.sources.rig_parts import (
     FaultEvent,
     HousingPath,

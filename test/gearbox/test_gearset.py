@@ -247,26 +247,6 @@ def test_schema_markdown_lists_every_key():
         assert f'`{key}`' in md
 
 
-def test_readme_schema_table_is_current(repo_root):
-    text = (repo_root / 'README.md').read_text()
-    begin, end = '<!-- schema:begin -->\n', '<!-- schema:end -->'
-    assert begin in text and end in text
-    table = text.split(begin, 1)[1].split(end, 1)[0].strip()
-    assert table == schema_markdown(), (
-        'README schema table is stale: regenerate it from schema_markdown()'
-    )
-
-
-def test_readme_parallel_schema_table_is_current(repo_root):
-    from planetary_monitor.gearbox.gearset import PARALLEL_SCHEMA
-
-    text = (repo_root / 'README.md').read_text()
-    table = text.split('<!-- parallel-schema:begin -->\n', 1)[1].split(
-        '<!-- parallel-schema:end -->', 1
-    )[0]
-    assert table.strip() == schema_markdown(PARALLEL_SCHEMA)
-
-
 def test_parallel_stage():
     gs = load_gearset('spectraquest_gfd')
     assert not gs.is_planetary and gs.geometry.pinion_teeth == 32
@@ -289,4 +269,4 @@ def test_parallel_stage():
             'spectraquest_gfd', ['faults[0]={member: pinion, severity: 1, tooth_index: 40}']
         )
     with pytest.raises(GearSetError, match='parallel gear sets have no planets'):
-        gs.n_planets
+        _ = gs.n_planets

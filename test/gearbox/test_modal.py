@@ -22,7 +22,7 @@ from planetary_monitor.gearbox.modal import (
 )
 from planetary_monitor.gearbox.structure import build_structure
 
-# Lin & Parker 1999, Table 1 system, N = 3 (docs/model-notes.md) [Hz]
+# Lin & Parker 1999, Table 1 system, N = 3 (model-notes; docs/model.md) [Hz]
 LP_ROTATIONAL = [0.0, 1475.7, 1930.3, 2658.3, 7462.8, 11775.3]
 LP_TRANSLATIONAL = [743.2, 1102.4, 1896.0, 2276.4, 6986.3, 9647.9]
 
