@@ -269,8 +269,8 @@ def _member(name: str, required: bool = True) -> Field:
     )
 
 
-#: Physics options of the coupled model (off by default; issue 12). Kept out of SCHEMA's
-#: rendered table until the schema docs move (they are added to ``excitation`` below).
+#: Physics options (off by default; issue 12, docs/model.md "Physics options"), keys of the
+#: ``excitation`` section.
 PHYSICS_OPTIONS: dict[str, Field] = {
     'force_harmonics_absolute': Field(
         'bool',
@@ -430,6 +430,7 @@ SCHEMA: dict[str, Field] = {
             'force_harmonics': _harmonics(
                 'harmonics f_l of F_m(t) = F_1 + sum f_l cos(l w_m t) (Eq. 14), relative'
             ),
+            **PHYSICS_OPTIONS,
         },
     ),
     'nondimensional': Field(

@@ -287,3 +287,22 @@ def test_a_parallel_stage_is_refused_by_the_dynamic_commands(capsys):
     assert main(['simulate', 'spectraquest_gfd', '--speed-rpm', '900']) == 2
     err = capsys.readouterr().err
     assert 'needs a gear set of kind planetary, oscillator, mesh_oscillators' in err
+
+
+def test_physics_options_as_file_keys():
+    gs = load_gearset(
+        'dong2021',
+        ['excitation.centrifugal_preload=true', 'excitation.force_harmonics_absolute=true'],
+    )
+    on = build_model(gs, mean_force=2.0)
+    assert on.system_for(3000.0) is not on.system
+    np.testing.assert_allclose(
+        on.system.fc, 0.5 * build_model('dong2021', mean_force=2.0).system.fc
+    )
+    # the keyword overrides the file
+    off = build_model(gs, centrifugal_preload=False)
+    assert off.system_for(3000.0) is off.system
+    with pytest.raises(
+        GearSetError, match='excitation.centrifugal_preload: expected true or false'
+    ):
+        load_gearset('dong2021', ['excitation.centrifugal_preload=3'])
