@@ -93,9 +93,24 @@ def graded(value: float, warn: float, error: float) -> Level:
 
 
 class Check:
-    """Base of the checks: a ``name`` and ``run(subject, config) -> CheckStatus``."""
+    """Base of the checks: a ``name`` and ``run(subject, config) -> CheckStatus``.
+
+    ``persistent`` checks report a condition: the pipeline publishes their level through an
+    :class:`~planetary_monitor.monitoring.alarms.Alarm` (raised on persistence, cleared with
+    hysteresis), for which :meth:`severity_db` and :meth:`thresholds_db` give the graded value
+    and its thresholds (None for a check not graded in dB).
+    """
 
     name: str = ''
+    persistent: bool = False
+
+    def severity_db(self, status: CheckStatus) -> float | None:
+        """The value of ``status`` compared with :meth:`thresholds_db` [dB], or None."""
+        return None
+
+    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float] | None:
+        """``(warn, error)`` thresholds of :meth:`severity_db` [dB], or None."""
+        return None
 
     def run(self, subject, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
         raise NotImplementedError
@@ -114,6 +129,8 @@ class Check:
 
 class SpectralCheck(Check):
     """A window check that needs the spectrum: ``not evaluated`` when the window has none."""
+
+    persistent = True
 
     def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
         if window.spectrum is None:
@@ -207,6 +224,15 @@ class MeshFamily(SpectralCheck):
 
     name = 'mesh family'
 
+    def severity_db(self, status: CheckStatus) -> float | None:
+        if 'lines missing' in status.message:
+            return None  # graded by the missing lines, not in dB
+        changes = [abs(float(v)) for k, v in status.values if k.endswith(' change_db')]
+        return max(changes) if changes else None
+
+    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
+        return config.sideband_warn_db, config.sideband_error_db
+
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
         spec = window.spectrum
@@ -292,6 +318,15 @@ class SidebandFault(SpectralCheck):
 
     name = 'sideband fault'
 
+    def severity_db(self, status: CheckStatus) -> float | None:
+        rises = [
+            float(v) for k, v in status.values if k.endswith('_rise_db') and 'median' not in k
+        ]
+        return max(rises) if rises else None
+
+    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
+        return config.sideband_warn_db, config.sideband_error_db
+
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
         k = window.kinematics
@@ -355,6 +390,13 @@ class VibrationLevel(SpectralCheck):
     """Window RMS against the baseline RMS: ``rise = 20 log10(rms / rms_0)`` [dB]."""
 
     name = 'vibration level'
+
+    def severity_db(self, status: CheckStatus) -> float | None:
+        value = status.values_dict().get('rise_db')
+        return None if value is None else float(value)
+
+    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
+        return config.level_warn_db, config.level_error_db
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config

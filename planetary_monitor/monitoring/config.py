@@ -96,6 +96,10 @@ class PipelineConfig:
     max_speed_rpm: float = DEFAULT_MAX_SPEED_RPM  # |speed| above this is rejected as implausible
     max_window_s: float = 60.0  # longest analysis window (window_revs at a low speed) [s]
     max_spectrum_points: int = 2**22  # cap on a window's samples and order-tracking grid
+    alarm_k: int = 3  # a level is raised when it holds in alarm_k ...
+    alarm_n: int = 5  # ... of the last alarm_n evaluated windows
+    clear_windows: int = 5  # and cleared after this many windows below it ...
+    hysteresis_db: float = 3.0  # ... by this margin under its threshold (dB-graded checks)
     namespace: str = ''  # status names '<namespace>/planetary_monitor: <check>' ('' = root)
 
     def __post_init__(self):
@@ -117,7 +121,15 @@ class PipelineConfig:
                 problems.append(f'{name} must be > 0 (got {v!r})')
         if not 0.0 <= self.overlap < 1.0:
             problems.append(f'overlap must be within [0, 1) (got {self.overlap!r})')
-        for name in ('averages', 'n_harmonics', 'n_sidebands', 'baseline_windows'):
+        for name in (
+            'averages',
+            'n_harmonics',
+            'n_sidebands',
+            'baseline_windows',
+            'alarm_k',
+            'alarm_n',
+            'clear_windows',
+        ):
             v = getattr(self, name)
             if not isinstance(v, int) or v < 1:
                 problems.append(f'{name} must be an integer >= 1 (got {v!r})')
@@ -126,6 +138,11 @@ class PipelineConfig:
                 'max_spectrum_points must be an integer >= 1024 '
                 f'(got {self.max_spectrum_points!r})'
             )
+        if isinstance(self.alarm_k, int) and isinstance(self.alarm_n, int):
+            if self.alarm_k > self.alarm_n:
+                problems.append(
+                    f'alarm_k must be <= alarm_n (got {self.alarm_k} of {self.alarm_n})'
+                )
         if self.sideband_error_db < self.sideband_warn_db:
             problems.append('sideband_error_db must be >= sideband_warn_db')
         if self.level_error_db < self.level_warn_db:
@@ -143,6 +160,7 @@ class PipelineConfig:
             'nonfinite_error_fraction',
             'min_speed_rpm',
             'min_snr_db',
+            'hysteresis_db',
         ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):

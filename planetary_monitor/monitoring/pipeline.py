@@ -21,8 +21,12 @@ The pipeline buffers, windows and runs checks; it decides nothing itself:
    window (:func:`~planetary_monitor.monitoring.window.analyse_window`: speed, spectrum,
    kinematics, line energies, baseline entry, prediction, data-quality counts);
 4. it runs the window checks (:data:`~planetary_monitor.monitoring.checks.WINDOW_CHECKS`) on
-   it, and the input checks (:data:`~planetary_monitor.monitoring.checks.INPUT_CHECKS`, one
-   freshness check per input) at every :meth:`~MonitoringPipeline.statuses` call;
+   it, publishing the condition checks' levels through their alarms
+   (:mod:`~planetary_monitor.monitoring.alarms`: raised when a level holds in ``alarm_k`` of
+   the last ``alarm_n`` windows, cleared after ``clear_windows`` windows below it by
+   ``hysteresis_db``), and the input checks
+   (:data:`~planetary_monitor.monitoring.checks.INPUT_CHECKS`, one freshness check per input)
+   at every :meth:`~MonitoringPipeline.statuses` call;
 5. it learns the healthy baseline from the window when the window is quasi-steady, its data
    quality is not ERROR and its speed consistency is OK.
 
@@ -50,6 +54,7 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp.data_quality import BlockContinuityTracker, assess_samples
 from planetary_monitor.dsp.spectrum import Spectrum
 from planetary_monitor.gearbox.gearset import GearSet
+from planetary_monitor.monitoring.alarms import Alarm
 from planetary_monitor.monitoring.baseline import Baseline, BaselineError
 from planetary_monitor.monitoring.checks import (
     INPUT_CHECKS,
@@ -100,6 +105,7 @@ class WindowResult:
     statuses: tuple[CheckStatus, ...]
     indicators: dict
     window: Window | None = None
+    raw_statuses: tuple[CheckStatus, ...] = ()  # before the alarm semantics
 
     def level(self, short_name: str) -> Level:
         """Level of the window check ``short_name`` (e.g. ``'sideband fault'``)."""
@@ -152,6 +158,11 @@ class MonitoringPipeline:
         )
         self.window_checks = tuple(window_checks)
         self.input_checks = tuple(input_checks)
+        self._alarms = {
+            i: Alarm(check)
+            for i, check in enumerate(self.window_checks)
+            if getattr(check, 'persistent', False)
+        }
         self._quality_check = next(
             (ch for ch in self.window_checks if isinstance(ch, DataQuality)), DataQuality()
         )
@@ -414,8 +425,8 @@ class MonitoringPipeline:
             self._prediction_for(end_s),
             quality,
         )
-        statuses = tuple(self._run(check, window) for check in self.window_checks)
-        levels = {check.name: s.level for check, s in zip(self.window_checks, statuses)}
+        raw = tuple(self._run(check, window) for check in self.window_checks)
+        levels = {check.name: s.level for check, s in zip(self.window_checks, raw)}
         learn = (
             window.spectrum is not None
             and window.steady
@@ -424,7 +435,7 @@ class MonitoringPipeline:
         )
         if learn:
             self.baseline.learn(window.speed_rpm, dict(window.indicators))
-        return self._keep(window, statuses)
+        return self._keep(window, raw)
 
     def _run(self, check: Check, window: Window) -> CheckStatus:
         """One check on one window; a check that fails goes STALE with the reason."""
@@ -451,13 +462,18 @@ class MonitoringPipeline:
             last_failure=f'{start_s:.3f}-{end_s:.3f} s: {reason}',
         )
         window = failed_window(start_s, end_s, fs, f'analysis failed ({reason})', quality)
-        statuses = tuple(self._run(check, window) for check in self.window_checks)
-        return self._keep(window, statuses)
+        raw = tuple(self._run(check, window) for check in self.window_checks)
+        return self._keep(window, raw)
 
-    def _keep(self, window: Window, statuses: tuple[CheckStatus, ...]) -> WindowResult:
+    def _keep(self, window: Window, raw: tuple[CheckStatus, ...]) -> WindowResult:
+        """Publish a window: the raw statuses through the alarms, kept as the latest."""
+        start_s, end_s = window.start_s, window.end_s
+        statuses = tuple(
+            self._alarms[i].update(s, start_s, end_s, self.config) if i in self._alarms else s
+            for i, s in enumerate(raw)
+        )
         for s in statuses:
             self._latest[s.name] = s
-        start_s, end_s = window.start_s, window.end_s
         result = WindowResult(
             start_s,
             end_s,
@@ -467,6 +483,7 @@ class MonitoringPipeline:
             statuses,
             dict(window.indicators),
             window,
+            raw,
         )
         if self.keep_windows:
             self.windows.append(result)

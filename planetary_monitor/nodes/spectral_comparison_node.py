@@ -197,6 +197,26 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (1024, 2**30),
         None,
     ),
+    'alarm_k': (
+        'a level (WARN, ERROR) is raised when it holds in alarm_k of the last alarm_n windows',
+        True,
+        (1, 1000),
+        None,
+    ),
+    'alarm_n': ('windows of the k-of-n persistence rule (>= alarm_k)', True, (1, 1000), None),
+    'clear_windows': (
+        'an active level clears after this many consecutive windows below it',
+        True,
+        (1, 1000),
+        None,
+    ),
+    'hysteresis_db': (
+        'for the dB-graded checks a window is below a level only this far under its '
+        'threshold [dB]',
+        False,
+        (0.0, 100.0),
+        None,
+    ),
     'namespace': (
         "prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' "
         "('' = 'planetary_monitor: <check>')",

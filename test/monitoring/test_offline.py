@@ -137,7 +137,10 @@ def test_baseline_files_round_trip(tmp_path):
     )
     doc = json.loads(p2.stdout)
     side = {c['name']: c for c in doc['checks']}['planetary_monitor: sideband fault']
-    assert side['levels'] and all(lv in ('WARN', 'ERROR') for lv in side['levels'])
+    # Faulty from the first window: the alarm is raised once it holds in alarm_k windows.
+    k = PipelineConfig().alarm_k
+    assert len(side['levels']) > k
+    assert all(lv in ('WARN', 'ERROR') for lv in side['levels'][k - 1 :])
 
 
 def _truncated(path):

@@ -28,7 +28,17 @@ def gs():
 
 
 def config(**kw):
-    base = dict(window_s=4.0, overlap=0.75, baseline_windows=4)
+    # The checks' own verdicts, window by window: no alarm persistence (test_alarms.py
+    # tests the alarm semantics on top of them).
+    base = dict(
+        window_s=4.0,
+        overlap=0.75,
+        baseline_windows=4,
+        alarm_k=1,
+        alarm_n=1,
+        clear_windows=1,
+        hysteresis_db=0.0,
+    )
     base.update(kw)
     return PipelineConfig(**base)
 
