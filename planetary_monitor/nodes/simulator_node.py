@@ -39,17 +39,21 @@ from rclpy.node import Node
 
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.wire_format import (
+    DIAGNOSTICS_TOPIC,
     INPUT_SPEED_TOPIC,
     PREDICTED_MESH_TOPIC,
     rclpy_types,
     speed_from_joint_state,
+    to_diagnostic_array,
     to_multiarray,
 )
+from planetary_monitor.monitoring.config import DEFAULT_MAX_SPEED_RPM, check_name
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
 from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
+    DIAGNOSTICS_QOS,
     SPEED_QOS,
     PublisherWatch,
     subscription_event_callbacks,
@@ -61,6 +65,7 @@ from planetary_monitor.sources import (
     SourceError,
 )
 from planetary_monitor.sources.prediction import compute_response
+from planetary_monitor.status import CheckStatus, Level
 from planetary_monitor.units import rad_s_to_rpm
 
 __all__ = ['SimulatorNode', 'PARAMS', 'main']
@@ -135,6 +140,21 @@ PARAMS: tuple[ParamSpec, ...] = (
         50,
         'mesh periods of steady state analysed (period detection)',
         range=(1, 100000),
+        read_only=True,
+    ),
+    ParamSpec(
+        'max_speed_rpm',
+        DEFAULT_MAX_SPEED_RPM,
+        'input speeds above this are implausible: rejected (the last good prediction is kept) '
+        'and reported as an ERROR on the simulator status [rpm]',
+        range=(1.0, 1.0e7),
+    ),
+    ParamSpec(
+        'status_rate_hz',
+        1.0,
+        "the simulator's own status ('planetary_monitor: simulator') on /diagnostics per "
+        'second (0 = none)',
+        range=(0.0, 100.0),
         read_only=True,
     ),
     ParamSpec(
@@ -234,6 +254,8 @@ class SimulatorNode(Node):
         self._tolerance = p['speed_tolerance_rpm']
         self._min_speed = p['min_speed_rpm']
         self._retry_after = p['retry_after_s']
+        self._max_speed = p['max_speed_rpm']
+        self._last_error: tuple[float, str] | None = None  # (monotonic time, what failed)
         # guards the speed, the bins, the cache, the computation and self.source (above)
         self._lock = threading.Lock()
         self._cache: collections.OrderedDict[int, PeriodicResponse] = collections.OrderedDict()
@@ -263,6 +285,12 @@ class SimulatorNode(Node):
                 self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)]
             )
         params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
+        self._status_pub = None
+        if p['status_rate_hz'] > 0:
+            self._status_pub = self.create_publisher(
+                self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
+            )
+            self.create_timer(1.0 / p['status_rate_hz'], self._publish_status)
         self.startup_message = (
             f'predicting mesh deflections of {self.gearset.name!r} on '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} at {p["sample_rate_hz"]:g} Hz, '
@@ -286,6 +314,8 @@ class SimulatorNode(Node):
                 self._min_speed = changes['min_speed_rpm']
             if 'retry_after_s' in changes:
                 self._retry_after = changes['retry_after_s']
+            if 'max_speed_rpm' in changes:
+                self._max_speed = changes['max_speed_rpm']
             self._request()
 
     # ------------------------------------------------------------------ speed -> response
@@ -302,8 +332,17 @@ class SimulatorNode(Node):
                 f'rejected a speed message: {exc}', throttle_duration_sec=5.0
             )
             return
+        rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
         with self._lock:
-            self._speed_rpm = abs(float(rad_s_to_rpm(sample.speed_rad_s)))
+            if rpm > self._max_speed:
+                # An implausible reading (a sensor or transport fault) must not reach the
+                # solver: keep the speed, and the prediction, of before.
+                self._error(
+                    f'implausible input speed {rpm:.6g} rpm rejected '
+                    f'(max_speed_rpm {self._max_speed:g})'
+                )
+                return
+            self._speed_rpm = rpm
             self._request()
 
     def _key(self, speed_rpm: float) -> int:
@@ -347,6 +386,11 @@ class SimulatorNode(Node):
             response = future.result()
         except Exception as exc:  # noqa: BLE001 - a failed computation must not kill the node
             self._failed[key] = time.monotonic()
+            self._last_error = (
+                time.monotonic(),
+                f'steady-state computation failed at {key * self._tolerance:.6g} rpm: '
+                f'{type(exc).__name__}: {" ".join(str(exc).split())}',
+            )
             self.get_logger().error(
                 f'steady-state computation failed at '
                 f'{key * self._tolerance:.6g} rpm: {type(exc).__name__}: '
@@ -365,6 +409,7 @@ class SimulatorNode(Node):
         try:
             self.source.set_response(response)
         except (SourceError, AttributeError, TypeError, ValueError) as exc:
+            self._last_error = (time.monotonic(), f'unusable response: {exc}')
             self.get_logger().error(
                 f'unusable response: {type(exc).__name__}: {exc}', throttle_duration_sec=10.0
             )
@@ -372,6 +417,57 @@ class SimulatorNode(Node):
         self.get_logger().info(
             f'publishing the response for {rad_s_to_rpm(response.speed_rad_s):.6g} rpm'
         )
+
+    # ------------------------------------------------------------------ status
+    ERROR_HOLD_S = 10.0
+    """A failure keeps the status at ERROR for this long after it happened [s]."""
+
+    def _error(self, text: str) -> None:
+        """Record a failure for the status (lock held) and log it (throttled)."""
+        self._last_error = (time.monotonic(), text)
+        self.get_logger().error(text, throttle_duration_sec=10.0)
+
+    def status(self) -> CheckStatus:
+        """The simulator's own status: what it serves, and the last failure if recent.
+
+        ERROR for ``ERROR_HOLD_S`` after a rejected speed, a failed computation or an
+        unusable response (the message says which, and which prediction is still served:
+        the last good one, or none); otherwise OK while a prediction is served, WARN while
+        the first one is computed, STALE while no input speed has come.
+        """
+        with self._lock:
+            response, pending, error = self.response, self._future is not None, self._last_error
+            speed = self._speed_rpm
+        served = (
+            f'serving the prediction for {rad_s_to_rpm(response.speed_rad_s):.6g} rpm'
+            if response is not None
+            else 'no prediction served'
+        )
+        values = (
+            ('computations', str(self.computations)),
+            ('served_speed_rpm', f'{rad_s_to_rpm(response.speed_rad_s):.6g}' if response else ''),
+            ('input_speed_rpm', f'{speed:.6g}' if math.isfinite(speed) else ''),
+        )
+        if error is not None and time.monotonic() - error[0] <= self.ERROR_HOLD_S:
+            level, message = Level.ERROR, f'{error[1]}; {served}'
+        elif response is not None:
+            level, message = Level.OK, served
+        elif pending:
+            level, message = Level.WARN, f'computing the first prediction ({speed:.6g} rpm)'
+        else:
+            level, message = Level.STALE, 'no prediction: waiting for the input speed'
+        return CheckStatus(
+            check_name('simulator', self.get_namespace()),
+            level,
+            message,
+            self.gearset.name,
+            values + (('last_error', error[1] if error else ''),),
+        )
+
+    def _publish_status(self) -> None:
+        stamp = self.get_clock().now().nanoseconds * 1e-9
+        if self._status_pub is not None and stamp > 0.0:
+            self._status_pub.publish(to_diagnostic_array(stamp, [self.status()], self._types))
 
     # ------------------------------------------------------------------ publishing
     def _tick(self) -> None:

@@ -136,7 +136,8 @@ def diagnostics():
 
 
 def _latest(received):
-    return {s.name: s for s in received[-1][1]}
+    """The newest status of every name (the simulator publishes its own on /diagnostics)."""
+    return {s.name: s for _, statuses in received for s in statuses}
 
 
 def _levels(latest):
@@ -168,6 +169,8 @@ def test_three_installed_nodes_report_a_healthy_gearbox(children, diagnostics):
 
     latest = diagnostics(healthy, children, timeout=45.0)
     assert all(name.startswith('planetary_monitor: ') for name in latest)
+    simulator = latest.pop('planetary_monitor: simulator')
+    assert simulator.level == Level.OK and simulator.hardware_id == 'dong2021'
     assert len(latest) == 8
     assert {s.hardware_id for s in latest.values()} == {'mp_gearbox'}
     codes = children.stop()

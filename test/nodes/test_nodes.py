@@ -171,7 +171,8 @@ class Feeder:
 
 
 def _latest(diags):
-    return {s.name.split(': ', 1)[1]: s for s in diags[-1][1]} if diags else {}
+    """The newest status of every name (the simulator publishes its own on /diagnostics)."""
+    return {s.name.split(': ', 1)[1]: s for _, statuses in diags for s in statuses}
 
 
 def _wait_level(ros, diags, check, level, timeout=10.0):
