@@ -71,6 +71,9 @@ __all__ = [
     'resonance_peaks',
     'excitation_hz_per_rpm',
     'backlash_over_bc',
+    'oscillations_per_period',
+    'RegimeMap',
+    'regime_map',
     'AnalysisError',
 ]
 
@@ -725,3 +728,160 @@ def sweep_metrics(result: SweepResult, mesh: str, model=None) -> dict:
     if model is not None:
         out['backlash_over_bc'] = backlash_over_bc(model, mesh)
     return out
+
+
+# =========================================================================== oscillation counts
+def oscillations_per_period(
+    x: np.ndarray, samples_per_period: int, rel_prominence: float = 0.05
+) -> float:
+    """Mean number of oscillations of a steady-state signal per excitation period.
+
+    Counts the local maxima of ``x`` whose prominence is at least ``rel_prominence`` times
+    its peak-to-peak range (:func:`scipy.signal.find_peaks`), divided by the number of
+    excitation periods the signal spans, len(x) / samples_per_period. A period-1 response
+    (in the Poincare sense) can oscillate k times per period when the k-th excitation
+    harmonic drives it near resonance (k Omega ~ 1): the count tells the two apart.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Samples of the signal over whole excitation periods (e.g. ``TimeResponse.X[mesh]``).
+    samples_per_period : int
+        Samples per excitation period.
+    rel_prominence : float
+        Smallest prominence of a counted maximum, as a fraction of max(x) - min(x).
+
+    Returns
+    -------
+    float
+        Oscillations per excitation period (0 for a constant signal).
+    """
+    from scipy.signal import find_peaks
+
+    x = np.asarray(x, dtype=float)
+    n_periods = x.size / float(samples_per_period)
+    span = float(np.ptp(x)) if x.size else 0.0
+    if n_periods <= 0 or span <= 1e-12:
+        return 0.0
+    # wrap one period so that a maximum at the window edge counts once
+    xx = np.concatenate((x[-samples_per_period:], x, x[:samples_per_period]))
+    idx, _ = find_peaks(xx, prominence=rel_prominence * span)
+    idx = idx - samples_per_period
+    return float(np.sum((idx >= 0) & (idx < x.size)) / n_periods)
+
+
+# =========================================================================== regime maps
+@dataclass(eq=False)
+class RegimeMap:
+    """The smallest X_min of each mesh over a speed window, on a grid of two parameters.
+
+    ``x_min[mesh]`` has shape (len(values_a), len(values_b)); ``contact_lost[mesh]`` is True
+    where X_min <= b / b_c (the mesh enters its backlash somewhere in the window)."""
+
+    key_a: str
+    values_a: tuple
+    key_b: str
+    values_b: tuple
+    speeds_rpm: np.ndarray
+    x_min: dict
+    backlash_over_bc: dict
+    gearset_name: str
+    convention: str
+
+    @property
+    def contact_lost(self) -> dict:
+        return {m: v <= self.backlash_over_bc[m] for m, v in self.x_min.items()}
+
+    def to_dict(self) -> dict:
+        return {
+            'gearset': self.gearset_name,
+            'convention': self.convention,
+            'key_a': self.key_a,
+            'values_a': list(self.values_a),
+            'key_b': self.key_b,
+            'values_b': list(self.values_b),
+            'speeds_rpm': [float(s) for s in self.speeds_rpm],
+            'x_min': {m: v.tolist() for m, v in self.x_min.items()},
+            'backlash_over_bc': dict(self.backlash_over_bc),
+            'contact_lost': {m: v.tolist() for m, v in self.contact_lost.items()},
+        }
+
+
+def regime_map(
+    gearset: GearSet,
+    key_a: str,
+    values_a: Sequence,
+    key_b: str,
+    values_b: Sequence,
+    speeds_rpm,
+    meshes: Sequence[str] | None = None,
+    convention: str | None = None,
+    transient_periods: int = 150,
+    kept_periods: int = 50,
+    progress: ProgressFn = None,
+) -> RegimeMap:
+    """Smallest X_min over ``speeds_rpm`` (one up sweep with continuation) for every pair
+    of values of two gear-set keys.
+
+    For each (a, b) the gear set gets ``key_a=a`` and ``key_b=b`` (dotted keys; ``*``
+    expands over a section as in :func:`parse_vary`, e.g. ``meshes.*.damping_ratio``), its
+    model sweeps the window upwards, and the smallest X_min = min (delta - e) / b_c of each
+    mesh (planet 1) is kept. X_min <= b / b_c means contact loss in the window.
+
+    Parameters
+    ----------
+    gearset : GearSet
+        The base gear set (any dynamic kind).
+    key_a, key_b : str
+        The two varied keys.
+    values_a, values_b : sequence
+        Their values (YAML scalars).
+    speeds_rpm : array_like
+        The speed window (rpm; Omega for ``kind: oscillator``).
+    meshes : sequence of str, optional
+        Mesh groups kept (default all).
+    convention : str, optional
+        'physical' or 'paper' (default the gear set's).
+    transient_periods, kept_periods : int
+        Excitation periods per sweep point.
+    progress : callable, optional
+        Called with 1 after every sweep point.
+
+    Returns
+    -------
+    RegimeMap
+    """
+    tree = gearset.to_dict()
+    keys_a = _expand_key(key_a, tree)
+    keys_b = _expand_key(key_b, tree)
+    out: dict[str, np.ndarray] = {}
+    backlash: dict[str, float] = {}
+    conv = None
+    for i, a in enumerate(values_a):
+        for j, b in enumerate(values_b):
+            ov = [f'{k}={a}' for k in keys_a] + [f'{k}={b}' for k in keys_b]
+            model = build_model(gearset.with_overrides(ov), convention=convention)
+            conv = model.convention
+            res = sweep(
+                model,
+                speeds_rpm,
+                direction='up',
+                transient_periods=transient_periods,
+                kept_periods=kept_periods,
+                progress=progress,
+            )
+            for m in meshes or meshes_of(model):
+                out.setdefault(m, np.full((len(values_a), len(values_b)), np.nan))
+                out[m][i, j] = min(p.meshes[m]['min'] for p in res.points)
+                backlash[m] = backlash_over_bc(model, m)
+    return RegimeMap(
+        key_a,
+        tuple(values_a),
+        key_b,
+        tuple(values_b),
+        np.asarray(speeds_rpm, dtype=float),
+        out,
+        backlash,
+        gearset.name,
+        str(conv),
+    )

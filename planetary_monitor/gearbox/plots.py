@@ -33,6 +33,7 @@ __all__ = [
     'plot_sweep',
     'plot_study',
     'plot_bifurcation',
+    'plot_regime_maps',
 ]
 
 X_LABEL = r'$X = (\delta - e)/b_c$ (–)'
@@ -356,4 +357,50 @@ def plot_bifurcation(result: BifurcationResult, title: str | None = None):
         ax.legend(fontsize=8, markerscale=6, loc='best')
         ax.grid(True, alpha=0.3)
     fig.suptitle(title or f'bifurcation diagram: {_title(result.model)}', fontsize=10)
+    return fig
+
+
+def plot_regime_maps(maps: Sequence, titles: Sequence[str] | None = None, suptitle: str = ''):
+    """One panel per (map, mesh): the smallest X_min over the speed window as a colour map
+    over the two varied values, each cell annotated, the contact edge X_min = b / b_c drawn
+    as a contour and cells with contact loss hatched."""
+    panels = [(k, rm, m) for k, rm in enumerate(maps) for m in rm.x_min]
+    cols = min(2, len(panels))
+    rows = (len(panels) + cols - 1) // cols
+    fig, axes = new_figure(rows, cols, width=6.0 * cols, row_height=4.0)
+    for n, (k, rm, m) in enumerate(panels):
+        ax = axes[n // cols, n % cols]
+        z = rm.x_min[m]
+        b = rm.backlash_over_bc[m]
+        im = ax.imshow(z, origin='lower', aspect='auto', cmap='viridis')
+        ax.set_xticks(range(len(rm.values_b)), [f'{v:g}' for v in rm.values_b])
+        ax.set_yticks(range(len(rm.values_a)), [f'{v:g}' for v in rm.values_a])
+        ax.set_xlabel(rm.key_b)
+        ax.set_ylabel(rm.key_a)
+        for i in range(z.shape[0]):
+            for j in range(z.shape[1]):
+                lost = z[i, j] <= b
+                ax.text(
+                    j,
+                    i,
+                    f'{z[i, j]:.2f}' + ('\n(lost)' if lost else ''),
+                    ha='center',
+                    va='center',
+                    fontsize=7,
+                    color='w' if lost else 'k',
+                )
+        if np.nanmin(z) < b < np.nanmax(z) and min(z.shape) > 1:
+            ax.contour(z, levels=[b], colors='r', linewidths=1.2)
+        fig.colorbar(im, ax=ax, label=r'smallest $X_\min$ in the window (–)')
+        head = titles[k] if titles else f'{rm.gearset_name}, {rm.convention}'
+        ax.set_title(
+            f'{head}: {mesh_label(m)}\n{rm.speeds_rpm[0]:.0f}–{rm.speeds_rpm[-1]:.0f} rpm; '
+            f'contact edge b/b_c = {b:g} (red)',
+            fontsize=8,
+            loc='left',
+        )
+    for n in range(len(panels), rows * cols):
+        axes[n // cols, n % cols].set_axis_off()
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=10)
     return fig

@@ -6,7 +6,14 @@ against synthetic results). :func:`reasons` gives the verdict table's last colum
 from __future__ import annotations
 
 from planetary_monitor.gearbox.analyses import MESHES
-from planetary_monitor.reproduction.settings import CONVENTIONS, JUMP_CLAIMS, JUMP_TOL, SENSITIVITY
+from planetary_monitor.reproduction.settings import (
+    CONVENTIONS,
+    JUMP_CLAIMS,
+    JUMP_TOL,
+    SENSITIVITY,
+    UNCOUPLED,
+    UNCOUPLED_GEARSET,
+)
 from planetary_monitor.reproduction.verdicts import (
     NOT,
     PARTLY,
@@ -33,7 +40,6 @@ __all__ = ['reasons', 'summary_text']
 def _quasi_text(r: dict) -> str:
     """What the non-periodic (or transiently multi-period) responses among Figs. 3-4's
     speeds are (one convention)."""
-    f0 = r['modes'][0]
     notes = []
     for p in r['periodicity']:
         lt = p.get('long_transient')
@@ -94,7 +100,7 @@ def summary_text(results: dict, verdicts: dict) -> str:
         for c in CONVENTIONS
     }
     parts = [
-        f'Of the {len(verdicts)} claims, the model reproduces '
+        f'Of the {len(verdicts)} claims, the coupled model reproduces '
         + ' and '.join(f'{count[c][REPRODUCED]} ({c} convention)' for c in CONVENTIONS)
         + ', partly '
         + ' and '.join(f'{count[c][PARTLY]}' for c in CONVENTIONS)
@@ -102,6 +108,15 @@ def summary_text(results: dict, verdicts: dict) -> str:
         + ' and '.join(f'{count[c][NOT]}' for c in CONVENTIONS)
         + '.'
     ]
+    if all(UNCOUPLED in x for x in verdicts.values()):
+        n = {
+            v: sum(1 for x in verdicts.values() if x[UNCOUPLED]['verdict'] == v)
+            for v in (REPRODUCED, PARTLY, NOT)
+        }
+        parts.append(
+            f'Read as isolated mesh oscillators ({UNCOUPLED_GEARSET}) the paper is reproduced in '
+            f'{n[REPRODUCED]}, partly in {n[PARTLY]} and not in {n[NOT]} of them.'
+        )
     where = []
     for c in CONVENTIONS:
         regs = _regions(results[c]['sweep'])
@@ -414,10 +429,15 @@ def reasons(results: dict) -> dict:
             + ' and '.join(f'{half[c]:.2f} b_c ({c})' for c in CONVENTIONS)
             + ', stays below it, so no mesh ever loses contact.'
         )
-    stories = {c: contact_story(results[c]) for c in CONVENTIONS}
-    contact = (
-        '. '.join(stories[c][0].upper() + stories[c][1:] for c in CONVENTIONS) + '. ' + load_txt
-    )
+
+    def contact_for(meshes):
+        stories = {c: contact_story(results[c], meshes=meshes) for c in CONVENTIONS}
+        return (
+            '. '.join(stories[c][0].upper() + stories[c][1:] for c in CONVENTIONS)
+            + '. '
+            + load_txt
+        )
+
     near = {
         c: [
             f'{l}×f_exc meets the {m["frequency_hz"]:.0f} Hz mode (damping ratio {m["damping_ratio"]:.2f}) at '
@@ -539,8 +559,8 @@ def reasons(results: dict) -> dict:
     return {
         'periods': _periods_text(results, lossy, quasi),
         'transition': _transition_text(results),
-        'jump_ext': contact + ' ' + res_txt + sens_txt,
-        'jump_int': contact + ' ' + res_txt + sens_txt,
+        'jump_ext': contact_for(('sun_planet',)) + ' ' + res_txt + sens_txt,
+        'jump_int': contact_for(('ring_planet',)) + ' ' + res_txt + sens_txt,
         'superharmonic': (
             'Secondary peaks lie where a harmonic l = 2, 3 of f_exc meets a mode; the stiffness, error '
             'and force harmonics put l = 2, 3 into the excitation, so such peaks are harmonic '
@@ -566,4 +586,5 @@ def reasons(results: dict) -> dict:
         'fig9_zero': z,
         'fig9_trend': ' '.join(_study_story(results[c], 'fig9') + '.' for c in CONVENTIONS),
         'spectra': spec,
+        'contact': contact_for(MESHES),
     }

@@ -17,12 +17,17 @@ from planetary_monitor.gearbox.analyses import MESHES
 from planetary_monitor.plotting import save_figure
 from planetary_monitor.reproduction.explain import reasons, summary_text
 from planetary_monitor.reproduction.settings import (
+    COLUMNS,
     CONVENTIONS,
+    GAMMA_RS_BASE,
     GEARSET,
     JUMP_CLAIMS,
     JUMP_TOL,
+    PERIOD_SPEEDS,
     SENSITIVITY,
     STUDIES,
+    UNCOUPLED,
+    UNCOUPLED_GEARSET,
     Settings,
 )
 from planetary_monitor.reproduction.verdicts import (
@@ -30,6 +35,7 @@ from planetary_monitor.reproduction.verdicts import (
     _fmt_settled,
     _jump_text,
     _low_modes,
+    _regions,
     _union_width,
 )
 
@@ -140,7 +146,7 @@ def _spectra_table(results: dict) -> list[str]:
         '0.75 f_exc | 1.0 f_exc |',
         '|---|---:|---:|---:|---|---|---|---|---|---|',
     ]
-    for conv in CONVENTIONS:
+    for conv in [c for c in COLUMNS if c in results]:
         for s in results[conv]['spectra']:
             for m in MESHES:
                 cells = []
@@ -169,7 +175,7 @@ def _study_table(results: dict, key: str) -> list[str]:
         'max X_max | min X_min |',
         '|---|---|---|---:|---:|---:|---:|---:|---:|---:|',
     ]
-    for conv in CONVENTIONS:
+    for conv in [c for c in COLUMNS if c in results]:
         for c in results[conv]['studies'][key]['cases']:
             for m in MESHES:
                 x = c['metrics'][m]
@@ -201,6 +207,322 @@ def _cli_for_study(key: str, spec: dict, conv: str, st: Settings) -> str:
     return ' '.join(parts)
 
 
+# --------------------------------------------------------------------------- issue 12 sections
+def _uncoupled_model_lines(results: dict) -> list[str]:
+    u = results.get(UNCOUPLED)
+    if not u:
+        return []
+    d = u['model']['model']
+    om, rpm = d['mesh_omega_n_rad_s'], d['primary_resonance_rpm']
+    return [
+        f'- Uncoupled reading (`{UNCOUPLED_GEARSET}`): one oscillator per mesh, m_e = '
+        + ' / '.join(f'{v:.0f}' for v in d['equivalent_mass_kg'].values())
+        + ' kg, ω_n = '
+        + ' / '.join(f'{v:.1f}' for v in om.values())
+        + ' rad/s (sun–planet / ring–planet), so Ω = ω_m/ω_n = 1 at '
+        + ' / '.join(f'{v:.0f}' for v in rpm.values())
+        + ' rpm in the paper convention; mean load F_1 b_c k_m = '
+        + ' / '.join(f'{v / 1e3:.1f}' for v in d['mean_mesh_load_n'].values())
+        + ' kN, damping '
+        + ' / '.join(f'{v:.3g}' for v in d['mesh_damping_n_s_per_m'].values())
+        + ' N·s/m (Eq. 23).'
+    ]
+
+
+def _shares_section(results: dict) -> list[str]:
+    """Each coupled mode's share of the meshes' motion and the resulting amplification."""
+    ph = results['physical']
+    sh = ph.get('mesh_shares')
+    if not sh:
+        return []
+    u = results.get(UNCOUPLED)
+    zeta = None
+    if u:
+        zeta = min(m['damping_ratio'] for m in u['modes'])
+    lossy = [c for c in CONVENTIONS if _regions(results[c]['sweep'])]
+    head = 'Why the coupled meshes ' + (
+        'never lose contact' if not lossy else 'lose contact so little'
+    )
+    lines = [
+        f'**{head}: how little of each mesh the modes carry.** '
+        'A force pair along a mesh deflects it statically by g′K⁻¹g F = Σ_r (g·φ_r)²/ω_r² F; mode r '
+        'carries the share s_r = ((g·φ_r)²/ω_r²)/(g′K⁻¹g) of that (Σ s_r = 1), and at its resonance it '
+        'amplifies the mesh deflection by about A_r = s_r/(2ζ_r) + (1 − s_r) (`gearbox.modal.'
+        'mesh_mode_shares`; ζ_r the modal damping ratio). An isolated mesh has s = 1 and A = 1/(2ζ)'
+        + (f' = {1 / (2 * zeta):.0f} (ζ = {zeta:g})' if zeta else '')
+        + '. The coupled model (planet 1), the modes below 1 kHz and the three largest shares:',
+        '',
+        '| mesh | mode (Hz) | multiplicity | modal ζ | share s_r | amplification A_r |',
+        '|---|---:|---:|---:|---:|---:|',
+    ]
+    best = {}
+    for mesh, rows in sh.items():
+        keep = [r for r in rows if r['frequency_hz'] < 1000.0]
+        top = sorted(rows, key=lambda r: -r['share'])[:3]
+        for r in sorted({id(r): r for r in keep + top}.values(), key=lambda r: r['frequency_hz']):
+            lines.append(
+                f'| {mesh.replace("_", "–")} | {r["frequency_hz"]:.1f} | {r["multiplicity"]} | '
+                f'{r["damping_ratio"]:.3f} | {r["share"]:.3f} | {r["amplification"]:.2f} |'
+            )
+        best[mesh] = max(rows, key=lambda r: r['amplification'])
+    lines += [
+        '',
+        'The largest resonant amplification of a coupled mesh is '
+        + ', '.join(
+            f'{b["amplification"]:.1f}× ({m.replace("_", "–")}, {b["frequency_hz"]:.0f} Hz mode, '
+            f'share {b["share"]:.2f})'
+            for m, b in best.items()
+        )
+        + (f' against {1 / (2 * zeta):.0f}× for an isolated mesh' if zeta else '')
+        + ': the mesh stiffness sits in series with the bearings and the other meshes, and the lightly '
+        'damped low modes move the heavy rotational inertias, not the mesh, while the modes that do deflect '
+        'the mesh are the light translational ones, overdamped by the Eq. 23 mesh damping. '
+        + (
+            'This, not the mapping of F_1 to a load, is why the coupled model never leaves the drive '
+            'flank at F_1 = 1.'
+            if not lossy
+            else f'It loses contact only in the {" and ".join(lossy)} sweep (above).'
+        ),
+        '',
+    ]
+    return lines
+
+
+def _osc_cell(p: dict) -> str:
+    per = p['period'] if 'long_transient' not in p else p['long_transient']['period']
+    n = p.get('oscillations_per_period', {})
+    return f'{per or "none"} | ' + ' / '.join(f'{v:.1f}' for v in n.values())
+
+
+def _oscillation_table(results: dict, cols) -> list[str]:
+    lines = [
+        '| speed (rpm) | claimed period | '
+        + ' | '.join(
+            f'{c}: Poincaré period | {c}: oscillations per period (sun–planet / ring–planet)'
+            for c in cols
+        )
+        + ' |',
+        '|---:|---:|' + '---:|---:|' * len(cols),
+    ]
+    by = {c: {p['speed_rpm']: p for p in results[c]['periodicity']} for c in cols}
+    for sp, k in PERIOD_SPEEDS.items():
+        lines.append(
+            f'| {sp:g} | {k} | '
+            + ' | '.join(_osc_cell(by[c][sp]) if sp in by[c] else '— | —' for c in cols)
+            + ' |'
+        )
+    return lines
+
+
+def _uncoupled_section(results: dict) -> list[str]:
+    u = results.get(UNCOUPLED)
+    if not u:
+        return []
+    sw = u['sweep']
+    regs = {
+        m: ', '.join(
+            f'{x["direction"]} {x["start_rpm"]:g}–{x["end_rpm"]:g} rpm'
+            for x in sw[m]['impact_regions']
+        )
+        or 'none'
+        for m in MESHES
+    }
+    rpm = u['model']['model']['primary_resonance_rpm']
+    kinds = sorted(
+        {x['impact'].replace('_', '-') for m in MESHES for x in sw[m]['impact_regions']}
+    )
+    lost = ' and '.join(
+        f'on the {m.replace("_", "–")} mesh at {regs[m]}' for m in MESHES if regs[m] != 'none'
+    )
+    story = (
+        f'the Fig. 5 sweep loses contact ({"/".join(kinds)}) {lost}'
+        if lost
+        else 'the Fig. 5 sweep does not lose contact on either mesh on this grid'
+    )
+    return [
+        "**The uncoupled reading.** Each mesh on its own with the paper's values: "
+        + story
+        + f' (Ω = 1 at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; the paper: 9100 and '
+        '7100 rpm). At the '
+        'speeds of Figs. 3–4 the response is period-1 in the Poincaré sense but oscillates a whole number '
+        'of times per mesh period where a harmonic l of the excitation meets the mesh frequency (l·Ω ≈ 1), '
+        'which is most likely what the paper calls period-3, -2 and -1:',
+        '',
+        *_oscillation_table(results, [c for c in COLUMNS if c in results]),
+        '',
+    ]
+
+
+def _centrifugal_lines(results: dict) -> list[str]:
+    out = []
+    for c in CONVENTIONS:
+        r = results[c]
+        w = r.get('bifurcation_with_centrifugal_preload')
+        if not w:
+            continue
+        n = sum(v['count'] for v in w['periods'].values())
+        n1 = w['periods'].get('1', {}).get('count', 0)
+        out.append(f'{c}: {n1} of the {n} non-period-1 speeds become period-1')
+    if not out:
+        return []
+    return [
+        '**Centrifugal planet preload** (`excitation.centrifugal_preload`, off in the verdict runs): '
+        'm_p r_c Ω_c² pushes each planet outward on its bearing, which otherwise carries no static radial '
+        'load. Re-running the bifurcation speeds that are not period-1 with it: '
+        + '; '.join(out)
+        + '.',
+        '',
+    ]
+
+
+def _gamma_section(results: dict) -> list[str]:
+    rows = []
+    for c in CONVENTIONS:
+        g = results[c].get('gamma_rs')
+        if not g:
+            continue
+        for case in g['cases']:
+            for m in MESHES:
+                x = case['metrics'][m]
+                rows.append(
+                    f'| {c} | {case["label"]} | {m.replace("_", "–")} | '
+                    f'{", ".join(f"{p:g}" for p in x["resonance_peaks_rpm"][:3]) or "—"} | '
+                    f'{x["max_peak_to_peak"]:.3f} | {x["max_peak_to_peak_at_rpm"]:g} | '
+                    f'{x["min_x_min"]:.3f} | {len(x["impact_regions"])} |'
+                )
+    if not rows:
+        return []
+    figs = ', '.join(
+        f'[{c}](figures/{results[c]["gamma_rs"]["png"]})'
+        for c in CONVENTIONS
+        if results[c].get('gamma_rs')
+    )
+    return [
+        '',
+        '## Sensitivity to the sun–ring mesh phase γ_rs',
+        '',
+        f'With planet mesh phasing on (`--set {GAMMA_RS_BASE}`; the paper ignores phasing, and for '
+        'dong2021 the sun–planet and ring–planet phases of the three planets are whole cycles), γ_rs '
+        '(`planets.sun_ring_phase_cycles`) shifts every ring–planet mesh against its sun–planet mesh. Up '
+        f'sweeps ({figs}):',
+        '',
+        '| convention | case | mesh | resonance peaks (rpm) | max X_max−X_min | at (rpm) | min X_min | '
+        'contact-loss ranges |',
+        '|---|---|---|---|---:|---:|---:|---:|',
+        *rows,
+        '',
+    ]
+
+
+def _map_text(rm: dict) -> str:
+    short = 'ζ' if rm['key_b'].endswith('damping_ratio') else 'e_1'
+    parts = []
+    for m, z in rm['x_min'].items():
+        lost = rm['contact_lost'][m]
+        cells = [
+            (a, b)
+            for i, a in enumerate(rm['values_a'])
+            for j, b in enumerate(rm['values_b'])
+            if lost[i][j]
+        ]
+        flat = [v for row in z for v in row]
+        parts.append(
+            f'{m.replace("_", "–")}: contact lost in {len(cells)} of {len(flat)} cells'
+            + (
+                ' ('
+                + '; '.join(f'F_1 = {a:g}, {short} = {b:g}' for a, b in cells[:6])
+                + (', …' if len(cells) > 6 else '')
+                + ')'
+                if cells
+                else f', smallest X_min {min(flat):.2f}'
+            )
+        )
+    return (
+        f'F_1 × {short} over {rm["speeds_rpm"][0]:.0f}–{rm["speeds_rpm"][-1]:.0f} rpm: '
+        + '; '.join(parts)
+    )
+
+
+def _maps_section(results: dict) -> list[str]:
+    out = []
+    for c in COLUMNS:
+        r = results.get(c)
+        if not r or not r.get('regime_maps'):
+            continue
+        rm = r['regime_maps']
+        out += [f'- {c}: ' + '. '.join(_map_text(x) for x in rm['maps']) + '.', '']
+        out += [_img(rm['png'], f'regime maps {c}'), '']
+    if not out:
+        return []
+    return [
+        '',
+        '## Regime maps: where contact is lost',
+        '',
+        'The smallest X_min of an up sweep over a window around each resonance (the mesh oscillators: '
+        '0.85–1.02 × their Ω = 1 speed; the coupled model: 0.90–1.08 × the speed where f_exc meets its '
+        'lowest oscillating mode above 10 Hz), on a grid of the mean force F_1 against the mesh damping '
+        'ratio ζ (both meshes) and against the first transmission-error harmonic e_1 (both meshes); the '
+        'force harmonics stay relative to F_1. Cells marked "lost" enter the backlash (X_min ≤ b/b_c):',
+        '',
+        *out,
+    ]
+
+
+def _inconsistencies(results: dict) -> list[str]:
+    """The paper's inconsistencies, with the numbers this run derives where it can."""
+    u = results.get(UNCOUPLED)
+    slip = ''
+    if u:
+        rpm = u['model']['model']['primary_resonance_rpm']
+        om = u['model']['model']['mesh_omega_n_rad_s']
+        slip = (
+            f" The isolated meshes' ω_n = {om['sun_planet']:.0f} and {om['ring_planet']:.0f} rad/s equal "
+            f'f_m in Hz at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; read physically '
+            f'(ω_m = 2π f_m) they would be at {rpm["sun_planet"] / (2 * math.pi):.0f} and '
+            f'{rpm["ring_planet"] / (2 * math.pi):.0f} rpm.'
+        )
+    ms = results['physical'].get('masses_kg') or {}
+    rot = ms.get('rotational')
+    inertia = (
+        f' With them the rotational equivalent masses I/r_b² are {rot[0]:.0f}–{rot[1]:.0f} kg against '
+        f'gear masses of 0.12–0.14 kg.'
+        if rot
+        else ''
+    )
+    return [
+        '',
+        "## The paper's inconsistencies",
+        '',
+        '1. **Units slip of the speed axis.** Eq. 20 writes cos(b f_m t) with f_m in Hz and no 2π; the jump '
+        'speeds of Fig. 5 come out only if ω_m = f_m numerically (the "paper" convention).' + slip,
+        "2. **Inertias ~10⁴ × the geometry's.** Table 1 gives 0.2217 and 0.2209 kg·m² for an 18- and a "
+        '27-tooth gear of module 2 and 0.122 / 0.143 kg; a solid disc of that mass and pitch radius has '
+        f'{0.122 * 0.018**2 / 2:.2e} and {0.143 * 0.027**2 / 2:.2e} kg·m² (m r²/2), about '
+        f'{0.2217 / (0.122 * 0.018**2 / 2):,.0f} and {0.2209 / (0.143 * 0.027**2 / 2):,.0f} times less. The '
+        'values behave like kg·cm², yet the jump speeds only line up if they are read as printed '
+        '(`dong2021_consistent` is the geometry-consistent variant).' + inertia,
+        '3. **Eq. 12.** ω_n divides k by (1/m_es + 1/m_ep + 1/m_s + 1/m_p), which is not a mesh natural '
+        'frequency (that is sqrt(k (1/m_e1 + 1/m_e2))), and below it m_es = I_s/r_bs lacks the square.',
+        '4. **Table 3 swaps the labels** of f_s and f_c (and rounds): from Eqs. 9–11 with Z_s = 18, Z_r = '
+        '72, f_c = f_s/5 and f_m = 0.24·n Hz exactly.',
+        '5. **Period-3 against quarter-order lines.** Fig. 3 calls the 2000 rpm response period-3 (lines '
+        'at 1/3 and 2/3 f_m), Table 5 lists lines at 0.25, 0.5 and 0.75 f_m at that speed (a period-4 '
+        'response); both cannot hold.',
+        '6. **Order of the Table 2 stiffnesses.** k_sm = 1.16e9 > k_rm = 1.03e9 N/m; ISO 6336-1 puts the '
+        'internal mesh stiffer than the external one (c_γα ≈ 17 and 25 N/(mm·µm) for these meshes), and '
+        'the values need about 68 and 41 mm of face width, which the paper does not give.',
+        '7. **k_3 = 0.05 against 0.02.** Sect. 4.1 gives the external k_3 = 0.05; Figs. 7–9 use 0.02 for '
+        'the "same" set (this report follows each section).',
+        '8. **f_l absolute or relative.** Eq. 14 writes F_m = F_1 + Σ f_l cos(lΩt), i.e. absolute harmonic '
+        'amplitudes; the text calls f_l coefficients of the expansion of T_1. The same at F_1 = 1; for '
+        'Fig. 8 (F_1 = 1.25, 1.5) they differ (`excitation.force_harmonics_absolute`; relative in the '
+        'verdict runs).',
+        '9. **The mesh of Fig. 6 is unstated.** The three stiffness-harmonic sets are given once; this '
+        'report applies them to both meshes.',
+        '',
+    ]
+
+
 def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, command: str) -> Path:
     rs = reasons(results)
     ph = results['physical']
@@ -210,11 +532,18 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         f'--kept-periods {st.sweep_kept}'
     )
     info = ph['model']
+    cols = [c for c in COLUMNS if c in results]
+    heads = {
+        'physical': 'coupled model, physical convention',
+        'paper': 'coupled model, paper convention',
+        UNCOUPLED: 'uncoupled meshes (paper convention)',
+    }
     L: list[str] = []
     L += [
         '# Reproduction of the seed paper, Sect. 4 (Dong et al. 2021)',
         '',
-        '<!-- generated by scripts/reproduce_paper.py: edit the script, not this file -->',
+        '<!-- generated by planetary-monitor reproduce (planetary_monitor/reproduction): edit the '
+        'code, not this file -->',
         '',
         f'Generated by `{command}` in {elapsed_s / 60:.1f} min'
         + (
@@ -222,8 +551,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             if st.quick
             else ''
         )
-        + '. `python scripts/reproduce_paper.py --out DIR --quick` runs the same pipeline on a coarse grid in '
-        'seconds.',
+        + '. `planetary-monitor reproduce --out DIR --quick` runs the same pipeline on a coarse grid in '
+        'seconds; `--render-only` rewrites this text from `figures/reproduction_summary.json`.',
         '',
         'The model is run as it is (gear set `dong2021`: Tables 1–2 with the inertias as printed, the harmonic '
         'sets of Sects. 4.1–4.2); nothing is tuned to match the paper. Every claim of Sect. 4 is checked in both '
@@ -232,6 +561,16 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         'In the paper convention the simulated mesh excitation is f_exc = f_m/2π = 0.0382·n Hz; in the physical '
         'one f_exc = f_m = 0.24·n Hz.',
         '',
+    ]
+    if UNCOUPLED in results:
+        L += [
+            'A third column reads the paper as its figures behave: **uncoupled**, each mesh (sun–planet, '
+            f'ring–planet) its own isolated backlash oscillator (`{UNCOUPLED_GEARSET}`, `kind: '
+            "mesh_oscillators`, docs/model.md) with the paper's values unchanged and its convention "
+            'ω_m = f_m numerically.',
+            '',
+        ]
+    L += [
         '## What was run',
         '',
         _files_line(results),
@@ -241,6 +580,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         f'{info["model"]["mesh_damping_n_s_per_m"]["sun_planet"]:.3g} / '
         f'{info["model"]["mesh_damping_n_s_per_m"]["ring_planet"]:.3g} N·s/m (sun–planet / ring–planet, Eq. 23), '
         f'backlash b = {info["backlash_over_bc"]["sun_planet"]:g} b_c (b_c = {info["length_scale_m"] * 1e6:g} µm).',
+        *_uncoupled_model_lines(results),
         f'- Grid: {st.describe()}.',
         "- Quantity: X = (δ − e)/b_c of planet 1's meshes (the dead-zone argument; drive-flank contact for "
         'X > b/b_c). Period: smallest k (1..8) with Poincaré points repeating every k excitation periods to '
@@ -258,29 +598,29 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         '',
         '## Verdicts',
         '',
-        '| # | claim of the paper | model, physical convention | verdict | model, paper convention | verdict | '
-        'why they differ |',
-        '|---|---|---|---|---|---|---|',
+        '| # | claim of the paper | '
+        + ' | '.join(f'{heads[c]} | verdict' for c in cols)
+        + ' | why the coupled model differs |',
+        '|---|---|' + '---|---|' * len(cols) + '---|',
     ]
     verdicts = {}
     for i, (key, claim, fn) in enumerate(CLAIMS, start=1):
-        vph, tph = fn(results['physical'])
-        vpa, tpa = fn(results['paper'])
-        verdicts[key] = {
-            'claim': claim,
-            'physical': {'verdict': vph, 'model': tph},
-            'paper': {'verdict': vpa, 'model': tpa},
-            'reason': rs[key],
-        }
-        L.append(f'| {i} | {claim} | {tph} | **{vph}** | {tpa} | **{vpa}** | {rs[key]} |')
+        verdicts[key] = {'claim': claim, 'reason': rs[key]}
+        cells = []
+        for c in cols:
+            v, t = fn(results[c])
+            verdicts[key][c] = {'verdict': v, 'model': t}
+            cells.append(f'{t} | **{v}**')
+        L.append(f'| {i} | {claim} | ' + ' | '.join(cells) + f' | {rs[key]} |')
     L += ['', '**In short.** ' + summary_text(results, verdicts), '']
     L += [
         '',
         '## Why the model and the paper differ',
         '',
-        '**Where the resonances fall.** Linearised model (all springs engaged, mean mesh stiffness): undamped '
-        'natural frequencies, damping ratios of the eigenvalues, and the input speed at which the simulated mesh '
-        'excitation f_exc meets each one (harmonics l f_exc meet it at 1/l of that speed):',
+        '**Where the resonances fall.** Damped linearised model (all springs engaged, mean mesh stiffness, the '
+        'Eq. 23 and support damping): for each complex eigenvalue pair λ the natural frequency |λ|/2π, the '
+        'damping ratio −Re λ/|λ|, and the input speed at which the simulated mesh excitation f_exc meets the '
+        'natural frequency (harmonics l f_exc meet it at 1/l of that speed):',
         '',
     ]
     L += _modes_table(results)
@@ -288,8 +628,11 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         '',
         _modes_paragraph(results),
         '',
-        '**Where contact is lost.** ' + rs['jump_ext'].split(' The coupled')[0],
+        '**Where contact is lost.** ' + rs['contact'],
         '',
+        *_shares_section(results),
+        *_uncoupled_section(results),
+        *_centrifugal_lines(results),
         '**Context: geometry-consistent inertias** (`dong2021_consistent`, model-notes item 8). Its lowest modes: '
         + ', '.join(
             f'{m["frequency_hz"]:.0f} Hz (ζ = {m["damping_ratio"]:.2f})'
@@ -323,6 +666,9 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             + '; '.join(f'{m.replace("_", "–")}: {_jump_text(c["sweep"][m])}' for m in MESHES)
             + f' ([figure](figures/{c["png"]}))'
         )
+    L += _gamma_section(results)
+    L += _maps_section(results)
+    L += _inconsistencies(results)
     L += ['', '## Figures', '']
     L += [
         '### Figs. 3–4: time histories and phase portraits at 2000, 4000, 8000 rpm',
@@ -332,7 +678,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         '`planetary-monitor simulate dong2021 --speed-rpm 2000 [--convention paper] --out DIR`.',
         '',
     ]
-    for conv in CONVENTIONS:
+    for conv in cols:
         r = results[conv]
         L += [
             f'{conv} convention — ' + _fmt_settled(r['periodicity']),
@@ -349,7 +695,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         f'`planetary-monitor sweep dong2021 {grid} [--convention paper] --out DIR`.',
         '',
     ]
-    for conv in CONVENTIONS:
+    for conv in cols:
         r = results[conv]
         L += [
             f'{conv} convention: '
@@ -370,7 +716,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         ]
         L += _study_table(results, key)
         L += ['']
-        for conv in CONVENTIONS:
+        for conv in cols:
             L += [_img(results[conv]['studies'][key]['png'], f'{key} {conv}'), '']
     L += [
         '### Figs. 15a–17a and Tables 4–6: spectra at 1500, 2000, 2500 rpm',
@@ -382,7 +728,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     ]
     L += _spectra_table(results)
     L += ['']
-    for conv in CONVENTIONS:
+    for conv in cols:
         L += [_img(results[conv]['fig15_17'], f'spectra {conv}'), '']
     L += [
         '### Bifurcation diagrams (Poincaré points vs speed)',
@@ -391,7 +737,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         f'--transient-periods {st.sweep_transient} --kept-periods {st.bif_kept} [--convention paper] --out DIR`.',
         '',
     ]
-    for conv in CONVENTIONS:
+    for conv in cols:
         r = results[conv]
         L += [
             f'{conv} convention: '

@@ -16,8 +16,11 @@ import numpy as np
 from planetary_monitor.gearbox.analyses import (
     MESHES,
     bifurcation,
+    excitation_hz_per_rpm,
     model_info,
+    oscillations_per_period,
     parse_vary,
+    regime_map,
     run_study,
     run_sweep,
     study_cases,
@@ -25,18 +28,25 @@ from planetary_monitor.gearbox.analyses import (
     time_response,
 )
 from planetary_monitor.gearbox.gearset import load_gearset
-from planetary_monitor.gearbox.modal import damped_modes, n_real_eigenvalues
+from planetary_monitor.gearbox.modal import damped_modes, mesh_mode_shares, n_real_eigenvalues
 from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.reproduction.settings import (
     ANCHOR_PROBE_FACTOR,
     CONTEXT_GEARSET,
     CONVENTIONS,
+    GAMMA_RS_BASE,
+    GAMMA_RS_VARY,
     GEARSET,
+    MAP_DAMPING_KEY,
+    MAP_FORCE_KEY,
+    MAP_TE_KEY,
     NO_PLANET_CLEARANCE,
     PERIOD_SPEEDS,
     SENSITIVITY,
     SPECTRUM_SPEEDS,
     STUDIES,
+    UNCOUPLED,
+    UNCOUPLED_GEARSET,
     Progress,
     Settings,
 )
@@ -78,26 +88,37 @@ def anchor_probe(gs, conv: str, base: dict) -> dict:
     }
 
 
-def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict) -> dict:
-    """Every run of one excitation convention ('physical' | 'paper') on the gear sets
-    ``gearsets`` (name -> GearSet); ``draw(file_name, plot_name, *data)`` makes each figure
-    (see :class:`planetary_monitor.reproduction.report.FigureWriter`) and returns its file
-    name. Returns the numbers the verdicts and the report use (JSON-able)."""
-    gs = gearsets[GEARSET]
-    model = build_model(gs, convention=conv)
+def run_convention(
+    conv: str, st: Settings, draw, log: Progress, gearsets: dict, column: str | None = None
+) -> dict:
+    """Every run of one column of the report on the gear sets ``gearsets`` (name ->
+    GearSet): the coupled model in the excitation convention ``conv`` ('physical' |
+    'paper'), or, with ``column='uncoupled'``, the mesh-oscillator reading
+    (:data:`UNCOUPLED_GEARSET`, its own convention). ``draw(file_name, plot_name, *data)``
+    makes each figure (see :class:`planetary_monitor.reproduction.report.FigureWriter`)
+    and returns its file name. Returns the numbers the verdicts and the report use
+    (JSON-able)."""
+    label = column or conv
+    coupled = label != UNCOUPLED
+    gs = gearsets[GEARSET if coupled else UNCOUPLED_GEARSET]
+    model = build_model(gs, convention=conv if coupled else None)
     modes = damped_modes(model.system)
     res: dict = {
-        'convention': conv,
+        'convention': label,
+        'excitation_convention': model.convention,
         'model': model_info(model),
         'modes': modes,
         'n_real_eigenvalues': n_real_eigenvalues(model.system),
-        'anchor': anchor_probe(gs, conv, modes[0]),
+        'anchor': anchor_probe(gs, conv, modes[0]) if coupled else None,
         'pressure_angles_deg': [
             float(gs.geometry.sun_pressure_angle_deg),
             float(gs.geometry.ring_pressure_angle_deg),
         ],
-        'masses_kg': _mass_ranges(model),
+        'masses_kg': _mass_ranges(model) if coupled else None,
+        'mesh_shares': {m: mesh_mode_shares(model, m) for m in MESHES},
     }
+    conv = label
+    mconv = conv if coupled else None  # the model's convention (None: the gear set's)
     hz = res['model']['excitation_hz_per_rpm']
     for m in res['modes']:
         m['speed_rpm_f_exc'] = m['frequency_hz'] / hz
@@ -110,6 +131,9 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
             'period': r.steady.period,
             'meshes': r.summary()['meshes'],
             'dominant_hz': _dominant_lines(r),
+            'oscillations_per_period': {
+                m: oscillations_per_period(r.X[m], r.steady.samples_per_period) for m in MESHES
+            },
         }
         for r in resps
     ]
@@ -128,7 +152,7 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
                 'period': r2.steady.period,
                 'dominant_hz': _dominant_lines(r2),
             }
-            if r2.steady.period != 1:
+            if r2.steady.period != 1 and coupled:
                 m0 = build_model(gs.with_overrides([NO_PLANET_CLEARANCE]), convention=conv)
                 r3 = time_response(m0, p['speed_rpm'], long_tr, st.resp_kept)
                 p['without_planet_clearance'] = {
@@ -146,7 +170,7 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
         'plot_sweep',
         sw,
         model,
-        f'Fig. 5, frequency response: {GEARSET}, {conv} convention',
+        f'Fig. 5, frequency response: {gs.name}, {conv}',
     )
     res['sweep'] = {m: sweep_metrics(sw, m, model) for m in MESHES}
     res['sweep_periods'] = _period_summary(sw)
@@ -165,13 +189,13 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
             'both',
             st.sweep_transient,
             st.sweep_kept,
-            convention=conv,
+            convention=mconv,
         )
         png = draw(
             f'{key}_{conv}.png',
             'plot_study',
             study,
-            f'{spec["title"]}: {GEARSET}, {conv} convention',
+            f'{spec["title"]}: {gs.name}, {conv}',
         )
         res['studies'][key] = {
             'title': spec['title'],
@@ -211,7 +235,7 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
     # the same speeds without the planet-bearing clearance where the response is not period-1:
     # names the mechanism of the multi-period and non-periodic points
     odd = [float(p.speed_rpm) for p in bif.points if p.period != 1]
-    if odd:
+    if odd and coupled:
         log(
             f'{conv}: bifurcation at the {len(odd)} non-period-1 speeds with {NO_PLANET_CLEARANCE}'
         )
@@ -221,6 +245,52 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
             'override': NO_PLANET_CLEARANCE,
             'periods': _period_summary_points(b0.points),
         }
+    if not coupled:
+        res['regime_maps'] = _regime_maps(model, gs, st, draw, log, conv)
+        return res
+    # the centrifugal planet preload (off in the verdict runs) at the same speeds
+    if odd:
+        log(f'{conv}: bifurcation at the {len(odd)} non-period-1 speeds with centrifugal preload')
+        mc = build_model(gs, convention=conv, centrifugal_preload=True)
+        bc = bifurcation(mc, odd, 'up', st.sweep_transient, st.bif_kept)
+        res['bifurcation_with_centrifugal_preload'] = {
+            'periods': _period_summary_points(bc.points)
+        }
+    # sensitivity to the sun-ring mesh phase gamma_rs (with planet mesh phasing on)
+    log(f'{conv}: gamma_rs sensitivity')
+    base = gs.with_overrides([GAMMA_RS_BASE])
+    variations = parse_vary([GAMMA_RS_VARY], base)
+    cases = study_cases(base, variations)
+    study = run_study(
+        base,
+        cases,
+        variations,
+        st.study_speeds,
+        'up',
+        st.sweep_transient,
+        st.sweep_kept,
+        convention=conv,
+    )
+    res['gamma_rs'] = {
+        'base': GAMMA_RS_BASE,
+        'vary': GAMMA_RS_VARY,
+        'png': draw(
+            f'gamma_rs_{conv}.png',
+            'plot_study',
+            study,
+            f'sun-ring mesh phase gamma_rs (planet mesh phasing on): {gs.name}, {conv}',
+        ),
+        'cases': [
+            {
+                'label': c.label,
+                'overrides': list(c.overrides),
+                'metrics': {m: sweep_metrics(r, m, mo) for m in MESHES},
+            }
+            for c, r, mo in zip(study.cases, study.results, study.models)
+        ],
+    }
+    if conv == 'paper':
+        res['regime_maps'] = _regime_maps(model, gs, st, draw, log, conv)
     # context: geometry-consistent inertias (model-notes item 8)
     log(f'{conv}: context sweep of {CONTEXT_GEARSET}')
     cm = build_model(gearsets[CONTEXT_GEARSET], convention=conv)
@@ -255,6 +325,54 @@ def run_convention(conv: str, st: Settings, draw, log: Progress, gearsets: dict)
         ),
     }
     return res
+
+
+def _resonance_windows(model, res_modes, st: Settings) -> dict:
+    """Speed windows (rpm) around each mesh's resonance: for the mesh oscillators their
+    Omega = 1 speed, for the coupled model the speed where f_exc meets its lowest
+    lightly damped mode above 10 Hz (the one its sweeps resonate at)."""
+    n = st.map_speeds
+    if hasattr(model, 'resonance_rpm'):
+        return {
+            m: list(np.linspace(0.85, 1.02, n) * rpm) for m, rpm in model.resonance_rpm().items()
+        }
+    hz = excitation_hz_per_rpm(model)
+    f = next(m['frequency_hz'] for m in res_modes if m['frequency_hz'] > 10.0)
+    return {'both': list(np.linspace(0.9, 1.08, n) * f / hz)}
+
+
+def _regime_maps(model, gs, st: Settings, draw, log: Progress, conv: str) -> dict:
+    """The smallest X_min over (F_1, zeta) and (F_1, e_1) at the resonance speeds."""
+    windows = _resonance_windows(model, damped_modes(model.system), st)
+    maps, out = [], []
+    for mesh, speeds in windows.items():
+        for key_b, values_b in (
+            (MAP_DAMPING_KEY, st.map_damping),
+            (MAP_TE_KEY, st.map_te),
+        ):
+            log(f'{conv}: regime map F_1 x {key_b} at {speeds[0]:.0f}-{speeds[-1]:.0f} rpm')
+            rm = regime_map(
+                gs,
+                MAP_FORCE_KEY,
+                st.map_force,
+                key_b,
+                values_b,
+                speeds,
+                meshes=None if mesh == 'both' else [mesh],
+                convention=None if conv == UNCOUPLED else conv,
+                transient_periods=st.sweep_transient,
+                kept_periods=st.sweep_kept,
+            )
+            maps.append(rm)
+            out.append(rm.to_dict())
+    png = draw(
+        f'regime_maps_{conv}.png',
+        'plot_regime_maps',
+        maps,
+        None,
+        f'smallest X_min at the resonance speeds: {gs.name}, {conv}',
+    )
+    return {'maps': out, 'png': png}
 
 
 def _file_hash(path) -> str:
@@ -303,11 +421,12 @@ def run_all(st: Settings, draw, log: Progress) -> tuple[dict, float]:
     hashed, and a warning logged when a file changed during the run. Returns (results,
     elapsed seconds); ``results['gearset_files']`` records the files and hashes."""
     t0 = time.perf_counter()
-    gearsets = {name: load_gearset(name) for name in (GEARSET, CONTEXT_GEARSET)}
+    gearsets = {name: load_gearset(name) for name in (GEARSET, CONTEXT_GEARSET, UNCOUPLED_GEARSET)}
     hashes = {name: _file_hash(gs.source) for name, gs in gearsets.items()}
     results = {}
     for conv in CONVENTIONS:
         results[conv] = run_convention(conv, st, draw, log, gearsets)
+    results[UNCOUPLED] = run_convention('paper', st, draw, log, gearsets, column=UNCOUPLED)
     elapsed = time.perf_counter() - t0
     changed = [n for n, h in hashes.items() if _file_hash(gearsets[n].source) != h]
     if changed:

@@ -24,13 +24,33 @@ __all__ = [
     'NO_PLANET_CLEARANCE',
     'ANCHOR_PROBE_FACTOR',
     'STUDIES',
+    'UNCOUPLED',
+    'UNCOUPLED_GEARSET',
+    'COLUMNS',
+    'GAMMA_RS_BASE',
+    'GAMMA_RS_VARY',
+    'MAP_FORCE_KEY',
+    'MAP_DAMPING_KEY',
+    'MAP_TE_KEY',
     'Settings',
     'Progress',
 ]
 
 GEARSET = 'dong2021'
+#: the third column of the report: each mesh as an isolated oscillator (issue 12)
+UNCOUPLED_GEARSET = 'dong2021_uncoupled'
+UNCOUPLED = 'uncoupled'
 CONTEXT_GEARSET = 'dong2021_consistent'
 CONVENTIONS = ('physical', 'paper')
+#: the report's columns: the coupled model in both conventions, the uncoupled reading
+COLUMNS = (*CONVENTIONS, UNCOUPLED)
+#: gamma_rs sensitivity: the sun-ring mesh phase, with planet mesh phasing on
+GAMMA_RS_BASE = 'planets.mesh_phasing=true'
+GAMMA_RS_VARY = 'planets.sun_ring_phase_cycles=0,0.25,0.5'
+#: regime maps: the smallest X_min over (F_1, zeta) and (F_1, e_1) at the resonance speeds
+MAP_FORCE_KEY = 'excitation.mean_force'
+MAP_DAMPING_KEY = 'meshes.*.damping_ratio'
+MAP_TE_KEY = 'meshes.*.transmission_error.harmonics[0].amplitude'
 PERIOD_SPEEDS = {2000.0: 3, 4000.0: 2, 8000.0: 1}  # Figs. 3-4
 SPECTRUM_SPEEDS = (1500.0, 2000.0, 2500.0)  # Figs. 15-17, Tables 4-6
 JUMP_CLAIMS = {'sun_planet': 9100.0, 'ring_planet': 7100.0}  # Fig. 5a, 5b
@@ -87,6 +107,10 @@ class Settings:
     spec_kept: int
     bif_kept: int
     persistence_factor: int
+    map_speeds: int = 12
+    map_force: tuple = (0.25, 0.5, 1.0, 1.5, 2.0)
+    map_damping: tuple = (0.01, 0.025, 0.05, 0.1)
+    map_te: tuple = (0.0, 0.05, 0.1, 0.2)
 
     @classmethod
     def make(cls, quick: bool) -> Settings:
@@ -102,6 +126,10 @@ class Settings:
                 64,
                 16,
                 3,
+                4,
+                (0.5, 1.0, 2.0),
+                (0.025, 0.1),
+                (0.05, 0.2),
             )
         return cls(
             False,

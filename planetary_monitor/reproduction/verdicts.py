@@ -20,7 +20,10 @@ REPRODUCED, PARTLY, NOT = 'reproduced', 'partly', 'not reproduced'
 
 
 def _is_anchor_mode(r: dict) -> bool:
-    """Is the lowest mode the rigid train on its carrier anchor? (f ~ sqrt(k_anchor))"""
+    """Is the lowest mode the rigid train on its carrier anchor? (f ~ sqrt(k_anchor); a
+    model without an anchor, the mesh oscillators, has none)"""
+    if not r.get('anchor'):
+        return False
     return abs(r['anchor']['ratio'] - math.sqrt(ANCHOR_PROBE_FACTOR)) <= 0.15 * math.sqrt(
         ANCHOR_PROBE_FACTOR
     )
@@ -68,11 +71,11 @@ def _contact_near(r: dict, speed: float, rel: float = 0.1) -> bool:
     )
 
 
-def _regions(metrics_by_mesh: dict) -> list[tuple[float, float, str]]:
-    """Merged contact-loss ranges over meshes and branches: [(start, end, worst kind)]."""
+def _regions(metrics_by_mesh: dict, meshes=MESHES) -> list[tuple[float, float, str]]:
+    """Merged contact-loss ranges over ``meshes`` and branches: [(start, end, worst kind)]."""
     iv = sorted(
         (x['start_rpm'], x['end_rpm'], x['impact'])
-        for m in MESHES
+        for m in meshes
         for x in metrics_by_mesh[m]['impact_regions']
     )
     out: list[list] = []
@@ -86,15 +89,18 @@ def _regions(metrics_by_mesh: dict) -> list[tuple[float, float, str]]:
     return [tuple(x) for x in out]
 
 
-def contact_story(r: dict, metrics_by_mesh: dict | None = None) -> str:
-    """Where and why contact is lost in one convention's sweep (or no contact loss)."""
+def contact_story(r: dict, metrics_by_mesh: dict | None = None, meshes=MESHES) -> str:
+    """Where and why contact is lost in one convention's sweep (or no contact loss), over
+    ``meshes`` (both, or the one mesh a claim is about: its own smallest X_min)."""
     mm = metrics_by_mesh or r['sweep']
     conv = r['convention']
-    b = mm['sun_planet']['backlash_over_bc']
-    regs = _regions(mm)
+    b = mm[meshes[0]]['backlash_over_bc']
+    regs = _regions(mm, meshes)
+    which = '' if len(meshes) > 1 else f' of the {meshes[0].replace("_", "–")} mesh'
     if not regs:
         return (
-            f'{conv}: no contact loss (smallest X_min {min(mm[m]["min_x_min"] for m in MESHES):.2f} against the '
+            f'{conv}: no contact loss (smallest X_min{which} '
+            f'{min(mm[m]["min_x_min"] for m in meshes):.2f} against the '
             f'contact edge b/b_c = {b:g})'
         )
     parts = []
@@ -103,8 +109,8 @@ def contact_story(r: dict, metrics_by_mesh: dict | None = None) -> str:
         parts.append(
             _rng(a, e) + f' rpm ({k.replace("_", "-")}' + (f'; {why}' if why else '') + ')'
         )
-    rest = min(mm[m]['min_x_min_in_contact'] for m in MESHES)
-    txt = f'{conv}: contact is lost only at ' + ', '.join(parts)
+    rest = min(mm[m]['min_x_min_in_contact'] for m in meshes)
+    txt = f'{conv}: contact{which} is lost only at ' + ', '.join(parts)
     f0 = r['modes'][0]
     if any(f'{f0["frequency_hz"]:.0f} Hz mode' in p for p in parts) and _anchor_text(r):
         txt += ' — ' + _anchor_text(r)
@@ -129,12 +135,32 @@ def _fmt_settled(items) -> str:
     return ', '.join(out)
 
 
+def _oscillation_counts(p: dict) -> set:
+    """The oscillations per excitation period of a Figs. 3-4 response, rounded (both
+    meshes); empty for results without the count."""
+    return {round(v) for v in p.get('oscillations_per_period', {}).values()}
+
+
 def verdict_periodicity(r: dict) -> tuple[str, str]:
+    """Reproduced when the Poincare periods are the claimed 3, 2, 1; partly when some
+    multi-period claim holds, or when every response oscillates exactly k times per
+    excitation period (k the claimed period: what a period-k label would describe in a
+    time history); else not reproduced."""
     got = {p['speed_rpm']: _settled_period(p) for p in r['periodicity']}
     ok = {s: got.get(s) == k for s, k in PERIOD_SPEEDS.items()}
     multi_ok = [s for s, k in PERIOD_SPEEDS.items() if k > 1 and ok[s]]
-    v = REPRODUCED if all(ok.values()) else (PARTLY if multi_ok else NOT)
-    return v, _fmt_settled(r['periodicity'])
+    counts = {p['speed_rpm']: _oscillation_counts(p) for p in r['periodicity']}
+    count_ok = all(counts.get(s) == {k} for s, k in PERIOD_SPEEDS.items())
+    v = REPRODUCED if all(ok.values()) else (PARTLY if multi_ok or count_ok else NOT)
+    txt = _fmt_settled(r['periodicity'])
+    if any(counts.values()):
+        txt += '; oscillations per excitation period (sun–planet/ring–planet) ' + ', '.join(
+            f'{p["speed_rpm"]:g} rpm: '
+            + '/'.join(f'{v:.0f}' for v in p['oscillations_per_period'].values())
+            for p in r['periodicity']
+            if p.get('oscillations_per_period')
+        )
+    return v, txt
 
 
 def verdict_transition(r: dict) -> tuple[str, str]:

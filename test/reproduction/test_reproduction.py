@@ -165,7 +165,7 @@ def test_quick_run_writes_the_table_and_renders_again(tmp_path):
     assert len(rows) == len(CLAIMS)
     for row in rows:
         verdicts = [c.strip() for c in row.split('|') if c.strip().startswith('**')]
-        assert len(verdicts) == 2
+        assert len(verdicts) == 3  # coupled physical, coupled paper, uncoupled
         assert all(v.strip('*') in ('reproduced', 'partly', 'not reproduced') for v in verdicts)
     figs = tmp_path / 'figures'
     for name in (
