@@ -405,3 +405,44 @@ def test_bifurcation_writes_poincare_points(tmp_path, capsys):
         rows = list(csv.reader(fh))
     assert rows[0] == export.BIFURCATION_HEADER
     assert len(rows) == 1 + 3 * 2 * 9  # speeds x meshes x (kept + 1)
+
+
+def test_oscillations_per_period_counts_maxima_not_poincare_periods():
+    from planetary_monitor.gearbox.analyses import oscillations_per_period
+
+    spp, n = 64, 10
+    t = np.arange(n * spp) / spp  # in excitation periods
+    assert oscillations_per_period(np.cos(2 * np.pi * 3 * t), spp) == pytest.approx(3.0)
+    # a period-1 signal with a 2nd harmonic too weak to make its own maxima: 1 per period
+    x = np.cos(2 * np.pi * t) + 0.05 * np.cos(2 * np.pi * 2 * t)
+    assert oscillations_per_period(x, spp) == pytest.approx(1.0)
+    # ... and one strong enough: 2 per period
+    x = np.cos(2 * np.pi * t) + 0.8 * np.cos(2 * np.pi * 2 * t)
+    assert oscillations_per_period(x, spp) == pytest.approx(2.0)
+    assert oscillations_per_period(np.ones(5 * spp), spp) == 0.0
+
+
+def test_regime_map_of_the_backlash_oscillator():
+    """More damping keeps the oscillator in contact over its resonance window; a heavier mean
+    load too (X_min rises with F_m)."""
+    from planetary_monitor.gearbox.analyses import regime_map
+
+    gs = load_gearset('backlash_oscillator')
+    rm = regime_map(
+        gs,
+        'oscillator.mean_force',
+        [0.1, 0.3],
+        'oscillator.damping_ratio',
+        [0.02, 0.3],
+        [0.8, 0.9, 1.0],
+        transient_periods=60,
+        kept_periods=10,
+    )
+    z = rm.x_min['mesh']
+    assert z.shape == (2, 2) and rm.backlash_over_bc == {'mesh': 1.0}
+    assert z[0, 0] < z[0, 1] and z[0, 0] < z[1, 0]
+    assert rm.contact_lost['mesh'][0, 0] and not rm.contact_lost['mesh'][1, 1]
+    doc = rm.to_dict()
+    assert doc['values_a'] == [0.1, 0.3] and len(doc['x_min']['mesh']) == 2
+    fig = plots.plot_regime_maps([rm])
+    assert len(fig.axes) >= 1
