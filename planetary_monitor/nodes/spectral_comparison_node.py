@@ -5,16 +5,22 @@ Subscribes to ``gearbox/vibration`` (measured blocks), ``gearbox/predicted_mesh`
 :class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline` (which does all the science) and
 publishes ``pipeline.statuses(now)`` as a ``diagnostic_msgs/DiagnosticArray`` on
 ``/diagnostics`` at ``publish_rate_hz``: one status per check, named
-``planetary_monitor: <check>``, ``hardware_id`` from the parameter of that name.
+``[<namespace>/]planetary_monitor: <check>``, ``hardware_id`` from the parameter of that name
+(the checks and their alarm semantics: docs/checks.md).
 
 Data are timed by their message stamps; staleness is judged against the node clock
-(``use_sim_time`` works). A message that breaks the wire format is rejected: counted by
-the pipeline under ``data quality`` and logged as a throttled warning; the node keeps running.
+(``use_sim_time`` works). A message that breaks the wire format, or a block of more than
+``max_block_samples`` values (checked before decoding), is rejected: counted by the pipeline
+under ``data quality`` and logged as a throttled warning; the node keeps running. The
+callbacks only decode and enqueue; the pipeline runs on a worker thread fed through a
+:class:`~planetary_monitor.nodes.inbox.BoundedInbox` (at most ``inbox_max_messages`` messages
+and ``inbox_max_samples`` samples; when full the oldest are dropped and reported as lost under
+``data quality``), so memory stays bounded however fast the messages come.
 
 Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig`
 (descriptors generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
-``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint`` and
-``publish_rate_hz``. Thresholds can be changed at run time (``ros2 param set``); the
+``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint``,
+``publish_rate_hz``, ``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``. Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
 """
 

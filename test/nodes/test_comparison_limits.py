@@ -76,3 +76,15 @@ def test_a_full_inbox_drops_the_oldest_and_reports_them_lost(node):
     dq = by_name(node.pipeline.statuses(0.0))['data quality']
     assert dq.level == Level.ERROR
     assert 'messages lost before analysis' in dq.message and 'inbox full' in dq.message
+
+
+def test_one_implausible_speed_reading_is_rejected_and_the_node_goes_on(node):
+    from planetary_monitor.io.wire_format import to_joint_state
+
+    node._on_speed(to_joint_state(1.0, 1e9, 'input_shaft', T))  # the JointState
+    for seq in range(3):
+        node._on_vibration(block_msg(seq))
+    assert node.wait_idle(10.0)
+    dq = by_name(node.pipeline.statuses(2.0))['data quality']
+    assert dq.level == Level.ERROR
+    assert 'implausible readings rejected' in dq.message and 'max_speed_rpm' in dq.message
