@@ -20,7 +20,8 @@ and ``inbox_max_samples`` samples; when full the oldest are dropped and reported
 Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig`
 (descriptors generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
 ``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint``,
-``publish_rate_hz``, ``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``. Thresholds can be changed at run time (``ros2 param set``); the
+``publish_rate_hz``, ``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``.
+Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
 """
 

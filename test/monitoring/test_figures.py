@@ -51,6 +51,6 @@ def test_close_characteristic_lines_are_drawn_but_not_overprinted():
     ax = axes[0, 0]
     lines = {'1 f_m': 360.0, 'f_m+planet fault': 373.3, 'f_m+ring fault': 365.0, '2 f_m': 720.0}
     figures.plot_spectrum(ax, spec, lines, max_x=1000)
-    drawn = sorted(l.get_xdata()[0] for l in ax.get_lines()[1:])
+    drawn = sorted(line.get_xdata()[0] for line in ax.get_lines()[1:])
     assert drawn == [360.0, 365.0, 373.3, 720.0]
     assert sorted(t.get_text().strip() for t in ax.texts) == ['1 f_m', '2 f_m', 'f_m+planet fault']

@@ -26,7 +26,7 @@ def make_bag(path, seconds=14, fault_after=None, member='sun', nan_at=None):
     stream = BlockStream(block_s=0.25)
     rng = np.random.default_rng(11)
     with BagWriter(path) as w:
-        for i in range(int(seconds / 0.25)):
+        for _ in range(int(seconds / 0.25)):
             fault = member if fault_after is not None and stream.t0 >= fault_after else None
 
             def fn(t, fault=fault):

@@ -143,7 +143,8 @@ def test_a_weak_predicted_line_is_not_required(gs):
     pipe = MonitoringPipeline(gs, config(min_snr_db=6.0))
     pipe.add_predicted(SampleBlock(0.0, fs, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), pred))
     rng = np.random.default_rng(1)
-    # measured: f_m at 1 in strong noise: the predicted 6 % line (x 9 in acceleration) would sit at the floor
+    # measured: f_m at 1 in strong noise: the predicted 6 % line (x 9 in acceleration) would
+    # sit at the floor
     res = feed(
         pipe,
         BlockStream(),
@@ -365,7 +366,8 @@ def test_publisher_restart_is_reported_and_analysis_resumes(gs):
         ('{"format": "other"}', 'not a planetary_monitor baseline'),
         ('{"format": "planetary_monitor.baseline", "version": 9}', 'unsupported baseline version'),
         (
-            '{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, "windows": 4, "bins": []}',
+            '{"format": "planetary_monitor.baseline", "version": 1, "bin_rpm": 100, '
+            '"windows": 4, "bins": []}',
             'no speed bins',
         ),
         (
