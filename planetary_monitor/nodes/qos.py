@@ -96,11 +96,15 @@ class PublisherWatch:
     subscription event handlers would have reported.
 
     ``subscriptions``: ``(topic, message class, subscription QoS)``. Warnings are also kept
-    in :attr:`warnings` (newest last).
+    in :attr:`warnings` (newest last). ``check_qos=False`` checks the types only: for nodes
+    whose rclpy event handlers report incompatible QoS themselves; a publisher of another
+    type is reported by nothing else (Fast DDS raises no incompatible-type event), so every
+    node runs a watch.
     """
 
-    def __init__(self, node, subscriptions, period_s: float = 5.0):
+    def __init__(self, node, subscriptions, period_s: float = 5.0, *, check_qos: bool = True):
         self._node = node
+        self._check_qos = check_qos
         self._subs = [
             (node.resolve_topic_name(topic), message_type_name(msg_type), qos)
             for topic, msg_type, qos in subscriptions
@@ -118,6 +122,8 @@ class PublisherWatch:
                 self._seen.add(key)
                 if info.topic_type != type_name:
                     problem = f'publishes {info.topic_type}, expected {type_name}'
+                elif not self._check_qos:
+                    continue
                 else:
                     compatible, reason = qos_check_compatible(info.qos_profile, qos)
                     if compatible != QoSCompatibility.ERROR:

@@ -280,10 +280,12 @@ class SimulatorNode(Node):
             SPEED_QOS,
             event_callbacks=subscription_event_callbacks(subscription_events),
         )
-        if not subscription_events:  # what the event handlers would have reported
-            self.publisher_watch = PublisherWatch(
-                self, [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)]
-            )
+        # QoS from the ROS graph without the event handlers; other types always (no DDS event)
+        self.publisher_watch = PublisherWatch(
+            self,
+            [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)],
+            check_qos=not subscription_events,
+        )
         params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
         self._status_pub = None
         if p['status_rate_hz'] > 0:

@@ -383,15 +383,17 @@ class SpectralComparisonNode(Node):
             SPEED_QOS,
             event_callbacks=subscription_event_callbacks(events),
         )
-        if not events:  # what the event handlers would have reported
-            self.publisher_watch = PublisherWatch(
-                self,
-                [
-                    (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                    (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                    (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS),
-                ],
-            )
+        # Without the event handlers the watch reports what they would have (QoS); with
+        # them it still reports publishers of another type (no DDS event for those).
+        self.publisher_watch = PublisherWatch(
+            self,
+            [
+                (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
+                (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS),
+            ],
+            check_qos=not events,
+        )
         self._pub = self.create_publisher(
             self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
         )

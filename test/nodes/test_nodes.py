@@ -734,10 +734,11 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
         in text
     )
     assert 'input_speed' not in text
-    assert not hasattr(
-        ros.add(SpectralComparisonNode(context=ros.context, node_name='with_events')),
-        'publisher_watch',
-    )
+    # With rclpy's event handlers (they report the QoS mismatch) the watch checks types only.
+    with_events = ros.add(SpectralComparisonNode(context=ros.context, node_name='with_events'))
+    ros.spin(0.3)
+    with_events.publisher_watch.check()
+    assert not [w for w in with_events.publisher_watch.warnings if 'incompatible QoS' in w]
 
 
 def test_monitor_makes_its_nodes_without_subscription_event_handlers(monkeypatch):
