@@ -30,6 +30,11 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- fleet re-analysis and the OPC UA bridge; *-pip keys defined in rosdep/planetary_monitor.yaml
+       (rosdistro has no key for dask, pyarrow or asyncua) -->
+  <exec_depend>python3-dask-pip</exec_depend>
+  <exec_depend>python3-pyarrow-pip</exec_depend>
+  <exec_depend>python3-asyncua-pip</exec_depend>
   <!-- Optional, imported only when used: sounddevice (source daq, daq_device sounddevice). -->
 
   <test_depend>python3-pytest</test_depend>

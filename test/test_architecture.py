@@ -38,6 +38,8 @@ LAYERS: dict[str, int] = {
     'io': 3,
     'monitoring': 4,
     'reproduction': 5,
+    'fleet': 5,
+    'plant': 5,
     'nodes': 6,
     'commands': 7,
     'cli': 8,

@@ -38,6 +38,12 @@ ROSDEP_KEYS = {
     'hypothesis': 'python3-hypothesis',
     'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-ros2-support-pip',
+    # not in rosdistro: keys defined in rosdep/planetary_monitor.yaml
+    'dask': 'python3-dask-pip',
+    'distributed': 'python3-dask-pip',
+    'cloudpickle': 'python3-dask-pip',  # a dependency of dask (the fleet tests use it)
+    'pyarrow': 'python3-pyarrow-pip',
+    'asyncua': 'python3-asyncua-pip',
 }
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}

@@ -6,6 +6,7 @@ COMMANDS = [
     'kinematics',
     'modes',
     'analyze_bag',
+    'analyze_fleet',
     'import_recording',
     'record',
     'bag_recover',

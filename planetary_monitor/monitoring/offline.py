@@ -12,6 +12,7 @@ figures and a Markdown report.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from collections.abc import Callable
@@ -89,22 +90,28 @@ class OfflineResult:
         """Levels of one check per analysis window (staleness at each window's end)."""
         return [lv for lv in self._window_levels().get(name, [])]
 
-    def _window_levels(self) -> dict[str, list[Level]]:
-        out: dict[str, list[Level]] = {}
+    def window_statuses(self) -> list[tuple[WindowResult, list[CheckStatus]]]:
+        """Per analysis window, the statuses that judge it: the window checks, then the
+        input staleness checks as the 1 Hz timeline gave them at or after the window end."""
+        out = []
         ticks = iter(self.timeline)
         current = None
         for w in self.windows:
-            for s in w.statuses:
-                out.setdefault(s.name, []).append(s.level)
-            # staleness: the timeline entry at or after the window end
-            for t, statuses in ticks:
-                current = statuses
+            statuses = list(w.statuses)
+            for t, tick in ticks:
+                current = tick
                 if t >= w.end_s:
                     break
             if current is not None:
-                for s in current:
-                    if s.name.split(': ', 1)[1] in _INPUT_TOPICS:
-                        out.setdefault(s.name, []).append(s.level)
+                statuses += [s for s in current if s.name.split(': ', 1)[1] in _INPUT_TOPICS]
+            out.append((w, statuses))
+        return out
+
+    def _window_levels(self) -> dict[str, list[Level]]:
+        out: dict[str, list[Level]] = {}
+        for _, statuses in self.window_statuses():
+            for s in statuses:
+                out.setdefault(s.name, []).append(s.level)
         return out
 
     def worst_levels(self) -> dict[str, Level]:
@@ -155,12 +162,16 @@ def analyze_bag(
     publish_rate_hz: float = 1.0,
     progress: Callable | None = None,
     keep_signal: bool = True,
+    keep_spectra: bool = True,
 ) -> OfflineResult:
     """Run the monitoring pipeline over a bag (see the module docstring).
 
     ``progress``: an optional wrapper for the message iterator (e.g. a tqdm factory
-    ``lambda it: tqdm(it, total=len(it))``). Raises ``bag_io.BagError`` for a bag that
-    cannot be read or has no vibration topic.
+    ``lambda it: tqdm(it, total=len(it))``). ``keep_signal=False`` keeps no samples (no
+    spectrogram); ``keep_spectra=False`` keeps the spectrum of the representative window
+    only (the one the spectrum figure shows): memory then grows with the number of
+    windows, not with the samples (the fleet analysis runs so). Raises ``bag_io.BagError``
+    for a bag that cannot be read or has no vibration topic.
     """
     config = config or PipelineConfig()
     pipe = MonitoringPipeline(gearset, config, baseline)
@@ -181,6 +192,7 @@ def analyze_bag(
         if progress is not None:
             messages = progress(messages)
         start = reader.start_s or 0.0
+        thinned, representative = 0, None
         next_tick = start + period
         for topic, t_ns, obj in messages:
             t = t_ns * 1e-9
@@ -193,6 +205,9 @@ def analyze_bag(
                 pipe.reject(t, f'{name}: {obj.reason}')
             elif name == _short(VIBRATION_TOPIC) and isinstance(obj, SampleBlock):
                 pipe.add_vibration(obj, received_s=t)
+                if not keep_spectra and len(pipe.windows) > thinned:
+                    representative = _thin_spectra(pipe.windows, thinned, representative)
+                    thinned = len(pipe.windows)
                 if keep_signal:
                     idx = (
                         obj.channels.index(config.channel) if config.channel in obj.channels else 0
@@ -222,6 +237,27 @@ def analyze_bag(
         pipe.baseline,
         start,
     )
+
+
+def _representative_key(w: WindowResult) -> tuple:
+    """The spectrum figure shows the worst sideband window, the latest of equals."""
+    return (w.level('sideband fault').severity_order, w.start_s)
+
+
+def _thin_spectra(windows: list[WindowResult], first_new: int, best: int | None) -> int | None:
+    """Drop the spectra of windows[first_new:] and of the former representative window,
+    except the (new) representative one; returns its index."""
+    for i in range(first_new, len(windows)):
+        w = windows[i]
+        if w.spectrum is None:
+            continue
+        if best is None or _representative_key(w) >= _representative_key(windows[best]):
+            if best is not None:
+                windows[best] = dataclasses.replace(windows[best], spectrum=None)
+            best = i
+        else:
+            windows[i] = dataclasses.replace(w, spectrum=None)
+    return best
 
 
 def exit_code_for(level: Level) -> int:
@@ -299,7 +335,7 @@ def _figures(result: OfflineResult, out: Path) -> dict[str, Path]:
     # spectrum of the representative window: the worst sideband window, else the last
     windows = [w for w in result.windows if w.spectrum is not None]
     if windows:
-        w = max(windows, key=lambda w: (w.level('sideband fault').severity_order, w.start_s))
+        w = max(windows, key=_representative_key)
         k = kinematics(result.gearset, w.speed_rpm)
         lines = (
             figures.characteristic_lines(k, shaft_lines=False)

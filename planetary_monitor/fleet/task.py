@@ -1,0 +1,199 @@
+"""One bag, one task: the ``analyze-bag`` pipeline reduced to fleet rows (ROS-free, Dask-free).
+
+:func:`analyze_one` is what every fleet task runs, on whichever worker: it resolves the gear
+set and parameters the bag is to be analysed with (:func:`resolve_bag`), runs
+:func:`~planetary_monitor.monitoring.offline.analyze_bag` (the pipeline of ``analyze-bag``
+and of the live comparison node) with the bag streamed message by message and neither the
+samples nor the spectra kept (the spectrum of the one window the figure shows excepted),
+and returns a :class:`BagReport`: the verdicts, the bag's ``windows.parquet`` rows and its
+figures and report as bytes (so that workers need read access to the bags only; the client
+writes every output).
+
+A bag that cannot be analysed raises :class:`BagTaskError` with a one-line message naming
+the bag and the problem; the fleet run records it and goes on.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+
+from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.fleet.tables import short_check, windows_table
+from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
+from planetary_monitor.io.bag_io import BagError
+from planetary_monitor.monitoring.offline import OfflineResult, analyze_bag, write_outputs
+from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, PipelineConfig
+
+__all__ = [
+    'DEFAULT_GEARSET',
+    'FleetSettings',
+    'BagReport',
+    'BagTaskError',
+    'resolve_bag',
+    'analyze_one',
+    'report_from_result',
+]
+
+#: Gear set of a bag that carries none (as ``analyze-bag BAG`` without GEARSET).
+DEFAULT_GEARSET = 'dong2021'
+
+
+class BagTaskError(PlanetaryMonitorError, ValueError):
+    """A bag of the fleet that could not be analysed (one line: the bag and the problem).
+
+    Constructed from the message alone, so that it crosses process boundaries (pickling)
+    unchanged."""
+
+
+@dataclass(frozen=True)
+class FleetSettings:
+    """What every task of one fleet run shares (pickled to the workers).
+
+    Attributes:
+        gearset: gear set (bundled name or file) for bags that carry none; None: the
+            default of ``analyze-bag`` (:data:`DEFAULT_GEARSET`).
+        overrides: ``--set key=value`` gear-set overrides.
+        params: pipeline parameters (``--param``), typed, applied over the bag's own.
+        baseline: a baseline file applied to every bag (``--baseline``).
+        baselines: a folder of baseline files, ``<hardware_id>.json`` or, failing that,
+            ``<gear set name>.json`` per bag (``--baselines``); a bag with neither learns
+            its baseline as ``analyze-bag`` does.
+        joint: joint name of the input speed.
+        figures: write each bag's figures and report.
+    """
+
+    gearset: str | None = None
+    overrides: tuple[str, ...] = ()
+    params: tuple[tuple[str, Any], ...] = ()
+    baseline: str | None = None
+    baselines: str | None = None
+    joint: str = 'input_shaft'
+    figures: bool = True
+
+
+@dataclass
+class BagReport:
+    """What one task returns: identity, verdicts, table rows and output files of a bag."""
+
+    bag: str
+    gearbox: str
+    hardware_id: str
+    start_s: float | None
+    end_s: float | None
+    windows: int
+    worst_level: str
+    checks: dict[str, str]  # evaluated checks, short name -> worst level
+    all_checks: dict[str, str | None]  # every check, None where not evaluated
+    decode_errors: int
+    baseline: str
+    windows_table: pa.Table
+    files: dict[str, bytes] = field(default_factory=dict)
+    elapsed_s: float = 0.0
+
+
+def resolve_bag(bag: str | Path, settings: FleetSettings) -> tuple[GearSet, PipelineConfig]:
+    """Gear set and pipeline configuration for one bag: what ``analyze-bag`` would use
+    for it with the same options."""
+    try:
+        gearset = load_gearset(settings.gearset or DEFAULT_GEARSET, list(settings.overrides))
+    except GearSetError as exc:
+        raise BagTaskError(f'{bag}: {exc}') from None
+    try:
+        config = PipelineConfig(**dict(settings.params))
+    except (TypeError, ValueError) as exc:
+        raise BagTaskError(f'{bag}: pipeline parameters: {exc}') from None
+    return gearset, config
+
+
+def _baseline_for(
+    bag: str, gearset: GearSet, config: PipelineConfig, settings: FleetSettings
+) -> tuple[Baseline | None, str]:
+    path = None
+    if settings.baseline:
+        path = Path(settings.baseline)
+    elif settings.baselines:
+        folder = Path(settings.baselines)
+        for stem in (config.hardware_id, gearset.name):
+            candidate = folder / f'{stem}.json'
+            if candidate.is_file():
+                path = candidate
+                break
+    if path is None:
+        return None, 'learned'
+    try:
+        return Baseline.load(path), str(path)
+    except BaselineError as exc:
+        raise BagTaskError(f'{bag}: baseline {exc}') from None
+
+
+def report_from_result(
+    result: OfflineResult, bag: str, baseline: str, figures: bool = True
+) -> BagReport:
+    """Reduce an :class:`~planetary_monitor.monitoring.offline.OfflineResult` to a
+    :class:`BagReport` (the verdicts as ``analyze-bag --json`` computes them)."""
+    doc = result.to_json()
+    checks, all_checks = {}, {}
+    for c in doc['checks']:
+        name = short_check(c['name'])
+        all_checks[name] = c['worst_level'] if c['evaluated'] else None
+        if c['evaluated']:
+            checks[name] = c['worst_level']
+    hardware_ids = {s.hardware_id for w in result.windows for s in w.statuses}
+    hardware_id = hardware_ids.pop() if len(hardware_ids) == 1 else result.config.hardware_id
+    files: dict[str, bytes] = {}
+    if figures:
+        with tempfile.TemporaryDirectory(prefix='pm_fleet_') as tmp:
+            for path in write_outputs(result, tmp).values():
+                files[path.name] = Path(path).read_bytes()
+    times = [t for t, _ in result.timeline]
+    return BagReport(
+        bag=bag,
+        gearbox=result.gearset.name,
+        hardware_id=hardware_id,
+        start_s=result.start_s if result.timeline or result.windows else None,
+        end_s=max(times) if times else None,
+        windows=doc['windows'],
+        worst_level=doc['worst_level'],
+        checks=checks,
+        all_checks=all_checks,
+        decode_errors=doc['decode_errors'],
+        baseline=baseline,
+        windows_table=windows_table(result, bag),
+        files=files,
+    )
+
+
+def analyze_one(bag: str, settings: FleetSettings) -> BagReport:
+    """Analyse one bag of the fleet (see the module docstring).
+
+    Raises:
+        BagTaskError: the bag cannot be read, has no vibration topic, or its gear set,
+            parameters or baseline cannot be used (one line, naming the bag).
+    """
+    t0 = time.perf_counter()
+    bag = str(bag)
+    gearset, config = resolve_bag(bag, settings)
+    baseline, baseline_source = _baseline_for(bag, gearset, config, settings)
+    try:
+        result = analyze_bag(
+            bag,
+            gearset,
+            config,
+            baseline,
+            joint=settings.joint,
+            keep_signal=False,
+            keep_spectra=False,
+        )
+    except BagError as exc:
+        raise BagTaskError(str(exc)) from None
+    except (BaselineError, PlanetaryMonitorError) as exc:
+        raise BagTaskError(f'{bag}: {exc}') from None
+    report = report_from_result(result, bag, baseline_source, settings.figures)
+    report.elapsed_s = time.perf_counter() - t0
+    return report
