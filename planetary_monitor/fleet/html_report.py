@@ -158,6 +158,7 @@ def _load_trends(windows_path: Path) -> dict[tuple, list[dict]]:
     for row in data:
         out[(row['hardware_id'], row['gearbox'])].append(
             {
+                'bag': row['bag'],
                 't': _us(row['window_start']),
                 'rise': _max_rise(row['values']),
                 'level': row['level'],
@@ -235,8 +236,14 @@ def _chart(points: list[dict], key: str, title: str, unit: str, lines=()) -> str
             f'<text x="{w - right - 2}" y="{sy(value) - 3:.1f}" text-anchor="end">'
             f'{_e(label)}</text>'
         )
-    path = ' '.join(f'{sx(p["t"]):.1f},{sy(p[key]):.1f}' for p in pts)
-    parts.append(f'<polyline fill="none" stroke="#1565c0" stroke-width="1" points="{path}"/>')
+    runs: list[list[dict]] = []  # one line per bag: no line across the time between bags
+    for p in pts:
+        if not runs or runs[-1][-1].get('bag') != p.get('bag'):
+            runs.append([])
+        runs[-1].append(p)
+    for run in runs:
+        path = ' '.join(f'{sx(p["t"]):.1f},{sy(p[key]):.1f}' for p in run)
+        parts.append(f'<polyline fill="none" stroke="#1565c0" stroke-width="1" points="{path}"/>')
     if key == 'rise':
         for p in pts:
             parts.append(
