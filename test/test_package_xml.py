@@ -47,8 +47,9 @@ ROSDEP_KEYS = {
 }
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}
-#: The tests' own helper modules (test/conftest.py, test/gear_signals.py).
-LOCAL_TEST_MODULES = {'conftest', 'gear_signals'}
+#: The tests' own helper modules (test/conftest.py, test/gear_signals.py,
+#: test/fleet/fleet_archive.py).
+LOCAL_TEST_MODULES = {'conftest', 'gear_signals', 'fleet_archive'}
 
 
 def _declared() -> dict[str, set[str]]:
