@@ -426,8 +426,22 @@ def line_energies(
     ``C[hi] - C[lo]``, ``lo``/``hi`` found by ``searchsorted``, so ``m`` centres cost
     ``O(n + m log n)`` for ``n`` bins. A sinusoid of amplitude ``A`` inside a band
     contributes ``A^2 / 2``. ``halfwidth`` (axis units) is one value or one per centre
-    (broadcast against ``centres``); default :func:`default_halfwidth`. Returns an array of
-    the broadcast shape.
+    (broadcast against ``centres``); default :func:`default_halfwidth`.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (amplitude, ASD or PSD; Hz or orders).
+    centres : float or array_like
+        Band centres [axis units].
+    halfwidth : float or array_like, optional
+        Band halfwidths [axis units], one or one per centre.
+
+    Returns
+    -------
+    ndarray
+        Mean square per band [units^2], of the broadcast shape of ``centres`` and
+        ``halfwidth``.
     """
     _check_1d(spectrum)
     hw = default_halfwidth(spectrum) if halfwidth is None else np.asarray(halfwidth, float)

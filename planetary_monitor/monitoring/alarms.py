@@ -40,7 +40,13 @@ _LEVEL = {v: k for k, v in _RANK.items()}
 
 
 def rank(level: Level) -> int:
-    """Rank of an evaluated level: OK 0, WARN 1, ERROR 2 (STALE has none)."""
+    """Rank of an evaluated level: OK 0, WARN 1, ERROR 2 (STALE has none).
+
+    Parameters
+    ----------
+    level : Level
+        OK, WARN or ERROR.
+    """
     return _RANK[level]
 
 
@@ -99,7 +105,22 @@ class Alarm:
     def update(
         self, status: CheckStatus, start_s: float, end_s: float, config: PipelineConfig
     ) -> CheckStatus:
-        """The published status for this window's raw ``status`` (window ``[start_s, end_s]``)."""
+        """The published status for one window.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            The check's raw status for the window.
+        start_s, end_s : float
+            The window's span (sample stamps) [s].
+        config : PipelineConfig
+            ``alarm_k``, ``alarm_n``, ``clear_windows``, ``hysteresis_db``.
+
+        Returns
+        -------
+        CheckStatus
+            The status at the alarm level, with the raw status's values and the alarm keys.
+        """
         c = config
         if status.level == Level.STALE:
             return status

@@ -83,12 +83,26 @@ __all__ = [
 
 
 def db(ratio: float) -> float:
-    """``10 log10(ratio)`` [dB] of a power ratio; ``-inf`` for a ratio <= 0."""
+    """``10 log10(ratio)`` [dB] of a power ratio; ``-inf`` for a ratio <= 0.
+
+    Parameters
+    ----------
+    ratio : float
+        A ratio of powers (mean squares, energies).
+    """
     return 10.0 * math.log10(ratio) if ratio > 0 else -math.inf
 
 
 def graded(value: float, warn: float, error: float) -> Level:
-    """OK below ``warn``, WARN below ``error``, else ERROR."""
+    """OK below ``warn``, WARN below ``error``, else ERROR.
+
+    Parameters
+    ----------
+    value : float
+        The graded value (e.g. a rise in dB).
+    warn, error : float
+        Its WARN and ERROR thresholds (same units).
+    """
     return Level.OK if value < warn else (Level.WARN if value < error else Level.ERROR)
 
 

@@ -49,16 +49,37 @@ DEFAULT_MAX_SPEED_RPM = 30000.0
 def check_name(short: str, namespace: str = '') -> str:
     """The published name of check ``short``.
 
-    ``'planetary_monitor: <short>'`` at the root namespace (``namespace=''``), else
-    ``'<namespace>/planetary_monitor: <short>'`` (leading and trailing slashes of
-    ``namespace`` ignored), as diagnostic_aggregator analyzers expect per-machine names.
+    Parameters
+    ----------
+    short : str
+        The check's short name, e.g. ``'sideband fault'``.
+    namespace : str, optional
+        The monitored machine's namespace (leading and trailing slashes ignored).
+
+    Returns
+    -------
+    str
+        ``'planetary_monitor: <short>'`` at the root namespace (``namespace=''``), else
+        ``'<namespace>/planetary_monitor: <short>'``, one name per machine as
+        diagnostic_aggregator analyzers expect.
     """
     ns = namespace.strip('/')
     return f'{ns}/{PREFIX}{short}' if ns else PREFIX + short
 
 
 def short_name(name: str) -> str:
-    """The check part of a published status name (inverse of :func:`check_name`)."""
+    """The check part of a published status name (inverse of :func:`check_name`).
+
+    Parameters
+    ----------
+    name : str
+        A published name, e.g. ``'rig2/planetary_monitor: input speed'``.
+
+    Returns
+    -------
+    str
+        The short name (``'input speed'``); ``name`` itself if it has no prefix.
+    """
     return name.split(PREFIX, 1)[1] if PREFIX in name else name
 
 

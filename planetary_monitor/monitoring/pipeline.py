@@ -191,8 +191,18 @@ class MonitoringPipeline:
     def add_speed(
         self, stamp_s: float, speed_rad_s: float, *, received_s: float | None = None
     ) -> None:
-        """An input-speed sample (rad/s) at ``stamp_s``; ``received_s`` is the receiver's
-        clock at arrival (staleness is judged on it; default: the stamp)."""
+        """An input-speed sample.
+
+        Parameters
+        ----------
+        stamp_s : float
+            Its stamp [s].
+        speed_rad_s : float
+            Input-shaft speed [rad/s]; non-finite or beyond ``max_speed_rpm``: rejected
+            (data quality).
+        received_s : float, optional
+            The receiver's clock at arrival [s] (staleness is judged on it; default the stamp).
+        """
         if not math.isfinite(speed_rad_s) or not math.isfinite(stamp_s):
             self.reject(stamp_s, f'non-finite input speed {speed_rad_s!r}')
             return
@@ -202,13 +212,28 @@ class MonitoringPipeline:
         self._last_seen['speed'] = stamp_s if received_s is None else received_s
 
     def reject(self, stamp_s: float | None, reason: str) -> None:
-        """A message that broke the wire format: counted under data quality."""
+        """A message that broke the wire format: counted under data quality.
+
+        Parameters
+        ----------
+        stamp_s : float or None
+            When it arrived [s] (unused; kept for the callers' symmetry).
+        reason : str
+            The codec's reason (shown as ``last: ...``).
+        """
         self._rejected += 1
         self._last_rejected = reason
 
     def count_lost(self, what: str, n: int = 1) -> None:
-        """``n`` messages lost before they reached the pipeline (e.g. dropped from a full
-        inbox); ``what`` says which and why. Reported under data quality."""
+        """Messages lost before they reached the pipeline (reported under data quality).
+
+        Parameters
+        ----------
+        what : str
+            Which and why (e.g. ``'inbox full, oldest dropped: 3 on /gearbox/vibration'``).
+        n : int, optional
+            How many.
+        """
         self._lost += int(n)
         self._last_lost = what
 
@@ -231,7 +256,15 @@ class MonitoringPipeline:
             self._events['other events'] = self._events.get('other events', 0) + 1
 
     def add_predicted(self, block: SampleBlock, *, received_s: float | None = None) -> None:
-        """A predicted mesh-deflection block (m): its spectral lines become the family."""
+        """A predicted mesh-deflection block: its spectral lines become the family.
+
+        Parameters
+        ----------
+        block : SampleBlock
+            Predicted mesh deflections [m]; its header speed [rad/s].
+        received_s : float, optional
+            The receiver's clock at arrival [s] (default the block's end stamp).
+        """
         self._last_seen['prediction'] = block.end_stamp_s if received_s is None else received_s
         speed = block.input_speed_rad_s
         if math.isfinite(speed) and not self._plausible_speed(speed, 'predicted-mesh speed'):
@@ -258,7 +291,20 @@ class MonitoringPipeline:
     def add_vibration(
         self, block: SampleBlock, *, received_s: float | None = None
     ) -> list[WindowResult]:
-        """A measured vibration block; returns the windows it completed."""
+        """A measured vibration block.
+
+        Parameters
+        ----------
+        block : SampleBlock
+            Measured vibration (signal units, e.g. m/s^2).
+        received_s : float, optional
+            The receiver's clock at arrival [s] (default the block's end stamp).
+
+        Returns
+        -------
+        list of WindowResult
+            The windows this block completed (analysed or dropped), in order.
+        """
         c = self.config
         self._last_seen['vibration'] = block.end_stamp_s if received_s is None else received_s
         status = self._tracker.update(
@@ -491,7 +537,18 @@ class MonitoringPipeline:
 
     # ----------------------------------------------------------------- outputs
     def statuses(self, now_s: float) -> list[CheckStatus]:
-        """The latest status of every check, with input staleness judged at ``now_s``."""
+        """The latest status of every check, in publication order.
+
+        Parameters
+        ----------
+        now_s : float
+            The receiver's clock [s]: input staleness is judged at it.
+
+        Returns
+        -------
+        list of CheckStatus
+            The window checks' latest (alarm-filtered) statuses, then the input checks'.
+        """
         c = self.config
         out = []
         for check in self.window_checks:

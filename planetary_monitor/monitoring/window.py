@@ -173,7 +173,13 @@ class Window:
 
 
 def prediction_orders(n_harmonics: int) -> tuple[float, ...]:
-    """Orders of f_m examined in the prediction: 0.25, 0.5, 0.75, 1, then 2..n."""
+    """Orders of f_m examined in the prediction: 0.25, 0.5, 0.75, 1, then 2..n.
+
+    Parameters
+    ----------
+    n_harmonics : int
+        Highest mesh harmonic n.
+    """
     return tuple(FRACTIONAL_MESH_ORDERS) + tuple(float(h) for h in range(2, n_harmonics + 1))
 
 
@@ -185,6 +191,15 @@ def prediction_from_block(
 
     Each line is the :func:`~planetary_monitor.dsp.indicators.peak_near` amplitude [m] of the
     Hann spectrum of the block at order o of f_m (tolerance ``max(2 bins, 0.01 o f_m)``).
+
+    Parameters
+    ----------
+    block : SampleBlock
+        Predicted mesh deflections [m], one channel per mesh; its header speed [rad/s].
+    gearset : GearSet
+        The gear set (mesh frequency at the block's speed).
+    config : PipelineConfig
+        ``n_harmonics``, ``predicted_line_fraction``, ``min_speed_rpm``.
     """
     x = np.asarray(block.samples, dtype=float)
     x = x - np.mean(x, axis=1, keepdims=True)
@@ -210,7 +225,19 @@ def prediction_from_block(
 
 
 def sideband_lines(k, scale: float, resolution: float, n_sidebands: int) -> SidebandLines:
-    """The sideband lines of a window (see :class:`SidebandLines`); axis units."""
+    """The sideband lines of a window (see :class:`SidebandLines`).
+
+    Parameters
+    ----------
+    k : Kinematics
+        Characteristic frequencies [Hz] (``fault_hz`` per member, ``mesh_hz``).
+    scale : float
+        Axis units per Hz (1, or ``1 / f_input`` for an order spectrum).
+    resolution : float
+        Spectral resolution [axis units]; lines closer than 3 of it are merged.
+    n_sidebands : int
+        Sidebands per side of the member with the largest fault frequency.
+    """
     fault = {m: f * scale for m, f in k.fault_hz.items()}
     span = min(n_sidebands * max(fault.values()), 0.5 * k.mesh_hz * scale)
     offsets = {m: np.arange(1, max(1, int(span / s + 1e-9)) + 1) * s for m, s in fault.items()}
@@ -246,6 +273,19 @@ def line_indicators(
     - ``sideband_{m}``: the sum over member m's lines.
 
     All bands are summed in one vectorised call over the cumulative bin energy.
+
+    Parameters
+    ----------
+    spec : Spectrum
+        The window's amplitude spectrum (Hz or orders).
+    mesh : float
+        f_m in the spectrum's axis units.
+    lines : SidebandLines
+        The window's sideband lines.
+    n_harmonics : int
+        Mesh harmonics h = 1..n_harmonics examined.
+    mean_square : float
+        The window's mean square [units^2] (the normaliser ``ms``).
     """
     nyquist = spec.frequency_hz[-1]
     carriers = np.array(
@@ -275,7 +315,19 @@ def failed_window(
     start_s: float, end_s: float, fs: float, reason: str, quality: QualityCounts
 ) -> Window:
     """The :class:`Window` of a span whose analysis failed: nothing but its span, its
-    data-quality counts and the reason (the spectral checks report STALE with it)."""
+    data-quality counts and the reason (the spectral checks report STALE with it).
+
+    Parameters
+    ----------
+    start_s, end_s : float
+        The span (sample stamps) [s].
+    fs : float
+        Sample rate [Hz].
+    reason : str
+        Why the analysis failed.
+    quality : QualityCounts
+        The data-quality counts of the span.
+    """
     return Window(
         start_s=start_s,
         end_s=end_s,
@@ -318,10 +370,34 @@ def analyse_window(
     quality: QualityCounts,
 ) -> Window:
     """Compute the :class:`Window` of samples ``x`` starting at ``start_s`` (see the module
-    docstring). ``profile`` is ``(stamps [s], speed [rad/s])`` covering the window, or None.
+    docstring).
 
-    Raises :class:`WindowError` when the order-tracking grid would exceed
-    ``config.max_spectrum_points``.
+    Parameters
+    ----------
+    x : ndarray
+        The window's samples of the analysed channel (signal units).
+    start_s : float
+        Stamp of the first sample [s].
+    fs : float
+        Sample rate [Hz].
+    profile : tuple of ndarray or None
+        ``(stamps [s], speed [rad/s])`` covering the window, or None (no speed).
+    gearset : GearSet
+        The monitored gear set.
+    config : PipelineConfig
+        The pipeline's parameters.
+    baseline : Baseline
+        The healthy baseline (its entry for the window's speed bin is taken).
+    prediction : Prediction or None
+        The latest prediction stamped at or before the window's end.
+    quality : QualityCounts
+        The data-quality counts since the previous window.
+
+    Raises
+    ------
+    WindowError
+        When the order-tracking grid would exceed ``config.max_spectrum_points`` or the
+        speed reaches zero within an order-tracked window.
     """
     c = config
     end_s = start_s + x.size / fs
