@@ -1,0 +1,37 @@
+"""dsp.indicators.line_energies: per-band mean square from the cumulative bin energy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planetary_monitor.dsp.indicators import band_energy, line_energies
+from planetary_monitor.dsp.spectrum import amplitude_spectrum
+
+FS = 8192.0
+
+
+def tones(freqs, amps, seconds=4.0):
+    t = np.arange(int(seconds * FS)) / FS
+    return sum(a * np.sin(2 * np.pi * f * t) for f, a in zip(freqs, amps))
+
+
+def test_a_sinusoid_gives_a_squared_over_two():
+    spec = amplitude_spectrum(tones([360.0, 1080.0], [2.0, 0.5]), FS, window='hann', nperseg=8192)
+    e = line_energies(spec, [360.0, 1080.0], 3 * spec.resolution_hz)
+    assert e == pytest.approx([2.0**2 / 2, 0.5**2 / 2], rel=1e-3)
+
+
+def test_it_equals_band_energy_for_separate_bands_and_broadcasts_halfwidths():
+    rng = np.random.default_rng(0)
+    x = tones([100.0, 400.0, 900.0], [1.0, 0.3, 0.1]) + 0.01 * rng.standard_normal(int(4 * FS))
+    spec = amplitude_spectrum(x, FS, window='hann', nperseg=4096)
+    centres = np.array([100.0, 400.0, 900.0])
+    widths = np.array([2.0, 5.0, 10.0])
+    e = line_energies(spec, centres, widths)
+    expected = [band_energy(spec, c, w) for c, w in zip(centres, widths)]
+    assert e == pytest.approx(expected, rel=1e-9)
+    # the shape of the centres is kept; overlapping bands each count their bins
+    grid = line_energies(spec, centres.reshape(3, 1) + np.array([[-1.0, 0.0, 1.0]]), 4.0)
+    assert grid.shape == (3, 3)
+    assert np.all(grid[:, 1] > 0.9 * np.array([0.5, 0.045, 0.005]))
