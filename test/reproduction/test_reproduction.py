@@ -159,8 +159,9 @@ def test_quick_run_writes_the_table_and_renders_again(tmp_path):
     assert main(['reproduce', '--out', str(tmp_path), '--quick', '--quiet']) == 0
     text = (tmp_path / 'paper_reproduction.md').read_text()
     assert 'quick smoke-test mode' in text
+    table = text.split('## Verdicts', 1)[1].split('**In short.**', 1)[0]
     rows = [
-        l for l in text.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()
+        l for l in table.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()
     ]
     assert len(rows) == len(CLAIMS)
     for row in rows:
