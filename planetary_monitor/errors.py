@@ -20,6 +20,7 @@ SourceError             a vibration source that cannot be opened or read
 DaqError                a DAQ device failure (a :class:`SourceError`)
 ProfileError            a speed-profile or fault string that cannot be parsed
 BagError                a bag that cannot be opened, read or written as asked
+DescriptionError        a gearbox description (``gearbox/description``) that cannot be read
 RecordingImportError    a lab recording that cannot be imported into a bag
 BaselineError           a healthy-baseline file that cannot be used
 PipelineConfigError     monitoring-pipeline parameters that do not make sense together
@@ -41,6 +42,7 @@ __all__ = [
     'BagError',
     'BaselineError',
     'DaqError',
+    'DescriptionError',
     'GearSetError',
     'PipelineConfigError',
     'PlanetaryMonitorError',
@@ -125,6 +127,10 @@ class BagError(PlanetaryMonitorError, ValueError):
         self.path = Path(path)
         self.problem = ' '.join(str(problem).split())
         super().__init__(f'{self.path}: {self.problem}')
+
+
+class DescriptionError(PlanetaryMonitorError, ValueError):
+    """A gearbox description (what a bag or rig says it monitored) that cannot be read."""
 
 
 class RecordingImportError(PlanetaryMonitorError, ValueError):

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 from tqdm import tqdm
@@ -23,15 +24,36 @@ from tqdm import tqdm
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from planetary_monitor.io.bag_io import bag_summary  # noqa: E402
+from planetary_monitor.gearbox.gearset import load_gearset  # noqa: E402
+from planetary_monitor.io.bag_io import bag_summary, open_bag  # noqa: E402
 from planetary_monitor.io.bundled_bags import (  # noqa: E402
+    BUNDLED_START_S,
     GFD_NOMINAL_RATE_HZ,
+    GFD_PIPELINE,
     GFD_RECORDINGS,
     GFD_REFERENCE_CYCLES_PER_SAMPLE,
     SCENARIOS,
+    add_diagnostics,
     make_rig_bag,
 )
+from planetary_monitor.io.description import GearboxDescription  # noqa: E402
 from planetary_monitor.io.recording_import import import_recording  # noqa: E402
+from planetary_monitor.monitoring.offline import analyze_bag  # noqa: E402
+from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig  # noqa: E402
+
+
+def _finish(raw: Path, path: Path):
+    """Analyse the raw bag as the comparison node would (gear set, parameters and baseline
+    from the bag's description) and write it to ``path`` with those /diagnostics added."""
+    with open_bag(raw) as reader:
+        description = reader.description()
+    config = PipelineConfig(**dict(description.pipeline))
+    baseline = Baseline.from_dict(description.baseline) if description.baseline else None
+    result = analyze_bag(raw, description.gearset(), config, baseline, keep_signal=False)
+    if path.exists():
+        shutil.rmtree(path)
+    add_diagnostics(raw, path, result.timeline)
+    return result
 
 
 def main() -> int:
@@ -44,25 +66,32 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     jobs = [s for s in SCENARIOS if not args.only or s.name in args.only]
     gfd = [n for n in GFD_RECORDINGS if not args.only or n in args.only]
-    for scenario in tqdm(jobs, desc='rig bags', unit='bag'):
-        path = out / scenario.name
-        if path.exists():
-            shutil.rmtree(path)
-        make_rig_bag(path, scenario)
-    for name in gfd:
-        path = out / name
-        if path.exists():
-            shutil.rmtree(path)
-        import_recording(
-            Path(args.gfd) / GFD_RECORDINGS[name],
-            path,
-            sample_rate_hz=GFD_NOMINAL_RATE_HZ,
-            reference_cycles_per_sample=GFD_REFERENCE_CYCLES_PER_SAMPLE,
-        )
+    tty = sys.stderr.isatty()
+    with tempfile.TemporaryDirectory(prefix='make-bags-') as tmp:
+        for scenario in tqdm(jobs, desc='rig bags', unit='bag', disable=not tty):
+            raw = Path(tmp) / scenario.name
+            make_rig_bag(raw, scenario)
+            _finish(raw, out / scenario.name)
+            if not tty:
+                print(f'{out / scenario.name}: written', file=sys.stderr)
+        if gfd:  # the healthy recording first: its baseline goes with the faulty ones
+            raw = Path(tmp) / 'gfd_healthy'
+            _import_gfd(args.gfd, 'gfd_healthy', raw, None)
+            final = out / 'gfd_healthy' if 'gfd_healthy' in gfd else Path(tmp) / 'healthy'
+            healthy = _finish(raw, final).baseline.to_dict()
+            for name in gfd:
+                if name != 'gfd_healthy':
+                    _import_gfd(args.gfd, name, Path(tmp) / name, healthy)
+                    _finish(Path(tmp) / name, out / name)
     rows = [
         '# Bundled bags',
         '',
-        'Written by `scripts/make_bags.py` (see its docstring); plain rosbag2 bags (mcap).',
+        'Written by `scripts/make_bags.py` (see its docstring); plain rosbag2 bags (mcap,',
+        '`ros_distro: jazzy`), stamped from 2025-01-01 12:00 UTC. Each carries its gearbox',
+        'description on the latched `/gearbox/description` topic (gear-set file, channels,',
+        'non-default monitoring parameters; for `gfd_broken_tooth` also the healthy',
+        "recording's baseline) and the `/diagnostics` of the comparison pipeline, so",
+        '`planetary-monitor analyze-bag bags/NAME` needs no other argument.',
         '',
         '| bag | content | duration (s) | messages | size (kB) |',
         '|---|---|---|---|---|',
@@ -84,6 +113,22 @@ def main() -> int:
     (out / 'README.md').write_text('\n'.join(rows) + '\n')
     print('\n'.join(rows))
     return 0
+
+
+def _import_gfd(folder: str, name: str, raw: Path, baseline: dict | None) -> None:
+    """Import one SpectraQuest recording with its gear set, parameters and (for the
+    faulty one) the healthy recording's baseline stored in the bag."""
+    description = GearboxDescription.for_loaded(
+        load_gearset('spectraquest_gfd'), pipeline=GFD_PIPELINE, baseline=baseline
+    )
+    import_recording(
+        Path(folder) / GFD_RECORDINGS[name],
+        raw,
+        sample_rate_hz=GFD_NOMINAL_RATE_HZ,
+        reference_cycles_per_sample=GFD_REFERENCE_CYCLES_PER_SAMPLE,
+        start_s=BUNDLED_START_S,
+        description=description,
+    )
 
 
 if __name__ == '__main__':

@@ -1,5 +1,13 @@
 """``planetary-monitor analyze-bag BAG [GEARSET] [--out DIR] [--json]``: offline analysis
-through the pipeline the live comparison node runs."""
+through the pipeline the live comparison node runs.
+
+A bag written by the suite carries its gearbox description (the gear-set file, the analysed
+channel and the non-default monitoring parameters; :mod:`planetary_monitor.io.description`):
+without GEARSET the analysis uses it (and the healthy baseline stored with it, if any, unless
+``--baseline`` is given); a GEARSET that differs from it is used, with a one-line warning.
+``--param`` values override the bag's. A bag without a description is analysed with
+``dong2021`` and the default parameters, as before.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +16,10 @@ import dataclasses
 import sys
 
 from planetary_monitor.commands.common import UserError, print_json
+from planetary_monitor.errors import DescriptionError
 from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
-from planetary_monitor.io.bag_io import BagError
+from planetary_monitor.io.bag_io import BagError, open_bag
+from planetary_monitor.io.description import GearboxDescription
 from planetary_monitor.monitoring.offline import (
     EXIT_CODES,
     analyze_bag,
@@ -18,8 +28,10 @@ from planetary_monitor.monitoring.offline import (
 )
 from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, PipelineConfig
 
+DEFAULT_GEARSET = 'dong2021'
 
-def _config_override(text: str) -> tuple[str, str]:
+
+def pipeline_param(text: str) -> tuple[str, str]:
     key, sep, value = text.partition('=')
     if not sep or key not in PipelineConfig.field_names():
         raise argparse.ArgumentTypeError(
@@ -44,9 +56,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         'gearset',
         nargs='?',
-        default='dong2021',
+        default=None,
         metavar='GEARSET',
-        help='gear-set file or bundled name (default dong2021)',
+        help='gear-set file or bundled name (default: the one stored in the bag, else '
+        f'{DEFAULT_GEARSET})',
     )
     p.add_argument(
         '--set',
@@ -61,7 +74,7 @@ def add_parser(sub) -> None:
         dest='params',
         action='append',
         default=[],
-        type=_config_override,
+        type=pipeline_param,
         metavar='FIELD=VALUE',
         help='a pipeline parameter, as the node takes it (repeatable), '
         'e.g. --param window_revs=16',
@@ -85,9 +98,9 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _pipeline_config(params) -> PipelineConfig:
+def pipeline_config(params, stored=None) -> PipelineConfig:
     fields = {f.name: f for f in dataclasses.fields(PipelineConfig)}
-    values = {}
+    values = {k: v for k, v in (stored or {}).items() if k in fields}
     for key, text in params:
         kind = type(fields[key].default)
         try:
@@ -100,13 +113,53 @@ def _pipeline_config(params) -> PipelineConfig:
         raise UserError(f'--param: {exc}') from None
 
 
-def run(args) -> int:
+def _stored_description(bag) -> GearboxDescription | None:
     try:
-        gs = load_gearset(args.gearset, args.overrides)
-    except GearSetError as exc:
+        with open_bag(bag) as reader:
+            return reader.description()
+    except (BagError, DescriptionError) as exc:
         raise UserError(str(exc)) from None
-    config = _pipeline_config(args.params)
-    baseline = None
+
+
+def _gearset_and_config(args):
+    """The gear set, pipeline configuration and stored baseline (or None): the command
+    line's, else the bag's."""
+    stored = _stored_description(args.bag)
+    stored_baseline = None
+    try:
+        if args.gearset is None and stored is not None:
+            gs = stored.gearset()
+            if args.overrides:
+                gs = gs.with_overrides(args.overrides)
+        else:
+            gs = load_gearset(args.gearset or DEFAULT_GEARSET, args.overrides)
+    except (GearSetError, DescriptionError) as exc:
+        raise UserError(str(exc)) from None
+    pipeline = {}
+    if stored is not None:
+        pipeline = dict(stored.pipeline)
+        if stored.channel:
+            pipeline.setdefault('channel', stored.channel)
+        if args.gearset is not None:
+            given = GearboxDescription.for_loaded(gs)
+            if given.fingerprint != stored.fingerprint:
+                print(
+                    f'analyze-bag: warning: the bag was recorded with gear set {stored.label()}; '
+                    f'analysing with {given.label()} as given',
+                    file=sys.stderr,
+                )
+        if stored.baseline is not None and args.gearset is None:
+            try:
+                stored_baseline = Baseline.from_dict(
+                    stored.baseline, f'{args.bag}: the stored baseline'
+                )
+            except BaselineError as exc:
+                raise UserError(str(exc)) from None
+    return gs, pipeline_config(args.params, pipeline), stored_baseline
+
+
+def run(args) -> int:
+    gs, config, baseline = _gearset_and_config(args)
     if args.baseline:
         try:
             baseline = Baseline.load(args.baseline)

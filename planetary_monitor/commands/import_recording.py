@@ -1,11 +1,20 @@
-"""``planetary-monitor import FILE --format … --sample-rate HZ … --out BAG``."""
+"""``planetary-monitor import FILE --format … --sample-rate HZ … [--gearset NAME] --out BAG``.
+
+With ``--gearset`` (and ``--set``, ``--param``), the bag carries its gearbox description, so
+``analyze-bag BAG`` analyses it with that gear set and those parameters, nothing else given.
+"""
 
 from __future__ import annotations
 
 import sys
 
+from planetary_monitor.commands.analyze_bag import pipeline_config, pipeline_param
 from planetary_monitor.commands.common import UserError, non_negative_float, positive_float
+from planetary_monitor.errors import GearSetError
+from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.io.bag_io import BagError
+from planetary_monitor.io.description import GearboxDescription, non_default_fields
+from planetary_monitor.monitoring.pipeline import Baseline, BaselineError
 from planetary_monitor.io.recording_import import FORMATS, RecordingImportError, import_recording
 
 
@@ -50,13 +59,67 @@ def add_parser(sub) -> None:
     )
     p.add_argument('--scale', type=float, default=1.0, help='factor to m/s^2 (default 1)')
     p.add_argument('--variable', default='', help='array name in a MAT/NPZ file')
+    p.add_argument(
+        '--gearset',
+        metavar='NAME',
+        help='the gearbox recorded (gear-set file or bundled name), stored in the bag',
+    )
+    p.add_argument(
+        '--set',
+        dest='overrides',
+        action='append',
+        default=[],
+        metavar='KEY=VALUE',
+        help='override a gear-set value (repeatable; stored with the gear set)',
+    )
+    p.add_argument(
+        '--param',
+        dest='params',
+        action='append',
+        default=[],
+        type=pipeline_param,
+        metavar='FIELD=VALUE',
+        help='a monitoring parameter to store with the gear set (repeatable), '
+        'e.g. --param window_revs=16 --param channel=a1',
+    )
+    p.add_argument(
+        '--baseline',
+        metavar='FILE',
+        help='a healthy baseline of this gearbox (analyze-bag --save-baseline) to store with '
+        'the gear set: analyze-bag then compares with it',
+    )
     p.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap')
     p.add_argument('--overwrite', action='store_true', help='replace an existing bag')
     p.add_argument('--out', required=True, metavar='BAG', help='output bag directory')
     p.set_defaults(func=run)
 
 
+def _description(args) -> GearboxDescription | None:
+    if args.gearset is None:
+        if args.overrides or args.params or args.baseline:
+            raise UserError(
+                '--set, --param and --baseline describe the gear set: give --gearset too'
+            )
+        return None
+    baseline = None
+    if args.baseline:
+        try:
+            baseline = Baseline.load(args.baseline).to_dict()
+        except BaselineError as exc:
+            raise UserError(str(exc)) from None
+    try:
+        gs = load_gearset(args.gearset, args.overrides)
+    except GearSetError as exc:
+        raise UserError(str(exc)) from None
+    config = pipeline_config(args.params)
+    changed = non_default_fields(config)
+    channel = changed.pop('channel', '')
+    changed.pop('hardware_id', None)
+    return GearboxDescription.for_loaded(gs, channel=channel, pipeline=changed, baseline=baseline)
+
+
 def run(args) -> int:
+    description = _description(args)
     try:
         summary = import_recording(
             args.file,
@@ -72,6 +135,7 @@ def run(args) -> int:
             storage=args.storage,
             overwrite=args.overwrite,
             variable=args.variable,
+            description=description,
         )
     except (RecordingImportError, BagError) as exc:
         raise UserError(str(exc)) from None

@@ -37,7 +37,13 @@ from typing import Any, Generic, NamedTuple, TypeVar
 
 from planetary_monitor import __version__
 from planetary_monitor.blocks import SampleBlock, SpeedSample
-from planetary_monitor.errors import BagError, WireFormatError
+from planetary_monitor.errors import BagError, DescriptionError, WireFormatError
+from planetary_monitor.io.description import (
+    CUSTOM_DATA_KEY,
+    DESCRIPTION_TOPIC,
+    DESCRIPTION_TYPE,
+    GearboxDescription,
+)
 from planetary_monitor.io.wire_format import (
     DEFAULT_INPUT_JOINT,
     DIAGNOSTIC_ARRAY,
@@ -67,6 +73,7 @@ __all__ = [
     'BagReader',
     'BagWriter',
     'DecodeError',
+    'ROS_DISTRO',
     'QosProfile',
     'SizedIterator',
     'TopicInfo',
@@ -85,6 +92,7 @@ EXPECTED_TYPES: dict[str, str] = {
     PREDICTED_MESH_TOPIC: FLOAT64_MULTIARRAY,
     INPUT_SPEED_TOPIC: JOINT_STATE,
     DIAGNOSTICS_TOPIC: DIAGNOSTIC_ARRAY,
+    DESCRIPTION_TOPIC: DESCRIPTION_TYPE,
 }
 """The planetary_monitor topics (as in ``docs/wire_format.md``) and their message types."""
 
@@ -95,6 +103,8 @@ DEFAULT_DEPTH = 10
 
 _DECODABLE_TYPES = frozenset((FLOAT64_MULTIARRAY, JOINT_STATE, DIAGNOSTIC_ARRAY))
 _BAG_VERSION = 9  # rosbag2 metadata version written by Jazzy
+ROS_DISTRO = 'jazzy'
+"""``ros_distro`` written into metadata.yaml (rosbags writes its own name there)."""
 _NS_PER_S = 1_000_000_000
 _MAX_TIMESTAMP_NS = 2**63 - 1
 _STORAGE_SUFFIXES = {'.mcap': 'mcap', '.db3': 'sqlite3'}
@@ -326,6 +336,36 @@ def _list_topics(names: Iterable[str], types: dict[str, str]) -> str:
 # --------------------------------------------------------------------------- writer
 
 
+def _jazzy_writer(path: Path, plugin: Any) -> Any:
+    """A rosbags ``Writer`` whose metadata (metadata.yaml and the copy inside the storage
+    file) names the ROS distribution, ``ros_distro: jazzy``, as ``ros2 bag record`` writes it."""
+    from rosbags.rosbag2 import Writer
+
+    class JazzyWriter(Writer):
+        def close(self) -> None:
+            storage = self.storage
+            if storage is not None:
+                close_storage = storage.close
+
+                def close_with_distro(version: int, metadata: str) -> None:
+                    close_storage(version, _with_distro(metadata))
+
+                storage.close = close_with_distro
+            super().close()
+            text = self.metapath.read_text('utf8')
+            fixed = _with_distro(text)
+            if fixed != text:
+                tmp = self.metapath.with_suffix('.yaml.tmp')
+                tmp.write_text(fixed, 'utf8')
+                tmp.replace(self.metapath)
+
+    return JazzyWriter(path, version=_BAG_VERSION, storage_plugin=plugin)
+
+
+def _with_distro(metadata: str) -> str:
+    return re.sub(r'(?m)^(\s*)ros_distro: rosbags$', rf'\1ros_distro: {ROS_DISTRO}', metadata)
+
+
 class _Finisher:
     """Finalises one rosbags writer exactly once (held by ``weakref.finalize``)."""
 
@@ -391,7 +431,7 @@ class BagWriter:
         overwrite: bool = False,
         namespace: str = '/',
     ) -> None:
-        from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+        from rosbags.rosbag2 import StoragePlugin, WriterError
 
         self.path = Path(path)
         if not isinstance(storage, str) or storage.lower() not in STORAGES:
@@ -418,7 +458,7 @@ class BagWriter:
             self._remove_existing()
         plugin = StoragePlugin.MCAP if self.storage == 'mcap' else StoragePlugin.SQLITE3
         try:
-            writer = Writer(self.path, version=_BAG_VERSION, storage_plugin=plugin)
+            writer = _jazzy_writer(self.path, plugin)
             writer.set_custom_data('planetary_monitor.version', __version__)
             writer.open()
         except (WriterError, OSError) as exc:
@@ -530,9 +570,13 @@ class BagWriter:
         depth: int = DEFAULT_DEPTH,
         *,
         durability: str = 'volatile',
+        offered: Sequence[tuple[str, str, int]] | None = None,
     ) -> str:
         """Register a topic with its type and offered QoS (keep-last ``depth``).
 
+        ``offered``: the profiles the topic's publishers offered, as
+        ``(reliability, durability, depth)`` (what ``ros2 bag record`` stores, one
+        per publisher); when given, stored instead of ``qos``/``durability``/``depth``.
         The stored profile is what ``ros2 bag play`` offers on replay.  The
         typed ``write_*`` helpers register their topic with the node QoS
         (reliable, volatile, keep-last :data:`BLOCK_DEPTH` = 20 for blocks,
@@ -549,8 +593,11 @@ class BagWriter:
         """
         self._check_open()
         name = self.resolve(topic)
-        rosbags_qos = _rosbags_qos(qos, durability, depth)
-        profile = _qos_profile(rosbags_qos)
+        if offered:
+            rosbags_profiles = [_rosbags_qos(r, d, n) for r, d, n in offered]
+        else:
+            rosbags_profiles = [_rosbags_qos(qos, durability, depth)]
+        profile = tuple(_qos_profile(q) for q in rosbags_profiles)
         if name in self._topics:
             _, known_type, known_qos = self._topics[name]
             if (known_type, known_qos) != (msgtype, profile):
@@ -570,7 +617,7 @@ class BagWriter:
             msgtype,
             typestore=self._typestore,
             serialization_format='cdr',
-            offered_qos_profiles=[rosbags_qos],
+            offered_qos_profiles=rosbags_profiles,
         )
         self._topics[name] = (connection, msgtype, profile)
         return name
@@ -675,6 +722,29 @@ class BagWriter:
         self._write(
             name, connection, stamp, bytes(self._typestore.serialize_cdr(msg, DIAGNOSTIC_ARRAY))
         )
+
+    def write_description(
+        self,
+        description: GearboxDescription,
+        timestamp_ns: int,
+        topic: str = DESCRIPTION_TOPIC,
+    ) -> None:
+        """Store what was monitored: the :class:`GearboxDescription` as a
+        ``std_msgs/msg/String`` on the latched ``gearbox/description`` topic
+        (``transient_local``, keep-last 1, as ``sensor_node`` publishes it) and in
+        ``metadata.yaml``'s ``custom_data``."""
+        name = self.resolve(topic)
+        if name not in self._topics:
+            self.add_topic(name, DESCRIPTION_TYPE, depth=1, durability='transient_local')
+        msg = self._typestore.types[DESCRIPTION_TYPE](data=description.to_yaml())
+        raw = bytes(self._typestore.serialize_cdr(msg, DESCRIPTION_TYPE))
+        self.write_raw(name, DESCRIPTION_TYPE, timestamp_ns, raw)
+        self.set_description_metadata(description)
+
+    def set_description_metadata(self, description: GearboxDescription) -> None:
+        """Put the description into ``metadata.yaml``'s ``custom_data`` only."""
+        self._check_open()
+        self._writer.set_custom_data(CUSTOM_DATA_KEY, description.to_yaml())
 
 
 # --------------------------------------------------------------------------- reader
@@ -904,6 +974,50 @@ class BagReader:
     def __exit__(self, *exc_info: Any) -> bool:
         self.close()
         return False
+
+    @property
+    def ros_distro(self) -> str | None:
+        """``ros_distro`` of the bag's metadata (None without metadata.yaml)."""
+        metadata = getattr(getattr(self._reader, 'storage', None), 'metadata', None)
+        return getattr(metadata, 'ros_distro', None)
+
+    def custom_data(self) -> dict[str, str]:
+        """``custom_data`` of the bag's metadata (empty without metadata.yaml)."""
+        metadata = getattr(getattr(self._reader, 'storage', None), 'metadata', None)
+        return dict(getattr(metadata, 'custom', None) or {})
+
+    def description(self) -> GearboxDescription | None:
+        """What the bag says it monitored: the first ``gearbox/description`` message (the
+        one in the namespace of the vibration topic where there are several), else the copy
+        in ``custom_data``; None for a bag that carries neither (older bags, other tools).
+
+        Raises:
+            DescriptionError: the bag carries a description that cannot be read.
+        """
+        connections = [
+            c
+            for c in self._connections
+            if c.msgtype == DESCRIPTION_TYPE
+            and (c.topic == '/' + DESCRIPTION_TOPIC or c.topic.endswith('/' + DESCRIPTION_TOPIC))
+        ]
+        vibration = [t for t in self._topics if t.endswith('/' + VIBRATION_TOPIC)]
+        if vibration and len({c.topic for c in connections}) > 1:
+            ns = vibration[0][: -len(VIBRATION_TOPIC)]
+            connections = [
+                c for c in connections if c.topic == ns + DESCRIPTION_TOPIC
+            ] or connections
+        for connection, _, raw in self._raw(connections[:1]):
+            try:
+                text = self._typestore.deserialize_cdr(raw, DESCRIPTION_TYPE).data
+            except Exception as exc:  # noqa: BLE001 - a damaged message is reported as such
+                raise DescriptionError(
+                    f'{self.path}: the {connection.topic} message cannot be decoded ({exc})'
+                ) from None
+            return GearboxDescription.from_yaml(text, f'{self.path}: {connection.topic}')
+        text = self.custom_data().get(CUSTOM_DATA_KEY)
+        if text:
+            return GearboxDescription.from_yaml(text, f'{self.path}: custom_data')
+        return None
 
     def check_required(self, require: Sequence[str]) -> None:
         """Raise :class:`BagError` unless every required topic is present with messages.

@@ -12,10 +12,18 @@ recordings through the importer.
 To stay small (``bags/`` is under 20 MB) the bundled bags use one accelerometer channel at
 6400 Hz, which covers three mesh harmonics up to 2500 rpm; the live suite defaults to
 three channels at 25.6 kHz.
+
+As ROS tools expect a recording: every stamp and bag time is a real epoch time, from a fixed
+date (:data:`BUNDLED_START_S`, 2025-01-01 12:00 UTC), not 1970; the gearbox description
+(:mod:`planetary_monitor.io.description`) is stored; :func:`add_diagnostics` adds the
+``/diagnostics`` the comparison node publishes (``scripts/make_bags.py`` computes them with
+the same pipeline, offline), so a Foxglove or PlotJuggler user sees the verdicts too.
 """
 
 from __future__ import annotations
 
+import heapq
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,8 +32,10 @@ import numpy as np
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.gearbox.model import build_model
-from planetary_monitor.io.bag_io import BagWriter
+from planetary_monitor.io.bag_io import BagWriter, open_bag
+from planetary_monitor.io.description import GearboxDescription
 from planetary_monitor.io.wire_format import (
+    DIAGNOSTICS_TOPIC,
     INPUT_SPEED_TOPIC,
     PREDICTED_MESH_TOPIC,
     VIBRATION_TOPIC,
@@ -36,6 +46,9 @@ from planetary_monitor.sources.virtual_rig import VirtualRig
 from planetary_monitor.units import rad_s_to_rpm, rpm_to_rad_s
 
 __all__ = [
+    'BUNDLED_START_S',
+    'GFD_PIPELINE',
+    'add_diagnostics',
     'Scenario',
     'SCENARIOS',
     'make_rig_bag',
@@ -44,6 +57,11 @@ __all__ = [
     'GFD_NOMINAL_RATE_HZ',
 ]
 
+#: Start of every bundled bag: 2025-01-01T12:00:00Z [s since the epoch].
+BUNDLED_START_S = 1_735_732_800.0
+#: Monitoring parameters stored with the SpectraQuest bags: windows of 16 input-shaft
+#: revolutions (the recordings are short; orders are exact whatever the true rate).
+GFD_PIPELINE = {'window_revs': 16.0}
 #: Input-shaft frequency of the SpectraQuest recordings in cycles per sample (their README).
 GFD_REFERENCE_CYCLES_PER_SAMPLE = 0.0023245
 #: Nominal sample rate given to them (the real one is not documented; orders are exact).
@@ -125,8 +143,11 @@ def make_rig_bag(
     predicted_block_s: float = 0.125,
     storage: str = 'mcap',
     overwrite: bool = False,
+    start_s: float | None = None,
 ) -> dict:
-    """Write one scenario's bag; returns {topic: messages written}."""
+    """Write one scenario's bag, from ``start_s`` [s since the epoch; default
+    :data:`BUNDLED_START_S`]; returns {topic: messages written}."""
+    start_s = BUNDLED_START_S if start_s is None else float(start_s)
     gs = load_gearset(gearset)
     rig = VirtualRig(
         gs,
@@ -146,6 +167,9 @@ def make_rig_bag(
     next_prediction = 0.0
     dropped = 0
     with BagWriter(path, storage=storage, overwrite=overwrite) as writer:
+        writer.write_description(
+            GearboxDescription.for_loaded(gs, channels=channels), _ns(start_s)
+        )
         while t < scenario.seconds - 1e-9:
             if 'rate' in events and t >= events['rate'] and fs == sample_rate_hz:
                 fs = 5120.0
@@ -156,13 +180,14 @@ def make_rig_bag(
             if 'nan' in events and t <= events['nan'] < t + block_s:
                 samples[:, : int(0.05 * fs)] = np.nan
             speed = chunk.speed_rad_s
-            stamp_ns = int(round(t * 1e9))
+            stamp = start_s + t
+            stamp_ns = _ns(stamp)
             if 'drop' in events and events['drop'] <= t and dropped < 3:
                 dropped += 1  # published by nobody: a gap
             else:
-                block = SampleBlock(t, fs, seq, speed, tuple(channels), samples)
+                block = SampleBlock(stamp, fs, seq, speed, tuple(channels), samples)
                 writer.write_speed(
-                    INPUT_SPEED_TOPIC, t + 0.5 * n / fs, speed, receive_time_ns=stamp_ns
+                    INPUT_SPEED_TOPIC, stamp + 0.5 * n / fs, speed, receive_time_ns=stamp_ns
                 )
                 writer.write_block(
                     VIBRATION_TOPIC, block, receive_time_ns=stamp_ns + int(block_s * 1e9)
@@ -175,7 +200,7 @@ def make_rig_bag(
                 source = PeriodicResponseSource(fs, response)
                 m = int(round(predicted_block_s * fs))
                 pred = SampleBlock(
-                    t,
+                    stamp,
                     fs,
                     pred_seq,
                     float(rpm_to_rad_s(rpm)),
@@ -189,3 +214,42 @@ def make_rig_bag(
             seq += 1
             t = round(t + n / fs, 9)
     return counts
+
+
+def _ns(stamp_s: float) -> int:
+    return int(round(stamp_s * 1e9))
+
+
+def add_diagnostics(
+    source: str | Path,
+    path: str | Path,
+    timeline: Iterable[tuple[float, list]],
+    *,
+    topic: str = DIAGNOSTICS_TOPIC,
+    storage: str = 'mcap',
+    overwrite: bool = False,
+) -> int:
+    """Copy the bag ``source`` to ``path`` with ``/diagnostics`` added.
+
+    ``timeline``: ``(stamp_s, [CheckStatus, ...])`` in time order, as the comparison node
+    publishes them (e.g. the ``timeline`` of an offline analysis of ``source``); each is one
+    ``DiagnosticArray``, bag time = its stamp. Every message of ``source`` is copied raw,
+    with its topic's offered QoS, and the gearbox description is kept. Returns the number of
+    diagnostics messages written.
+    """
+    entries = [(_ns(t), statuses) for t, statuses in timeline]
+    with open_bag(source) as reader, BagWriter(path, storage=storage, overwrite=overwrite) as out:
+        for name, info in reader.topics().items():
+            offered = [(q.reliability, q.durability, q.depth) for q in info.qos]
+            out.add_topic(name, info.msgtype, offered=offered or None)
+        description = reader.description()
+        if description is not None:
+            out.set_description_metadata(description)
+        stored = ((m.timestamp_ns, 0, m) for m in reader.messages())
+        added = ((t_ns, 1, statuses) for t_ns, statuses in entries)
+        for t_ns, kind, item in heapq.merge(stored, added, key=lambda e: (e[0], e[1])):
+            if kind == 0:
+                out.write_raw(item.topic, item.msgtype, t_ns, item.raw)
+            else:
+                out.write_diagnostics(topic, t_ns / 1e9, item, receive_time_ns=t_ns)
+    return len(entries)

@@ -11,10 +11,15 @@ is then not a channel; or, for recordings whose sample rate and speed are both u
 rate (``reference_cycles_per_sample``, read off the spectrum). The speed is then nominal
 too, but every frequency scales alike, so the analysis in orders (multiples of the input
 shaft frequency) is exact; Hz reported for such a bag are nominal Hz.
+
+``description``: what was monitored (:class:`~planetary_monitor.io.description.GearboxDescription`:
+the gear set, the analysed channel, non-default monitoring parameters), stored in the bag
+so that ``analyze-bag BAG`` needs nothing else; its channel list is the recording's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 import math
 import shutil
@@ -28,6 +33,7 @@ import numpy as np
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.errors import RecordingImportError
 from planetary_monitor.io.bag_io import BagWriter
+from planetary_monitor.io.description import GearboxDescription
 from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC
 from planetary_monitor.sources import FILE_FORMATS, FileSource, SourceError, parse_channels
 from planetary_monitor.units import hz_to_rpm, rad_s_to_rpm, rpm_to_rad_s
@@ -91,6 +97,7 @@ def import_recording(
     variable: str = '',
     joint: str = 'input_shaft',
     progress: Callable | None = None,
+    description: GearboxDescription | None = None,
 ) -> ImportSummary:
     """Import one recording into a bag; see the module docstring. Raises :class:`RecordingImportError`."""
     path = Path(path)
@@ -145,11 +152,20 @@ def import_recording(
         if reference_cycles_per_sample:
             speed_rpm = hz_to_rpm(reference_cycles_per_sample * fs)
         const_speed = float(rpm_to_rad_s(speed_rpm)) if speed_rpm else math.nan
+    if description is not None:
+        if description.channel and description.channel not in names:
+            raise RecordingImportError(
+                f'{path}: analysed channel {description.channel!r} is not one of the '
+                f"recording's channels ({', '.join(names)})"
+            )
+        description = dataclasses.replace(description, channels=tuple(names))
     n_total = samples.shape[1]
     n_block = max(1, int(round(block_s * fs)))
     n_blocks = -(-n_total // n_block)
     speeds = []
     with BagWriter(out, storage=storage, overwrite=overwrite) as writer:
+        if description is not None:  # first, as a latched topic's message is
+            writer.write_description(description, int(round(start_s * 1e9)))
         blocks = range(n_blocks)
         if progress is not None:
             blocks = progress(blocks)

@@ -36,13 +36,14 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosbags.typesys import Stores, get_typestore
 
 from planetary_monitor.io.bag_io import EXPECTED_TYPES, BagError, BagWriter
+from planetary_monitor.io.description import DESCRIPTION_TOPIC, DESCRIPTION_TYPE
 from planetary_monitor.io.wire_format import (
     DIAGNOSTICS_TOPIC,
     INPUT_SPEED_TOPIC,
     PREDICTED_MESH_TOPIC,
     VIBRATION_TOPIC,
 )
-from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS
+from planetary_monitor.nodes.qos import BLOCK_QOS, DESCRIPTION_QOS, DIAGNOSTICS_QOS, SPEED_QOS
 
 __all__ = [
     'BagRecorder',
@@ -61,6 +62,7 @@ DEFAULT_TOPICS: tuple[str, ...] = (
     PREDICTED_MESH_TOPIC,
     INPUT_SPEED_TOPIC,
     DIAGNOSTICS_TOPIC,
+    DESCRIPTION_TOPIC,
 )
 """Topics recorded by default (relative ones resolve in the recorder's namespace)."""
 
@@ -126,6 +128,8 @@ def _suite_qos(topic: str) -> QoSProfile:
         return SPEED_QOS
     if msgtype == EXPECTED_TYPES[DIAGNOSTICS_TOPIC]:
         return DIAGNOSTICS_QOS
+    if msgtype == DESCRIPTION_TYPE:
+        return DESCRIPTION_QOS
     return BLOCK_QOS
 
 
@@ -214,6 +218,20 @@ def _parse_qos(text: str, base: QoSProfile) -> QoSProfile:
     )
 
 
+def _profile_tuple(qos: QoSProfile, unknown_depth: int = 1) -> tuple[str, str, int]:
+    """(reliability, durability, depth) of an rclpy profile, as ``BagWriter`` stores it.
+
+    DDS discovery does not carry a remote publisher's history depth (the graph reports 0);
+    ``unknown_depth`` (the recorder's own keep-last depth for the topic) stands in for it.
+    """
+    reliability = 'best_effort' if qos.reliability == ReliabilityPolicy.BEST_EFFORT else 'reliable'
+    durability = (
+        'transient_local' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else 'volatile'
+    )
+    depth = int(qos.depth) if int(qos.depth) > 0 else unknown_depth
+    return reliability, durability, max(1, depth)
+
+
 def _as_specs(topics: Iterable[str | TopicSpec] | Mapping[str, str] | None) -> list[TopicSpec]:
     if topics is None:
         return [parse_topic_spec(t) for t in DEFAULT_TOPICS]
@@ -297,18 +315,7 @@ class BagRecorder(Node):
                 resolved.setdefault(name, spec)
             self._specs = resolved
             self._writer = BagWriter(path, storage, typestore, overwrite=overwrite)
-            for name, spec in resolved.items():
-                self._writer.add_topic(
-                    name,
-                    spec.msgtype,
-                    qos='best_effort'
-                    if spec.qos.reliability == ReliabilityPolicy.BEST_EFFORT
-                    else 'reliable',
-                    depth=max(1, int(spec.qos.depth)),
-                    durability='transient_local'
-                    if spec.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                    else 'volatile',
-                )
+            self._registered: set[str] = set()
             self.path = self._writer.path
             self.storage = self._writer.storage
             self.started_monotonic = time.monotonic()
@@ -340,6 +347,8 @@ class BagRecorder(Node):
             with self._lock:
                 if self._writer is None or self._writer.closed:
                     return
+                if name not in self._registered:
+                    self._register(name, self._publisher_profiles(name))
                 self._writer.write_raw(name, msgtype, stamp, raw)
 
         return on_message
@@ -356,13 +365,31 @@ class BagRecorder(Node):
             self._writer.flush()
             self.flushes += 1
 
+    def _publisher_profiles(self, name: str) -> list[tuple[str, str, int]]:
+        """The QoS its publishers offer on ``name`` (what ``ros2 bag record`` stores, so
+        that a replay offers what the rig offered), from the ROS graph."""
+        try:
+            infos = self.get_publishers_info_by_topic(name)
+        except Exception:  # noqa: BLE001 - the graph is best effort; fall back to ours
+            return []
+        depth = int(self._specs[name].qos.depth)
+        return [_profile_tuple(info.qos_profile, depth) for info in infos]
+
+    def _register(self, name: str, offered: list[tuple[str, str, int]]) -> None:
+        """Add the topic to the bag with the publishers' offered QoS (the subscription's
+        profile when no publisher is known, e.g. a topic nothing was published on)."""
+        spec = self._specs[name]
+        self._writer.add_topic(name, spec.msgtype, offered=offered or [_profile_tuple(spec.qos)])
+        self._registered.add(name)
+
     @property
     def topics(self) -> dict[str, str]:
         """Recorded topics: fully qualified name -> message type."""
         return {name: spec.msgtype for name, spec in self._specs.items()}
 
     def qos(self) -> dict[str, QoSProfile]:
-        """Subscription QoS per recorded topic (the profile stored in the bag)."""
+        """Subscription QoS per recorded topic (stored in the bag for a topic on which no
+        publisher was seen; otherwise the bag holds the publishers' offered profiles)."""
         return {name: spec.qos for name, spec in self._specs.items()}
 
     def counts(self) -> dict[str, int]:
@@ -370,7 +397,8 @@ class BagRecorder(Node):
         with self._lock:
             if self._final_counts is not None:
                 return dict(self._final_counts)
-            return self._writer.counts() if self._writer is not None else {}
+            written = self._writer.counts() if self._writer is not None else {}
+            return {name: written.get(name, 0) for name in self._specs}
 
     @property
     def message_count(self) -> int:
@@ -409,7 +437,12 @@ class BagRecorder(Node):
         self._subscriptions_by_topic.clear()
         with self._lock:
             if self._final_counts is None and self._writer is not None:
-                self._final_counts = self._writer.counts()
+                if not self._writer.closed:
+                    for name in self._specs:
+                        if name not in self._registered:
+                            self._register(name, [])
+                written = self._writer.counts()
+                self._final_counts = {name: written.get(name, 0) for name in self._specs}
                 self._writer.close()
             return dict(self._final_counts or {})
 

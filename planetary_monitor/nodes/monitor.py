@@ -37,19 +37,28 @@ from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonN
 __all__ = ['main', 'NODE_FACTORIES']
 
 
+_made: dict[str, object] = {}
+
+
 def _simulator():
     return SimulatorNode(subscription_events=False)
 
 
-def _sensor():
-    return SensorNode()
-
-
 def _comparison():
-    return SpectralComparisonNode(subscription_events=False)
+    node = SpectralComparisonNode(subscription_events=False)
+    _made['comparison'] = node
+    return node
 
 
-NODE_FACTORIES = (_simulator, _sensor, _comparison)
+def _sensor():
+    """The sensor, whose latched description also names the comparison node's channel and
+    its non-default monitoring parameters (the comparison node is made first)."""
+    comparison = _made.get('comparison')
+    analysis = comparison.analysis_description() if comparison is not None else None
+    return SensorNode(analysis=analysis)
+
+
+NODE_FACTORIES = (_simulator, _comparison, _sensor)
 
 
 def main(args: list[str] | None = None) -> int:

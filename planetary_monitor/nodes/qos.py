@@ -1,17 +1,20 @@
 """QoS profiles of the planetary_monitor topics (see docs/nodes.md and docs/wire_format.md).
 
-| topic                                         | reliability | history   | depth | durability |
-|-----------------------------------------------|-------------|-----------|-------|------------|
-| ``gearbox/vibration``, ``gearbox/predicted_mesh`` | reliable | keep-last | 20    | volatile   |
-| ``gearbox/input_speed``                       | reliable    | keep-last | 10    | volatile   |
-| ``/diagnostics``                              | reliable    | keep-last | 10    | volatile   |
+| topic                                   | reliability | history   | depth | durability      |
+|-----------------------------------------|-------------|-----------|-------|-----------------|
+| ``gearbox/vibration``, ``.../predicted_mesh`` | reliable | keep-last | 20   | volatile        |
+| ``gearbox/input_speed``                 | reliable    | keep-last | 10    | volatile        |
+| ``/diagnostics``                        | reliable    | keep-last | 10    | volatile        |
+| ``gearbox/description``                 | reliable    | keep-last | 1     | transient_local |
 
 Blocks are large (about 60 kB for 3 channels x 2560 samples); they need reliable delivery (a
 best-effort publisher, e.g. the ``sensor_data`` profile, does not match these subscriptions)
 and a queue that survives a short stall of the receiver (20 blocks = 2 s at 10 blocks/s).
 The speed and diagnostics profiles equal the ROS system default (reliable, keep-last 10,
 volatile), which is what ``joint_state_broadcaster``, ``diagnostic_updater`` and
-``diagnostic_aggregator`` use, so they match in both directions.
+``diagnostic_aggregator`` use, so they match in both directions. The gearbox description is
+latched like ``robot_description``: published once, kept by the publisher for late joiners
+(a transient_local subscription gets it; a volatile one still matches, and gets later ones).
 
 :func:`subscription_event_callbacks` chooses whether a subscription gets rclpy's default QoS
 event handlers (the "incompatible QoS / type" warnings); the ``monitor`` process goes without
@@ -35,6 +38,7 @@ __all__ = [
     'BLOCK_QOS',
     'SPEED_QOS',
     'DIAGNOSTICS_QOS',
+    'DESCRIPTION_QOS',
     'BLOCK_DEPTH',
     'subscription_event_callbacks',
     'PublisherWatch',
@@ -65,6 +69,14 @@ DIAGNOSTICS_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 """``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
+
+DESCRIPTION_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""``gearbox/description`` (``std_msgs/String``, latched)."""
 
 
 def subscription_event_callbacks(enabled: bool):

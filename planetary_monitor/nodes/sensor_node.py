@@ -8,7 +8,12 @@ Reads samples from the source named by parameter ``source`` (:mod:`planetary_mon
   ``t0 + samples_so_far / fs``, ``t0`` from the node clock at start), sequence +1 per block;
 * ``gearbox/input_speed`` (``sensor_msgs/JointState``, joint ``input_joint``, rad/s) with
   every block (stamp = the block's), and also at ``speed_rate_hz`` if > 0, when the source
-  knows the speed.
+  knows the speed;
+* ``gearbox/description`` (``std_msgs/String``, latched: ``transient_local``, keep-last 1,
+  published once at start, like ``robot_description``): what is monitored, the gear-set file
+  (text, name, SHA-256, overrides) and the channels
+  (:class:`~planetary_monitor.io.description.GearboxDescription`), so that a recording made
+  with ``planetary-monitor record`` carries its gearbox.
 
 The node is thin: the source and :class:`~planetary_monitor.sources.BlockStreamer` (ROS-free)
 do the work. See docs/nodes.md.
@@ -21,9 +26,11 @@ import sys
 from typing import Any
 
 from rclpy.node import Node
+from std_msgs.msg import String
 
-from planetary_monitor.errors import WireFormatError
+from planetary_monitor.errors import GearSetError, WireFormatError
 from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.io.description import DESCRIPTION_TOPIC, GearboxDescription
 from planetary_monitor.io.wire_format import (
     INPUT_SPEED_TOPIC,
     VIBRATION_TOPIC,
@@ -34,7 +41,7 @@ from planetary_monitor.io.wire_format import (
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
 from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
-from planetary_monitor.nodes.qos import BLOCK_QOS, SPEED_QOS
+from planetary_monitor.nodes.qos import BLOCK_QOS, DESCRIPTION_QOS, SPEED_QOS
 from planetary_monitor.sources import (
     DAQ_DEVICES,
     SOURCE_KINDS,
@@ -232,19 +239,21 @@ PARAMS: tuple[ParamSpec, ...] = (
 class SensorNode(Node):
     """Vibration and speed publisher over a :class:`~planetary_monitor.sources.SampleSource`."""
 
-    def __init__(self, sample_source=None, **kwargs: Any):
+    def __init__(self, sample_source=None, *, analysis=None, **kwargs: Any):
         """``sample_source``: an already opened source (tests); else the ``source`` parameter's.
-        Other keyword arguments go to :class:`rclpy.node.Node` (``parameter_overrides``,
-        ``context``, ``namespace`` ...)."""
+        ``analysis``: ``{'channel', 'pipeline', 'baseline'}`` of the comparison node analysing
+        this sensor, for the description (the ``monitor`` process passes it). Other keyword
+        arguments go to :class:`rclpy.node.Node` (``parameter_overrides``, ``context``,
+        ``namespace`` ...)."""
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self.source = None
         try:
-            self._setup(sample_source)
+            self._setup(sample_source, analysis)
         except BaseException:
             self.destroy_node()
             raise
 
-    def _setup(self, source) -> None:
+    def _setup(self, source, analysis) -> None:
         self._types = rclpy_types()
         p = params.declare_parameters(self, PARAMS)
         self.params = p
@@ -266,6 +275,9 @@ class SensorNode(Node):
             self._types.JointState, INPUT_SPEED_TOPIC, SPEED_QOS
         )
         self._last_speed = math.nan
+        self.description = self._describe(p, analysis)
+        self._pub_description = self.create_publisher(String, DESCRIPTION_TOPIC, DESCRIPTION_QOS)
+        self._pub_description.publish(String(data=self.description.to_yaml()))
         # The source is read and the blocks published by a thread of the node's own, paced at
         # block_rate_hz (the streamer decides what is due by the node clock): reading a source
         # (the virtual rig integrates the model) takes tens of ms (nodes/_periodic.py).
@@ -346,6 +358,19 @@ class SensorNode(Node):
             raise
         except (SourceError, ValueError, TypeError) as exc:  # GearSetError/ProfileError too
             raise StartupError(f'source {kind}: {exc}', self.get_logger().name) from None
+
+    def _describe(self, p: dict[str, Any], analysis) -> GearboxDescription:
+        try:
+            return GearboxDescription.for_gearset(
+                p['gearset'],
+                p['gearset_overrides'],
+                channels=self.source.channels,
+                **(analysis or {}),
+            )
+        except GearSetError as exc:
+            raise StartupError(
+                f"invalid parameter 'gearset': {exc}", self.get_logger().name
+            ) from None
 
     def _check_rig_strings(self, p: dict[str, Any]) -> None:
         """The profile and fault strings, checked before the rig is built (clear errors)."""

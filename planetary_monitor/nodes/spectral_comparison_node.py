@@ -37,6 +37,7 @@ from rclpy.node import Node
 from scipy.signal import get_window
 
 from planetary_monitor.errors import WireFormatError
+from planetary_monitor.io.description import non_default_fields
 from planetary_monitor.io.wire_format import (
     DIAGNOSTICS_TOPIC,
     INPUT_SPEED_TOPIC,
@@ -81,7 +82,8 @@ def _window_ok(name: str) -> str | None:
 # name: (meaning, read_only, range, check)
 PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]] = {
     'hardware_id': (
-        '`hardware_id` of every published DiagnosticStatus (the monitored gearbox)',
+        '`hardware_id` of every published DiagnosticStatus (the monitored gearbox); '
+        'when not given, the node namespace (`rig2` in `/rig2`; `planetary_gearbox` at the root)',
         True,
         None,
         None,
@@ -236,10 +238,19 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
 
 
+#: PipelineConfig fields the node sets itself, not parameters: ``namespace`` is the node's.
+NODE_SET_FIELDS = frozenset({'namespace'})
+#: Identity fields, left out of the description's "pipeline parameters".
+_IDENTITY_FIELDS = frozenset({'namespace', 'hardware_id'})
+
+
 def pipeline_specs() -> tuple[ParamSpec, ...]:
-    """One :class:`ParamSpec` per :class:`PipelineConfig` field, in field order."""
+    """One :class:`ParamSpec` per :class:`PipelineConfig` field, in field order (but the
+    fields of :data:`NODE_SET_FIELDS`)."""
     specs = []
     for f in dataclasses.fields(PipelineConfig):
+        if f.name in NODE_SET_FIELDS:
+            continue
         default = f.default
         type_ = _TYPES.get(f.type if isinstance(f.type, str) else getattr(f.type, '__name__', ''))
         if type_ is float:
@@ -307,7 +318,14 @@ PARAMS: tuple[ParamSpec, ...] = (
     *pipeline_specs(),
 )
 
-_CONFIG_FIELDS = frozenset(PipelineConfig.field_names())
+_CONFIG_FIELDS = frozenset(PipelineConfig.field_names()) - NODE_SET_FIELDS
+
+
+def rig_identity(namespace: str) -> tuple[str, str]:
+    """(namespace for status names, default hardware_id) of a node namespace: ``/rig2`` ->
+    ``('rig2', 'rig2')``; the root namespace -> ``('', 'planetary_gearbox')``."""
+    ns = namespace.strip('/')
+    return ns, ns or PipelineConfig.hardware_id
 
 
 class SpectralComparisonNode(Node):
@@ -331,8 +349,14 @@ class SpectralComparisonNode(Node):
         p = params.declare_parameters(self, PARAMS)
         self.params = p
         gearset = params.load_gearset_param(p, self.get_logger().name)
+        fields = {k: p[k] for k in _CONFIG_FIELDS}
+        namespace, default_hardware_id = rig_identity(self.get_namespace())
+        if 'hardware_id' not in runtime.parameter_overrides(self):
+            fields['hardware_id'] = default_hardware_id  # several rigs: the namespace
+        if 'namespace' in NODE_SET_FIELDS & set(PipelineConfig.field_names()):
+            fields['namespace'] = namespace  # status names 'rig2/planetary_monitor: ...'
         try:
-            config = PipelineConfig(**{k: p[k] for k in _CONFIG_FIELDS})
+            config = PipelineConfig(**fields)
         except (ValueError, TypeError) as exc:
             raise StartupError(f'invalid parameters: {exc}', self.get_logger().name) from None
         baseline = None
@@ -426,6 +450,22 @@ class SpectralComparisonNode(Node):
             # state (window, baseline bins ...) are read-only.
             with self._lock:
                 self.pipeline.config = dataclasses.replace(self.pipeline.config, **fields)
+
+    def analysis_description(self) -> dict[str, Any]:
+        """What this node adds to the gearbox description
+        (:mod:`planetary_monitor.io.description`): the analysed channel, the monitoring
+        parameters that differ from the defaults and the baseline given in ``baseline_file``."""
+        config = self.pipeline.config
+        changed = non_default_fields(config)
+        out = {
+            'channel': config.channel,
+            'pipeline': {
+                k: v for k, v in changed.items() if k not in _IDENTITY_FIELDS | {'channel'}
+            },
+        }
+        if self.params['baseline_file']:
+            out['baseline'] = self.pipeline.baseline.to_dict()
+        return out
 
     # ------------------------------------------------------------------ inputs
     def _now_s(self) -> float:

@@ -24,11 +24,13 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 import rclpy  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile  # noqa: E402
 from rclpy.signals import SignalHandlerOptions  # noqa: E402
 
 from planetary_monitor.blocks import SampleBlock, SpeedSample
 from planetary_monitor.cli import main as cli_main  # noqa: E402
 from planetary_monitor.io.bag_io import BagWriter, QosProfile, open_bag  # noqa: E402
+from planetary_monitor.io.description import DESCRIPTION_TOPIC, GearboxDescription  # noqa: E402
 from planetary_monitor.io.wire_format import (
     DIAGNOSTICS_TOPIC,
     FLOAT64_MULTIARRAY,
@@ -42,7 +44,12 @@ from planetary_monitor.io.wire_format import (
 )
 from planetary_monitor.nodes.bag_player import BagPlayer, publisher_qos  # noqa: E402
 from planetary_monitor.nodes.bag_recorder import BagRecorder, parse_topic_spec, suite_type  # noqa: E402
-from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS  # noqa: E402
+from planetary_monitor.nodes.qos import (  # noqa: E402
+    BLOCK_QOS,
+    DESCRIPTION_QOS,
+    DIAGNOSTICS_QOS,
+    SPEED_QOS,
+)
 from planetary_monitor.status import CheckStatus, Level  # noqa: E402
 
 DOMAIN = (os.getpid() + 101) % 200 + 10  # differs from pid % 200 + 10 of other modules
@@ -125,6 +132,12 @@ class SuitePublisher(Node):
         self.diag = self.create_publisher(
             TYPES.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
         )
+        from std_msgs.msg import String
+
+        self.description = GearboxDescription.for_gearset('dong2021', channels=('acc_x', 'acc_y'))
+        # latched, as sensor_node publishes it: sent before any recorder exists
+        self.desc = self.create_publisher(String, DESCRIPTION_TOPIC, DESCRIPTION_QOS)
+        self.desc.publish(String(data=self.description.to_yaml()))
 
     def matched(self) -> bool:
         return all(p.get_subscription_count() > 0 for p in (self.vib, self.speed, self.diag))
@@ -189,8 +202,11 @@ def test_record_in_process_round_trip(ctx, executor, tmp_path, storage):
         '/gearbox/predicted_mesh': FLOAT64_MULTIARRAY,
         '/gearbox/input_speed': 'sensor_msgs/msg/JointState',
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+        '/gearbox/description': 'std_msgs/msg/String',
     }
     assert spin_until(executor, pub.matched, 5.0)
+    # the latched description, published before the recorder started, is recorded
+    assert spin_until(executor, lambda: recorder.counts()['/gearbox/description'] == 1, 10.0)
     blocks = [make_block(k, 50.0 + 0.1 * k) for k in range(5)]
     for k, block in enumerate(blocks):
         pub.vib.publish(to_multiarray(block, TYPES))
@@ -198,13 +214,14 @@ def test_record_in_process_round_trip(ctx, executor, tmp_path, storage):
             pub.speed.publish(to_joint_state(50.0 + 0.1 * k, 150.0 + k, 'input_shaft', TYPES))
         if k < 2:
             pub.diag.publish(to_diagnostic_array(50.0 + 0.1 * k, statuses(k), TYPES))
-    assert spin_until(executor, lambda: recorder.message_count == 10, 10.0), recorder.counts()
+    assert spin_until(executor, lambda: recorder.message_count == 11, 10.0), recorder.counts()
     counts = recorder.close()
     assert counts == {
         '/gearbox/vibration': 5,
         '/gearbox/predicted_mesh': 0,
         '/gearbox/input_speed': 3,
         '/diagnostics': 2,
+        '/gearbox/description': 1,
     }
     assert recorder.close() == counts  # idempotent
 
@@ -215,6 +232,11 @@ def test_record_in_process_round_trip(ctx, executor, tmp_path, storage):
             QosProfile('reliable', 'volatile', 'keep_last', 20),
         )
         assert topics['/diagnostics'].qos == (QosProfile('reliable', 'volatile', 'keep_last', 10),)
+        assert topics['/gearbox/description'].qos == (
+            QosProfile('reliable', 'transient_local', 'keep_last', 1),
+        )
+        assert bag.description() == pub.description
+        assert bag.ros_distro == 'jazzy'
         got = list(bag.decoded())
         assert not bag.decode_errors
     got_blocks = [obj for topic, _, obj in got if topic == '/gearbox/vibration']
@@ -233,7 +255,13 @@ def test_record_namespace_and_extra_topic(ctx, executor, tmp_path):
     from std_msgs.msg import String
 
     pub = executor.add(SuitePublisher(ctx, namespace='/rig1'))
-    chatter = pub.create_publisher(String, '/pm_test/chatter', 10)
+    # the publisher offers transient_local (compatible with the recorder's volatile
+    # subscription): the bag stores what the publisher offered, as ros2 bag record does
+    chatter = pub.create_publisher(
+        String,
+        '/pm_test/chatter',
+        QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL),
+    )
     recorder = executor.add(
         BagRecorder(
             tmp_path / 'ns',
@@ -258,6 +286,8 @@ def test_record_namespace_and_extra_topic(ctx, executor, tmp_path):
     recorder.destroy_node()  # closes the bag too
     typestore = get_typestore(Stores.ROS2_JAZZY)
     with open_bag(tmp_path / 'ns') as bag:
+        [offered] = bag.topics()['/pm_test/chatter'].qos
+        assert (offered.reliability, offered.durability) == ('reliable', 'transient_local')
         msgs = {m.topic: m for m in bag.messages()}
         assert set(msgs) == {'/rig1/gearbox/vibration', '/pm_test/chatter'}
         assert (
