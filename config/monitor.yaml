@@ -35,7 +35,7 @@
 
 /**/spectral_comparison_node:
   ros__parameters:
-    hardware_id: planetary_gearbox
+    # hardware_id: gearbox_42      # default: the namespace (rig1 in /rig1), planetary_gearbox at /
     baseline_file: ""               # "" = learn the healthy baseline on line
     publish_rate_hz: 1.0
     channel: ""                     # "" = the first channel of the blocks

@@ -6,10 +6,17 @@
     ros2 launch planetary_monitor monitor.launch.py source:=file \
         params_file:=/path/to/my_monitor.yaml
 
+Several gearboxes on one graph: one launch per rig, each in its namespace; status names then
+read ``rig1/planetary_monitor: <check>`` and ``hardware_id`` defaults to the namespace::
+
+    ros2 launch planetary_monitor monitor.launch.py namespace:=rig1
+    ros2 launch planetary_monitor monitor.launch.py namespace:=rig2 hardware_id:=gearbox_0815
+
 Parameters come from ``params_file`` (default: the installed config/monitor.yaml); the launch
-arguments ``gearset`` (every node), ``source`` and ``profile`` (sensor node) override it.
-``namespace`` puts the three nodes (and their relative topics ``gearbox/...``) in a
-namespace; ``/diagnostics`` stays absolute.
+arguments ``gearset`` (every node), ``source`` and ``profile`` (sensor node), ``hardware_id``
+(comparison node; '' = the namespace) and ``use_sim_time`` (every node, e.g. while a bag is
+replayed with a ``/clock``) override it. ``namespace`` puts the three nodes (and their
+relative topics ``gearbox/...``) in a namespace; ``/diagnostics`` stays absolute.
 """
 
 from launch.actions import DeclareLaunchArgument
@@ -42,7 +49,17 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'namespace',
             default_value='',
-            description='namespace of the nodes and their gearbox/... topics',
+            description='namespace of the nodes and their gearbox/... topics (one per rig)',
+        ),
+        DeclareLaunchArgument(
+            'hardware_id',
+            default_value='',
+            description="hardware_id of the published statuses ('' = the namespace)",
+        ),
+        DeclareLaunchArgument(
+            'use_sim_time',
+            default_value='false',
+            description='follow /clock (e.g. a bag replayed with a clock) instead of wall time',
         ),
         DeclareLaunchArgument(
             'params_file',
@@ -54,10 +71,14 @@ def generate_launch_description():
     ]
     params_file = LaunchConfiguration('params_file')
     namespace = LaunchConfiguration('namespace')
-    common = {'gearset': LaunchConfiguration('gearset')}
+    common = {
+        'gearset': LaunchConfiguration('gearset'),
+        'use_sim_time': LaunchConfiguration('use_sim_time'),
+    }
     sensor = dict(
         common, source=LaunchConfiguration('source'), profile=LaunchConfiguration('profile')
     )
+    comparison = dict(common, hardware_id=LaunchConfiguration('hardware_id'))
 
     return LaunchDescription(
         arguments
@@ -83,7 +104,7 @@ def generate_launch_description():
                 executable='spectral_comparison_node',
                 name='spectral_comparison_node',
                 namespace=namespace,
-                parameters=[params_file, common],
+                parameters=[params_file, comparison],
                 output='screen',
             ),
         ]

@@ -184,9 +184,9 @@ def _watch(args, bag: Path, env: dict, monitor: subprocess.Popen, log_path: Path
                 if 't' not in first_data:
                     if any(counts.get(t, 0) for t in counts if t.endswith('gearbox/vibration')):
                         first_data['t'] = time.monotonic()
-                        bar = (
+                        bar = (  # a bar on a terminal; in a log only the change lines
                             None
-                            if args.quiet
+                            if args.quiet or not sys.stderr.isatty()
                             else tqdm(
                                 total=args.duration,
                                 unit='s',

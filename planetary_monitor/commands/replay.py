@@ -135,7 +135,7 @@ def _play(player, args: argparse.Namespace, stop: StopSignals, say) -> int:
         say(f'no subscriber after {args.wait:g} s on {", ".join(missing)}; replaying anyway')
 
     bar = None
-    if not args.quiet:
+    if not args.quiet and sys.stderr.isatty():  # in a log: one line per pass, then the summary
         try:
             from tqdm import tqdm
 
@@ -146,7 +146,7 @@ def _play(player, args: argparse.Namespace, stop: StopSignals, say) -> int:
                 leave=True,
                 dynamic_ncols=True,
                 desc=player.path.name,
-                mininterval=0.1 if sys.stderr.isatty() else 2.0,
+                mininterval=0.1,
             )
         except ImportError:  # pragma: no cover - tqdm is a dependency
             bar = None
@@ -155,6 +155,8 @@ def _play(player, args: argparse.Namespace, stop: StopSignals, say) -> int:
         if bar is not None and index:
             bar.reset(total=player.total)
             bar.set_description(f'{player.path.name} pass {index + 1}')
+        elif bar is None and index:
+            say(f'{player.path.name}: pass {index + 1}')
 
     def on_message(msg, published: bool) -> None:
         if bar is not None:

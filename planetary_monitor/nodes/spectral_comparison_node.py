@@ -83,7 +83,8 @@ def _window_ok(name: str) -> str | None:
 PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]] = {
     'hardware_id': (
         '`hardware_id` of every published DiagnosticStatus (the monitored gearbox); '
-        'when not given, the node namespace (`rig2` in `/rig2`; `planetary_gearbox` at the root)',
+        "when not given or '', the node namespace (`rig2` in `/rig2`; `planetary_gearbox` at "
+        'the root)',
         True,
         None,
         None,
@@ -226,7 +227,7 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 100.0),
         None,
     ),
-    'namespace': (
+    'namespace': (  # not a parameter: the node's own namespace (NODE_SET_FIELDS)
         "prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' "
         "('' = 'planetary_monitor: <check>')",
         True,
@@ -351,10 +352,9 @@ class SpectralComparisonNode(Node):
         gearset = params.load_gearset_param(p, self.get_logger().name)
         fields = {k: p[k] for k in _CONFIG_FIELDS}
         namespace, default_hardware_id = rig_identity(self.get_namespace())
-        if 'hardware_id' not in runtime.parameter_overrides(self):
+        if not p['hardware_id'] or 'hardware_id' not in runtime.parameter_overrides(self):
             fields['hardware_id'] = default_hardware_id  # several rigs: the namespace
-        if 'namespace' in NODE_SET_FIELDS & set(PipelineConfig.field_names()):
-            fields['namespace'] = namespace  # status names 'rig2/planetary_monitor: ...'
+        fields['namespace'] = namespace  # status names 'rig2/planetary_monitor: ...'
         try:
             config = PipelineConfig(**fields)
         except (ValueError, TypeError) as exc:

@@ -29,7 +29,6 @@ def test_short_demo_run(tmp_path):
             '',
             '--domain-id',
             domain,
-            '--quiet',
         ],
         capture_output=True,
         text=True,
@@ -42,6 +41,17 @@ def test_short_demo_run(tmp_path):
         topics = {t.lstrip('/'): info.count for t, info in reader.topics().items()}
     assert topics['gearbox/vibration'] >= 130 and topics['gearbox/input_speed'] > 0
     assert topics['gearbox/predicted_mesh'] > 0 and topics['diagnostics'] > 0
+    # the gearbox travels with the data: the sensor's latched description, recorded
+    assert topics['gearbox/description'] == 1
+    with open_bag(out / 'bag') as reader:
+        description = reader.description()
+        assert reader.ros_distro == 'jazzy'
+    assert description.gearset_name == 'dong2021' and len(description.channels) == 3
+    # a clean console: not a terminal, so no progress bar (no carriage returns), one line
+    # per diagnostics change; no deprecation warning from the nodes
+    assert '\r' not in proc.stdout + proc.stderr
+    log = (out / 'monitor.log').read_text()
+    assert 'deprecated' not in log.lower(), log
     png = (out / 'report.png').read_bytes()
     assert png[:8] == b'\x89PNG\r\n\x1a\n'
 

@@ -1,5 +1,11 @@
 """End-to-end tests from the bundled bags (bags/, written by scripts/make_bags.py).
 
+The bags are also checked as ROS tools see them, with the independent MCAP reader (``mcap`` +
+``mcap-ros2-support``, not rosbags): every message decodes from the schema stored in the file,
+counts and times agree with metadata.yaml, stamps are real epoch times at the bags' fixed date,
+``/diagnostics`` and the latched gearbox description are there, and ``analyze-bag BAG`` with
+nothing but the bag gives each bag's verdict.
+
 Each bag goes through `analyze-bag` (offline) and through the live spectral_comparison_node
 (in process, the bag replayed over DDS by BagPlayer); both run the same pipeline, and the
 per-window diagnostics must be identical. Expected levels per bag are the scenario's truth
@@ -18,8 +24,12 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
+from planetary_monitor.cli import main as cli_main
 from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.io.bag_io import open_bag
+from planetary_monitor.io.bundled_bags import BUNDLED_START_S
 from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.monitoring.pipeline import Baseline, PipelineConfig
 from planetary_monitor.status import Level
@@ -72,9 +82,10 @@ def assert_expected(bag: str, windows):
                 )
         else:
             side = levels[name('sideband fault')]
-            if w.end_s <= FAULT_ONSET_S:
+            start_s, end_s = w.start_s - BUNDLED_START_S, w.end_s - BUNDLED_START_S
+            if end_s <= FAULT_ONSET_S:
                 assert side.level == Level.OK, (bag, w.start_s, side.message)
-            elif w.start_s >= FAULT_ONSET_S:
+            elif start_s >= FAULT_ONSET_S:
                 assert side.level in (Level.WARN, Level.ERROR), (bag, w.start_s, side.message)
                 assert side.values_dict()['likely_member'] == kind, side.message
             for check in ('speed consistency', 'data quality'):
@@ -136,6 +147,84 @@ def test_real_recordings_told_apart_from_bundled_bags(tmp_path):
 def test_bundled_bags_stay_small():
     size = sum(f.stat().st_size for f in BAGS.rglob('*') if f.is_file())
     assert size < 20 * 2**20
+
+
+# --------------------------------------------------------------------------- as ROS tools see them
+ALL_BAGS = sorted(p.name for p in BAGS.iterdir() if p.is_dir())
+#: analyze-bag's exit status with nothing but the bag: the scenario's truth.
+VERDICTS = {**{b: 0 if k is None else 12 for b, k in RIG_BAGS.items()}, 'gfd_healthy': 0}
+VERDICTS['gfd_broken_tooth'] = 12
+
+
+def test_every_bundled_bag_has_a_verdict():
+    assert sorted(VERDICTS) == ALL_BAGS
+
+
+@pytest.mark.parametrize('bag', ALL_BAGS)
+def test_bundled_bag_read_by_the_independent_mcap_reader(bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    meta = yaml.safe_load((BAGS / bag / 'metadata.yaml').read_text())[
+        'rosbag2_bagfile_information'
+    ]
+    assert meta['ros_distro'] == 'jazzy' and meta['version'] == 9
+    [file] = meta['relative_file_paths']
+    want = {t['topic_metadata']['name']: t for t in meta['topics_with_message_count']}
+    counts: dict[str, int] = {}
+    times = []
+    decoded = {}
+    with open(BAGS / bag / file, 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for _schema, channel, message, ros_msg in reader.iter_decoded_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            times.append(message.log_time)
+            decoded.setdefault(channel.topic, []).append(ros_msg)
+    assert counts == {name: t['message_count'] for name, t in want.items()}
+    assert sum(counts.values()) == meta['message_count']
+    start = meta['starting_time']['nanoseconds_since_epoch']
+    assert min(times) == start
+    assert max(times) - start in (
+        meta['duration']['nanoseconds'],
+        meta['duration']['nanoseconds'] - 1,
+    )
+    # real epoch time at the bundled bags' fixed date, in the bag and in the message stamps
+    assert BUNDLED_START_S * 1e9 <= start < (BUNDLED_START_S + 60) * 1e9
+    first_block = decoded['/gearbox/vibration'][0]
+    assert first_block.data[0] >= BUNDLED_START_S  # the block header's stamp_s
+    # the verdicts as the comparison node publishes them
+    diagnostics = decoded['/diagnostics']
+    assert len(diagnostics) >= 8
+    stamp = diagnostics[0].header.stamp
+    assert stamp.sec >= BUNDLED_START_S
+    assert {s.name for s in diagnostics[-1].status} >= {name(c) for c in WINDOW_CHECKS}
+    # the gearbox travels with the data: one latched description
+    [description] = decoded['/gearbox/description']
+    assert description.data.startswith('format: planetary_monitor/gearbox_description/1')
+    qos = want['/gearbox/description']['topic_metadata']['offered_qos_profiles']
+    assert 'transient_local' in str(qos)
+
+
+@pytest.mark.parametrize('bag', ALL_BAGS)
+def test_analyze_bag_needs_nothing_but_the_bag(bag, capsys):
+    with open_bag(BAGS / bag) as reader:
+        description = reader.description()
+    expected_gearset = 'spectraquest_gfd' if bag.startswith('gfd_') else 'dong2021'
+    assert description.gearset_name == expected_gearset
+    assert description.gearset().name == expected_gearset  # rebuilt from the stored text
+    assert description.channels  # the channels recorded
+    code = cli_main(['analyze-bag', str(BAGS / bag), '--no-progress'])
+    out = capsys.readouterr()
+    assert code == VERDICTS[bag], out.out + out.err
+    assert 'warning' not in out.err
+
+
+def test_analyze_bag_warns_once_for_a_gearset_other_than_the_bags(capsys):
+    code = cli_main(['analyze-bag', str(BAGS / 'gfd_healthy'), 'dong2021', '--no-progress'])
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if 'warning' in line]
+    assert len(warnings) == 1 and 'spectraquest_gfd' in warnings[0] and 'dong2021' in warnings[0]
+    assert code != 0  # the wrong gear set analysed as given: no longer a healthy verdict
 
 
 # --------------------------------------------------------------------------- live node

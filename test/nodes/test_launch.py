@@ -16,7 +16,12 @@ import pytest
 import yaml
 
 from planetary_monitor.gearbox.gearset import load_gearset
-from planetary_monitor.monitoring.pipeline import CHECK_NAMES, MonitoringPipeline, check_name
+from planetary_monitor.monitoring.pipeline import (
+    CHECK_NAMES,
+    MonitoringPipeline,
+    PipelineConfig,
+    check_name,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 LAUNCH = REPO / 'launch' / 'monitor.launch.py'
@@ -164,7 +169,8 @@ def test_launch_description_wires_declared_parameters(monkeypatch):
         assert node.kwargs['namespace'].args[0] == 'namespace'
         first, *overrides = node.kwargs['parameters']
         assert isinstance(first, kinds['LaunchConfiguration']) and first.args[0] == 'params_file'
-        names = {s.name for s in specs[exe]}
+        names = {s.name for s in specs[exe]} | {'use_sim_time'}  # declared by every rclpy node
+        assert all('use_sim_time' in extra for extra in overrides), exe
         for extra in overrides:
             assert set(extra) <= names, (exe, set(extra) - names)
             for key, value in extra.items():
@@ -184,21 +190,35 @@ def test_launch_description_wires_declared_parameters(monkeypatch):
     }
     for arg in ('gearset', 'source', 'profile'):
         assert declared[arg].kwargs['default_value'] == defaults[arg], arg
+    # several rigs: namespace, hardware_id ('' = the namespace) and use_sim_time are arguments
+    assert declared['hardware_id'].kwargs['default_value'] == ''
+    assert declared['use_sim_time'].kwargs['default_value'] == 'false'
+    [comparison] = [n for n in nodes if n.kwargs['executable'] == 'spectral_comparison_node']
+    assert comparison.kwargs['parameters'][1]['hardware_id'].args[0] == 'hardware_id'
 
 
 # --------------------------------------------------------------------------- aggregator
-def test_diagnostic_aggregator_groups_every_status_under_gearbox():
+def test_diagnostic_aggregator_groups_each_rig_of_a_plant_apart():
+    """The aggregator config shows a plant of two rigs (/rig1, /rig2): one GenericAnalyzer
+    per rig whose prefix and expected names are what that rig's comparison node publishes,
+    and no status of one rig matches the other's analyzer."""
     doc = yaml.safe_load(AGGREGATOR.read_text())
     params = doc['analyzers']['ros__parameters']
-    analyzer = params['gearbox']
-    assert analyzer['type'] == 'diagnostic_aggregator/GenericAnalyzer'
-    assert analyzer['path'] == 'Gearbox'
-    prefixes = analyzer['startswith']
-    assert prefixes == ['planetary_monitor']
-    assert analyzer['expected'] == [check_name(c) for c in CHECK_NAMES]
-    # what the comparison node publishes matches the prefix
-    statuses = MonitoringPipeline(load_gearset('dong2021')).statuses(0.0)
-    assert len(statuses) == len(CHECK_NAMES)
-    for s in statuses:
-        assert any(s.name.startswith(p) for p in prefixes), s.name
-        assert s.name in analyzer['expected']
+    analyzers = {k: v for k, v in params.items() if isinstance(v, dict)}
+    assert set(analyzers) == {'rig1', 'rig2'}
+    published = {
+        ns: MonitoringPipeline(load_gearset('dong2021'), PipelineConfig(namespace=ns)).statuses(
+            0.0
+        )
+        for ns in analyzers
+    }
+    for ns, analyzer in analyzers.items():
+        assert analyzer['type'] == 'diagnostic_aggregator/GenericAnalyzer'
+        assert analyzer['startswith'] == [f'{ns}/planetary_monitor']
+        assert analyzer['expected'] == [check_name(c, ns) for c in CHECK_NAMES]
+        for other, statuses in published.items():
+            assert len(statuses) == len(CHECK_NAMES)
+            for s in statuses:
+                mine = any(s.name.startswith(p) for p in analyzer['startswith'])
+                assert mine == (other == ns), (ns, s.name)
+                assert (s.name in analyzer['expected']) == (other == ns)

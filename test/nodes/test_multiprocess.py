@@ -27,6 +27,10 @@ from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
 
 DOMAIN_ID = 1 + (os.getpid() + 66) % 100
+#: Extra time for the children to start: an installed (colcon) copy compiles its numba
+#: kernels on first use, which takes long on a loaded machine; a test's own timeout counts
+#: from when every child has logged that it started.
+STARTUP_ALLOWANCE_S = 180.0
 FAST = [
     '-p',
     'sample_rate_hz:=5120.0',
@@ -53,20 +57,28 @@ class Children:
         )
         self.config = install / 'planetary_monitor' / 'share' / 'planetary_monitor' / 'config'
 
-    def start(self, exe, *args):
+    def start(self, exe, *args, name=None):
+        """Start an installed executable; ``name`` tells two copies apart (logs, codes)."""
+        name = name or exe
         path = self.install / 'planetary_monitor' / 'lib' / 'planetary_monitor' / exe
-        log = open(self.workdir / f'{exe}.log', 'w')
+        log = open(self.workdir / f'{name}.log', 'w')
         cmd = [str(path), '--ros-args', '--params-file', str(self.config / 'monitor.yaml'), *args]
         proc = subprocess.Popen(
             cmd, env=self.env, cwd=self.workdir, stdout=log, stderr=subprocess.STDOUT
         )
-        self.procs.append((exe, proc, log))
+        self.procs.append((name, proc, log))
         return proc
 
     def logs(self):
         return '\n'.join(
             f'--- {exe} (rc {p.poll()}):\n' + (self.workdir / f'{exe}.log').read_text()
             for exe, p, _ in self.procs
+        )
+
+    def started(self) -> bool:
+        """Every child has logged its start-up line (its nodes are made)."""
+        return all(
+            '[INFO]' in (self.workdir / f'{name}.log').read_text() for name, _, _ in self.procs
         )
 
     def assert_running(self):
@@ -115,12 +127,19 @@ def diagnostics():
         DIAGNOSTICS_QOS,
     )
 
-    def wait_for(condition, children, timeout):
-        end = time.monotonic() + timeout
+    def wait_for(condition, children, timeout, latest=None):
+        """Spin until ``condition(latest(received))``; ``timeout`` counts from the children's
+        start-up (see STARTUP_ALLOWANCE_S)."""
+        latest = latest or _latest
+        end = time.monotonic() + timeout + STARTUP_ALLOWANCE_S
+        started = False
         while time.monotonic() < end:
+            if not started and children.started():
+                started = True
+                end = min(end, time.monotonic() + timeout)
             executor.spin_once(timeout_sec=0.1)
-            if received and condition(_latest(received)):
-                return _latest(received)
+            if received and condition(latest(received)):
+                return latest(received)
             children.assert_running()
         pytest.fail(
             f'timed out; last statuses: {_latest(received) if received else None}\n'
@@ -137,6 +156,11 @@ def diagnostics():
 
 def _latest(received):
     """The newest status of every name (the simulator publishes its own on /diagnostics)."""
+    return {s.name: s for _, statuses in received for s in statuses}
+
+
+def _latest_by_name(received):
+    """The newest status of every name, over all publishers' arrays."""
     return {s.name: s for _, statuses in received for s in statuses}
 
 
@@ -201,4 +225,45 @@ def test_installed_monitor_flags_a_speed_mismatch(children, diagnostics):
     message = latest['planetary_monitor: speed consistency'].message
     assert '+6.6' in message or '+6.7' in message, message
     assert children.stop() == {'monitor': 0}, children.logs()
+    assert 'Traceback' not in children.logs(), children.logs()
+
+
+def test_two_installed_monitors_on_one_graph_are_told_apart(children, diagnostics):
+    """Two gearboxes on one domain: `monitor` in /rig1 (healthy) and in /rig2 (a sun-tooth
+    fault switched on once the baseline is learned). Every status names its rig
+    (``rigN/planetary_monitor: <check>``, hardware_id ``rigN``, from the namespace alone) and
+    the fault shows on rig2 only."""
+    rig = (*FAST, '-p', 'source:=virtual_rig', '-p', 'profile:=constant:1500')
+    children.start('monitor', *rig, '-r', '__ns:=/rig1', name='monitor_rig1')
+    children.start(
+        'monitor', *rig, '-p', 'fault:=sun:0.5@12', '-r', '__ns:=/rig2', name='monitor_rig2'
+    )
+    spectral = ('sideband fault', 'vibration level', 'mesh family')
+    seen: dict[str, set[Level]] = {}
+
+    def fault_on_rig2(statuses):
+        for name, s in statuses.items():
+            seen.setdefault(name, set()).add(s.level)
+        rig1 = [
+            statuses.get(f'rig1/planetary_monitor: {c}') for c in ('input vibration', *spectral)
+        ]
+        rig2 = [statuses.get(f'rig2/planetary_monitor: {c}') for c in spectral]
+        return all(s is not None and s.level == Level.OK for s in rig1) and any(
+            s is not None and s.level in (Level.WARN, Level.ERROR) for s in rig2
+        )
+
+    latest = diagnostics(fault_on_rig2, children, timeout=90.0, latest=_latest_by_name)
+    names = set(latest)
+    for rig in ('rig1', 'rig2'):
+        mine = {n for n in names if n.startswith(f'{rig}/planetary_monitor: ')}
+        assert len(mine) == 8, sorted(names)
+        assert {latest[n].hardware_id for n in mine} == {rig}
+    assert len(names) == 16, f'a status not attributable to a rig: {sorted(names)}'
+    # the healthy rig never reported what the faulty one did
+    for check in spectral:
+        assert seen[f'rig1/planetary_monitor: {check}'] <= {Level.OK, Level.STALE}, (
+            check,
+            seen[f'rig1/planetary_monitor: {check}'],
+        )
+    assert children.stop() == {'monitor_rig1': 0, 'monitor_rig2': 0}, children.logs()
     assert 'Traceback' not in children.logs(), children.logs()

@@ -297,14 +297,21 @@ def test_descriptors_carry_description_range_and_read_only():
 
 
 def test_every_pipeline_field_is_a_documented_parameter():
-    from planetary_monitor.nodes.spectral_comparison_node import PARAMS, PIPELINE_PARAM_DOCS
+    from planetary_monitor.nodes.spectral_comparison_node import (
+        NODE_SET_FIELDS,
+        PARAMS,
+        PIPELINE_PARAM_DOCS,
+    )
 
     fields = [f.name for f in dataclasses.fields(PipelineConfig)]
     missing = [f for f in fields if f not in PIPELINE_PARAM_DOCS]
     assert not missing, f'describe these PipelineConfig fields in PIPELINE_PARAM_DOCS: {missing}'
     assert not set(PIPELINE_PARAM_DOCS) - set(fields), 'PIPELINE_PARAM_DOCS names removed fields'
     by_name = {s.name: s for s in PARAMS}
+    assert not NODE_SET_FIELDS & set(by_name), 'the node sets these itself'
     for f in dataclasses.fields(PipelineConfig):
+        if f.name in NODE_SET_FIELDS:
+            continue
         assert by_name[f.name].default == f.default
         assert check_value(by_name[f.name], by_name[f.name].default) is None, f.name
 
