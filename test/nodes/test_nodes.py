@@ -220,7 +220,8 @@ def test_comparison_speed_consistency_ok_with_a_consistent_mesh_tone(ros):
 def test_comparison_wrong_speed_warns_or_errs(ros, factor, level):
     _comparison(ros)
     diags = ros.collect(T.DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS, from_diagnostic_array)
-    Feeder(ros, speed_rpm=RPM, mesh_hz=F_M * factor).feed(2.0)
+    # 3.5 s: windows of 1 s at 0.5 s steps, enough for the k-of-n alarm rule (3 of 5)
+    Feeder(ros, speed_rpm=RPM, mesh_hz=F_M * factor).feed(3.5)
     latest = _wait_level(ros, diags, 'speed consistency', level)
     dev = float(latest['speed consistency'].values_dict()['deviation_relative'])
     assert dev == pytest.approx(factor - 1.0, abs=0.005)
