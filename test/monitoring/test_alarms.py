@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.io.bundled_bags import BUNDLED_START_S
 from planetary_monitor.monitoring.alarms import Alarm
 from planetary_monitor.monitoring.checks import SidebandFault, SpeedConsistency
 from planetary_monitor.monitoring.offline import analyze_bag
@@ -128,7 +129,7 @@ def test_a_bag_near_its_threshold_does_not_flap():
     plateau = [
         max(float(v) for k, v in w.raw_statuses[2].values if k.endswith('_rise_db'))
         for w in first.windows
-        if w.start_s >= 12.0
+        if w.start_s - BUNDLED_START_S >= 12.0  # windows wholly after the fault onset
     ]
     threshold = float(np.median(plateau))
     cfg = PipelineConfig(sideband_warn_db=threshold, sideband_error_db=threshold + 100.0)
