@@ -66,7 +66,8 @@ def main() -> int:
     mt = measure('mt', args.seconds)
     st = measure('st', args.seconds)
     print(
-        f'three nodes in one process, {args.seconds:g} s: MultiThreadedExecutor {mt:.1f} % of one core, '
+        f'three nodes in one process, {args.seconds:g} s: MultiThreadedExecutor {mt:.1f} % of one '
+        'core, '
         f'SingleThreadedExecutor {st:.1f} %'
     )
     print(f'multithreaded_cpu_percent {mt:.1f} singlethreaded_cpu_percent {st:.1f}')

@@ -160,15 +160,18 @@ def main() -> int:
     p95 = lat[int(0.95 * (len(lat) - 1))] if lat else float('nan')
     n_ch = len(args.channels.split(','))
     print(
-        f'source {args.source}, {args.sample_rate:g} S/s x {n_ch} channels, {args.duration:g} s measured '
+        f'source {args.source}, {args.sample_rate:g} S/s x {n_ch} channels, {args.duration:g} s '
+        'measured '
         f'after {args.warmup:g} s warm-up'
     )
     print(
-        f'blocks received by the listener: {len(seqs)} of {expected} (sequence {seqs[0] if seqs else "-"}..'
+        f'blocks received by the listener: {len(seqs)} of {expected} (sequence '
+        f'{seqs[0] if seqs else "-"}..'
         f'{seqs[-1] if seqs else "-"}): lost {lost}'
     )
     print(
-        f'comparison node data quality: {state["dq_errors"]} ERROR windows, {state["dq_lost"]} blocks '
+        f'comparison node data quality: {state["dq_errors"]} ERROR windows, {state["dq_lost"]} '
+        'blocks '
         f'reported lost, {state["diag"]} diagnostics received'
     )
     print(f'comparison node CPU: {cpu:.1f} % of one core')
@@ -177,7 +180,8 @@ def main() -> int:
         f'max {lat[-1] if lat else float("nan"):.2f} s'
     )
     print(
-        f'lost_blocks {lost + state["dq_lost"]} comparison_cpu_percent {cpu:.1f} latency_median_s {med:.3f} '
+        f'lost_blocks {lost + state["dq_lost"]} comparison_cpu_percent {cpu:.1f} latency_median_s '
+        f'{med:.3f} '
         f'latency_p95_s {p95:.3f}'
     )
     return 0

@@ -116,7 +116,8 @@ def main(argv=None) -> int:
         args.speeds, args.transient, args.kept = 3, 40, 20
 
     print(
-        f'machine: {os.cpu_count()} cpus, load average {os.getloadavg()[0]:.2f}; numba threads via Python threads'
+        f'machine: {os.cpu_count()} cpus, load average {os.getloadavg()[0]:.2f}; numba threads '
+        'via Python threads'
     )
     t = time.perf_counter()
     solvers.warm_up()
@@ -129,8 +130,10 @@ def main(argv=None) -> int:
     n_points = len(speeds) * (2 if args.direction == 'both' else 1)
     per = args.transient + args.kept
     print(
-        f'reduced problem: {args.gearset} ({model.convention}), speeds {np.round(speeds, 1).tolist()} rpm, '
-        f'{args.direction}, {args.transient} + {args.kept} mesh periods per point, {n_points} points'
+        f'reduced problem: {args.gearset} ({model.convention}), speeds '
+        f'{np.round(speeds, 1).tolist()} rpm, '
+        f'{args.direction}, {args.transient} + {args.kept} mesh periods per point, {n_points} '
+        'points'
     )
 
     workers = args.threads

@@ -2,9 +2,9 @@
 
 Each subcommand lives in a module of :mod:`planetary_monitor.commands` with
 ``add_parser(subparsers)`` and ``run(args) -> int``. User mistakes (bad gear set, bad
-option value, missing file, bad bag) raise a :class:`~planetary_monitor.errors.PlanetaryMonitorError`
-and end here as one line on stderr and exit status 2, without a traceback; ``--debug`` shows
-the traceback.
+option value, missing file, bad bag) raise a
+:class:`~planetary_monitor.errors.PlanetaryMonitorError` and end here as one line on stderr
+and exit status 2, without a traceback; ``--debug`` shows the traceback.
 """
 
 from __future__ import annotations
@@ -23,7 +23,9 @@ __all__ = ['main', 'build_parser']
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='planetary-monitor',
-        description='Planetary gearbox condition monitoring: gear model, analyses and ROS 2 tools.',
+        description=(
+            'Planetary gearbox condition monitoring: gear model, analyses and ROS 2 tools.'
+        ),
     )
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     parser.add_argument('--debug', action='store_true', help='show tracebacks of errors')

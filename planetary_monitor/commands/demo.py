@@ -162,7 +162,8 @@ def _watch(args, bag: Path, env: dict, monitor: subprocess.Popen, log_path: Path
                 if state.get(s.name) != level:
                     if s.name in state or level != 'OK':
                         changes.append(
-                            f'{t:6.1f} s  {s.name[19:]:<18s} {state.get(s.name, "-"):>5s} -> {level:<5s} '
+                            f'{t:6.1f} s  {s.name[19:]:<18s} {state.get(s.name, "-"):>5s} -> '
+                            f'{level:<5s} '
                             f'{s.message}'
                         )
                     state[s.name] = level
@@ -243,20 +244,23 @@ def _finish(args, out: Path, bag: Path, counts: dict, monitor_status) -> int:
     summary = summarise_diagnostics(data.diagnostics)
     print()
     print(
-        f'demo: {args.duration:g} s on the virtual rig, profile {args.profile}, fault {args.fault or "none"}'
+        f'demo: {args.duration:g} s on the virtual rig, profile {args.profile}, fault '
+        f'{args.fault or "none"}'
     )
     print(
         f'  recorded {sum(counts.values())} messages: '
         + ', '.join(f'{t} {n}' for t, n in sorted(counts.items()))
     )
     print(
-        f'  {"check":<44s} {"worst":<6s} {"OK":>4s} {"WARN":>5s} {"ERROR":>6s} {"STALE":>6s}  first problem'
+        f'  {"check":<44s} {"worst":<6s} {"OK":>4s} {"WARN":>5s} {"ERROR":>6s} {"STALE":>6s}  '
+        'first problem'
     )
     for name, e in sorted(summary.items()):
         c = e['counts']
         first = f'{e["first_problem_s"]:.0f} s' if e['first_problem_s'] is not None else '-'
         print(
-            f'  {name:<44s} {e["worst"].name:<6s} {c["OK"]:>4d} {c["WARN"]:>5d} {c["ERROR"]:>6d} {c["STALE"]:>6d}  {first}'
+            f'  {name:<44s} {e["worst"].name:<6s} {c["OK"]:>4d} {c["WARN"]:>5d} {c["ERROR"]:>6d} '
+            f'{c["STALE"]:>6d}  {first}'
         )
     side = summary.get('planetary_monitor: sideband fault')
     if side:

@@ -47,7 +47,8 @@ def run(args) -> int:
     if doc['kind'] == 'parallel':
         t = doc['teeth']
         print(
-            f'{gs.name}: parallel stage Z_1={t["pinion"]} Z_2={t["gear"]}, input shaft: {doc["input"]}, '
+            f'{gs.name}: parallel stage Z_1={t["pinion"]} Z_2={t["gear"]}, input shaft: '
+            f'{doc["input"]}, '
             f'input {args.speed_rpm:g} rpm'
         )
         rows = [

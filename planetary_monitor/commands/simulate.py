@@ -88,7 +88,8 @@ def run(args) -> int:
         for m in doc['meshes']:
             s = doc['meshes'][m]
             yield (
-                f'  {m:<12s} X_max {s["max"]:8.4f}  X_min {s["min"]:8.4f}  impact {s["impact"]:<12s} '
+                f'  {m:<12s} X_max {s["max"]:8.4f}  X_min {s["min"]:8.4f}  impact '
+                f'{s["impact"]:<12s} '
                 f'(b/b_c = {s["backlash_over_bc"]:g})'
             )
             yield '    lines: ' + ', '.join(

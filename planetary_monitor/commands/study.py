@@ -1,4 +1,5 @@
-"""``planetary-monitor study GEARSET --vary KEY=V1,V2,... [--vary ...] [--from A --to B --step S]``.
+"""``planetary-monitor study GEARSET --vary KEY=V1,V2,... [--vary ...] [--from A --to B
+--step S]``.
 
 Parameter study (Figs. 6-9 of the seed paper): the speed sweep for several values of one
 gear-set parameter, overlaid. KEY is any dotted gear-set key (the ``--set`` mechanism);
@@ -105,7 +106,8 @@ def run(args) -> int:
 
     def text():
         yield (
-            f'{doc["gearset"]} ({doc["convention"]} convention): {len(cases)} cases x {len(speeds)} speeds '
+            f'{doc["gearset"]} ({doc["convention"]} convention): {len(cases)} cases x '
+            f'{len(speeds)} speeds '
             f'{speeds[0]:g}-{speeds[-1]:g} rpm, {args.direction}, {doc["elapsed_s"]:.1f} s'
         )
         for c in doc['cases']:
@@ -113,7 +115,8 @@ def run(args) -> int:
             for m, x in c['metrics'].items():
                 yield (
                     f'    {m:<12s} jumps {x["n_jumps"]} {x["jump_speeds_rpm"]}, impact '
-                    f'{"/".join(x["impact_kinds"])}, max X_max-X_min {x["max_peak_to_peak"]:.4f} at '
+                    f'{"/".join(x["impact_kinds"])}, max X_max-X_min {x["max_peak_to_peak"]:.4f} '
+                    'at '
                     f'{x["max_peak_to_peak_at_rpm"]:g} rpm, mean X {x["mean_level"]:.4f}'
                 )
 

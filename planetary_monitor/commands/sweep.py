@@ -1,4 +1,5 @@
-"""``planetary-monitor sweep GEARSET [--from A --to B --step S] [--direction up|down|both] [--json] [--out DIR]``.
+"""``planetary-monitor sweep GEARSET [--from A --to B --step S] [--direction up|down|both]
+[--json] [--out DIR]``.
 
 Speed sweep with continuation (Fig. 5 of the seed paper): X_max and X_min of the
 sun-planet and ring-planet mesh deflections vs input speed, jumps and impact regions.
@@ -261,7 +262,8 @@ def run(args) -> int:
         for p in doc['points']:
             per = '-' if p['period'] is None else str(p['period'])
             yield f'  {p["speed_rpm"]:8.1f} {p["direction"]:<4s} {per:>6s}  ' + '  '.join(
-                f'{p["meshes"][m]["max"]:15.4f} {p["meshes"][m]["min"]:7.4f} {p["meshes"][m]["impact"]:<12s}'
+                f'{p["meshes"][m]["max"]:15.4f} {p["meshes"][m]["min"]:7.4f} '
+                f'{p["meshes"][m]["impact"]:<12s}'
                 for m in p['meshes']
             )
         yield 'jumps: ' + (

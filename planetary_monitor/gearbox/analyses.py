@@ -30,7 +30,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import find_peaks
 
+from planetary_monitor.dsp.indicators import peak_near
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum
 from planetary_monitor.errors import AnalysisError
 from planetary_monitor.gearbox.gearset import GearSet
@@ -232,8 +234,6 @@ def fractional_peaks(
     """The spectral lines near r x f_exc (r in ``fractions``): found frequency, amplitude,
     SNR over the local floor, level re the 1.0 f_exc line, and ``present`` (a local maximum
     >= PEAK_SNR_DB over the floor and >= PEAK_LEVEL_DB re the 1.0 f_exc line)."""
-    from planetary_monitor.dsp.indicators import peak_near
-
     f = spectrum.frequency_hz
     a = np.asarray(spectrum.amplitude)
     tol = PEAK_TOLERANCE * excitation_hz
@@ -642,8 +642,6 @@ def resonance_peaks(
 ) -> list[float]:
     """Speeds of the local maxima of a peak-to-peak amplitude curve whose prominence is at
     least ``prominence`` x the curve's range (scipy.signal.find_peaks), highest first."""
-    from scipy.signal import find_peaks
-
     a = np.asarray(amplitude, dtype=float)
     if a.size < 3 or not np.all(np.isfinite(a)):
         return []

@@ -174,7 +174,8 @@ def _mesh(name: str, eq_stiff: str) -> Field:
                 'float', f'mean mesh stiffness k_m ({eq_stiff})', check=_positive, unit='N/m'
             ),
             'stiffness_harmonics': _harmonics(
-                'harmonics k_l, lambda_l of k(t) = k_m (1 + sum k_l cos(l w_m t + lambda_l)) (Eq. 20)'
+                'harmonics k_l, lambda_l of k(t) = k_m (1 + sum k_l cos(l w_m t + lambda_l)) (Eq. '
+                '20)'
             ),
             'damping_ratio': Field(
                 'float',
@@ -352,7 +353,8 @@ SCHEMA: dict[str, Field] = {
             ),
             'mesh_phasing': Field(
                 'bool',
-                'apply planet mesh phasing (sun-planet Z_s psi_n / 2 pi, ring-planet Z_r psi_n / 2 pi cycles)',
+                'apply planet mesh phasing (sun-planet Z_s psi_n / 2 pi, ring-planet Z_r psi_n / '
+                '2 pi cycles)',
                 default=False,
             ),
             'sun_ring_phase_cycles': Field(
@@ -411,7 +413,8 @@ SCHEMA: dict[str, Field] = {
         children={
             'convention': Field(
                 'str',
-                "mesh frequency convention: 'physical' w_m = 2 pi f_m, or 'paper' w_m = f_m numerically (model-notes item 7)",
+                "mesh frequency convention: 'physical' w_m = 2 pi f_m, or 'paper' w_m = f_m "
+                'numerically (model-notes item 7)',
                 default='physical',
                 choices=('physical', 'paper'),
             ),
@@ -1124,7 +1127,8 @@ def resolve_gearset_path(name_or_path: str | os.PathLike) -> Path:
     raise GearSetError(
         str(name_or_path),
         '',
-        f'no such file, and not a bundled gear set (bundled: {", ".join(bundled) or "none found"})',
+        'no such file, and not a bundled gear set (bundled: '
+        f'{", ".join(bundled) or "none found"})',
     )
 
 

@@ -209,7 +209,8 @@ class ModalResult:
     def format_table(self) -> str:
         """Plain-text table: frequency, type, multiplicity, dominant body."""
         lines = [
-            f'{self.gearset_name}: {self.ndof} DOF, ring {"fixed" if self.ring_fixed else "elastic"}, '
+            f'{self.gearset_name}: {self.ndof} DOF, ring '
+            f'{"fixed" if self.ring_fixed else "elastic"}, '
             f'N = {self.n_planets}{"" if self.equally_spaced else " (unequally spaced)"}',
             f'  {"frequency (Hz)":>14s}  {"type":<13s} {"mult":>4s}  dominant',
         ]
@@ -423,7 +424,8 @@ def modal_analysis(
             if equal and n >= 3:
                 notes.append(
                     f'modes at {freqs[idx].mean():.3f} Hz mix the classes '
-                    f'(rotational {cf["rotational"]:.3g}, translational {cf["translational"]:.3g}, '
+                    f'(rotational {cf["rotational"]:.3g}, translational '
+                    f'{cf["translational"]:.3g}, '
                     f'planet {cf["planet"]:.3g})'
                 )
         for c, cols in parts:

@@ -108,10 +108,13 @@ class SpringSystem:
         G: (n, ndof) deflection vectors g_j (dense); ``gptr, gidx, gval`` the same in CSR.
         k_mean, damping, clearance: (n,) mean stiffness [N/m], viscous damping [N s/m],
             dead-zone half-width b [m].
-        kc, ks: (n, L) stiffness harmonics, k_j(s) = k_mean (1 + sum_l kc cos(l phi) - ks sin(l phi)),
-            phi = 2 pi s (kc = k_l cos(lambda'), ks = k_l sin(lambda'), lambda' including the mesh phase).
-        e0, ec, es: (n,), (n, L) transmission error e_j(s) = e0 (1 + sum_l ec sin(l phi) + es cos(l phi)).
-        f0, fc, fs: (ndof,), (L, ndof) external force F(s) = f0 + sum_l fc cos(l phi) - fs sin(l phi) [N].
+        kc, ks: (n, L) stiffness harmonics,
+            k_j(s) = k_mean (1 + sum_l kc cos(l phi) - ks sin(l phi)), phi = 2 pi s
+            (kc = k_l cos(lambda'), ks = k_l sin(lambda'), lambda' including the mesh phase).
+        e0, ec, es: (n,), (n, L) transmission error
+            e_j(s) = e0 (1 + sum_l ec sin(l phi) + es cos(l phi)).
+        f0, fc, fs: (ndof,), (L, ndof) external force
+            F(s) = f0 + sum_l fc cos(l phi) - fs sin(l phi) [N].
         fault_spring, fault_severity, fault_period, fault_center, fault_width: (nf,) fault
             windows: k_j is multiplied by (1 - severity * W(s - center, width)), the window
             W of :func:`fault_window` repeating every ``period`` mesh cycles.
@@ -279,9 +282,9 @@ class SpringSystem:
     # -- time functions (vectorised over samples s, shape (S,)) -------------------------
     def _harm(self, s):
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        l = np.arange(1, self.n_harmonics + 1)
-        ph = TWO_PI * np.outer(s, l)  # (S, L)
-        return np.cos(ph), np.sin(ph), l
+        ell = np.arange(1, self.n_harmonics + 1)
+        ph = TWO_PI * np.outer(s, ell)  # (S, L)
+        return np.cos(ph), np.sin(ph), ell
 
     def stiffness(self, s) -> np.ndarray:
         """k_j(s) [N/m], shape (n, S): harmonics and fault windows included."""
@@ -301,9 +304,9 @@ class SpringSystem:
 
     def transmission_error(self, s, omega: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(e_j(s), de_j/dt) [m, m/s], shape (n, S); ``omega`` = w_m [rad/s] = 2 pi ds/dt."""
-        cl, sl, l = self._harm(s)
+        cl, sl, ell = self._harm(s)
         e = self.e0[:, None] * (1.0 + self.ec @ sl.T + self.es @ cl.T)
-        edot = self.e0[:, None] * omega * ((self.ec * l) @ cl.T - (self.es * l) @ sl.T)
+        edot = self.e0[:, None] * omega * ((self.ec * ell) @ cl.T - (self.es * ell) @ sl.T)
         return e, edot
 
     def force(self, s) -> np.ndarray:
@@ -752,12 +755,12 @@ def _build_planetary(
         ks = np.zeros(L)
         ec = np.zeros(L)
         es = np.zeros(L)
-        for l, (a, lam) in enumerate(kharm, start=1):
-            ph = lam - TWO_PI * l * gamma
-            kc[l - 1], ks[l - 1] = a * math.cos(ph), a * math.sin(ph)
-        for l, (a, phi) in enumerate(eharm, start=1):
-            ph = phi - TWO_PI * l * gamma
-            ec[l - 1], es[l - 1] = a * math.cos(ph), a * math.sin(ph)
+        for ell, (a, lam) in enumerate(kharm, start=1):
+            ph = lam - TWO_PI * ell * gamma
+            kc[ell - 1], ks[ell - 1] = a * math.cos(ph), a * math.sin(ph)
+        for ell, (a, phi) in enumerate(eharm, start=1):
+            ph = phi - TWO_PI * ell * gamma
+            ec[ell - 1], es[ell - 1] = a * math.cos(ph), a * math.sin(ph)
         kc_rows.append(kc)
         ks_rows.append(ks)
         ec_rows.append(ec)
@@ -856,9 +859,9 @@ def _build_planetary(
     if centrifugal_preload is None:
         centrifugal_preload = bool(_get(exc, 'centrifugal_preload', False))
     T_harm = T_unit if force_harmonics_absolute else T1
-    for l, (a, p) in enumerate(fh, start=1):
-        fc[l - 1, iu] = T_harm / r_bs * a * math.cos(p)
-        fs[l - 1, iu] = T_harm / r_bs * a * math.sin(p)
+    for ell, (a, p) in enumerate(fh, start=1):
+        fc[ell - 1, iu] = T_harm / r_bs * a * math.cos(p)
+        fs[ell - 1, iu] = T_harm / r_bs * a * math.sin(p)
     # centrifugal planet preload m_p r_c Omega_c^2 (radial, outward; per (rad/s)^2 of Omega_c)
     centrifugal = np.zeros(ndof)
     if centrifugal_preload:
@@ -951,8 +954,8 @@ class BacklashOscillator:
         L = max(1, len(self.stiffness_harmonics))
         kc = np.zeros((1, L))
         ks = np.zeros((1, L))
-        for l, (a, lam) in enumerate(self.stiffness_harmonics, start=1):
-            kc[0, l - 1], ks[0, l - 1] = a * math.cos(lam), a * math.sin(lam)
+        for ell, (a, lam) in enumerate(self.stiffness_harmonics, start=1):
+            kc[0, ell - 1], ks[0, ell - 1] = a * math.cos(lam), a * math.sin(lam)
         fc = np.zeros((L, 1))
         fc[0, 0] = self.alternating_force
         self.system = SpringSystem(

@@ -31,14 +31,21 @@ from __future__ import annotations
 import math
 import os
 import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from scipy.integrate import solve_ivp
 
-from planetary_monitor.gearbox.model import SpringSystem, reference_rhs, spring_state
+from planetary_monitor.gearbox.model import (
+    BacklashOscillator,
+    SpringSystem,
+    reference_rhs,
+    spring_state,
+)
 from planetary_monitor.units import TWO_PI
 
 __all__ = [
@@ -94,9 +101,9 @@ def _timefun(
         s1 = math.sin(ph)
         cl[0] = c1
         sl[0] = s1
-        for l in range(1, L):
-            cl[l] = cl[l - 1] * c1 - sl[l - 1] * s1
-            sl[l] = sl[l - 1] * c1 + cl[l - 1] * s1
+        for ell in range(1, L):
+            cl[ell] = cl[ell - 1] * c1 - sl[ell - 1] * s1
+            sl[ell] = sl[ell - 1] * c1 + cl[ell - 1] * s1
     for j in range(ns):
         if nh[j] == 0:
             kt[j] = kmean[j]
@@ -106,10 +113,10 @@ def _timefun(
         a = 1.0
         e = 1.0
         ed = 0.0
-        for l in range(nh[j]):
-            a += kc[j, l] * cl[l] - ks[j, l] * sl[l]
-            e += ec[j, l] * sl[l] + es[j, l] * cl[l]
-            ed += (l + 1) * (ec[j, l] * cl[l] - es[j, l] * sl[l])
+        for ell in range(nh[j]):
+            a += kc[j, ell] * cl[ell] - ks[j, ell] * sl[ell]
+            e += ec[j, ell] * sl[ell] + es[j, ell] * cl[ell]
+            ed += (ell + 1) * (ec[j, ell] * cl[ell] - es[j, ell] * sl[ell])
         kt[j] = kmean[j] * a
         et[j] = e0[j] * e
         edt[j] = e0[j] * omega * ed
@@ -127,10 +134,10 @@ def _timefun(
         kt[fsp[f]] *= 1.0 - fsev[f] * win
     for i in range(nd):
         ft[i] = f0[i]
-    for l in range(L):
+    for ell in range(L):
         for i in range(nd):
-            if fc[l, i] != 0.0 or fs[l, i] != 0.0:
-                ft[i] += fc[l, i] * cl[l] - fs[l, i] * sl[l]
+            if fc[ell, i] != 0.0 or fs[ell, i] != 0.0:
+                ft[i] += fc[ell, i] * cl[ell] - fs[ell, i] * sl[ell]
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
@@ -1112,7 +1119,7 @@ def integrate_periods(
         tau = np.zeros(0)
     samples = np.zeros((len(tau), 2 * system.ndof))
     h = TWO_PI / omega / n_per
-    stats = _run_kernel(
+    _run_kernel(
         method,
         system,
         q,
@@ -1225,13 +1232,9 @@ _warmed = False
 def warm_up() -> float:
     """Compile (or load from the numba cache) the kernels; returns the seconds taken."""
     global _warmed
-    import time
-
     t = time.perf_counter()
     with _WARM:
         if not _warmed:
-            from planetary_monitor.gearbox.model import BacklashOscillator
-
             sysm = BacklashOscillator().system
             for method in ('trbdf2', 'rk4'):
                 integrate_periods(
@@ -1312,8 +1315,6 @@ def integrate_reference(
     ``n_periods`` excitation periods (time starts at 0). ``atol`` defaults to ``rtol`` x
     the state's scale (the larger of backlash and transmission error for displacements,
     times omega for velocities)."""
-    from scipy.integrate import solve_ivp
-
     y0 = np.asarray(y0, dtype=float)
     T = TWO_PI / omega
     t_end = n_periods * T

@@ -213,7 +213,7 @@ def _finish(model, speed, omega, run, transient, kept, P, planet, method, spp, p
         if feats.shape[0] - 1 >= 2 * k:
             mism[k] = float(np.max(np.abs(feats[k:] - feats[:-k])) / max(amplitude, 1e-12))
     impact_all = {}
-    for i, n in enumerate(track_names):
+    for n in track_names:
         idx = model.mesh_groups[n]
         impact_all[n] = [
             classify_impact(float(x_min[n][j]), float(sysm.clearance[idx[j]]) / b_c)

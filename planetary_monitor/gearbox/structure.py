@@ -11,8 +11,10 @@ paper), 3N+9 with it elastic.
 Every spring of the model stretches by a linear function of the coordinates,
 ``delta = g . q``; this module gives the vectors g (rows of a matrix per spring family):
 
-- sun-planet mesh:  delta_sn = -x_s sin psi_sn + y_s cos psi_sn + u_s - zeta_n sin a_s - eta_n cos a_s + u_n
-- ring-planet mesh: delta_rn = -x_r sin psi_rn + y_r cos psi_rn + u_r + zeta_n sin a_r - eta_n cos a_r - u_n
+- sun-planet mesh:
+  delta_sn = -x_s sin psi_sn + y_s cos psi_sn + u_s - zeta_n sin a_s - eta_n cos a_s + u_n
+- ring-planet mesh:
+  delta_rn = -x_r sin psi_rn + y_r cos psi_rn + u_r + zeta_n sin a_r - eta_n cos a_r - u_n
 - planet bearing, radial:     x_c cos psi_n + y_c sin psi_n - zeta_n
 - planet bearing, tangential: -x_c sin psi_n + y_c cos psi_n + u_c - eta_n
 - central-member bearings: x_j, y_j (translational) and u_j (torsional), each alone,

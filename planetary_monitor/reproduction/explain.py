@@ -45,10 +45,12 @@ def _quasi_text(r: dict) -> str:
         lt = p.get('long_transient')
         if p['period'] and p['period'] > 1 and lt and lt['period'] != p['period']:
             notes.append(
-                f'At {p["speed_rpm"]:g} rpm ({r["convention"]}) the first window looks period-{p["period"]}, '
+                f'At {p["speed_rpm"]:g} rpm ({r["convention"]}) the first window looks '
+                f'period-{p["period"]}, '
                 f'but after {lt["transient_periods"]} transient periods it is '
                 + (f'period-{lt["period"]}' if lt['period'] else 'not periodic')
-                + ': a slow transient sampled once per excitation period mimics a multi-period response.'
+                + ': a slow transient sampled once per excitation period mimics a multi-period '
+                'response.'
             )
     odd = [p for p in r['periodicity'] if _settled_period(p) != 1]
     if not odd:
@@ -59,18 +61,21 @@ def _quasi_text(r: dict) -> str:
         lt = q.get('long_transient', {})
         src = lt if lt else q
         lines = [
-            l
-            for l in src['dominant_hz']['sun_planet']
-            if abs(l['order'] - round(l['order'])) > 0.02
+            line
+            for line in src['dominant_hz']['sun_planet']
+            if abs(line['order'] - round(line['order'])) > 0.02
         ]
         txt = f'At {q["speed_rpm"]:g} rpm ({r["convention"]}) the response is ' + (
             f'period-{k}' if k else 'not periodic'
         )
         if lt:
-            txt += f' after {lt["transient_periods"]} transient periods (a sustained response, not a slow transient)'
+            txt += (
+                f' after {lt["transient_periods"]} transient periods (a sustained response, '
+                'not a slow transient)'
+            )
         if lines:
             txt += '; its strongest lines off the harmonics of f_exc: ' + ', '.join(
-                f'{l["frequency_hz"]:.1f} Hz ({l["order"]:.3f} f_exc)' for l in lines[:2]
+                f'{line["frequency_hz"]:.1f} Hz ({line["order"]:.3f} f_exc)' for line in lines[:2]
             )
         wp = q.get('without_planet_clearance')
         if wp:
@@ -82,7 +87,8 @@ def _quasi_text(r: dict) -> str:
             if wp['period'] == 1:
                 a_s, a_r = r['pressure_angles_deg']
                 txt += ': the mechanism is the planet bearings rattling in their clearance' + (
-                    f' (their radial load is statically zero: with α_s = α_r = {a_s:g}° the radial components of '
+                    f' (their radial load is statically zero: with α_s = α_r = {a_s:g}° the '
+                    'radial components of '
                     f'the sun and ring mesh forces cancel; docs/model.md)'
                     if a_s == a_r
                     else ''
@@ -134,7 +140,8 @@ def summary_text(results: dict, verdicts: dict) -> str:
         ):
             txt += '; ' + _anchor_text(results['physical'])
         txt += (
-            '. Every jump and impact of the model, and the nonlinear part of every trend of Figs. 6–9 it shows, '
+            '. Every jump and impact of the model, and the nonlinear part of every trend of Figs. '
+            '6–9 it shows, '
             'comes from '
             + (
                 'that resonance'
@@ -149,7 +156,10 @@ def summary_text(results: dict, verdicts: dict) -> str:
             c: sorted({x for m in MESHES for x in results[c]['sweep'][m]['jump_speeds_rpm']})
             for c in CONVENTIONS
         }
-        txt = "With the paper's parameters the meshes never lose contact in either convention, so there are no impacts"
+        txt = (
+            "With the paper's parameters the meshes never lose contact in either convention, "
+            'so there are no impacts'
+        )
         if any(jumps.values()):
             txt += (
                 '; the only jumps of the Fig. 5 sweeps ('
@@ -161,6 +171,7 @@ def summary_text(results: dict, verdicts: dict) -> str:
         else:
             txt += ' and no jumps'
         parts.append(txt + '.')
+    bif = {c: results[c]['bifurcation_periods'] for c in CONVENTIONS}
     multi = {
         c: sorted(k for k in results[c]['bifurcation_periods'] if k not in ('1', 'none'))
         for c in CONVENTIONS
@@ -172,7 +183,7 @@ def summary_text(results: dict, verdicts: dict) -> str:
                 f'{c}: '
                 + ', '.join(
                     f'period-{k} at {_n_speeds(results[c]["bifurcation_periods"][k]["count"])} '
-                    f'({_rng(results[c]["bifurcation_periods"][k]["min_rpm"], results[c]["bifurcation_periods"][k]["max_rpm"])} rpm)'
+                    f'({_rng(bif[c][k]["min_rpm"], bif[c][k]["max_rpm"])} rpm)'
                     for k in v
                 )
                 for c, v in multi.items()
@@ -187,7 +198,8 @@ def summary_text(results: dict, verdicts: dict) -> str:
         parts.append(
             'Not periodic: '
             + '; '.join(
-                f'{c} {_rng(results[c]["bifurcation_periods"]["none"]["min_rpm"], results[c]["bifurcation_periods"]["none"]["max_rpm"])} rpm'
+                f'{c} '
+                f'{_rng(bif[c]["none"]["min_rpm"], bif[c]["none"]["max_rpm"])} rpm'
                 f' ({results[c]["bifurcation_periods"]["none"]["count"]} speeds)'
                 for c in nonp
             )
@@ -295,7 +307,8 @@ def _transition_text(results: dict) -> str:
                 )
             if n1 >= 0.8 * n:
                 txt += (
-                    ', so the multi-period and non-periodic responses come from the planet bearings rattling in '
+                    ', so the multi-period and non-periodic responses come from the planet '
+                    'bearings rattling in '
                     'their clearance'
                 )
         regs = _regions(r['sweep'])
@@ -304,14 +317,16 @@ def _transition_text(results: dict) -> str:
             + ', '.join(_rng(a, e) for a, e, _ in regs)
             + ' rpm'
             if regs
-            else '; the meshes never lose contact, so the mesh backlash the paper credits plays no part'
+            else '; the meshes never lose contact, so the mesh backlash the paper credits plays '
+            'no part'
         )
         out.append(txt)
     return '. '.join(x[0].upper() + x[1:] for x in out) + '.'
 
 
 def _fig7_anchor_text(results: dict) -> str:
-    """Where Fig. 7's contact loss is at the anchor mode: how little the mesh damping ratio damps it."""
+    """Where Fig. 7's contact loss is at the anchor mode: how little the mesh damping ratio
+    damps it."""
     out = []
     for c in CONVENTIONS:
         r = results[c]
@@ -322,7 +337,8 @@ def _fig7_anchor_text(results: dict) -> str:
         if at_f0 and _is_anchor_mode(r) and all(x.get('lowest_mode') for x in cs):
             z = [x['lowest_mode']['damping_ratio'] for x in cs]
             out.append(
-                f'{c}: the contact loss is at the {f0:.1f} Hz anchor mode, whose damping ratio only goes '
+                f'{c}: the contact loss is at the {f0:.1f} Hz anchor mode, whose damping ratio '
+                'only goes '
                 f'{z[0]:.2%} → {z[-1]:.2%} over the cases: the anchor, not the mesh, damps it'
             )
     return (' ' + '. '.join(x[0].upper() + x[1:] for x in out) + '.') if out else ''
@@ -337,7 +353,8 @@ def _periods_text(results: dict, lossy: list[str], quasi: str) -> str:
             t = f'{c}: period-1 at all {len(results[c]["periodicity"])} speeds'
             if c not in lossy:
                 t += (
-                    ' and no contact loss in the sweep: without contact loss, a clearance rattle or a parametric '
+                    ' and no contact loss in the sweep: without contact loss, a clearance rattle '
+                    'or a parametric '
                     'instability a gear response has no sub-harmonics of the mesh excitation'
                 )
             out.append(t[0].upper() + t[1:] + '.')
@@ -354,7 +371,8 @@ def _zero_backlash_text(results: dict) -> str:
         zm = zero['metrics']
         if _is_linear(zero):
             zparts.append(
-                f'{c}: no jump, no up/down hysteresis where the response is periodic (largest difference '
+                f'{c}: no jump, no up/down hysteresis where the response is periodic (largest '
+                'difference '
                 f'{max(zm[m]["hysteresis_gap"] for m in MESHES):.1e}), contact class always none'
             )
         else:
@@ -366,7 +384,8 @@ def _zero_backlash_text(results: dict) -> str:
                 + f', up/down difference at periodic points up to '
                 f'{max(zm[m]["hysteresis_gap"] for m in MESHES):.2g}, contact classes '
                 + '/'.join(sorted({k for m in MESHES for k in zm[m]['impact_kinds']}))
-                + ': with the mesh backlash gone, the support clearances are the only nonlinearity left, '
+                + ': with the mesh backlash gone, the support clearances are the only '
+                'nonlinearity left, '
                 'so these come from them'
             )
     z = (
@@ -387,7 +406,8 @@ def _zero_backlash_text(results: dict) -> str:
     for c in CONVENTIONS:
         if lost[c]:
             z += (
-                f'With backlash ({c}) contact is lost at {", ".join(_rng(a, e) for a, e, _ in lost[c])} rpm '
+                f'With backlash ({c}) contact is lost at '
+                f'{", ".join(_rng(a, e) for a, e, _ in lost[c])} rpm '
                 f'(row 10). '
             )
     return z
@@ -412,7 +432,8 @@ def reasons(results: dict) -> dict:
         for c in CONVENTIONS
     }
     load_txt = (
-        f'F_1 = 1 maps through Eq. 13 to T_1 = {T1:.0f} N·m, a mean mesh force of {load / 1e3:.1f} kN, '
+        f'F_1 = 1 maps through Eq. 13 to T_1 = {T1:.0f} N·m, a mean mesh force of '
+        f'{load / 1e3:.1f} kN, '
         f'which holds every mesh about {past:.1f} b_c past its backlash; '
     )
     if lossy:
@@ -440,16 +461,20 @@ def reasons(results: dict) -> dict:
 
     near = {
         c: [
-            f'{l}×f_exc meets the {m["frequency_hz"]:.0f} Hz mode (damping ratio {m["damping_ratio"]:.2f}) at '
-            f'{m["speed_rpm_f_exc"] / l:.0f} rpm'
+            f'{mult}×f_exc meets the {m["frequency_hz"]:.0f} Hz mode (damping ratio '
+            f'{m["damping_ratio"]:.2f}) at '
+            f'{m["speed_rpm_f_exc"] / mult:.0f} rpm'
             for m in _low_modes(results[c], 5000.0)
-            for l in (1, 2, 3)
-            if any(abs(m['speed_rpm_f_exc'] / l - x) <= JUMP_TOL * x for x in JUMP_CLAIMS.values())
+            for mult in (1, 2, 3)
+            if any(
+                abs(m['speed_rpm_f_exc'] / mult - x) <= JUMP_TOL * x for x in JUMP_CLAIMS.values()
+            )
         ]
         for c in CONVENTIONS
     }
     res_txt = (
-        f"The coupled model's lowest modes ({low_txt}) are met by f_exc at {speeds('physical')} rpm "
+        f"The coupled model's lowest modes ({low_txt}) are met by f_exc at {speeds('physical')} "
+        'rpm '
         f'(physical) and {speeds("paper")} rpm (paper convention); '
     )
     if any(near.values()):
@@ -460,7 +485,8 @@ def reasons(results: dict) -> dict:
         )
     else:
         res_txt += (
-            'no harmonic l·f_exc (l ≤ 3) meets one of them within ±5 % of 9100 or 7100 rpm, where only the '
+            'no harmonic l·f_exc (l ≤ 3) meets one of them within ±5 % of 9100 or 7100 rpm, where '
+            'only the '
             'single-mesh estimates of model-notes item 7 put resonances.'
         )
     sens = []
@@ -485,8 +511,10 @@ def reasons(results: dict) -> dict:
     sh = [c for c in CONVENTIONS if shifts[c] is not None]
     if sh:
         z += (
-            f'In the {" and ".join(sh)} convention{"s" if len(sh) > 1 else ""} contact is never lost, so the '
-            f'b = 10 and 5 µm curves are the b = 0 curve shifted by b/b_c (f(x) = x − b for x > b): the '
+            f'In the {" and ".join(sh)} convention{"s" if len(sh) > 1 else ""} contact is never '
+            'lost, so the '
+            'b = 10 and 5 µm curves are the b = 0 curve shifted by b/b_c (f(x) = x − b for x > '
+            'b): the '
             f'backlash has no other effect.'
         )
     # spectra: are the fractional lines sub-harmonics or a fixed-frequency oscillation?
@@ -500,7 +528,8 @@ def reasons(results: dict) -> dict:
                     if p['fraction'] >= 1:
                         continue
                     note = (
-                        f'{c}, {sp["speed_rpm"]:g} rpm, {m.replace("_", "–")}: {p["frequency_hz"]:.2f} Hz '
+                        f'{c}, {sp["speed_rpm"]:g} rpm, {m.replace("_", "–")}: '
+                        f'{p["frequency_hz"]:.2f} Hz '
                         f'= {p["order"]:.3f} f_exc'
                     )
                     if abs(p['order'] - p['fraction']) <= 0.005 * p['fraction']:
@@ -514,27 +543,28 @@ def reasons(results: dict) -> dict:
                         note += ')'
                     else:
                         near = [
-                            (l, m0['frequency_hz'])
+                            (mult, m0['frequency_hz'])
                             for m0 in _low_modes(r)
-                            for l in (1, 2, 3)
-                            if abs(p['frequency_hz'] * l - m0['frequency_hz'])
+                            for mult in (1, 2, 3)
+                            if abs(p['frequency_hz'] * mult - m0['frequency_hz'])
                             <= 0.03 * m0['frequency_hz']
                         ]
                         if near:
-                            l, fm = near[0]
+                            mult, fm = near[0]
                             note += (
-                                f' (×{l} = {fm:.1f} Hz mode)'
-                                if l > 1
+                                f' (×{mult} = {fm:.1f} Hz mode)'
+                                if mult > 1
                                 else f' (near the {fm:.1f} Hz mode)'
                             )
                     spec_notes.append(note)
-        # non-harmonic lines that stay put while f_exc changes are a free oscillation, not sub-harmonics
+        # non-harmonic lines that stay put while f_exc changes are a free oscillation, not
+        # sub-harmonics
         fixed = []
         for sp in r['spectra']:
             nh = [
-                l['frequency_hz']
-                for l in sp['dominant_hz']['sun_planet']
-                if abs(l['order'] - round(l['order'])) > 0.02
+                line['frequency_hz']
+                for line in sp['dominant_hz']['sun_planet']
+                if abs(line['order'] - round(line['order'])) > 0.02
             ]
             if nh:
                 fixed.append((sp['speed_rpm'], min(nh), sp['excitation_hz']))
@@ -543,15 +573,20 @@ def reasons(results: dict) -> dict:
             fe = [e for _, _, e in fixed]
             if (max(fs) - min(fs)) <= 0.1 * min(fs) and (max(fe) - min(fe)) >= 0.2 * min(fe):
                 spec_notes.append(
-                    f'{c}: the lowest non-harmonic line stays at {min(fs):.1f}–{max(fs):.1f} Hz at '
+                    f'{c}: the lowest non-harmonic line stays at {min(fs):.1f}–{max(fs):.1f} Hz '
+                    'at '
                     f'{", ".join(f"{n:g}" for n, _, _ in fixed)} rpm while f_exc changes by '
-                    f'{(max(fe) / min(fe) - 1):.0%}: a free oscillation near the {f0:.1f} Hz mode, '
+                    f'{(max(fe) / min(fe) - 1):.0%}: a free oscillation near the {f0:.1f} Hz '
+                    'mode, '
                     f'not a sub-harmonic of the mesh excitation'
                 )
     spec = (
-        'A period-1 steady state has lines only at whole multiples of f_exc; lines at 0.25/0.5/0.75 f_m need a '
-        'period-4 (or quasi-periodic) response. The paper is inconsistent here: it reports a period-3 response '
-        'at 2000 rpm (Fig. 3), whose extra lines would be at 1/3 and 2/3 f_m, yet its Table 5 lists quarter '
+        'A period-1 steady state has lines only at whole multiples of f_exc; lines at '
+        '0.25/0.5/0.75 f_m need a '
+        'period-4 (or quasi-periodic) response. The paper is inconsistent here: it reports a '
+        'period-3 response '
+        'at 2000 rpm (Fig. 3), whose extra lines would be at 1/3 and 2/3 f_m, yet its Table 5 '
+        'lists quarter '
         'multiples at that speed.'
     )
     if spec_notes:
@@ -562,9 +597,11 @@ def reasons(results: dict) -> dict:
         'jump_ext': contact_for(('sun_planet',)) + ' ' + res_txt + sens_txt,
         'jump_int': contact_for(('ring_planet',)) + ' ' + res_txt + sens_txt,
         'superharmonic': (
-            'Secondary peaks lie where a harmonic l = 2, 3 of f_exc meets a mode; the stiffness, error '
+            'Secondary peaks lie where a harmonic l = 2, 3 of f_exc meets a mode; the stiffness, '
+            'error '
             'and force harmonics put l = 2, 3 into the excitation, so such peaks are harmonic '
-            "resonances even of the linear model. Counted as the paper's super-harmonic response only "
+            "resonances even of the linear model. Counted as the paper's super-harmonic response "
+            'only '
             'where contact is lost at the secondary peak.'
         ),
         'fig6': ' '.join(_study_story(results[c], 'fig6') + '.' for c in CONVENTIONS),
@@ -573,8 +610,10 @@ def reasons(results: dict) -> dict:
             + _fig7_anchor_text(results)
         ),
         'fig8': (
-            f'X_max−X_min grows {f8_txt} for F_1 = 1 → 1.5: the force harmonics are fractions of F_1 and the '
-            f'stiffness fluctuation acts on the load-induced deflection (the transmission-error excitation does '
+            f'X_max−X_min grows {f8_txt} for F_1 = 1 → 1.5: the force harmonics are fractions of '
+            'F_1 and the '
+            'stiffness fluctuation acts on the load-induced deflection (the transmission-error '
+            'excitation does '
             f'not scale), and X_max rises with the mean load. '
             + ' '.join(_study_story(results[c], 'fig8') + '.' for c in CONVENTIONS)
             + (

@@ -144,7 +144,8 @@ def run_convention(
     for p in res['periodicity']:
         if p['period'] is None or p['period'] > 1:
             log(
-                f'{conv}: {p["speed_rpm"]:g} rpm gives period {p["period"]}: re-running with {long_tr} transient periods'
+                f'{conv}: {p["speed_rpm"]:g} rpm gives period {p["period"]}: re-running with '
+                f'{long_tr} transient periods'
             )
             r2 = time_response(model, p['speed_rpm'], long_tr, st.resp_kept)
             p['long_transient'] = {
@@ -432,7 +433,8 @@ def run_all(st: Settings, draw, log: Progress) -> tuple[dict, float]:
     if changed:
         log(
             f'warning: {", ".join(changed)} changed on disk during the run; the report uses '
-            f'the versions loaded at the start (sha256 {", ".join(hashes[n][:12] for n in changed)})'
+            'the versions loaded at the start (sha256 '
+            f'{", ".join(hashes[n][:12] for n in changed)})'
         )
     results['gearset_files'] = {
         n: {

@@ -147,12 +147,17 @@ class Settings:
     def describe(self) -> str:
         s, q = self.speeds, self.study_speeds
         return (
-            f'Fig. 5 and bifurcation diagrams: speeds {s[0]:g}–{s[-1]:g} rpm in steps of {s[1] - s[0]:g} rpm '
-            f'({len(s)} speeds); parameter studies and the context run: {q[0]:g}–{q[-1]:g} rpm in steps of '
-            f'{q[1] - q[0]:g} rpm ({len(q)} speeds); sweeps with continuation up and down; each sweep point {self.sweep_transient} transient + '
-            f'{self.sweep_kept} kept excitation periods (the first point of a branch 3× the transient); '
+            f'Fig. 5 and bifurcation diagrams: speeds {s[0]:g}–{s[-1]:g} rpm in steps of '
+            f'{s[1] - s[0]:g} rpm '
+            f'({len(s)} speeds); parameter studies and the context run: {q[0]:g}–{q[-1]:g} rpm in '
+            'steps of '
+            f'{q[1] - q[0]:g} rpm ({len(q)} speeds); sweeps with continuation up and down; each '
+            f'sweep point {self.sweep_transient} transient + '
+            f'{self.sweep_kept} kept excitation periods (the first point of a branch 3× the '
+            'transient); '
             f'time responses {self.resp_transient} + {self.resp_kept} periods; spectra over '
-            f'{self.spec_kept} periods (one Hann window); bifurcation diagrams {self.sweep_transient} + '
+            f'{self.spec_kept} periods (one Hann window); bifurcation diagrams '
+            f'{self.sweep_transient} + '
             f'{self.bif_kept} periods per speed, speed up'
         )
 

@@ -1,4 +1,5 @@
-"""DAQ hardware as a sample source: the DaqDevice interface, a fake device and a sound-card driver (ROS-free)."""
+"""DAQ hardware as a sample source: the DaqDevice interface, a fake device and a sound-card
+driver (ROS-free)."""
 
 from __future__ import annotations
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.io import loadmat, wavfile
 
 from planetary_monitor.sources.base import SourceChunk, SourceError, parse_channels
 from planetary_monitor.units import rpm_to_rad_s
@@ -312,8 +313,6 @@ def _read_npz(path: Path, variable: str, n_channels: int) -> _Recording:
 
 
 def _read_wav(path: Path, variable: str, n_channels: int) -> _Recording:
-    from scipy.io import wavfile
-
     rate, data = wavfile.read(path)
     data = np.asarray(data)
     if data.dtype == np.uint8:
@@ -326,8 +325,6 @@ def _read_wav(path: Path, variable: str, n_channels: int) -> _Recording:
 
 
 def _read_mat(path: Path, variable: str, n_channels: int) -> _Recording:
-    from scipy.io import loadmat
-
     try:
         items = loadmat(path)
     except NotImplementedError:

@@ -51,8 +51,6 @@ def compute_response(model, speed_rpm: float, **options: Any) -> PeriodicRespons
 
 def response_from_steady_state(model, st) -> PeriodicResponse:
     """:class:`PeriodicResponse` of one period of a ``SteadyState``."""
-    import numpy as np
-
     sp = np.atleast_2d(np.asarray(st.mesh_deflection_m['sun_planet'], dtype=float))
     rp = np.atleast_2d(np.asarray(st.mesh_deflection_m['ring_planet'], dtype=float))
     samples = np.vstack((sp, rp))

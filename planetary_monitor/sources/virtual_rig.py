@@ -1,10 +1,10 @@
 """The virtual test rig: the nonlinear gear model driving a housing transfer path (ROS-free).
 
 A :class:`VirtualRig` is a :class:`~planetary_monitor.sources.SampleSource`: each
-:meth:`~VirtualRig.read` integrates the nonlinear model (:func:`planetary_monitor.gearbox.solvers.simulate`,
-state carried across reads, so the response is continuous through speed changes and fault
-onsets) over the next samples at the profile's speed, and turns the mesh forces into
-accelerometer signals:
+:meth:`~VirtualRig.read` integrates the nonlinear model
+(:func:`planetary_monitor.gearbox.solvers.simulate`, state carried across reads, so the
+response is continuous through speed changes and fault onsets) over the next samples at the
+profile's speed, and turns the mesh forces into accelerometer signals:
 
 1. **Transmission path of the planets** (McFadden & Smith 1985): an accelerometer on the
    housing above the ring at angle ``sensor_angle_deg`` hears the ring–planet mesh of
@@ -37,7 +37,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from planetary_monitor.gearbox.gearset import GearSet, load_gearset
+from planetary_monitor.gearbox.gearset import GearSet, gearset_from_dict, load_gearset
 from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.gearbox.solvers import SimState, simulate, warm_up
 from planetary_monitor.sources.base import SourceChunk, SourceError, parse_channels
@@ -150,8 +150,6 @@ class VirtualRig:
                     else:
                         exc['mean_force'] = float(exc.get('mean_force', 1.0)) * load
                     raw['excitation'] = exc
-                from planetary_monitor.gearbox.gearset import gearset_from_dict
-
                 gs = gearset_from_dict(raw, gs.source)
             self._models[key] = build_model(gs)
         return self._models[key]

@@ -212,7 +212,8 @@ def test_planet_mode_frequencies_do_not_depend_on_n_and_match_the_hand_formula()
     det([[2 k sin^2 a + k_p - w^2 m_p, -2 k sin a], [-2 k sin a, 2 k - w^2 m_u]]) = 0."""
     k, kp, mp, mu, a = 5e8, 1e8, 0.66, 0.61, math.radians(24.6)
     f_eta = math.sqrt((2 * k * math.cos(a) ** 2 + kp) / mp) / (2 * math.pi)
-    # quadratic in w^2: mp mu w^4 - (mu (2k s^2 + kp) + 2k mp) w^2 + (2k s^2 + kp) 2k - 4k^2 s^2 = 0
+    # quadratic in w^2:
+    # mp mu w^4 - (mu (2k s^2 + kp) + 2k mp) w^2 + (2k s^2 + kp) 2k - 4k^2 s^2 = 0
     s2 = math.sin(a) ** 2
     A, B, C = (
         mp * mu,

@@ -264,7 +264,8 @@ def test_mean_load_mapping(dong):
     np.testing.assert_allclose(
         F[dong.mesh_groups['sun_planet']], T1 / gs.base_radius_m('sun') / 3, rtol=1e-9
     )
-    # planet torque balance: equal sun and ring mesh forces; carrier anchor carries (1 + Z_r/Z_s) T_1
+    # planet torque balance: equal sun and ring mesh forces; carrier anchor carries
+    # (1 + Z_r/Z_s) T_1
     np.testing.assert_allclose(
         F[dong.mesh_groups['ring_planet']], F[dong.mesh_groups['sun_planet']], rtol=1e-9
     )

@@ -630,7 +630,8 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
     source.read, source.set_response = slow_read, counted_set_response
     for rpm in (1500.0, 1600.0):  # compute both bins first
         speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
-        ros.spin_until(lambda: node.computations == (1 if rpm == 1500.0 else 2), 5.0, f'{rpm} rpm')
+        want = 1 if rpm == 1500.0 else 2
+        ros.spin_until(lambda want=want: node.computations == want, 5.0, f'{rpm} rpm')
     end = time.monotonic() + 2.0
     k = 0
     while time.monotonic() < end:  # switch between the cached bins at ~100 Hz
@@ -727,12 +728,12 @@ def test_publisher_watch_reports_incompatible_publishers_once(ros):
     assert len(watch.warnings) == 2, watch.warnings
     text = ' | '.join(watch.warnings)
     assert (
-        f'/{VIBRATION_TOPIC} offers an incompatible QoS (Best effort publisher and reliable subscription'
-        in text
+        f'/{VIBRATION_TOPIC} offers an incompatible QoS (Best effort publisher and reliable '
+        'subscription' in text
     )
     assert (
-        f'/{PREDICTED_MESH_TOPIC} publishes sensor_msgs/msg/JointState, expected std_msgs/msg/Float64MultiArray'
-        in text
+        f'/{PREDICTED_MESH_TOPIC} publishes sensor_msgs/msg/JointState, expected '
+        'std_msgs/msg/Float64MultiArray' in text
     )
     assert 'input_speed' not in text
     # With rclpy's event handlers (they report the QoS mismatch) the watch checks types only.

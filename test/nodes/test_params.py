@@ -47,7 +47,8 @@ STARTUP_ERRORS = [
     (
         'sensor_node',
         ['-p', 'profile:=ramp:1000:fast'],
-        r"invalid parameter 'profile': 'ramp:1000:fast': a ramp is ramp:FROM_RPM:TO_RPM:DURATION_S",
+        r"invalid parameter 'profile': 'ramp:1000:fast': a ramp is "
+        r'ramp:FROM_RPM:TO_RPM:DURATION_S',
     ),
     (
         'sensor_node',

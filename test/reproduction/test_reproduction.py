@@ -161,7 +161,9 @@ def test_quick_run_writes_the_table_and_renders_again(tmp_path):
     assert 'quick smoke-test mode' in text
     table = text.split('## Verdicts', 1)[1].split('**In short.**', 1)[0]
     rows = [
-        l for l in table.splitlines() if l.startswith('| ') and l.split('|')[1].strip().isdigit()
+        line
+        for line in table.splitlines()
+        if line.startswith('| ') and line.split('|')[1].strip().isdigit()
     ]
     assert len(rows) == len(CLAIMS)
     for row in rows:
