@@ -754,8 +754,6 @@ def oscillations_per_period(
     float
         Oscillations per excitation period (0 for a constant signal).
     """
-    from scipy.signal import find_peaks
-
     x = np.asarray(x, dtype=float)
     n_periods = x.size / float(samples_per_period)
     span = float(np.ptp(x)) if x.size else 0.0

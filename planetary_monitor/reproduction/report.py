@@ -92,8 +92,10 @@ def _modes_paragraph(results: dict) -> str:
     ]
     hi = [m for m in ph['modes'] if m['frequency_hz'] > 1000.0]
     txt = (
-        "The paper's jump speeds (9100 rpm external, 7100 rpm internal) are where f_m in Hz equals the single-mesh "
-        'estimates sqrt(k/(1/m_es + 1/m_ep)) ≈ 2208 rad/s and sqrt(k_rm/m_ep) ≈ 1732 rad/s (model-notes item 7); '
+        "The paper's jump speeds (9100 rpm external, 7100 rpm internal) are where f_m in Hz "
+        'equals the single-mesh '
+        'estimates sqrt(k/(1/m_es + 1/m_ep)) ≈ 2208 rad/s and sqrt(k_rm/m_ep) ≈ 1732 rad/s '
+        '(model-notes item 7); '
     )
     if near:
         txt += (
@@ -110,18 +112,26 @@ def _modes_paragraph(results: dict) -> str:
             f'{9100 * hz:.0f} and {7100 * hz:.0f} Hz in the physical one). '
         )
     txt += (
-        f'With the inertias as printed (Table 1, model-notes item 8) the rotational equivalent masses I/r² are '
-        f'{ms["rotational"][0]:.0f}–{ms["rotational"][1]:.0f} kg while the translational masses are '
-        f'{ms["translational"][0]:.3g}–{ms["translational"][1]:.3g} kg, and the Eq. 23 mesh damping '
-        f'coefficients ({min(cd.values()):.3g}–{max(cd.values()):.3g} N·s/m) follow from the heavy rotational '
+        'With the inertias as printed (Table 1, model-notes item 8) the rotational equivalent '
+        'masses I/r² are '
+        f'{ms["rotational"][0]:.0f}–{ms["rotational"][1]:.0f} kg while the translational masses '
+        'are '
+        f'{ms["translational"][0]:.3g}–{ms["translational"][1]:.3g} kg, and the Eq. 23 mesh '
+        'damping '
+        f'coefficients ({min(cd.values()):.3g}–{max(cd.values()):.3g} N·s/m) follow from the '
+        'heavy rotational '
         f'masses: '
     )
     if hi:
         txt += (
-            f'the modes above 1 kHz have damping ratios of {min(m["damping_ratio"] for m in hi):.2f}–'
+            'the modes above 1 kHz have damping ratios of '
+            f'{min(m["damping_ratio"] for m in hi):.2f}–'
             f'{max(m["damping_ratio"] for m in hi):.2f}'
         )
-    txt += f', and {ph["n_real_eigenvalues"]} eigenvalues of the linearised system are real (overdamped motions).'
+    txt += (
+        f', and {ph["n_real_eigenvalues"]} eigenvalues of the linearised system are real '
+        '(overdamped motions).'
+    )
     return txt
 
 
@@ -142,7 +152,8 @@ def _modes_table(results: dict) -> list[str]:
 
 def _spectra_table(results: dict) -> list[str]:
     lines = [
-        '| convention | speed (rpm) | f_m (Hz) | f_exc (Hz) | period | mesh | 0.25 f_exc | 0.5 f_exc | '
+        '| convention | speed (rpm) | f_m (Hz) | f_exc (Hz) | period | mesh | 0.25 f_exc | 0.5 '
+        'f_exc | '
         '0.75 f_exc | 1.0 f_exc |',
         '|---|---:|---:|---:|---|---|---|---|---|---|',
     ]
@@ -163,7 +174,8 @@ def _spectra_table(results: dict) -> list[str]:
                         )
                 per = s['period'] if s['period'] else 'none'
                 lines.append(
-                    f'| {conv} | {s["speed_rpm"]:g} | {s["mesh_hz"]:.1f} | {s["excitation_hz"]:.2f} | '
+                    f'| {conv} | {s["speed_rpm"]:g} | {s["mesh_hz"]:.1f} | '
+                    f'{s["excitation_hz"]:.2f} | '
                     f'{per} | {m.replace("_", "–")} | ' + ' | '.join(cells) + ' |'
                 )
     return lines
@@ -171,7 +183,8 @@ def _spectra_table(results: dict) -> list[str]:
 
 def _study_table(results: dict, key: str) -> list[str]:
     lines = [
-        '| convention | case | mesh | jumps (both branches) | speeds with contact loss (rpm) | max X_max−X_min | at (rpm) | mean X | '
+        '| convention | case | mesh | jumps (both branches) | speeds with contact loss (rpm) | '
+        'max X_max−X_min | at (rpm) | mean X | '
         'max X_max | min X_min |',
         '|---|---|---|---:|---:|---:|---:|---:|---:|---:|',
     ]
@@ -179,11 +192,13 @@ def _study_table(results: dict, key: str) -> list[str]:
         for c in results[conv]['studies'][key]['cases']:
             for m in MESHES:
                 x = c['metrics'][m]
+                only_m = {mm: x if mm == m else {**x, 'impact_regions': []} for mm in MESHES}
                 lines.append(
                     f'| {conv} | {c["label"]} | {m.replace("_", "–")} | {x["n_jumps"]} | '
-                    f'{_union_width({mm: x if mm == m else {**x, "impact_regions": []} for mm in MESHES}):g} | '
+                    f'{_union_width(only_m):g} | '
                     f'{x["max_peak_to_peak"]:.3f} | '
-                    f'{x["max_peak_to_peak_at_rpm"]:g} | {x["mean_level"]:.3f} | {x["max_x_max"]:.3f} | '
+                    f'{x["max_peak_to_peak_at_rpm"]:g} | {x["mean_level"]:.3f} | '
+                    f'{x["max_x_max"]:.3f} | '
                     f'{x["min_x_min"]:.3f} |'
                 )
     return lines
@@ -245,10 +260,13 @@ def _shares_section(results: dict) -> list[str]:
     )
     lines = [
         f'**{head}: how little of each mesh the modes carry.** '
-        'A force pair along a mesh deflects it statically by g′K⁻¹g F = Σ_r (g·φ_r)²/ω_r² F; mode r '
-        'carries the share s_r = ((g·φ_r)²/ω_r²)/(g′K⁻¹g) of that (Σ s_r = 1), and at its resonance it '
+        'A force pair along a mesh deflects it statically by g′K⁻¹g F = Σ_r (g·φ_r)²/ω_r² F; mode '
+        'r '
+        'carries the share s_r = ((g·φ_r)²/ω_r²)/(g′K⁻¹g) of that (Σ s_r = 1), and at its '
+        'resonance it '
         'amplifies the mesh deflection by about A_r = s_r/(2ζ_r) + (1 − s_r) (`gearbox.modal.'
-        'mesh_mode_shares`; ζ_r the modal damping ratio). An isolated mesh has s = 1 and A = 1/(2ζ)'
+        'mesh_mode_shares`; ζ_r the modal damping ratio). An isolated mesh has s = 1 and A = '
+        '1/(2ζ)'
         + (f' = {1 / (2 * zeta):.0f} (ζ = {zeta:g})' if zeta else '')
         + '. The coupled model (planet 1), the modes below 1 kHz and the three largest shares:',
         '',
@@ -274,11 +292,14 @@ def _shares_section(results: dict) -> list[str]:
             for m, b in best.items()
         )
         + (f' against {1 / (2 * zeta):.0f}× for an isolated mesh' if zeta else '')
-        + ': the mesh stiffness sits in series with the bearings and the other meshes, and the lightly '
-        'damped low modes move the heavy rotational inertias, not the mesh, while the modes that do deflect '
+        + ': the mesh stiffness sits in series with the bearings and the other meshes, and the '
+        'lightly damped low modes move the heavy rotational inertias, not the mesh, while the '
+        'modes that '
+        'do deflect '
         'the mesh are the light translational ones, overdamped by the Eq. 23 mesh damping. '
         + (
-            'This, not the mapping of F_1 to a load, is why the coupled model never leaves the drive '
+            'This, not the mapping of F_1 to a load, is why the coupled model never leaves the '
+            'drive '
             'flank at F_1 = 1.'
             if not lossy
             else f'It loses contact only in the {" and ".join(lossy)} sweep (above).'
@@ -342,10 +363,12 @@ def _uncoupled_section(results: dict) -> list[str]:
     return [
         "**The uncoupled reading.** Each mesh on its own with the paper's values: "
         + story
-        + f' (Ω = 1 at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; the paper: 9100 and '
-        '7100 rpm). At the '
-        'speeds of Figs. 3–4 the response is period-1 in the Poincaré sense but oscillates a whole number '
-        'of times per mesh period where a harmonic l of the excitation meets the mesh frequency (l·Ω ≈ 1), '
+        + f' (Ω = 1 at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; the paper: '
+        '9100 and 7100 rpm). At the '
+        'speeds of Figs. 3–4 the response is period-1 in the Poincaré sense but oscillates a '
+        'whole number '
+        'of times per mesh period where a harmonic l of the excitation meets the mesh frequency '
+        '(l·Ω ≈ 1), '
         'which is most likely what the paper calls period-3, -2 and -1:',
         '',
         *_oscillation_table(results, [c for c in COLUMNS if c in results]),
@@ -366,8 +389,10 @@ def _centrifugal_lines(results: dict) -> list[str]:
     if not out:
         return []
     return [
-        '**Centrifugal planet preload** (`excitation.centrifugal_preload`, off in the verdict runs): '
-        'm_p r_c Ω_c² pushes each planet outward on its bearing, which otherwise carries no static radial '
+        '**Centrifugal planet preload** (`excitation.centrifugal_preload`, off in the verdict '
+        'runs): '
+        'm_p r_c Ω_c² pushes each planet outward on its bearing, which otherwise carries no '
+        'static radial '
         'load. Re-running the bifurcation speeds that are not period-1 with it: '
         + '; '.join(out)
         + '.',
@@ -401,12 +426,16 @@ def _gamma_section(results: dict) -> list[str]:
         '',
         '## Sensitivity to the sun–ring mesh phase γ_rs',
         '',
-        f'With planet mesh phasing on (`--set {GAMMA_RS_BASE}`; the paper ignores phasing, and for '
-        'dong2021 the sun–planet and ring–planet phases of the three planets are whole cycles), γ_rs '
-        '(`planets.sun_ring_phase_cycles`) shifts every ring–planet mesh against its sun–planet mesh. Up '
+        f'With planet mesh phasing on (`--set {GAMMA_RS_BASE}`; the paper ignores phasing, and '
+        'for '
+        'dong2021 the sun–planet and ring–planet phases of the three planets are whole cycles), '
+        'γ_rs '
+        '(`planets.sun_ring_phase_cycles`) shifts every ring–planet mesh against its sun–planet '
+        'mesh. Up '
         f'sweeps ({figs}):',
         '',
-        '| convention | case | mesh | resonance peaks (rpm) | max X_max−X_min | at (rpm) | min X_min | '
+        '| convention | case | mesh | resonance peaks (rpm) | max X_max−X_min | at (rpm) | min '
+        'X_min | '
         'contact-loss ranges |',
         '|---|---|---|---|---:|---:|---:|---:|',
         *rows,
@@ -458,11 +487,16 @@ def _maps_section(results: dict) -> list[str]:
         '',
         '## Regime maps: where contact is lost',
         '',
-        'The smallest X_min of an up sweep over a window around each resonance (the mesh oscillators: '
-        '0.85–1.02 × their Ω = 1 speed; the coupled model: 0.90–1.08 × the speed where f_exc meets its '
-        'lowest oscillating mode above 10 Hz), on a grid of the mean force F_1 against the mesh damping '
-        'ratio ζ (both meshes) and against the first transmission-error harmonic e_1 (both meshes); the '
-        'force harmonics stay relative to F_1. Cells marked "lost" enter the backlash (X_min ≤ b/b_c):',
+        'The smallest X_min of an up sweep over a window around each resonance (the mesh '
+        'oscillators: '
+        '0.85–1.02 × their Ω = 1 speed; the coupled model: 0.90–1.08 × the speed where f_exc '
+        'meets its '
+        'lowest oscillating mode above 10 Hz), on a grid of the mean force F_1 against the mesh '
+        'damping '
+        'ratio ζ (both meshes) and against the first transmission-error harmonic e_1 (both '
+        'meshes); the '
+        'force harmonics stay relative to F_1. Cells marked "lost" enter the backlash (X_min ≤ '
+        'b/b_c):',
         '',
         *out,
     ]
@@ -476,15 +510,18 @@ def _inconsistencies(results: dict) -> list[str]:
         rpm = u['model']['model']['primary_resonance_rpm']
         om = u['model']['model']['mesh_omega_n_rad_s']
         slip = (
-            f" The isolated meshes' ω_n = {om['sun_planet']:.0f} and {om['ring_planet']:.0f} rad/s equal "
-            f'f_m in Hz at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; read physically '
+            f" The isolated meshes' ω_n = {om['sun_planet']:.0f} and {om['ring_planet']:.0f} "
+            'rad/s equal '
+            f'f_m in Hz at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; read '
+            'physically '
             f'(ω_m = 2π f_m) they would be at {rpm["sun_planet"] / (2 * math.pi):.0f} and '
             f'{rpm["ring_planet"] / (2 * math.pi):.0f} rpm.'
         )
     ms = results['physical'].get('masses_kg') or {}
     rot = ms.get('rotational')
     inertia = (
-        f' With them the rotational equivalent masses I/r_b² are {rot[0]:.0f}–{rot[1]:.0f} kg against '
+        f' With them the rotational equivalent masses I/r_b² are {rot[0]:.0f}–{rot[1]:.0f} kg '
+        'against '
         f'gear masses of 0.12–0.14 kg.'
         if rot
         else ''
@@ -493,31 +530,47 @@ def _inconsistencies(results: dict) -> list[str]:
         '',
         "## The paper's inconsistencies",
         '',
-        '1. **Units slip of the speed axis.** Eq. 20 writes cos(b f_m t) with f_m in Hz and no 2π; the jump '
+        '1. **Units slip of the speed axis.** Eq. 20 writes cos(b f_m t) with f_m in Hz and no '
+        '2π; the jump '
         'speeds of Fig. 5 come out only if ω_m = f_m numerically (the "paper" convention).' + slip,
-        "2. **Inertias ~10⁴ × the geometry's.** Table 1 gives 0.2217 and 0.2209 kg·m² for an 18- and a "
-        '27-tooth gear of module 2 and 0.122 / 0.143 kg; a solid disc of that mass and pitch radius has '
+        "2. **Inertias ~10⁴ × the geometry's.** Table 1 gives 0.2217 and 0.2209 kg·m² for an 18- "
+        'and a '
+        '27-tooth gear of module 2 and 0.122 / 0.143 kg; a solid disc of that mass and pitch '
+        'radius has '
         f'{0.122 * 0.018**2 / 2:.2e} and {0.143 * 0.027**2 / 2:.2e} kg·m² (m r²/2), about '
-        f'{0.2217 / (0.122 * 0.018**2 / 2):,.0f} and {0.2209 / (0.143 * 0.027**2 / 2):,.0f} times less. The '
+        f'{0.2217 / (0.122 * 0.018**2 / 2):,.0f} and {0.2209 / (0.143 * 0.027**2 / 2):,.0f} times '
+        'less. The '
         'values behave like kg·cm², yet the jump speeds only line up if they are read as printed '
         '(`dong2021_consistent` is the geometry-consistent variant).' + inertia,
-        '3. **Eq. 12.** ω_n divides k by (1/m_es + 1/m_ep + 1/m_s + 1/m_p), which is not a mesh natural '
-        'frequency (that is sqrt(k (1/m_e1 + 1/m_e2))), and below it m_es = I_s/r_bs lacks the square.',
-        '4. **Table 3 swaps the labels** of f_s and f_c (and rounds): from Eqs. 9–11 with Z_s = 18, Z_r = '
+        '3. **Eq. 12.** ω_n divides k by (1/m_es + 1/m_ep + 1/m_s + 1/m_p), which is not a mesh '
+        'natural '
+        'frequency (that is sqrt(k (1/m_e1 + 1/m_e2))), and below it m_es = I_s/r_bs lacks the '
+        'square.',
+        '4. **Table 3 swaps the labels** of f_s and f_c (and rounds): from Eqs. 9–11 with Z_s = '
+        '18, Z_r = '
         '72, f_c = f_s/5 and f_m = 0.24·n Hz exactly.',
-        '5. **Period-3 against quarter-order lines.** Fig. 3 calls the 2000 rpm response period-3 (lines '
-        'at 1/3 and 2/3 f_m), Table 5 lists lines at 0.25, 0.5 and 0.75 f_m at that speed (a period-4 '
+        '5. **Period-3 against quarter-order lines.** Fig. 3 calls the 2000 rpm response period-3 '
+        '(lines '
+        'at 1/3 and 2/3 f_m), Table 5 lists lines at 0.25, 0.5 and 0.75 f_m at that speed (a '
+        'period-4 '
         'response); both cannot hold.',
-        '6. **Order of the Table 2 stiffnesses.** k_sm = 1.16e9 > k_rm = 1.03e9 N/m; ISO 6336-1 puts the '
-        'internal mesh stiffer than the external one (c_γα ≈ 17 and 25 N/(mm·µm) for these meshes), and '
+        '6. **Order of the Table 2 stiffnesses.** k_sm = 1.16e9 > k_rm = 1.03e9 N/m; ISO 6336-1 '
+        'puts the '
+        'internal mesh stiffer than the external one (c_γα ≈ 17 and 25 N/(mm·µm) for these '
+        'meshes), and '
         'the values need about 68 and 41 mm of face width, which the paper does not give.',
-        '7. **k_3 = 0.05 against 0.02.** Sect. 4.1 gives the external k_3 = 0.05; Figs. 7–9 use 0.02 for '
+        '7. **k_3 = 0.05 against 0.02.** Sect. 4.1 gives the external k_3 = 0.05; Figs. 7–9 use '
+        '0.02 for '
         'the "same" set (this report follows each section).',
-        '8. **f_l absolute or relative.** Eq. 14 writes F_m = F_1 + Σ f_l cos(lΩt), i.e. absolute harmonic '
-        'amplitudes; the text calls f_l coefficients of the expansion of T_1. The same at F_1 = 1; for '
-        'Fig. 8 (F_1 = 1.25, 1.5) they differ (`excitation.force_harmonics_absolute`; relative in the '
+        '8. **f_l absolute or relative.** Eq. 14 writes F_m = F_1 + Σ f_l cos(lΩt), i.e. absolute '
+        'harmonic '
+        'amplitudes; the text calls f_l coefficients of the expansion of T_1. The same at F_1 = '
+        '1; for '
+        'Fig. 8 (F_1 = 1.25, 1.5) they differ (`excitation.force_harmonics_absolute`; relative in '
+        'the '
         'verdict runs).',
-        '9. **The mesh of Fig. 6 is unstated.** The three stiffness-harmonic sets are given once; this '
+        '9. **The mesh of Fig. 6 is unstated.** The three stiffness-harmonic sets are given once; '
+        'this '
         'report applies them to both meshes.',
         '',
     ]
@@ -528,7 +581,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     ph = results['physical']
     sg = st.speeds
     grid = (
-        f'--from {sg[0]:g} --to {sg[-1]:g} --step {sg[1] - sg[0]:g} --transient-periods {st.sweep_transient} '
+        f'--from {sg[0]:g} --to {sg[-1]:g} --step {sg[1] - sg[0]:g} --transient-periods '
+        f'{st.sweep_transient} '
         f'--kept-periods {st.sweep_kept}'
     )
     info = ph['model']
@@ -551,22 +605,30 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             if st.quick
             else ''
         )
-        + '. `planetary-monitor reproduce --out DIR --quick` runs the same pipeline on a coarse grid in '
-        'seconds; `--render-only` rewrites this text from `figures/reproduction_summary.json`.',
+        + '. `planetary-monitor reproduce --out DIR --quick` runs the same pipeline on a coarse '
+        'grid in seconds; `--render-only` rewrites this text from '
+        '`figures/reproduction_summary.json`.',
         '',
-        'The model is run as it is (gear set `dong2021`: Tables 1–2 with the inertias as printed, the harmonic '
-        'sets of Sects. 4.1–4.2); nothing is tuned to match the paper. Every claim of Sect. 4 is checked in both '
-        'excitation conventions (model-notes item 7): **physical**, ω_m = 2π f_m, and **paper**, ω_m = f_m '
-        "numerically, the units slip that puts the paper's single-mesh resonance estimates at its jump speeds. "
-        'In the paper convention the simulated mesh excitation is f_exc = f_m/2π = 0.0382·n Hz; in the physical '
+        'The model is run as it is (gear set `dong2021`: Tables 1–2 with the inertias as printed, '
+        'the harmonic '
+        'sets of Sects. 4.1–4.2); nothing is tuned to match the paper. Every claim of Sect. 4 is '
+        'checked in both '
+        'excitation conventions (model-notes item 7): **physical**, ω_m = 2π f_m, and **paper**, '
+        'ω_m = f_m '
+        "numerically, the units slip that puts the paper's single-mesh resonance estimates at its "
+        'jump speeds. '
+        'In the paper convention the simulated mesh excitation is f_exc = f_m/2π = 0.0382·n Hz; '
+        'in the physical '
         'one f_exc = f_m = 0.24·n Hz.',
         '',
     ]
     if UNCOUPLED in results:
         L += [
-            'A third column reads the paper as its figures behave: **uncoupled**, each mesh (sun–planet, '
+            'A third column reads the paper as its figures behave: **uncoupled**, each mesh '
+            '(sun–planet, '
             f'ring–planet) its own isolated backlash oscillator (`{UNCOUPLED_GEARSET}`, `kind: '
-            "mesh_oscillators`, docs/model.md) with the paper's values unchanged and its convention "
+            "mesh_oscillators`, docs/model.md) with the paper's values unchanged and its "
+            'convention '
             'ω_m = f_m numerically.',
             '',
         ]
@@ -574,26 +636,39 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         '## What was run',
         '',
         _files_line(results),
-        f'- Model: {info["model"]["ndof"]} DOF (ring fixed), ω_n = {info["omega_n_rad_s"]:.0f} rad/s, '
-        f'F_1 = 1 → input torque T_1 = {info["model"]["input_torque_n_m"]:.0f} N·m, mean mesh force '
+        f'- Model: {info["model"]["ndof"]} DOF (ring fixed), ω_n = {info["omega_n_rad_s"]:.0f} '
+        'rad/s, '
+        f'F_1 = 1 → input torque T_1 = {info["model"]["input_torque_n_m"]:.0f} N·m, mean mesh '
+        'force '
         f'{info["model"]["mean_mesh_load_n"]["sun_planet"] / 1e3:.2f} kN per mesh, mesh damping '
         f'{info["model"]["mesh_damping_n_s_per_m"]["sun_planet"]:.3g} / '
-        f'{info["model"]["mesh_damping_n_s_per_m"]["ring_planet"]:.3g} N·s/m (sun–planet / ring–planet, Eq. 23), '
-        f'backlash b = {info["backlash_over_bc"]["sun_planet"]:g} b_c (b_c = {info["length_scale_m"] * 1e6:g} µm).',
+        f'{info["model"]["mesh_damping_n_s_per_m"]["ring_planet"]:.3g} N·s/m (sun–planet / '
+        'ring–planet, Eq. 23), '
+        f'backlash b = {info["backlash_over_bc"]["sun_planet"]:g} b_c (b_c = '
+        f'{info["length_scale_m"] * 1e6:g} µm).',
         *_uncoupled_model_lines(results),
         f'- Grid: {st.describe()}.',
-        "- Quantity: X = (δ − e)/b_c of planet 1's meshes (the dead-zone argument; drive-flank contact for "
-        'X > b/b_c). Period: smallest k (1..8) with Poincaré points repeating every k excitation periods to '
+        "- Quantity: X = (δ − e)/b_c of planet 1's meshes (the dead-zone argument; drive-flank "
+        'contact for '
+        'X > b/b_c). Period: smallest k (1..8) with Poincaré points repeating every k excitation '
+        'periods to '
         '0.5 % of the response amplitude, else "not periodic". Contact: `none` (X_min > b/b_c), '
-        '`single_sided` (−b < X_min·b_c ≤ b), `double_sided`. Jumps: `planetary_monitor.gearbox.sweep` criterion '
-        '(a discontinuity ≥ 5× the local trend with a change of contact class, or the end of an up/down '
+        '`single_sided` (−b < X_min·b_c ≤ b), `double_sided`. Jumps: '
+        '`planetary_monitor.gearbox.sweep` criterion '
+        '(a discontinuity ≥ 5× the local trend with a change of contact class, or the end of an '
+        'up/down '
         'bistable range).',
-        '- A spectral line at r·f_exc counts as present when it is a local maximum within ±4 % of r·f_exc, '
+        '- A spectral line at r·f_exc counts as present when it is a local maximum within ±4 % of '
+        'r·f_exc, '
         '≥ 10 dB over the local floor and ≥ −40 dB re the 1.0 f_exc line.',
-        '- Sect. 4.2 parameter sets: Fig. 6 ξ = 0.035 on both meshes and the three harmonic sets applied to both '
-        'meshes (the paper does not say which mesh; assumption); Figs. 7–9 external harmonics k = 0.1, 0.04, 0.02 '
-        'and internal k = 0.05, 0.02, 0.01 (Sect. 4.1; for Figs. 8–9 the paper lists one set, taken as the '
-        'external one); Fig. 7 ξ varied on both meshes (ξ_rp = ξ_sp); Fig. 9 b varied on both meshes, support '
+        '- Sect. 4.2 parameter sets: Fig. 6 ξ = 0.035 on both meshes and the three harmonic sets '
+        'applied to both '
+        'meshes (the paper does not say which mesh; assumption); Figs. 7–9 external harmonics k = '
+        '0.1, 0.04, 0.02 '
+        'and internal k = 0.05, 0.02, 0.01 (Sect. 4.1; for Figs. 8–9 the paper lists one set, '
+        'taken as the '
+        'external one); Fig. 7 ξ varied on both meshes (ξ_rp = ξ_sp); Fig. 9 b varied on both '
+        'meshes, support '
         'clearances unchanged.',
         '',
         '## Verdicts',
@@ -617,9 +692,12 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         '',
         '## Why the model and the paper differ',
         '',
-        '**Where the resonances fall.** Damped linearised model (all springs engaged, mean mesh stiffness, the '
-        'Eq. 23 and support damping): for each complex eigenvalue pair λ the natural frequency |λ|/2π, the '
-        'damping ratio −Re λ/|λ|, and the input speed at which the simulated mesh excitation f_exc meets the '
+        '**Where the resonances fall.** Damped linearised model (all springs engaged, mean mesh '
+        'stiffness, the '
+        'Eq. 23 and support damping): for each complex eigenvalue pair λ the natural frequency '
+        '|λ|/2π, the '
+        'damping ratio −Re λ/|λ|, and the input speed at which the simulated mesh excitation '
+        'f_exc meets the '
         'natural frequency (harmonics l f_exc meet it at 1/l of that speed):',
         '',
     ]
@@ -633,7 +711,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         *_shares_section(results),
         *_uncoupled_section(results),
         *_centrifugal_lines(results),
-        '**Context: geometry-consistent inertias** (`dong2021_consistent`, model-notes item 8). Its lowest modes: '
+        '**Context: geometry-consistent inertias** (`dong2021_consistent`, model-notes item 8). '
+        'Its lowest modes: '
         + ', '.join(
             f'{m["frequency_hz"]:.0f} Hz (ζ = {m["damping_ratio"]:.2f})'
             for m in ph['context']['modes'][:4]
@@ -647,7 +726,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             f'- {conv}: '
             + '; '.join(
                 f'{m.replace("_", "–")}: {_jump_text(c["sweep"][m])}, max X_max−X_min '
-                f'{c["sweep"][m]["max_peak_to_peak"]:.2f} at {c["sweep"][m]["max_peak_to_peak_at_rpm"]:g} rpm'
+                f'{c["sweep"][m]["max_peak_to_peak"]:.2f} at '
+                f'{c["sweep"][m]["max_peak_to_peak_at_rpm"]:g} rpm'
                 for m in MESHES
             )
             + f' ([figure](figures/{c["png"]}))'
@@ -655,7 +735,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '',
         f'**Sensitivity: a lighter load** (`--set {SENSITIVITY}`, T_1 = '
-        f'{ph["sensitivity"]["model"]["model"]["input_torque_n_m"]:.0f} N·m; not used in the verdicts). '
+        f'{ph["sensitivity"]["model"]["model"]["input_torque_n_m"]:.0f} N·m; not used in the '
+        'verdicts). '
         'How F_1 maps to a torque decides whether contact is lost (model-notes item 7):',
         '',
     ]
@@ -673,7 +754,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '### Figs. 3–4: time histories and phase portraits at 2000, 4000, 8000 rpm',
         '',
-        'Each row: the last periods of the steady-state window (left) and the phase portrait X vs dX/dτ with '
+        'Each row: the last periods of the steady-state window (left) and the phase portrait X vs '
+        'dX/dτ with '
         'the Poincaré points (red, once per excitation period). Reproduce one panel with '
         '`planetary-monitor simulate dong2021 --speed-rpm 2000 [--convention paper] --out DIR`.',
         '',
@@ -701,7 +783,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             f'{conv} convention: '
             + '; '.join(
                 f'{m.replace("_", "–")}: {_jump_text(r["sweep"][m])}, '
-                f'resonance peaks at {", ".join(f"{p:g}" for p in r["sweep"][m]["resonance_peaks_rpm"]) or "—"} rpm'
+                'resonance peaks at '
+                f'{", ".join(f"{p:g}" for p in r["sweep"][m]["resonance_peaks_rpm"]) or "—"} rpm'
                 for m in MESHES
             ),
             '',
@@ -711,7 +794,8 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     for key, spec in STUDIES.items():
         L += [f'### {spec["title"]}', '']
         L += [
-            f'Regenerate: `{_cli_for_study(key, spec, "CONV", st)}` with CONV = physical or paper.',
+            f'Regenerate: `{_cli_for_study(key, spec, "CONV", st)}` with CONV = physical or '
+            'paper.',
             '',
         ]
         L += _study_table(results, key)
@@ -721,8 +805,10 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '### Figs. 15a–17a and Tables 4–6: spectra at 1500, 2000, 2500 rpm',
         '',
-        'Lines found near r·f_exc (bold: present by the rule above; otherwise the level at r·f_exc in dB re the '
-        "1.0 f_exc line). The paper's theory values (Tables 4–6) are 89.96/181.75/271.53/360.03 Hz at 1500 rpm, "
+        'Lines found near r·f_exc (bold: present by the rule above; otherwise the level at '
+        'r·f_exc in dB re the '
+        "1.0 f_exc line). The paper's theory values (Tables 4–6) are 89.96/181.75/271.53/360.03 "
+        'Hz at 1500 rpm, '
         '121.89/241.60/361.49/481.20 Hz at 2000 rpm and 150/301.45/449.45/600.91 Hz at 2500 rpm.',
         '',
     ]
@@ -733,8 +819,10 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '### Bifurcation diagrams (Poincaré points vs speed)',
         '',
-        f'`planetary-monitor bifurcation dong2021 --from {sg[0]:g} --to {sg[-1]:g} --step {sg[1] - sg[0]:g} '
-        f'--transient-periods {st.sweep_transient} --kept-periods {st.bif_kept} [--convention paper] --out DIR`.',
+        f'`planetary-monitor bifurcation dong2021 --from {sg[0]:g} --to {sg[-1]:g} --step '
+        f'{sg[1] - sg[0]:g} '
+        f'--transient-periods {st.sweep_transient} --kept-periods {st.bif_kept} [--convention '
+        'paper] --out DIR`.',
         '',
     ]
     for conv in cols:
@@ -753,24 +841,35 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '## The analysis subcommands',
         '',
-        'Each writes CSV + JSON + PNG (labelled axes with units) under `--out DIR`, prints one JSON document '
-        'with `--json`, takes `--set dotted.key=value` (repeatable), `--convention physical|paper`, `--planet I`, '
-        '`--transient-periods`, `--kept-periods` and shows a progress bar on stderr when it is a terminal (or with '
+        'Each writes CSV + JSON + PNG (labelled axes with units) under `--out DIR`, prints one '
+        'JSON document '
+        'with `--json`, takes `--set dotted.key=value` (repeatable), `--convention '
+        'physical|paper`, `--planet I`, '
+        '`--transient-periods`, `--kept-periods` and shows a progress bar on stderr when it is a '
+        'terminal (or with '
         '`--progress`); errors are one line, exit status 2.',
         '',
         '| command | what | files |',
         '|---|---|---|',
-        '| `simulate GEARSET --speed-rpm N [--samples-per-period K] [--show-periods P]` | steady-state time '
-        'history, phase portrait with Poincaré points, amplitude spectrum of both meshes; period, X_max/X_min and '
-        'contact per mesh (every planet), lines at 0.25/0.5/0.75/1.0 f_exc | `simulate.csv` (time, phase, X and '
+        '| `simulate GEARSET --speed-rpm N [--samples-per-period K] [--show-periods P]` | '
+        'steady-state time '
+        'history, phase portrait with Poincaré points, amplitude spectrum of both meshes; period, '
+        'X_max/X_min and '
+        'contact per mesh (every planet), lines at 0.25/0.5/0.75/1.0 f_exc | `simulate.csv` '
+        '(time, phase, X and '
         "dX/dτ of every planet's meshes), `simulate.json`, `simulate.png` |",
-        '| `sweep GEARSET --from A --to B --step S [--direction up\\|down\\|both]` | X_max/X_min vs speed with '
-        'continuation, jumps, impact regions (`none`, `single_sided`, `double_sided`) | `sweep.csv`, `sweep.json` '
+        '| `sweep GEARSET --from A --to B --step S [--direction up\\|down\\|both]` | X_max/X_min '
+        'vs speed with '
+        'continuation, jumps, impact regions (`none`, `single_sided`, `double_sided`) | '
+        '`sweep.csv`, `sweep.json` '
         '(`points`, `jumps`, `impact_regions`, `settings`), `sweep.png` |',
-        '| `study GEARSET --vary KEY=V1,V2,... [--vary ...] [--label TEXT ...]` | the sweep for each value, '
-        'overlaid; `*` in KEY expands over a section (`meshes.*.damping_ratio`), repeated `--vary` change in '
+        '| `study GEARSET --vary KEY=V1,V2,... [--vary ...] [--label TEXT ...]` | the sweep for '
+        'each value, '
+        'overlaid; `*` in KEY expands over a section (`meshes.*.damping_ratio`), repeated '
+        '`--vary` change in '
         'lockstep | `study.csv`, `study.json` (per case: metrics, points, jumps), `study.png` |',
-        '| `bifurcation GEARSET [--from --to --step]` | Poincaré points (once per excitation period) vs speed | '
+        '| `bifurcation GEARSET [--from --to --step]` | Poincaré points (once per excitation '
+        'period) vs speed | '
         '`bifurcation.csv`, `bifurcation.json` (period and distinct Poincaré points per speed), '
         '`bifurcation.png` |',
         '',
@@ -778,8 +877,10 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     L += [
         '## Regenerating',
         '',
-        f'`{command}` rewrites this file, the figures under `figures/` and `figures/reproduction_summary.json` '
-        '(all numbers behind the tables). The analyses are `planetary_monitor/gearbox/analyses.py`; the subcommands '
+        f'`{command}` rewrites this file, the figures under `figures/` and '
+        '`figures/reproduction_summary.json` '
+        '(all numbers behind the tables). The analyses are '
+        '`planetary_monitor/gearbox/analyses.py`; the subcommands '
         '`simulate`, `sweep`, `study` and `bifurcation` regenerate any single figure.',
         '',
     ]

@@ -35,8 +35,10 @@ def _anchor_text(r: dict) -> str:
         return ''
     a, f0 = r['anchor'], r['modes'][0]
     return (
-        f"the {f0['frequency_hz']:.1f} Hz mode is the whole drive train turning on the carrier's torsional "
-        f"anchor (the gear-set file's output-shaft assumption, {a['stiffness_n_per_m']:.3g} N/m and "
+        f"the {f0['frequency_hz']:.1f} Hz mode is the whole drive train turning on the carrier's "
+        'torsional '
+        f"anchor (the gear-set file's output-shaft assumption, {a['stiffness_n_per_m']:.3g} N/m "
+        'and '
         f'{a["damping_n_s_per_m"]:.3g} N·s/m, not in the paper: ×{a["ratio"]:.2f} with a '
         f'{ANCHOR_PROBE_FACTOR:g}× stiffer anchor; damping ratio {f0["damping_ratio"]:.2%})'
     )
@@ -52,10 +54,10 @@ def explain_speed(r: dict, speed_rpm: float, tol: float = 0.08) -> str:
     f = r['model']['excitation_hz_per_rpm'] * speed_rpm
     best = None
     for m in _low_modes(r):
-        for l in (1, 2, 3):
-            e = abs(l * f - m['frequency_hz']) / m['frequency_hz']
+        for ell in (1, 2, 3):
+            e = abs(ell * f - m['frequency_hz']) / m['frequency_hz']
             if e <= tol and (best is None or e < best[0]):
-                best = (e, l, m['frequency_hz'])
+                best = (e, ell, m['frequency_hz'])
     return '' if best is None else f'{best[1]}×f_exc ≈ {best[2]:.0f} Hz mode'
 
 
@@ -130,7 +132,8 @@ def _fmt_settled(items) -> str:
     for p in items:
         s = f'{p["speed_rpm"]:g} rpm: {name(p["period"])}'
         if 'long_transient' in p:
-            s += f' ({name(p["long_transient"]["period"])} after {p["long_transient"]["transient_periods"]} transient periods)'
+            lt = p['long_transient']
+            s += f' ({name(lt["period"])} after {lt["transient_periods"]} transient periods)'
         out.append(s)
     return ', '.join(out)
 
@@ -169,7 +172,8 @@ def verdict_transition(r: dict) -> tuple[str, str]:
     nonp = per.get('none')
     one = per.get('1')
     txt = 'bifurcation run: ' + '; '.join(
-        f'{"not periodic" if k == "none" else "period-" + k}: {v["count"]} speeds ({v["min_rpm"]:g}–{v["max_rpm"]:g} rpm)'
+        f'{"not periodic" if k == "none" else "period-" + k}: {v["count"]} speeds '
+        f'({v["min_rpm"]:g}–{v["max_rpm"]:g} rpm)'
         for k, v in per.items()
     )
     lows = [v['max_rpm'] for v in multi.values()] + ([nonp['max_rpm']] if nonp else [])
@@ -193,12 +197,16 @@ def _jump_text(m: dict) -> str:
     )
     regs = (
         ', '.join(
-            f'{x["direction"]} {x["impact"].replace("_", "-")} {x["start_rpm"]:g}–{x["end_rpm"]:g} rpm'
+            f'{x["direction"]} {x["impact"].replace("_", "-")} '
+            f'{x["start_rpm"]:g}–{x["end_rpm"]:g} rpm'
             for x in m['impact_regions']
         )
         or 'no contact loss'
     )
-    return f'{j}; {regs}; smallest X_min {m["min_x_min"]:.2f} (contact edge b/b_c = {m["backlash_over_bc"]:g})'
+    return (
+        f'{j}; {regs}; smallest X_min {m["min_x_min"]:.2f} '
+        f'(contact edge b/b_c = {m["backlash_over_bc"]:g})'
+    )
 
 
 def verdict_jump(r: dict, mesh: str) -> tuple[str, str]:
@@ -350,7 +358,10 @@ def verdict_zero_backlash(study: dict) -> tuple[str, str]:
     )
     shift = _backlash_shift(study)
     if shift is not None:
-        txt += f'; the b = 10 and 5 µm curves equal the b = 0 curve shifted by b/b_c to within {shift:.1e}'
+        txt += (
+            '; the b = 10 and 5 µm curves equal the b = 0 curve shifted by b/b_c to within '
+            f'{shift:.1e}'
+        )
     if _is_linear(zero):
         v = REPRODUCED
     elif not any(_nonlinear_count(zero)):
@@ -424,17 +435,20 @@ def verdict_spectra(r: dict) -> tuple[str, str]:
 CLAIMS = [
     (
         'periods',
-        'Figs. 3–4: period-3, period-2 and period-1 responses at 2000, 4000 and 8000 rpm (both meshes)',
+        'Figs. 3–4: period-3, period-2 and period-1 responses at 2000, 4000 and 8000 rpm (both '
+        'meshes)',
         verdict_periodicity,
     ),
     (
         'transition',
-        'Sect. 4.1, conclusion 1: with rising speed the response goes from multi-period to single-period',
+        'Sect. 4.1, conclusion 1: with rising speed the response goes from multi-period to '
+        'single-period',
         verdict_transition,
     ),
     (
         'jump_ext',
-        'Fig. 5a: external (sun–planet) mesh jumps at 9100 rpm from no impact to single-sided impact, '
+        'Fig. 5a: external (sun–planet) mesh jumps at 9100 rpm from no impact to single-sided '
+        'impact, '
         'single-sided impact over 9100–9700 rpm',
         lambda r: verdict_jump(r, 'sun_planet'),
     ),
@@ -456,7 +470,8 @@ CLAIMS = [
     ),
     (
         'fig7',
-        'Fig. 7: more mesh damping → jumps shrink and disappear; at ξ = 0.1 no impact, linear behaviour',
+        'Fig. 7: more mesh damping → jumps shrink and disappear; at ξ = 0.1 no impact, linear '
+        'behaviour',
         lambda r: verdict_trend(r['studies']['fig7'], decreasing_with_index=True, end_linear=True),
     ),
     (
@@ -471,13 +486,15 @@ CLAIMS = [
     ),
     (
         'fig9_trend',
-        'Fig. 9: larger backlash → stronger nonlinearity (jumps, impact range), main resonance peak '
+        'Fig. 9: larger backlash → stronger nonlinearity (jumps, impact range), main resonance '
+        'peak '
         'suppressed compared with zero backlash',
         lambda r: verdict_backlash_trend(r['studies']['fig9']),
     ),
     (
         'spectra',
-        'Figs. 15a–17a, Tables 4–6: spectral peaks at 0.25, 0.5, 0.75 and 1.0 f_m at 1500, 2000 and 2500 rpm',
+        'Figs. 15a–17a, Tables 4–6: spectral peaks at 0.25, 0.5, 0.75 and 1.0 f_m at 1500, 2000 '
+        'and 2500 rpm',
         verdict_spectra,
     ),
 ]
