@@ -38,6 +38,7 @@ from planetary_monitor.reproduction.verdicts import (
     _regions,
     _union_width,
 )
+from planetary_monitor.units import TWO_PI
 
 __all__ = ['FigureWriter', 'write_report', 'render_only', 'SUMMARY_NAME']
 
@@ -511,11 +512,9 @@ def _inconsistencies(results: dict) -> list[str]:
         om = u['model']['model']['mesh_omega_n_rad_s']
         slip = (
             f" The isolated meshes' ω_n = {om['sun_planet']:.0f} and {om['ring_planet']:.0f} "
-            'rad/s equal '
-            f'f_m in Hz at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} rpm; read '
-            'physically '
-            f'(ω_m = 2π f_m) they would be at {rpm["sun_planet"] / (2 * math.pi):.0f} and '
-            f'{rpm["ring_planet"] / (2 * math.pi):.0f} rpm.'
+            f'rad/s equal f_m in Hz at {rpm["sun_planet"]:.0f} and {rpm["ring_planet"]:.0f} '
+            f'rpm; read physically (ω_m = 2π f_m) they would be at '
+            f'{rpm["sun_planet"] / TWO_PI:.0f} and {rpm["ring_planet"] / TWO_PI:.0f} rpm.'
         )
     ms = results['physical'].get('masses_kg') or {}
     rot = ms.get('rotational')
