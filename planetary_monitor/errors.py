@@ -29,6 +29,9 @@ AnalysisError           a bad model-analysis request (speed grid, ``--vary``)
 StartupError            a node that cannot start with its parameters
 TSAError                a signal that no synchronous average can be computed from
 SeverityError           bad input to a severity computation (band, boundaries)
+DiscoveryError          a fleet path that is missing or holds no bag
+BagTaskError            a bag of a fleet run that cannot be analysed
+FleetError              a fleet run that cannot proceed (scheduler, workers, output)
 UserError               any other mistake of the user's on the command line
 ======================  =========================================================
 """
@@ -40,16 +43,19 @@ from pathlib import Path
 __all__ = [
     'AnalysisError',
     'BagError',
+    'BagTaskError',
     'BaselineError',
     'DaqError',
     'DescriptionError',
+    'DiscoveryError',
+    'FleetError',
     'GearSetError',
     'PipelineConfigError',
     'PlanetaryMonitorError',
     'ProfileError',
     'RecordingImportError',
-    'SourceError',
     'SeverityError',
+    'SourceError',
     'StartupError',
     'TSAError',
     'UserError',
@@ -176,3 +182,18 @@ class TSAError(PlanetaryMonitorError, ValueError):
 
 class SeverityError(PlanetaryMonitorError, ValueError):
     """Bad input to a severity computation (band, boundaries, record)."""
+
+
+class DiscoveryError(PlanetaryMonitorError, ValueError):
+    """A path given to the fleet analysis is missing or holds no bag."""
+
+
+class FleetError(PlanetaryMonitorError, RuntimeError):
+    """The fleet run itself cannot proceed (no scheduler, no worker, output not writable)."""
+
+
+class BagTaskError(PlanetaryMonitorError, ValueError):
+    """A bag of the fleet that could not be analysed (one line: the bag and the problem).
+
+    Constructed from the message alone, so that it crosses process boundaries (pickling)
+    unchanged."""

@@ -11,15 +11,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import DiscoveryError
 
 __all__ = ['DiscoveryError', 'find_bags', 'bag_labels']
 
 _STORAGE_SUFFIXES = ('.mcap', '.db3')
-
-
-class DiscoveryError(PlanetaryMonitorError, ValueError):
-    """A path given to the fleet analysis is missing or holds no bag."""
 
 
 def _is_bag_dir(path: Path) -> bool:

@@ -30,7 +30,7 @@ import dask
 import pyarrow.parquet as pq
 from distributed import Client, LocalCluster, as_completed
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import FleetError, PlanetaryMonitorError
 from planetary_monitor.fleet import html_report, tables
 from planetary_monitor.fleet.discovery import bag_labels
 from planetary_monitor.fleet.task import BagReport, FleetSettings, analyze_one
@@ -49,10 +49,6 @@ _LOCAL_CONFIG = {
     'distributed.scheduler.allowed-failures': ALLOWED_FAILURES,
     'distributed.scheduler.worker-saturation': 1.0,
 }
-
-
-class FleetError(PlanetaryMonitorError, RuntimeError):
-    """The fleet run itself cannot proceed (no scheduler, no worker, output not writable)."""
 
 
 @dataclass

@@ -23,7 +23,7 @@ from typing import Any
 
 import pyarrow as pa
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import BagTaskError, PlanetaryMonitorError
 from planetary_monitor.fleet.tables import short_check, windows_table
 from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
 from planetary_monitor.io.bag_io import BagError
@@ -42,13 +42,6 @@ __all__ = [
 
 #: Gear set of a bag that carries none (as ``analyze-bag BAG`` without GEARSET).
 DEFAULT_GEARSET = 'dong2021'
-
-
-class BagTaskError(PlanetaryMonitorError, ValueError):
-    """A bag of the fleet that could not be analysed (one line: the bag and the problem).
-
-    Constructed from the message alone, so that it crosses process boundaries (pickling)
-    unchanged."""
 
 
 @dataclass(frozen=True)
