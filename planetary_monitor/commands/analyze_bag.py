@@ -34,8 +34,9 @@ DEFAULT_GEARSET = 'dong2021'
 def pipeline_param(text: str) -> tuple[str, str]:
     key, sep, value = text.partition('=')
     if not sep or key not in PipelineConfig.field_names():
+        names = ', '.join(PipelineConfig.field_names())
         raise argparse.ArgumentTypeError(
-            f'expected FIELD=VALUE with FIELD one of {", ".join(PipelineConfig.field_names())}; got {text!r}'
+            f'expected FIELD=VALUE with FIELD one of {names}; got {text!r}'
         )
     return key, value
 

@@ -13,7 +13,7 @@ import sys
 
 from tqdm import tqdm
 
-from planetary_monitor.commands.analyze_bag import _config_override, _pipeline_config
+from planetary_monitor.commands.analyze_bag import pipeline_config, pipeline_param
 from planetary_monitor.commands.common import UserError, positive_int, print_json
 from planetary_monitor.errors import PlanetaryMonitorError
 from planetary_monitor.fleet.discovery import find_bags
@@ -60,7 +60,7 @@ def add_parser(sub) -> None:
         dest='params',
         action='append',
         default=[],
-        type=_config_override,
+        type=pipeline_param,
         metavar='FIELD=VALUE',
         help='a pipeline parameter for every bag (repeatable), e.g. --param sideband_warn_db=5',
     )
@@ -92,7 +92,7 @@ def run(args) -> int:
         bags = find_bags(args.paths)
     except PlanetaryMonitorError as exc:
         raise UserError(str(exc)) from None
-    config = _pipeline_config(args.params)
+    config = pipeline_config(args.params)
     params = tuple((key, getattr(config, key)) for key, _ in args.params)
     settings = FleetSettings(
         gearset=args.gearset,

@@ -14,8 +14,8 @@ from planetary_monitor.errors import GearSetError
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.io.bag_io import BagError
 from planetary_monitor.io.description import GearboxDescription, non_default_fields
-from planetary_monitor.monitoring.pipeline import Baseline, BaselineError
 from planetary_monitor.io.recording_import import FORMATS, RecordingImportError, import_recording
+from planetary_monitor.monitoring.pipeline import Baseline, BaselineError
 
 
 def add_parser(sub) -> None:
@@ -146,7 +146,8 @@ def run(args) -> int:
     )
     print(
         f'{summary.bag}: {summary.blocks} blocks, {len(summary.channels)} channels '
-        f'({", ".join(summary.channels)}), {summary.samples} samples at {summary.sample_rate_hz:g} Hz '
+        f'({", ".join(summary.channels)}), {summary.samples} samples at '
+        f'{summary.sample_rate_hz:g} Hz '
         f'({summary.duration_s:.2f} s), {speed}',
         file=sys.stderr,
     )
