@@ -22,10 +22,15 @@ ARCHIVE = (
 EPOCH = 1740787200.0 - DAY
 
 
-def shifted_copy(src: Path, dst: Path, offset_s: float) -> Path:
-    """Copy a bag with every stamp (bag time and message stamps) moved by ``offset_s``."""
-    off_ns = int(round(offset_s * 1e9))
+def shifted_copy(src: Path, dst: Path, start_s: float) -> Path:
+    """Copy a bag re-dated to start at ``start_s`` [s since the epoch]: every stamp (bag time
+    and message stamps) moved alike; the gearbox description is kept."""
     with open_bag(src) as reader, BagWriter(dst) as writer:
+        offset_s = start_s - (reader.start_s or 0.0)
+        off_ns = int(round(offset_s * 1e9))
+        description = reader.description()
+        if description is not None:
+            writer.write_description(description, int(round(start_s * 1e9)))
         for topic, t_ns, obj in reader.decoded():
             if isinstance(obj, SampleBlock):
                 block = dataclasses.replace(obj, stamp_s=obj.stamp_s + offset_s)
