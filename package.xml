@@ -39,6 +39,7 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-cryptography</test_depend>
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
 

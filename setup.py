@@ -31,6 +31,7 @@ setup(
             'sensor_node = planetary_monitor.nodes.sensor_node:main',
             'spectral_comparison_node = planetary_monitor.nodes.spectral_comparison_node:main',
             'monitor = planetary_monitor.nodes.monitor:main',
+            'opcua_bridge = planetary_monitor.nodes.opcua_bridge:main',
         ],
     },
 )

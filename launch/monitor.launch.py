@@ -17,10 +17,13 @@ arguments ``gearset`` (every node), ``source`` and ``profile`` (sensor node), ``
 (comparison node; '' = the namespace) and ``use_sim_time`` (every node, e.g. while a bag is
 replayed with a ``/clock``) override it. ``namespace`` puts the three nodes (and their
 relative topics ``gearbox/...``) in a namespace; ``/diagnostics`` stays absolute.
+``opcua_endpoint:=opc.tcp://127.0.0.1:4840/...`` adds the ``opcua_bridge`` node (its security
+parameters, for a non-loopback endpoint, go in ``params_file``; docs/plant.md).
 """
 
 from launch.actions import DeclareLaunchArgument
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution, PythonExpression
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
@@ -60,6 +63,12 @@ def generate_launch_description():
             'use_sim_time',
             default_value='false',
             description='follow /clock (e.g. a bag replayed with a clock) instead of wall time',
+        ),
+        DeclareLaunchArgument(
+            'opcua_endpoint',
+            default_value='',
+            description="OPC UA endpoint of an opcua_bridge node ('' = none), e.g. "
+            'opc.tcp://127.0.0.1:4840/planetary_monitor/; security parameters in params_file',
         ),
         DeclareLaunchArgument(
             'params_file',
@@ -106,6 +115,17 @@ def generate_launch_description():
                 namespace=namespace,
                 parameters=[params_file, comparison],
                 output='screen',
+            ),
+            Node(
+                package=PACKAGE,
+                executable='opcua_bridge',
+                name='opcua_bridge',
+                namespace=namespace,
+                parameters=[params_file, {'endpoint': LaunchConfiguration('opcua_endpoint')}],
+                output='screen',
+                condition=IfCondition(
+                    PythonExpression(["'", LaunchConfiguration('opcua_endpoint'), "' != ''"])
+                ),
             ),
         ]
     )

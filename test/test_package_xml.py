@@ -44,6 +44,7 @@ ROSDEP_KEYS = {
     'cloudpickle': 'python3-dask-pip',  # a dependency of dask (the fleet tests use it)
     'pyarrow': 'python3-pyarrow-pip',
     'asyncua': 'python3-asyncua-pip',
+    'cryptography': 'python3-cryptography',  # the OPC UA tests make certificates
 }
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}

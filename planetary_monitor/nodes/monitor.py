@@ -30,6 +30,7 @@ from __future__ import annotations
 import sys
 
 from planetary_monitor.nodes import runtime
+from planetary_monitor.nodes.opcua_bridge import OpcUaBridge
 from planetary_monitor.nodes.sensor_node import SensorNode
 from planetary_monitor.nodes.simulator_node import SimulatorNode
 from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
@@ -58,7 +59,17 @@ def _sensor():
     return SensorNode(analysis=analysis)
 
 
-NODE_FACTORIES = (_simulator, _comparison, _sensor)
+def _opcua_bridge():
+    """The OPC UA bridge when ``opcua_endpoint`` is set (``-p opcua_endpoint:=...`` or
+    ``opcua_bridge: ros__parameters:`` in the params file); otherwise none."""
+    node = OpcUaBridge(endpoint_param='opcua_endpoint', default='')
+    if node.active:
+        return node
+    node.destroy_node()
+    return None
+
+
+NODE_FACTORIES = (_simulator, _comparison, _sensor, _opcua_bridge)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -13,7 +13,12 @@ import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from planetary_monitor.nodes import sensor_node, simulator_node, spectral_comparison_node
+from planetary_monitor.nodes import (
+    opcua_bridge,
+    sensor_node,
+    simulator_node,
+    spectral_comparison_node,
+)
 from planetary_monitor.nodes.params import ParamSpec, format_value
 
 __all__ = ['markdown_table', 'all_node_specs', 'update_docs', 'DOCS_PATH', 'main']
@@ -47,6 +52,7 @@ def all_node_specs() -> dict[str, Sequence[ParamSpec]]:
         'sensor_node': sensor_node.PARAMS,
         'simulator_node': simulator_node.PARAMS,
         'spectral_comparison_node': spectral_comparison_node.PARAMS,
+        'opcua_bridge': opcua_bridge.PARAMS,
     }
 
 

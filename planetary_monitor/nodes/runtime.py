@@ -87,7 +87,8 @@ def run_nodes(
     Parameters
     ----------
     factories : iterable of callables
-        Each returns one started node (called after ``rclpy.init``, in order).
+        Each returns one started node, or None for none (called after ``rclpy.init``, in
+        order).
     args : list of str, optional
         Command-line arguments for ``rclpy.init`` (``None``: ``sys.argv``).
     multithreaded : bool
@@ -110,7 +111,9 @@ def run_nodes(
     try:
         try:
             for factory in factories:
-                nodes.append(factory())
+                node = factory()
+                if node is not None:  # a factory may decline (e.g. an optional bridge)
+                    nodes.append(node)
         except StartupError as exc:
             rclpy.logging.get_logger(exc.node_name or 'planetary_monitor').fatal(str(exc))
             return EXIT_CONFIG_ERROR

@@ -53,7 +53,12 @@ def test_launch_file_parses_and_starts_installed_executables():
     functions = [n.name for n in tree.body if isinstance(n, ast.FunctionDef)]
     assert 'generate_launch_description' in functions
     executables = _keyword_constants(tree, 'executable')
-    assert sorted(executables) == ['sensor_node', 'simulator_node', 'spectral_comparison_node']
+    assert sorted(executables) == [
+        'opcua_bridge',
+        'sensor_node',
+        'simulator_node',
+        'spectral_comparison_node',
+    ]
     assert set(executables) <= _console_scripts()
     # node names = executables, so the /**/<node> sections of monitor.yaml apply
     assert sorted(_keyword_constants(tree, 'name')) == sorted(executables)
@@ -125,7 +130,11 @@ def _stub_modules():
     for modname, classes in (
         ('launch', ['LaunchDescription']),
         ('launch.actions', ['DeclareLaunchArgument']),
-        ('launch.substitutions', ['LaunchConfiguration', 'PathJoinSubstitution']),
+        ('launch.conditions', ['IfCondition']),
+        (
+            'launch.substitutions',
+            ['LaunchConfiguration', 'PathJoinSubstitution', 'PythonExpression'],
+        ),
         ('launch_ros', []),
         ('launch_ros.actions', ['Node']),
         ('launch_ros.substitutions', ['FindPackageShare']),
