@@ -204,6 +204,7 @@ def _store(report: BagReport, label: str, out: Path, parts_dir: Path) -> dict:
         'baseline': report.baseline,
         'figures': figures,
         'elapsed_s': report.elapsed_s,
+        'warning': report.warning or None,
         'error': None,
         'checks': report.checks,
         'all_checks': report.all_checks,

@@ -285,6 +285,7 @@ def render(bags: list[dict], trends: dict[tuple, list[dict]], title: str) -> str
             'baseline',
             'figures',
             'elapsed_s',
+            'warning',
             'error',
         }
     ]

@@ -151,6 +151,7 @@ def bags_table(rows: list[dict]) -> pa.Table:
         ('baseline', pa.string()),
         ('figures', pa.string()),
         ('elapsed_s', pa.float64()),
+        ('warning', pa.string()),
         ('error', pa.string()),
     ]
     checks = [(name, pa.string()) for name in CHECK_NAMES]

@@ -23,10 +23,11 @@ from typing import Any
 
 import pyarrow as pa
 
-from planetary_monitor.errors import BagTaskError, PlanetaryMonitorError
+from planetary_monitor.errors import BagTaskError, DescriptionError, PlanetaryMonitorError
 from planetary_monitor.fleet.tables import short_check, windows_table
 from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
-from planetary_monitor.io.bag_io import BagError
+from planetary_monitor.io.bag_io import BagError, open_bag
+from planetary_monitor.io.description import GearboxDescription
 from planetary_monitor.monitoring.offline import OfflineResult, analyze_bag, write_outputs
 from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, PipelineConfig
 
@@ -35,6 +36,7 @@ __all__ = [
     'FleetSettings',
     'BagReport',
     'BagTaskError',
+    'ResolvedBag',
     'resolve_bag',
     'analyze_one',
     'report_from_result',
@@ -88,25 +90,77 @@ class BagReport:
     windows_table: pa.Table
     files: dict[str, bytes] = field(default_factory=dict)
     elapsed_s: float = 0.0
+    warning: str = ''
 
 
-def resolve_bag(bag: str | Path, settings: FleetSettings) -> tuple[GearSet, PipelineConfig]:
-    """Gear set and pipeline configuration for one bag: what ``analyze-bag`` would use
-    for it with the same options."""
+@dataclass(frozen=True)
+class ResolvedBag:
+    """How one bag is analysed: gear set, configuration, the baseline stored with it (or
+    None) and a warning when the gear set given differs from the one the bag carries."""
+
+    gearset: GearSet
+    config: PipelineConfig
+    stored_baseline: Baseline | None
+    warning: str = ''
+
+
+def resolve_bag(bag: str | Path, settings: FleetSettings) -> ResolvedBag:
+    """Gear set, pipeline configuration and stored baseline for one bag: what
+    ``analyze-bag BAG [GEARSET] --param ...`` uses. The bag's gearbox description
+    (:mod:`planetary_monitor.io.description`) gives the gear set, the channel and the
+    non-default parameters; ``settings.gearset`` replaces its gear set (with a warning
+    when it differs), ``settings.params`` override its parameters; a bag without a
+    description gets :data:`DEFAULT_GEARSET` and the defaults."""
     try:
-        gearset = load_gearset(settings.gearset or DEFAULT_GEARSET, list(settings.overrides))
-    except GearSetError as exc:
+        with open_bag(bag) as reader:
+            stored = reader.description()
+    except BagError as exc:
+        raise BagTaskError(str(exc)) from None
+    except DescriptionError as exc:
         raise BagTaskError(f'{bag}: {exc}') from None
     try:
-        config = PipelineConfig(**dict(settings.params))
+        if settings.gearset is None and stored is not None:
+            gearset = stored.gearset()
+            if settings.overrides:
+                gearset = gearset.with_overrides(list(settings.overrides))
+        else:
+            gearset = load_gearset(settings.gearset or DEFAULT_GEARSET, list(settings.overrides))
+    except (GearSetError, DescriptionError) as exc:
+        raise BagTaskError(f'{bag}: {exc}') from None
+    fields = set(PipelineConfig.field_names())
+    values: dict[str, Any] = {}
+    warning = ''
+    stored_baseline = None
+    if stored is not None:
+        values = {k: v for k, v in dict(stored.pipeline).items() if k in fields}
+        if stored.channel:
+            values.setdefault('channel', stored.channel)
+        if settings.gearset is not None:
+            given = GearboxDescription.for_loaded(gearset)
+            if given.fingerprint != stored.fingerprint:
+                warning = (
+                    f'the bag was recorded with gear set {stored.label()}; '
+                    f'analysed with {given.label()} as given'
+                )
+        elif stored.baseline is not None:
+            try:
+                stored_baseline = Baseline.from_dict(
+                    stored.baseline, f'{bag}: the stored baseline'
+                )
+            except BaselineError as exc:
+                raise BagTaskError(str(exc)) from None
+    values.update(dict(settings.params))
+    try:
+        config = PipelineConfig(**values)
     except (TypeError, ValueError) as exc:
         raise BagTaskError(f'{bag}: pipeline parameters: {exc}') from None
-    return gearset, config
+    return ResolvedBag(gearset, config, stored_baseline, warning)
 
 
-def _baseline_for(
-    bag: str, gearset: GearSet, config: PipelineConfig, settings: FleetSettings
-) -> tuple[Baseline | None, str]:
+def _baseline_for(bag: str, resolved: ResolvedBag, settings: FleetSettings):
+    """(baseline, where from): --baseline, else --baselines DIR/<hardware_id or gear
+    set>.json, else the one stored in the bag, else None (learned from the bag)."""
+    gearset, config = resolved.gearset, resolved.config
     path = None
     if settings.baseline:
         path = Path(settings.baseline)
@@ -118,6 +172,8 @@ def _baseline_for(
                 path = candidate
                 break
     if path is None:
+        if resolved.stored_baseline is not None:
+            return resolved.stored_baseline, 'stored in the bag'
         return None, 'learned'
     try:
         return Baseline.load(path), str(path)
@@ -171,13 +227,13 @@ def analyze_one(bag: str, settings: FleetSettings) -> BagReport:
     """
     t0 = time.perf_counter()
     bag = str(bag)
-    gearset, config = resolve_bag(bag, settings)
-    baseline, baseline_source = _baseline_for(bag, gearset, config, settings)
+    resolved = resolve_bag(bag, settings)
+    baseline, baseline_source = _baseline_for(bag, resolved, settings)
     try:
         result = analyze_bag(
             bag,
-            gearset,
-            config,
+            resolved.gearset,
+            resolved.config,
             baseline,
             joint=settings.joint,
             keep_signal=False,
@@ -188,5 +244,6 @@ def analyze_one(bag: str, settings: FleetSettings) -> BagReport:
     except (BaselineError, PlanetaryMonitorError) as exc:
         raise BagTaskError(f'{bag}: {exc}') from None
     report = report_from_result(result, bag, baseline_source, settings.figures)
+    report.warning = resolved.warning
     report.elapsed_s = time.perf_counter() - t0
     return report

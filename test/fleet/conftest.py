@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from fleet_archive import ARCHIVE, DAY, EPOCH, REPO, shifted_copy
+from fleet_archive import ARCHIVE, DAY, EPOCH, HARDWARE_ID, REPO, shifted_copy
 
 from planetary_monitor import cli
 from planetary_monitor.io.bag_io import BagWriter
@@ -22,7 +22,7 @@ def archive(tmp_path_factory) -> Path:
     for name, bundled, day in ARCHIVE:
         folder = root / 'rig1' / name[:7]
         folder.mkdir(parents=True, exist_ok=True)
-        shifted_copy(REPO / 'bags' / bundled, folder / name, EPOCH + day * DAY)
+        shifted_copy(REPO / 'bags' / bundled, folder / name, EPOCH + day * DAY, HARDWARE_ID)
     bad = root / 'rig1' / '2025-03' / '2025-03-04_truncated'
     bad.mkdir()
     good_mcap = next((root / 'rig1' / '2025-03' / '2025-03-01_healthy').glob('*.mcap'))

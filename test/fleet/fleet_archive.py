@@ -20,17 +20,23 @@ ARCHIVE = (
 )
 #: 2025-03-01T00:00:00Z minus one day, so day 1 is 1 March 2025.
 EPOCH = 1740787200.0 - DAY
+#: The archive's gearbox (a pipeline parameter stored in each bag's description).
+HARDWARE_ID = 'rig1_gearbox'
 
 
-def shifted_copy(src: Path, dst: Path, start_s: float) -> Path:
-    """Copy a bag re-dated to start at ``start_s`` [s since the epoch]: every stamp (bag time
-    and message stamps) moved alike; the gearbox description is kept."""
+def shifted_copy(src: Path, dst: Path, start_s: float, hardware_id: str = '') -> Path:
+    """Copy a bag re-dated to start at ``start_s`` (bag time and message stamps), with its
+    gearbox description (and ``hardware_id`` among its pipeline parameters, if given);
+    the vibration, speed and prediction topics only."""
     with open_bag(src) as reader, BagWriter(dst) as writer:
-        offset_s = start_s - (reader.start_s or 0.0)
+        offset_s = start_s - reader.start_s
         off_ns = int(round(offset_s * 1e9))
         description = reader.description()
         if description is not None:
-            writer.write_description(description, int(round(start_s * 1e9)))
+            if hardware_id:
+                pipeline = dict(description.pipeline, hardware_id=hardware_id)
+                description = dataclasses.replace(description, pipeline=pipeline)
+            writer.write_description(description, reader.start_ns + off_ns)
         for topic, t_ns, obj in reader.decoded():
             if isinstance(obj, SampleBlock):
                 block = dataclasses.replace(obj, stamp_s=obj.stamp_s + offset_s)

@@ -14,7 +14,7 @@ import cloudpickle
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from fleet_archive import ARCHIVE, REPO, analyze_bag_json, verdicts
+from fleet_archive import ARCHIVE, HARDWARE_ID, REPO, analyze_bag_json, verdicts
 
 from planetary_monitor.fleet import distributed as fleet_distributed
 from planetary_monitor.fleet.discovery import DiscoveryError, bag_labels, find_bags
@@ -59,6 +59,9 @@ def test_fleet_verdicts_equal_analyze_bag(fleet_run, archive, capsys):
         assert got['worst_level'] == expected_worst, name
         assert got['checks'] == expected_checks, name
         assert got['gearbox'] == 'dong2021'
+    # the hardware_id the bags carry in their description is the statuses'
+    rows = pq.read_table(out / 'bags.parquet').to_pylist()
+    assert {r['hardware_id'] for r in rows if r['error'] is None} == {HARDWARE_ID}
     # the archive holds the healthy days and the faulty one, so the comparison has teeth
     assert {b['worst_level'] for b in doc['bags']} == {'OK', 'ERROR'}
 
@@ -227,7 +230,10 @@ def test_same_verdicts_on_a_dask_scheduler_and_worker(tmp_path, archive, capsys)
                 cwd=tmp_path,
             )
         )
-        bags = [archive / 'rig1' / '2025-03' / n for n, _, _ in ARCHIVE]
+        # bundled bags as they are: each carries its gear set (the real SpectraQuest
+        # recordings theirs), so the verdicts show the task uses the bag's gearbox
+        names = ('gfd_healthy', 'gfd_broken_tooth', 'sun_fault_1500rpm')
+        bags = [REPO / 'bags' / n for n in names]
         proc = subprocess.run(
             [
                 sys.executable,
@@ -250,6 +256,10 @@ def test_same_verdicts_on_a_dask_scheduler_and_worker(tmp_path, archive, capsys)
         assert proc.returncode == 0, proc.stderr[-3000:]
         doc = json.loads(proc.stdout)
         assert doc['workers'] == 1 and doc['failed'] == []
+        by = {Path(b['bag']).name: b for b in doc['bags']}
+        assert by['gfd_healthy']['gearbox'] == 'spectraquest_gfd'
+        assert by['gfd_healthy']['worst_level'] == 'OK'
+        assert by['gfd_broken_tooth']['worst_level'] == 'ERROR'
         for b in doc['bags']:
             worst, checks = verdicts(analyze_bag_json(b['bag'], capsys))
             assert (b['worst_level'], b['checks']) == (worst, checks), b['bag']

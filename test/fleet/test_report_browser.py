@@ -12,7 +12,7 @@ from html.parser import HTMLParser
 
 import pyarrow.parquet as pq
 import pytest
-from fleet_archive import ARCHIVE
+from fleet_archive import ARCHIVE, HARDWARE_ID
 
 from planetary_monitor.fleet.html_report import render
 
@@ -124,7 +124,7 @@ def test_report_renders_in_chromium(fleet_run, tmp_path):
     # one gearbox (the archive's hardware_id and gear set): latest = day 3 (sun fault)
     assert len(page.rows) == 1
     name, gearset, bags, latest, worst, when = page.rows[0]
-    assert (name, gearset, bags) == ('planetary_gearbox', 'dong2021', str(len(ARCHIVE)))
+    assert (name, gearset, bags) == (HARDWARE_ID, 'dong2021', str(len(ARCHIVE)))
     assert latest == 'ERROR' and worst.startswith('ERROR') and 'sideband fault' in worst
     assert when.startswith('2025-03-03')
     assert {'lv-ERROR', 'lv-OK'} <= set(page.classes)
