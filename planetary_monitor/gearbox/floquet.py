@@ -1,0 +1,97 @@
+"""Floquet multipliers of periodic orbits: stability, and how stability is lost.
+
+The multipliers mu_i are the eigenvalues of the monodromy matrix Phi of the Poincare map
+over the orbit's period (:mod:`planetary_monitor.gearbox.shooting`; the structural +1 of
+neutral directions removed). The orbit is asymptotically stable when max |mu_i| < 1.
+Along a branch, stability is lost (or regained) when multipliers cross the unit circle:
+
+- saddle-node (fold, the jumps of a sweep): a real multiplier through +1; the branch turns
+  back in speed. Detected from the sign of the speed component of the branch tangent.
+- period doubling (flip): a real multiplier through -1; a period-2k orbit branches off.
+  Test function det(Phi + I) = prod (mu_i + 1), real, whose sign changes exactly then
+  (complex pairs contribute |mu + 1|^2 > 0).
+- Neimark-Sacker (torus): a complex pair through |mu| = 1; test: the number of
+  non-real multipliers outside the unit circle changes.
+- grazing: a non-smooth event, not a multiplier crossing: the orbit's extreme deflection
+  of a spring with a dead zone touches an edge +-b (contact starts or stops on one flank).
+  The multipliers then jump (the map's Jacobian changes discontinuously). Test functions
+  x_max - b, x_max + b, x_min - b, x_min + b per spring.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    'IMAG_TOL',
+    'is_stable',
+    'max_abs',
+    'flip_test',
+    'torus_count',
+    'grazing_tests',
+    'critical_multiplier',
+]
+
+#: multipliers with |Im mu| <= IMAG_TOL (1 + |mu|) count as real
+IMAG_TOL = 1e-7
+
+
+def max_abs(mult) -> float:
+    """max |mu_i| (0 for an empty set)."""
+    mult = np.asarray(mult)
+    return float(np.max(np.abs(mult))) if mult.size else 0.0
+
+
+def is_stable(mult) -> bool:
+    """Asymptotic stability of the orbit: every |mu_i| < 1."""
+    return max_abs(mult) < 1.0
+
+
+def flip_test(mult) -> float:
+    """Period-doubling test function det(Phi + I) = prod_i (mu_i + 1) (its real part; it is
+    real for a real Phi). Changes sign exactly when a real multiplier crosses -1."""
+    mult = np.asarray(mult, dtype=complex)
+    # scale each factor to keep the product in range
+    f = mult + 1.0
+    sign = np.prod(f / np.maximum(np.abs(f), 1e-300))
+    return float(np.real(sign) * np.exp(np.sum(np.log(np.maximum(np.abs(f), 1e-300)))))
+
+
+def torus_count(mult) -> int:
+    """Number of non-real multipliers outside the unit circle (even): its change marks a
+    Neimark-Sacker bifurcation."""
+    mult = np.asarray(mult, dtype=complex)
+    cplx = np.abs(mult.imag) > IMAG_TOL * (1.0 + np.abs(mult))
+    return int(np.sum(cplx & (np.abs(mult) > 1.0)))
+
+
+def grazing_tests(x_max, x_min, clearance) -> np.ndarray:
+    """(n_springs, 4) grazing test functions x_max - b, x_max + b, x_min - b, x_min + b
+    (in the units of x); a sign change of column c of spring j along a branch is a grazing
+    of that spring with an edge of its dead zone. Springs without a dead zone: NaN."""
+    b = np.asarray(clearance, dtype=float)
+    xm = np.asarray(x_max, dtype=float)
+    xn = np.asarray(x_min, dtype=float)
+    out = np.stack((xm - b, xm + b, xn - b, xn + b), axis=1)
+    out[b <= 0.0] = np.nan
+    return out
+
+
+def critical_multiplier(mult, kind: str) -> complex:
+    """The multiplier closest to the crossing of a bifurcation ``kind``: +1 (saddle_node),
+    -1 (period_doubling), the unit circle off the real axis (neimark_sacker)."""
+    mult = np.asarray(mult, dtype=complex)
+    if mult.size == 0:
+        return complex('nan')
+    if kind == 'saddle_node':
+        d = np.abs(mult - 1.0)
+    elif kind == 'period_doubling':
+        d = np.abs(mult + 1.0)
+    elif kind == 'neimark_sacker':
+        cplx = np.abs(mult.imag) > IMAG_TOL * (1.0 + np.abs(mult))
+        d = np.where(cplx, np.abs(np.abs(mult) - 1.0), np.inf)
+        if not np.isfinite(d).any():
+            d = np.abs(np.abs(mult) - 1.0)
+    else:
+        raise ValueError(kind)
+    return complex(mult[int(np.argmin(d))])

@@ -1,0 +1,873 @@
+"""Shooting for periodic orbits of :class:`~planetary_monitor.gearbox.model.SpringSystem`
+models: the Poincare map over k excitation periods and its Jacobian, the monodromy matrix.
+
+The map is the one the brute-force sweep iterates: the fast TR-BDF2 kernel of
+:mod:`planetary_monitor.gearbox.solvers` with ``n_per`` steps per excitation period, from
+the state y = (q, v) at excitation phase s0 (an integer, the Poincare section) to the state
+k P excitation periods later (P = ``model.excitation_period_cycles``),
+
+    y_{k} = phi(y_0, lambda),        y = (q, q'),  lambda the speed (rpm, or Omega).
+
+A periodic orbit of period k is a zero of r(y_0) = phi(y_0) - y_0. Its Jacobian needs the
+monodromy matrix Phi = d phi / d y_0, integrated alongside the state by the *variational
+equations of the discrete scheme* (:func:`_variational_run`): every TR-BDF2 stage solves
+
+    M (q_n - r_q - d r_v) / d^2
+        = F(s) - sum_j [k_j(s) f_b(g_j.q_n - e_j) + c_j (g_j.v_n - e_j')] g_j,
+    v_n = (q_n - r_q) / d,
+
+and its derivative with respect to y_0 is the linear solve
+
+    J dq_n = (M / d^2 + C / d) dr_q + (M / d) dr_v,
+    J = M / d^2 + C / d + sum_j k_j H_j g_j g_j',
+
+with H_j = 1 when spring j is outside its dead zone at the stage solution (|x_j| > b_j),
+else 0: the exact derivative of the discrete map, so Newton converges quadratically on the
+very map the sweep iterates and the converged orbit is the sweep's steady state to the
+Newton tolerance.
+
+Saltation. The dead zone f_b is continuous, only its slope jumps at |x| = b; the vector
+field is therefore continuous across the switching surfaces and the saltation matrix
+S = I + (f^+ - f^-) n' / (n' f^-) is the identity. No correction term is needed; what
+remains is the kink itself, which the scheme places at step resolution (the switching
+instant is not event-located: the stage Jacobian switches with the contact state of the
+stage solution). docs/continuation.md discusses what this means near grazing.
+
+The derivative with respect to the speed is a forward difference of phi (one extra
+kernel run per Newton iteration).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.gearbox.model import TWO_PI, SpringSystem
+from planetary_monitor.gearbox.solvers import (
+    DEFAULT_STEPS,
+    _accel,
+    _reset_extrema,
+    _stage,
+    _timefun,
+    _track,
+)
+
+__all__ = [
+    'ShootingError',
+    'MapRun',
+    'PeriodicOrbit',
+    'poincare_map',
+    'shoot',
+    'state_scales',
+    'orbit_period_cycles',
+    'neutral_basis',
+    'reduced_multipliers',
+    'newton_step',
+    'make_orbit',
+]
+
+
+class ShootingError(PlanetaryMonitorError, RuntimeError):
+    """The shooting Newton iteration did not converge (the message says where and why)."""
+
+
+# --------------------------------------------------------------------------- kernels
+@njit(cache=True, nogil=True, error_model='numpy')
+def _chol_factor(J, n):
+    """In-place dense Cholesky of SPD J (lower triangle). False if not positive definite."""
+    for j in range(n):
+        d = J[j, j]
+        for k in range(j):
+            d -= J[j, k] * J[j, k]
+        if d <= 0.0:
+            return False
+        d = math.sqrt(d)
+        J[j, j] = d
+        for i in range(j + 1, n):
+            t = J[i, j]
+            for k in range(j):
+                t -= J[i, k] * J[j, k]
+            J[i, j] = t / d
+    return True
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _chol_solve_cols(L, B, n, m):
+    """Solve (L L') X = B in place for the m columns of B (n x m)."""
+    for c in range(m):
+        for i in range(n):
+            t = B[i, c]
+            for k in range(i):
+                t -= L[i, k] * B[k, c]
+            B[i, c] = t / L[i, i]
+        for i in range(n - 1, -1, -1):
+            t = B[i, c]
+            for k in range(i + 1, n):
+                t -= L[k, i] * B[k, c]
+            B[i, c] = t / L[i, i]
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _var_stage(RQ, RV, Qn, Vn, An, d, Ad, Jw, x1, ovr, gptr, gidx, gval, minv, clr, kt):
+    """Derivative of one implicit stage: Qn = J^-1 [(M/d^2 + C/d) RQ + (M/d) RV],
+    Vn = (Qn - RQ)/d, An = (Qn - RQ - d RV)/d^2, J built on the contact state of the
+    stage solution (x1), or by ``ovr[j]`` (1 engaged, 0 free) where ovr[j] >= 0: a stage
+    solution that sits on the edge of a dead zone (a sub-step ending at a located crossing)
+    is differentiated on the side it comes from. Ad = M/d^2 + C/d (dense). Returns False if
+    J is not SPD."""
+    nd = RQ.shape[0]
+    m = RQ.shape[1]
+    for i in range(nd):
+        for j in range(nd):
+            Jw[i, j] = Ad[i, j]
+    ns = kt.shape[0]
+    for j in range(ns):
+        b = clr[j]
+        xa = x1[j]
+        if ovr[j] >= 0:
+            if ovr[j] == 0:
+                continue
+        elif b > 0.0 and not (xa > b or xa < -b):
+            continue
+        kj = kt[j]
+        for p in range(gptr[j], gptr[j + 1]):
+            for r in range(gptr[j], gptr[j + 1]):
+                Jw[gidx[p], gidx[r]] += kj * gval[p] * gval[r]
+    for i in range(nd):
+        mi = 1.0 / (minv[i] * d)
+        for c in range(m):
+            t = mi * RV[i, c]
+            for k in range(nd):
+                t += Ad[i, k] * RQ[k, c]
+            Qn[i, c] = t
+    if not _chol_factor(Jw, nd):
+        return False
+    _chol_solve_cols(Jw, Qn, nd, m)
+    for i in range(nd):
+        for c in range(m):
+            Vn[i, c] = (Qn[i, c] - RQ[i, c]) / d
+            An[i, c] = (Qn[i, c] - RQ[i, c] - d * RV[i, c]) / (d * d)
+    return True
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _build_stage_matrices(A0, Ad, cdense, minv, pinv, d):
+    """A0 (permuted lower envelope, for solvers._stage) and Ad (natural order, dense) =
+    M / d^2 + C / d."""
+    nd = minv.shape[0]
+    for i in range(nd):
+        for j in range(nd):
+            A0[i, j] = 0.0
+    for i in range(nd):
+        for j in range(nd):
+            if pinv[j] <= pinv[i]:
+                A0[pinv[i], pinv[j]] = cdense[i, j] / d
+            Ad[i, j] = cdense[i, j] / d
+        A0[pinv[i], pinv[i]] += 1.0 / (minv[i] * d * d)
+        Ad[i, i] += 1.0 / (minv[i] * d * d)
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _side(x, b):
+    if b <= 0.0:
+        return 0
+    if x > b:
+        return 1
+    if x < -b:
+        return -1
+    return 0
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _one_step(
+    q, v, acc0, Q, V, A, s, hh, omega, with_var, A0, Ad, J, Jw, work, iwork, bwork, ovr,
+    qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, gptr, gidx, gval, minv,
+    kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+):  # fmt: skip
+    """One TR-BDF2 step of size hh from (q, v, acc0) at phase s (exactly the stages of
+    solvers._trbdf2_run) into (qn, vn, acc1), x1 the springs' x at the end; with_var: the
+    sensitivities (Q, V, A) -> (Qn, Vn, An). A0, Ad must match d = gamma hh / 2; ``ovr``
+    overrides the contact state of the derivative (:func:`_var_stage`)."""
+    nd = q.shape[0]
+    m = Q.shape[1]
+    gm = 2.0 - math.sqrt(2.0)
+    d = 0.5 * gm * hh
+    c1 = 1.0 / (gm * (2.0 - gm))
+    c0 = (1.0 - gm) * (1.0 - gm) / (gm * (2.0 - gm))
+    ds = omega * hh / (2.0 * math.pi)
+    ns = kmean.shape[0]
+    nL = max(kc.shape[1], 1)
+    cl = work[0, :nL]
+    sl = work[1, :nL]
+    kt = work[2, :ns]
+    et = work[3, :ns]
+    edt = work[4, :ns]
+    ft = work[5, :nd]
+    xw = work[6, :ns]
+    qg = work[7, :nd]
+    vg = work[8, :nd]
+    rq = work[9, :nd]
+    rv = work[10, :nd]
+    rr = work[11, :nd]
+    rp = work[12, :nd]
+    accg = work[13, :nd]
+    act = bwork[0]
+    act_used = bwork[1]
+    Qg = iwork[0]
+    Vg = iwork[1]
+    Ag = iwork[2]
+    RQ = iwork[3]
+    RV = iwork[4]
+    # --- trapezoidal stage to t + gamma hh
+    _timefun(
+        s + gm * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
+        fcen, fwid, cl, sl, kt, et, edt, ft,
+    )  # fmt: skip
+    for i in range(nd):
+        rq[i] = q[i] + d * v[i]
+        rv[i] = v[i] + d * acc0[i]
+        qg[i] = q[i] + gm * hh * v[i] + 0.5 * (gm * hh) ** 2 * acc0[i]
+    _stage(
+        qg, vg, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, accg, xw, act, act_used,
+        stats, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft,
+    )  # fmt: skip
+    if with_var:
+        for i in range(nd):
+            for c in range(m):
+                RQ[i, c] = Q[i, c] + d * V[i, c]
+                RV[i, c] = V[i, c] + d * A[i, c]
+        if not _var_stage(RQ, RV, Qg, Vg, Ag, d, Ad, Jw, xw, ovr, gptr, gidx, gval, minv, clr, kt):
+            stats[2] += 1
+    # --- BDF2 stage to t + hh
+    _timefun(
+        s + ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen,
+        fwid, cl, sl, kt, et, edt, ft,
+    )  # fmt: skip
+    for i in range(nd):
+        rq[i] = c1 * qg[i] - c0 * q[i]
+        rv[i] = c1 * vg[i] - c0 * v[i]
+        qn[i] = q[i] + hh * v[i] + 0.5 * hh * hh * accg[i]
+    _stage(
+        qn, vn, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, acc1, x1, act, act_used,
+        stats, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft,
+    )  # fmt: skip
+    if with_var:
+        for i in range(nd):
+            for c in range(m):
+                RQ[i, c] = c1 * Qg[i, c] - c0 * Q[i, c]
+                RV[i, c] = c1 * Vg[i, c] - c0 * V[i, c]
+        if not _var_stage(RQ, RV, Qn, Vn, An, d, Ad, Jw, x1, ovr, gptr, gidx, gval, minv, clr, kt):
+            stats[2] += 1
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _acc_sens(Q, V, A, kt, x1, ovr, cdense, gptr, gidx, gval, minv, clr):
+    """A = dq''/dy0 = -M^-1 (sum_j k_j H_j g_j (g_j . Q) + C V) at one instant (kt the
+    stiffness then, H_j from x1 or the override ovr): the acceleration sensitivity from the
+    state sensitivities, without the 1 / d^2 of the stage formula (which a short sub-step
+    turns into round-off)."""
+    nd = Q.shape[0]
+    m = Q.shape[1]
+    ns = kt.shape[0]
+    for i in range(nd):
+        for c in range(m):
+            t = 0.0
+            for k in range(nd):
+                t += cdense[i, k] * V[k, c]
+            A[i, c] = -t
+    for j in range(ns):
+        b = clr[j]
+        if ovr[j] >= 0:
+            if ovr[j] == 0:
+                continue
+        elif b > 0.0 and not (x1[j] > b or x1[j] < -b):
+            continue
+        kj = kt[j]
+        for c in range(m):
+            dx = 0.0
+            for p in range(gptr[j], gptr[j + 1]):
+                dx += gval[p] * Q[gidx[p], c]
+            for p in range(gptr[j], gptr[j + 1]):
+                A[gidx[p], c] -= kj * dx * gval[p]
+    for i in range(nd):
+        for c in range(m):
+            A[i, c] *= minv[i]
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def _variational_run(
+    q, v, s0, omega, h, n_per, n_steps, with_var, events, track, xmax, xmin, poinc, Phi,
+    stats, cdense, pinv, gidxp, env, gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0,
+    ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+):  # fmt: skip
+    """The TR-BDF2 kernel of solvers._trbdf2_run (same stages, same arithmetic), every step
+    tracked (extrema of x = g.q - e of the ``track`` springs, the state every n_per steps
+    into ``poinc``), and with ``with_var`` the sensitivities (dq, dv, dq'') / dy0 carried
+    through every stage (:func:`_var_stage`); Phi (2 nd x 2 nd) receives d y(end) / d y0.
+
+    ``events``: a step in which a spring crosses an edge of its dead zone is redone as two
+    sub-steps split at the crossing (the first ends on the edge to 1e-13 b, by an Illinois
+    iteration; springs reaching their edge at the same instant switch with it; one located
+    crossing per step, a second one in the same step stays inside its sub-step), so that
+    the kink of the force sits on a step boundary. The map is then smooth in y0 and lambda
+    instead of having a kink whenever a switching instant passes a grid point. Its exact
+    Jacobian needs the dependence of the crossing instant on y0, d th / d y0 = -(g . dq) /
+    (dx / d th), carried through both sub-steps (the discrete counterpart of the saltation
+    matrix, which is the identity for the continuous dead zone; d/d th by a difference
+    quotient). Without ``events`` the kernel is step for step the sweep's. stats: [0] Newton
+    solves, [1] capped stages, [2] non-SPD stage Jacobians, [3] contact switches, [4] split
+    steps."""
+    nd = q.shape[0]
+    ns = kmean.shape[0]
+    L = kc.shape[1]
+    nt = track.shape[0]
+    m = 2 * nd
+    gm = 2.0 - math.sqrt(2.0)
+    ds = omega * h / (2.0 * math.pi)
+    work = np.zeros((14, max(nd, ns, L, 1)))
+    cl = work[0, : max(L, 1)]
+    sl = work[1, : max(L, 1)]
+    kt = work[2, :ns]
+    et = work[3, :ns]
+    edt = work[4, :ns]
+    ft = work[5, :nd]
+    bwork = np.zeros((2, ns), dtype=np.bool_)
+    mv = m if with_var else 1
+    iwork = np.zeros((5, nd, mv))
+    x1 = np.zeros(ns)
+    xs = np.zeros(ns)
+    side = np.zeros(ns, dtype=np.int64)
+    acc0 = np.zeros(nd)
+    acc1 = np.zeros(nd)
+    qn = np.zeros(nd)
+    vn = np.zeros(nd)
+    J = np.zeros((nd, nd))
+    A0 = np.zeros((nd, nd))
+    Ad = np.zeros((nd, nd))
+    A0h = np.zeros((nd, nd))
+    Adh = np.zeros((nd, nd))
+    Jw = np.zeros((nd, nd))
+    xm1 = np.zeros(nt)
+    xm2 = np.zeros(nt)
+    Q = np.zeros((nd, mv))
+    V = np.zeros((nd, mv))
+    A = np.zeros((nd, mv))
+    Qn = np.zeros((nd, mv))
+    Vn = np.zeros((nd, mv))
+    An = np.zeros((nd, mv))
+    _build_stage_matrices(A0h, Adh, cdense, minv, pinv, 0.5 * gm * h)
+    _reset_extrema(xmax, xmin)
+    ip = 0
+    _timefun(
+        s0, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+        cl, sl, kt, et, edt, ft,
+    )  # fmt: skip
+    _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    for j in range(ns):
+        side[j] = _side(x1[j], clr[j])
+    if with_var:
+        for i in range(nd):
+            Q[i, i] = 1.0
+            V[i, nd + i] = 1.0
+        # dq''/dy0 = -M^-1 (K_act dq + C dv) at the start
+        for i in range(nd):
+            for c in range(m):
+                t = 0.0
+                for k in range(nd):
+                    t += cdense[i, k] * V[k, c]
+                A[i, c] = -t
+        for j in range(ns):
+            if clr[j] > 0.0 and side[j] == 0:
+                continue
+            kj = kt[j]
+            for c in range(m):
+                dx = 0.0
+                for p in range(gptr[j], gptr[j + 1]):
+                    dx += gval[p] * Q[gidx[p], c]
+                for p in range(gptr[j], gptr[j + 1]):
+                    A[gidx[p], c] -= kj * dx * gval[p]
+        for i in range(nd):
+            for c in range(m):
+                A[i, c] *= minv[i]
+    q1 = np.zeros(nd)
+    v1 = np.zeros(nd)
+    a1 = np.zeros(nd)
+    qb = np.zeros(nd)
+    vb = np.zeros(nd)
+    ab = np.zeros(nd)
+    xb = np.zeros(ns)
+    x1s = np.zeros(ns)
+    Q1 = np.zeros((nd, mv))
+    V1 = np.zeros((nd, mv))
+    A1 = np.zeros((nd, mv))
+    thy = np.zeros(mv)
+    dth = 1e-6
+    ovr = np.full(ns, -1, dtype=np.int64)
+    ovr_none = np.full(ns, -1, dtype=np.int64)
+    for k in range(n_steps + 1):
+        ip = _track(k, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
+        if k == n_steps:
+            break
+        s = s0 + k * ds
+        for j in range(ns):
+            xs[j] = x1[j]
+        _one_step(
+            q, v, acc0, Q, V, A, s, h, omega, with_var, A0h, Adh, J, Jw, work, iwork, bwork,
+            ovr_none, qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, gptr, gidx, gval,
+            minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen,
+            fwid,
+        )  # fmt: skip
+        # earliest crossing of a dead-zone edge inside the step
+        theta = 2.0
+        jx = -1
+        ex = 0.0
+        if events:
+            for j in range(ns):
+                b = clr[j]
+                if b <= 0.0:
+                    continue
+                s1 = _side(x1[j], b)
+                if s1 == side[j]:
+                    continue
+                if side[j] == 1 or (side[j] == 0 and s1 == 1):
+                    edge = b
+                else:
+                    edge = -b
+                den = xs[j] - x1[j]
+                if den != 0.0:
+                    th = (xs[j] - edge) / den
+                    if 0.0 < th < theta:
+                        theta = th
+                        jx = j
+                        ex = edge
+        if jx >= 0 and 1e-9 < theta < 1.0 - 1e-9:
+            stats[4] += 1
+            # sub-step 1 ends on the edge: Illinois iteration on g(th) = x_jx - edge
+            ta, ga = 0.0, xs[jx] - ex
+            tb, gb = 1.0, x1[jx] - ex
+            th = theta
+            sgn = 0
+            tol_x = 1e-13 * clr[jx]
+            for _it in range(12):
+                _build_stage_matrices(A0, Ad, cdense, minv, pinv, 0.5 * gm * th * h)
+                _one_step(
+                    q, v, acc0, Q, V, A, s, th * h, omega, False, A0, Ad, J, Jw, work, iwork,
+                    bwork, ovr_none, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, gptr,
+                    gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
+                    fsev, fper, fcen, fwid,
+                )  # fmt: skip
+                g = x1s[jx] - ex
+                if abs(g) <= tol_x or _it == 11:
+                    break
+                if g * ga > 0.0:
+                    ta, ga = th, g
+                    if sgn == -1:
+                        gb *= 0.5
+                    sgn = -1
+                else:
+                    tb, gb = th, g
+                    if sgn == 1:
+                        ga *= 0.5
+                    sgn = 1
+                th = ta - ga * (tb - ta) / (gb - ga)
+            if with_var:
+                # sensitivities of sub-step 1 at fixed th, every spring that ends on its edge
+                # differentiated on the side it comes from
+                for j in range(ns):
+                    ovr[j] = -1
+                    b = clr[j]
+                    if b > 0.0 and abs(abs(x1s[j]) - b) <= 1e-8 * b:
+                        ovr[j] = 1 if side[j] != 0 else 0
+                _one_step(
+                    q, v, acc0, Q, V, A, s, th * h, omega, True, A0, Ad, J, Jw, work, iwork, bwork,
+                    ovr, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, gptr, gidx, gval,
+                    minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
+                    fcen, fwid,
+                )  # fmt: skip
+                # the crossing time depends on y0: d th / d y0 = -(g_jx . dq1) / (dx / dth),
+                # and every later state through it (the discrete saltation terms); d / d th
+                # by a backward difference, on the same side as the sensitivities
+                _build_stage_matrices(A0, Ad, cdense, minv, pinv, 0.5 * gm * (th - dth) * h)
+                _one_step(
+                    q, v, acc0, Q, V, A, s, (th - dth) * h, omega, False, A0, Ad, J, Jw, work,
+                    iwork, bwork, ovr_none, qb, vb, ab, Q1, V1, A1, xb, stats, pinv, gidxp, env,
+                    gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh,
+                    fsp, fsev, fper, fcen, fwid,
+                )  # fmt: skip
+                dxdth = (x1s[jx] - xb[jx]) / dth
+                for c in range(m):
+                    t = 0.0
+                    for p in range(gptr[jx], gptr[jx + 1]):
+                        t += gval[p] * Q1[gidx[p], c]
+                    thy[c] = -t / dxdth if dxdth != 0.0 else 0.0
+                for i in range(nd):
+                    wq = (q1[i] - qb[i]) / dth
+                    wv = (v1[i] - vb[i]) / dth
+                    for c in range(m):
+                        Q1[i, c] += wq * thy[c]
+                        V1[i, c] += wv * thy[c]
+                _timefun(
+                    s + th * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev,
+                    fper, fcen, fwid, cl, sl, kt, et, edt, ft,
+                )  # fmt: skip
+                _acc_sens(Q1, V1, A1, kt, x1s, ovr, cdense, gptr, gidx, gval, minv, clr)
+                # ... plus the explicit time dependence of q'' at the crossing instant
+                _accel(q1, v1, ab, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+                _timefun(
+                    s + (th - dth) * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
+                    fsev, fper, fcen, fwid, cl, sl, kt, et, edt, ft,
+                )  # fmt: skip
+                _accel(q1, v1, vb, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+                for i in range(nd):
+                    dadt = (ab[i] - vb[i]) / dth
+                    for c in range(m):
+                        A1[i, c] += dadt * thy[c]
+            # springs reaching their edge together with jx switch side now
+            for j in range(ns):
+                b = clr[j]
+                if b <= 0.0:
+                    continue
+                s1 = _side(x1[j], b)
+                if s1 != side[j] and abs(abs(x1s[j]) - b) <= 1e-9 * b:
+                    side[j] = s1
+                    stats[3] += 1
+            for i in range(nt):
+                xv = x1s[track[i]]
+                if xv > xmax[i]:
+                    xmax[i] = xv
+                if xv < xmin[i]:
+                    xmin[i] = xv
+            # sub-step 2: the rest of the step, from the crossing
+            rest = (1.0 - th) * h
+            _build_stage_matrices(A0, Ad, cdense, minv, pinv, 0.5 * gm * rest)
+            _one_step(
+                q1, v1, a1, Q1, V1, A1, s + th * ds, rest, omega, with_var, A0, Ad, J, Jw, work,
+                iwork, bwork, ovr_none, qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env,
+                gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
+                fsev, fper, fcen, fwid,
+            )  # fmt: skip
+            if with_var:
+                rest_b = (1.0 - th - dth) * h
+                _build_stage_matrices(A0, Ad, cdense, minv, pinv, 0.5 * gm * rest_b)
+                _one_step(
+                    q1, v1, a1, Q1, V1, A1, s + (th + dth) * ds, rest_b, omega, False, A0, Ad, J,
+                    Jw, work, iwork, bwork, ovr_none, qb, vb, ab, Q1, V1, A1, xb, stats, pinv,
+                    gidxp, env, gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0,
+                    fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+                )  # fmt: skip
+                for i in range(nd):
+                    wq = (qb[i] - qn[i]) / dth
+                    wv = (vb[i] - vn[i]) / dth
+                    for c in range(m):
+                        Qn[i, c] += wq * thy[c]
+                        Vn[i, c] += wv * thy[c]
+                _timefun(
+                    s + ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
+                    fcen, fwid, cl, sl, kt, et, edt, ft,
+                )  # fmt: skip
+                _acc_sens(Qn, Vn, An, kt, x1, ovr_none, cdense, gptr, gidx, gval, minv, clr)
+        # accept the step
+        for j in range(ns):
+            sd = _side(x1[j], clr[j])
+            if sd != side[j]:
+                stats[3] += 1
+                side[j] = sd
+        for i in range(nd):
+            q[i] = qn[i]
+            v[i] = vn[i]
+            acc0[i] = acc1[i]
+        if with_var:
+            for i in range(nd):
+                for c in range(m):
+                    Q[i, c] = Qn[i, c]
+                    V[i, c] = Vn[i, c]
+                    A[i, c] = An[i, c]
+    if with_var:
+        for i in range(nd):
+            for c in range(m):
+                Phi[i, c] = Q[i, c]
+                Phi[nd + i, c] = V[i, c]
+
+
+# --------------------------------------------------------------------------- map
+@dataclass
+class MapRun:
+    """One evaluation of the Poincare map over ``n_periods`` excitation periods.
+
+    ``y`` the end state (2 ndof), ``Phi`` its Jacobian d y / d y0 (None unless asked),
+    ``x_max``/``x_min`` (n_track,) extremes of x = g.q - e of the tracked springs [m],
+    ``poincare`` (n_periods + 1, 2 ndof) the state at every period boundary,
+    ``stats`` {newton_solves, capped_stages, non_spd, contact_switches}."""
+
+    y: np.ndarray
+    Phi: np.ndarray | None
+    x_max: np.ndarray
+    x_min: np.ndarray
+    poincare: np.ndarray
+    stats: dict
+
+
+def poincare_map(
+    system: SpringSystem,
+    omega: float,
+    y0,
+    s0: float,
+    n_periods: int,
+    n_per: int = DEFAULT_STEPS,
+    track=None,
+    jacobian: bool = True,
+    events: bool = True,
+) -> MapRun:
+    """phi(y0): ``n_periods`` excitation periods (2 pi / omega each) of the fast TR-BDF2
+    kernel, ``n_per`` steps per period, from y0 = (q, v) at phase s0 [cycles]; with
+    ``jacobian`` also the monodromy matrix Phi = d phi / d y0 from the variational
+    equations of the scheme (module docstring). ``track``: spring indices whose extremes
+    are recorded (default all springs)."""
+    nd = system.ndof
+    y0 = np.asarray(y0, dtype=float)
+    if y0.shape != (2 * nd,):
+        raise ValueError(f'y0 must have shape ({2 * nd},), got {y0.shape}')
+    q = y0[:nd].copy()
+    v = y0[nd:].copy()
+    track = np.arange(system.n_springs) if track is None else np.asarray(track)
+    track = track.astype(np.int64)
+    n_periods = int(n_periods)
+    n_per = int(n_per)
+    xmax = np.zeros(len(track))
+    xmin = np.zeros(len(track))
+    poinc = np.zeros((n_periods + 1, 2 * nd))
+    Phi = np.zeros((2 * nd, 2 * nd))
+    stats = np.zeros(5, dtype=np.int64)
+    h = TWO_PI / float(omega) / n_per
+    pinv, gidxp, env = system.solve_ordering
+    _variational_run(
+        q,
+        v,
+        float(s0),
+        float(omega),
+        h,
+        n_per,
+        n_periods * n_per,
+        bool(jacobian),
+        bool(events),
+        track,
+        xmax,
+        xmin,
+        poinc,
+        Phi,
+        stats,
+        system.damping_matrix,
+        pinv,
+        gidxp,
+        env,
+        *system.kernel_args(),
+    )
+    return MapRun(
+        y=np.concatenate((q, v)),
+        Phi=Phi if jacobian else None,
+        x_max=xmax,
+        x_min=xmin,
+        poincare=poinc,
+        stats={
+            'newton_solves': int(stats[0]),
+            'capped_stages': int(stats[1]),
+            'non_spd': int(stats[2]),
+            'contact_switches': int(stats[3]),
+            'split_steps': int(stats[4]),
+        },
+    )
+
+
+def orbit_period_cycles(model, period_k: int) -> int:
+    """Excitation periods (mesh cycles) of a period-k orbit: k x the model's excitation
+    period P (P > 1 with local faults)."""
+    return int(period_k) * max(1, int(getattr(model, 'excitation_period_cycles', 1)))
+
+
+def state_scales(model, omega_ref: float) -> np.ndarray:
+    """Scales of y = (q, v) used for norms and the arclength: the model's length scale b_c
+    for coordinates, b_c omega_ref for velocities."""
+    nd = model.system.ndof
+    b = float(model.length_scale_m)
+    return np.concatenate((np.full(nd, b), np.full(nd, b * float(omega_ref))))
+
+
+# --------------------------------------------------------------------------- neutral directions
+def neutral_basis(system: SpringSystem, x_max, x_min) -> np.ndarray:
+    """Orthonormal basis W (2 ndof x r) of the *neutral directions* of an orbit: coordinate
+    shifts w (velocity part 0) that change the deflection of no spring that is ever outside
+    its dead zone over the orbit (x_max, x_min: extremes of every spring's x [m]). Moving the
+    orbit along w changes no force, so every such w is a periodic orbit again: the orbits
+    form a family, Phi w = w exactly, and r Floquet multipliers sit at +1 for a structural
+    reason. This happens in the planetary model when a planet floats inside its radial
+    bearing clearance with equal sun and ring pressure angles (both lines of action only see
+    u - zeta sin(alpha)). Shooting fixes the position along W; the stability verdict uses
+    the other multipliers (:func:`reduced_multipliers`)."""
+    b = system.clearance
+    active = (b <= 0.0) | (np.asarray(x_max) > b) | (np.asarray(x_min) < -b)
+    nd = system.ndof
+    G = system.G[active]
+    if G.shape[0] == 0:
+        N = np.eye(nd)
+    else:
+        _, sv, Vt = np.linalg.svd(G)
+        rank = int(np.sum(sv > 1e-10 * max(sv[0], 1e-300)))
+        N = Vt[rank:].T
+    return np.vstack((N, np.zeros((nd, N.shape[1]))))
+
+
+def reduced_multipliers(Phi: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Floquet multipliers of Phi without the structural ones of the invariant neutral
+    subspace span(W) (Phi W = W): the eigenvalues of U' Phi U, U an orthonormal basis of
+    the orthogonal complement of W (Phi is block triangular in the basis [W U])."""
+    if W.shape[1] == 0:
+        return np.linalg.eigvals(Phi)
+    n = Phi.shape[0]
+    Qf, _ = np.linalg.qr(np.hstack((W, np.eye(n))))
+    U = Qf[:, W.shape[1] :]
+    return np.linalg.eigvals(U.T @ Phi @ U)
+
+
+# --------------------------------------------------------------------------- Newton
+@dataclass
+class PeriodicOrbit:
+    """A periodic orbit: state y0 = (q, v) at phase s0 of the Poincare section, its period
+    (``period_k`` in units of the model's excitation period, ``n_periods`` excitation
+    periods), the monodromy matrix, its Floquet multipliers (``multipliers``: without the
+    structural +1 of the neutral directions ``neutral``, see :func:`neutral_basis`;
+    ``all_multipliers``: every eigenvalue of Phi), the extremes of every spring's relative
+    deflection x = g.q - e over the period [m], and the Newton record."""
+
+    speed: float
+    omega: float
+    period_k: int
+    n_periods: int
+    y0: np.ndarray
+    monodromy: np.ndarray
+    multipliers: np.ndarray
+    all_multipliers: np.ndarray
+    neutral: np.ndarray
+    x_max: np.ndarray
+    x_min: np.ndarray
+    poincare: np.ndarray
+    iterations: int
+    residual: float
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def floquet_max_abs(self) -> float:
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else 0.0
+
+    @property
+    def stable(self) -> bool:
+        return self.floquet_max_abs < 1.0
+
+
+def make_orbit(model, speed, omega, period_k, y0, run: MapRun, iterations, residual):
+    """A :class:`PeriodicOrbit` from a converged map evaluation at y0."""
+    W = neutral_basis(model.system, run.x_max, run.x_min)
+    return PeriodicOrbit(
+        speed=float(speed),
+        omega=float(omega),
+        period_k=int(period_k),
+        n_periods=run.poincare.shape[0] - 1,
+        y0=np.array(y0, dtype=float),
+        monodromy=run.Phi,
+        multipliers=reduced_multipliers(run.Phi, W),
+        all_multipliers=np.linalg.eigvals(run.Phi),
+        neutral=W,
+        x_max=run.x_max,
+        x_min=run.x_min,
+        poincare=run.poincare,
+        iterations=int(iterations),
+        residual=float(residual),
+        stats=dict(run.stats),
+    )
+
+
+def _scaled_norm(r, scale):
+    return float(np.max(np.abs(r / scale)))
+
+
+def newton_step(Phi, r, W, scale, extra_rows=None, extra_rhs=None):
+    """Solve (Phi - I) dy = -r in the scaled variables y / scale, with dy orthogonal to
+    the neutral directions W (bordered least squares: the family of orbits along W is
+    pinned), plus optional extra rows (the arclength condition). Returns dy (unscaled)."""
+    n = Phi.shape[0]
+    S = np.diag(scale)
+    Si = np.diag(1.0 / scale)
+    A = Si @ (Phi - np.eye(n)) @ S
+    rhs = -r / scale
+    rows = [A]
+    vals = [rhs]
+    if W.shape[1]:
+        Ws = W * scale[:, None]  # W' y = 0 in the scaled unknowns, rows normalised
+        rows.append((Ws / np.linalg.norm(Ws, axis=0)[None, :]).T)
+        vals.append(np.zeros(W.shape[1]))
+    if extra_rows is not None:
+        rows.append(extra_rows)
+        vals.append(extra_rhs)
+    M = np.vstack(rows)
+    b = np.concatenate(vals)
+    dz = np.linalg.lstsq(M, b, rcond=None)[0]
+    return dz * scale
+
+
+def shoot(
+    model,
+    speed: float,
+    y0=None,
+    period_k: int = 1,
+    n_per: int = DEFAULT_STEPS,
+    tol: float = 1e-9,
+    max_iter: int = 30,
+    s0: float = 0.0,
+    transient_periods: int = 0,
+) -> PeriodicOrbit:
+    """Periodic orbit of ``model`` at fixed ``speed`` by Newton on r(y0) = phi(y0) - y0:
+    (Phi - I) dy = -r (:func:`newton_step`), with a backtracking line search on |r|.
+
+    ``y0``: the start (default: the static equilibrium after ``transient_periods``
+    excitation periods). ``tol``: convergence when max |r_i / scale_i| <= tol + 1e-12
+    max |y_i / scale_i| (scales from :func:`state_scales`: b_c for coordinates, b_c omega
+    for velocities; the relative part covers the round-off of large coordinates). Raises
+    :class:`ShootingError` (with the residual history) when it does not converge."""
+    sysm = model.system
+    omega = float(model.excitation_omega(speed))
+    P = orbit_period_cycles(model, period_k)
+    if y0 is None:
+        q0, v0 = model.static_state()
+        y0 = np.concatenate((q0, v0))
+        if transient_periods:
+            y0 = poincare_map(sysm, omega, y0, s0, int(transient_periods), n_per, jacobian=False).y
+    y = np.array(y0, dtype=float)
+    scale = state_scales(model, omega)
+    history = []
+    for it in range(max_iter + 1):
+        run = poincare_map(sysm, omega, y, s0, P, n_per)
+        r = run.y - y
+        res = _scaled_norm(r, scale)
+        history.append(res)
+        if res <= tol + 1e-12 * float(np.max(np.abs(y / scale))):
+            return make_orbit(model, speed, omega, period_k, y, run, it, res)
+        if it == max_iter:
+            break
+        W = neutral_basis(sysm, run.x_max, run.x_min)
+        dy = newton_step(run.Phi, r, W, scale)
+        lam = 1.0
+        for _ in range(8):
+            yt = y + lam * dy
+            rt = poincare_map(sysm, omega, yt, s0, P, n_per, jacobian=False).y - yt
+            if _scaled_norm(rt, scale) < res or lam < 0.02:
+                break
+            lam *= 0.5
+        y = yt
+    hist = ', '.join(f'{h:.2e}' for h in history[-5:])
+    raise ShootingError(
+        f'shooting at speed {speed:g} (period {period_k}) did not converge in {max_iter} '
+        f'Newton iterations: scaled residuals ... {hist} (tolerance {tol:g})'
+    )
