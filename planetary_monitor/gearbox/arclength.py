@@ -45,12 +45,14 @@ from planetary_monitor.gearbox import floquet
 from planetary_monitor.gearbox.model import BacklashOscillator
 from planetary_monitor.gearbox.shooting import (
     PeriodicOrbit,
+    ShootingError,
     make_orbit,
     neutral_basis,
     orbit_period_cycles,
     poincare_map,
     shoot,
     state_scales,
+    system_at,
 )
 from planetary_monitor.gearbox.solvers import DEFAULT_STEPS
 from planetary_monitor.gearbox.steady_state import classify_impact
@@ -98,6 +100,7 @@ class ContinuationSettings:
     transient_periods: int = 450
     branch_switching: bool = True
     max_period_k: int = 8
+    max_branches: int = 12
     fd_rel: float = 1e-3
     newton_rtol: float = 1e-12
 
@@ -264,8 +267,9 @@ class _Problem:
         self.map_runs += 1
         om = float(self.model.excitation_omega(lam))
         return poincare_map(
-            self.sysm, om, y, 0.0, self.P, self.s.steps_per_period, jacobian=jacobian
-        )
+            system_at(self.model, lam), om, y, 0.0, self.P, self.s.steps_per_period,
+            jacobian=jacobian,
+        )  # fmt: skip
 
     def dphi_dlam(self, y, lam, base_y):
         """d phi / d lambda by a central difference with step fd_rel x sigma_lambda (the
@@ -445,14 +449,44 @@ def continue_orbits(
     pr = problem(s.period_k)
     zf = pr.z_of(first.y0, start)
     p0, _ = pr.correct(zf, None, fixed_speed=True)
-    pending = [(s.period_k, p0, None)]
-    while pending:
-        k, pstart, parent = pending.pop(0)
-        bi = len(result.branches)
-        br = Branch(k, [pstart], parent=parent)
-        result.branches.append(br)
-        tick(1)
-        _trace(problem(k), br, bi, result, pending, tick)
+    pending = [(s.period_k, p0, None, None)]
+    from_stop = False
+    while True:
+        while pending:
+            k, pstart, parent, join = pending.pop(0)
+            if parent is not None and _known_orbit(problem(k), pstart, result):
+                continue  # a branch already traced (from its other end, or its shifted copy)
+            if len(result.branches) >= s.max_branches:
+                result.settings['branches_capped'] = True
+                break
+            bi = len(result.branches)
+            br = Branch(k, [pstart], parent=parent)
+            result.branches.append(br)
+            tick(1)
+            _trace(problem(k), br, bi, result, pending, tick, join)
+        if from_stop or _reaches(result, s.period_k, stop, s.speed_tol):
+            break
+        # the period-k branch from `start` did not reach `stop` (it folded back out of the
+        # range, or failed): trace the one through `stop` downwards, until it joins
+        from_stop = True
+        try:
+            last = shoot(
+                model,
+                stop,
+                period_k=s.period_k,
+                n_per=s.steps_per_period,
+                tol=s.newton_tol,
+                transient_periods=s.transient_periods,
+            )
+            e = np.zeros(pr.n + 1)
+            e[-1] = -1.0
+            pb, _ = pr.correct(pr.z_of(last.y0, stop), e, fixed_speed=True)
+        except (ShootingError, _Failure) as exc:
+            result.settings['start_from_stop'] = f'failed: {exc}'
+            break
+        result.settings['start_from_stop'] = 'traced'
+        joins = [np.array([p.z for p in b.points]) for b in result.branches if b.period_k == k]
+        pending.append((s.period_k, pb, None, joins))
     result.elapsed_s = time.perf_counter() - t0
     result.counters = {
         'map_evaluations': int(sum(p.map_runs for p in problems.values())),
@@ -463,7 +497,44 @@ def continue_orbits(
     return result
 
 
-def _trace(pr: _Problem, br: Branch, bi: int, result: ContinuationResult, pending, tick):
+def _known_orbit(pr: _Problem, pt: BranchPoint, result) -> bool:
+    """Whether the period-k orbit at ``pt`` (or the same orbit started k/2 periods
+    later, its other Poincare point) lies on a period-k branch already traced."""
+    lines = [np.array([p.z for p in b.points]) for b in result.branches if b.period_k == pr.k]
+    if not lines:
+        return False
+    pc = pt.orbit.poincare
+    shifted = pr.z_of(pc[(pc.shape[0] - 1) // 2], pt.speed)
+    return _near_polyline(pt.z, lines, 0.05) or _near_polyline(shifted, lines, 0.05)
+
+
+def _reaches(result, k, speed, tol) -> bool:
+    return any(
+        abs(p.speed - speed) <= tol for b in result.branches if b.period_k == k for p in b.points
+    )
+
+
+def _near_polyline(z, lines, tol) -> bool:
+    for P in lines or ():
+        if len(P) == 1:
+            if np.linalg.norm(z - P[0]) < tol:
+                return True
+            continue
+        a, b = P[:-1], P[1:]
+        d = b - a
+        w = np.clip(
+            np.einsum('ij,ij->i', z - a, d) / np.maximum(np.einsum('ij,ij->i', d, d), 1e-300), 0, 1
+        )
+        if np.min(np.linalg.norm(a + w[:, None] * d - z, axis=1)) < tol:
+            return True
+    return False
+
+
+def _trace(
+    pr: _Problem, br: Branch, bi: int, result: ContinuationResult, pending, tick, join=None
+):
+    """Walk branch ``br`` from its last point; ``join``: polylines (arrays of z) of other
+    branches; the walk stops when it reaches one of them (it is the same branch)."""
     s = pr.s
     ds = s.ds_initial
     pt = br.points[-1]
@@ -508,6 +579,9 @@ def _trace(pr: _Problem, br: Branch, bi: int, result: ContinuationResult, pendin
             return
         br.points.append(new)
         tick(1)
+        if join is not None and _near_polyline(new.z, join, 0.02):
+            br.end = f'joined an earlier branch at {new.speed:.6g}'
+            return
         if out_of_range:
             br.end = f'reached the range end at {new.speed:.6g}'
             return
@@ -736,7 +810,7 @@ def _switch(pr: _Problem, loc: BranchPoint, br: Branch, bi: int, result, pending
         # orient the tangent away from the bifurcation point
         if p2.t @ (p2.z - loc.z) < 0:
             p2.t = -p2.t
-        pending.append((k2, p2, bi))
+        pending.append((k2, p2, bi, None))
         bif.detail += f'; period-{k2} branch started'
         return
     bif.detail += f'; branch switching failed: {last}'

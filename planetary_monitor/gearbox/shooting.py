@@ -68,6 +68,7 @@ __all__ = [
     'reduced_multipliers',
     'newton_step',
     'make_orbit',
+    'system_at',
 ]
 
 
@@ -682,6 +683,13 @@ def poincare_map(
     )
 
 
+def system_at(model, speed: float) -> SpringSystem:
+    """The model's spring system at ``speed`` (``model.system_for(speed)`` when a term
+    depends on the speed, such as the centrifugal planet preload; else ``model.system``)."""
+    fn = getattr(model, 'system_for', None)
+    return fn(speed) if fn is not None else model.system
+
+
 def orbit_period_cycles(model, period_k: int) -> int:
     """Excitation periods (mesh cycles) of a period-k orbit: k x the model's excitation
     period P (P > 1 with local faults)."""
@@ -836,7 +844,7 @@ def shoot(
     max |y_i / scale_i| (scales from :func:`state_scales`: b_c for coordinates, b_c omega
     for velocities; the relative part covers the round-off of large coordinates). Raises
     :class:`ShootingError` (with the residual history) when it does not converge."""
-    sysm = model.system
+    sysm = system_at(model, speed)
     omega = float(model.excitation_omega(speed))
     P = orbit_period_cycles(model, period_k)
     if y0 is None:
