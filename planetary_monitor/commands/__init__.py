@@ -15,5 +15,6 @@ COMMANDS = [
     'sweep',
     'study',
     'bifurcation',
+    'continuation',
     'reproduce',
 ]

@@ -145,6 +145,8 @@ class Bifurcation:
     branch: int
     multiplier: complex = complex('nan')
     detail: str = ''
+    #: {mesh: {'max', 'min', 'impact'}} of the orbit at the bifurcation (for plots)
+    meshes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {'type': self.type, 'speed': float(self.speed), 'mesh': self.mesh}
@@ -205,6 +207,23 @@ class ContinuationResult:
             'bifurcations': [b.to_dict() for b in self.bifurcations],
             'settings': dict(self.settings),
         }
+
+    def header(self) -> list:
+        """Columns of :meth:`rows` (the CSV of the command)."""
+        cols = ['branch', 'period', 'speed', 'stable', 'floquet_max_abs']
+        for m in self.model.mesh_groups:
+            cols += [f'{m}_max', f'{m}_min', f'{m}_impact']
+        return cols
+
+    def rows(self):
+        """One row per point of every branch, in :meth:`header` order."""
+        for bi, b in enumerate(self.branches):
+            for p in b.points:
+                d = self.point_dict(p)
+                row = [bi, b.period_k, d['speed'], int(d['stable']), d['floquet_max_abs']]
+                for m in self.model.mesh_groups:
+                    row += [d['meshes'][m]['max'], d['meshes'][m]['min'], d['meshes'][m]['impact']]
+                yield row
 
     def curve(self, branch: int, mesh: str):
         """(speeds, X_max, X_min, stable) of one branch along the arclength."""
@@ -644,7 +663,9 @@ def _events(pr, br, bi, a: BranchPoint, b: BranchPoint, result, pending):
             mu = floquet.critical_multiplier(orbit.multipliers, kind)
             _, vec = _eigvec(orbit.monodromy, mu)
             w_q = np.real(vec[: pr.n // 2])
-        bif = Bifurcation(kind, lam, _dominant_mesh(model, w_q), bi, mu, detail)
+        bif = Bifurcation(
+            kind, lam, _dominant_mesh(model, w_q), bi, mu, detail, result.mesh_summary(orbit)
+        )
         result.bifurcations.append(bif)
         if (
             kind == 'period_doubling'
@@ -667,13 +688,15 @@ def _events(pr, br, bi, a: BranchPoint, b: BranchPoint, result, pending):
             loc = _locate(pr, a, b, 'grazing', spring=(int(j), int(c)))
             lam = loc.speed
             detail = 'located'
+            vals = result.mesh_summary(loc.orbit)
         except _Failure as exc:
             w = ga[j, c] / (ga[j, c] - gb[j, c])
             lam = a.speed + w * (b.speed - a.speed)
             detail = f'interpolated: {exc}'
+            vals = result.mesh_summary(b.orbit)
         edge = ('x_max', 'x_max', 'x_min', 'x_min')[c] + (' = +b', ' = -b', ' = +b', ' = -b')[c]
         result.bifurcations.append(
-            Bifurcation('grazing', lam, group, bi, complex('nan'), f'{edge}; {detail}')
+            Bifurcation('grazing', lam, group, bi, complex('nan'), f'{edge}; {detail}', vals)
         )
 
 
