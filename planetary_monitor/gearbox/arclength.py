@@ -167,6 +167,7 @@ class ContinuationResult:
     elapsed_s: float = 0.0
     planet: int = 0
     counters: dict = field(default_factory=dict)
+    _problems: dict = field(default_factory=dict, repr=False)
 
     def mesh_summary(self, orbit: PeriodicOrbit, planet: int | None = None) -> dict:
         """{mesh: {'max', 'min', 'impact'}} of the reported planet, X = x / b_c."""
@@ -235,6 +236,30 @@ class ContinuationResult:
             np.array([m['min'] for m in ms]),
             np.array([p.stable for p in pts]),
         )
+
+    def orbits_at(self, speed: float) -> list:
+        """Every orbit of every branch at exactly ``speed``: for each pair of neighbouring
+        points of a branch that brackets it, a Newton correction at fixed speed from the
+        interpolated point. Returns [(branch index, PeriodicOrbit)]."""
+        out = []
+        for bi, br in enumerate(self.branches):
+            pr = self._problems.get(br.period_k)
+            if pr is None:
+                continue
+            pts = br.points
+            for i in range(len(pts) - 1):
+                a, b = pts[i], pts[i + 1]
+                if (a.speed - speed) * (b.speed - speed) > 0 or a.speed == b.speed:
+                    continue
+                w = (speed - a.speed) / (b.speed - a.speed)
+                z = a.z + w * (b.z - a.z)
+                z[-1] = speed / pr.sl
+                try:
+                    pt, _ = pr.correct(z, a.t, fixed_speed=True)
+                except _Failure:
+                    continue
+                out.append((bi, pt.orbit))
+        return out
 
     def values_at(self, speeds, mesh: str, stable_only: bool = True) -> list:
         """Per speed, the list of (X_max, X_min) of every (stable) branch segment crossing
@@ -506,6 +531,7 @@ def continue_orbits(
         result.settings['start_from_stop'] = 'traced'
         joins = [np.array([p.z for p in b.points]) for b in result.branches if b.period_k == k]
         pending.append((s.period_k, pb, None, joins))
+    result._problems = problems
     result.elapsed_s = time.perf_counter() - t0
     result.counters = {
         'map_evaluations': int(sum(p.map_runs for p in problems.values())),

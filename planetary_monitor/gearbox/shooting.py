@@ -835,6 +835,7 @@ def shoot(
     max_iter: int = 30,
     s0: float = 0.0,
     transient_periods: int = 0,
+    events: bool = True,
 ) -> PeriodicOrbit:
     """Periodic orbit of ``model`` at fixed ``speed`` by Newton on r(y0) = phi(y0) - y0:
     (Phi - I) dy = -r (:func:`newton_step`), with a backtracking line search on |r|.
@@ -843,7 +844,8 @@ def shoot(
     excitation periods). ``tol``: convergence when max |r_i / scale_i| <= tol + 1e-12
     max |y_i / scale_i| (scales from :func:`state_scales`: b_c for coordinates, b_c omega
     for velocities; the relative part covers the round-off of large coordinates). Raises
-    :class:`ShootingError` (with the residual history) when it does not converge."""
+    :class:`ShootingError` (with the residual history) when it does not converge.
+    ``events``: dead-zone crossings located inside the steps (:func:`poincare_map`)."""
     sysm = system_at(model, speed)
     omega = float(model.excitation_omega(speed))
     P = orbit_period_cycles(model, period_k)
@@ -856,7 +858,7 @@ def shoot(
     scale = state_scales(model, omega)
     history = []
     for it in range(max_iter + 1):
-        run = poincare_map(sysm, omega, y, s0, P, n_per)
+        run = poincare_map(sysm, omega, y, s0, P, n_per, events=events)
         r = run.y - y
         res = _scaled_norm(r, scale)
         history.append(res)
@@ -869,7 +871,8 @@ def shoot(
         lam = 1.0
         for _ in range(8):
             yt = y + lam * dy
-            rt = poincare_map(sysm, omega, yt, s0, P, n_per, jacobian=False).y - yt
+            rt = poincare_map(sysm, omega, yt, s0, P, n_per, jacobian=False, events=events).y
+            rt = rt - yt
             if _scaled_norm(rt, scale) < res or lam < 0.02:
                 break
             lam *= 0.5
