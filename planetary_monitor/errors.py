@@ -56,6 +56,8 @@ __all__ = [
     'RecordingImportError',
     'SeverityError',
     'SourceError',
+    'ShootingError',
+    'CorrectorError',
     'StartupError',
     'TSAError',
     'UserError',
@@ -197,3 +199,13 @@ class BagTaskError(PlanetaryMonitorError, ValueError):
 
     Constructed from the message alone, so that it crosses process boundaries (pickling)
     unchanged."""
+
+
+class ShootingError(PlanetaryMonitorError, RuntimeError):
+    """The shooting Newton iteration found no periodic orbit (the message says where, with
+    the residual history)."""
+
+
+class CorrectorError(ShootingError):
+    """A continuation corrector step did not converge (the step is retried smaller; the
+    branch ends, with the reason recorded, when it cannot be)."""

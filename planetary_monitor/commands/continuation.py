@@ -1,14 +1,14 @@
 """``planetary-monitor continuation GEARSET --from A --to B [--period-k K] [--json] [--out DIR]``.
 
-(and ``[--compare-sweep]``). Periodic orbits traced by pseudo-arclength continuation in speed (rpm for gear sets of kind
-planetary and mesh_oscillators, Omega for kind oscillator): shooting on the Poincare map
-with the monodromy matrix, Floquet stability, saddle-node, period-doubling,
-Neimark-Sacker and grazing bifurcations, branch switching to the period-2k branch
-(docs/continuation.md). ``--json`` prints ``{"branches": [{"period", "points": [{"speed",
-"stable", "floquet_max_abs", "meshes": {mesh: {"max", "min", "impact"}}}], "end"}],
-"bifurcations": [{"type", "speed", "mesh"}], "settings"}``; ``--out DIR`` writes
-``continuation.csv``, ``continuation.json`` and ``continuation.png`` (with
-``--compare-sweep``, the brute-force up/down sweep overlaid, and ``sweep.csv``).
+(and ``[--compare-sweep]``). Periodic orbits traced by pseudo-arclength continuation in
+speed (rpm for gear sets of kind planetary and mesh_oscillators, Omega for kind
+oscillator): shooting on the Poincare map with the monodromy matrix, Floquet stability,
+saddle-node, period-doubling, Neimark-Sacker and grazing bifurcations, branch switching to
+the period-2k branch (docs/continuation.md). ``--json`` prints ``{"branches": [{"period",
+"points": [{"speed", "stable", "floquet_max_abs", "meshes": {mesh: {"max", "min",
+"impact"}}}], "end"}], "bifurcations": [{"type", "speed", "mesh"}], "settings"}``;
+``--out DIR`` writes ``continuation.csv``, ``continuation.json`` and ``continuation.png``
+(with ``--compare-sweep``, the brute-force up/down sweep overlaid, and ``sweep.csv``).
 """
 
 from __future__ import annotations

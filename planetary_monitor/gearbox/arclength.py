@@ -41,11 +41,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planetary_monitor.errors import CorrectorError, ShootingError
 from planetary_monitor.gearbox import floquet
 from planetary_monitor.gearbox.model import BacklashOscillator
 from planetary_monitor.gearbox.shooting import (
     PeriodicOrbit,
-    ShootingError,
     make_orbit,
     neutral_basis,
     orbit_period_cycles,
@@ -152,10 +152,6 @@ class Bifurcation:
         return {'type': self.type, 'speed': float(self.speed), 'mesh': self.mesh}
 
 
-class _Failure(Exception):
-    pass
-
-
 @dataclass
 class ContinuationResult:
     """Branches of periodic orbits and the bifurcations found on them."""
@@ -256,7 +252,7 @@ class ContinuationResult:
                 z[-1] = speed / pr.sl
                 try:
                     pt, _ = pr.correct(z, a.t, fixed_speed=True)
-                except _Failure:
+                except CorrectorError:
                     continue
                 out.append((bi, pt.orbit))
         return out
@@ -364,11 +360,11 @@ class _Problem:
         def evaluate(z, jacobian):
             y, lam = self.split(z)
             if not (np.all(np.isfinite(y)) and math.isfinite(lam)):
-                raise _Failure('non-finite iterate')
+                raise CorrectorError('non-finite iterate')
             run = self.run(y, lam, jacobian=jacobian)
             r = (run.y - y) / self.sy
             if not np.all(np.isfinite(r)):
-                raise _Failure('non-finite map')
+                raise CorrectorError('non-finite map')
             merit = max(float(np.max(np.abs(r))), abs(constraint(z)))
             return run, r, merit
 
@@ -401,7 +397,7 @@ class _Problem:
             if step < 1.0:
                 run_t, r_t, m_t = evaluate(zt, True)
             z, run, r, merit = zt, run_t, r_t, m_t
-        raise _Failure(f'corrector did not converge (scaled residual {res:.2e})')
+        raise CorrectorError(f'corrector did not converge (scaled residual {res:.2e})')
 
 
 def _group_of(model, spring: int) -> str:
@@ -525,7 +521,7 @@ def continue_orbits(
             e = np.zeros(pr.n + 1)
             e[-1] = -1.0
             pb, _ = pr.correct(pr.z_of(last.y0, stop), e, fixed_speed=True)
-        except (ShootingError, _Failure) as exc:
+        except (ShootingError, CorrectorError) as exc:
             result.settings['start_from_stop'] = f'failed: {exc}'
             break
         result.settings['start_from_stop'] = 'traced'
@@ -589,7 +585,7 @@ def _trace(
             return
         try:
             new, its = pr.correct(pt.z + ds * pt.t, pt.t)
-        except _Failure as exc:
+        except CorrectorError as exc:
             ds *= 0.5
             if ds < s.ds_min:
                 br.end = f'corrector failed near speed {pt.speed:.6g}: {exc}'
@@ -613,7 +609,7 @@ def _trace(
                 zp = pt.z + (new.z - pt.z) * (edge - pt.speed) / (lam - pt.speed)
                 zp[-1] = edge / pr.sl
                 new, _ = pr.correct(zp, pt.t, fixed_speed=True)
-            except _Failure:
+            except CorrectorError:
                 br.end = f'left the range at speed {lam:.6g}'
                 return
         _events(pr, br, bi, pt, new, result, pending)
@@ -669,7 +665,7 @@ def _events(pr, br, bi, a: BranchPoint, b: BranchPoint, result, pending):
     for kind in found:
         try:
             loc = _locate(pr, a, b, kind)
-        except _Failure as exc:
+        except CorrectorError as exc:
             loc = None
             detail = f'not located: {exc}'
         else:
@@ -715,7 +711,7 @@ def _events(pr, br, bi, a: BranchPoint, b: BranchPoint, result, pending):
             lam = loc.speed
             detail = 'located'
             vals = result.mesh_summary(loc.orbit)
-        except _Failure as exc:
+        except CorrectorError as exc:
             w = ga[j, c] / (ga[j, c] - gb[j, c])
             lam = a.speed + w * (b.speed - a.speed)
             detail = f'interpolated: {exc}'
@@ -784,7 +780,7 @@ def _locate(pr: _Problem, a: BranchPoint, b: BranchPoint, kind, spring=None) -> 
             if abs(sb - sa) * pr.sl < 1e-3 * tol:
                 return pm
         if not np.isfinite(fm):
-            raise _Failure('test function undefined inside the bracket')
+            raise CorrectorError('test function undefined inside the bracket')
         if fm * fa > 0:
             sa, pa, fa = sm, pm, fm
             if side == -1 and kind != 'saddle_node':
@@ -796,7 +792,7 @@ def _locate(pr: _Problem, a: BranchPoint, b: BranchPoint, kind, spring=None) -> 
                 fa *= 0.5
             side = 1
         best = pm
-    raise _Failure('no convergence in 60 bracketing steps')
+    raise CorrectorError('no convergence in 60 bracketing steps')
 
 
 def _hermite_extremum(s0, l0, d0, s1, l1, d1):
@@ -850,7 +846,7 @@ def _switch(pr: _Problem, loc: BranchPoint, br: Branch, bi: int, result, pending
     for ds in (0.05, 0.02, 0.1, 0.01):
         try:
             p2, _ = pr2.correct(loc.z + ds * t_new, t_new)
-        except _Failure as exc:
+        except CorrectorError as exc:
             last = str(exc)
             continue
         if _collapsed(pr2, p2):

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import ShootingError
 from planetary_monitor.gearbox.model import TWO_PI, SpringSystem
 from planetary_monitor.gearbox.solvers import (
     DEFAULT_STEPS,
@@ -70,10 +70,6 @@ __all__ = [
     'make_orbit',
     'system_at',
 ]
-
-
-class ShootingError(PlanetaryMonitorError, RuntimeError):
-    """The shooting Newton iteration did not converge (the message says where and why)."""
 
 
 # --------------------------------------------------------------------------- kernels
