@@ -32,6 +32,8 @@ SeverityError           bad input to a severity computation (band, boundaries)
 DiscoveryError          a fleet path that is missing or holds no bag
 BagTaskError            a bag of a fleet run that cannot be analysed
 FleetError              a fleet run that cannot proceed (scheduler, workers, output)
+ShootingError           no periodic orbit found by shooting (residual history given)
+CorrectorError          a continuation corrector step that did not converge
 UserError               any other mistake of the user's on the command line
 ======================  =========================================================
 """
