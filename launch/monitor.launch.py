@@ -121,7 +121,13 @@ def generate_launch_description():
                 executable='opcua_bridge',
                 name='opcua_bridge',
                 namespace=namespace,
-                parameters=[params_file, {'endpoint': LaunchConfiguration('opcua_endpoint')}],
+                parameters=[
+                    params_file,
+                    {
+                        'endpoint': LaunchConfiguration('opcua_endpoint'),
+                        'use_sim_time': LaunchConfiguration('use_sim_time'),
+                    },
+                ],
                 output='screen',
                 condition=IfCondition(
                     PythonExpression(["'", LaunchConfiguration('opcua_endpoint'), "' != ''"])
