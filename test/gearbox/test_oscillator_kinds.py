@@ -306,3 +306,19 @@ def test_physics_options_as_file_keys():
         GearSetError, match='excitation.centrifugal_preload: expected true or false'
     ):
         load_gearset('dong2021', ['excitation.centrifugal_preload=3'])
+
+
+def test_uncoupled_sun_planet_mesh_at_lower_damping_has_a_softening_hysteresis_loop():
+    """zeta = 0.02 (issue 12): the sun-planet oscillator jumps into contact loss going up at a
+    higher speed than it jumps back going down (a softening hysteresis loop near 9000 rpm)."""
+    from planetary_monitor.gearbox.sweep import sweep
+
+    gs = load_gearset('dong2021_uncoupled', ['meshes.sun_planet.damping_ratio=0.02'])
+    res = sweep(build_model(gs), np.arange(8700.0, 9301.0, 50.0), 'both', 150, 50)
+    jumps = {j.direction: j.speed_rpm for j in res.jumps if j.mesh == 'sun_planet'}
+    assert set(jumps) == {'up', 'down'}
+    assert 8800 <= jumps['down'] < jumps['up'] <= 9200
+    up = {p.speed_rpm: p.meshes['sun_planet']['impact'] for p in res.branch('up')}
+    down = {p.speed_rpm: p.meshes['sun_planet']['impact'] for p in res.branch('down')}
+    both_ways = [s for s in up if up[s] != down[s]]
+    assert both_ways, 'the branches differ inside the loop'
