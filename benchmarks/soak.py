@@ -355,12 +355,14 @@ def main() -> int:  # noqa: C901 - one linear script
         wall - float(v['window_end_s']) for wall, mono, v, _ in outside if 'window_end_s' in v
     ]
     for name, at in faults:
-        ok = next((m for m, vib, pred in inputs if m > at + 1.0 and vib == 0 and pred == 0), None)
-        stale = any(vib != 0 for m, vib, pred in inputs if at <= m <= (ok or math.inf))
+        bad = next((m for m, vib, pred in inputs if m >= at and (vib or pred)), None)
+        if bad is None or bad > at + args.down_s + 15.0:
+            recoveries.append(f'{name} at +{at - start_measure:.0f} s: inputs stayed OK')
+            continue
+        ok = next((m for m, vib, pred in inputs if m > bad and not vib and not pred), None)
         recoveries.append(
-            f'{name} at +{at - start_measure:.0f} s: inputs '
-            + ('went STALE/WARN, ' if stale else 'stayed OK, ')
-            + (f'OK again after {ok - at:.1f} s' if ok else 'NOT OK again before the end')
+            f'{name} at +{at - start_measure:.0f} s: an input left OK after {bad - at:.1f} s, '
+            + (f'all OK again after {ok - at:.1f} s' if ok else 'NOT OK again before the end')
         )
     slopes = {name: node.slope() for name, node in nodes.items()}
     worst = max((s for s in slopes.values() if not math.isnan(s)), default=math.nan)

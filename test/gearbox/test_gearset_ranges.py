@@ -255,3 +255,13 @@ def test_yaml_dump_of_accepted_tree_reloads(tmp_path, raw):
     path = tmp_path / 'again.yaml'
     path.write_text(yaml.safe_dump(raw))
     assert load_gearset(path).to_dict() == raw
+
+
+def test_unsafe_yaml_tags_are_refused_in_one_line(tmp_path):
+    # Probe case: a gear set must never construct Python objects (yaml.SafeLoader).
+    path = tmp_path / 'evil.yaml'
+    marker = tmp_path / 'ran'
+    path.write_text(f'name: !!python/object/apply:os.system ["touch {marker}"]\n')
+    with pytest.raises(GearSetError, match='not valid YAML: line 1, column 7') as info:
+        load_gearset(path)
+    assert '\n' not in str(info.value) and not marker.exists()
