@@ -42,6 +42,7 @@
   <test_depend>python3-cryptography</test_depend>
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
+  <test_depend>python3-ruff-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -38,3 +38,10 @@ python3-mcap-ros2-support-pip:
   ubuntu:
     pip:
       packages: [mcap-ros2-support]
+python3-ruff-pip:
+  debian:
+    pip:
+      packages: [ruff]
+  ubuntu:
+    pip:
+      packages: [ruff]

@@ -35,6 +35,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, NamedTuple, TypeVar
 
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer, WriterError
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, get_typestore
+
 from planetary_monitor import __version__
 from planetary_monitor.blocks import SampleBlock, SpeedSample
 from planetary_monitor.errors import BagError, DescriptionError, WireFormatError
@@ -206,7 +218,7 @@ def iter_with_progress(
     arguments go to ``tqdm`` (e.g. ``disable=True``, ``leave=False``).
     """
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # noqa: PLC0415 - 0.4 s to import; only for a progress bar
     except ImportError:
         return iterable
     total = len(iterable) if hasattr(iterable, '__len__') else None
@@ -221,8 +233,6 @@ def _one_line(text: object) -> str:
 
 
 def _default_typestore() -> Any:
-    from rosbags.typesys import Stores, get_typestore
-
     return get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -287,14 +297,6 @@ def _qos_profile(qos: Any) -> QosProfile:
 
 
 def _rosbags_qos(reliability: str, durability: str, depth: int) -> Any:
-    from rosbags.interfaces import (
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
-    )
 
     reliabilities = {
         'reliable': QosReliability.RELIABLE,
@@ -339,7 +341,6 @@ def _list_topics(names: Iterable[str], types: dict[str, str]) -> str:
 def _jazzy_writer(path: Path, plugin: Any) -> Any:
     """A rosbags ``Writer`` whose metadata (metadata.yaml and the copy inside the storage
     file) names the ROS distribution, ``ros_distro: jazzy``, as ``ros2 bag record`` writes it."""
-    from rosbags.rosbag2 import Writer
 
     class JazzyWriter(Writer):
         def close(self) -> None:
@@ -431,8 +432,6 @@ class BagWriter:
         overwrite: bool = False,
         namespace: str = '/',
     ) -> None:
-        from rosbags.rosbag2 import StoragePlugin, WriterError
-
         self.path = Path(path)
         if not isinstance(storage, str) or storage.lower() not in STORAGES:
             raise BagError(
@@ -918,8 +917,6 @@ class BagReader:
         raw: bytes,
         joint: str,
     ) -> Any:
-        from rosbags.serde import SerdeError
-
         try:
             return decoder(raw, joint)
         except WireFormatError as exc:
@@ -940,8 +937,6 @@ class BagReader:
         deserializers ignore the excess but rosbags rejects more than 3
         trailing bytes.  Such recordings are valid, so they are accepted.
         """
-        from rosbags.serde import SerdeError
-
         try:
             return self._typestore.deserialize_cdr(raw, typename)
         except SerdeError as exc:
@@ -1166,8 +1161,6 @@ def open_bag(path: Path | str, require: Sequence[str] = (), typestore: Any = Non
             missing, an empty directory, not a bag, has corrupt or truncated
             storage or metadata, or lacks a required topic.
     """
-    from rosbags.rosbag2 import Reader
-
     path = Path(path)
     if not path.exists():
         raise BagError(path, 'no such file or directory')

@@ -99,7 +99,57 @@ def import_recording(
     progress: Callable | None = None,
     description: GearboxDescription | None = None,
 ) -> ImportSummary:
-    """Import one recording into a bag; see the module docstring. Raises :class:`RecordingImportError`."""
+    """Import one recording into a bag (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The recording (CSV, NPY/NPZ, WAV, MAT; also gzip-compressed, ``*.csv.gz``).
+    out : str or Path
+        The bag to write (a folder).
+    fmt : str, optional
+        The format (one of :data:`FORMATS`); default: from the file name.
+    sample_rate_hz : float, optional
+        Sample rate f_s [Hz]; 0 = from the file where it holds one (WAV, MAT, NPZ).
+    speed_rpm : float, optional
+        Constant input-shaft speed n [rev/min]; 0 = unknown.
+    speed_column : str, optional
+        A column of the file with the input speed [rev/min] (then not a channel).
+    reference_cycles_per_sample : float, optional
+        Input-shaft frequency as a fraction X of the sample rate (0 < X < 0.5): the speed is
+        then n = 60 X f_s [rev/min] (nominal when f_s is nominal).
+    channels : sequence of str or str, optional
+        Channel names (or one comma-separated string); default: the file's.
+    block_s : float, optional
+        Length of one ``gearbox/vibration`` block [s].
+    start_s : float, optional
+        Time stamp of the first sample [s].
+    scale : float, optional
+        Factor applied to the samples (file units -> m/s^2).
+    storage : str, optional
+        Bag storage, ``'mcap'`` or ``'sqlite3'``.
+    overwrite : bool, optional
+        Replace an existing bag at ``out``.
+    variable : str, optional
+        The array to use in a MAT/NPZ file ('' = the only candidate).
+    joint : str, optional
+        Joint name of the ``gearbox/input_speed`` messages.
+    progress : callable, optional
+        Wraps the iterable of blocks (e.g. a tqdm bar).
+    description : GearboxDescription, optional
+        What was monitored, stored in the bag (its channel list becomes the recording's).
+
+    Returns
+    -------
+    ImportSummary
+        The bag, channels, sample rate [Hz], samples, blocks, mean speed [rev/min] (NaN if
+        unknown) and duration [s].
+
+    Raises
+    ------
+    RecordingImportError
+        The file, its format, an option or a combination of options cannot be used.
+    """
     path = Path(path)
     if fmt is not None and fmt not in FORMATS:
         raise RecordingImportError(f'{path}: unknown format {fmt!r} (one of {", ".join(FORMATS)})')
@@ -113,7 +163,8 @@ def import_recording(
         raise RecordingImportError(f'block length must be > 0 s, got {block_s!r}')
     if reference_cycles_per_sample and not 0 < reference_cycles_per_sample < 0.5:
         raise RecordingImportError(
-            f'reference cycles per sample must be within (0, 0.5), got {reference_cycles_per_sample!r}'
+            'reference cycles per sample must be within (0, 0.5), got '
+            f'{reference_cycles_per_sample!r}'
         )
     with tempfile.TemporaryDirectory(prefix='pm-import-') as tmp:
         real = _materialise(path, fmt, Path(tmp))

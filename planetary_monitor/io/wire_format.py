@@ -136,11 +136,24 @@ class MessageTypes:
 
 @functools.cache
 def rclpy_types() -> MessageTypes:
-    """Return the rclpy message classes (imported lazily; ``rclpy.init()`` is not needed)."""
-    from builtin_interfaces.msg import Time
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension, MultiArrayLayout
+    """Return the rclpy message classes (imported lazily; ``rclpy.init()`` is not needed).
+
+    The ROS message packages are imported here, when messages are built, and nowhere at module
+    level: the codec (and the whole core) imports and runs without ROS 2.
+    """
+    from builtin_interfaces.msg import Time  # noqa: PLC0415 - ROS only when messages are built
+    from diagnostic_msgs.msg import (  # noqa: PLC0415 - ROS only when messages are built
+        DiagnosticArray,
+        DiagnosticStatus,
+        KeyValue,
+    )
+    from sensor_msgs.msg import JointState  # noqa: PLC0415 - ROS only when messages are built
+    from std_msgs.msg import (  # noqa: PLC0415 - ROS only when messages are built
+        Float64MultiArray,
+        Header,
+        MultiArrayDimension,
+        MultiArrayLayout,
+    )
 
     return MessageTypes(
         Float64MultiArray=Float64MultiArray,
@@ -403,7 +416,7 @@ def decode_cdr(raw: bytes | memoryview, typestore: Any) -> SampleBlock:
     Raises:
         WireFormatError: if the bytes are not valid CDR or the block is malformed.
     """
-    from rosbags.serde import SerdeError
+    from rosbags.serde import SerdeError  # noqa: PLC0415 - the codec imports without rosbags
 
     try:
         msg = typestore.deserialize_cdr(raw, FLOAT64_MULTIARRAY)
