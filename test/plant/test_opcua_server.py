@@ -80,9 +80,7 @@ def test_browse_read_subscribe_and_read_only(local_server):
             assert await variables['Message'].read_value() == 'no sideband rise'
             assert await variables['sun_rise_db'].read_value() == pytest.approx(0.4)
             since = await variables['Since'].read_value()
-            assert since.replace(tzinfo=UTC) == datetime.fromtimestamp(
-                1_740_000_000.0, tz=UTC
-            )
+            assert since.replace(tzinfo=UTC) == datetime.fromtimestamp(1_740_000_000.0, tz=UTC)
             # read-only for clients
             with pytest.raises(ua.UaStatusCodeError):
                 await level.write_value(ua.Variant(2, ua.VariantType.Int32))
