@@ -34,6 +34,7 @@ BagTaskError            a bag of a fleet run that cannot be analysed
 FleetError              a fleet run that cannot proceed (scheduler, workers, output)
 ShootingError           no periodic orbit found by shooting (residual history given)
 CorrectorError          a continuation corrector step that did not converge
+OpcUaError              an OPC UA server that cannot be configured or started
 UserError               any other mistake of the user's on the command line
 ======================  =========================================================
 """
@@ -52,6 +53,7 @@ __all__ = [
     'DiscoveryError',
     'FleetError',
     'GearSetError',
+    'OpcUaError',
     'PipelineConfigError',
     'PlanetaryMonitorError',
     'ProfileError',
@@ -211,3 +213,7 @@ class ShootingError(PlanetaryMonitorError, RuntimeError):
 class CorrectorError(ShootingError):
     """A continuation corrector step did not converge (the step is retried smaller; the
     branch ends, with the reason recorded, when it cannot be)."""
+
+
+class OpcUaError(PlanetaryMonitorError, ValueError):
+    """The OPC UA server cannot be configured or started (one line, naming the problem)."""

@@ -46,7 +46,7 @@ import numpy as np
 from numba import njit
 
 from planetary_monitor.errors import ShootingError
-from planetary_monitor.gearbox.model import TWO_PI, SpringSystem
+from planetary_monitor.gearbox.model import SpringSystem
 from planetary_monitor.gearbox.solvers import (
     DEFAULT_STEPS,
     _accel,
@@ -55,6 +55,7 @@ from planetary_monitor.gearbox.solvers import (
     _timefun,
     _track,
 )
+from planetary_monitor.units import TWO_PI
 
 __all__ = [
     'ShootingError',
@@ -195,7 +196,7 @@ def _one_step(
     d = 0.5 * gm * hh
     c1 = 1.0 / (gm * (2.0 - gm))
     c0 = (1.0 - gm) * (1.0 - gm) / (gm * (2.0 - gm))
-    ds = omega * hh / (2.0 * math.pi)
+    ds = omega * hh / TWO_PI
     ns = kmean.shape[0]
     nL = max(kc.shape[1], 1)
     cl = work[0, :nL]
@@ -324,7 +325,7 @@ def _variational_run(
     nt = track.shape[0]
     m = 2 * nd
     gm = 2.0 - math.sqrt(2.0)
-    ds = omega * h / (2.0 * math.pi)
+    ds = omega * h / TWO_PI
     work = np.zeros((14, max(nd, ns, L, 1)))
     cl = work[0, : max(L, 1)]
     sl = work[1, : max(L, 1)]

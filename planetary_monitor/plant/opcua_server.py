@@ -49,7 +49,7 @@ from asyncua.crypto.permission_rules import User, UserRole
 from asyncua.crypto.truststore import TrustStore
 from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
 
-from planetary_monitor.errors import PlanetaryMonitorError
+from planetary_monitor.errors import OpcUaError
 from planetary_monitor.status import CheckStatus, Level
 
 __all__ = [
@@ -69,10 +69,6 @@ NAMESPACE_URI = 'urn:planetary_monitor'
 LOCAL_HOSTS = ('127.0.0.1', 'localhost', '::1')
 
 _log = logging.getLogger('planetary_monitor.opcua')
-
-
-class OpcUaError(PlanetaryMonitorError, ValueError):
-    """The OPC UA server cannot be configured or started (one line, naming the problem)."""
 
 
 @dataclass(frozen=True)

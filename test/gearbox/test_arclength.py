@@ -12,8 +12,9 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 
 from planetary_monitor.gearbox.arclength import ContinuationSettings, continue_orbits
-from planetary_monitor.gearbox.model import TWO_PI, BacklashOscillator, build_model
+from planetary_monitor.gearbox.model import BacklashOscillator, build_model
 from planetary_monitor.gearbox.sweep import sweep
+from planetary_monitor.units import TWO_PI
 
 # Kahraman & Singh (1990) form: x'' + 2 zeta x' + f_b(x) = F_m + F_a cos(Omega t), b = 1
 KS = dict(zeta=0.05, backlash=1.0, mean_force=0.1, alternating_force=0.05)

@@ -12,7 +12,7 @@ import pytest
 from scipy.linalg import expm
 
 from planetary_monitor.gearbox import floquet
-from planetary_monitor.gearbox.model import TWO_PI, BacklashOscillator, SpringSystem, build_model
+from planetary_monitor.gearbox.model import BacklashOscillator, SpringSystem, build_model
 from planetary_monitor.gearbox.shooting import (
     ShootingError,
     neutral_basis,
@@ -21,6 +21,7 @@ from planetary_monitor.gearbox.shooting import (
     shoot,
 )
 from planetary_monitor.gearbox.steady_state import steady_state
+from planetary_monitor.units import TWO_PI
 
 
 def _fd_jacobian(system, omega, y, n_per, events, eps=1e-6, scale=None):
