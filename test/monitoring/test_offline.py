@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -188,10 +189,10 @@ def test_bad_bags_give_one_line_and_exit_2(tmp_path, make, message):
 
 
 def test_bad_param_is_one_line():
+    bag = Path(__file__).resolve().parents[2] / 'bags' / 'healthy_1500rpm'
+    cmd = [sys.executable, '-m', 'planetary_monitor', 'analyze-bag', str(bag)]
     proc = subprocess.run(
-        [sys.executable, '-m', 'planetary_monitor', 'analyze-bag', 'x', '--param', 'window_s=-1'],
-        capture_output=True,
-        text=True,
-        timeout=60,
+        cmd + ['--param', 'window_s=-1'], capture_output=True, text=True, timeout=60
     )
     assert proc.returncode == 2 and 'window_s must be > 0' in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
