@@ -102,7 +102,7 @@ class ContinuationSettings:
     max_period_k: int = 8
     max_branches: int = 12
     fd_rel: float = 1e-3
-    newton_rtol: float = 1e-12
+    newton_rtol: float = 1e-11
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
@@ -380,6 +380,7 @@ class _Problem:
                 om = float(self.model.excitation_omega(lam))
                 orbit = make_orbit(self.model, lam, om, self.k, y, run, it, res)
                 t_ref = e_lam if t is None else t
+                z = self.z_of(orbit.y0, lam)  # the family's centred member (neutral dirs)
                 return BranchPoint(z, self.tangent(run, dphi, W, t_ref), orbit, dphi), it
             if it == s.max_newton:
                 break
@@ -525,7 +526,11 @@ def continue_orbits(
             result.settings['start_from_stop'] = f'failed: {exc}'
             break
         result.settings['start_from_stop'] = 'traced'
-        joins = [np.array([p.z for p in b.points]) for b in result.branches if b.period_k == k]
+        joins = [
+            np.array([_signature(pr, p) for p in b.points])
+            for b in result.branches
+            if b.period_k == s.period_k
+        ]
         pending.append((s.period_k, pb, None, joins))
     result._problems = problems
     result.elapsed_s = time.perf_counter() - t0
@@ -553,6 +558,15 @@ def _reaches(result, k, speed, tol) -> bool:
     return any(
         abs(p.speed - speed) <= tol for b in result.branches if b.period_k == k for p in b.points
     )
+
+
+def _signature(pr: _Problem, pt: BranchPoint) -> np.ndarray:
+    """What identifies an orbit for joining branches: the scaled speed and the meshes'
+    extremes in b_c (not the state, nor a floating planet's bearing deflection, which differ
+    between members of a family along neutral directions)."""
+    b = float(pr.model.length_scale_m)
+    idx = np.concatenate([np.asarray(i) for i in pr.model.mesh_groups.values()])
+    return np.concatenate(([pt.z[-1]], pt.orbit.x_max[idx] / b, pt.orbit.x_min[idx] / b))
 
 
 def _near_polyline(z, lines, tol) -> bool:
@@ -596,7 +610,7 @@ def _trace(
         # the curve: an S-curve skipped, folds missed)
         cosang = float(new.t @ pt.t)
         dx = _max_dx(result, pt, new)
-        moved = float(np.linalg.norm(new.z - (pt.z + ds * pt.t)))
+        moved = _off_family(pr, new, new.z - (pt.z + ds * pt.t))
         if (cosang < 0.9 or dx > s.max_dx or moved > 0.5 * ds or its > 10) and ds > 4 * s.ds_min:
             ds *= 0.5
             continue
@@ -620,7 +634,7 @@ def _trace(
             return
         br.points.append(new)
         tick(1)
-        if join is not None and _near_polyline(new.z, join, 0.02):
+        if join is not None and _near_polyline(_signature(pr, new), join, 0.02):
             br.end = f'joined an earlier branch at {new.speed:.6g}'
             return
         if out_of_range:
@@ -631,6 +645,17 @@ def _trace(
             ds = min(ds * 1.5, s.ds_max)
         elif its >= 6:
             ds = max(ds * 0.7, s.ds_min)
+
+
+def _off_family(pr: _Problem, pt: BranchPoint, dz) -> float:
+    """|dz| without its part along the orbit's neutral directions (the family's centred
+    member is chosen after convergence, which moves z along them)."""
+    W = pt.orbit.neutral
+    if W.shape[1] == 0:
+        return float(np.linalg.norm(dz))
+    Ws = np.vstack((W / pr.sy[:, None], np.zeros((1, W.shape[1]))))
+    Q, _ = np.linalg.qr(Ws)
+    return float(np.linalg.norm(dz - Q @ (Q.T @ dz)))
 
 
 def _max_dx(result, a: BranchPoint, b: BranchPoint) -> float:

@@ -70,6 +70,7 @@ __all__ = [
     'newton_step',
     'make_orbit',
     'system_at',
+    'center_neutral',
 ]
 
 
@@ -772,9 +773,40 @@ class PeriodicOrbit:
         return self.floquet_max_abs < 1.0
 
 
+def center_neutral(system: SpringSystem, y0, x_max, x_min, W):
+    """The member of a family of orbits (neutral directions W, :func:`neutral_basis`) whose
+    floating springs sit in the middle of their dead zones: the shift W c minimising
+    sum_j ((x_max_j + x_min_j) / 2 + g_j . N c)^2 over the springs never engaged (N the
+    coordinate part of W). Returns (y0, x_max, x_min) shifted; a shift along W changes no
+    force, so the shifted state is a periodic orbit again (the floating springs' extremes
+    move by g_j . N c). Without it the family member drifts along a continuation until a
+    floating planet reaches its bearing edge, a spurious non-smooth point."""
+    x_max = np.array(x_max, dtype=float)
+    x_min = np.array(x_min, dtype=float)
+    if W.shape[1] == 0:
+        return np.array(y0, dtype=float), x_max, x_min
+    nd = system.ndof
+    b = system.clearance
+    floating = (b > 0.0) & (x_max <= b) & (x_min >= -b)
+    if not floating.any():
+        return np.array(y0, dtype=float), x_max, x_min
+    N = W[:nd]
+    A = system.G[floating] @ N
+    mid = 0.5 * (x_max[floating] + x_min[floating])
+    c = np.linalg.lstsq(A, -mid, rcond=None)[0]
+    shift = system.G @ (N @ c)
+    y = np.array(y0, dtype=float)
+    y[:nd] += N @ c
+    return y, x_max + shift, x_min + shift
+
+
 def make_orbit(model, speed, omega, period_k, y0, run: MapRun, iterations, residual):
-    """A :class:`PeriodicOrbit` from a converged map evaluation at y0."""
+    """A :class:`PeriodicOrbit` from a converged map evaluation at y0 (a family of orbits
+    along neutral directions represented by its centred member, :func:`center_neutral`)."""
     W = neutral_basis(model.system, run.x_max, run.x_min)
+    y_old = np.array(y0, dtype=float)
+    y0, x_max, x_min = center_neutral(model.system, y_old, run.x_max, run.x_min, W)
+    poinc = run.poincare + (y0 - y_old)[None, :]  # the whole orbit moves by the shift
     return PeriodicOrbit(
         speed=float(speed),
         omega=float(omega),
@@ -785,9 +817,9 @@ def make_orbit(model, speed, omega, period_k, y0, run: MapRun, iterations, resid
         multipliers=reduced_multipliers(run.Phi, W),
         all_multipliers=np.linalg.eigvals(run.Phi),
         neutral=W,
-        x_max=run.x_max,
-        x_min=run.x_min,
-        poincare=run.poincare,
+        x_max=x_max,
+        x_min=x_min,
+        poincare=poinc,
         iterations=int(iterations),
         residual=float(residual),
         stats=dict(run.stats),
