@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.signal import find_peaks
@@ -35,7 +36,7 @@ from scipy.signal import find_peaks
 from planetary_monitor.dsp.indicators import peak_near
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum
 from planetary_monitor.errors import AnalysisError
-from planetary_monitor.gearbox.gearset import GearSet
+from planetary_monitor.gearbox.gearset import GearSet, bundled_gearsets
 from planetary_monitor.gearbox.model import build_model
 from planetary_monitor.gearbox.solvers import SimState
 from planetary_monitor.gearbox.steady_state import (
@@ -143,12 +144,23 @@ def backlash_over_bc(model, mesh: str, planet: int = 0) -> float:
     return float(model.system.clearance[idx]) / model.length_scale_m
 
 
+def portable_source(source: str) -> str:
+    """A gear set's source as a JSON document may keep it: a bundled file as
+    ``config/gearsets/<name>.yaml`` (no path of the machine that ran it), anything else as
+    given."""
+    path = Path(source)
+    for name, bundled in bundled_gearsets().items():
+        if path.is_file() and bundled.is_file() and path.resolve() == bundled.resolve():
+            return f'config/gearsets/{name}.yaml'
+    return str(source)
+
+
 def model_info(model) -> dict:
     """Identity of a gear model for JSON documents."""
     gs = model.gearset
     return {
         'gearset': gs.name,
-        'source': str(gs.source),
+        'source': portable_source(gs.source),
         'overrides': list(gs.overrides),
         'convention': model.convention,
         'excitation_hz_per_rpm': excitation_hz_per_rpm(model),
