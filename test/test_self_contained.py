@@ -1,6 +1,6 @@
 """The repository stands alone: no file of it (code, docs, configs, generated JSON, scripts)
-cites a path outside it, such as the sibling ``../shared`` folder or a build machine's
-``/work/...``; the data the tests need is in ``data/`` with its provenance."""
+cites a path outside it (the sibling shared folder, a build machine's work tree; the
+patterns are in OUTSIDE); the data the tests need is in ``data/`` with its provenance."""
 
 from __future__ import annotations
 
