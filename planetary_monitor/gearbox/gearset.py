@@ -561,6 +561,11 @@ PLAUSIBLE_RANGES: dict[str, tuple[float, float]] = {
     'faults[i].planet_index': (0, 23),
     'faults[i].tooth_index': (0, 1999),
     'faults[i].engagement_fraction': (0.0, 2.0),
+    # kind: oscillator (nondimensional: natural frequency 1, forces in units of k b_c)
+    'oscillator.damping_ratio': (0.0, 10.0),
+    'oscillator.backlash': (0.0, 1e3),
+    'oscillator.mean_force': (-1e3, 1e3),
+    'oscillator.alternating_force': (-1e3, 1e3),
 }
 
 _INDEX_RE = re.compile(r'\[\d+\]')

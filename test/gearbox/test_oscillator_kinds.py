@@ -322,3 +322,12 @@ def test_uncoupled_sun_planet_mesh_at_lower_damping_has_a_softening_hysteresis_l
     down = {p.speed_rpm: p.meshes['sun_planet']['impact'] for p in res.branch('down')}
     both_ways = [s for s in up if up[s] != down[s]]
     assert both_ways, 'the branches differ inside the loop'
+
+
+def test_oscillator_numbers_have_plausible_ranges():
+    with pytest.raises(
+        GearSetError, match=r'oscillator.damping_ratio: 50 is outside the plausible'
+    ):
+        gearset_from_dict(_oscillator_tree(damping_ratio=50.0), 'bad.yaml')
+    with pytest.raises(GearSetError, match=r'oscillator.mean_force: 1e\+06 is outside'):
+        gearset_from_dict(_oscillator_tree(mean_force=1e6), 'bad.yaml')
