@@ -62,15 +62,3 @@ def colcon_install(tmp_path_factory) -> Path:
     if proc.returncode != 0:
         pytest.fail(f'colcon build failed:\n{proc.stdout}\n{proc.stderr}')
     return ws / 'install'
-
-
-def installed_env(install: Path) -> dict[str, str]:
-    """Environment of a shell that sourced install/setup.bash (without needing bash)."""
-    env = dict(os.environ)
-    site = next((install / 'planetary_monitor' / 'lib').glob('python3*/site-packages'))
-    env['PYTHONPATH'] = str(site)
-    env['AMENT_PREFIX_PATH'] = os.pathsep.join(
-        filter(None, [str(install / 'planetary_monitor'), env.get('AMENT_PREFIX_PATH', '')])
-    )
-    env.pop('PLANETARY_MONITOR_CONFIG', None)
-    return env

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 
-from conftest import installed_env
+from ros_install import installed_env
 
 
 def test_colcon_build_installs_executables_and_data(colcon_install):

@@ -18,9 +18,9 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 import rclpy  # noqa: E402
-from conftest import installed_env  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from ros_install import installed_env  # noqa: E402
 
 from planetary_monitor.io.wire_format import from_diagnostic_array, rclpy_types  # noqa: E402
 from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS  # noqa: E402
