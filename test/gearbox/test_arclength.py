@@ -270,3 +270,20 @@ def test_branch_switching_at_period_doubling_follows_a_true_period_two_orbit():
     half = np.max(np.abs(sol.sol(T) - y0))
     assert back < 3e-2 * half  # returns after two periods, not after one
     assert half > 1e-2
+
+
+def test_a_family_of_orbits_is_followed_by_its_centred_member():
+    """Coupled dong2021, paper convention: the planets float in their radial clearance (a
+    family of orbits along neutral directions). The branch keeps the member with the floating
+    bearings mid-clearance (it used to drift to a bearing edge near 3015 rpm and stall)."""
+    model = build_model('dong2021', convention='paper')
+    res = continue_orbits(model, 3000.0, 3300.0)
+    assert len(res.branches) == 1 and res.branches[0].end.startswith('reached the range end')
+    radial = np.asarray(model.spring_index['planet_radial'])
+    b = model.system.clearance[radial]
+    for p in res.branches[0].points:
+        o = p.orbit
+        assert o.neutral.shape[1] == model.n_planets
+        mid = 0.5 * (o.x_max[radial] + o.x_min[radial])
+        assert np.all(np.abs(mid) < 1e-6 * b)
+        assert np.all(o.x_max[radial] <= b) and np.all(o.x_min[radial] >= -b)
