@@ -30,21 +30,68 @@ MAX_SEQUENCE = 2**53 - 1
 
 
 def integer(value: Any, what: str) -> int:
-    """Return ``value`` as int if it is an integer (not bool), else raise."""
+    """Return ``value`` as int if it is an integer (not bool), else raise.
+
+    Parameters
+    ----------
+    value : object
+        The value to check.
+    what : str
+        Its name, for the error message.
+
+    Returns
+    -------
+    int
+        ``value`` as an int.
+
+    Raises
+    ------
+    WireFormatError
+        If ``value`` is not an integer (a bool is not).
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise WireFormatError(f'{what} must be an integer, got {value!r}')
     return int(value)
 
 
 def real(value: Any, what: str) -> float:
-    """Return ``value`` as float if it is a real number (not bool), else raise."""
+    """Return ``value`` as float if it is a real number (not bool), else raise.
+
+    Parameters
+    ----------
+    value : object
+        The value to check.
+    what : str
+        Its name, for the error message.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    WireFormatError
+        If ``value`` is not a real number (a bool is not).
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise WireFormatError(f'{what} must be a real number, got {value!r}')
     return float(value)
 
 
 def validate_channel_names(names: tuple[str, ...]) -> None:
-    """Check channel names: at least one, non-empty, no commas or edge whitespace, unique."""
+    """Check channel names: at least one, non-empty, no commas or edge whitespace, unique.
+
+    Parameters
+    ----------
+    names : tuple of str
+        The channel names of a block.
+
+    Raises
+    ------
+    WireFormatError
+        Naming the first name that breaks a rule.
+    """
     if not names:
         raise WireFormatError('a sample block needs at least one channel')
     for index, name in enumerate(names):
@@ -68,23 +115,32 @@ def validate_channel_names(names: tuple[str, ...]) -> None:
 class SampleBlock:
     """A block of equally spaced multi-channel samples (vibration or predicted mesh).
 
-    Attributes:
-        stamp_s: time of the first sample [s], finite and >= 0.
-        sample_rate_hz: sampling rate [Hz], finite and > 0.
-        sequence: block counter, integer in ``[0, 2**53)`` (exact in float64).
-        input_speed_rad_s: input shaft speed during the block [rad/s];
-            NaN means unknown (infinities are rejected).
-        channels: channel names; non-empty, unique, no commas, no
-            leading/trailing whitespace.
-        samples: float64 array of shape ``(len(channels), n_samples)``,
-            ``n_samples >= 1``, in the topic's unit (m/s^2 for vibration, m
-            for predicted mesh).  The constructor stores a read-only copy.
-            NaN/inf samples are allowed (data quality is judged downstream).
+    Attributes
+    ----------
+    stamp_s
+        time of the first sample [s], finite and >= 0.
+    sample_rate_hz
+        sampling rate [Hz], finite and > 0.
+    sequence
+        block counter, integer in ``[0, 2**53)`` (exact in float64).
+    input_speed_rad_s
+        input shaft speed during the block [rad/s];
+        NaN means unknown (infinities are rejected).
+    channels
+        channel names; non-empty, unique, no commas, no
+        leading/trailing whitespace.
+    samples
+        float64 array of shape ``(len(channels), n_samples)``,
+        ``n_samples >= 1``, in the topic's unit (m/s^2 for vibration, m
+        for predicted mesh).  The constructor stores a read-only copy.
+        NaN/inf samples are allowed (data quality is judged downstream).
 
     Equality compares all fields, treating NaN as equal to NaN.
 
-    Raises:
-        WireFormatError: on any invalid field.
+    Raises
+    ------
+    WireFormatError
+        on any invalid field.
     """
 
     stamp_s: float
@@ -179,8 +235,15 @@ class SampleBlock:
     def channel(self, name: str) -> np.ndarray:
         """Samples of channel ``name`` (read-only view, shape ``(n_samples,)``).
 
-        Raises:
-            KeyError: if there is no such channel.
+        Parameters
+        ----------
+        name : str
+            The channel.
+
+        Raises
+        ------
+        KeyError
+            if there is no such channel.
         """
         try:
             index = self.channels.index(name)
@@ -195,7 +258,15 @@ class SampleBlock:
 
 
 class SpeedSample(NamedTuple):
-    """One input speed reading: time [s] and speed [rad/s]."""
+    """One input speed reading.
+
+    Attributes
+    ----------
+    stamp_s : float
+        Time of the reading [s].
+    speed_rad_s : float
+        Input-shaft speed omega [rad/s] (NaN: unknown).
+    """
 
     stamp_s: float
     speed_rad_s: float

@@ -47,15 +47,22 @@ class Level(enum.IntEnum):
     def parse(cls, value: object) -> Level:
         """Convert a wire or user representation into a :class:`Level`.
 
+        Parameters
+        ----------
+        value : Level, int, bytes or str
+            The level in any of the forms below.
+
         Accepts a :class:`Level`, an ``int`` (or numpy integer) in 0..3,
         a one-byte ``bytes``/``bytearray`` (rclpy represents the ``byte``
         field ``DiagnosticStatus.level`` as e.g. ``b'\\x00'``), or one of the
         names ``'OK'``, ``'WARN'``, ``'ERROR'``, ``'STALE'`` (case-insensitive,
         surrounding whitespace ignored).
 
-        Raises:
-            ValueError: for anything else (including ``bool``, out-of-range
-                integers, multi-byte strings and unknown names).
+        Raises
+        ------
+        ValueError
+            for anything else (including ``bool``, out-of-range
+            integers, multi-byte strings and unknown names).
         """
         if isinstance(value, cls):
             return value
@@ -91,8 +98,16 @@ class Level(enum.IntEnum):
     def worst(cls, levels: Iterable[object]) -> Level:
         """Return the most severe level by :attr:`severity_order` (ERROR > STALE > WARN > OK).
 
-        Each item is converted with :meth:`parse`.  An empty iterable yields
-        ``Level.OK`` (nothing reported anything wrong).
+        Parameters
+        ----------
+        levels : iterable
+            Levels in any form :meth:`parse` accepts; each is converted with it.
+
+        Returns
+        -------
+        Level
+            The most severe; ``Level.OK`` for an empty iterable (nothing reported anything
+            wrong).
         """
         return max(
             (cls.parse(level) for level in levels), key=_SEVERITY_RANK.__getitem__, default=cls.OK
@@ -104,6 +119,11 @@ _SEVERITY_RANK: dict[Level, int] = {Level.OK: 0, Level.WARN: 1, Level.STALE: 2, 
 
 def format_value(value: object) -> str:
     """Format a diagnostic value as the string carried in ``KeyValue.value``.
+
+    Parameters
+    ----------
+    value : object
+        The value (a number, bool, str or anything with ``str``).
 
     Real numbers (Python or numpy floats) use ``f'{v:.6g}'`` (six significant
     digits; ``nan``/``inf``/``-inf`` for non-finite values); booleans become
@@ -126,14 +146,20 @@ def format_value(value: object) -> str:
 class CheckStatus:
     """One diagnostic check result, the ROS-free form of ``DiagnosticStatus``.
 
-    Attributes:
-        name: check name, e.g. ``'planetary_monitor: speed consistency'``.
-        level: diagnostic :class:`Level` (anything :meth:`Level.parse`
-            accepts is converted on construction).
-        message: short human-readable summary.
-        hardware_id: identifier of the monitored hardware (may be empty).
-        values: ordered ``(key, value)`` string pairs; a list of pairs is
-            converted to a tuple of tuples on construction.
+    Attributes
+    ----------
+    name
+        check name, e.g. ``'planetary_monitor: speed consistency'``.
+    level
+        diagnostic :class:`Level` (anything :meth:`Level.parse`
+        accepts is converted on construction).
+    message
+        short human-readable summary.
+    hardware_id
+        identifier of the monitored hardware (may be empty).
+    values
+        ordered ``(key, value)`` string pairs; a list of pairs is
+        converted to a tuple of tuples on construction.
     """
 
     name: str
@@ -184,6 +210,26 @@ class CheckStatus:
         ``CheckStatus.make('planetary_monitor: speed', 'WARN', 'drift',
         'gearbox_1', {'speed error [%]': 3.14159265}, samples=2560)`` gives
         ``values == (('speed error [%]', '3.14159'), ('samples', '2560'))``.
+
+        Parameters
+        ----------
+        name : str
+            Check name.
+        level : object
+            Anything :meth:`Level.parse` accepts.
+        message : str
+            Short human-readable summary.
+        hardware_id : str, optional
+            Identifier of the monitored hardware.
+        values : mapping or iterable of (str, object), optional
+            Key/values, first and in order.
+        **kwargs : object
+            More key/values, after ``values``, in call order.
+
+        Returns
+        -------
+        CheckStatus
+            The status, every value formatted.
         """
         items = list(values.items() if isinstance(values, Mapping) else (values or ()))
         items.extend(kwargs.items())

@@ -65,6 +65,26 @@ def envelope_spectrum(
     Lines at ``f < halfwidth_hz`` are the modulation frequencies of the band's content
     (fault frequencies for a mesh band that holds their sidebands). ``nperseg`` defaults
     to the whole record (one segment, finest resolution).
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal, 1-D.
+    sample_rate_hz : float
+        Sample rate f_s [Hz].
+    centre_hz : float
+        Centre of the demodulated band [Hz] (e.g. a mesh harmonic).
+    halfwidth_hz : float
+        Half-width of the band [Hz].
+    nperseg : int, optional
+        Segment length of the envelope's spectrum [samples]; default the whole record.
+    window : str, optional
+        Spectral window (any ``scipy.signal.get_window`` name).
+
+    Returns
+    -------
+    Spectrum
+        Amplitude spectrum of the envelope minus its mean [signal units].
     """
     e = envelope(x, sample_rate_hz, centre_hz, halfwidth_hz)
     n = e.size if nperseg is None else int(nperseg)

@@ -60,7 +60,15 @@ __all__ = [
 
 @dataclass(frozen=True)
 class ZoneBoundaries:
-    """Zone boundaries A/B, B/C, C/D of the velocity RMS [mm/s], increasing."""
+    """Zone boundaries A/B, B/C, C/D of the velocity RMS [mm/s], increasing.
+
+    Attributes
+    ----------
+    ab_mm_s, bc_mm_s, cd_mm_s : float
+        The boundaries A/B < B/C < C/D [mm/s RMS], finite and > 0.
+    source : str
+        Where they come from (e.g. the ISO 20816-3 table).
+    """
 
     ab_mm_s: float
     bc_mm_s: float
@@ -88,8 +96,25 @@ ISO_20816_3 = {
 
 
 def zone_boundaries(group: int, foundation: str) -> ZoneBoundaries:
-    """The ISO 20816-3 boundaries of a machine group (1 or 2) and foundation
-    (``'rigid'`` or ``'flexible'``)."""
+    """The ISO 20816-3 zone boundaries of a machine group and foundation.
+
+    Parameters
+    ----------
+    group : int
+        Machine group, 1 or 2.
+    foundation : str
+        ``'rigid'`` or ``'flexible'``.
+
+    Returns
+    -------
+    ZoneBoundaries
+        The boundaries [mm/s RMS].
+
+    Raises
+    ------
+    SeverityError
+        For a group or foundation the standard has no table for.
+    """
     key = (int(group), str(foundation).strip().lower())
     if key not in ISO_20816_3:
         raise SeverityError(
@@ -145,8 +170,26 @@ def velocity_rms_mm_s(
 
 
 def zone(velocity_mm_s: float, boundaries: ZoneBoundaries) -> str:
-    """The evaluation zone ``'A'``..``'D'`` of a velocity RMS [mm/s] (a value on a
-    boundary belongs to the upper zone)."""
+    """The evaluation zone of a velocity RMS.
+
+    Parameters
+    ----------
+    velocity_mm_s : float
+        Velocity RMS [mm/s].
+    boundaries : ZoneBoundaries
+        The zone boundaries [mm/s].
+
+    Returns
+    -------
+    str
+        ``'A'``, ``'B'``, ``'C'`` or ``'D'`` (a value on a boundary belongs to the upper
+        zone).
+
+    Raises
+    ------
+    SeverityError
+        For a non-finite velocity.
+    """
     v = float(velocity_mm_s)
     if not math.isfinite(v):
         raise SeverityError(f'velocity RMS {velocity_mm_s!r} is not finite')

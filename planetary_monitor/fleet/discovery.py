@@ -25,8 +25,10 @@ def _is_bag_dir(path: Path) -> bool:
 def find_bags(paths: list[str | Path]) -> list[Path]:
     """Every bag under ``paths``, each once, in a stable (sorted per path) order.
 
-    Raises:
-        DiscoveryError: a path does not exist, or no bag is found under any of them.
+    Raises
+    ------
+    DiscoveryError
+        a path does not exist, or no bag is found under any of them.
     """
     found: list[Path] = []
     seen: set[Path] = set()

@@ -50,17 +50,25 @@ DEFAULT_GEARSET = 'dong2021'
 class FleetSettings:
     """What every task of one fleet run shares (pickled to the workers).
 
-    Attributes:
-        gearset: gear set (bundled name or file) for bags that carry none; None: the
-            default of ``analyze-bag`` (:data:`DEFAULT_GEARSET`).
-        overrides: ``--set key=value`` gear-set overrides.
-        params: pipeline parameters (``--param``), typed, applied over the bag's own.
-        baseline: a baseline file applied to every bag (``--baseline``).
-        baselines: a folder of baseline files, ``<hardware_id>.json`` or, failing that,
-            ``<gear set name>.json`` per bag (``--baselines``); a bag with neither learns
-            its baseline as ``analyze-bag`` does.
-        joint: joint name of the input speed.
-        figures: write each bag's figures and report.
+    Attributes
+    ----------
+    gearset
+        gear set (bundled name or file) for bags that carry none; None: the
+        default of ``analyze-bag`` (:data:`DEFAULT_GEARSET`).
+    overrides
+        ``--set key=value`` gear-set overrides.
+    params
+        pipeline parameters (``--param``), typed, applied over the bag's own.
+    baseline
+        a baseline file applied to every bag (``--baseline``).
+    baselines
+        a folder of baseline files, ``<hardware_id>.json`` or, failing that,
+        ``<gear set name>.json`` per bag (``--baselines``); a bag with neither learns
+        its baseline as ``analyze-bag`` does.
+    joint
+        joint name of the input speed.
+    figures
+        write each bag's figures and report.
     """
 
     gearset: str | None = None
@@ -221,9 +229,11 @@ def report_from_result(
 def analyze_one(bag: str, settings: FleetSettings) -> BagReport:
     """Analyse one bag of the fleet (see the module docstring).
 
-    Raises:
-        BagTaskError: the bag cannot be read, has no vibration topic, or its gear set,
-            parameters or baseline cannot be used (one line, naming the bag).
+    Raises
+    ------
+    BagTaskError
+        the bag cannot be read, has no vibration topic, or its gear set,
+        parameters or baseline cannot be used (one line, naming the bag).
     """
     t0 = time.perf_counter()
     bag = str(bag)

@@ -41,7 +41,20 @@ FRACTIONAL_MESH_ORDERS = (0.25, 0.5, 0.75, 1.0)
 
 @dataclass(frozen=True)
 class Kinematics:
-    """Characteristic frequencies [Hz] of a planetary stage at one input speed."""
+    """Characteristic frequencies [Hz] of a planetary stage at one input speed.
+
+    Sun input, ring fixed (Eqs. 9-11 of the paper); the properties give f_s, f_c, f_m and the
+    fault frequencies.
+
+    Attributes
+    ----------
+    speed_rpm : float
+        Input (sun) speed n [rev/min].
+    sun_teeth, planet_teeth, ring_teeth : int
+        Tooth numbers Z_s, Z_p, Z_r.
+    n_planets : int
+        Number of planets N.
+    """
 
     speed_rpm: float
     sun_teeth: int
@@ -114,18 +127,57 @@ class Kinematics:
         return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
 
     def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
-        """k f_m for k = 1..n_harmonics."""
+        """The mesh harmonics k f_m [Hz], k = 1..n_harmonics.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Number of harmonics.
+
+        Returns
+        -------
+        list of float
+            k f_m [Hz].
+        """
         return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
 
     def sidebands(
         self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None
     ) -> list[dict]:
-        """Mesh harmonics with their sidebands k f_m +- j s, s = f_c by default."""
+        """Mesh harmonics with their sidebands k f_m +- j s, s = f_c by default.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics k = 1..n_harmonics.
+        n_sidebands : int, optional
+            Sidebands j = 1..n_sidebands on each side.
+        spacing_hz : float, optional
+            Sideband spacing s [Hz]; default the carrier frequency f_c.
+
+        Returns
+        -------
+        list of dict
+            As :func:`sideband_lines`.
+        """
         s = self.carrier_hz if spacing_hz is None else spacing_hz
         return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
 
     def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
-        """JSON-ready summary (the `kinematics --json` document)."""
+        """JSON-ready summary (the `kinematics --json` document).
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics listed.
+        n_sidebands : int, optional
+            Sidebands per side and harmonic.
+
+        Returns
+        -------
+        dict
+            Teeth, speeds and every characteristic frequency [Hz].
+        """
         return {
             'speed_rpm': self.speed_rpm,
             'kind': 'planetary',
@@ -149,9 +201,25 @@ class Kinematics:
 def sideband_lines(
     mesh_hz: float, spacing_hz: float, n_harmonics: int, n_sidebands: int
 ) -> list[dict]:
-    """Lines k f_m + j s for k = 1..n_harmonics, j = -n_sidebands..n_sidebands:
-    a list of {'harmonic': k, 'order': j, 'frequency_hz'} (j = 0 is the harmonic itself).
-    Lines at or below 0 Hz are left out."""
+    """Lines k f_m + j s for k = 1..n_harmonics, j = -n_sidebands..n_sidebands.
+
+    Parameters
+    ----------
+    mesh_hz : float
+        Mesh frequency f_m [Hz].
+    spacing_hz : float
+        Sideband spacing s [Hz].
+    n_harmonics : int
+        Number of mesh harmonics (>= 1).
+    n_sidebands : int
+        Sidebands per side (>= 0).
+
+    Returns
+    -------
+    list of dict
+        ``{'harmonic': k, 'order': j, 'frequency_hz': k f_m + j s}`` (j = 0 is the harmonic
+        itself); lines at or below 0 Hz are left out.
+    """
     if n_harmonics < 1 or n_sidebands < 0:
         raise ValueError('need n_harmonics >= 1 and n_sidebands >= 0')
     out = []
@@ -171,6 +239,15 @@ class ParallelKinematics:
     f_2 = f_1 Z_1 / Z_2, the mesh at f_m = Z_1 f_1 = Z_2 f_2. A local tooth fault on the pinion
     (gear) recurs once per pinion (gear) turn, so its fault frequency, and the spacing of the
     sidebands it raises around the mesh harmonics, is f_1 (f_2).
+
+    Attributes
+    ----------
+    speed_rpm : float
+        Input (reference) shaft speed n [rev/min].
+    pinion_teeth, gear_teeth : int
+        Tooth numbers Z_1, Z_2.
+    input : str
+        The input shaft, ``'pinion'`` or ``'gear'``.
     """
 
     speed_rpm: float
@@ -211,15 +288,57 @@ class ParallelKinematics:
         return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
 
     def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
+        """The mesh harmonics k f_m [Hz], k = 1..n_harmonics.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Number of harmonics.
+
+        Returns
+        -------
+        list of float
+            k f_m [Hz].
+        """
         return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
 
     def sidebands(
         self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None
     ) -> list[dict]:
+        """Mesh harmonics with their sidebands k f_m +- j s, s = the input shaft's by default.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics k = 1..n_harmonics.
+        n_sidebands : int, optional
+            Sidebands j = 1..n_sidebands on each side.
+        spacing_hz : float, optional
+            Sideband spacing s [Hz]; default the input-shaft frequency.
+
+        Returns
+        -------
+        list of dict
+            As :func:`sideband_lines`.
+        """
         s = self.input_hz if spacing_hz is None else spacing_hz
         return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
 
     def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
+        """JSON-ready summary (the `kinematics --json` document).
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics listed.
+        n_sidebands : int, optional
+            Sidebands per side and harmonic.
+
+        Returns
+        -------
+        dict
+            Teeth, speeds and every characteristic frequency [Hz].
+        """
         return {
             'speed_rpm': self.speed_rpm,
             'kind': 'parallel',
@@ -237,8 +356,26 @@ class ParallelKinematics:
 
 
 def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinematics:
-    """Characteristic frequencies of ``gearset`` at input speed ``speed_rpm`` (the sun of a
-    planetary stage; the input shaft of a parallel stage)."""
+    """Characteristic frequencies of a gear set at an input speed.
+
+    Parameters
+    ----------
+    gearset : GearSet
+        A planetary, parallel or mesh-oscillator gear set.
+    speed_rpm : float
+        Input speed n [rev/min] (the sun of a planetary stage; the input shaft of a
+        parallel stage), finite and >= 0.
+
+    Returns
+    -------
+    Kinematics or ParallelKinematics
+        The frequencies [Hz].
+
+    Raises
+    ------
+    ValueError
+        For a negative or non-finite speed, or an oscillator gear set (no teeth).
+    """
     speed_rpm = float(speed_rpm)
     if not math.isfinite(speed_rpm) or speed_rpm < 0:
         raise ValueError(f'speed_rpm must be finite and >= 0, got {speed_rpm!r}')
@@ -253,5 +390,18 @@ def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinem
 
 
 def rpm_from_mesh_hz(gearset: GearSet, mesh_hz: float) -> float:
-    """Input speed [rpm] at which the mesh frequency is ``mesh_hz`` (inverse of Eqs. 9-11)."""
+    """Input speed at which the mesh frequency is ``mesh_hz`` (inverse of Eqs. 9-11).
+
+    Parameters
+    ----------
+    gearset : GearSet
+        The gear set.
+    mesh_hz : float
+        Mesh frequency f_m [Hz].
+
+    Returns
+    -------
+    float
+        Input speed n [rev/min].
+    """
     return mesh_hz / kinematics(gearset, 1.0).mesh_hz  # f_m is linear in n

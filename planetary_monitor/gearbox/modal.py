@@ -108,16 +108,23 @@ _BODIES = ('sun', 'ring', 'carrier', 'planets')
 class ModeGroup:
     """One natural frequency with its multiplicity.
 
-    Attributes:
-        frequency_hz: natural frequency f = w / 2 pi [Hz] (mean over the group's modes).
-        type: 'rotational', 'translational', 'planet' or 'mixed'.
-        multiplicity: number of independent mode shapes at this frequency.
-        indices: columns of :attr:`ModalResult.mode_shapes` spanning the group.
-        energy_fraction: share of the group's kinetic energy (equivalently, of its
-            strain energy: they are equal in a mode) per body: 'sun', 'ring', 'carrier',
-            'planets' (sums to 1; 'ring' is 0 with the ring fixed).
-        class_fraction: share of the kinetic energy in the rotational, translational and
-            planet subspaces (diagnostic of the classification; sums to 1).
+    Attributes
+    ----------
+    frequency_hz
+        natural frequency f = w / 2 pi [Hz] (mean over the group's modes).
+    type
+        'rotational', 'translational', 'planet' or 'mixed'.
+    multiplicity
+        number of independent mode shapes at this frequency.
+    indices
+        columns of :attr:`ModalResult.mode_shapes` spanning the group.
+    energy_fraction
+        share of the group's kinetic energy (equivalently, of its
+        strain energy: they are equal in a mode) per body: 'sun', 'ring', 'carrier',
+        'planets' (sums to 1; 'ring' is 0 with the ring fixed).
+    class_fraction
+        share of the kinetic energy in the rotational, translational and
+        planet subspaces (diagnostic of the classification; sums to 1).
     """
 
     frequency_hz: float
@@ -137,19 +144,31 @@ class ModeGroup:
 class ModalResult:
     """Natural frequencies, mass-normalised mode shapes and classified mode groups.
 
-    Attributes:
-        gearset_name: ``gearset.name``.
-        ring_fixed: True for the 3N+6 model (ring fixed), False for 3N+9.
-        n_planets: N.
-        equally_spaced: whether the planets are equally spaced (Lin & Parker's classes).
-        dof_names: coordinate names (``Structure.dof_names``).
-        mass: diagonal of M [kg] (translational masses and I / r^2).
-        stiffness: mean stiffness matrix K [N/m].
-        frequencies_hz: all natural frequencies [Hz], ascending, repeats included.
-        mode_shapes: (ndof, ndof) array, column k the mode of ``frequencies_hz[k]``,
-            normalised to phi^T M phi = 1 (units kg^-1/2).
-        groups: mode groups, ascending in frequency, each repeated frequency once.
-        notes: remarks on the classification (unequal spacing, coincidences, mixed modes).
+    Attributes
+    ----------
+    gearset_name
+        ``gearset.name``.
+    ring_fixed
+        True for the 3N+6 model (ring fixed), False for 3N+9.
+    n_planets
+        N.
+    equally_spaced
+        whether the planets are equally spaced (Lin & Parker's classes).
+    dof_names
+        coordinate names (``Structure.dof_names``).
+    mass
+        diagonal of M [kg] (translational masses and I / r^2).
+    stiffness
+        mean stiffness matrix K [N/m].
+    frequencies_hz
+        all natural frequencies [Hz], ascending, repeats included.
+    mode_shapes
+        (ndof, ndof) array, column k the mode of ``frequencies_hz[k]``,
+        normalised to phi^T M phi = 1 (units kg^-1/2).
+    groups
+        mode groups, ascending in frequency, each repeated frequency once.
+    notes
+        remarks on the classification (unequal spacing, coincidences, mixed modes).
     """
 
     gearset_name: str
@@ -343,14 +362,21 @@ def modal_analysis(
     Solves K phi = w^2 M phi (scipy.linalg.eigh) for the 3N+6 (ring fixed) or 3N+9
     (ring elastic) DOF model of :mod:`planetary_monitor.gearbox.structure`; f = w / 2 pi.
 
-    Args:
-        gearset: a validated gear set.
-        rtol: relative tolerance on f for grouping repeated frequencies.
-        purity_tol: a group is of a class when >= 1 - purity_tol of its kinetic energy
-            lies in that class's subspace.
-        zero_tol: eigenvalues w^2 below zero_tol * max(w^2) are rigid-body modes, set to 0.
+    Parameters
+    ----------
+    gearset
+        a validated gear set.
+    rtol
+        relative tolerance on f for grouping repeated frequencies.
+    purity_tol
+        a group is of a class when >= 1 - purity_tol of its kinetic energy
+        lies in that class's subspace.
+    zero_tol
+        eigenvalues w^2 below zero_tol * max(w^2) are rigid-body modes, set to 0.
 
-    Returns:
+    Returns
+    -------
+    ModalResult
         a :class:`ModalResult`.
     """
     st = build_structure(gearset)

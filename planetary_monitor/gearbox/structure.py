@@ -41,16 +41,24 @@ __all__ = ['Structure', 'build_structure']
 class Structure:
     """DOF layout and spring geometry of one gear set.
 
-    Attributes (arrays are read-only):
-        dof_names: names of the coordinates, e.g. 'sun.x', 'planet2.u'.
-        mass: diagonal of the mass matrix [kg] (translational masses and I / r^2).
-        sun_mesh, ring_mesh: (N, ndof) deflection vectors of the sun-planet and
-            ring-planet meshes (one row per planet).
-        planet_bearing_radial, planet_bearing_tangential: (N, ndof).
-        central_x, central_y, central_u: dict member -> (ndof,) unit vectors of the
-            central members' bearing deflections (sun, carrier, ring if elastic).
-        planet_angles_rad: psi_n.
-        ring_fixed: whether ring DOFs are absent.
+    Attributes
+    ----------
+    dof_names : tuple of str
+        Names of the coordinates, e.g. 'sun.x', 'planet2.u'.
+    mass : ndarray
+        Diagonal of the mass matrix [kg] (translational masses and I / r^2); read-only.
+    sun_mesh, ring_mesh : ndarray
+        (N, ndof) deflection vectors g of the sun-planet and ring-planet meshes (one row per
+        planet; delta = g . q, positive = compression).
+    planet_bearing_radial, planet_bearing_tangential : ndarray
+        (N, ndof) deflection vectors of the planet bearings.
+    central_x, central_y, central_u : dict
+        Member -> (ndof,) unit vectors of the central members' bearing deflections (sun,
+        carrier, ring if elastic).
+    planet_angles_rad : tuple of float
+        Planet position angles psi_n [rad].
+    ring_fixed : bool
+        Whether the ring coordinates are absent (3N+6 DOF) or present (3N+9).
     """
 
     dof_names: tuple[str, ...]
@@ -74,14 +82,37 @@ class Structure:
         return len(self.planet_angles_rad)
 
     def index(self, name: str) -> int:
-        """Index of a coordinate by name ('sun.u', 'planet1.zeta', ...)."""
+        """Index of a coordinate by name.
+
+        Parameters
+        ----------
+        name : str
+            The coordinate, e.g. 'sun.u', 'planet1.zeta'.
+
+        Returns
+        -------
+        int
+            Its index in :attr:`dof_names`.
+        """
         return self.dof_names.index(name)
 
     def mass_matrix(self) -> np.ndarray:
+        """The diagonal mass matrix M [kg], (ndof, ndof)."""
         return np.diag(self.mass)
 
     def mean_stiffness_matrix(self, gearset: GearSet) -> np.ndarray:
-        """Mean (linear, clearance-free) stiffness matrix K = sum k g g^T [N/m]."""
+        """Mean (linear, clearance-free) stiffness matrix K = sum_j k_j g_j g_j^T [N/m].
+
+        Parameters
+        ----------
+        gearset : GearSet
+            The gear set whose mean mesh and support stiffnesses are used.
+
+        Returns
+        -------
+        ndarray
+            K, (ndof, ndof), symmetric [N/m].
+        """
         s = gearset.supports
         m = gearset.meshes
         K = (
@@ -106,7 +137,18 @@ class Structure:
 
 
 def build_structure(gearset: GearSet) -> Structure:
-    """The DOF layout, masses and spring vectors of ``gearset`` (see module docstring)."""
+    """The DOF layout, masses and spring vectors of a gear set (see the module docstring).
+
+    Parameters
+    ----------
+    gearset : GearSet
+        A planetary gear set.
+
+    Returns
+    -------
+    Structure
+        Coordinates, masses [kg] and deflection vectors.
+    """
     ring_fixed = bool(gearset.ring.fixed)
     central = ['sun'] + ([] if ring_fixed else ['ring']) + ['carrier']
     n = gearset.n_planets

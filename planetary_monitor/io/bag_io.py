@@ -140,11 +140,16 @@ class DecodeError:
     This is a record, **not** an exception: a bad message must not stop an
     analysis.  Data quality is judged downstream; count or show these.
 
-    Attributes:
-        topic: topic name as stored in the bag.
-        timestamp_ns: bag time of the message [ns].
-        msgtype: message type of the topic.
-        reason: one-line description, e.g. the :class:`WireFormatError` text.
+    Attributes
+    ----------
+    topic
+        topic name as stored in the bag.
+    timestamp_ns
+        bag time of the message [ns].
+    msgtype
+        message type of the topic.
+    reason
+        one-line description, e.g. the :class:`WireFormatError` text.
     """
 
     topic: str
@@ -398,22 +403,28 @@ class _Finisher:
 class BagWriter:
     """Write a rosbag2 bag of planetary_monitor topics (and raw CDR) without ROS.
 
-    Args:
-        path: bag directory to create (``ros2 bag record -o`` style).  Its
-            parents are created.  An existing path is a :class:`BagError`
-            unless ``overwrite=True``, which deletes it first -- but only if it
-            is a directory holding nothing but bag files (``metadata.yaml``,
-            ``*.mcap``, ``*.db3``), so a typo cannot delete unrelated data.
-        storage: ``'mcap'`` (default; the Jazzy default, one chunked and
-            indexed file that Foxglove and ``mcap`` tools also read) or
-            ``'sqlite3'`` (the pre-Iron default; rosbags commits it on close).
-        typestore: rosbags typestore for message definitions and CDR;
-            default ``get_typestore(Stores.ROS2_JAZZY)``.
-        overwrite: replace an existing bag at ``path``.
-        namespace: namespace that relative topic names resolve in (as for a
-            node), default ``'/'``: ``gearbox/vibration`` is stored as
-            ``/gearbox/vibration``, the fully qualified name that
-            ``ros2 bag record`` would store.
+    Parameters
+    ----------
+    path
+        bag directory to create (``ros2 bag record -o`` style).  Its
+        parents are created.  An existing path is a :class:`BagError`
+        unless ``overwrite=True``, which deletes it first -- but only if it
+        is a directory holding nothing but bag files (``metadata.yaml``,
+        ``*.mcap``, ``*.db3``), so a typo cannot delete unrelated data.
+    storage
+        ``'mcap'`` (default; the Jazzy default, one chunked and
+        indexed file that Foxglove and ``mcap`` tools also read) or
+        ``'sqlite3'`` (the pre-Iron default; rosbags commits it on close).
+    typestore
+        rosbags typestore for message definitions and CDR;
+        default ``get_typestore(Stores.ROS2_JAZZY)``.
+    overwrite
+        replace an existing bag at ``path``.
+    namespace
+        namespace that relative topic names resolve in (as for a
+        node), default ``'/'``: ``gearbox/vibration`` is stored as
+        ``/gearbox/vibration``, the fully qualified name that
+        ``ros2 bag record`` would store.
 
     The bag is opened on construction and finalised (index, footer and
     ``metadata.yaml`` written) by :meth:`close`, on leaving the ``with`` block
@@ -524,9 +535,11 @@ class BagWriter:
     def close(self) -> None:
         """Finalise the bag (idempotent: later calls do nothing).
 
-        Raises:
-            BagError: if finalising failed (the directory is renamed to
-                ``<path>.incomplete``).
+        Raises
+        ------
+        BagError
+            if finalising failed (the directory is renamed to
+            ``<path>.incomplete``).
         """
         self._finalizer()
 
@@ -582,13 +595,18 @@ class BagWriter:
         :data:`DEFAULT_DEPTH` = 10 otherwise) if it was not added before.  Adding
         the same topic again with the same settings does nothing.
 
-        Returns:
+        Returns
+        -------
+        str
             The fully qualified topic name stored in the bag.
 
-        Raises:
-            BagError: if the topic was added with another type or QoS, or the
-                type is not in the typestore.
-            ValueError: for an invalid name or QoS setting.
+        Raises
+        ------
+        BagError
+            if the topic was added with another type or QoS, or the
+            type is not in the typestore.
+        ValueError
+            for an invalid name or QoS setting.
         """
         self._check_open()
         name = self.resolve(topic)
@@ -652,9 +670,11 @@ class BagWriter:
         The bytes are stored unchecked, so a recording keeps exactly what was
         on the wire; malformed messages appear as :class:`DecodeError` when read.
 
-        Args:
-            timestamp_ns: bag time [ns], typically the receive time
-                (``node.get_clock().now().nanoseconds``).
+        Parameters
+        ----------
+        timestamp_ns
+            bag time [ns], typically the receive time
+            (``node.get_clock().now().nanoseconds``).
         """
         name, connection = self._connection(topic, msgtype)
         stamp = _check_ns(timestamp_ns, 'timestamp_ns')
@@ -863,14 +883,18 @@ class BagReader:
     def messages(self, topics: Iterable[str] | None = None) -> SizedIterator[BagMessage]:
         """Raw messages in bag-time order (ties in write order), as :class:`BagMessage`.
 
-        Args:
-            topics: topic names to read (all if None).  A relative name
-                (``gearbox/vibration``) matches it in any namespace; an
-                absolute one must match exactly.
+        Parameters
+        ----------
+        topics
+            topic names to read (all if None).  A relative name
+            (``gearbox/vibration``) matches it in any namespace; an
+            absolute one must match exactly.
 
-        Raises:
-            BagError: now, for a name that matches no topic; while iterating,
-                for storage damage.
+        Raises
+        ------
+        BagError
+            now, for a name that matches no topic; while iterating,
+            for storage damage.
         """
         connections = self._select(topics)
         iterator = (
@@ -889,11 +913,14 @@ class BagReader:
         :class:`DecodeError` for a message that breaks the wire format (also
         counted in :attr:`decode_errors`); nothing is raised for bad messages.
 
-        Args:
-            topics: as for :meth:`messages`; default: every topic of one of
-                the three types.  Naming a topic of another type is a
-                :class:`BagError`.
-            joint: joint whose velocity is the input speed (``input_joint``).
+        Parameters
+        ----------
+        topics
+            as for :meth:`messages`; default: every topic of one of
+            the three types.  Naming a topic of another type is a
+            :class:`BagError`.
+        joint
+            joint whose velocity is the input speed (``input_joint``).
         """
         connections = self._select(topics, decodable=True)
         decoders = {
@@ -986,8 +1013,10 @@ class BagReader:
         one in the namespace of the vibration topic where there are several), else the copy
         in ``custom_data``; None for a bag that carries neither (older bags, other tools).
 
-        Raises:
-            DescriptionError: the bag carries a description that cannot be read.
+        Raises
+        ------
+        DescriptionError
+            the bag carries a description that cannot be read.
         """
         connections = [
             c
@@ -1147,19 +1176,25 @@ def unfinished_reason(path: Path | str) -> str | None:
 def open_bag(path: Path | str, require: Sequence[str] = (), typestore: Any = None) -> BagReader:
     """Open a rosbag2 bag for reading.
 
-    Args:
-        path: a bag directory, or a single ``.mcap``/``.db3`` storage file.
-            A directory without ``metadata.yaml`` but with exactly one storage
-            file is read from that file (its own index carries the topics,
-            counts and QoS); ``BagReader.has_metadata`` is then False.
-        require: topics that must be present, of their wire-format type, and
-            have at least one message, e.g. ``(VIBRATION_TOPIC,)``.
-        typestore: rosbags typestore used for decoding (default ROS 2 Jazzy).
+    Parameters
+    ----------
+    path
+        a bag directory, or a single ``.mcap``/``.db3`` storage file.
+        A directory without ``metadata.yaml`` but with exactly one storage
+        file is read from that file (its own index carries the topics,
+        counts and QoS); ``BagReader.has_metadata`` is then False.
+    require
+        topics that must be present, of their wire-format type, and
+        have at least one message, e.g. ``(VIBRATION_TOPIC,)``.
+    typestore
+        rosbags typestore used for decoding (default ROS 2 Jazzy).
 
-    Raises:
-        BagError: (a ``ValueError``, one line naming the path) if the path is
-            missing, an empty directory, not a bag, has corrupt or truncated
-            storage or metadata, or lacks a required topic.
+    Raises
+    ------
+    BagError
+        (a ``ValueError``, one line naming the path) if the path is
+        missing, an empty directory, not a bag, has corrupt or truncated
+        storage or metadata, or lacks a required topic.
     """
     path = Path(path)
     if not path.exists():
@@ -1230,8 +1265,10 @@ def bag_summary(path: Path | str) -> dict[str, Any]:
     ``count``, ``qos``: list of dicts with ``reliability``, ``durability``,
     ``history``, ``depth``), topics sorted by name.
 
-    Raises:
-        BagError: as :func:`open_bag`.
+    Raises
+    ------
+    BagError
+        as :func:`open_bag`.
     """
     with open_bag(path) as bag:
         return {

@@ -308,19 +308,27 @@ def recover_bag(
 ) -> RecoveryReport:
     """Rebuild a finalised bag (index, summary, ``metadata.yaml``) from a killed recording.
 
-    Args:
-        path: the bag directory (a single ``.mcap``/``.db3`` file inside it names it too).
-        keep_damaged: keep the original storage file as ``<name>.damaged``; if False it is
-            deleted after the new bag has been reopened and its message count checked.
-        typestore: rosbags typestore (default ROS 2 Jazzy); types it lacks are registered
-            from the definitions stored in the bag.
+    Parameters
+    ----------
+    path
+        the bag directory (a single ``.mcap``/``.db3`` file inside it names it too).
+    keep_damaged
+        keep the original storage file as ``<name>.damaged``; if False it is
+        deleted after the new bag has been reopened and its message count checked.
+    typestore
+        rosbags typestore (default ROS 2 Jazzy); types it lacks are registered
+        from the definitions stored in the bag.
 
-    Returns:
+    Returns
+    -------
+    RecoveryReport
         A :class:`RecoveryReport` (``already_complete`` if the bag needed nothing).
 
-    Raises:
-        BagError: one line, if the path is not a bag, holds several storage files, or
-            the storage file is not a recording at all.
+    Raises
+    ------
+    BagError
+        one line, if the path is not a bag, holds several storage files, or
+        the storage file is not a recording at all.
     """
     path = Path(path)
     if path.is_file() and path.suffix in ('.mcap', '.db3'):

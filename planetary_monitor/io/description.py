@@ -91,14 +91,22 @@ def non_default_fields(config: Any) -> dict[str, Any]:
 class GearboxDescription:
     """What was monitored (see the module docstring).
 
-    Attributes:
-        gearset_name: the gear-set file's stem.
-        gearset_text: the gear-set file, verbatim.
-        overrides: ``dotted.key=value`` overrides applied after loading.
-        channels: vibration channel names published ('' unknown: empty).
-        channel: the analysed channel ('' = the first).
-        pipeline: monitoring parameters that differ from the defaults.
-        baseline: the healthy reference compared with (``Baseline.to_dict()``), or None.
+    Attributes
+    ----------
+    gearset_name
+        the gear-set file's stem.
+    gearset_text
+        the gear-set file, verbatim.
+    overrides
+        ``dotted.key=value`` overrides applied after loading.
+    channels
+        vibration channel names published ('' unknown: empty).
+    channel
+        the analysed channel ('' = the first).
+    pipeline
+        monitoring parameters that differ from the defaults.
+    baseline
+        the healthy reference compared with (``Baseline.to_dict()``), or None.
     """
 
     gearset_name: str
@@ -123,8 +131,10 @@ class GearboxDescription:
     ) -> GearboxDescription:
         """The description of a gear-set file (a path or a bundled name).
 
-        Raises:
-            GearSetError: the file does not exist or cannot be read.
+        Raises
+        ------
+        GearSetError
+            the file does not exist or cannot be read.
         """
         path = resolve_gearset_path(name_or_path)
         try:
@@ -167,8 +177,10 @@ class GearboxDescription:
     def gearset(self) -> GearSet:
         """The gear set, rebuilt from the stored text and overrides (no file is read).
 
-        Raises:
-            DescriptionError: the stored text is not a valid gear set.
+        Raises
+        ------
+        DescriptionError
+            the stored text is not a valid gear set.
         """
         source = f'{self.gearset_name} (stored in the bag)'
         try:
@@ -204,9 +216,11 @@ class GearboxDescription:
     def from_yaml(cls, text: str, where: str = 'gearbox description') -> GearboxDescription:
         """Parse a document written by :meth:`to_yaml`.
 
-        Raises:
-            DescriptionError: one line naming the problem (not YAML, unknown format, a
-                missing key, a gear-set text whose hash does not match).
+        Raises
+        ------
+        DescriptionError
+            one line naming the problem (not YAML, unknown format, a
+            missing key, a gear-set text whose hash does not match).
         """
         try:
             doc = yaml.safe_load(text)

@@ -45,6 +45,26 @@ FORMATS = ('csv', 'npy', 'npz', 'wav', 'mat')
 
 @dataclass(frozen=True)
 class ImportSummary:
+    """What :func:`import_recording` wrote.
+
+    Attributes
+    ----------
+    bag : str
+        The bag (folder).
+    channels : tuple of str
+        The channels of the vibration blocks.
+    sample_rate_hz : float
+        Sample rate f_s [Hz] (nominal when the recording's is unknown).
+    samples : int
+        Samples per channel.
+    blocks : int
+        ``gearbox/vibration`` blocks written.
+    speed_rpm : float
+        Mean input speed [rev/min]; NaN if unknown.
+    duration_s : float
+        Length of the recording [s].
+    """
+
     bag: str
     channels: tuple[str, ...]
     sample_rate_hz: float

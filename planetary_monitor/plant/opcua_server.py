@@ -131,10 +131,12 @@ def _host_port(endpoint: str) -> tuple[str, int]:
 def resolve_security(settings: OpcUaSettings) -> Security:
     """The security the endpoint gets (see the module docstring).
 
-    Raises:
-        OpcUaError: a non-loopback endpoint without certificate, key, user and password
-            and without ``allow_anonymous``; a certificate without its key (or the reverse);
-            a user without a password.
+    Raises
+    ------
+    OpcUaError
+        a non-loopback endpoint without certificate, key, user and password
+        and without ``allow_anonymous``; a certificate without its key (or the reverse);
+        a user without a password.
     """
     host, _ = _host_port(settings.endpoint)
     has_cert = bool(settings.certificate or settings.private_key)
@@ -231,8 +233,10 @@ class DiagnosticsServer:
     def start(self, timeout: float = 30.0) -> None:
         """Start the server on its own thread; returns when it listens.
 
-        Raises:
-            OpcUaError: it could not start (port in use, bad certificate, ...).
+        Raises
+        ------
+        OpcUaError
+            it could not start (port in use, bad certificate, ...).
         """
         ready = threading.Event()
         failure: list[str] = []

@@ -45,10 +45,13 @@ __all__ = ['SourceChunk', 'SampleSource', 'SourceError', 'parse_channels']
 class SourceChunk(NamedTuple):
     """Samples read from a source.
 
-    Attributes:
-        samples: float64 array ``(channels, n)`` [m/s^2]; ``n`` may be smaller than asked
-            (0 at the end of a finite source).
-        speed_rad_s: input speed during the chunk [rad/s]; NaN if unknown.
+    Attributes
+    ----------
+    samples
+        float64 array ``(channels, n)`` [m/s^2]; ``n`` may be smaller than asked
+        (0 at the end of a finite source).
+    speed_rad_s
+        input speed during the chunk [rad/s]; NaN if unknown.
     """
 
     samples: np.ndarray
@@ -63,7 +66,18 @@ class SampleSource(Protocol):
     sample_rate_hz: float
 
     def read(self, n_samples: int) -> SourceChunk:
-        """Return the next ``n_samples`` samples of every channel (contiguous with the last)."""
+        """Return the next samples of every channel (contiguous with the last read).
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel to read.
+
+        Returns
+        -------
+        SourceChunk
+            (channels, n_samples) samples [m/s^2] and the input speed [rad/s].
+        """
         ...
 
     def close(self) -> None:
@@ -72,7 +86,25 @@ class SampleSource(Protocol):
 
 
 def parse_channels(names: Sequence[str] | str, what: str = 'channels') -> tuple[str, ...]:
-    """Validate channel names (as the wire format requires); a str is split on commas."""
+    """Validate channel names (as the wire format requires).
+
+    Parameters
+    ----------
+    names : sequence of str or str
+        The names; a str is split on commas.
+    what : str, optional
+        What the names are, for the error message.
+
+    Returns
+    -------
+    tuple of str
+        The names.
+
+    Raises
+    ------
+    SourceError
+        For no name, an empty one, one with a comma or edge whitespace, or a duplicate.
+    """
     if isinstance(names, str):
         names = [n for n in names.split(',')] if names else []
     names = tuple(names)

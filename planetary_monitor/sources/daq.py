@@ -61,10 +61,14 @@ class DaqDevice(Protocol):
 class DaqSource:
     """A :class:`SampleSource` over a :class:`DaqDevice` (paced by the device's clock).
 
-    Args:
-        device: the driver (started here).
-        speed_rpm: the input speed [rpm] when the device has no tachometer (0 = unknown).
-        timeout_s: longest wait for samples in one read.
+    Parameters
+    ----------
+    device
+        the driver (started here).
+    speed_rpm
+        the input speed [rpm] when the device has no tachometer (0 = unknown).
+    timeout_s
+        longest wait for samples in one read.
     """
 
     def __init__(self, device: DaqDevice, speed_rpm: float = 0.0, timeout_s: float = 1.0):

@@ -50,22 +50,32 @@ class FileSource:
       time; a scalar variable ``fs``/``Fs``/``sample_rate_hz``/``sample_rate``/
       ``sampling_rate``/``sr`` gives the sample rate.
 
-    Args:
-        path: the file.
-        sample_rate_hz: sampling rate [Hz]; 0 = from the file (WAV, a MAT rate variable,
-            a CSV time column); needed for NPY and plain CSV.
-        speed_rpm: constant input speed [rpm] of the recording; 0 = unknown (NaN in the
-            block header, no speed message) unless the file has a speed column.
-        channels: channel names (their number must match the file); empty = the CSV header
-            names, else ``ch0``, ``ch1``, ...
-        loop: start again at the end (the wrap is a discontinuity in the signal, not in the
-            stamps); else the source is exhausted after the last sample.
-        scale: factor applied to the samples (units -> m/s^2).
-        variable: the array to use in a MAT/NPZ file ('' = the only candidate).
+    Parameters
+    ----------
+    path
+        the file.
+    sample_rate_hz
+        sampling rate [Hz]; 0 = from the file (WAV, a MAT rate variable,
+        a CSV time column); needed for NPY and plain CSV.
+    speed_rpm
+        constant input speed [rpm] of the recording; 0 = unknown (NaN in the
+        block header, no speed message) unless the file has a speed column.
+    channels
+        channel names (their number must match the file); empty = the CSV header
+        names, else ``ch0``, ``ch1``, ...
+    loop
+        start again at the end (the wrap is a discontinuity in the signal, not in the
+        stamps); else the source is exhausted after the last sample.
+    scale
+        factor applied to the samples (units -> m/s^2).
+    variable
+        the array to use in a MAT/NPZ file ('' = the only candidate).
 
-    Raises:
-        SourceError: naming the file and the problem (missing, unknown format, unreadable,
-            no samples, wrong channel count, no sample rate ...).
+    Raises
+    ------
+    SourceError
+        naming the file and the problem (missing, unknown format, unreadable,
+        no samples, wrong channel count, no sample rate ...).
     """
 
     def __init__(
@@ -146,6 +156,25 @@ class FileSource:
         return self._samples.shape[1]
 
     def read(self, n_samples: int) -> SourceChunk:
+        """The next samples of the file (from the start again at its end with ``loop``).
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel. Without ``loop`` the last read may return fewer (none at
+            the end); :attr:`exhausted` is then True.
+
+        Returns
+        -------
+        SourceChunk
+            Samples (scaled) and the input speed [rad/s]: the mean of the file's speed
+            column over the samples, or the constant speed.
+
+        Raises
+        ------
+        SourceError
+            After :meth:`close`.
+        """
         if self._closed:
             raise SourceError(f'{self.path}: read after close')
         n_samples = int(n_samples)
@@ -166,6 +195,7 @@ class FileSource:
         return SourceChunk(out, speed)
 
     def close(self) -> None:
+        """Release the samples; reading afterwards raises :class:`SourceError`."""
         self._closed = True
 
 

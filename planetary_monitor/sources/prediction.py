@@ -71,14 +71,20 @@ def response_from_steady_state(model, st) -> PeriodicResponse:
 class PeriodicResponse:
     """One period of a steady-state periodic response, to be laid on a time axis.
 
-    Attributes:
-        channels: channel names (e.g. ``sun_planet_1, ..., ring_planet_1, ...``).
-        samples: float64 ``(channels, S)``: S equally spaced samples over one period,
-            starting at mesh phase 0 (the end point excluded).
-        period_cycles: the period in mesh cycles (1, or more for a subharmonic or a
-            fault-modulated response).
-        mesh_hz: the mesh frequency [Hz] that maps mesh cycles to time.
-        speed_rad_s: the input speed the response was computed for [rad/s].
+    Attributes
+    ----------
+    channels
+        channel names (e.g. ``sun_planet_1, ..., ring_planet_1, ...``).
+    samples
+        float64 ``(channels, S)``: S equally spaced samples over one period,
+        starting at mesh phase 0 (the end point excluded).
+    period_cycles
+        the period in mesh cycles (1, or more for a subharmonic or a
+        fault-modulated response).
+    mesh_hz
+        the mesh frequency [Hz] that maps mesh cycles to time.
+    speed_rad_s
+        the input speed the response was computed for [rad/s].
     """
 
     channels: tuple[str, ...]

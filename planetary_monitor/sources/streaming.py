@@ -32,6 +32,20 @@ class BlockStreamer:
 
     A finite source's last block may be shorter; afterwards :attr:`exhausted` is True.
     Sequence numbers start at ``first_sequence`` and increase by one per block.
+
+    Parameters
+    ----------
+    source : SampleSource
+        The source (clock- or hardware-paced).
+    block_size : int
+        Samples per block (>= 1).
+    max_burst : int, optional
+        Blocks returned by one :meth:`poll` at most.
+    max_lag_s : float, optional
+        How far [s] a clock-paced stream may fall behind or run ahead of the clock before it
+        is re-anchored.
+    first_sequence : int, optional
+        Sequence number of the first block.
     """
 
     def __init__(
@@ -58,14 +72,31 @@ class BlockStreamer:
         self._paced = callable(getattr(source, 'available', None))
 
     def start(self, t0_s: float) -> None:
-        """Anchor the stream: the first sample is taken at ``t0_s``."""
+        """Anchor the stream: the first sample is taken at ``t0_s``.
+
+        Parameters
+        ----------
+        t0_s : float
+            Time of the first sample [s] (the clock :meth:`poll` is given).
+        """
         self.t0_s = float(t0_s)
 
     def next_stamp_s(self) -> float:
+        """Stamp [s] of the next block's first sample: t0 + samples so far / f_s."""
         return self.t0_s + self.samples_so_far / self.fs
 
     def poll(self, now_s: float) -> list[SampleBlock]:
         """The blocks that are due at ``now_s`` (see the class docstring).
+
+        Parameters
+        ----------
+        now_s : float
+            The current time of the clock that paces the stream [s].
+
+        Returns
+        -------
+        list of SampleBlock
+            The due blocks, oldest first (at most ``max_burst``).
 
         Without :meth:`start`, the first call anchors the stream: a clock-paced source so
         that its first block ends at ``now_s`` (published at once), a hardware-paced one so

@@ -1,0 +1,276 @@
+"""numpydoc docstrings of the ROS-free core (issue 9), in the manner of python-control's
+``control/tests/docstrings_test.py``.
+
+For every public function and class of the modules listed below (``__all__``, or the public
+names the module defines), and every public method of those classes:
+
+* there is a docstring;
+* when the callable takes parameters, its numpydoc ``Parameters`` section (for a class: its
+  ``Parameters`` or, for a dataclass, ``Attributes`` section, or the ``__init__`` docstring)
+  names exactly the parameters of the signature: none missing, none that no longer exists.
+
+``self``/``cls`` are not documented; ``*args``/``**kwargs`` are when they are named in the
+section. The list of modules grows as the modules settle; the modules not in it yet are
+listed in ``NOT_YET`` with the reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import re
+
+import pytest
+
+#: Modules whose public API is checked.
+MODULES = [
+    'planetary_monitor.blocks',
+    'planetary_monitor.dsp.envelope',
+    'planetary_monitor.dsp.severity',
+    'planetary_monitor.errors',
+    'planetary_monitor.gearbox.kinematics',
+    'planetary_monitor.gearbox.schema_docs',
+    'planetary_monitor.gearbox.structure',
+    'planetary_monitor.io.recording_import',
+    'planetary_monitor.monitoring.alarms',
+    'planetary_monitor.plotting',
+    'planetary_monitor.sources.base',
+    'planetary_monitor.sources.files',
+    'planetary_monitor.sources.streaming',
+    'planetary_monitor.status',
+    'planetary_monitor.units',
+]
+
+#: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
+#: section is missing or incomplete (when this list was made; the note of issue 9).
+NOT_YET: dict[str, str] = {
+    'planetary_monitor.dsp.data_quality': '8 gaps',
+    'planetary_monitor.dsp.gear_indicators': '14 gaps',
+    'planetary_monitor.dsp.indicators': '17 gaps',
+    'planetary_monitor.dsp.spectrum': '10 gaps',
+    'planetary_monitor.dsp.tsa': '6 gaps',
+    'planetary_monitor.fleet.discovery': '2 gaps',
+    'planetary_monitor.fleet.distributed': '3 gaps',
+    'planetary_monitor.fleet.html_report': '2 gaps',
+    'planetary_monitor.fleet.tables': '5 gaps',
+    'planetary_monitor.fleet.task': '5 gaps',
+    'planetary_monitor.gearbox.analyses': '28 gaps',
+    'planetary_monitor.gearbox.arclength': '15 gaps',
+    'planetary_monitor.gearbox.export': '10 gaps',
+    'planetary_monitor.gearbox.floquet': '6 gaps',
+    'planetary_monitor.gearbox.gearset': '17 gaps',
+    'planetary_monitor.gearbox.modal': '6 gaps',
+    'planetary_monitor.gearbox.model': '43 gaps',
+    'planetary_monitor.gearbox.orbit_plots': '1 gaps',
+    'planetary_monitor.gearbox.plots': '7 gaps',
+    'planetary_monitor.gearbox.shooting': '11 gaps',
+    'planetary_monitor.gearbox.solvers': '13 gaps',
+    'planetary_monitor.gearbox.steady_state': '7 gaps',
+    'planetary_monitor.gearbox.sweep': '13 gaps',
+    'planetary_monitor.io.bag_io': '18 gaps',
+    'planetary_monitor.io.bag_recovery': '1 gaps',
+    'planetary_monitor.io.bundled_bags': '3 gaps',
+    'planetary_monitor.io.description': '4 gaps',
+    'planetary_monitor.io.wire_format': '14 gaps',
+    'planetary_monitor.monitoring.baseline': '9 gaps',
+    'planetary_monitor.monitoring.checks': '19 gaps',
+    'planetary_monitor.monitoring.config': '2 gaps',
+    'planetary_monitor.monitoring.figures': '4 gaps',
+    'planetary_monitor.monitoring.offline': '8 gaps',
+    'planetary_monitor.monitoring.pipeline': '3 gaps',
+    'planetary_monitor.monitoring.report': '5 gaps',
+    'planetary_monitor.monitoring.window': '4 gaps',
+    'planetary_monitor.plant.opcua_server': '9 gaps',
+    'planetary_monitor.reproduction.explain': '2 gaps',
+    'planetary_monitor.reproduction.report': '3 gaps',
+    'planetary_monitor.reproduction.runs': '3 gaps',
+    'planetary_monitor.reproduction.settings': '4 gaps',
+    'planetary_monitor.reproduction.verdicts': '2 gaps',
+    'planetary_monitor.sources.daq': '16 gaps',
+    'planetary_monitor.sources.prediction': '7 gaps',
+    'planetary_monitor.sources.rig_parts': '12 gaps',
+    'planetary_monitor.sources.virtual_rig': '5 gaps',
+}
+
+SECTION = re.compile(
+    r'^(?P<indent>[ \t]*)(?P<name>[A-Z][A-Za-z ]+)\n(?P=indent)-{3,}[ \t]*$', re.M
+)
+ENTRY = re.compile(r'^(?P<names>\*{0,2}\w+(?:\s*,\s*\*{0,2}\w+)*)\s*(?::.*)?$')
+
+
+def sections(doc: str) -> dict[str, list[str]]:
+    """numpydoc sections of a docstring: name -> the names its entries document."""
+    doc = inspect.cleandoc(doc)
+    heads = list(SECTION.finditer(doc))
+    out: dict[str, list[str]] = {}
+    for i, head in enumerate(heads):
+        end = heads[i + 1].start() if i + 1 < len(heads) else len(doc)
+        body = doc[head.end() : end].split('\n')
+        indent = head.group('indent')
+        names: list[str] = []
+        for line in body:
+            if not line.strip() or not line.startswith(indent):
+                continue
+            rest = line[len(indent) :]
+            if rest[:1].isspace():
+                continue  # the description of an entry
+            m = ENTRY.match(rest.rstrip())
+            if m:
+                names += [n.strip().lstrip('*') for n in m.group('names').split(',')]
+        out[head.group('name').strip()] = names
+    return out
+
+
+def _parameters(obj) -> list[str] | None:
+    try:
+        sig = inspect.signature(obj)
+    except (TypeError, ValueError):  # builtins without a signature
+        return None
+    names = []
+    for p in sig.parameters.values():
+        if p.name in ('self', 'cls'):
+            continue
+        names.append(p.name)
+    return names
+
+
+def _is_dataclass(cls) -> bool:
+    return dataclasses.is_dataclass(cls)
+
+
+def public_api(module_name: str):
+    """(qualified name, object, kind) of every public function, class and method."""
+    module = importlib.import_module(module_name)
+    names = getattr(module, '__all__', None)
+    if names is None:
+        names = [
+            n
+            for n, o in vars(module).items()
+            if not n.startswith('_')
+            and (inspect.isfunction(o) or inspect.isclass(o))
+            and getattr(o, '__module__', None) == module_name
+        ]
+    for name in names:
+        obj = getattr(module, name)
+        if inspect.isclass(obj):
+            if getattr(obj, '__module__', None) != module_name:
+                continue  # re-exported from the module that defines it
+            yield f'{module_name}.{name}', obj, 'class'
+            for attr, member in vars(obj).items():
+                if attr.startswith('_'):
+                    continue
+                if isinstance(member, staticmethod | classmethod):
+                    member = member.__func__
+                if inspect.isfunction(member):
+                    yield f'{module_name}.{name}.{attr}', getattr(obj, attr), 'method'
+        elif inspect.isfunction(obj) and getattr(obj, '__module__', None) == module_name:
+            yield f'{module_name}.{name}', obj, 'function'
+
+
+def problems(qualname: str, obj, kind: str) -> list[str]:
+    doc = inspect.getdoc(obj) if kind != 'class' else obj.__doc__
+    if kind == 'class' and issubclass(obj, BaseException):
+        params = _parameters(obj.__init__) if '__init__' in vars(obj) else []
+    elif kind == 'class':
+        if getattr(obj, '_is_protocol', False):  # a typing.Protocol: no constructor
+            params = []
+        elif issubclass(obj, tuple) and hasattr(obj, '_fields'):  # NamedTuple
+            params = list(obj._fields)
+        elif '__init__' in vars(obj) or _is_dataclass(obj):
+            params = _parameters(obj) or []
+        else:
+            params = []
+    else:
+        params = _parameters(obj)
+        if params is None:
+            return []
+    if not doc or not doc.strip():
+        return [f'{qualname}: no docstring']
+    found = sections(doc)
+    if kind == 'class':
+        init_doc = inspect.getdoc(vars(obj).get('__init__')) if '__init__' in vars(obj) else ''
+        found_init = sections(init_doc) if init_doc else {}
+        documented = (
+            found.get('Parameters')
+            or found_init.get('Parameters')
+            or found.get('Attributes')
+            or []
+        )
+    else:
+        documented = found.get('Parameters', [])
+    if not params:
+        return []
+    out = []
+    missing = [p for p in params if p not in documented]
+    stale = [d for d in documented if d not in params]
+    if missing:
+        out.append(f'{qualname}: parameters not documented: {", ".join(missing)}')
+    if stale and kind != 'class':
+        out.append(f'{qualname}: documented but not parameters: {", ".join(stale)}')
+    return out
+
+
+@pytest.mark.parametrize('module_name', MODULES)
+def test_public_api_documents_its_parameters(module_name):
+    found = [p for q, o, k in public_api(module_name) for p in problems(q, o, k)]
+    assert found == [], '\n'.join(found)
+
+
+def test_every_core_module_is_checked_or_listed():
+    """A new module of the core joins MODULES (or NOT_YET, with its reason)."""
+    import pkgutil
+
+    import planetary_monitor
+
+    core = set()
+    for info in pkgutil.walk_packages(planetary_monitor.__path__, 'planetary_monitor.'):
+        top = info.name.split('.')[1]
+        if top in ('nodes', 'commands', 'cli', '__main__') or info.ispkg:
+            continue
+        core.add(info.name)
+    unlisted = sorted(core - set(MODULES) - set(NOT_YET))
+    assert unlisted == [], f'add to MODULES or NOT_YET: {unlisted}'
+
+
+def test_the_checks_can_fail():
+    def documented(a, b):
+        """Do it.
+
+        Parameters
+        ----------
+        a : float
+            The first [m].
+        c : int
+            Gone.
+        """
+
+    def undocumented(x):
+        """Do it without saying with what."""
+
+    assert problems('documented', documented, 'function') == [
+        'documented: parameters not documented: b',
+        'documented: documented but not parameters: c',
+    ]
+    assert problems('undocumented', undocumented, 'function') == [
+        'undocumented: parameters not documented: x'
+    ]
+    assert problems('nodoc', lambda x: x, 'function') == ['nodoc: no docstring']
+
+
+def test_sections_parse_numpydoc():
+    doc = """Summary.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Coordinates [m].
+    *args : float
+        More.
+
+    Returns
+    -------
+    float
+        The value.
+    """
+    assert sections(doc) == {'Parameters': ['x', 'y', 'args'], 'Returns': ['float']}
