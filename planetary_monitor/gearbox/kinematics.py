@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from planetary_monitor.gearbox.gearset import GearSet
+from planetary_monitor.gearbox.gearset import GearSet, GearSetError
 from planetary_monitor.units import rpm_to_hz
 
 __all__ = [
@@ -380,7 +380,9 @@ def kinematics(gearset: GearSet, speed_rpm: float) -> Kinematics | ParallelKinem
     if not math.isfinite(speed_rpm) or speed_rpm < 0:
         raise ValueError(f'speed_rpm must be finite and >= 0, got {speed_rpm!r}')
     if gearset.kind == 'oscillator':
-        raise ValueError(f'{gearset.name}: an oscillator gear set has no gear kinematics')
+        raise GearSetError(
+            gearset.source, 'kind', 'an oscillator gear set has no gears, hence no kinematics'
+        )
     g = gearset.geometry
     if gearset.kind == 'mesh_oscillators':  # the stage's tooth numbers, one planet's meshes
         return Kinematics(speed_rpm, g.sun_teeth, g.planet_teeth, g.ring_teeth, 1)

@@ -331,3 +331,11 @@ def test_oscillator_numbers_have_plausible_ranges():
         gearset_from_dict(_oscillator_tree(damping_ratio=50.0), 'bad.yaml')
     with pytest.raises(GearSetError, match=r'oscillator.mean_force: 1e\+06 is outside'):
         gearset_from_dict(_oscillator_tree(mean_force=1e6), 'bad.yaml')
+
+
+def test_gear_commands_refuse_the_oscillator_in_one_line(capsys):
+    assert main(['kinematics', 'backlash_oscillator', '--speed-rpm', '2000']) == 2
+    err = capsys.readouterr().err
+    assert 'kind: an oscillator gear set has no gears' in err and 'Traceback' not in err
+    assert main(['modes', 'dong2021_uncoupled']) == 2
+    assert 'the modal model covers planetary sets only' in capsys.readouterr().err
