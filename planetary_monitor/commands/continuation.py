@@ -214,8 +214,11 @@ def run(args) -> int:
                 f'  branch {i}: period {b["period"]}, {len(pts)} points '
                 f'({n_st} stable), {min(sp):.6g}-{max(sp):.6g} {unit}; {b["end"]}'
             )
-        yield 'bifurcations:' + ('' if doc['bifurcations'] else ' none')
-        for b in doc['bifurcations']:
-            yield f'  {b["type"]:<16s} {b["speed"]:12.6g} {unit}  {b["mesh"] or "-"}'
+        yield 'bifurcations:' + ('' if result.bifurcations else ' none')
+        for b in result.bifurcations:
+            yield (
+                f'  {b.type:<16s} {b.speed:12.6g} {unit}  {b.mesh or "-":<12s} '
+                f'branch {b.branch}; {b.detail}'
+            )
 
     return finish(args, doc, files, text)

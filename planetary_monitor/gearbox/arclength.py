@@ -793,8 +793,17 @@ def _locate(pr: _Problem, a: BranchPoint, b: BranchPoint, kind, spring=None) -> 
             sm = sb - fb * (sb - sa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
             if not (sa < sm < sb) or kind == 'torus_count':
                 sm = 0.5 * (sa + sb)
-        # predictor on the secant through a and b (the same hyperplane t.(z - a) = sm)
-        pm, _ = pr.correct(a.z + (sm / sb0) * (b.z - a.z), t)
+        # predictor on the secant through a and b (the same hyperplane t.(z - a) = sm); at
+        # a non-smooth point (grazing) the corrector may fail right there: step aside
+        # towards the middle of the bracket and retry
+        for attempt in range(4):
+            try:
+                pm, _ = pr.correct(a.z + (sm / sb0) * (b.z - a.z), t)
+                break
+            except CorrectorError:
+                if attempt == 3:
+                    raise
+                sm = 0.5 * (sm + 0.5 * (sa + sb))
         if kind == 'torus_count':
             fm = 1.0 if floquet.torus_count(pm.orbit.multipliers) else -1.0
         else:
