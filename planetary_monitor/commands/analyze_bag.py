@@ -125,6 +125,7 @@ def _stored_description(bag) -> GearboxDescription | None:
 def _gearset_and_config(args):
     """The gear set, pipeline configuration and stored baseline (or None): the command
     line's, else the bag's."""
+    pipeline_config(args.params)  # a bad --param is reported before the bag is opened
     stored = _stored_description(args.bag)
     stored_baseline = None
     try:

@@ -50,6 +50,8 @@ __all__ = [
     'gearset_specs',
     'input_joint_spec',
     'load_gearset_param',
+    'rig_identity',
+    'DEFAULT_HARDWARE_ID',
 ]
 
 _KINDS = {
@@ -369,6 +371,18 @@ def input_joint_spec() -> ParamSpec:
         read_only=True,
         check=lambda v: None if v.strip() else 'must not be empty',
     )
+
+
+DEFAULT_HARDWARE_ID = 'planetary_gearbox'
+"""``hardware_id`` of a gearbox monitored at the root namespace."""
+
+
+def rig_identity(namespace: str) -> tuple[str, str]:
+    """(namespace for status names, default hardware_id) of a node namespace: ``/rig2`` ->
+    ``('rig2', 'rig2')``; the root namespace -> ``('', 'planetary_gearbox')``. Several
+    gearboxes on one graph are told apart by these."""
+    ns = namespace.strip('/')
+    return ns, ns or DEFAULT_HARDWARE_ID
 
 
 def load_gearset_param(values: Mapping[str, Any], node_name: str):

@@ -322,13 +322,6 @@ PARAMS: tuple[ParamSpec, ...] = (
 _CONFIG_FIELDS = frozenset(PipelineConfig.field_names()) - NODE_SET_FIELDS
 
 
-def rig_identity(namespace: str) -> tuple[str, str]:
-    """(namespace for status names, default hardware_id) of a node namespace: ``/rig2`` ->
-    ``('rig2', 'rig2')``; the root namespace -> ``('', 'planetary_gearbox')``."""
-    ns = namespace.strip('/')
-    return ns, ns or PipelineConfig.hardware_id
-
-
 class SpectralComparisonNode(Node):
     """Thin node over :class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline`."""
 
@@ -351,7 +344,7 @@ class SpectralComparisonNode(Node):
         self.params = p
         gearset = params.load_gearset_param(p, self.get_logger().name)
         fields = {k: p[k] for k in _CONFIG_FIELDS}
-        namespace, default_hardware_id = rig_identity(self.get_namespace())
+        namespace, default_hardware_id = params.rig_identity(self.get_namespace())
         if not p['hardware_id'] or 'hardware_id' not in runtime.parameter_overrides(self):
             fields['hardware_id'] = default_hardware_id  # several rigs: the namespace
         fields['namespace'] = namespace  # status names 'rig2/planetary_monitor: ...'

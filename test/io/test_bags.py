@@ -180,7 +180,7 @@ def test_bundled_bag_read_by_the_independent_mcap_reader(bag):
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             times.append(message.log_time)
             decoded.setdefault(channel.topic, []).append(ros_msg)
-    assert counts == {name: t['message_count'] for name, t in want.items()}
+    assert counts == {topic: t['message_count'] for topic, t in want.items()}
     assert sum(counts.values()) == meta['message_count']
     start = meta['starting_time']['nanoseconds_since_epoch']
     assert min(times) == start

@@ -23,6 +23,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from ros_install import installed_env  # noqa: E402
 
 from planetary_monitor.io.wire_format import from_diagnostic_array, rclpy_types  # noqa: E402
+from planetary_monitor.monitoring.config import CHECK_NAMES  # noqa: E402
 from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
 
@@ -255,10 +256,13 @@ def test_two_installed_monitors_on_one_graph_are_told_apart(children, diagnostic
     latest = diagnostics(fault_on_rig2, children, timeout=90.0, latest=_latest_by_name)
     names = set(latest)
     for rig in ('rig1', 'rig2'):
-        mine = {n for n in names if n.startswith(f'{rig}/planetary_monitor: ')}
-        assert len(mine) == 8, sorted(names)
-        assert {latest[n].hardware_id for n in mine} == {rig}
-    assert len(names) == 16, f'a status not attributable to a rig: {sorted(names)}'
+        checks = {f'{rig}/planetary_monitor: {c}' for c in CHECK_NAMES}
+        assert checks <= names, sorted(names)
+        assert {latest[n].hardware_id for n in checks} == {rig}  # from the namespace alone
+        assert f'{rig}/planetary_monitor: simulator' in names  # the rig's simulator status
+    rigs = ('rig1/planetary_monitor: ', 'rig2/planetary_monitor: ')
+    strays = sorted(n for n in names if not n.startswith(rigs))
+    assert not strays, f'statuses not attributable to a rig: {strays}'
     # the healthy rig never reported what the faulty one did
     for check in spectral:
         assert seen[f'rig1/planetary_monitor: {check}'] <= {Level.OK, Level.STALE}, (
