@@ -109,6 +109,12 @@ def add_parser(sub) -> None:
         help='no branch switching beyond this period (default 8)',
     )
     p.add_argument(
+        '--no-event-location',
+        action='store_true',
+        help='do not split steps at dead-zone crossings (the sweep map exactly; use it when '
+        'bearings touch their edge every period and the located map makes tiny steps)',
+    )
+    p.add_argument(
         '--no-branch-switching',
         action='store_true',
         help='do not follow the period-2k branches at period doublings',
@@ -155,6 +161,7 @@ def run(args) -> int:
         max_period_k=max(args.max_period_k, args.period_k),
         branch_switching=not args.no_branch_switching,
         transient_periods=args.transient_periods,
+        events=not args.no_event_location,
     )
     out = out_dir(args)
     t0 = time.perf_counter()

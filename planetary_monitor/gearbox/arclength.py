@@ -102,6 +102,7 @@ class ContinuationSettings:
     max_period_k: int = 8
     max_branches: int = 12
     fd_rel: float = 1e-3
+    events: bool = True
     newton_rtol: float = 1e-11
 
     def to_dict(self) -> dict:
@@ -308,7 +309,7 @@ class _Problem:
         om = float(self.model.excitation_omega(lam))
         return poincare_map(
             system_at(self.model, lam), om, y, 0.0, self.P, self.s.steps_per_period,
-            jacobian=jacobian,
+            jacobian=jacobian, events=self.s.events,
         )  # fmt: skip
 
     def dphi_dlam(self, y, lam, base_y):
@@ -472,6 +473,7 @@ def continue_orbits(
         n_per=s.steps_per_period,
         tol=s.newton_tol,
         transient_periods=0 if y0 is not None else s.transient_periods,
+        events=s.events,
     )
     result = ContinuationResult(
         model,
@@ -518,6 +520,7 @@ def continue_orbits(
                 n_per=s.steps_per_period,
                 tol=s.newton_tol,
                 transient_periods=s.transient_periods,
+                events=s.events,
             )
             e = np.zeros(pr.n + 1)
             e[-1] = -1.0

@@ -319,7 +319,7 @@ def _variational_run(
     matrix, which is the identity for the continuous dead zone; d/d th by a difference
     quotient). Without ``events`` the kernel is step for step the sweep's. stats: [0] Newton
     solves, [1] capped stages, [2] non-SPD stage Jacobians, [3] contact switches, [4] split
-    steps."""
+    steps, [5] steps left whole because several springs cross at the same instant."""
     nd = q.shape[0]
     ns = kmean.shape[0]
     L = kc.shape[1]
@@ -407,6 +407,7 @@ def _variational_run(
     dth = 1e-6
     ovr = np.full(ns, -1, dtype=np.int64)
     ovr_none = np.full(ns, -1, dtype=np.int64)
+    cross_th = np.full(ns, -1.0)
     for k in range(n_steps + 1):
         ip = _track(k, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
@@ -439,10 +440,23 @@ def _variational_run(
                 den = xs[j] - x1[j]
                 if den != 0.0:
                     th = (xs[j] - edge) / den
+                    cross_th[j] = th
                     if 0.0 < th < theta:
                         theta = th
                         jx = j
                         ex = edge
+            if jx >= 0:
+                # springs crossing at the same instant (identical planets without phasing):
+                # one split cannot carry each one's own crossing-time derivative, so such a
+                # step is left whole (the fixed-step scheme's exact Jacobian, kink inside)
+                same = 0
+                for j in range(ns):
+                    if cross_th[j] >= 0.0 and abs(cross_th[j] - theta) <= 1e-6:
+                        same += 1
+                    cross_th[j] = -1.0
+                if same > 1:
+                    jx = -1
+                    stats[5] += 1
         if jx >= 0 and 1e-9 < theta < 1.0 - 1e-9:
             stats[4] += 1
             # sub-step 1 ends on the edge: Illinois iteration on g(th) = x_jx - edge
@@ -640,7 +654,7 @@ def poincare_map(
     xmin = np.zeros(len(track))
     poinc = np.zeros((n_periods + 1, 2 * nd))
     Phi = np.zeros((2 * nd, 2 * nd))
-    stats = np.zeros(5, dtype=np.int64)
+    stats = np.zeros(6, dtype=np.int64)
     h = TWO_PI / float(omega) / n_per
     pinv, gidxp, env = system.solve_ordering
     _variational_run(
@@ -677,6 +691,7 @@ def poincare_map(
             'non_spd': int(stats[2]),
             'contact_switches': int(stats[3]),
             'split_steps': int(stats[4]),
+            'simultaneous_crossings': int(stats[5]),
         },
     )
 

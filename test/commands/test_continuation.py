@@ -103,3 +103,16 @@ def test_bad_input_is_one_line(capsys, argv, message):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) >= 1 and message in err[-1]
     assert 'Traceback' not in ''.join(err)
+
+
+def test_no_event_location_traces_bearings_touching_every_period(capsys):
+    """Centrifugal preload: the planets touch their radial bearing edge every period; the
+    sweep's fixed-step map (--no-event-location) traces it in few, regular steps."""
+    doc = _run_json(
+        capsys, 'dong2021', '--set', 'excitation.centrifugal_preload=true',
+        '--from', '3000', '--to', '3400', '--no-event-location',
+    )  # fmt: skip
+    _check_schema(doc, ['sun_planet', 'ring_planet'])
+    assert doc['settings']['events'] is False
+    (branch,) = doc['branches']
+    assert branch['end'].startswith('reached the range end') and len(branch['points']) < 100
