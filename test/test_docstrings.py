@@ -26,10 +26,13 @@ import pytest
 #: Modules whose public API is checked.
 MODULES = [
     'planetary_monitor.blocks',
+    'planetary_monitor.dsp.data_quality',
     'planetary_monitor.dsp.envelope',
     'planetary_monitor.dsp.severity',
+    'planetary_monitor.dsp.spectrum',
     'planetary_monitor.errors',
     'planetary_monitor.gearbox.kinematics',
+    'planetary_monitor.gearbox.modal',
     'planetary_monitor.gearbox.schema_docs',
     'planetary_monitor.gearbox.structure',
     'planetary_monitor.io.recording_import',
@@ -37,7 +40,9 @@ MODULES = [
     'planetary_monitor.plotting',
     'planetary_monitor.sources.base',
     'planetary_monitor.sources.files',
+    'planetary_monitor.sources.prediction',
     'planetary_monitor.sources.streaming',
+    'planetary_monitor.sources.virtual_rig',
     'planetary_monitor.status',
     'planetary_monitor.units',
 ]
@@ -45,10 +50,8 @@ MODULES = [
 #: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
 #: section is missing or incomplete (when this list was made; the note of issue 9).
 NOT_YET: dict[str, str] = {
-    'planetary_monitor.dsp.data_quality': '8 gaps',
     'planetary_monitor.dsp.gear_indicators': '14 gaps',
     'planetary_monitor.dsp.indicators': '17 gaps',
-    'planetary_monitor.dsp.spectrum': '10 gaps',
     'planetary_monitor.dsp.tsa': '6 gaps',
     'planetary_monitor.fleet.discovery': '2 gaps',
     'planetary_monitor.fleet.distributed': '3 gaps',
@@ -60,11 +63,10 @@ NOT_YET: dict[str, str] = {
     'planetary_monitor.gearbox.export': '10 gaps',
     'planetary_monitor.gearbox.floquet': '6 gaps',
     'planetary_monitor.gearbox.gearset': '17 gaps',
-    'planetary_monitor.gearbox.modal': '6 gaps',
     'planetary_monitor.gearbox.model': '43 gaps',
     'planetary_monitor.gearbox.orbit_plots': '1 gaps',
     'planetary_monitor.gearbox.plots': '7 gaps',
-    'planetary_monitor.gearbox.shooting': '11 gaps',
+    'planetary_monitor.gearbox.shooting': '12 gaps',
     'planetary_monitor.gearbox.solvers': '13 gaps',
     'planetary_monitor.gearbox.steady_state': '7 gaps',
     'planetary_monitor.gearbox.sweep': '13 gaps',
@@ -88,9 +90,7 @@ NOT_YET: dict[str, str] = {
     'planetary_monitor.reproduction.settings': '4 gaps',
     'planetary_monitor.reproduction.verdicts': '2 gaps',
     'planetary_monitor.sources.daq': '16 gaps',
-    'planetary_monitor.sources.prediction': '7 gaps',
     'planetary_monitor.sources.rig_parts': '12 gaps',
-    'planetary_monitor.sources.virtual_rig': '5 gaps',
 }
 
 SECTION = re.compile(

@@ -39,6 +39,21 @@ class ChannelQuality:
     ``<= flat_std_threshold`` (0 by default), or no finite samples at all.
     ``std`` is over finite samples (NaN if none); ``minimum``/``maximum``
     likewise.
+
+    Attributes
+    ----------
+    index : int
+        The channel's index in the block.
+    n_samples, n_nan, n_inf, n_finite, n_clipped : int
+        Counts of samples: all, NaN, +-inf, finite, judged clipped.
+    clip_fraction : float
+        ``n_clipped / n_finite``.
+    clipped : bool
+        ``clip_fraction`` at or above the threshold.
+    flat_line : bool
+        A dead channel.
+    std, minimum, maximum : float
+        Over the finite samples, in the samples' unit (NaN if none).
     """
 
     index: int
@@ -67,8 +82,14 @@ class ChannelQuality:
 class SampleQuality:
     """Result of :func:`assess_samples` for one block.
 
-    ``clip_method`` is ``'full_scale'`` when a full scale was given, else
-    ``'flat_top'``.
+    Attributes
+    ----------
+    channels : tuple of ChannelQuality
+        One per channel.
+    clip_method : str
+        ``'full_scale'`` when a full scale was given, else ``'flat_top'``.
+    full_scale : float or None
+        The full scale used [sample units].
     """
 
     channels: tuple[ChannelQuality, ...]
@@ -176,6 +197,26 @@ def assess_samples(
         ``flat_top_min_run`` for those.
     * ``flat_line`` (dead channel): ``std <= flat_std_threshold`` over the
       finite samples, or no finite samples.
+
+    Parameters
+    ----------
+    samples : ndarray
+        ``(channels, n)`` (1-D: one channel).
+    full_scale : float, optional
+        The sensor's full scale [sample units]; None: the flat-top heuristic.
+    clip_fraction_threshold : float, optional
+        Fraction of clipped samples at which a channel is ``clipped``.
+    clip_margin : float, optional
+        Relative margin below full scale counted as clipped.
+    flat_top_min_run : int, optional
+        Shortest run of identical extreme values counted as clipped (heuristic).
+    flat_std_threshold : float, optional
+        Standard deviation at or below which a channel is a flat line [sample units].
+
+    Returns
+    -------
+    SampleQuality
+        Per-channel counts and flags.
     """
     x = np.asarray(samples, dtype=float)
     if x.ndim == 1:
@@ -248,6 +289,21 @@ class BlockStatus:
     | ``'out_of_order'`` | ``'restart'``. ``missing_blocks`` > 0 only for
     ``'gap'``. ``stamp_error_s = stamp_s - expected_stamp_s`` (NaN when not
     checked: first block, duplicates, out-of-order, restarts).
+
+    Attributes
+    ----------
+    sequence : int
+        The block's sequence number (reduced modulo ``sequence_modulus``).
+    sequence_status : str
+        As above.
+    missing_blocks : int
+        Blocks missing before this one.
+    rate_changed : bool
+        The sample rate changed.
+    time_discontinuity : bool
+        The stamp is off the expected one by more than the tolerance.
+    expected_stamp_s, stamp_error_s : float
+        The expected stamp and the error [s] (NaN when not checked).
     """
 
     sequence: int
@@ -269,7 +325,19 @@ class BlockStatus:
 
 @dataclass
 class ContinuityCounts:
-    """Event counters (see :class:`BlockContinuityTracker`)."""
+    """Event counters (see :class:`BlockContinuityTracker`).
+
+    Attributes
+    ----------
+    blocks, samples : int
+        Blocks and samples seen.
+    gaps, missing_blocks : int
+        Gaps in the sequence, and the blocks they miss.
+    duplicates, out_of_order, restarts : int
+        Duplicate, late and restarting blocks.
+    rate_changes, time_discontinuities : int
+        Sample-rate changes and timestamp jumps.
+    """
 
     blocks: int = 0
     samples: int = 0
@@ -293,6 +361,7 @@ class ContinuityCounts:
         )
 
     def copy(self) -> ContinuityCounts:
+        """An independent copy of the counters."""
         return ContinuityCounts(**{f.name: getattr(self, f.name) for f in fields(self)})
 
 
@@ -325,6 +394,18 @@ class BlockContinuityTracker:
 
     Counts accumulate in :attr:`window` (since the last :meth:`reset_window`)
     and :attr:`total` (since construction or :meth:`reset`).
+
+    Parameters
+    ----------
+    rate_tolerance : float, optional
+        Relative sample-rate change counted as a change.
+    stamp_tolerance_s : float, optional
+        Timestamp error counted as a discontinuity [s].
+    max_reorder : int, optional
+        How far back [blocks] a sequence number is a late or duplicate block rather than a
+        restart.
+    sequence_modulus : int, optional
+        Wrap-around of the publisher's counter (None: it does not wrap).
     """
 
     def __init__(
@@ -396,7 +477,24 @@ class BlockContinuityTracker:
     def update(
         self, sequence: int, stamp_s: float, sample_rate_hz: float, n_samples: int
     ) -> BlockStatus:
-        """Register one block and classify it (see class docstring)."""
+        """Register one block and classify it (see the class docstring).
+
+        Parameters
+        ----------
+        sequence : int
+            The block's sequence number.
+        stamp_s : float
+            Time of its first sample [s].
+        sample_rate_hz : float
+            Its sample rate [Hz].
+        n_samples : int
+            Its samples per channel.
+
+        Returns
+        -------
+        BlockStatus
+            How the block continues the stream.
+        """
         seq = self._norm(int(sequence))
         stamp = float(stamp_s)
         rate = float(sample_rate_hz)

@@ -161,7 +161,18 @@ class Spectrum:
 
     # ------------------------------------------------------------ transforms
     def band(self, f_lo: float, f_hi: float) -> Spectrum:
-        """Bins with ``f_lo <= x <= f_hi`` (axis units, inclusive)."""
+        """Bins with ``f_lo <= x <= f_hi`` (axis units, inclusive).
+
+        Parameters
+        ----------
+        f_lo, f_hi : float
+            Band edges in axis units (Hz or orders), ``f_lo <= f_hi``.
+
+        Returns
+        -------
+        Spectrum
+            The bins of the band.
+        """
         if f_hi < f_lo:
             raise ValueError('f_hi must be >= f_lo')
         mask = (self.frequency_hz >= f_lo) & (self.frequency_hz <= f_hi)
@@ -170,7 +181,18 @@ class Spectrum:
         )
 
     def channel(self, index: int) -> Spectrum:
-        """1-D spectrum of one channel of a multi-channel spectrum."""
+        """1-D spectrum of one channel of a multi-channel spectrum.
+
+        Parameters
+        ----------
+        index : int
+            The channel (0 or -1 for a single-channel spectrum).
+
+        Returns
+        -------
+        Spectrum
+            That channel's spectrum.
+        """
         if self.amplitude.ndim == 1:
             if index not in (0, -1):
                 raise IndexError('single-channel spectrum')
@@ -184,6 +206,16 @@ class Spectrum:
         that integrals are preserved: ``psd_order = psd_hz * reference_hz``
         (units^2/order), ``asd_order = asd_hz * sqrt(reference_hz)``;
         amplitude spectra are unchanged.
+
+        Parameters
+        ----------
+        reference_hz : float
+            The reference (shaft) frequency f_ref [Hz] of order 1.
+
+        Returns
+        -------
+        Spectrum
+            The same spectrum with ``axis='order'``.
         """
         if self.axis != 'hz':
             raise ValueError('spectrum is already on an order axis')
@@ -233,6 +265,16 @@ def default_nperseg(n_samples: int) -> int:
 
     The largest power of two ``<= n_samples / 4`` (giving about 7 segments at
     50 % overlap), but at least 256 and never more than ``n_samples``.
+
+    Parameters
+    ----------
+    n_samples : int
+        Record length [samples], >= 1.
+
+    Returns
+    -------
+    int
+        Segment length [samples].
     """
     n = int(n_samples)
     if n < 1:
@@ -247,6 +289,18 @@ def enbw_bins(window: WindowSpec, nperseg: int) -> float:
     """Equivalent noise bandwidth in bins, ``N sum(w^2) / (sum w)^2``.
 
     Uses the periodic (DFT-even) window, as ``scipy.signal.welch`` does.
+
+    Parameters
+    ----------
+    window : str, tuple or ndarray
+        Any ``scipy.signal.get_window`` spec, or the window itself.
+    nperseg : int
+        Window length [samples].
+
+    Returns
+    -------
+    float
+        ENBW [bins] (1.5 for Hann, 1 for the boxcar).
     """
     w = _window_array(window, nperseg)
     return float(nperseg * np.sum(w**2) / np.sum(w) ** 2)
@@ -384,18 +438,34 @@ def amplitude_spectrum(
 
     Parameters
     ----------
-    sample_rate_hz: sampling rate, Hz.
-    window: any ``scipy.signal.get_window`` spec ('hann', 'flattop',
-        'boxcar', ('kaiser', 8), ...). Use 'flattop' for accurate amplitudes
-        of off-bin tones, 'hann' for resolution.
-    nperseg: segment length in samples (default :func:`default_nperseg`);
-        resolution is ``sample_rate_hz / nfft``.
-    overlap: segment overlap as a fraction of ``nperseg`` in [0, 1).
-    average: 'mean' (RMS averaging) or 'median'.
-    nfft: FFT length for zero padding (default ``nperseg``).
-    detrend: per-segment detrend passed to welch ('constant' removes DC).
+    x : ndarray
+        The signal, ``(n,)`` or ``(channels, n)``, finite.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    window : str, tuple or ndarray, optional
+        Any ``scipy.signal.get_window`` spec ('hann', 'flattop', 'boxcar', ('kaiser', 8),
+        ...). Use 'flattop' for accurate amplitudes of off-bin tones, 'hann' for resolution.
+    nperseg : int, optional
+        Segment length [samples] (default :func:`default_nperseg`); the resolution is
+        ``sample_rate_hz / nfft``.
+    overlap : float, optional
+        Segment overlap as a fraction of ``nperseg``, in [0, 1).
+    average : str, optional
+        'mean' (RMS averaging) or 'median'.
+    nfft : int, optional
+        FFT length for zero padding (default ``nperseg``).
+    detrend : str or bool, optional
+        Per-segment detrend passed to welch ('constant' removes DC).
 
-    Raises ``ValueError`` for non-finite input.
+    Returns
+    -------
+    Spectrum
+        ``kind='amplitude'``, ``axis='hz'``.
+
+    Raises
+    ------
+    ValueError
+        For non-finite input or bad segment parameters.
     """
     arr = _as_signal(x)
     return _welch(
@@ -419,6 +489,30 @@ def power_spectral_density(
     ``PSD_k = 2 |sum_n w_n x_n e^{-2 pi i k n / N}|^2 / (fs sum_n w_n^2)``
     averaged over segments, so ``sum(PSD) * df ~= var(x)`` (Parseval).
     Same parameters and shapes as :func:`amplitude_spectrum`.
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal, ``(n,)`` or ``(channels, n)``, finite.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    window : str, tuple or ndarray, optional
+        Any ``scipy.signal.get_window`` spec.
+    nperseg : int, optional
+        Segment length [samples] (default :func:`default_nperseg`).
+    overlap : float, optional
+        Segment overlap as a fraction of ``nperseg``, in [0, 1).
+    average : str, optional
+        'mean' or 'median'.
+    nfft : int, optional
+        FFT length for zero padding (default ``nperseg``).
+    detrend : str or bool, optional
+        Per-segment detrend passed to welch.
+
+    Returns
+    -------
+    Spectrum
+        ``kind='psd'`` [units^2/Hz].
     """
     arr = _as_signal(x)
     return _welch(
@@ -437,7 +531,32 @@ def amplitude_spectral_density(
     nfft: int | None = None,
     detrend: str | bool = 'constant',
 ) -> Spectrum:
-    """ASD = ``sqrt(PSD)``, units/sqrt(Hz). See :func:`power_spectral_density`."""
+    """ASD = ``sqrt(PSD)``, units/sqrt(Hz). See :func:`power_spectral_density`.
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal, ``(n,)`` or ``(channels, n)``, finite.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    window : str, tuple or ndarray, optional
+        Any ``scipy.signal.get_window`` spec.
+    nperseg : int, optional
+        Segment length [samples] (default :func:`default_nperseg`).
+    overlap : float, optional
+        Segment overlap as a fraction of ``nperseg``, in [0, 1).
+    average : str, optional
+        'mean' or 'median'.
+    nfft : int, optional
+        FFT length for zero padding (default ``nperseg``).
+    detrend : str or bool, optional
+        Per-segment detrend passed to welch.
+
+    Returns
+    -------
+    Spectrum
+        ``kind='asd'`` [units/sqrt(Hz)].
+    """
     arr = _as_signal(x)
     return _welch(
         arr, sample_rate_hz, 'asd', window, nperseg, overlap, average, nfft, detrend, 'hz'
@@ -512,18 +631,46 @@ def order_spectrum(
 
     Parameters
     ----------
-    samples_per_rev: angular sampling; default the smallest power of two
-        with ``samples_per_rev * min(speed) >= fs`` (no information lost, no
-        filtering needed) or, if ``max_order`` is given and this is smaller,
-        the smallest power of two ``>= 4 * max_order * max(speed) /
-        min(speed)`` (keeps ``max_order`` well inside the filter passband).
-    revs_per_segment: Welch segment length in revolutions (default
-        :func:`default_nperseg` applied to the resampled length).
-    kind: 'amplitude' (signal units), 'asd' (units/sqrt(order)) or 'psd'
-        (units^2/order).
-    max_order: truncate the returned axis to orders <= max_order.
+    x : ndarray
+        The signal, ``(n,)`` or ``(channels, n)``, finite.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    speed_hz : float or ndarray
+        Reference shaft speed [rev/s = Hz], > 0: a constant, one value per sample, or a
+        profile sampled at ``times_s``.
+    times_s : ndarray, optional
+        Times [s] of a ``speed_hz`` profile, strictly increasing.
+    samples_per_rev : int, optional
+        Angular sampling; default the smallest power of two with
+        ``samples_per_rev * min(speed) >= fs`` (no information lost, no filtering needed)
+        or, if ``max_order`` is given and this is smaller, the smallest power of two
+        ``>= 4 * max_order * max(speed) / min(speed)`` (keeps ``max_order`` well inside the
+        filter passband).
+    revs_per_segment : float, optional
+        Welch segment length [revolutions] (default :func:`default_nperseg` applied to the
+        resampled length).
+    overlap : float, optional
+        Segment overlap as a fraction, in [0, 1).
+    window : str, tuple or ndarray, optional
+        Any ``scipy.signal.get_window`` spec.
+    kind : str, optional
+        'amplitude' (signal units), 'asd' (units/sqrt(order)) or 'psd' (units^2/order).
+    average : str, optional
+        'mean' or 'median'.
+    max_order : float, optional
+        Truncate the returned axis to orders <= max_order.
+    start_time_s : float, optional
+        Time of the first sample [s] (the clock of ``times_s``).
+    antialias : bool, optional
+        Low-pass before resampling when the angular sampling is below f_s (step 3).
+    detrend : str or bool, optional
+        Per-segment detrend passed to welch.
 
-    Returns a :class:`Spectrum` with ``axis='order'``.
+    Returns
+    -------
+    Spectrum
+        ``axis='order'``; ``reference_hz`` is the speed for a constant ``speed_hz``, else
+        None.
     """
     arr = _as_signal(x)
     fs = float(sample_rate_hz)
@@ -608,6 +755,28 @@ def spectrogram(
     :func:`amplitude_spectrum` (``2 |X_k| / sum w`` except DC/Nyquist).
     ``kind='psd'``: units^2/Hz (``ShortTimeFFT`` 'psd' scaling, one-sided
     doubled).
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal, ``(n,)`` or ``(channels, n)``, finite.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    nperseg : int, optional
+        Segment length [samples], in (1, n].
+    overlap : float, optional
+        Segment overlap as a fraction, in [0, 1).
+    window : str, tuple or ndarray, optional
+        Any ``scipy.signal.get_window`` spec.
+    kind : str, optional
+        'amplitude' or 'psd'.
+    detrend : str, optional
+        Per-segment detrend ('constant' removes DC; None: none).
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(times_s, frequency_hz, values)``.
     """
     arr = _as_signal(x)
     fs = float(sample_rate_hz)

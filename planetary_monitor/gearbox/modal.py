@@ -188,11 +188,33 @@ class ModalResult:
         return len(self.dof_names)
 
     def count(self, mode_type: str) -> int:
-        """Number of groups of one type."""
+        """Number of groups of one type.
+
+        Parameters
+        ----------
+        mode_type : str
+            ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``.
+
+        Returns
+        -------
+        int
+            The groups of that type (a multiple mode counts once).
+        """
         return sum(1 for g in self.groups if g.type == mode_type)
 
     def frequencies_of(self, mode_type: str) -> list[float]:
-        """Group frequencies [Hz] of one type, ascending."""
+        """Group frequencies of one type, ascending.
+
+        Parameters
+        ----------
+        mode_type : str
+            ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``.
+
+        Returns
+        -------
+        list of float
+            Natural frequencies [Hz].
+        """
         return [g.frequency_hz for g in self.groups if g.type == mode_type]
 
     def to_dict(self) -> dict:
@@ -243,7 +265,20 @@ class ModalResult:
 
 # --------------------------------------------------------------------------- helpers
 def planets_equally_spaced(angles_rad, tol_rad: float = 1e-8) -> bool:
-    """Whether the planet position angles are equally spaced (any common offset)."""
+    """Whether the planet position angles are equally spaced (any common offset).
+
+    Parameters
+    ----------
+    angles_rad : sequence of float
+        Planet position angles psi_n [rad].
+    tol_rad : float, optional
+        Tolerance on each gap against 2 pi / N [rad].
+
+    Returns
+    -------
+    bool
+        True for equal spacing (and for one or no planet).
+    """
     n = len(angles_rad)
     if n <= 1:
         return True
@@ -271,6 +306,16 @@ def class_projectors(structure: Structure) -> dict[str, np.ndarray]:
     sin psi_n} minus its B0 part, B2 = the rest. For equal spacing these are the cyclic
     harmonics 0, +-1 and 2..N-2. Planet coordinates of one kind share one mass, so
     the projection commutes with the mass weighting.
+
+    Parameters
+    ----------
+    structure : Structure
+        The DOF layout (:func:`~planetary_monitor.gearbox.structure.build_structure`).
+
+    Returns
+    -------
+    dict
+        ``'rotational'``, ``'translational'``, ``'planet'`` -> (ndof, ndof) projector.
     """
     names = structure.dof_names
     ndof = len(names)
@@ -303,9 +348,25 @@ def _body_of(name: str) -> str:
 
 
 def energy_fractions(dof_names, mass: np.ndarray, shapes: np.ndarray) -> dict[str, float]:
-    """Kinetic-energy share per body ('sun', 'ring', 'carrier', 'planets') of the modes
-    in the columns of ``shapes`` taken together: sum_k m_i phi_ik^2 over each body's
-    DOFs, divided by the total (basis-independent within a degenerate eigenspace)."""
+    """Kinetic-energy share per body of the modes in the columns of ``shapes`` together.
+
+    sum_k m_i phi_ik^2 over each body's DOFs, divided by the total (basis-independent within
+    a degenerate eigenspace).
+
+    Parameters
+    ----------
+    dof_names : sequence of str
+        Coordinate names (``'sun.x'``, ``'planet2.u'``, ...).
+    mass : ndarray
+        Diagonal of the mass matrix [kg].
+    shapes : ndarray
+        Mode shapes, (ndof,) or (ndof, k).
+
+    Returns
+    -------
+    dict
+        Body ('sun', 'ring', 'carrier', 'planets') -> share in [0, 1].
+    """
     shapes = np.asarray(shapes, dtype=float).reshape(len(dof_names), -1)
     e = np.asarray(mass)[:, None] * shapes**2
     per_dof = e.sum(axis=1)
@@ -319,9 +380,21 @@ def energy_fractions(dof_names, mass: np.ndarray, shapes: np.ndarray) -> dict[st
 
 
 def planet_block_frequencies_hz(gearset: GearSet) -> np.ndarray:
-    """Natural frequencies [Hz] of one planet (zeta, eta, u) on its sun mesh, ring mesh
-    and bearing with all central members held fixed: the planet-mode frequencies of
-    Lin & Parker (independent of N and of the spacing), ascending."""
+    """Natural frequencies of one planet on its meshes and bearing, central members fixed.
+
+    The planet's (zeta, eta, u) on its sun mesh, ring mesh and bearing: the planet-mode
+    frequencies of Lin & Parker (independent of N and of the spacing).
+
+    Parameters
+    ----------
+    gearset : GearSet
+        A planetary gear set.
+
+    Returns
+    -------
+    ndarray
+        Three frequencies [Hz], ascending.
+    """
     st = build_structure(gearset)
     K = st.mean_stiffness_matrix(gearset)
     idx = [st.index(f'planet1.{c}') for c in ('zeta', 'eta', 'u')]

@@ -28,7 +28,18 @@ __all__ = [
 
 
 def mesh_channels(n_planets: int) -> tuple[str, ...]:
-    """``sun_planet_1..N, ring_planet_1..N``."""
+    """Channel names of the predicted mesh deflections.
+
+    Parameters
+    ----------
+    n_planets : int
+        Number of planets N.
+
+    Returns
+    -------
+    tuple of str
+        ``sun_planet_1..N, ring_planet_1..N``.
+    """
     return tuple(f'sun_planet_{i + 1}' for i in range(n_planets)) + tuple(
         f'ring_planet_{i + 1}' for i in range(n_planets)
     )
@@ -43,6 +54,20 @@ def compute_response(model, speed_rpm: float, **options: Any) -> PeriodicRespons
     (``SteadyState.mesh_deflection_m``; a response that is not periodic contributes its
     whole kept window), laid on the time axis with the kinematic mesh frequency (the
     physical f_m, whatever the model's excitation convention).
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        The gear model.
+    speed_rpm : float
+        Input speed n [rev/min].
+    **options
+        Passed to :func:`~planetary_monitor.gearbox.steady_state.steady_state`.
+
+    Returns
+    -------
+    PeriodicResponse
+        One period of the mesh deflections delta - e [m].
     """
     from planetary_monitor.gearbox.steady_state import steady_state  # noqa: PLC0415 - heavy, lazy
 
@@ -50,7 +75,20 @@ def compute_response(model, speed_rpm: float, **options: Any) -> PeriodicRespons
 
 
 def response_from_steady_state(model, st) -> PeriodicResponse:
-    """:class:`PeriodicResponse` of one period of a ``SteadyState``."""
+    """:class:`PeriodicResponse` of one period of a ``SteadyState``.
+
+    Parameters
+    ----------
+    model : NonlinearModel
+        The model the steady state was computed with.
+    st : SteadyState
+        The steady state (with a sampled time history).
+
+    Returns
+    -------
+    PeriodicResponse
+        Its last period (its kept window if it is not periodic) of mesh deflections [m].
+    """
     sp = np.atleast_2d(np.asarray(st.mesh_deflection_m['sun_planet'], dtype=float))
     rp = np.atleast_2d(np.asarray(st.mesh_deflection_m['ring_planet'], dtype=float))
     samples = np.vstack((sp, rp))
@@ -107,6 +145,13 @@ class PeriodicResponseSource:
     (Fourier) interpolation of the period, keeping only harmonics below the Nyquist
     frequency (so tiling never aliases). :meth:`set_response` switches to a new response
     (e.g. a new speed) at the next sample without a phase jump.
+
+    Parameters
+    ----------
+    sample_rate_hz : float
+        Sample rate of the tiled signal [Hz].
+    response : PeriodicResponse, optional
+        The first response (else :meth:`set_response` before reading).
     """
 
     def __init__(self, sample_rate_hz: float, response: PeriodicResponse | None = None):
@@ -120,6 +165,18 @@ class PeriodicResponseSource:
             self.set_response(response)
 
     def set_response(self, response: PeriodicResponse) -> None:
+        """Switch to a new response at the next sample, without a phase jump.
+
+        Parameters
+        ----------
+        response : PeriodicResponse
+            The response; its channels must be the previous one's.
+
+        Raises
+        ------
+        SourceError
+            For a response without samples, with other channels, or no mesh frequency.
+        """
         x = np.asarray(response.samples, dtype=np.float64)
         if x.ndim != 2 or x.shape[1] < 1:
             raise SourceError(f'a periodic response needs (channels, samples), got {x.shape}')
@@ -145,6 +202,23 @@ class PeriodicResponseSource:
         self._phase = self._phase % response.period_cycles
 
     def read(self, n_samples: int) -> SourceChunk:
+        """The next samples of the tiled response.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+
+        Returns
+        -------
+        SourceChunk
+            Mesh deflections [m] and the speed the response was computed for [rad/s].
+
+        Raises
+        ------
+        SourceError
+            Before a response is set.
+        """
         r = self.response
         if r is None:
             raise SourceError('no periodic response set yet')
@@ -156,4 +230,4 @@ class PeriodicResponseSource:
         return SourceChunk(out, r.speed_rad_s)
 
     def close(self) -> None:
-        pass
+        """Nothing to release."""

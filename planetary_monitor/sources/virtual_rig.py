@@ -63,7 +63,38 @@ WINDOW_POWER = 4
 
 
 class VirtualRig:
-    """The simulated rig (see the module docstring). Raises SourceError for bad settings."""
+    """The simulated rig (see the module docstring).
+
+    Parameters
+    ----------
+    gearset : GearSet or str, optional
+        A planetary gear set, or the path or bundled name of one.
+    profile : str, optional
+        Speed profile (:class:`~planetary_monitor.sources.rig_parts.SpeedProfile` syntax,
+        e.g. ``'constant:1500'``, ``'steps:1500@0,2000@20'``) [rev/min, s].
+    sample_rate_hz : float, optional
+        Sample rate f_s [Hz].
+    channels : sequence of str or str, optional
+        Accelerometer channels (x, y, z directions of the housing sensor).
+    noise_m_s2 : float, optional
+        RMS of the white sensor noise [m/s^2].
+    fault : str, optional
+        Fault schedule (``'sun:0.3@62'``: member, severity, onset [s]); '' for none.
+    seed : int, optional
+        Seed of the noise (and of the rig's random parts, see ``conditions``).
+    sensor_angle_deg : float, optional
+        Angle of the sensor on the housing above the ring [deg].
+    steps_per_period : int, optional
+        Integrator steps per mesh period (default the solver's).
+    conditions : RigConditions or str, optional
+        The rig's realism (housing modes, other machinery, noise at an SNR, speed jitter,
+        load steps, gain drift); '' for a clean rig.
+
+    Raises
+    ------
+    SourceError
+        For a bad setting (naming it), or a gear set that is not a planetary stage.
+    """
 
     def __init__(
         self,
@@ -132,6 +163,18 @@ class VirtualRig:
 
     # ------------------------------------------------------------------ helpers
     def active_faults(self, t_s: float) -> tuple[FaultEvent, ...]:
+        """The faults switched on at a time.
+
+        Parameters
+        ----------
+        t_s : float
+            Rig time [s].
+
+        Returns
+        -------
+        tuple of FaultEvent
+            The faults whose onset is at or before ``t_s``.
+        """
         return tuple(f for f in self.faults if f.start_s <= t_s)
 
     def _model(self, faults: tuple[FaultEvent, ...], load: float = 1.0):
@@ -161,7 +204,18 @@ class VirtualRig:
 
     # ------------------------------------------------------------------ source protocol
     def read(self, n_samples: int) -> SourceChunk:
-        """The next ``n_samples`` of every channel [m/s^2] and the input speed [rad/s]."""
+        """The next samples of every channel and the input speed.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+
+        Returns
+        -------
+        SourceChunk
+            Accelerations [m/s^2] and the mean input speed over the samples [rad/s].
+        """
         n = int(n_samples)
         if n <= 0:
             return SourceChunk(
@@ -210,8 +264,22 @@ class VirtualRig:
         return SourceChunk(accel, float(rpm_to_rad_s(speed_rpm)))
 
     def at_sample_rate(self, sample_rate_hz: float, seed: int) -> VirtualRig:
-        """The same rig, continued from this one's time and model state, sampled at another
-        rate (a DAQ reconfigured mid-run); the housing filters start afresh."""
+        """The same rig, continued from this one's time and model state, at another rate.
+
+        As a DAQ reconfigured mid-run; the housing filters start afresh.
+
+        Parameters
+        ----------
+        sample_rate_hz : float
+            The new sample rate [Hz].
+        seed : int
+            Seed of the new rig's noise.
+
+        Returns
+        -------
+        VirtualRig
+            The continued rig.
+        """
         new = VirtualRig(
             self.gearset,
             self.profile.spec,
@@ -236,4 +304,5 @@ class VirtualRig:
         self._t = self._n / self.sample_rate_hz
 
     def close(self) -> None:
+        """Drop the cached models."""
         self._models.clear()
