@@ -48,9 +48,11 @@ ROSDEP_KEYS = {
 }
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}
-#: The tests' own helper modules (test/conftest.py, test/gear_signals.py,
-#: test/fleet/fleet_archive.py).
-LOCAL_TEST_MODULES = {'conftest', 'gear_signals', 'fleet_archive'}
+#: The tests' own helper modules: every module under test/ that is not a test module
+#: (conftest.py, gear_signals.py, ros_install.py, fleet/fleet_archive.py, ...).
+LOCAL_TEST_MODULES = {
+    p.stem for p in (REPO / 'test').rglob('*.py') if not p.name.startswith('test_')
+}
 
 
 def _declared() -> dict[str, set[str]]:
