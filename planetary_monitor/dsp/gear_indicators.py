@@ -280,8 +280,9 @@ def planetary_window_indicators(
     """Every TSA indicator of one analysis window of a planetary stage, as a flat dict.
 
     For each average of :func:`~planetary_monitor.dsp.tsa.planetary_averages` (``sun``,
-    ``planet1..N``, ``carrier``) with key prefix ``{shaft}_``: ``fm0``, ``fm4``, the
-    residual's second and fourth central moments ``residual_m2``/``residual_m4`` and the
+    ``planet1..N``, ``ring``) with key prefix ``{shaft}_``: ``fm0``, ``fm4``, the second and
+    fourth central moments of the residual (``residual_m2``/``residual_m4``), of the
+    difference signal (``difference_m2``/``difference_m4``) and of the
     mesh-band envelope's ``envelope_m2``/``envelope_m4`` (NA4 and NB4 are
     ``m4 / m2_ref^2`` with ``m2_ref`` the running or baseline mean of ``m2``: see :func:`na4`),
     and ``averages``. Signal units: m2 [u^2], m4 [u^4].
@@ -299,15 +300,19 @@ def planetary_window_indicators(
     out: dict[str, float] = {}
     for name, avg in avgs.items():
         r = residual_signal(avg)
+        d = difference_signal(avg)
         e = mesh_envelope(avg)
         r2, r4 = _moments(r)
+        d2, d4 = _moments(d)
         e2, e4 = _moments(e)
         out.update(
             {
                 f'{name}_fm0': fm0(avg),
-                f'{name}_fm4': fm4(avg),
+                f'{name}_fm4': d4 / (d2 * d2) if d2 > 0 else math.nan,
                 f'{name}_residual_m2': r2,
                 f'{name}_residual_m4': r4,
+                f'{name}_difference_m2': d2,
+                f'{name}_difference_m4': d4,
                 f'{name}_envelope_m2': e2,
                 f'{name}_envelope_m4': e4,
                 f'{name}_averages': avg.n_averages,

@@ -48,6 +48,7 @@ __all__ = [
     'BLOCK_HEADER_LENGTH',
     'DEFAULT_INPUT_JOINT',
     'DIAGNOSTICS_TOPIC',
+    'INDICATORS_TOPIC',
     'DIAGNOSTIC_ARRAY',
     'FLOAT64_MULTIARRAY',
     'INPUT_SPEED_TOPIC',
@@ -88,6 +89,9 @@ INPUT_SPEED_TOPIC = 'gearbox/input_speed'
 """Input shaft speed as ``sensor_msgs/msg/JointState`` velocity, rad/s."""
 DIAGNOSTICS_TOPIC = '/diagnostics'
 """Condition-monitoring results as ``diagnostic_msgs/msg/DiagnosticArray``."""
+INDICATORS_TOPIC = 'gearbox/indicators'
+"""Condition-indicator trend, one ``diagnostic_msgs/msg/DiagnosticArray`` per analysis window
+(one status ``planetary_monitor: indicators``; docs/wire_format.md)."""
 
 FLOAT64_MULTIARRAY = 'std_msgs/msg/Float64MultiArray'
 JOINT_STATE = 'sensor_msgs/msg/JointState'

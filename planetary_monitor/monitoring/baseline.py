@@ -21,7 +21,9 @@ from planetary_monitor.errors import BaselineError
 
 __all__ = ['Baseline', 'BaselineError']
 
-_BASELINE_KEYS = ('rms',)
+_BASELINE_KEYS = ('rms', 'kurtosis', 'crest_factor', 'velocity_rms_mm_s')
+#: Indicator families learned: line-energy shares, envelope modulation depths, TSA indicators.
+_BASELINE_PREFIXES = ('sideband_', 'mesh_h', 'envelope_', 'tsa_')
 
 
 @dataclass
@@ -59,14 +61,32 @@ class Baseline:
         """Index of the bin of ``speed_rpm`` [rpm]: ``round(speed_rpm / bin_rpm)``."""
         return int(round(speed_rpm / self.bin_rpm))
 
+    def _home(self, speed_rpm: float, learned: bool) -> int:
+        """The bin a speed belongs to: its own, unless its own bin has no entry (learned, or
+        started when ``learned`` is False) and the neighbouring bin on its side has one and
+        lies within 0.75 bin widths -- so a machine whose speed jitters across a bin edge
+        learns and finds one bin instead of half-filling two."""
+        own = self.bin_of(speed_rpm)
+
+        def usable(i: int) -> bool:
+            b = self.bins.get(i)
+            return b is not None and (b.learned or (not learned and bool(b.samples)))
+
+        if usable(own):
+            return own
+        side = own + (1 if speed_rpm > own * self.bin_rpm else -1)
+        if usable(side) and abs(speed_rpm - side * self.bin_rpm) <= 0.75 * self.bin_rpm:
+            return side
+        return own
+
     def lookup(self, speed_rpm: float) -> dict | None:
         """The learned medians for this speed's bin (None while learning / unknown)."""
-        b = self.bins.get(self.bin_of(speed_rpm))
+        b = self.bins.get(self._home(speed_rpm, learned=True))
         return b.median if b is not None and b.learned else None
 
     def progress(self, speed_rpm: float) -> int:
         """Windows learned so far in the bin of ``speed_rpm``."""
-        b = self.bins.get(self.bin_of(speed_rpm))
+        b = self.bins.get(self._home(speed_rpm, learned=False))
         return len(b.samples) if b is not None else 0
 
     def entry(self, speed_rpm: float, steady: bool, spread_rpm: float) -> tuple[dict | None, str]:
@@ -95,18 +115,19 @@ class Baseline:
         """Add one healthy window's indicators to its bin (until the bin is complete)."""
         if self.frozen:
             return
-        b = self.bins.setdefault(self.bin_of(speed_rpm), _BinStats())
+        home = self._home(speed_rpm, learned=False)
+        b = self.bins.setdefault(home, _BinStats())
         if b.learned:
             return
         b.samples.append(
             {
                 k: float(v)
                 for k, v in values.items()
-                if k in _BASELINE_KEYS or k.startswith(('sideband_', 'mesh_h'))
+                if k in _BASELINE_KEYS or k.startswith(_BASELINE_PREFIXES)
             }
         )
         if len(b.samples) >= self.windows:
-            keys = b.samples[0].keys()
+            keys = set.intersection(*(set(s) for s in b.samples))  # in every learned window
             b.median = {k: float(np.median([s[k] for s in b.samples])) for k in keys}
             b.learned = True
 

@@ -34,6 +34,15 @@ The checks
     ``h f_m +- j f_fault,m`` against the baseline, line by line; WARN above
     ``sideband_warn_db``, ERROR above ``sideband_error_db``; the member whose lines rose most
     is named (see :class:`SidebandFault`).
+``gear condition``
+    The time-synchronous averages of the sun, each planet (McFadden's planet separation) and
+    the ring (one planet pass): FM4 and the difference-signal moments against the baseline
+    (NA4, NB4 reported); WARN/ERROR above ``gear_warn_db`` /
+    ``gear_error_db``; the member is named when it leads the others by
+    ``localisation_margin_db``, else "unlocalised" (see :class:`GearCondition`).
+``vibration severity``
+    ISO 20816 velocity RMS (mm/s, 10-1000 Hz) in zones A-D; C is a WARN, D an ERROR (see
+    :class:`VibrationSeverity`).
 ``vibration level``
     Window RMS against the baseline RMS: ``20 log10(rms / rms_0)``; WARN/ERROR above
     ``level_warn_db`` / ``level_error_db``.
@@ -60,7 +69,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planetary_monitor.dsp import indicators
+from planetary_monitor.dsp import indicators, severity
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
 from planetary_monitor.monitoring.window import QualityCounts, Window
@@ -71,7 +80,9 @@ __all__ = [
     'SpeedConsistency',
     'MeshFamily',
     'SidebandFault',
+    'GearCondition',
     'VibrationLevel',
+    'VibrationSeverity',
     'DataQuality',
     'Freshness',
     'InputTimes',
@@ -328,6 +339,10 @@ class SidebandFault(SpectralCheck):
       another's, like the sun's 60 Hz against the ring's 15 Hz for Z_s = 18, Z_r = 72, N = 3)
       scores ``sideband_warn_db`` more: its lines then stand out of the finer comb. If no
       median passes the WARN threshold, the member with the largest level term is named.
+    - Localisation margin: the member is named only when its evidence (the median score, or
+      the level term when no median passes WARN) leads that of every other member with
+      exclusive lines by ``localisation_margin_db``; otherwise the status says ``unlocalised``
+      (``likely_member = 'unlocalised'``): a fault is there, the sidebands do not say where.
     """
 
     name = 'sideband fault'
@@ -390,6 +405,25 @@ class SidebandFault(SpectralCheck):
                 worst = m
         if score[worst] < c.sideband_warn_db:
             worst = top_member
+        evidence = score if score[worst] >= c.sideband_warn_db else rise
+        # rivals: members whose evidence is independent of the named one's -- those with
+        # exclusive lines (a member without any shares all its lines, so its score rises
+        # with the named one's; it is named only by the rule above)
+        rivals = [m for m in owners if m != worst] if has_exclusive[worst] else list(owners)
+        rivals = [m for m in rivals if m != worst]
+        lead = evidence[worst] - max((evidence[m] for m in rivals), default=-math.inf)
+        values['localisation_lead_db'] = lead
+        values['localisation_margin_db'] = c.localisation_margin_db
+        if lead < c.localisation_margin_db:
+            values['likely_member'] = 'unlocalised'
+            return self.status(
+                c,
+                level,
+                f'gear fault suspected, unlocalised: sidebands up to {top:+.1f} dB over '
+                f'baseline, no member leads by {c.localisation_margin_db:g} dB '
+                f'({worst} leads by {lead:.1f} dB)',
+                values,
+            )
         values['likely_member'] = worst
         return self.status(
             c,
@@ -425,6 +459,188 @@ class VibrationLevel(SpectralCheck):
             c,
             graded(rise, c.level_warn_db, c.level_error_db),
             f'RMS {rms_value:.4g}, {rise:+.1f} dB against baseline {base["rms"]:.4g}',
+            values,
+        )
+
+
+class GearCondition(SpectralCheck):
+    """Time-synchronous-average indicators of each shaft against the healthy baseline.
+
+    For each average of the window (``sun``, ``planet1..N``, ``ring``: see
+    :func:`~planetary_monitor.monitoring.window.condition_indicators`), with the baseline's
+    medians (subscript 0):
+
+    - ``NA4 = m4(r) / m2(r)_0^2`` of the residual ``r`` (Zakrajsek et al. 1993, the healthy
+      baseline variance as the reference: NA4*), ``NB4`` likewise on the mesh-band envelope,
+      and FM4 (Stewart 1977), reported for every shaft;
+    - the evidence of a shaft is the larger of ``10 log10(FM4 / FM4_0)`` and the
+      energy-equivalent rise of the fourth moment of the *difference* signal ``d``,
+      ``5 log10(m4(d) / m4(d)_0)`` (equal to the energy rise ``10 log10(m2 / m2_0)`` when the
+      waveform keeps its shape, more when it turns impulsive). The difference signal drops
+      the regular meshing pattern -- mesh harmonics and their first-order sidebands, which
+      in the ring (planet-pass) average are the planet-pass modulation itself -- so a shaft
+      with strong regular modulation is not made to look quiet by it.
+
+    Level: the largest evidence against ``gear_warn_db`` / ``gear_error_db``.
+
+    Localisation compares *absolute* excess energies, not rises: a fault that recurs every
+    P mesh cycles adds its energy E to the difference signal of its own average and only a
+    fraction (about gcd(P, T) / P for an average of period T) to the others', while a
+    relative rise is largest wherever the baseline is quietest. A member's excess is the
+    residual's ``m2(r) - m2(r)_0`` of its shaft (the largest over the planets; the residual
+    keeps all of the fault's signature, the regular part cancels against the baseline); the
+    member is named when
+    its excess leads every other member's by ``localisation_margin_db``
+    (``10 log10(excess / next excess)``), else the status says ``unlocalised``.
+    """
+
+    name = 'gear condition'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        ind = window.indicators
+        shafts = sorted({key.split('_')[1] for key in ind if key.startswith('tsa_')})
+        values: dict = {'warn_db': c.gear_warn_db, 'error_db': c.gear_error_db}
+        if not shafts:
+            return self.status(
+                c, Level.OK, 'no synchronous average (too few revolutions in the window)', values
+            )
+        for s in shafts:
+            values[f'{s}_fm0'] = ind[f'tsa_{s}_fm0']
+            values[f'{s}_fm4'] = ind[f'tsa_{s}_fm4']
+        base = window.baseline
+        if base is None:
+            return self.status(c, Level.OK, window.baseline_note, values)
+        if not any(key.startswith('tsa_') for key in base):
+            return self.status(
+                c, Level.OK, 'the baseline holds no synchronous-average indicators', values
+            )
+        evidence: dict[str, float] = {}
+        excess: dict[str, float] = {}
+        for s in shafts:
+            try:
+                r2_0 = base[f'tsa_{s}_residual_m2']
+                d4_0 = base[f'tsa_{s}_difference_m4']
+                e2_0 = base[f'tsa_{s}_envelope_m2']
+                fm4_0 = base[f'tsa_{s}_fm4']
+            except KeyError:
+                continue
+            na4 = ind[f'tsa_{s}_residual_m4'] / r2_0**2 if r2_0 > 0 else math.nan
+            nb4 = ind[f'tsa_{s}_envelope_m4'] / e2_0**2 if e2_0 > 0 else math.nan
+            d4 = ind[f'tsa_{s}_difference_m4']
+            rises = {
+                'difference': 0.5 * db(d4 / d4_0) if d4_0 > 0 else math.nan,
+                'fm4': db(ind[f'tsa_{s}_fm4'] / fm4_0) if fm4_0 > 0 else math.nan,
+            }
+            values.update(
+                {
+                    f'{s}_na4': na4,
+                    f'{s}_nb4': nb4,
+                    f'{s}_difference_rise_db': rises['difference'],
+                    f'{s}_fm4_rise_db': rises['fm4'],
+                }
+            )
+            finite = [v for v in rises.values() if math.isfinite(v)]
+            if finite:
+                evidence[s] = max(finite)
+                excess[s] = ind[f'tsa_{s}_residual_m2'] - r2_0
+        if not evidence:
+            return self.status(c, Level.OK, 'no shaft average in the baseline', values)
+        top_shaft = max(evidence, key=evidence.get)
+        top = evidence[top_shaft]
+        by_member: dict[str, tuple[float, str]] = {}
+        for s, e in excess.items():
+            member = 'planet' if s.startswith('planet') else s
+            if member not in by_member or e > by_member[member][0]:
+                by_member[member] = (e, s)
+        worst = max(by_member, key=lambda m: by_member[m][0])
+        best, shaft = by_member[worst]
+        runner_up = max((e for m, (e, _) in by_member.items() if m != worst), default=0.0)
+        lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
+        level = graded(top, c.gear_warn_db, c.gear_error_db)
+        values.update(
+            top_rise_db=top,
+            localisation_lead_db=lead,
+            localisation_margin_db=c.localisation_margin_db,
+        )
+        if level == Level.OK:
+            values['likely_member'] = 'none'
+            return self.status(
+                c,
+                Level.OK,
+                f'shaft averages within {c.gear_warn_db:g} dB of baseline '
+                f'(largest: {top_shaft} {top:+.1f} dB)',
+                values,
+            )
+        if lead < c.localisation_margin_db:
+            values['likely_member'] = 'unlocalised'
+            return self.status(
+                c,
+                level,
+                f'gear damage suspected, unlocalised: {top_shaft} average {top:+.1f} dB over '
+                f'baseline; no member holds {c.localisation_margin_db:g} dB more of the added '
+                f'energy than the others',
+                values,
+            )
+        values['likely_member'] = worst
+        values['shaft'] = shaft
+        return self.status(
+            c,
+            level,
+            f'{worst} damage suspected ({shaft} average holds {lead:.1f} dB more of the added '
+            f'energy than any other member); averages up to {top:+.1f} dB over baseline',
+            values,
+        )
+
+
+class VibrationSeverity(SpectralCheck):
+    """ISO 20816 vibration severity: the velocity RMS over ``severity_f_lo_hz`` ..
+    ``severity_f_hi_hz`` of the acceleration channel, in mm/s, sorted into zones A-D
+    (:mod:`~planetary_monitor.dsp.severity`): A/B OK, C (restricted operation) WARN,
+    D (damage) ERROR. Boundaries: ``severity_ab/bc/cd_mm_s`` when given, else the ISO
+    20816-3 table for ``severity_group`` and ``severity_foundation``. Needs no baseline."""
+
+    name = 'vibration severity'
+
+    def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        c = config
+        if c.severity_ab_mm_s > 0:
+            bounds = severity.ZoneBoundaries(
+                c.severity_ab_mm_s, c.severity_bc_mm_s, c.severity_cd_mm_s, 'given'
+            )
+        else:
+            bounds = severity.zone_boundaries(c.severity_group, c.severity_foundation)
+        values = {
+            'zone_ab_mm_s': bounds.ab_mm_s,
+            'zone_bc_mm_s': bounds.bc_mm_s,
+            'zone_cd_mm_s': bounds.cd_mm_s,
+            'boundaries': bounds.source,
+            'band_hz': f'{c.severity_f_lo_hz:g}-{c.severity_f_hi_hz:g}',
+        }
+        v = window.indicators.get('velocity_rms_mm_s')
+        if v is None:
+            return self.status(
+                c,
+                Level.STALE,
+                f'not evaluated: the window ({window.sample_rate_hz:g} Hz, '
+                f'{window.end_s - window.start_s:.3g} s) cannot resolve '
+                f'{c.severity_f_lo_hz:g}-{c.severity_f_hi_hz:g} Hz',
+                values,
+            )
+        z = severity.zone(v, bounds)
+        values.update(velocity_rms_mm_s=v, zone=z)
+        level = {'A': Level.OK, 'B': Level.OK, 'C': Level.WARN, 'D': Level.ERROR}[z]
+        meaning = {
+            'A': 'as newly commissioned',
+            'B': 'acceptable for long-term operation',
+            'C': 'restricted operation: plan remedial action',
+            'D': 'damage likely: act now',
+        }[z]
+        return self.status(
+            c,
+            level,
+            f'velocity {v:.3g} mm/s RMS ({values["band_hz"]} Hz): zone {z}, {meaning} '
+            f'({bounds.source})',
             values,
         )
 
@@ -568,7 +784,9 @@ WINDOW_CHECKS: tuple[Check, ...] = (
     SpeedConsistency(),
     MeshFamily(),
     SidebandFault(),
+    GearCondition(),
     VibrationLevel(),
+    VibrationSeverity(),
     DataQuality(),
 )
 #: The input checks, in publication order.

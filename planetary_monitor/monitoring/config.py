@@ -31,7 +31,9 @@ WINDOW_CHECK_NAMES = (
     'speed consistency',
     'mesh family',
     'sideband fault',
+    'gear condition',
     'vibration level',
+    'vibration severity',
     'data quality',
 )
 #: Input checks (run at every publication): the freshness of each input.
@@ -122,6 +124,20 @@ class PipelineConfig:
     clear_windows: int = 5  # and cleared after this many windows below it ...
     hysteresis_db: float = 3.0  # ... by this margin under its threshold (dB-graded checks)
     namespace: str = ''  # status names '<namespace>/planetary_monitor: <check>' ('' = root)
+    # gear condition (TSA indicators against the baseline) and localisation
+    gear_warn_db: float = 6.0  # rise of FM4 / difference-signal moment of a shaft's average
+    gear_error_db: float = 12.0
+    localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
+    tsa_samples_per_tooth: int = 16  # angular resampling: points per mesh cycle
+    tsa_reference: str = 'speed'  # mesh phase from the 'speed' input or the 'mesh_line'
+    # vibration severity (ISO 20816 velocity RMS of the acceleration channel)
+    severity_group: int = 2  # ISO 20816-3 machine group: 1 (> 300 kW) or 2 (15-300 kW)
+    severity_foundation: str = 'rigid'  # 'rigid' or 'flexible'
+    severity_ab_mm_s: float = 0.0  # explicit zone boundaries [mm/s]; 0 = from the table
+    severity_bc_mm_s: float = 0.0
+    severity_cd_mm_s: float = 0.0
+    severity_f_lo_hz: float = 10.0  # velocity band [Hz]
+    severity_f_hi_hz: float = 1000.0
 
     def __post_init__(self):
         problems = []
@@ -193,6 +209,44 @@ class PipelineConfig:
                 'namespace must be a ROS namespace without spaces or colons '
                 f'(got {self.namespace!r})'
             )
+        if self.gear_error_db < self.gear_warn_db:
+            problems.append('gear_error_db must be >= gear_warn_db')
+        if not (isinstance(self.gear_warn_db, (int, float)) and self.gear_warn_db > 0):
+            problems.append(f'gear_warn_db must be > 0 (got {self.gear_warn_db!r})')
+        if not (
+            isinstance(self.localisation_margin_db, (int, float))
+            and math.isfinite(self.localisation_margin_db)
+            and self.localisation_margin_db >= 0
+        ):
+            problems.append(
+                f'localisation_margin_db must be >= 0 (got {self.localisation_margin_db!r})'
+            )
+        if not isinstance(self.tsa_samples_per_tooth, int) or not (
+            4 <= self.tsa_samples_per_tooth <= 256
+        ):
+            problems.append(
+                f'tsa_samples_per_tooth must be an integer within 4..256 '
+                f'(got {self.tsa_samples_per_tooth!r})'
+            )
+        if self.tsa_reference not in ('speed', 'mesh_line'):
+            problems.append(
+                f"tsa_reference must be 'speed' or 'mesh_line' (got {self.tsa_reference!r})"
+            )
+        if self.severity_group not in (1, 2):
+            problems.append(f'severity_group must be 1 or 2 (got {self.severity_group!r})')
+        if self.severity_foundation not in ('rigid', 'flexible'):
+            problems.append(
+                "severity_foundation must be 'rigid' or 'flexible' "
+                f'(got {self.severity_foundation!r})'
+            )
+        explicit = (self.severity_ab_mm_s, self.severity_bc_mm_s, self.severity_cd_mm_s)
+        if any(v != 0 for v in explicit) and not (0 < explicit[0] < explicit[1] < explicit[2]):
+            problems.append(
+                'severity_ab_mm_s < severity_bc_mm_s < severity_cd_mm_s must all be > 0 '
+                f'when given (got {explicit})'
+            )
+        if not (0 < self.severity_f_lo_hz < self.severity_f_hi_hz):
+            problems.append('0 < severity_f_lo_hz < severity_f_hi_hz is required')
         if problems:
             raise PipelineConfigError('; '.join(problems))
 

@@ -22,6 +22,7 @@ from planetary_monitor.plotting import new_figure, save_figure  # noqa: E402,F40
 from planetary_monitor.status import Level  # noqa: E402
 
 __all__ = [
+    'plot_trend',
     'characteristic_lines',
     'plot_spectrum',
     'plot_levels',
@@ -160,6 +161,33 @@ def plot_levels(
     handles = [matplotlib.patches.Patch(color=c, label=lv.name) for lv, c in LEVEL_COLOURS.items()]
     ax.legend(handles=handles, loc='upper left', bbox_to_anchor=(1.0, 1.0), fontsize=8)
     ax.set_title(title)
+
+
+def plot_trend(
+    ax,
+    times_s: Sequence[float],
+    series: Mapping[str, Sequence[float]],
+    *,
+    ylabel: str = '',
+    title: str = '',
+    log: bool = False,
+) -> None:
+    """Condition indicators over time: one line per series (NaN = no value that window)."""
+    t = np.asarray(times_s, dtype=float)
+    for name, values in series.items():
+        v = np.asarray(values, dtype=float)
+        if np.any(np.isfinite(v)):
+            ax.plot(t, v, marker='.', markersize=3, linewidth=1, label=name)
+    if log:
+        ax.set_yscale('log')
+    ax.set_xlabel('time (s)')
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    if series:
+        ax.legend(loc='upper left', bbox_to_anchor=(1.0, 1.0), fontsize=7)
+    ax.grid(True, alpha=0.3)
 
 
 def plot_spectrogram(

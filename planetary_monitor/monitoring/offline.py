@@ -32,6 +32,7 @@ from planetary_monitor.io.wire_format import (
     VIBRATION_TOPIC,
 )
 from planetary_monitor.monitoring import figures
+from planetary_monitor.monitoring.config import WINDOW_CHECK_NAMES
 from planetary_monitor.monitoring.pipeline import (
     CHECK_NAMES,
     Baseline,
@@ -40,6 +41,7 @@ from planetary_monitor.monitoring.pipeline import (
     WindowResult,
     check_name,
 )
+from planetary_monitor.monitoring.trend import trend_values
 from planetary_monitor.status import CheckStatus, Level
 from planetary_monitor.units import rad_s_to_rpm
 
@@ -80,7 +82,7 @@ class OfflineResult:
     def evaluated_checks(self) -> list[str]:
         """Check names that count for the verdict: the window checks, and the staleness
         of inputs whose topic is in the bag."""
-        names = [check_name(n, self.config.namespace) for n in CHECK_NAMES[:5]]
+        names = [check_name(n, self.config.namespace) for n in WINDOW_CHECK_NAMES]
         for short, topic in _INPUT_TOPICS.items():
             if _short(topic) in self.topics_present:
                 names.append(check_name(short, self.config.namespace))
@@ -302,7 +304,17 @@ def write_outputs(result: OfflineResult, out_dir: str | Path) -> dict[str, Path]
         for t, statuses in result.timeline:
             for s in statuses:
                 writer.writerow([f'{t:.3f}', s.name, s.level.name, s.message])
+    trend = [trend_values(w) for w in result.windows]
+    keys = list(dict.fromkeys(k for row in trend for k in row))
+    paths['indicators_csv'] = out / 'indicators.csv'
+    with paths['indicators_csv'].open('w', newline='') as fh:
+        writer = csv.writer(fh)
+        writer.writerow(keys)
+        for row in trend:
+            writer.writerow([f'{row[k]:.6g}' if k in row else '' for k in keys])
     paths.update(_figures(result, out))
+    if trend:
+        paths.update(_trend_figure(result, trend, out))
     paths['report'] = out / 'report.md'
     paths['report'].write_text(_markdown(result, paths))
     return paths
@@ -392,6 +404,67 @@ def _figures(result: OfflineResult, out: Path) -> dict[str, Path]:
     return paths
 
 
+def _trend_figure(result: OfflineResult, trend: list[dict], out: Path) -> dict[str, Path]:
+    """The condition indicators over time (the records of ``gearbox/indicators``)."""
+    t = [row['window_end_s'] - result.start_s for row in trend]
+
+    def series(names):
+        return {n: [row.get(n, math.nan) for row in trend] for n in names}
+
+    shafts = list(
+        dict.fromkeys(k[: -len('_fm4')] for row in trend for k in row if k.endswith('_fm4'))
+    )
+    fig, ax = figures.new_figure(4, 1, row_height=2.4)
+    figures.plot_trend(
+        ax[0, 0],
+        t,
+        series(('kurtosis', 'crest_factor')),
+        title='raw signal: kurtosis and crest factor',
+    )
+    figures.plot_trend(
+        ax[1, 0],
+        t,
+        series(('velocity_rms_mm_s',)),
+        ylabel='mm/s',
+        title='ISO 20816 velocity RMS (10-1000 Hz)',
+    )
+    figures.plot_trend(
+        ax[2, 0], t, series([f'{s}_fm4' for s in shafts]), title='FM4 of the synchronous averages'
+    )
+    figures.plot_trend(
+        ax[3, 0],
+        t,
+        series([f'{s}_na4' for s in shafts]),
+        log=True,
+        title='NA4 against the baseline variance',
+    )
+    ax[3, 0].set_xlabel('bag time (s)')
+    return {'indicators_png': figures.save_figure(fig, out / 'indicators.png')}
+
+
+def _indicator_table(result: OfflineResult) -> list[str]:
+    """First, last and largest value of every trend indicator (Markdown table rows)."""
+    trend = [trend_values(w) for w in result.windows]
+    keys = [
+        k
+        for k in dict.fromkeys(k for row in trend for k in row)
+        if k not in ('window_start_s', 'window_end_s')
+    ]
+    if not keys:
+        return []
+    rows = [
+        '## Condition indicators',
+        '',
+        '| indicator | first window | last window | largest |',
+        '|---|---|---|---|',
+    ]
+    for k in keys:
+        v = [row[k] for row in trend if k in row and math.isfinite(row[k])]
+        if v:
+            rows.append(f'| {k} | {v[0]:.4g} | {v[-1]:.4g} | {max(v):.4g} |')
+    return rows + ['']
+
+
 def _markdown(result: OfflineResult, paths: dict[str, Path]) -> str:
     doc = result.to_json()
     lines = [
@@ -426,10 +499,12 @@ def _markdown(result: OfflineResult, paths: dict[str, Path]) -> str:
         for name, s in last.items():
             lines.append(f'- {name}: {s.level.name}, {s.message}')
         lines.append('')
+    lines += _indicator_table(result)
     for key, title in (
         ('levels_png', 'Diagnostic levels over time'),
         ('spectrum_png', 'Spectrum'),
         ('spectrogram_png', 'Spectrogram'),
+        ('indicators_png', 'Condition indicators over time'),
     ):
         if key in paths:
             lines += [f'## {title}', '', f'![{title}]({paths[key].name})', '']

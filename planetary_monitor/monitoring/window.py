@@ -33,10 +33,10 @@ from types import MappingProxyType
 import numpy as np
 
 from planetary_monitor.blocks import SampleBlock
-from planetary_monitor.dsp import indicators
+from planetary_monitor.dsp import envelope, gear_indicators, indicators, severity, tsa
 from planetary_monitor.dsp.data_quality import ContinuityCounts
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
-from planetary_monitor.errors import WindowError
+from planetary_monitor.errors import SeverityError, TSAError, WindowError
 from planetary_monitor.gearbox.gearset import GearSet
 from planetary_monitor.gearbox.kinematics import FRACTIONAL_MESH_ORDERS, kinematics
 from planetary_monitor.monitoring.baseline import Baseline
@@ -53,6 +53,7 @@ __all__ = [
     'failed_window',
     'sideband_lines',
     'line_indicators',
+    'condition_indicators',
     'prediction_from_block',
     'prediction_orders',
 ]
@@ -311,6 +312,101 @@ def line_indicators(
     return ind
 
 
+#: Longest window [samples] for which the velocity, envelope and TSA indicators are computed
+#: (60 s at 25.6 kHz is 1.5 M samples).
+CONDITION_MAX_SAMPLES = 2**21
+
+
+def condition_indicators(
+    x: np.ndarray,
+    fs: float,
+    speed_rad_s: np.ndarray,
+    k,
+    gearset: GearSet,
+    config: PipelineConfig,
+) -> dict[str, float]:
+    """The gear condition indicators of a window (signal ``x`` mean-removed, non-finite
+    samples zeroed; ``speed_rad_s`` the input speed at each sample).
+
+    - ``kurtosis``, ``crest_factor`` of the raw window (:mod:`~planetary_monitor.dsp.indicators`);
+    - ``velocity_rms_mm_s``: ISO 20816 velocity RMS over ``severity_f_lo_hz`` ..
+      ``severity_f_hi_hz`` (:func:`~planetary_monitor.dsp.severity.velocity_rms_mm_s`; the
+      channel is an acceleration in m/s^2, as on the wire), absent when the sample rate or
+      the window cannot resolve the band;
+    - ``envelope_{member}``: in the envelope spectrum of the band ``f_m +- B``
+      (``B = min(f_m / 2, (n_sidebands + 1) x the largest fault frequency)``), the summed
+      amplitude of the first three harmonics of the member's fault frequency over the mean
+      envelope (a modulation depth, dimensionless); steady (Hz-axis) windows only;
+    - ``tsa_{shaft}_{fm0, fm4, residual_m2, residual_m4, envelope_m2, envelope_m4,
+      averages}`` for the shafts ``sun``, ``planet1..N`` and ``ring`` of a planetary set
+      (:func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`), the mesh
+      phase integrated from the input speed (``tsa_reference = 'speed'``) or tracked on the
+      mesh line (``'mesh_line'``, band ``+- N f_c / 2``); absent when the window holds too
+      few revolutions.
+
+    Windows longer than :data:`CONDITION_MAX_SAMPLES` get only the first two (the others'
+    filtering and Hilbert transforms would cost seconds and hundreds of MB per window).
+    """
+    c = config
+    out: dict[str, float] = {
+        'kurtosis': float(indicators.kurtosis(x)),
+        'crest_factor': float(indicators.crest_factor(x)),
+    }
+    if x.size > CONDITION_MAX_SAMPLES:
+        return out
+    try:
+        out['velocity_rms_mm_s'] = severity.velocity_rms_mm_s(
+            x, fs, c.severity_f_lo_hz, c.severity_f_hi_hz
+        )
+    except SeverityError:
+        pass
+    f_m = k.mesh_hz
+    top = max(k.fault_hz.values())
+    band = min(0.5 * f_m, (c.n_sidebands + 1) * top)
+    steady_speed = float(np.ptp(speed_rad_s)) <= c.order_tracking_threshold * float(
+        np.mean(speed_rad_s)
+    )
+    if steady_speed and f_m + band < 0.5 * fs:
+        try:
+            env = envelope.envelope_spectrum(x, fs, f_m, band)
+            e_mean = float(np.mean(envelope.envelope(x, fs, f_m, band)))
+            for member, f_fault in k.fault_hz.items():
+                amps = [
+                    indicators.peak_near(env, h * f_fault).amplitude
+                    for h in (1, 2, 3)
+                    if h * f_fault < band
+                ]
+                out[f'envelope_{member}'] = float(np.nansum(amps)) / max(e_mean, 1e-300)
+        except TSAError:
+            pass
+    if gearset.is_planetary:
+        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+        try:
+            if c.tsa_reference == 'mesh_line':
+                phase = tsa.mesh_phase_from_signal(x, fs, f_m, 0.5 * k.n_planets * k.carrier_hz)
+            else:
+                shaft_hz = rad_s_to_hz(speed_rad_s)
+                phase = (
+                    mesh_per_rev
+                    * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
+                    / fs
+                )
+            tsa_values = gear_indicators.planetary_window_indicators(
+                x,
+                fs,
+                phase,
+                sun_teeth=k.sun_teeth,
+                planet_teeth=k.planet_teeth,
+                ring_teeth=k.ring_teeth,
+                planet_angles_rad=gearset.planet_angles_rad,
+                samples_per_tooth=c.tsa_samples_per_tooth,
+            )
+            out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
+        except TSAError:
+            pass
+    return out
+
+
 def failed_window(
     start_s: float, end_s: float, fs: float, reason: str, quality: QualityCounts
 ) -> Window:
@@ -473,6 +569,7 @@ def analyse_window(
         scale = 1.0
     lines = sideband_lines(k, scale, spec.resolution_hz, c.n_sidebands)
     ind.update(line_indicators(spec, k.mesh_hz * scale, lines, c.n_harmonics, ind['rms'] ** 2))
+    ind.update(condition_indicators(xf, fs, v_grid, k, gearset, c))
     base, note = baseline.entry(speed_rpm, steady, spread_rpm)
     return Window(
         **common,

@@ -6,7 +6,9 @@ Subscribes to ``gearbox/vibration`` (measured blocks), ``gearbox/predicted_mesh`
 publishes ``pipeline.statuses(now)`` as a ``diagnostic_msgs/DiagnosticArray`` on
 ``/diagnostics`` at ``publish_rate_hz``: one status per check, named
 ``[<namespace>/]planetary_monitor: <check>``, ``hardware_id`` from the parameter of that name
-(the checks and their alarm semantics: docs/checks.md).
+(the checks and their alarm semantics: docs/checks.md); and, for every completed analysis
+window, its condition-indicator trend record on ``gearbox/indicators``
+(:mod:`~planetary_monitor.monitoring.trend`, docs/wire_format.md).
 
 Data are timed by their message stamps; staleness is judged against the node clock
 (``use_sim_time`` works). A message that breaks the wire format, or a block of more than
@@ -40,6 +42,7 @@ from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.description import non_default_fields
 from planetary_monitor.io.wire_format import (
     DIAGNOSTICS_TOPIC,
+    INDICATORS_TOPIC,
     INPUT_SPEED_TOPIC,
     PREDICTED_MESH_TOPIC,
     VIBRATION_TOPIC,
@@ -54,6 +57,7 @@ from planetary_monitor.monitoring.pipeline import (
     MonitoringPipeline,
     PipelineConfig,
 )
+from planetary_monitor.monitoring.trend import trend_status
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes.inbox import BoundedInbox
 from planetary_monitor.nodes.params import ParamSpec, StartupError, non_negative, positive
@@ -233,6 +237,78 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         True,
         None,
         None,
+    ),
+    'gear_warn_db': (
+        'gear condition: rise of a shaft average (NA4, FM4, residual energy) over the '
+        'baseline for WARN [dB]',
+        False,
+        None,
+        positive,
+    ),
+    'gear_error_db': ('gear condition: rise for ERROR [dB] (>= warn)', False, None, None),
+    'localisation_margin_db': (
+        'a member is named only when its evidence leads every other member by this much [dB]; '
+        "else the status says 'unlocalised'",
+        False,
+        (0.0, 100.0),
+        None,
+    ),
+    'tsa_samples_per_tooth': (
+        'time-synchronous averages: points per mesh cycle of the angular resampling',
+        True,
+        (4, 256),
+        None,
+    ),
+    'tsa_reference': (
+        "mesh phase of the synchronous averages: 'speed' (integrated input speed) or "
+        "'mesh_line' (tracked on the mesh line, when the speed input is only nominal)",
+        True,
+        None,
+        None,
+    ),
+    'severity_group': (
+        'ISO 20816-3 machine group for the vibration-severity zones: 1 (300 kW - 50 MW) or '
+        '2 (15 - 300 kW)',
+        False,
+        (1, 2),
+        None,
+    ),
+    'severity_foundation': (
+        "ISO 20816-3 foundation: 'rigid' or 'flexible' (lowest machine-foundation mode below "
+        '1.25 x the running frequency)',
+        False,
+        None,
+        None,
+    ),
+    'severity_ab_mm_s': (
+        'explicit zone boundary A/B [mm/s RMS]; 0 = from the ISO 20816-3 table',
+        False,
+        None,
+        non_negative,
+    ),
+    'severity_bc_mm_s': (
+        'explicit zone boundary B/C [mm/s RMS]; 0 = table',
+        False,
+        None,
+        non_negative,
+    ),
+    'severity_cd_mm_s': (
+        'explicit zone boundary C/D [mm/s RMS]; 0 = table',
+        False,
+        None,
+        non_negative,
+    ),
+    'severity_f_lo_hz': (
+        'lower edge of the velocity band [Hz] (ISO 20816-1: 10)',
+        False,
+        None,
+        positive,
+    ),
+    'severity_f_hi_hz': (
+        'upper edge of the velocity band [Hz] (ISO 20816-1: 1000)',
+        False,
+        None,
+        positive,
     ),
 }
 
@@ -414,6 +490,9 @@ class SpectralComparisonNode(Node):
         self._pub = self.create_publisher(
             self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
         )
+        self._trend_pub = self.create_publisher(
+            self._types.DiagnosticArray, INDICATORS_TOPIC, DIAGNOSTICS_QOS
+        )
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
         params.ParameterHandler(
             self, PARAMS, validate=self._validate_changes, apply=self._apply_changes
@@ -560,7 +639,13 @@ class SpectralComparisonNode(Node):
         Staleness is judged on the node clock at arrival (``received_s``), so replayed
         recordings with old stamps are fresh while they flow."""
         try:
-            call(*args, **kwargs)
+            result = call(*args, **kwargs)
+            if topic == VIBRATION_TOPIC and result:
+                for window in result:  # one trend record per completed window
+                    status = trend_status(window, self.pipeline.config)
+                    self._trend_pub.publish(
+                        to_diagnostic_array(window.end_s, [status], self._types)
+                    )
         except Exception as exc:  # noqa: BLE001
             self.get_logger().error(
                 f'pipeline failed on a {topic} message: {type(exc).__name__}: {exc}',

@@ -107,7 +107,8 @@ def test_cli_on_a_fault_bag_gives_json_and_exit_status(tmp_path):
     assert side['levels'][0] == 'OK' and len(side['levels']) == doc['windows']
     assert proc.returncode == (12 if doc['worst_level'] == 'ERROR' else 10)
     msgs = json.loads((tmp_path / 'o' / 'diagnostics.json').read_text())['windows']
-    assert any('ring fault suspected' in s['message'] for w in msgs for s in w['statuses'])
+    gear = [s for w in msgs for s in w['statuses'] if s['name'].endswith('gear condition')]
+    assert any(s['level'] in ('WARN', 'ERROR') for s in gear)  # (localisation: test_virtual_rig)
 
 
 def test_data_quality_fault_is_reported_and_the_rest_analysed(tmp_path):

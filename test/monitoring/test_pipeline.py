@@ -181,7 +181,7 @@ def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
     pipe.add_speed(block.stamp_s, float(rpm_to_rad_s(RPM)))
     res = pipe.add_vibration(block) + feed(pipe, stream, 1, fn)
     assert res and res[0].level('data quality') == Level.ERROR
-    assert '200 non-finite samples' in res[0].statuses[4].message
+    assert '200 non-finite samples' in res[0].statuses[-1].message
     # the analysis goes on after the burst
     res = feed(pipe, stream, 6, fn)
     assert (
@@ -194,7 +194,7 @@ def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
     res = feed(pipe, stream, 5, fn)
     assert (
         res[0].level('data quality') == Level.ERROR
-        and '2 blocks lost' in res[0].statuses[4].message
+        and '2 blocks lost' in res[0].statuses[-1].message
     )
     # a sample-rate change
     changed = SampleBlock(
@@ -212,7 +212,7 @@ def test_nan_burst_gap_and_rate_change_are_data_quality_errors(gs):
     res = feed(pipe, stream, 5, fn)
     assert (
         res[0].level('data quality') == Level.ERROR
-        and 'sample-rate change' in res[0].statuses[4].message
+        and 'sample-rate change' in res[0].statuses[-1].message
     )
 
 
@@ -224,7 +224,7 @@ def test_rejected_messages_count_as_data_quality(gs):
     assert res[0].level('data quality') == Level.ERROR
     assert (
         '1 malformed messages rejected (last: layout.data_offset is 0'
-        in res[0].statuses[4].message
+        in res[0].statuses[-1].message
     )
     assert res[-1].level('data quality') == Level.OK
 
@@ -242,7 +242,7 @@ def test_clipping_is_a_warning(gs):
     pipe = MonitoringPipeline(gs, config(full_scale=1.5))
     res = feed(pipe, BlockStream(), 6, lambda t: np.clip(healthy(gs)(t), -1.5, 1.5))
     assert set(levels(res, 'data quality')) == {Level.WARN}
-    assert 'clipped' in res[-1].statuses[4].message
+    assert 'clipped' in res[-1].statuses[-1].message
 
 
 def test_staleness_of_each_input(gs):
@@ -355,7 +355,7 @@ def test_publisher_restart_is_reported_and_analysis_resumes(gs):
     assert res, 'analysis must resume after a restart'
     assert (
         res[0].level('data quality') == Level.ERROR
-        and 'sequence restarted' in res[0].statuses[4].message
+        and 'sequence restarted' in res[0].statuses[-1].message
     )
     assert res[-1].level('data quality') == Level.OK
 

@@ -1,5 +1,5 @@
 """Property tests of the pipeline (issue 14 item 3): on any sequence of blocks, speeds,
-predictions and rejections it never raises, always publishes its eight statuses, and its
+predictions and rejections it never raises, always publishes one status per check, and its
 state stays within bounds set by its parameters."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.gearbox.gearset import load_gearset
-from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.monitoring.pipeline import CHECK_NAMES, MonitoringPipeline, PipelineConfig
 from planetary_monitor.status import CheckStatus, Level
 
 GEARSET = load_gearset('dong2021')
@@ -127,7 +127,7 @@ def run(ops) -> MonitoringPipeline:
             pipe.reject(stamp, op[1])
         else:
             statuses = pipe.statuses(op[1])
-            assert len(statuses) == 8
+            assert len(statuses) == len(CHECK_NAMES)
         assert_bounded(pipe)
     return pipe
 
@@ -155,7 +155,7 @@ def assert_bounded(pipe: MonitoringPipeline) -> None:
 def test_the_pipeline_never_raises_and_stays_bounded(ops):
     pipe = run(ops)
     statuses = pipe.statuses(1e3)
-    assert [type(s) for s in statuses] == [CheckStatus] * 8
+    assert [type(s) for s in statuses] == [CheckStatus] * len(CHECK_NAMES)
     assert all(isinstance(s.level, Level) for s in statuses)
 
 

@@ -16,7 +16,7 @@ from gear_signals import BlockStream, gear_signal
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring import window as window_module
-from planetary_monitor.monitoring.config import PipelineConfigError, check_name
+from planetary_monitor.monitoring.config import CHECK_NAMES, PipelineConfigError, check_name
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
 from planetary_monitor.status import Level
 from planetary_monitor.units import rpm_to_rad_s
@@ -179,7 +179,7 @@ def test_status_names_carry_the_namespace(gs):
         res = feed(pipe, BlockStream(), 3, np.random.default_rng(5))
         names = [s.name for s in pipe.statuses(0.0)]
         assert names[0] == prefix + 'speed consistency'
-        assert all(n.startswith(prefix) for n in names) and len(names) == 8
+        assert all(n.startswith(prefix) for n in names) and len(names) == len(CHECK_NAMES)
         assert all(s.name.startswith(prefix) for s in res[-1].statuses)
         assert res[-1].level('speed consistency') == Level.OK
     assert check_name('input speed', '/rig2/') == 'rig2/planetary_monitor: input speed'

@@ -196,7 +196,7 @@ def test_three_installed_nodes_report_a_healthy_gearbox(children, diagnostics):
     assert all(name.startswith('planetary_monitor: ') for name in latest)
     simulator = latest.pop('planetary_monitor: simulator')
     assert simulator.level == Level.OK and simulator.hardware_id == 'dong2021'
-    assert len(latest) == 8
+    assert len(latest) == len(CHECK_NAMES)
     assert {s.hardware_id for s in latest.values()} == {'mp_gearbox'}
     codes = children.stop()
     assert codes == {'simulator_node': 0, 'sensor_node': 0, 'spectral_comparison_node': 0}, (

@@ -38,6 +38,7 @@ from planetary_monitor.io.wire_format import (
     to_joint_state,
     to_multiarray,
 )
+from planetary_monitor.monitoring.config import CHECK_NAMES
 from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS  # noqa: E402
 from planetary_monitor.sources import FakeDaq, PeriodicResponse  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
@@ -257,7 +258,7 @@ def test_comparison_without_inputs_is_stale(ros):
     ros.spin_until(lambda: len(diags) >= 2, 5.0, 'diagnostics')
     stamp, statuses = diags[-1]
     assert stamp == pytest.approx(ros.now(), abs=2.0)
-    assert len(statuses) == 8
+    assert len(statuses) == len(CHECK_NAMES)
     assert all(s.level == Level.STALE for s in statuses), statuses
 
 

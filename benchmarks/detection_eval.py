@@ -1,0 +1,335 @@
+#!/usr/bin/env python3
+"""Labelled detection evaluation of the monitoring pipeline (issue 11, item 5).
+
+Runs the very pipeline the comparison node runs (:class:`~planetary_monitor.monitoring.
+pipeline.MonitoringPipeline`, default :class:`PipelineConfig`, offline, no ROS) on labelled
+output of the realistic virtual rig (:class:`~planetary_monitor.sources.rig_parts.
+RigConditions`) and on the real SpectraQuest pair in the repository, and prints
+
+1. one line per run (class, severity, speed, SNR, variant, detected, delay, member named);
+2. a table per class and severity: runs, detected, median delay after onset, member right;
+3. the SpectraQuest lines;
+4. LAST, ``detection_rate D false_alarm_rate F localisation L delay_s T``.
+
+Design (fixed seeds; nothing here is tuned to a run or a file):
+
+- Cases: healthy runs and sun, planet and ring tooth faults at severities 0.05, 0.1, 0.2,
+  0.3; each case draws (seed ``1000 + case``) a speed in 800-3000 rpm, an SNR in
+  {10, 20, 30, 40} dB and a variant: ``steady``, ``ramp`` (the speed ramps up from 80 % of
+  its final value over the first 8 s, then holds) or ``load step`` (the mean load rises 25 %
+  at 8 s, before the onset). Times count from the first sample fed to the pipeline; the
+  first 3 s of rig time of every run are discarded (the model's start from its static
+  equilibrium, which a real sensor stream does not have).
+- Every case is its own rig (``rig_seed``): three random housing modes, motor lines at
+  2/4/6 x 50 Hz, a shaft unbalance line, a bearing tone, speed jitter +-0.5 %, sensor gain
+  drift, broadband noise at the SNR. The baseline is learned on a separate healthy run of
+  the same rig (another run seed: other noise and jitter), 20 s at the final speed, then
+  frozen; the labelled run is 45 s with the fault from 15 s.
+- An *alarm* is a WARN or ERROR of a condition check (sideband fault, gear condition, mesh
+  family, vibration level, vibration severity) in a window that ends after the onset.
+  D: the share of faulty runs with severity >= 0.1 alarmed within 30 s of the onset. F: the
+  share of healthy windows compared with the baseline (the healthy runs, and the windows of
+  the faulty runs that end before the onset) with such an alarm. L: the share of detected
+  faults whose named member is right: the member named by the first alarmed window that
+  names one (gear condition first, then sideband fault); "unlocalised" counts as wrong.
+  T: the median delay [s] from the onset to the end of the first alarmed window.
+- SpectraQuest (``bags/gfd_healthy``, ``bags/gfd_broken_tooth``, gear set
+  ``spectraquest_gfd``): baseline learned on the healthy recording (its first windows),
+  then the broken-tooth recording analysed against it; reported on its own lines and not
+  in D/F/L.
+
+Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two shared cores)::
+
+    .venv/bin/python benchmarks/detection_eval.py --quick   # 1 run per class and severity
+    .venv/bin/python benchmarks/detection_eval.py           # the full grid
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from planetary_monitor.blocks import SampleBlock  # noqa: E402
+from planetary_monitor.gearbox.gearset import load_gearset  # noqa: E402
+from planetary_monitor.monitoring.baseline import Baseline  # noqa: E402
+from planetary_monitor.monitoring.config import PipelineConfig, short_name  # noqa: E402
+from planetary_monitor.monitoring.pipeline import MonitoringPipeline  # noqa: E402
+from planetary_monitor.sources.virtual_rig import VirtualRig  # noqa: E402
+from planetary_monitor.status import Level  # noqa: E402
+
+FS = 10240.0
+BLOCK = 1024  # 0.1 s blocks, as the sensor node publishes
+CLASSES = ('sun', 'planet', 'ring')
+SEVERITIES = (0.05, 0.1, 0.2, 0.3)
+SNRS = (10.0, 20.0, 30.0, 40.0)
+VARIANTS = ('steady', 'ramp', 'load step')
+ONSET_S = 15.0
+RUN_S = 45.0
+BASELINE_S = 20.0
+SETTLE_S = 3.0  # rig time discarded at the start of every run (the simulator's start-up)
+WITHIN_S = 30.0
+CONDITION_CHECKS = (
+    'sideband fault',
+    'gear condition',
+    'mesh family',
+    'vibration level',
+    'vibration severity',
+)
+NAMING_CHECKS = ('gear condition', 'sideband fault')
+
+
+@dataclass(frozen=True)
+class Case:
+    index: int
+    member: str  # '' = healthy
+    severity: float
+    speed_rpm: float
+    snr_db: float
+    variant: str
+
+    @property
+    def label(self) -> str:
+        return self.member or 'healthy'
+
+
+def make_cases(runs_per_cell: int, healthy_runs: int) -> list[Case]:
+    """The labelled grid: ``runs_per_cell`` runs per (class, severity), plus healthy runs;
+    speed, SNR and variant drawn per case from its own seed."""
+    cells = [(m, s) for m in CLASSES for s in SEVERITIES for _ in range(runs_per_cell)]
+    cells += [('', 0.0)] * healthy_runs
+    cases = []
+    for i, (member, sev) in enumerate(cells):
+        rng = np.random.default_rng(1000 + i)
+        speed = float(np.round(rng.uniform(800.0, 3000.0), -1))
+        snr = float(SNRS[(i + int(rng.integers(4))) % 4])
+        variant = VARIANTS[int(rng.integers(3))]
+        cases.append(Case(i, member, sev, speed, snr, variant))
+    return cases
+
+
+def conditions(case: Case, load_step: bool) -> str:
+    steps = f',load_steps=1@0;1.25@{8 + SETTLE_S:g}' if load_step else ''
+    return (
+        f'rig_seed={case.index + 1},housing_modes=3,snr_db={case.snr_db:g},line_hz=50,'
+        f'line_m_s2=0.02,unbalance_m_s2=0.05,bearing_m_s2=0.02,speed_jitter=0.005,'
+        f'gain_drift_per_h=0.05{steps}'
+    )
+
+
+def feed(pipe: MonitoringPipeline, rig: VirtualRig, seconds: float) -> list:
+    """``seconds`` of the rig into the pipeline, after ``SETTLE_S`` s of rig time that are
+    discarded (the model starts from its static equilibrium; a real sensor stream has no
+    such start); stamps count from the first sample fed."""
+    for _ in range(int(round(SETTLE_S * FS / BLOCK))):
+        rig.read(BLOCK)
+    windows = []
+    for i in range(int(round(seconds * FS / BLOCK))):
+        chunk = rig.read(BLOCK)
+        stamp = i * BLOCK / FS
+        block = SampleBlock(stamp, FS, i, chunk.speed_rad_s, rig.channels, chunk.samples)
+        pipe.add_speed(stamp + 0.5 * BLOCK / FS, chunk.speed_rad_s)
+        windows += pipe.add_vibration(block)
+    return windows
+
+
+def _named(status) -> str:
+    member = dict(status.values).get('likely_member', '')
+    return member if member in CLASSES else ''
+
+
+def run_case(case: Case) -> dict:
+    gearset = load_gearset('dong2021')
+    config = PipelineConfig()
+    learn = MonitoringPipeline(gearset, config)
+    rig = VirtualRig(
+        gearset,
+        f'constant:{case.speed_rpm:g}',
+        FS,
+        ('accel_x',),
+        noise_m_s2=0.0,
+        seed=2 * case.index + 1,
+        conditions=conditions(case, False),
+    )
+    feed(learn, rig, BASELINE_S)
+    if not any(b.learned for b in learn.baseline.bins.values()):
+        return {
+            'case': case,
+            'detected': False,
+            'delay_s': None,
+            'named': 'no baseline',
+            'healthy_windows': 0,
+            'healthy_alarms': 0,
+        }
+    baseline = Baseline.from_dict(learn.baseline.to_dict())
+    profile = (
+        f'ramp:{0.8 * case.speed_rpm:g}:{case.speed_rpm:g}:{8 + SETTLE_S:g}'
+        if case.variant == 'ramp'
+        else f'constant:{case.speed_rpm:g}'
+    )
+    fault = f'{case.member}:{case.severity:g}@{ONSET_S + SETTLE_S:g}' if case.member else ''
+    rig = VirtualRig(
+        gearset,
+        profile,
+        FS,
+        ('accel_x',),
+        noise_m_s2=0.0,
+        fault=fault,
+        seed=2 * case.index + 2,
+        conditions=conditions(case, case.variant == 'load step'),
+    )
+    pipe = MonitoringPipeline(gearset, config, baseline)
+    windows = feed(pipe, rig, RUN_S)
+    healthy_windows = healthy_alarms = 0
+    first_alarm = None
+    named = ''
+    for w in windows:
+        levels = {short_name(s.name): s for s in w.statuses}
+        compared = w.indicators.get('rms') is not None and levels['vibration level'].values
+        alarmed = any(
+            levels[n].level in (Level.WARN, Level.ERROR) for n in CONDITION_CHECKS if n in levels
+        )
+        before_onset = not case.member or w.end_s <= ONSET_S
+        if before_onset:
+            if compared and 'baseline_rms' in dict(levels['vibration level'].values):
+                healthy_windows += 1
+                healthy_alarms += int(alarmed)
+            continue
+        if w.end_s > ONSET_S + WITHIN_S:
+            continue
+        if alarmed and first_alarm is None:
+            first_alarm = w.end_s - ONSET_S
+        if alarmed and not named:
+            for n in NAMING_CHECKS:
+                if levels[n].level in (Level.WARN, Level.ERROR) and _named(levels[n]):
+                    named = _named(levels[n])
+                    break
+            if not named:
+                named = 'unlocalised'
+    return {
+        'case': case,
+        'detected': first_alarm is not None,
+        'delay_s': first_alarm,
+        'named': named,
+        'healthy_windows': healthy_windows,
+        'healthy_alarms': healthy_alarms,
+    }
+
+
+def gfd_lines() -> list[str]:
+    """The SpectraQuest pair: baseline on the healthy recording, the broken tooth against it."""
+    from planetary_monitor.monitoring.offline import analyze_bag  # noqa: PLC0415
+
+    gearset = load_gearset('spectraquest_gfd')
+    config = PipelineConfig()
+    healthy = analyze_bag(REPO / 'bags' / 'gfd_healthy', gearset, config, keep_signal=False)
+    lines = []
+    base = healthy.baseline or None
+    n_cmp = n_alarm = 0
+    for w in healthy.windows:
+        levels = {short_name(s.name): s for s in w.statuses}
+        if 'baseline_rms' in dict(levels['vibration level'].values):
+            n_cmp += 1
+            n_alarm += any(levels[n].level in (Level.WARN, Level.ERROR) for n in CONDITION_CHECKS)
+    lines.append(
+        f'gfd_healthy        windows {len(healthy.windows)} compared {n_cmp} alarmed {n_alarm}'
+    )
+    if base is None or not any(b.learned for b in base.bins.values()):
+        lines.append(
+            'gfd_broken_tooth   not evaluated: the healthy recording completed no baseline'
+        )
+        return lines
+    frozen = Baseline.from_dict(base.to_dict())
+    broken = analyze_bag(
+        REPO / 'bags' / 'gfd_broken_tooth', gearset, config, frozen, keep_signal=False
+    )
+    alarmed, named = 0, {}
+    for w in broken.windows:
+        levels = {short_name(s.name): s for s in w.statuses}
+        hits = [n for n in CONDITION_CHECKS if levels[n].level in (Level.WARN, Level.ERROR)]
+        alarmed += bool(hits)
+        for n in NAMING_CHECKS:
+            if n in hits:
+                m = dict(levels[n].values).get('likely_member', '')
+                named[f'{n}: {m}'] = named.get(f'{n}: {m}', 0) + 1
+    lines.append(
+        f'gfd_broken_tooth   windows {len(broken.windows)} alarmed {alarmed} '
+        f'named {dict(sorted(named.items())) or "none"} (the broken tooth is on the pinion of '
+        f'a parallel stage; "planet"/"sun" map to its gears)'
+    )
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--quick', action='store_true', help='1 run per cell, 3 healthy runs')
+    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
+    ap.add_argument('--runs-per-cell', type=int, default=4)
+    ap.add_argument('--healthy-runs', type=int, default=16)
+    ap.add_argument('--workers', type=int, default=2)
+    ap.add_argument('--no-gfd', action='store_true', help='skip the SpectraQuest pair')
+    args = ap.parse_args(argv)
+    per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
+    cases = make_cases(per_cell, healthy)
+    if args.only:
+        cases = [c for c in cases if c.index in args.only]
+    t0 = time.perf_counter()
+    with multiprocessing.get_context('fork').Pool(args.workers) as pool:
+        results = pool.map(run_case, cases, chunksize=1)
+    elapsed = time.perf_counter() - t0
+    print('class    sev   rpm    snr_dB variant    detected delay_s named')
+    for r in results:
+        c = r['case']
+        delay = f'{r["delay_s"]:.1f}' if r['delay_s'] is not None else '-'
+        print(
+            f'{c.label:<8} {c.severity:<5g} {c.speed_rpm:<6g} {c.snr_db:<6g} {c.variant:<10} '
+            f'{"yes" if r["detected"] else "no":<8} {delay:<7} {r["named"] or "-"}'
+        )
+    print()
+    print('class    severity runs detected median_delay_s member_right')
+    for member in CLASSES:
+        for sev in SEVERITIES:
+            cell = [r for r in results if r['case'].member == member and r['case'].severity == sev]
+            det = [r for r in cell if r['detected']]
+            delays = [r['delay_s'] for r in det]
+            right = sum(r['named'] == member for r in det)
+            med = f'{float(np.median(delays)):.1f}' if delays else '-'
+            print(
+                f'{member:<8} {sev:<8g} {len(cell):<4} {len(det):<8} {med:<14} {right}/{len(det)}'
+            )
+    hw = sum(r['healthy_windows'] for r in results)
+    ha = sum(r['healthy_alarms'] for r in results)
+    healthy_runs = [r for r in results if not r['case'].member]
+    print(
+        f'healthy  -        {len(healthy_runs):<4} runs alarmed '
+        f'{sum(r["healthy_alarms"] > 0 for r in healthy_runs)}; windows {hw}, alarmed {ha}'
+    )
+    if not args.no_gfd:
+        print()
+        for line in gfd_lines():
+            print(line)
+    faulty = [r for r in results if r['case'].member and r['case'].severity >= 0.1]
+    detected = [r for r in faulty if r['detected']]
+    d = len(detected) / len(faulty) if faulty else math.nan
+    f = ha / hw if hw else math.nan
+    loc = sum(r['named'] == r['case'].member for r in detected) / len(detected) if detected else 0
+    t = float(np.median([r['delay_s'] for r in detected])) if detected else math.nan
+    print()
+    print(f'{len(results)} runs in {elapsed:.0f} s ({args.workers} workers)')
+    print(
+        f'detection_rate {d:.3f} false_alarm_rate {f:.4f} localisation {loc:.3f} delay_s {t:.1f}'
+    )
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

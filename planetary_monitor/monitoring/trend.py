@@ -1,0 +1,89 @@
+"""The condition-indicator trend: one record per analysis window (ROS-free).
+
+The comparison node publishes :func:`trend_status` of every window on ``gearbox/indicators``
+(a ``diagnostic_msgs/DiagnosticArray`` with one status, see docs/wire_format.md), and
+``analyze-bag`` tabulates and plots the same records, so a trend seen live and one computed
+offline are the same numbers.
+
+The record is a :class:`~planetary_monitor.status.CheckStatus` named
+``[<namespace>/]planetary_monitor: indicators`` (level OK; the message gives the window span)
+whose values are, in this order (:data:`TREND_KEYS` for the window-level ones, then per
+shaft):
+
+- ``window_start_s``, ``window_end_s`` (sample stamps), ``speed_rpm``;
+- ``rms`` [signal units], ``kurtosis``, ``crest_factor``, ``velocity_rms_mm_s`` [mm/s];
+- ``envelope_sun``, ``envelope_planet``, ``envelope_ring``: envelope-spectrum modulation
+  depth at each member's fault frequency;
+- per shaft ``s`` in ``sun``, ``planet1..N``, ``ring``: ``s_fm0``, ``s_fm4``, and, once the
+  baseline is learned, ``s_na4`` and ``s_nb4`` (normalised by the baseline's residual and
+  envelope variances: NA4*, NB4*).
+
+A key is left out when the window does not have it (e.g. no synchronous average at a very
+low speed). Values are numbers, so PlotJuggler's diagnostic parser plots each as a series.
+"""
+
+from __future__ import annotations
+
+import math
+
+from planetary_monitor.monitoring.config import PipelineConfig, check_name
+from planetary_monitor.status import CheckStatus, Level
+
+__all__ = ['TREND_NAME', 'TREND_KEYS', 'trend_values', 'trend_status']
+
+TREND_NAME = 'indicators'
+#: Window-level keys of the trend record, in order.
+TREND_KEYS = (
+    'rms',
+    'kurtosis',
+    'crest_factor',
+    'velocity_rms_mm_s',
+    'envelope_sun',
+    'envelope_planet',
+    'envelope_ring',
+)
+_SHAFT_KEYS = ('fm0', 'fm4')
+
+
+def trend_values(result) -> dict[str, float]:
+    """The trend record of one :class:`~planetary_monitor.monitoring.pipeline.WindowResult`
+    (see the module docstring), as an ordered dict of numbers."""
+    ind = result.indicators
+    out: dict[str, float] = {
+        'window_start_s': float(result.start_s),
+        'window_end_s': float(result.end_s),
+        'speed_rpm': float(result.speed_rpm),
+    }
+    for key in TREND_KEYS:
+        if key in ind:
+            out[key] = float(ind[key])
+    shafts = sorted(
+        {k.split('_')[1] for k in ind if k.startswith('tsa_')},
+        key=lambda s: (s != 'sun', s == 'ring', s),
+    )
+    gear = {}
+    for s in result.statuses:
+        if s.name.endswith(check_name('gear condition')):
+            gear = s.values_dict()
+    for shaft in shafts:
+        for key in _SHAFT_KEYS:
+            out[f'{shaft}_{key}'] = float(ind[f'tsa_{shaft}_{key}'])
+        for key in ('na4', 'nb4'):
+            value = gear.get(f'{shaft}_{key}')
+            if value is not None:
+                out[f'{shaft}_{key}'] = float(value)
+    return out
+
+
+def trend_status(result, config: PipelineConfig) -> CheckStatus:
+    """The trend record of a window as the status published on ``gearbox/indicators``."""
+    values = trend_values(result)
+    span = f'{result.start_s:.3f}-{result.end_s:.3f} s'
+    speed = '' if math.isnan(result.speed_rpm) else f' at {result.speed_rpm:.0f} rpm'
+    return CheckStatus.make(
+        check_name(TREND_NAME, config.namespace),
+        Level.OK,
+        f'window {span}{speed}',
+        config.hardware_id,
+        values,
+    )
