@@ -496,6 +496,13 @@ class GearCondition(SpectralCheck):
 
     name = 'gear condition'
 
+    def severity_db(self, status: CheckStatus) -> float | None:
+        value = status.values_dict().get('top_rise_db')
+        return None if value is None else float(value)
+
+    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
+        return config.gear_warn_db, config.gear_error_db
+
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
         ind = window.indicators
