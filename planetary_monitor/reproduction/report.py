@@ -790,6 +790,20 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
             _img(r['fig5'], f'Fig. 5, {conv}'),
             '',
         ]
+    L += [
+        '### Fig. 5, uncoupled reading: the periodic orbits traced by continuation',
+        '',
+        'Stable branches solid, unstable dashed, bifurcations (saddle-node, period doubling, '
+        "grazing) marked, the brute-force up/down sweep overlaid; at the paper's ζ = 0.025 and "
+        'at ζ = 0.02 (docs/continuation.md). Regenerate: `planetary-monitor continuation '
+        'dong2021_uncoupled --from 3000 --to 11000 --compare-sweep --out DIR` (add `--set '
+        'meshes.sun_planet.damping_ratio=0.02 --set meshes.ring_planet.damping_ratio=0.02`).',
+        '',
+        _img('continuation_dong2021_uncoupled.png', 'continuation, dong2021_uncoupled'),
+        '',
+        _img('continuation_dong2021_uncoupled_zeta002.png', 'continuation, ζ = 0.02'),
+        '',
+    ]
     for key, spec in STUDIES.items():
         L += [f'### {spec["title"]}', '']
         L += [
