@@ -17,7 +17,7 @@ from planetary_monitor.commands.analyze_bag import pipeline_config, pipeline_par
 from planetary_monitor.commands.common import UserError, positive_int, print_json
 from planetary_monitor.errors import PlanetaryMonitorError
 from planetary_monitor.fleet.discovery import find_bags
-from planetary_monitor.fleet.task import DEFAULT_GEARSET, FleetSettings
+from planetary_monitor.fleet.settings import DEFAULT_GEARSET, FleetSettings
 
 __all__ = ['add_parser', 'run']
 

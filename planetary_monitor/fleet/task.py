@@ -24,6 +24,7 @@ from typing import Any
 import pyarrow as pa
 
 from planetary_monitor.errors import BagTaskError, DescriptionError, PlanetaryMonitorError
+from planetary_monitor.fleet.settings import DEFAULT_GEARSET, FleetSettings
 from planetary_monitor.fleet.tables import short_check, windows_table
 from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearset
 from planetary_monitor.io.bag_io import BagError, open_bag
@@ -41,43 +42,6 @@ __all__ = [
     'analyze_one',
     'report_from_result',
 ]
-
-#: Gear set of a bag that carries none (as ``analyze-bag BAG`` without GEARSET).
-DEFAULT_GEARSET = 'dong2021'
-
-
-@dataclass(frozen=True)
-class FleetSettings:
-    """What every task of one fleet run shares (pickled to the workers).
-
-    Attributes
-    ----------
-    gearset
-        gear set (bundled name or file) for bags that carry none; None: the
-        default of ``analyze-bag`` (:data:`DEFAULT_GEARSET`).
-    overrides
-        ``--set key=value`` gear-set overrides.
-    params
-        pipeline parameters (``--param``), typed, applied over the bag's own.
-    baseline
-        a baseline file applied to every bag (``--baseline``).
-    baselines
-        a folder of baseline files, ``<hardware_id>.json`` or, failing that,
-        ``<gear set name>.json`` per bag (``--baselines``); a bag with neither learns
-        its baseline as ``analyze-bag`` does.
-    joint
-        joint name of the input speed.
-    figures
-        write each bag's figures and report.
-    """
-
-    gearset: str | None = None
-    overrides: tuple[str, ...] = ()
-    params: tuple[tuple[str, Any], ...] = ()
-    baseline: str | None = None
-    baselines: str | None = None
-    joint: str = 'input_shaft'
-    figures: bool = True
 
 
 @dataclass

@@ -137,14 +137,20 @@ def test_no_bag_is_a_usage_error(tmp_path, capsys):
 
 
 def test_core_does_not_import_dask():
-    code = (
-        'import sys, planetary_monitor.cli, planetary_monitor.fleet.task, '
-        'planetary_monitor.fleet.html_report; '
-        'planetary_monitor.cli.build_parser(); '
-        'sys.exit(1 if any(m.split(".")[0] in ("dask", "distributed") for m in sys.modules) '
-        'else 0)'
-    )
-    assert subprocess.run([sys.executable, '-c', code], timeout=60).returncode == 0
+    # the command line (which imports every command) needs neither Dask nor pyarrow; the
+    # fleet's task and report need pyarrow but not Dask
+    for modules, banned in (
+        ('planetary_monitor.cli', ('dask', 'distributed', 'pyarrow')),
+        ('planetary_monitor.fleet.task, planetary_monitor.fleet.html_report', ('dask',)),
+    ):
+        code = (
+            f'import sys, planetary_monitor.cli, {modules}; '
+            'planetary_monitor.cli.build_parser(); '
+            f'bad = [m for m in sys.modules if m.split(".")[0] in {banned!r}]; '
+            'print(bad[:3]); sys.exit(1 if bad else 0)'
+        )
+        proc = subprocess.run([sys.executable, '-c', code], timeout=60, capture_output=True)
+        assert proc.returncode == 0, (modules, proc.stdout, proc.stderr[-500:])
 
 
 # ----------------------------------------------------------------------------- worker death
