@@ -49,10 +49,11 @@ ROSDEP_KEYS = {
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}
 #: The tests' own helper modules: every module under test/ that is not a test module
-#: (conftest.py, gear_signals.py, ros_install.py, fleet/fleet_archive.py, ...).
+#: (conftest.py, gear_signals.py, ros_install.py, fleet/fleet_archive.py, ...), and the
+#: test package fleet.
 LOCAL_TEST_MODULES = {
     p.stem for p in (REPO / 'test').rglob('*.py') if not p.name.startswith('test_')
-}
+} | {'fleet'}
 
 
 def _declared() -> dict[str, set[str]]:

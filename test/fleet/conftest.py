@@ -8,8 +8,8 @@ import json
 from pathlib import Path
 
 import pytest
-from fleet_archive import ARCHIVE, DAY, EPOCH, HARDWARE_ID, REPO, shifted_copy
 
+from fleet.fleet_archive import ARCHIVE, DAY, EPOCH, HARDWARE_ID, REPO, shifted_copy
 from planetary_monitor import cli
 from planetary_monitor.io.bag_io import BagWriter
 from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC

@@ -14,8 +14,8 @@ import cloudpickle
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from fleet_archive import ARCHIVE, HARDWARE_ID, REPO, analyze_bag_json, verdicts
 
+from fleet.fleet_archive import ARCHIVE, HARDWARE_ID, REPO, analyze_bag_json, verdicts
 from planetary_monitor.fleet import distributed as fleet_distributed
 from planetary_monitor.fleet.discovery import DiscoveryError, bag_labels, find_bags
 from planetary_monitor.fleet.task import FleetSettings, analyze_one

@@ -12,8 +12,8 @@ from html.parser import HTMLParser
 
 import pyarrow.parquet as pq
 import pytest
-from fleet_archive import ARCHIVE, HARDWARE_ID
 
+from fleet.fleet_archive import ARCHIVE, HARDWARE_ID
 from planetary_monitor.fleet.html_report import render
 
 CHROMIUM_FLAGS = (
