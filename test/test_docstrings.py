@@ -31,6 +31,7 @@ MODULES = [
     'planetary_monitor.dsp.severity',
     'planetary_monitor.dsp.spectrum',
     'planetary_monitor.errors',
+    'planetary_monitor.fleet.settings',
     'planetary_monitor.gearbox.kinematics',
     'planetary_monitor.gearbox.modal',
     'planetary_monitor.gearbox.schema_docs',
