@@ -38,6 +38,7 @@ MODULES = [
     'planetary_monitor.gearbox.structure',
     'planetary_monitor.io.recording_import',
     'planetary_monitor.monitoring.alarms',
+    'planetary_monitor.monitoring.trend',
     'planetary_monitor.plotting',
     'planetary_monitor.sources.base',
     'planetary_monitor.sources.files',

@@ -46,8 +46,21 @@ _SHAFT_KEYS = ('fm0', 'fm4')
 
 
 def trend_values(result) -> dict[str, float]:
-    """The trend record of one :class:`~planetary_monitor.monitoring.pipeline.WindowResult`
-    (see the module docstring), as an ordered dict of numbers."""
+    """The trend record of one analysis window, as an ordered dict of numbers.
+
+    Parameters
+    ----------
+    result : WindowResult
+        One analysed window (:class:`~planetary_monitor.monitoring.pipeline.WindowResult`).
+
+    Returns
+    -------
+    dict of str to float
+        ``window_start_s``, ``window_end_s`` [s], ``speed_rpm`` [rev/min], the window
+        indicators of ``TREND_KEYS``, and per shaft of the time-synchronous average its
+        ``fm0``, ``fm4`` and (from the gear-condition status) ``na4``, ``nb4`` (see the
+        module docstring).
+    """
     ind = result.indicators
     out: dict[str, float] = {
         'window_start_s': float(result.start_s),
@@ -76,7 +89,20 @@ def trend_values(result) -> dict[str, float]:
 
 
 def trend_status(result, config: PipelineConfig) -> CheckStatus:
-    """The trend record of a window as the status published on ``gearbox/indicators``."""
+    """The trend record of a window as the status published on ``gearbox/indicators``.
+
+    Parameters
+    ----------
+    result : WindowResult
+        One analysed window.
+    config : PipelineConfig
+        The pipeline's parameters (its ``namespace`` and ``hardware_id`` name the status).
+
+    Returns
+    -------
+    CheckStatus
+        Level OK, the window span and speed as message, :func:`trend_values` as key/values.
+    """
     values = trend_values(result)
     span = f'{result.start_s:.3f}-{result.end_s:.3f} s'
     speed = '' if math.isnan(result.speed_rpm) else f' at {result.speed_rpm:.0f} rpm'
