@@ -234,10 +234,31 @@ def plot_spectrogram(
 def level_series(
     timeline: Iterable[tuple[float, Sequence]], names: Sequence[str]
 ) -> dict[str, list[Level]]:
-    """From [(t, [CheckStatus...]), ...] to name → levels (STALE where a check is absent)."""
+    """Level of every named check at every entry of a ``/diagnostics`` timeline.
+
+    A status holds until the next status of the same name, as a diagnostics monitor shows it:
+    ``/diagnostics`` interleaves the arrays of several publishers (the comparison node's checks,
+    the simulator's own status), and an array that does not carry a check says nothing about it.
+
+    Parameters
+    ----------
+    timeline : iterable of (float, sequence of CheckStatus)
+        Publication time [s] and the statuses of one published array, in time order.
+    names : sequence of str
+        The status names to follow.
+
+    Returns
+    -------
+    dict of str to list of Level
+        Per name, one level per timeline entry: the latest status of that name published so
+        far, STALE before its first.
+    """
     out = {n: [] for n in names}
+    held = dict.fromkeys(names, Level.STALE)
     for _, statuses in timeline:
-        by = {s.name: s.level for s in statuses}
+        for s in statuses:
+            if s.name in held:
+                held[s.name] = s.level
         for n in names:
-            out[n].append(by.get(n, Level.STALE))
+            out[n].append(held[n])
     return out

@@ -54,3 +54,23 @@ def test_close_characteristic_lines_are_drawn_but_not_overprinted():
     drawn = sorted(line.get_xdata()[0] for line in ax.get_lines()[1:])
     assert drawn == [360.0, 365.0, 373.3, 720.0]
     assert sorted(t.get_text().strip() for t in ax.texts) == ['1 f_m', '2 f_m', 'f_m+planet fault']
+
+
+def test_level_series_holds_a_status_until_its_publisher_sends_the_next():
+    """/diagnostics interleaves publishers: an array without a check says nothing about it."""
+    from planetary_monitor.monitoring.figures import level_series
+    from planetary_monitor.status import CheckStatus, Level
+
+    def st(name, level):
+        return CheckStatus.make(name, level, '', 'hw', {})
+
+    timeline = [
+        (0.0, [st('a', Level.OK)]),
+        (0.5, [st('sim', Level.ERROR)]),
+        (1.0, [st('a', Level.WARN)]),
+        (1.5, [st('sim', Level.OK)]),
+    ]
+    series = level_series(timeline, ['a', 'sim', 'never'])
+    assert series['a'] == [Level.OK, Level.OK, Level.WARN, Level.WARN]
+    assert series['sim'] == [Level.STALE, Level.ERROR, Level.ERROR, Level.OK]
+    assert series['never'] == [Level.STALE] * 4
