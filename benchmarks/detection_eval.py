@@ -42,11 +42,14 @@ Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two sha
 
     .venv/bin/python benchmarks/detection_eval.py --quick   # 1 run per class and severity
     .venv/bin/python benchmarks/detection_eval.py           # the full grid
+    .venv/bin/python benchmarks/detection_eval.py --cache /tmp/rig  # keep the rig streams
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import hashlib
 import math
 import multiprocessing
 import sys
@@ -126,18 +129,71 @@ def conditions(case: Case, load_step: bool) -> str:
     )
 
 
-def feed(pipe: MonitoringPipeline, rig: VirtualRig, seconds: float) -> list:
-    """``seconds`` of the rig into the pipeline, after ``SETTLE_S`` s of rig time that are
-    discarded (the model starts from its static equilibrium; a real sensor stream has no
-    such start); stamps count from the first sample fed."""
+def _code_digest() -> str:
+    """A digest of the code that makes the rig's samples (the cache key must change with it)."""
+    h = hashlib.sha256()
+    for pkg in ('sources', 'gearbox'):
+        for f in sorted((REPO / 'planetary_monitor' / pkg).glob('*.py')):
+            h.update(f.read_bytes())
+    h.update((REPO / 'config' / 'gearsets' / 'dong2021.yaml').read_bytes())
+    return h.hexdigest()[:16]
+
+
+def rig_stream(
+    gearset, profile: str, fault: str, seed: int, cond: str, seconds: float, cache: Path | None
+) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """``seconds`` of the rig after ``SETTLE_S`` s of rig time that are discarded (the model
+    starts from its static equilibrium; a real sensor stream has no such start): the input
+    speed per block [rad/s], the samples (blocks, channels, BLOCK) [m/s^2] and the channels.
+
+    With ``cache`` the stream is stored in (and read back from) a file named by a digest of
+    every argument and of the rig's code, so that re-scoring the pipeline does not re-run
+    the model; the cached stream is bit-identical to a fresh one."""
+    key = f'{profile}|{fault}|{seed}|{cond}|{seconds:g}|{SETTLE_S:g}|{FS:g}|{BLOCK}|'
+    key += _code_digest()
+    path = None
+    if cache is not None:
+        path = cache / f'{hashlib.sha256(key.encode()).hexdigest()[:24]}.npz'
+        if path.exists():
+            with np.load(path) as z:
+                return z['speeds'], z['samples'], tuple(str(c) for c in z['channels'])
+    rig = VirtualRig(
+        gearset,
+        profile,
+        FS,
+        ('accel_x',),
+        noise_m_s2=0.0,
+        fault=fault,
+        seed=seed,
+        conditions=cond,
+    )
     for _ in range(int(round(SETTLE_S * FS / BLOCK))):
         rig.read(BLOCK)
-    windows = []
-    for i in range(int(round(seconds * FS / BLOCK))):
+    n = int(round(seconds * FS / BLOCK))
+    speeds = np.empty(n)
+    samples = np.empty((n, len(rig.channels), BLOCK))
+    for i in range(n):
         chunk = rig.read(BLOCK)
+        speeds[i] = chunk.speed_rad_s
+        samples[i] = chunk.samples
+    if path is not None:
+        cache.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix('.tmp.npz')
+        np.savez(tmp, speeds=speeds, samples=samples, channels=np.array(rig.channels))
+        tmp.replace(path)
+    return speeds, samples, tuple(rig.channels)
+
+
+def feed(pipe: MonitoringPipeline, stream) -> list:
+    """A rig stream (:func:`rig_stream`) into the pipeline, as the sensor node publishes it
+    (0.1 s blocks, the speed at the middle of each block); stamps count from the first sample
+    fed."""
+    speeds, samples, channels = stream
+    windows = []
+    for i in range(len(speeds)):
         stamp = i * BLOCK / FS
-        block = SampleBlock(stamp, FS, i, chunk.speed_rad_s, rig.channels, chunk.samples)
-        pipe.add_speed(stamp + 0.5 * BLOCK / FS, chunk.speed_rad_s)
+        block = SampleBlock(stamp, FS, i, float(speeds[i]), channels, samples[i])
+        pipe.add_speed(stamp + 0.5 * BLOCK / FS, float(speeds[i]))
         windows += pipe.add_vibration(block)
     return windows
 
@@ -147,20 +203,23 @@ def _named(status) -> str:
     return member if member in CLASSES else ''
 
 
-def run_case(case: Case) -> dict:
+def run_case(case: Case, cache: Path | None = None) -> dict:
     gearset = load_gearset('dong2021')
     config = PipelineConfig()
     learn = MonitoringPipeline(gearset, config)
-    rig = VirtualRig(
-        gearset,
-        f'constant:{case.speed_rpm:g}',
-        FS,
-        ('accel_x',),
-        noise_m_s2=0.0,
-        seed=2 * case.index + 1,
-        conditions=conditions(case, False),
+    base_profile = f'constant:{case.speed_rpm:g}'
+    feed(
+        learn,
+        rig_stream(
+            gearset,
+            base_profile,
+            '',
+            2 * case.index + 1,
+            conditions(case, False),
+            BASELINE_S,
+            cache,
+        ),
     )
-    feed(learn, rig, BASELINE_S)
     if not any(b.learned for b in learn.baseline.bins.values()):
         return {
             'case': case,
@@ -174,21 +233,20 @@ def run_case(case: Case) -> dict:
     profile = (
         f'ramp:{0.8 * case.speed_rpm:g}:{case.speed_rpm:g}:{8 + SETTLE_S:g}'
         if case.variant == 'ramp'
-        else f'constant:{case.speed_rpm:g}'
+        else base_profile
     )
     fault = f'{case.member}:{case.severity:g}@{ONSET_S + SETTLE_S:g}' if case.member else ''
-    rig = VirtualRig(
+    pipe = MonitoringPipeline(gearset, config, baseline)
+    stream = rig_stream(
         gearset,
         profile,
-        FS,
-        ('accel_x',),
-        noise_m_s2=0.0,
-        fault=fault,
-        seed=2 * case.index + 2,
-        conditions=conditions(case, case.variant == 'load step'),
+        fault,
+        2 * case.index + 2,
+        conditions(case, case.variant == 'load step'),
+        RUN_S,
+        cache,
     )
-    pipe = MonitoringPipeline(gearset, config, baseline)
-    windows = feed(pipe, rig, RUN_S)
+    windows = feed(pipe, stream)
     healthy_windows = healthy_alarms = 0
     first_alarm = None
     named = ''
@@ -277,6 +335,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--healthy-runs', type=int, default=16)
     ap.add_argument('--workers', type=int, default=2)
     ap.add_argument('--no-gfd', action='store_true', help='skip the SpectraQuest pair')
+    ap.add_argument(
+        '--cache',
+        type=Path,
+        help='keep the rig streams in this folder (re-scoring then skips the model: ~5x faster)',
+    )
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
     cases = make_cases(per_cell, healthy)
@@ -284,7 +347,7 @@ def main(argv: list[str] | None = None) -> int:
         cases = [c for c in cases if c.index in args.only]
     t0 = time.perf_counter()
     with multiprocessing.get_context('fork').Pool(args.workers) as pool:
-        results = pool.map(run_case, cases, chunksize=1)
+        results = pool.map(functools.partial(run_case, cache=args.cache), cases, chunksize=1)
     elapsed = time.perf_counter() - t0
     print('class    sev   rpm    snr_dB variant    detected delay_s named')
     for r in results:
