@@ -48,6 +48,7 @@ Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two sha
 from __future__ import annotations
 
 import argparse
+import ast
 import functools
 import hashlib
 import math
@@ -130,11 +131,24 @@ def conditions(case: Case, load_step: bool) -> str:
 
 
 def _code_digest() -> str:
-    """A digest of the code that makes the rig's samples (the cache key must change with it)."""
+    """A digest of the code that makes the rig's samples (the cache key must change with it):
+    the syntax trees of sources/ and gearbox/ without their docstrings (a docstring or a
+    layout edit keeps the cache), and the gear set."""
     h = hashlib.sha256()
     for pkg in ('sources', 'gearbox'):
         for f in sorted((REPO / 'planetary_monitor' / pkg).glob('*.py')):
-            h.update(f.read_bytes())
+            tree = ast.parse(f.read_text())
+            for node in ast.walk(tree):
+                body = getattr(node, 'body', None)
+                if (
+                    isinstance(body, list)
+                    and body
+                    and isinstance(body[0], ast.Expr)
+                    and isinstance(body[0].value, ast.Constant)
+                    and isinstance(body[0].value.value, str)
+                ):
+                    node.body = body[1:] or [ast.Pass()]
+            h.update(f.name.encode() + ast.dump(tree).encode())
     h.update((REPO / 'config' / 'gearsets' / 'dong2021.yaml').read_bytes())
     return h.hexdigest()[:16]
 
