@@ -21,7 +21,8 @@ from rclpy.node import Node
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.wire_format import DIAGNOSTICS_TOPIC, from_diagnostic_array, rclpy_types
 from planetary_monitor.nodes import params, runtime
-from planetary_monitor.nodes.params import ParamSpec, StartupError
+from planetary_monitor.nodes.param_tables import bridge_specs
+from planetary_monitor.nodes.params import StartupError
 from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS
 from planetary_monitor.plant.opcua_server import (
     DEFAULT_ENDPOINT,
@@ -30,42 +31,9 @@ from planetary_monitor.plant.opcua_server import (
     OpcUaSettings,
 )
 
-__all__ = ['OpcUaBridge', 'PARAMS', 'bridge_specs', 'main']
+__all__ = ['OpcUaBridge', 'main']
 
 NODE_NAME = 'opcua_bridge'
-
-
-def bridge_specs(endpoint_param: str = 'endpoint', default: str = DEFAULT_ENDPOINT):
-    """The bridge's parameters; in ``monitor`` the endpoint is ``opcua_endpoint`` ('' = off)."""
-    return (
-        ParamSpec(
-            endpoint_param,
-            default,
-            'OPC UA endpoint opc.tcp://HOST:PORT/PATH; 127.0.0.1 serves anonymous clients, '
-            'any other address needs the security parameters'
-            + ("; '' = no OPC UA server" if not default else ''),
-            read_only=True,
-        ),
-        ParamSpec('certificate', '', 'server certificate file (DER or PEM)', read_only=True),
-        ParamSpec('private_key', '', 'private key of the certificate (PEM)', read_only=True),
-        ParamSpec('user', '', 'user name clients log in with', read_only=True),
-        ParamSpec('password', '', 'its password', read_only=True),
-        ParamSpec(
-            'allow_anonymous',
-            False,
-            'serve anonymous unsecured clients on a non-loopback endpoint too',
-            read_only=True,
-        ),
-        ParamSpec(
-            'trusted_certificates',
-            '',
-            "folder of the client certificates allowed to connect ('' = any)",
-            read_only=True,
-        ),
-    )
-
-
-PARAMS = bridge_specs()
 
 
 class OpcUaBridge(Node):

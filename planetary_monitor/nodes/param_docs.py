@@ -1,9 +1,9 @@
-"""The parameter tables of ``docs/nodes.md``, generated from the nodes' :class:`ParamSpec` tables.
+"""The parameter tables of ``docs/nodes.md``, generated from :mod:`.param_tables`.
 
 ``python -m planetary_monitor.nodes.param_docs`` rewrites every
 ``<!-- params:NODE:begin -->...<!-- params:NODE:end -->`` block of docs/nodes.md;
-``test/nodes/test_params.py`` checks the file is current. This module imports the node
-modules; nothing in the package imports it.
+``test/nodes/test_params.py`` checks the file is current. Nothing in the package imports
+this module.
 """
 
 from __future__ import annotations
@@ -13,12 +13,7 @@ import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from planetary_monitor.nodes import (
-    opcua_bridge,
-    sensor_node,
-    simulator_node,
-    spectral_comparison_node,
-)
+from planetary_monitor.nodes import param_tables
 from planetary_monitor.nodes.params import ParamSpec, format_value
 
 __all__ = ['markdown_table', 'all_node_specs', 'update_docs', 'DOCS_PATH', 'main']
@@ -49,10 +44,10 @@ def markdown_table(specs: Sequence[ParamSpec]) -> str:
 def all_node_specs() -> dict[str, Sequence[ParamSpec]]:
     """``{node name: specs}`` of every node."""
     return {
-        'sensor_node': sensor_node.PARAMS,
-        'simulator_node': simulator_node.PARAMS,
-        'spectral_comparison_node': spectral_comparison_node.PARAMS,
-        'opcua_bridge': opcua_bridge.PARAMS,
+        'sensor_node': param_tables.SENSOR_PARAMS,
+        'simulator_node': param_tables.SIMULATOR_PARAMS,
+        'spectral_comparison_node': param_tables.COMPARISON_PARAMS,
+        'opcua_bridge': param_tables.BRIDGE_PARAMS,
     }
 
 

@@ -47,8 +47,6 @@ __all__ = [
     'positive',
     'non_negative',
     'format_value',
-    'gearset_specs',
-    'input_joint_spec',
     'load_gearset_param',
     'rig_identity',
     'DEFAULT_HARDWARE_ID',
@@ -337,40 +335,6 @@ class ParameterHandler:
             self._node.get_logger().info(
                 'parameters changed: ' + ', '.join(f'{k}={v!r}' for k, v in changes.items())
             )
-
-
-# --------------------------------------------------------------------------- shared specs
-def gearset_specs() -> tuple[ParamSpec, ...]:
-    """``gearset`` and ``gearset_overrides``, common to every node."""
-    return (
-        ParamSpec(
-            'gearset',
-            'dong2021',
-            'gear-set file: a path or the name of a bundled set '
-            '(dong2021, dong2021_consistent, lin_parker_1999)',
-            read_only=True,
-            check=lambda v: None if v.strip() else 'must not be empty',
-        ),
-        ParamSpec(
-            'gearset_overrides',
-            (),
-            'gear-set overrides `dotted.key=value` (values read '
-            'as YAML), e.g. `[meshes.sun_planet.backlash_m=5e-6, supports.sun.clearance_m=1e-5]`',
-            kind='string_array',
-            read_only=True,
-        ),
-    )
-
-
-def input_joint_spec() -> ParamSpec:
-    return ParamSpec(
-        'input_joint',
-        'input_shaft',
-        'joint of `gearbox/input_speed` '
-        '(sensor_msgs/JointState) whose velocity [rad/s] is the input speed',
-        read_only=True,
-        check=lambda v: None if v.strip() else 'must not be empty',
-    )
 
 
 DEFAULT_HARDWARE_ID = 'planetary_gearbox'

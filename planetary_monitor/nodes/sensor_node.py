@@ -40,200 +40,19 @@ from planetary_monitor.io.wire_format import (
 )
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
-from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes.param_tables import SENSOR_PARAMS
+from planetary_monitor.nodes.params import StartupError
 from planetary_monitor.nodes.qos import BLOCK_QOS, DESCRIPTION_QOS, SPEED_QOS
 from planetary_monitor.sources import (
-    DAQ_DEVICES,
-    SOURCE_KINDS,
     BlockStreamer,
     SourceError,
     make_source,
-    parse_channels,
 )
 from planetary_monitor.sources.rig_parts import RigConditions, SpeedProfile, parse_faults
 
-__all__ = ['SensorNode', 'PARAMS', 'main']
+__all__ = ['SensorNode', 'main']
 
 NODE_NAME = 'sensor_node'
-
-
-def _channel_names(names) -> str | None:
-    try:
-        parse_channels(tuple(names), 'channel names')
-    except SourceError as exc:
-        return str(exc).removeprefix('channel names: ')
-    return None
-
-
-PARAMS: tuple[ParamSpec, ...] = (
-    ParamSpec(
-        'source',
-        'virtual_rig',
-        'where the samples come from: `virtual_rig` (simulated '
-        'rig), `file` (a recording replayed in real time), `daq` (DAQ hardware)',
-        read_only=True,
-        choices=SOURCE_KINDS,
-    ),
-    *params.gearset_specs(),
-    params.input_joint_spec(),
-    ParamSpec(
-        'sample_rate_hz',
-        25600.0,
-        'sampling rate [Hz] of the virtual rig and the DAQ '
-        '(a file source uses file_sample_rate_hz)',
-        range=(1.0, 1.0e6),
-        read_only=True,
-    ),
-    ParamSpec(
-        'channels',
-        ('accel_x', 'accel_y', 'accel_z'),
-        'vibration channel names of the '
-        'virtual rig and the DAQ (a file source uses file_channels)',
-        kind='string_array',
-        read_only=True,
-        check=_channel_names,
-        constraints='at least one; unique, no commas or edge spaces',
-    ),
-    ParamSpec(
-        'block_rate_hz',
-        10.0,
-        'blocks published per second; a block holds round(sample rate / block_rate_hz) samples',
-        range=(0.1, 1000.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        'speed_rate_hz',
-        0.0,
-        'extra input-speed messages per second, stamped with the '
-        'node clock (0 = only one with every block)',
-        range=(0.0, 1000.0),
-        read_only=True,
-    ),
-    # virtual rig
-    ParamSpec(
-        'profile',
-        'constant:1500',
-        'virtual rig speed profile [rpm]: `constant:RPM`, '
-        '`ramp:FROM:TO:SECONDS`, `steps:RPM@START_S,RPM@START_S,...`',
-        read_only=True,
-    ),
-    ParamSpec(
-        'noise_m_s2',
-        0.05,
-        'virtual rig / fake DAQ sensor noise, standard deviation [m/s^2]',
-        range=(0.0, 1.0e3),
-        read_only=True,
-    ),
-    ParamSpec(
-        'fault',
-        '',
-        'virtual rig seeded fault `member:severity@start_s` (member sun, '
-        "planet or ring; severity 0..1), several separated by commas; '' = healthy",
-        read_only=True,
-    ),
-    ParamSpec(
-        'seed', 0, 'virtual rig / fake DAQ random seed', range=(0, 2**31 - 1), read_only=True
-    ),
-    ParamSpec(
-        'rig_conditions',
-        '',
-        'virtual rig realism, `key=value` pairs separated by commas (rig_seed, housing_modes, '
-        'snr_db, line_hz, line_m_s2, unbalance_m_s2, bearing_order, bearing_m_s2, '
-        'speed_jitter, load_steps=F@T;F@T, gain_drift_per_h; see RigConditions in '
-        "sources/rig_parts.py); '' = clean",
-        read_only=True,
-    ),
-    # file
-    ParamSpec(
-        'file_path',
-        '',
-        'recording to replay (source file): .csv, .txt, .npy, .npz, .wav or .mat',
-        read_only=True,
-    ),
-    ParamSpec(
-        'file_sample_rate_hz',
-        0.0,
-        'sampling rate of the recording [Hz]; 0 = from the '
-        'file (WAV, a MAT rate variable, a CSV time column)',
-        range=(0.0, 1.0e6),
-        read_only=True,
-    ),
-    ParamSpec(
-        'file_speed_rpm',
-        0.0,
-        'input speed of the recording [rpm]; 0 = unknown (or '
-        'from a CSV speed_rpm / speed_rad_s column)',
-        range=(0.0, 1.0e5),
-        read_only=True,
-    ),
-    ParamSpec(
-        'file_channels',
-        (),
-        'channel names of the recording; empty = the CSV header names, else ch0, ch1, ...',
-        kind='string_array',
-        read_only=True,
-        check=lambda v: _channel_names(v) if v else None,
-    ),
-    ParamSpec(
-        'file_loop',
-        True,
-        'replay the recording in a loop (else publishing stops at its end)',
-        read_only=True,
-    ),
-    ParamSpec(
-        'file_scale',
-        1.0,
-        'factor from file units to m/s^2 (WAV integer PCM is first scaled to [-1, 1))',
-        read_only=True,
-        check=lambda v: None if math.isfinite(v) and v != 0 else 'must be non-zero',
-    ),
-    ParamSpec(
-        'file_variable',
-        '',
-        "array to use in a MAT or NPZ file ('' = the only one)",
-        read_only=True,
-    ),
-    # DAQ
-    ParamSpec(
-        'daq_device',
-        'fake',
-        'DAQ driver: `fake` (synthetic mesh tones, for tests) or '
-        '`sounddevice` (sound card / audio interface; optional package)',
-        read_only=True,
-        choices=DAQ_DEVICES,
-    ),
-    ParamSpec(
-        'daq_device_name',
-        '',
-        "sounddevice input device (name or index; '' = default)",
-        read_only=True,
-    ),
-    ParamSpec(
-        'daq_scale', 1.0, 'sounddevice: m/s^2 per full-scale unit', read_only=True, check=positive
-    ),
-    ParamSpec(
-        'daq_speed_rpm',
-        0.0,
-        'input speed [rpm] reported with DAQ data (no tachometer input); 0 = unknown',
-        range=(0.0, 1.0e5),
-        read_only=True,
-    ),
-    ParamSpec(
-        'daq_fake_rpm',
-        0.0,
-        'fake DAQ: the speed [rpm] whose mesh harmonics it '
-        'generates (1, 2, 3 f_m at 1, 0.5, 0.25 m/s^2); 0 = daq_speed_rpm',
-        range=(0.0, 1.0e5),
-        read_only=True,
-    ),
-    ParamSpec(
-        'daq_timeout_s',
-        1.0,
-        'longest wait for DAQ samples in one read [s]',
-        range=(0.001, 60.0),
-        read_only=True,
-    ),
-)
 
 
 class SensorNode(Node):
@@ -255,7 +74,7 @@ class SensorNode(Node):
 
     def _setup(self, source, analysis) -> None:
         self._types = rclpy_types()
-        p = params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, SENSOR_PARAMS)
         self.params = p
         self.source = source if source is not None else self._open_source(p)
         fs = float(self.source.sample_rate_hz)
@@ -286,7 +105,7 @@ class SensorNode(Node):
         ).start()
         if p['speed_rate_hz'] > 0:
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
-        params.ParameterHandler(self, PARAMS)
+        params.ParameterHandler(self, SENSOR_PARAMS)
         self.startup_message = (
             f'source {p["source"]}: {len(self.source.channels)} channel(s) '
             f'({",".join(self.source.channels)}) at {fs:g} Hz, blocks of {block_size} samples '

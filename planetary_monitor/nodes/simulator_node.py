@@ -47,10 +47,11 @@ from planetary_monitor.io.wire_format import (
     to_diagnostic_array,
     to_multiarray,
 )
-from planetary_monitor.monitoring.config import DEFAULT_MAX_SPEED_RPM, check_name
+from planetary_monitor.monitoring.config import check_name
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes._periodic import PeriodicThread
-from planetary_monitor.nodes.params import ParamSpec, StartupError, positive
+from planetary_monitor.nodes.param_tables import SIMULATOR_PARAMS
+from planetary_monitor.nodes.params import StartupError
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
     DIAGNOSTICS_QOS,
@@ -68,102 +69,9 @@ from planetary_monitor.sources.prediction import compute_response
 from planetary_monitor.status import CheckStatus, Level
 from planetary_monitor.units import rad_s_to_rpm
 
-__all__ = ['SimulatorNode', 'PARAMS', 'main']
+__all__ = ['SimulatorNode', 'main']
 
 NODE_NAME = 'simulator_node'
-
-PARAMS: tuple[ParamSpec, ...] = (
-    *params.gearset_specs(),
-    params.input_joint_spec(),
-    ParamSpec(
-        'sample_rate_hz',
-        25600.0,
-        'sampling rate of the predicted blocks [Hz]',
-        range=(1.0, 1.0e6),
-        read_only=True,
-    ),
-    ParamSpec(
-        'publish_rate_hz',
-        10.0,
-        'predicted blocks per second; a block holds '
-        'round(sample_rate_hz / publish_rate_hz) samples',
-        range=(0.1, 1000.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        'speed_tolerance_rpm',
-        10.0,
-        'the response is recomputed when the input speed '
-        'moves more than this from the speed it was computed for; also the width of '
-        'the cache bins [rpm]',
-        range=(0.0, 1.0e4),
-        check=positive,
-    ),
-    ParamSpec(
-        'min_speed_rpm',
-        60.0,
-        'no response is computed below this input speed [rpm]',
-        range=(0.0, 1.0e5),
-    ),
-    ParamSpec(
-        'initial_speed_rpm',
-        0.0,
-        'compute a response for this speed at start-up, '
-        'before any speed message (0 = wait for the speed)',
-        range=(0.0, 1.0e5),
-        read_only=True,
-    ),
-    ParamSpec(
-        'cache_size',
-        32,
-        'responses kept (least recently used are dropped)',
-        range=(1, 10000),
-        read_only=True,
-    ),
-    ParamSpec(
-        'samples_per_period',
-        32,
-        'samples of the computed response per mesh period '
-        '(harmonics up to half of it are reproduced)',
-        range=(4, 4096),
-        read_only=True,
-    ),
-    ParamSpec(
-        'transient_periods',
-        150,
-        'mesh periods integrated before the steady state is taken',
-        range=(0, 100000),
-        read_only=True,
-    ),
-    ParamSpec(
-        'kept_periods',
-        50,
-        'mesh periods of steady state analysed (period detection)',
-        range=(1, 100000),
-        read_only=True,
-    ),
-    ParamSpec(
-        'max_speed_rpm',
-        DEFAULT_MAX_SPEED_RPM,
-        'input speeds above this are implausible: rejected (the last good prediction is kept) '
-        'and reported as an ERROR on the simulator status [rpm]',
-        range=(1.0, 1.0e7),
-    ),
-    ParamSpec(
-        'status_rate_hz',
-        1.0,
-        "the simulator's own status ('planetary_monitor: simulator') on /diagnostics per "
-        'second (0 = none)',
-        range=(0.0, 100.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        'retry_after_s',
-        30.0,
-        'a speed bin whose computation failed is retried after this long [s]',
-        range=(0.0, 1.0e5),
-    ),
-)
 
 
 class _Worker:
@@ -227,7 +135,7 @@ class SimulatorNode(Node):
 
     def _setup(self, compute, model, subscription_events: bool) -> None:
         self._types = rclpy_types()
-        p = params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, SIMULATOR_PARAMS)
         self.params = p
         self.gearset = params.load_gearset_param(p, self.get_logger().name)
         options = {k: p[k] for k in ('samples_per_period', 'transient_periods', 'kept_periods')}
@@ -286,7 +194,7 @@ class SimulatorNode(Node):
             [(INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS)],
             check_qos=not subscription_events,
         )
-        params.ParameterHandler(self, PARAMS, apply=self._apply_changes)
+        params.ParameterHandler(self, SIMULATOR_PARAMS, apply=self._apply_changes)
         self._status_pub = None
         if p['status_rate_hz'] > 0:
             self._status_pub = self.create_publisher(

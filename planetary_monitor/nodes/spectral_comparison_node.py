@@ -19,10 +19,11 @@ callbacks only decode and enqueue; the pipeline runs on a worker thread fed thro
 and ``inbox_max_samples`` samples; when full the oldest are dropped and reported as lost under
 ``data quality``), so memory stays bounded however fast the messages come.
 
-Parameters: the fields of :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig`
-(descriptors generated from the dataclass and :data:`PIPELINE_PARAM_DOCS`) plus ``gearset``,
-``gearset_overrides``, ``baseline_file``, ``baseline_save_file``, ``input_joint``,
-``publish_rate_hz``, ``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``.
+Parameters (:data:`~planetary_monitor.nodes.param_tables.COMPARISON_PARAMS`): the fields of
+:class:`~planetary_monitor.monitoring.pipeline.PipelineConfig` (descriptors generated from the
+dataclass and ``PIPELINE_PARAM_DOCS``) plus ``gearset``, ``gearset_overrides``,
+``baseline_file``, ``baseline_save_file``, ``input_joint``, ``publish_rate_hz``,
+``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``.
 Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
 """
@@ -36,7 +37,6 @@ import time
 from typing import Any
 
 from rclpy.node import Node
-from scipy.signal import get_window
 
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.description import non_default_fields
@@ -60,7 +60,8 @@ from planetary_monitor.monitoring.pipeline import (
 from planetary_monitor.monitoring.trend import trend_status
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes.inbox import BoundedInbox
-from planetary_monitor.nodes.params import ParamSpec, StartupError, non_negative, positive
+from planetary_monitor.nodes.param_tables import COMPARISON_PARAMS, NODE_SET_FIELDS
+from planetary_monitor.nodes.params import StartupError
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
     DIAGNOSTICS_QOS,
@@ -70,332 +71,13 @@ from planetary_monitor.nodes.qos import (
 )
 from planetary_monitor.status import Level
 
-__all__ = ['SpectralComparisonNode', 'PARAMS', 'PIPELINE_PARAM_DOCS', 'pipeline_specs', 'main']
+__all__ = ['SpectralComparisonNode', 'main']
 
 NODE_NAME = 'spectral_comparison_node'
 
-
-def _window_ok(name: str) -> str | None:
-    try:
-        get_window(name, 16)
-    except (ValueError, TypeError) as exc:
-        return f'is not a scipy.signal window ({exc})'
-    return None
-
-
-# name: (meaning, read_only, range, check)
-PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]] = {
-    'hardware_id': (
-        '`hardware_id` of every published DiagnosticStatus (the monitored gearbox); '
-        "when not given or '', the node namespace (`rig2` in `/rig2`; `planetary_gearbox` at "
-        'the root)',
-        True,
-        None,
-        None,
-    ),
-    'channel': ("vibration channel analysed ('' = the first of the block)", True, None, None),
-    'window_s': ('analysis window length [s]', True, None, positive),
-    'window_revs': (
-        'analysis window length in input-shaft revolutions (0 = use window_s); '
-        'keeps the order resolution constant across speeds',
-        True,
-        None,
-        non_negative,
-    ),
-    'overlap': ('overlap of successive windows, 0 <= overlap < 1', True, (0.0, 0.99), None),
-    'window_function': (
-        'spectral window (any scipy.signal.get_window name)',
-        True,
-        None,
-        _window_ok,
-    ),
-    'averages': ('Welch segments per window (50 % overlap)', True, (1, 1000), None),
-    'n_harmonics': ('mesh harmonics examined', True, (1, 100), None),
-    'n_sidebands': ('sidebands per side and harmonic', True, (1, 100), None),
-    'speed_tolerance': (
-        'relative deviation of the measured from the expected mesh frequency '
-        'for WARN (ERROR at 3x)',
-        False,
-        (0.0, 1.0),
-        positive,
-    ),
-    'speed_search_fraction': (
-        'search band for the measured mesh frequency, relative to f_m',
-        False,
-        (0.0, 1.0),
-        positive,
-    ),
-    'order_tracking_threshold': (
-        'relative speed variation in a window above which the spectrum is order-tracked',
-        False,
-        (0.0, 10.0),
-        positive,
-    ),
-    'min_snr_db': (
-        'a spectral line is present this far above the noise floor [dB]',
-        False,
-        (0.0, 200.0),
-        None,
-    ),
-    'predicted_line_fraction': (
-        'predicted lines weaker than this fraction of the strongest are ignored',
-        False,
-        (0.0, 1.0),
-        positive,
-    ),
-    'sideband_warn_db': ('sideband rise over the baseline for WARN [dB]', False, None, None),
-    'sideband_error_db': (
-        'sideband rise over the baseline for ERROR [dB] (>= warn)',
-        False,
-        None,
-        None,
-    ),
-    'level_warn_db': ('RMS rise over the baseline for WARN [dB]', False, None, None),
-    'level_error_db': ('RMS rise over the baseline for ERROR [dB] (>= warn)', False, None, None),
-    'baseline_windows': ('healthy windows learned per speed bin', True, (1, 100000), None),
-    'baseline_speed_bin_rpm': ('width of a baseline speed bin [rpm]', True, None, positive),
-    'stale_after_s': (
-        'an input is STALE after this long without a message [s]',
-        False,
-        None,
-        positive,
-    ),
-    'full_scale': (
-        'sensor full scale for clipping detection [m/s^2]; 0 = unknown',
-        False,
-        None,
-        non_negative,
-    ),
-    'clip_warn_fraction': (
-        'fraction of clipped samples for a data-quality WARN',
-        False,
-        (0.0, 1.0),
-        None,
-    ),
-    'nonfinite_error_fraction': (
-        'fraction of NaN/inf samples tolerated before a data-quality ERROR',
-        False,
-        (0.0, 1.0),
-        None,
-    ),
-    'min_speed_rpm': (
-        'below this input speed the spectral checks are not run [rpm]',
-        False,
-        None,
-        non_negative,
-    ),
-    'input_delay_s': (
-        'a window is analysed once this much more data has arrived, so that speed '
-        'and prediction messages up to its end are in [s]',
-        True,
-        None,
-        non_negative,
-    ),
-    'max_speed_rpm': (
-        'input speeds beyond this magnitude are implausible: rejected as data-quality '
-        'events, never used [rpm] (default 30000, above any industrial planetary input shaft)',
-        False,
-        None,
-        positive,
-    ),
-    'max_window_s': (
-        'longest analysis window [s] (caps window_revs at low speed)',
-        True,
-        None,
-        positive,
-    ),
-    'max_spectrum_points': (
-        'most samples in an analysis window and in its order-tracking grid; beyond it the '
-        'data are not analysed (a data-quality event)',
-        True,
-        (1024, 2**30),
-        None,
-    ),
-    'alarm_k': (
-        'a level (WARN, ERROR) is raised when it holds in alarm_k of the last alarm_n windows',
-        True,
-        (1, 1000),
-        None,
-    ),
-    'alarm_n': ('windows of the k-of-n persistence rule (>= alarm_k)', True, (1, 1000), None),
-    'clear_windows': (
-        'an active level clears after this many consecutive windows below it',
-        True,
-        (1, 1000),
-        None,
-    ),
-    'hysteresis_db': (
-        'for the dB-graded checks a window is below a level only this far under its '
-        'threshold [dB]',
-        False,
-        (0.0, 100.0),
-        None,
-    ),
-    'namespace': (  # not a parameter: the node's own namespace (NODE_SET_FIELDS)
-        "prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' "
-        "('' = 'planetary_monitor: <check>')",
-        True,
-        None,
-        None,
-    ),
-    'gear_warn_db': (
-        'gear condition: rise of a shaft average (NA4, FM4, residual energy) over the '
-        'baseline for WARN [dB]',
-        False,
-        None,
-        positive,
-    ),
-    'gear_error_db': ('gear condition: rise for ERROR [dB] (>= warn)', False, None, None),
-    'localisation_margin_db': (
-        'a member is named only when its evidence leads every other member by this much [dB]; '
-        "else the status says 'unlocalised'",
-        False,
-        (0.0, 100.0),
-        None,
-    ),
-    'tsa_samples_per_tooth': (
-        'time-synchronous averages: points per mesh cycle of the angular resampling',
-        True,
-        (4, 256),
-        None,
-    ),
-    'tsa_reference': (
-        "mesh phase of the synchronous averages: 'speed' (integrated input speed) or "
-        "'mesh_line' (tracked on the mesh line, when the speed input is only nominal)",
-        True,
-        None,
-        None,
-    ),
-    'severity_group': (
-        'ISO 20816-3 machine group for the vibration-severity zones: 1 (300 kW - 50 MW) or '
-        '2 (15 - 300 kW)',
-        False,
-        (1, 2),
-        None,
-    ),
-    'severity_foundation': (
-        "ISO 20816-3 foundation: 'rigid' or 'flexible' (lowest machine-foundation mode below "
-        '1.25 x the running frequency)',
-        False,
-        None,
-        None,
-    ),
-    'severity_ab_mm_s': (
-        'explicit zone boundary A/B [mm/s RMS]; 0 = from the ISO 20816-3 table',
-        False,
-        None,
-        non_negative,
-    ),
-    'severity_bc_mm_s': (
-        'explicit zone boundary B/C [mm/s RMS]; 0 = table',
-        False,
-        None,
-        non_negative,
-    ),
-    'severity_cd_mm_s': (
-        'explicit zone boundary C/D [mm/s RMS]; 0 = table',
-        False,
-        None,
-        non_negative,
-    ),
-    'severity_f_lo_hz': (
-        'lower edge of the velocity band [Hz] (ISO 20816-1: 10)',
-        False,
-        None,
-        positive,
-    ),
-    'severity_f_hi_hz': (
-        'upper edge of the velocity band [Hz] (ISO 20816-1: 1000)',
-        False,
-        None,
-        positive,
-    ),
-}
-
-_TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
-
-
-#: PipelineConfig fields the node sets itself, not parameters: ``namespace`` is the node's.
-NODE_SET_FIELDS = frozenset({'namespace'})
+_CONFIG_FIELDS = frozenset(PipelineConfig.field_names()) - NODE_SET_FIELDS
 #: Identity fields, left out of the description's "pipeline parameters".
 _IDENTITY_FIELDS = frozenset({'namespace', 'hardware_id'})
-
-
-def pipeline_specs() -> tuple[ParamSpec, ...]:
-    """One :class:`ParamSpec` per :class:`PipelineConfig` field, in field order (but the
-    fields of :data:`NODE_SET_FIELDS`)."""
-    specs = []
-    for f in dataclasses.fields(PipelineConfig):
-        if f.name in NODE_SET_FIELDS:
-            continue
-        default = f.default
-        type_ = _TYPES.get(f.type if isinstance(f.type, str) else getattr(f.type, '__name__', ''))
-        if type_ is float:
-            default = float(default)
-        doc, read_only, rng, check = PIPELINE_PARAM_DOCS.get(
-            f.name,
-            (
-                'pipeline parameter (see planetary_monitor/monitoring/pipeline.py)',
-                True,
-                None,
-                None,
-            ),
-        )
-        specs.append(ParamSpec(f.name, default, doc, read_only=read_only, range=rng, check=check))
-    return tuple(specs)
-
-
-PARAMS: tuple[ParamSpec, ...] = (
-    *params.gearset_specs(),
-    params.input_joint_spec(),
-    ParamSpec(
-        'baseline_file',
-        '',
-        'healthy baseline to compare with (JSON written by '
-        "baseline_save_file or `planetary-monitor`); '' = learn it on line",
-        read_only=True,
-    ),
-    ParamSpec(
-        'baseline_save_file',
-        '',
-        "write the learned baseline here at shutdown ('' = do not)",
-        read_only=True,
-    ),
-    ParamSpec(
-        'publish_rate_hz',
-        1.0,
-        '/diagnostics publication rate [Hz]',
-        range=(0.01, 100.0),
-        read_only=True,
-    ),
-    ParamSpec(
-        'max_block_samples',
-        2**20,
-        'blocks with more values than this are rejected before decoding (a data-quality '
-        'event); 2^20 holds 10 s of 3 channels at 25.6 kS/s',
-        range=(16, 2**28),
-        read_only=True,
-    ),
-    ParamSpec(
-        'inbox_max_messages',
-        1024,
-        'messages queued for the pipeline at most; when full the oldest are dropped and '
-        'counted as lost under data quality',
-        range=(1, 1000000),
-        read_only=True,
-    ),
-    ParamSpec(
-        'inbox_max_samples',
-        2**22,
-        'samples queued for the pipeline at most (bounds its memory: 32 MiB at the default); '
-        'when full the oldest messages are dropped and counted as lost',
-        range=(16, 2**30),
-        read_only=True,
-    ),
-    *pipeline_specs(),
-)
-
-_CONFIG_FIELDS = frozenset(PipelineConfig.field_names()) - NODE_SET_FIELDS
 
 
 class SpectralComparisonNode(Node):
@@ -416,7 +98,7 @@ class SpectralComparisonNode(Node):
 
     def _setup(self, subscription_events: bool) -> None:
         self._types = rclpy_types()
-        p = params.declare_parameters(self, PARAMS)
+        p = params.declare_parameters(self, COMPARISON_PARAMS)
         self.params = p
         gearset = params.load_gearset_param(p, self.get_logger().name)
         fields = {k: p[k] for k in _CONFIG_FIELDS}
@@ -495,7 +177,7 @@ class SpectralComparisonNode(Node):
         )
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
         params.ParameterHandler(
-            self, PARAMS, validate=self._validate_changes, apply=self._apply_changes
+            self, COMPARISON_PARAMS, validate=self._validate_changes, apply=self._apply_changes
         )
         self.startup_message = (
             f'comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with '

@@ -298,9 +298,9 @@ def test_descriptors_carry_description_range_and_read_only():
 
 
 def test_every_pipeline_field_is_a_documented_parameter():
-    from planetary_monitor.nodes.spectral_comparison_node import (
+    from planetary_monitor.nodes.param_tables import (
+        COMPARISON_PARAMS,
         NODE_SET_FIELDS,
-        PARAMS,
         PIPELINE_PARAM_DOCS,
     )
 
@@ -308,7 +308,7 @@ def test_every_pipeline_field_is_a_documented_parameter():
     missing = [f for f in fields if f not in PIPELINE_PARAM_DOCS]
     assert not missing, f'describe these PipelineConfig fields in PIPELINE_PARAM_DOCS: {missing}'
     assert not set(PIPELINE_PARAM_DOCS) - set(fields), 'PIPELINE_PARAM_DOCS names removed fields'
-    by_name = {s.name: s for s in PARAMS}
+    by_name = {s.name: s for s in COMPARISON_PARAMS}
     assert not NODE_SET_FIELDS & set(by_name), 'the node sets these itself'
     for f in dataclasses.fields(PipelineConfig):
         if f.name in NODE_SET_FIELDS:

@@ -155,8 +155,13 @@ def test_nodes_package_has_no_import_cycle_and_param_docs_is_a_leaf():
     modules = {name: tree for name, _, tree in _modules()}
     graph = {name: _imports(name, tree) & set(modules) - {name} for name, tree in modules.items()}
     nodes = {m for m in modules if m.startswith('planetary_monitor.nodes.')}
-    assert {'planetary_monitor.nodes.params', 'planetary_monitor.nodes.runtime'} <= nodes
-    for base in ('planetary_monitor.nodes.params', 'planetary_monitor.nodes.runtime'):
+    bases = (
+        'planetary_monitor.nodes.params',
+        'planetary_monitor.nodes.param_tables',
+        'planetary_monitor.nodes.runtime',
+    )
+    assert set(bases) <= nodes
+    for base in bases:
         reach, todo = set(), [base]
         while todo:
             for dep in graph[todo.pop()]:
@@ -168,4 +173,7 @@ def test_nodes_package_has_no_import_cycle_and_param_docs_is_a_leaf():
         assert not node_modules, f'{base} imports node modules {sorted(node_modules)}'
     importers = [m for m, deps in graph.items() if 'planetary_monitor.nodes.param_docs' in deps]
     assert not importers, f'param_docs is a leaf; imported by {importers}'
-    assert 'planetary_monitor.nodes.sensor_node' in graph['planetary_monitor.nodes.param_docs']
+    # the docs come from the tables, the tables are data: neither imports a node module
+    assert 'planetary_monitor.nodes.param_tables' in graph['planetary_monitor.nodes.param_docs']
+    docs_deps = graph['planetary_monitor.nodes.param_docs']
+    assert not {m for m in docs_deps if m.endswith('_node')}, sorted(docs_deps)
