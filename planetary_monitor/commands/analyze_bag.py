@@ -11,11 +11,16 @@ without GEARSET the analysis uses it (and the healthy baseline stored with it, i
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 
-from planetary_monitor.commands.common import UserError, print_json
+from planetary_monitor.commands.common import (
+    UserError,
+    add_joint_argument,
+    add_overrides_argument,
+    add_param_argument,
+    print_json,
+)
 from planetary_monitor.errors import DescriptionError
 from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
 from planetary_monitor.io.bag_io import BagError, open_bag
@@ -29,16 +34,6 @@ from planetary_monitor.monitoring.offline import (
 from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, PipelineConfig
 
 DEFAULT_GEARSET = 'dong2021'
-
-
-def pipeline_param(text: str) -> tuple[str, str]:
-    key, sep, value = text.partition('=')
-    if not sep or key not in PipelineConfig.field_names():
-        names = ', '.join(PipelineConfig.field_names())
-        raise argparse.ArgumentTypeError(
-            f'expected FIELD=VALUE with FIELD one of {names}; got {text!r}'
-        )
-    return key, value
 
 
 def add_parser(sub) -> None:
@@ -62,23 +57,9 @@ def add_parser(sub) -> None:
         help='gear-set file or bundled name (default: the one stored in the bag, else '
         f'{DEFAULT_GEARSET})',
     )
-    p.add_argument(
-        '--set',
-        dest='overrides',
-        action='append',
-        default=[],
-        metavar='KEY=VALUE',
-        help='override a gear-set value (repeatable)',
-    )
-    p.add_argument(
-        '--param',
-        dest='params',
-        action='append',
-        default=[],
-        type=pipeline_param,
-        metavar='FIELD=VALUE',
-        help='a pipeline parameter, as the node takes it (repeatable), '
-        'e.g. --param window_revs=16',
+    add_overrides_argument(p)
+    add_param_argument(
+        p, 'a pipeline parameter, as the node takes it (repeatable), e.g. --param window_revs=16'
     )
     p.add_argument(
         '--out', metavar='DIR', help='write diagnostics.json/.csv, PNG figures and report.md here'
@@ -89,11 +70,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         '--save-baseline', metavar='FILE', help='save the baseline learned from this bag'
     )
-    p.add_argument(
-        '--joint',
-        default='input_shaft',
-        help='joint name of the input speed (default input_shaft)',
-    )
+    add_joint_argument(p)
     p.add_argument('--json', action='store_true', help='print one JSON document (checks, windows)')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
     p.set_defaults(func=run)

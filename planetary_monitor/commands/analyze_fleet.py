@@ -13,8 +13,15 @@ import sys
 
 from tqdm import tqdm
 
-from planetary_monitor.commands.analyze_bag import pipeline_config, pipeline_param
-from planetary_monitor.commands.common import UserError, positive_int, print_json
+from planetary_monitor.commands.analyze_bag import pipeline_config
+from planetary_monitor.commands.common import (
+    UserError,
+    add_joint_argument,
+    add_overrides_argument,
+    add_param_argument,
+    positive_int,
+    print_json,
+)
 from planetary_monitor.errors import PlanetaryMonitorError
 from planetary_monitor.fleet.discovery import find_bags
 from planetary_monitor.fleet.settings import DEFAULT_GEARSET, FleetSettings
@@ -55,33 +62,16 @@ def add_parser(sub) -> None:
         help='baselines per bag: DIR/<hardware_id>.json, else DIR/<gear set>.json '
         '(a bag with neither learns its baseline)',
     )
-    p.add_argument(
-        '--param',
-        dest='params',
-        action='append',
-        default=[],
-        type=pipeline_param,
-        metavar='FIELD=VALUE',
-        help='a pipeline parameter for every bag (repeatable), e.g. --param sideband_warn_db=5',
+    add_param_argument(
+        p, 'a pipeline parameter for every bag (repeatable), e.g. --param sideband_warn_db=5'
     )
     p.add_argument(
         '--gearset',
         metavar='GEARSET',
         help=f'gear set of bags that carry none (default {DEFAULT_GEARSET})',
     )
-    p.add_argument(
-        '--set',
-        dest='overrides',
-        action='append',
-        default=[],
-        metavar='KEY=VALUE',
-        help='override a gear-set value (repeatable)',
-    )
-    p.add_argument(
-        '--joint',
-        default='input_shaft',
-        help='joint name of the input speed (default input_shaft)',
-    )
+    add_overrides_argument(p)
+    add_joint_argument(p)
     p.add_argument('--no-figures', action='store_true', help="skip each bag's figures and report")
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
     p.set_defaults(func=run)

@@ -14,6 +14,10 @@ from planetary_monitor.gearbox.gearset import GearSet, GearSetError, load_gearse
 __all__ = [
     'UserError',
     'add_gearset_arguments',
+    'add_joint_argument',
+    'add_overrides_argument',
+    'add_param_argument',
+    'pipeline_param',
     'gearset_from_args',
     'print_json',
     'positive_float',
@@ -37,14 +41,53 @@ def add_gearset_arguments(parser: argparse.ArgumentParser, optional: bool = Fals
         parser.add_argument(
             'gearset', metavar='GEARSET', help='gear-set file or bundled name (e.g. dong2021)'
         )
+    add_overrides_argument(
+        parser, 'override a gear-set value, e.g. --set planets.count=4 (repeatable)'
+    )
+
+
+def add_overrides_argument(
+    parser: argparse.ArgumentParser, help: str = 'override a gear-set value (repeatable)'
+) -> None:
+    """The repeatable ``--set dotted.key=value`` (gear-set overrides, into ``overrides``)."""
     parser.add_argument(
-        '--set',
-        dest='overrides',
+        '--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE', help=help
+    )
+
+
+def add_param_argument(parser: argparse.ArgumentParser, help: str) -> None:
+    """The repeatable ``--param FIELD=VALUE`` (pipeline parameters, into ``params``)."""
+    parser.add_argument(
+        '--param',
+        dest='params',
         action='append',
         default=[],
-        metavar='KEY=VALUE',
-        help='override a gear-set value, e.g. --set planets.count=4 (repeatable)',
+        type=pipeline_param,
+        metavar='FIELD=VALUE',
+        help=help,
     )
+
+
+def add_joint_argument(parser: argparse.ArgumentParser) -> None:
+    """``--joint NAME``: the joint of the input speed in the bag's joint states."""
+    parser.add_argument(
+        '--joint',
+        default='input_shaft',
+        help='joint name of the input speed (default input_shaft)',
+    )
+
+
+def pipeline_param(text: str) -> tuple[str, str]:
+    """An argparse type: ``FIELD=VALUE`` with FIELD a :class:`PipelineConfig` field."""
+    from planetary_monitor.monitoring.config import PipelineConfig
+
+    key, sep, value = text.partition('=')
+    if not sep or key not in PipelineConfig.field_names():
+        names = ', '.join(PipelineConfig.field_names())
+        raise argparse.ArgumentTypeError(
+            f'expected FIELD=VALUE with FIELD one of {names}; got {text!r}'
+        )
+    return key, value
 
 
 def gearset_from_args(args: argparse.Namespace) -> GearSet:

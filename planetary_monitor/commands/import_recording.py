@@ -8,8 +8,14 @@ from __future__ import annotations
 
 import sys
 
-from planetary_monitor.commands.analyze_bag import pipeline_config, pipeline_param
-from planetary_monitor.commands.common import UserError, non_negative_float, positive_float
+from planetary_monitor.commands.analyze_bag import pipeline_config
+from planetary_monitor.commands.common import (
+    UserError,
+    add_overrides_argument,
+    add_param_argument,
+    non_negative_float,
+    positive_float,
+)
 from planetary_monitor.errors import GearSetError
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.io.bag_io import BagError
@@ -64,22 +70,10 @@ def add_parser(sub) -> None:
         metavar='NAME',
         help='the gearbox recorded (gear-set file or bundled name), stored in the bag',
     )
-    p.add_argument(
-        '--set',
-        dest='overrides',
-        action='append',
-        default=[],
-        metavar='KEY=VALUE',
-        help='override a gear-set value (repeatable; stored with the gear set)',
-    )
-    p.add_argument(
-        '--param',
-        dest='params',
-        action='append',
-        default=[],
-        type=pipeline_param,
-        metavar='FIELD=VALUE',
-        help='a monitoring parameter to store with the gear set (repeatable), '
+    add_overrides_argument(p, 'override a gear-set value (repeatable; stored with the gear set)')
+    add_param_argument(
+        p,
+        'a monitoring parameter to store with the gear set (repeatable), '
         'e.g. --param window_revs=16 --param channel=a1',
     )
     p.add_argument(
