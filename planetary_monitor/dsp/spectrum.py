@@ -59,6 +59,41 @@ AXIS_KINDS = ('hz', 'order')
 WindowSpec = str | tuple | np.ndarray
 
 
+#: The numpydoc Parameters section of the three Welch spectra (:func:`amplitude_spectrum`,
+#: :func:`power_spectral_density`, :func:`amplitude_spectral_density`): one text, put into
+#: each docstring by :func:`_welch_parameters`.
+_WELCH_PARAMETERS = """\
+Parameters
+----------
+x : ndarray
+    The signal, ``(n,)`` or ``(channels, n)``, finite.
+sample_rate_hz : float
+    Sampling rate f_s [Hz].
+window : str, tuple or ndarray, optional
+    Any ``scipy.signal.get_window`` spec ('hann', 'flattop', 'boxcar', ('kaiser', 8),
+    ...). Use 'flattop' for accurate amplitudes of off-bin tones, 'hann' for resolution.
+nperseg : int, optional
+    Segment length [samples] (default :func:`default_nperseg`); the resolution is
+    ``sample_rate_hz / nfft``.
+overlap : float, optional
+    Segment overlap as a fraction of ``nperseg``, in [0, 1).
+average : str, optional
+    'mean' (RMS averaging) or 'median'.
+nfft : int, optional
+    FFT length for zero padding (default ``nperseg``).
+detrend : str or bool, optional
+    Per-segment detrend passed to welch ('constant' removes DC).
+"""
+
+
+def _welch_parameters(func):
+    """Put :data:`_WELCH_PARAMETERS` at the ``{welch_parameters}`` line of a docstring."""
+    if func.__doc__:  # None under python -OO
+        block = _WELCH_PARAMETERS.replace('\n', '\n    ').rstrip()
+        func.__doc__ = func.__doc__.replace('{welch_parameters}', block)
+    return func
+
+
 @dataclass(frozen=True, eq=False)
 class Spectrum:
     """Single-sided spectrum on a uniform frequency (or order) axis.
@@ -418,6 +453,7 @@ def _welch(
 # ---------------------------------------------------------------------------
 # public spectra
 # ---------------------------------------------------------------------------
+@_welch_parameters
 def amplitude_spectrum(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -436,26 +472,7 @@ def amplitude_spectrum(
     reads ``A``. ``x`` is 1-D ``(n,)`` or 2-D ``(channels, n)``; the result's
     ``amplitude`` is ``(bins,)`` or ``(channels, bins)``.
 
-    Parameters
-    ----------
-    x : ndarray
-        The signal, ``(n,)`` or ``(channels, n)``, finite.
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    window : str, tuple or ndarray, optional
-        Any ``scipy.signal.get_window`` spec ('hann', 'flattop', 'boxcar', ('kaiser', 8),
-        ...). Use 'flattop' for accurate amplitudes of off-bin tones, 'hann' for resolution.
-    nperseg : int, optional
-        Segment length [samples] (default :func:`default_nperseg`); the resolution is
-        ``sample_rate_hz / nfft``.
-    overlap : float, optional
-        Segment overlap as a fraction of ``nperseg``, in [0, 1).
-    average : str, optional
-        'mean' (RMS averaging) or 'median'.
-    nfft : int, optional
-        FFT length for zero padding (default ``nperseg``).
-    detrend : str or bool, optional
-        Per-segment detrend passed to welch ('constant' removes DC).
+    {welch_parameters}
 
     Returns
     -------
@@ -473,6 +490,7 @@ def amplitude_spectrum(
     )
 
 
+@_welch_parameters
 def power_spectral_density(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -490,24 +508,7 @@ def power_spectral_density(
     averaged over segments, so ``sum(PSD) * df ~= var(x)`` (Parseval).
     Same parameters and shapes as :func:`amplitude_spectrum`.
 
-    Parameters
-    ----------
-    x : ndarray
-        The signal, ``(n,)`` or ``(channels, n)``, finite.
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    window : str, tuple or ndarray, optional
-        Any ``scipy.signal.get_window`` spec.
-    nperseg : int, optional
-        Segment length [samples] (default :func:`default_nperseg`).
-    overlap : float, optional
-        Segment overlap as a fraction of ``nperseg``, in [0, 1).
-    average : str, optional
-        'mean' or 'median'.
-    nfft : int, optional
-        FFT length for zero padding (default ``nperseg``).
-    detrend : str or bool, optional
-        Per-segment detrend passed to welch.
+    {welch_parameters}
 
     Returns
     -------
@@ -520,6 +521,7 @@ def power_spectral_density(
     )
 
 
+@_welch_parameters
 def amplitude_spectral_density(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -533,24 +535,7 @@ def amplitude_spectral_density(
 ) -> Spectrum:
     """ASD = ``sqrt(PSD)``, units/sqrt(Hz). See :func:`power_spectral_density`.
 
-    Parameters
-    ----------
-    x : ndarray
-        The signal, ``(n,)`` or ``(channels, n)``, finite.
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    window : str, tuple or ndarray, optional
-        Any ``scipy.signal.get_window`` spec.
-    nperseg : int, optional
-        Segment length [samples] (default :func:`default_nperseg`).
-    overlap : float, optional
-        Segment overlap as a fraction of ``nperseg``, in [0, 1).
-    average : str, optional
-        'mean' or 'median'.
-    nfft : int, optional
-        FFT length for zero padding (default ``nperseg``).
-    detrend : str or bool, optional
-        Per-segment detrend passed to welch.
+    {welch_parameters}
 
     Returns
     -------
