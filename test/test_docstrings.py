@@ -28,8 +28,11 @@ MODULES = [
     'planetary_monitor.blocks',
     'planetary_monitor.dsp.data_quality',
     'planetary_monitor.dsp.envelope',
+    'planetary_monitor.dsp.gear_indicators',
+    'planetary_monitor.dsp.indicators',
     'planetary_monitor.dsp.severity',
     'planetary_monitor.dsp.spectrum',
+    'planetary_monitor.dsp.tsa',
     'planetary_monitor.errors',
     'planetary_monitor.fleet.settings',
     'planetary_monitor.gearbox.kinematics',
@@ -52,9 +55,6 @@ MODULES = [
 #: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
 #: section is missing or incomplete (when this list was made; the note of issue 9).
 NOT_YET: dict[str, str] = {
-    'planetary_monitor.dsp.gear_indicators': '14 gaps',
-    'planetary_monitor.dsp.indicators': '17 gaps',
-    'planetary_monitor.dsp.tsa': '6 gaps',
     'planetary_monitor.fleet.discovery': '2 gaps',
     'planetary_monitor.fleet.distributed': '3 gaps',
     'planetary_monitor.fleet.html_report': '2 gaps',

@@ -29,9 +29,10 @@ Indicators:
   faster than the averaged denominator. NA4* (Decker, Handschuh & Zakrajsek 1994, NASA
   TM-106553) freezes the denominator at its healthy value: :class:`RunningVariance` with
   ``freeze()``.
-- ``NB4 = m4(E) / (mean_j m2(E_j))^2`` (Zakrajsek 1994, NASA TM-106467): the same on the
-  envelope ``E = |x_bp + j H{x_bp}|`` of the average band-passed around the mesh frequency
-  (``q`` within ``Z +- band_orders``); a local tooth defect modulates the mesh load.
+- ``NB4 = m4(E) / (mean_j m2(E_j))^2`` (Zakrajsek, Handschuh & Decker 1994, NASA
+  TM-106467): the same on the envelope ``E = |x_bp + j H{x_bp}|`` of the average
+  band-passed around the mesh frequency (``q`` within ``Z +- band_orders``); a local tooth
+  defect modulates the mesh load.
 
 ``m_k(x) = (1/L) sum (x - xbar)^k``.
 """
@@ -76,7 +77,22 @@ def _parts(avg: SynchronousAverage | np.ndarray, teeth: int | None) -> tuple[np.
 
 def mesh_bins(n_points: int, teeth: int, sidebands: int = 0) -> np.ndarray:
     """FFT bins (shaft orders) of the mesh harmonics ``h Z`` below Nyquist, with their
-    sidebands ``h Z +- 1 .. +- sidebands``."""
+    sidebands ``h Z +- 1 .. +- sidebands``.
+
+    Parameters
+    ----------
+    n_points : int
+        L, the points of the one-revolution average (bins ``0 .. L // 2``).
+    teeth : int
+        Z, mesh cycles per revolution.
+    sidebands : int, optional
+        Sideband orders kept on each side of every harmonic.
+
+    Returns
+    -------
+    ndarray of int
+        The bins ``q`` with ``0 < q <= L // 2``, sorted, unique.
+    """
     nyq = n_points // 2
     bins = []
     for h in range(1, nyq // teeth + 1):
@@ -100,19 +116,82 @@ def _filtered(a: np.ndarray, drop: np.ndarray, keep_only: bool = False) -> np.nd
 
 
 def regular_signal(avg, teeth: int | None = None) -> np.ndarray:
-    """The mesh harmonics and their first-order sidebands of the average [signal units]."""
+    """The mesh harmonics and their first-order sidebands of the average [signal units].
+
+    ``g = IFFT(X[q] for q in {h Z, h Z +- 1}, else 0)``.
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+
+    Returns
+    -------
+    ndarray
+        The regular signal, ``L`` points [signal units].
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 1), keep_only=True)
 
 
 def residual_signal(avg, teeth: int | None = None) -> np.ndarray:
-    """The average without DC and the mesh harmonics ``X[h Z]`` [signal units]."""
+    """The average without DC and the mesh harmonics ``X[h Z]`` [signal units].
+
+    ``r = IFFT(X with X[0] = X[h Z] = 0)``.
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+
+    Returns
+    -------
+    ndarray
+        The residual signal, ``L`` points [signal units].
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 0))
 
 
 def difference_signal(avg, teeth: int | None = None) -> np.ndarray:
-    """The average without DC, mesh harmonics and first-order sidebands [signal units]."""
+    """The average without DC, mesh harmonics and first-order sidebands [signal units].
+
+    ``d = IFFT(X with X[0] = X[h Z] = X[h Z +- 1] = 0)`` (Stewart 1977).
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+
+    Returns
+    -------
+    ndarray
+        The difference signal, ``L`` points [signal units].
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 1))
 
@@ -123,6 +202,26 @@ def mesh_envelope(avg, teeth: int | None = None, band_orders: int | None = None)
     Band: shaft orders ``Z - b .. Z + b`` with ``b = band_orders`` (default ``Z // 2``,
     the half-way points to the neighbouring harmonics), ideal (FFT) band-pass; envelope
     ``E = |analytic signal|`` (``scipy.signal.hilbert``) [signal units].
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    band_orders : int, optional
+        b, the band's half-width [shaft orders] (default ``Z // 2``).
+
+    Returns
+    -------
+    ndarray
+        The envelope, ``L`` points [signal units].
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
     """
     a, z = _parts(avg, teeth)
     b = z // 2 if band_orders is None else int(band_orders)
@@ -145,7 +244,26 @@ def _normalised_kurtosis(x: np.ndarray, variance: float | None = None) -> float:
 def fm0(avg, teeth: int | None = None) -> float:
     """``FM0 = (max a - min a) / sum_h A_h``, ``A_h = 2 |X[h Z]| / L`` (Stewart 1977).
 
-    Dimensionless; 2 for ``a = A cos(2 pi Z theta)``.
+    Dimensionless; 2 for ``a = A cos(2 pi Z theta)``. The Nyquist bin, when it is a mesh
+    harmonic, is not doubled.
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+
+    Returns
+    -------
+    float
+        FM0 [-]; NaN when the mesh harmonics carry no amplitude.
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
     """
     a, z = _parts(avg, teeth)
     spec = np.fft.rfft(a)
@@ -159,7 +277,26 @@ def fm0(avg, teeth: int | None = None) -> float:
 def fm4(avg, teeth: int | None = None) -> float:
     """``FM4 = m4(d) / m2(d)^2`` of the difference signal (Stewart 1977).
 
-    Dimensionless; 3 for a Gaussian difference signal.
+    ``m_k(d) = (1/L) sum (d - dbar)^k``. Dimensionless; 3 for a Gaussian difference
+    signal, 1.5 for a sinusoid, large for a local tooth defect.
+
+    Parameters
+    ----------
+    avg : SynchronousAverage or ndarray
+        One-revolution average [signal units], ``L = Z M`` points.
+    teeth : int, optional
+        Z, mesh cycles per revolution; needed for a plain array, taken from a
+        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+
+    Returns
+    -------
+    float
+        FM4 [-]; NaN for a zero difference signal.
+
+    Raises
+    ------
+    TSAError
+        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
     """
     return _normalised_kurtosis(difference_signal(avg, teeth))
 
@@ -174,12 +311,33 @@ def na4(residual: np.ndarray, mean_variance: float) -> float:
     mean_variance : float
         Mean residual variance of the averages of the run so far, the current one
         included (:class:`RunningVariance`) [signal units^2].
+
+    Returns
+    -------
+    float
+        NA4 [-]; NaN when ``mean_variance`` is not > 0.
     """
     return _normalised_kurtosis(np.asarray(residual, dtype=float), mean_variance)
 
 
 def nb4(envelope: np.ndarray, mean_variance: float) -> float:
-    """``NB4 = m4(E) / (mean_j m2(E_j))^2`` on the mesh-band envelope (Zakrajsek 1994)."""
+    """``NB4 = m4(E) / (mean_j m2(E_j))^2`` on the mesh-band envelope.
+
+    Zakrajsek, Handschuh & Decker 1994 (NASA TM-106467).
+
+    Parameters
+    ----------
+    envelope : ndarray
+        The current mesh-band envelope (:func:`mesh_envelope`) [signal units].
+    mean_variance : float
+        Mean envelope variance of the averages of the run so far, the current one
+        included (:class:`RunningVariance`) [signal units^2].
+
+    Returns
+    -------
+    float
+        NB4 [-]; NaN when ``mean_variance`` is not > 0.
+    """
     return _normalised_kurtosis(np.asarray(envelope, dtype=float), mean_variance)
 
 
@@ -197,6 +355,18 @@ class RunningVariance:
         self.frozen = False
 
     def update(self, variance: float) -> float:
+        """Add one average's variance (unless frozen or not finite); the mean so far.
+
+        Parameters
+        ----------
+        variance : float
+            ``m2`` of the current residual or envelope [signal units^2].
+
+        Returns
+        -------
+        float
+            ``mean_j m2_j`` over the variances added [signal units^2]; NaN before the first.
+        """
         if not self.frozen and math.isfinite(variance):
             self.total += float(variance)
             self.count += 1
@@ -204,26 +374,54 @@ class RunningVariance:
 
     @property
     def mean(self) -> float:
+        """The mean of the variances added [signal units^2]; NaN before the first."""
         return self.total / self.count if self.count else math.nan
 
     def freeze(self) -> None:
+        """Stop learning: later :meth:`update` calls leave the mean as it is (NA4*)."""
         self.frozen = True
 
 
 @dataclass(frozen=True)
 class GearIndicators:
-    """The indicators of one shaft's average (dimensionless unless stated)."""
+    """The indicators of one shaft's average (:func:`gear_indicators`).
+
+    Attributes
+    ----------
+    shaft : str
+        The average's shaft (``'sun'``, ``'planet1'`` .., ``'ring'``).
+    fm0, fm4, na4, nb4 : float
+        FM0, FM4, NA4, NB4 [-] (:func:`fm0`, :func:`fm4`, :func:`na4`, :func:`nb4`).
+    residual_rms : float
+        ``sqrt(m2(r))`` of the residual signal [signal units].
+    residual_kurtosis : float
+        ``m4(r) / m2(r)^2`` [-] (NA4 with the current average's own variance).
+    n_averages : float
+        Revolutions averaged (:attr:`SynchronousAverage.n_averages`).
+    """
 
     shaft: str
     fm0: float
     fm4: float
     na4: float
     nb4: float
-    residual_rms: float  # [signal units]
+    residual_rms: float
     residual_kurtosis: float
     n_averages: float
 
     def as_dict(self, prefix: str = '') -> dict[str, float]:
+        """The indicators as a flat dict, keys ``{prefix}fm0`` .. ``{prefix}averages``.
+
+        Parameters
+        ----------
+        prefix : str, optional
+            Key prefix (default ``'{shaft}_'``).
+
+        Returns
+        -------
+        dict of str to float
+            ``fm0``, ``fm4``, ``na4``, ``nb4``, ``residual_rms``, ``averages``.
+        """
         p = prefix or f'{self.shaft}_'
         return {
             f'{p}fm0': self.fm0,
@@ -244,6 +442,20 @@ def gear_indicators(
 
     Without running variances NA4/NB4 use the current average's own variance (then
     they equal the kurtosis of the residual / envelope).
+
+    Parameters
+    ----------
+    avg : SynchronousAverage
+        One shaft's one-revolution average.
+    residual_variance : RunningVariance, optional
+        The run's residual variances (NA4's denominator); updated with this average's.
+    envelope_variance : RunningVariance, optional
+        The run's envelope variances (NB4's denominator); updated with this average's.
+
+    Returns
+    -------
+    GearIndicators
+        The indicators of ``avg``.
     """
     r = residual_signal(avg)
     e = mesh_envelope(avg)
@@ -286,6 +498,33 @@ def planetary_window_indicators(
     mesh-band envelope's ``envelope_m2``/``envelope_m4`` (NA4 and NB4 are
     ``m4 / m2_ref^2`` with ``m2_ref`` the running or baseline mean of ``m2``: see :func:`na4`),
     and ``averages``. Signal units: m2 [u^2], m4 [u^4].
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The window's vibration [signal units].
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    mesh_phase_cycles : ndarray, shape (n,)
+        Mesh phase at each sample [mesh cycles], increasing
+        (:func:`~planetary_monitor.dsp.tsa.mesh_phase_from_speed`).
+    sun_teeth, planet_teeth, ring_teeth : int
+        Z_s, Z_p, Z_r.
+    planet_angles_rad : sequence of float
+        The planets' angles on the carrier [rad].
+    samples_per_tooth : int, optional
+        Points per mesh cycle of the angle grid.
+
+    Returns
+    -------
+    dict of str to float
+        ``{shaft}_{fm0, fm4, residual_m2, residual_m4, difference_m2, difference_m4,
+        envelope_m2, envelope_m4, averages}``.
+
+    Raises
+    ------
+    TSAError
+        When the window is too short for an average (fewer revolutions than a period).
     """
     avgs = planetary_averages(
         x,

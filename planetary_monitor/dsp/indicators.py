@@ -36,22 +36,17 @@ from planetary_monitor.dsp.spectrum import Spectrum
 __all__ = [
     'Peak',
     'LineMatch',
-    'SidebandRatio',
     'default_tolerance',
     'default_halfwidth',
     'peak_near',
     'noise_floor',
     'match_lines',
-    'band_energy',
     'line_energies',
-    'sideband_energy',
-    'sideband_energy_ratio',
     'rms',
     'peak',
     'peak_to_peak',
     'crest_factor',
     'kurtosis',
-    'fm0',
 ]
 
 
@@ -68,6 +63,30 @@ class Peak:
     maximum bin. ``found`` is True when the search window holds a
     local maximum (not a slope running into the window edge) whose SNR over
     the local median floor is ``>= min_snr_db``.
+
+    Attributes
+    ----------
+    target : float
+        The frequency searched around [axis units: Hz, or orders].
+    tolerance : float
+        Half-width of the search window [axis units].
+    frequency : float
+        Interpolated peak frequency [axis units]; NaN when no bin is in the window.
+    amplitude : float
+        Interpolated peak value [spectrum units: signal units, units/sqrt(Hz) or
+        units^2/Hz].
+    index : int
+        Bin of the maximum, -1 when no bin is in the window.
+    bin_frequency : float
+        Frequency of that bin [axis units].
+    bin_amplitude : float
+        Value of that bin [spectrum units].
+    floor : float
+        Local noise floor, :func:`noise_floor` around the bin [spectrum units].
+    snr_db : float
+        Peak over floor [dB of power]; inf on a zero floor, NaN when undefined.
+    found : bool
+        A local maximum with ``snr_db >= min_snr_db``.
     """
 
     target: float
@@ -88,6 +107,26 @@ class LineMatch:
 
     ``deviation = measured - expected`` (signed, axis units),
     ``relative_deviation = deviation / expected``.
+
+    Attributes
+    ----------
+    label : str
+        The line's name (e.g. ``'mesh_h1'``).
+    expected : float
+        Expected frequency [axis units: Hz, or orders].
+    measured : float
+        Interpolated frequency of the largest bin in the search window [axis units];
+        NaN when the window is outside the spectrum.
+    deviation : float
+        ``measured - expected`` [axis units].
+    relative_deviation : float
+        ``deviation / expected`` [-]; NaN for ``expected == 0``.
+    amplitude : float
+        Interpolated peak value [spectrum units].
+    snr_db : float
+        Peak over the local median floor [dB of power].
+    matched : bool
+        A local maximum in the window with ``snr_db >= min_snr_db``.
     """
 
     label: str
@@ -98,22 +137,6 @@ class LineMatch:
     amplitude: float
     snr_db: float
     matched: bool
-
-
-@dataclass(frozen=True)
-class SidebandRatio:
-    """Sideband energy ratio per carrier (see :func:`sideband_energy_ratio`).
-
-    ``sideband_amplitude[i]`` holds, for carrier ``i``, the amplitudes at
-    ``carrier + j * spacing`` for ``j = -n..-1, +1..+n`` (in that order);
-    out-of-range sidebands are 0.
-    """
-
-    carrier_frequency: np.ndarray
-    carrier_amplitude: np.ndarray
-    sideband_amplitude: np.ndarray
-    ser: np.ndarray
-    ser_total: float
 
 
 # ---------------------------------------------------------------------------
@@ -131,12 +154,41 @@ def _db(ratio: float | np.ndarray, kind: str) -> float | np.ndarray:
 
 
 def default_tolerance(spectrum: Spectrum, frequency: float, rel_tolerance: float = 0.0) -> float:
-    """``max(3 * resolution, rel_tolerance * |frequency|)`` in axis units."""
+    """Default peak-search half-width, ``max(3 * df, rel_tolerance * |f|)``.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        The spectrum searched; ``df`` is its ``resolution_hz`` [axis units].
+    frequency : float
+        The frequency ``f`` searched around [axis units: Hz, or orders].
+    rel_tolerance : float, optional
+        Tolerance as a fraction of ``|f|`` [-]; 0 (the default) gives three bins.
+
+    Returns
+    -------
+    float
+        The half-width [axis units].
+    """
     return float(max(3.0 * spectrum.resolution_hz, rel_tolerance * abs(float(frequency))))
 
 
 def default_halfwidth(spectrum: Spectrum) -> float:
-    """Main-lobe halfwidth ``(1.5 * enbw_bins + 1) * resolution`` (axis units)."""
+    """Main-lobe half-width of a line, ``(1.5 * ENBW + 1) * df``.
+
+    ``ENBW`` is the window's equivalent noise bandwidth in bins (1.5 for Hann, so 3.25
+    bins; 1.0 boxcar, 2.5 bins; ~3.77 flattop, ~6.7 bins) and ``df`` the bin spacing.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        The spectrum (its ``enbw_bins`` and ``resolution_hz``).
+
+    Returns
+    -------
+    float
+        The half-width [axis units: Hz, or orders].
+    """
     return float((1.5 * spectrum.enbw_bins + 1.0) * spectrum.resolution_hz)
 
 
@@ -277,6 +329,28 @@ def noise_floor(
     :func:`default_halfwidth` (the line's own main lobe). Median of the
     spectrum values in their own units (amplitude, ASD or PSD). Returns NaN
     if no bin qualifies.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (amplitude, ASD or PSD; Hz or order axis).
+    frequency : float
+        Centre of the neighbourhood [axis units: Hz, or orders].
+    halfwidth : float, optional
+        Outer half-width of the neighbourhood [axis units] (default 25 bins).
+    exclude : float, optional
+        Inner half-width left out, the line itself [axis units] (default
+        :func:`default_halfwidth`).
+
+    Returns
+    -------
+    float
+        The median [spectrum units], NaN when no bin qualifies.
+
+    Raises
+    ------
+    ValueError
+        For a multi-channel spectrum.
     """
     _check_1d(spectrum)
     hw = 25.0 * spectrum.resolution_hz if halfwidth is None else float(halfwidth)
@@ -300,9 +374,43 @@ def peak_near(
     """Largest bin within ``frequency +- tolerance``, refined by interpolation.
 
     Tolerance default :func:`default_tolerance`. SNR (dB of power) is the
-    interpolated peak over :func:`noise_floor` around the found bin. If no
-    bin lies in the window, returns ``found=False`` with NaN values and
+    interpolated peak over :func:`noise_floor` around the found bin,
+    ``20 log10(peak / floor)`` for amplitude and ASD spectra, ``10 log10(peak / floor)``
+    for a PSD. If no bin lies in the window, returns ``found=False`` with NaN values and
     ``index=-1``.
+
+    The interpolation is window-aware when the spectrum records its window and segment
+    length: for a tone at bin ``k + u`` the three bins read ``A W(s(1 + u))``,
+    ``A W(s u)``, ``A W(s(1 - u))`` with ``W`` the window's normalised kernel and
+    ``s = nperseg / nfft``; ``u`` solves the ratio equation of those bins and
+    ``A = v_k / W(s u)`` (exact for an isolated stationary tone). Otherwise it is the
+    quadratic fit on the log values (Gaussian interpolation, Gasior & Gonzalez, CERN
+    AB-Note-2004-021).
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (amplitude, ASD or PSD; Hz or order axis).
+    frequency : float
+        The expected frequency [axis units: Hz, or orders].
+    tolerance : float, optional
+        Search half-width [axis units] (default :func:`default_tolerance`).
+    rel_tolerance : float, optional
+        With the default tolerance: its fraction of ``|frequency|`` [-].
+    min_snr_db : float, optional
+        SNR the peak needs to count as ``found`` [dB of power].
+    floor_halfwidth : float, optional
+        Outer half-width of the noise-floor neighbourhood [axis units] (default 25 bins).
+
+    Returns
+    -------
+    Peak
+        The peak, its floor and SNR.
+
+    Raises
+    ------
+    ValueError
+        For a multi-channel spectrum.
     """
     _check_1d(spectrum)
     f0 = float(frequency)
@@ -365,6 +473,29 @@ def match_lines(
     ``>= min_snr_db`` (dB of power over the local median floor). Unmatched
     lines still report what was measured in their window (NaN if the window
     is outside the spectrum).
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (amplitude, ASD or PSD; Hz or order axis).
+    expected : mapping or sequence of (str, float)
+        The lines, label -> expected frequency [axis units: Hz, or orders].
+    tolerance : float, optional
+        Search half-width [axis units] (default :func:`default_tolerance` per line).
+    min_snr_db : float, optional
+        SNR a line needs to be ``matched`` [dB of power].
+    rel_tolerance : float, optional
+        With the default tolerance: its fraction of each line's frequency [-].
+
+    Returns
+    -------
+    list of LineMatch
+        One per expected line, in their order.
+
+    Raises
+    ------
+    ValueError
+        For a multi-channel spectrum.
     """
     out = []
     for label, f in _expected_items(expected):
@@ -386,32 +517,6 @@ def match_lines(
     return out
 
 
-def _lines_mask(fx: np.ndarray, centres: np.ndarray, halfwidth: float) -> np.ndarray:
-    centres = np.asarray(centres, dtype=float).reshape(-1)
-    if centres.size == 0:
-        return np.zeros(fx.shape, dtype=bool)
-    return np.any(np.abs(fx[None, :] - centres[:, None]) <= halfwidth, axis=0)
-
-
-def band_energy(
-    spectrum: Spectrum,
-    centres: float | Sequence[float],
-    halfwidth: float | None = None,
-) -> float:
-    """Mean square (units^2) in the union of the bands ``centre +- halfwidth``.
-
-    Sums :meth:`Spectrum.bin_mean_square` over the selected bins (each bin
-    counted once even when bands overlap): ``sum A^2 / (2 ENBW)`` for
-    amplitude spectra, ``sum PSD * df`` for PSD, ``sum ASD^2 * df`` for ASD.
-    A sinusoid of amplitude ``A`` inside a band contributes ``A^2 / 2``.
-    Default halfwidth :func:`default_halfwidth`.
-    """
-    _check_1d(spectrum)
-    hw = default_halfwidth(spectrum) if halfwidth is None else float(halfwidth)
-    mask = _lines_mask(spectrum.frequency_hz, np.atleast_1d(centres), hw)
-    return float(np.sum(spectrum.bin_mean_square()[mask]))
-
-
 def line_energies(
     spectrum: Spectrum,
     centres: float | Sequence[float] | np.ndarray,
@@ -419,14 +524,15 @@ def line_energies(
 ) -> np.ndarray:
     """Mean square (units^2) in each band ``centre +- halfwidth``, one value per centre.
 
-    Unlike :func:`band_energy` (the union of the bands), every band is summed on its own
-    (overlapping bands share bins), vectorised over any number of centres: with the
-    cumulative bin mean square ``C_k = sum_{i<k} e_i`` (``e_i`` =
-    :meth:`Spectrum.bin_mean_square`), band ``[f - hw, f + hw]`` (closed) gets
-    ``C[hi] - C[lo]``, ``lo``/``hi`` found by ``searchsorted``, so ``m`` centres cost
-    ``O(n + m log n)`` for ``n`` bins. A sinusoid of amplitude ``A`` inside a band
-    contributes ``A^2 / 2``. ``halfwidth`` (axis units) is one value or one per centre
-    (broadcast against ``centres``); default :func:`default_halfwidth`.
+    Every band is summed on its own (overlapping bands each count their shared bins),
+    vectorised over any number of centres: with the cumulative bin mean square
+    ``C_k = sum_{i<k} e_i`` (``e_i`` = :meth:`Spectrum.bin_mean_square`: ``A_i^2 / (2 ENBW)``
+    for an amplitude spectrum, ``PSD_i df`` for a PSD, ``ASD_i^2 df`` for an ASD), band
+    ``[f - hw, f + hw]`` (closed) gets ``C[hi] - C[lo]``, ``lo``/``hi`` found by
+    ``searchsorted``, so ``m`` centres cost ``O(n + m log n)`` for ``n`` bins. A sinusoid
+    of amplitude ``A`` inside a band contributes ``A^2 / 2``. ``halfwidth`` (axis units) is
+    one value or one per centre (broadcast against ``centres``); default
+    :func:`default_halfwidth`.
 
     Parameters
     ----------
@@ -453,94 +559,6 @@ def line_energies(
     return cum[hi] - cum[lo]
 
 
-def _sideband_frequencies(carriers: np.ndarray, spacing: float, n_sidebands: int) -> np.ndarray:
-    j = np.concatenate([np.arange(-n_sidebands, 0), np.arange(1, n_sidebands + 1)])
-    return carriers[:, None] + j[None, :] * float(spacing)
-
-
-def sideband_energy(
-    spectrum: Spectrum,
-    carrier_frequencies: float | Sequence[float],
-    spacing: float,
-    n_sidebands: int = 3,
-    halfwidth: float | None = None,
-) -> float:
-    """Mean square (units^2) in the sidebands ``carrier +- j * spacing``,
-    ``j = 1..n_sidebands``, summed over all carriers.
-
-    Energy = sum of :meth:`Spectrum.bin_mean_square` (i.e. squares of the
-    amplitude, normalised by ENBW, or PSD*df) over bins within
-    ``+- halfwidth`` of any sideband, excluding bins within ``+- halfwidth``
-    of any carrier; each bin counted once. Halfwidth default
-    :func:`default_halfwidth`; keep it below ``spacing / 2``.
-    """
-    _check_1d(spectrum)
-    if n_sidebands < 1:
-        raise ValueError('n_sidebands must be >= 1')
-    hw = default_halfwidth(spectrum) if halfwidth is None else float(halfwidth)
-    carriers = np.atleast_1d(np.asarray(carrier_frequencies, dtype=float))
-    sb = _sideband_frequencies(carriers, spacing, n_sidebands)
-    fx = spectrum.frequency_hz
-    mask = _lines_mask(fx, sb, hw) & ~_lines_mask(fx, carriers, hw)
-    return float(np.sum(spectrum.bin_mean_square()[mask]))
-
-
-def sideband_energy_ratio(
-    spectrum: Spectrum,
-    carrier_frequencies: float | Sequence[float],
-    spacing: float,
-    n_sidebands: int = 6,
-    tolerance: float | None = None,
-) -> SidebandRatio:
-    """Sideband energy ratio (SER), the gear-diagnostics definition
-    (Hanna et al., GE Bently Nevada): sum of the amplitudes of the first
-    ``n_sidebands`` sideband *pairs* divided by the carrier (mesh) amplitude::
-
-        SER_c = sum_{j=1..n} (A(c - j*spacing) + A(c + j*spacing)) / A(c)
-
-    For an AM tone ``A (1 + m cos(2 pi fm t)) cos(2 pi fc t)`` the sidebands
-    have amplitude ``A m / 2`` each, so SER = m (= m/2 per sideband).
-    ``ser_total = sum(all sideband amplitudes) / sum(carrier amplitudes)``.
-
-    Amplitudes are :func:`peak_near` interpolated peak values within
-    ``tolerance`` (default ``min(3 bins, 0.45 * spacing)``), taken whether or
-    not a peak stands out of the noise (so noise gives a small positive
-    bias). Works on amplitude and ASD spectra directly and on PSD via
-    ``sqrt(PSD)`` (ratios are scale-free). Sidebands outside the spectrum
-    count as 0.
-    """
-    _check_1d(spectrum)
-    if n_sidebands < 1:
-        raise ValueError('n_sidebands must be >= 1')
-    carriers = np.atleast_1d(np.asarray(carrier_frequencies, dtype=float))
-    tol = (
-        min(3.0 * spectrum.resolution_hz, 0.45 * abs(float(spacing)))
-        if tolerance is None
-        else float(tolerance)
-    )
-
-    def amp_at(f: float) -> float:
-        if f < spectrum.frequency_hz[0] - tol or f > spectrum.frequency_hz[-1] + tol:
-            return 0.0
-        a = peak_near(spectrum, f, tol).amplitude
-        a = 0.0 if not np.isfinite(a) else a
-        return float(np.sqrt(a)) if spectrum.kind == 'psd' else a
-
-    sb_f = _sideband_frequencies(carriers, spacing, n_sidebands)
-    carrier_amp = np.array([amp_at(c) for c in carriers])
-    sb_amp = np.array([[amp_at(f) for f in row] for row in sb_f])
-    with np.errstate(divide='ignore', invalid='ignore'):
-        ser = np.sum(sb_amp, axis=1) / carrier_amp
-        total = float(np.sum(sb_amp) / np.sum(carrier_amp))
-    return SidebandRatio(
-        carrier_frequency=carriers,
-        carrier_amplitude=carrier_amp,
-        sideband_amplitude=sb_amp,
-        ser=ser,
-        ser_total=total,
-    )
-
-
 # ---------------------------------------------------------------------------
 # time-domain indicators (NaN/inf ignored)
 # ---------------------------------------------------------------------------
@@ -551,8 +569,20 @@ def _finite_parts(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def rms(x: np.ndarray) -> float | np.ndarray:
-    """Root mean square over the last axis, ``sqrt(mean(x^2))`` (no mean
-    removal), finite samples only; NaN if none."""
+    """Root mean square over the last axis, ``sqrt(sum_n x_n^2 / N)``.
+
+    No mean removal; the sum runs over the ``N`` finite samples only.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples [signal units], ``(n,)`` or ``(..., n)``.
+
+    Returns
+    -------
+    float or ndarray
+        The RMS [signal units], one per row; NaN where no sample is finite.
+    """
     arr, finite, n = _finite_parts(x)
     s = np.sum(np.where(finite, arr, 0.0) ** 2, axis=-1)
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -561,7 +591,18 @@ def rms(x: np.ndarray) -> float | np.ndarray:
 
 
 def peak(x: np.ndarray) -> float | np.ndarray:
-    """``max |x|`` over the last axis, finite samples only; NaN if none."""
+    """Peak value ``max_n |x_n|`` over the last axis, finite samples only.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples [signal units], ``(n,)`` or ``(..., n)``.
+
+    Returns
+    -------
+    float or ndarray
+        The peak [signal units], one per row; NaN where no sample is finite.
+    """
     arr, finite, n = _finite_parts(x)
     m = np.max(np.where(finite, np.abs(arr), -np.inf), axis=-1, initial=-np.inf)
     out = np.where(n > 0, m, np.nan)
@@ -569,7 +610,18 @@ def peak(x: np.ndarray) -> float | np.ndarray:
 
 
 def peak_to_peak(x: np.ndarray) -> float | np.ndarray:
-    """``max(x) - min(x)`` over the last axis, finite samples only; NaN if none."""
+    """Peak-to-peak value ``max_n x_n - min_n x_n`` over the last axis, finite samples only.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples [signal units], ``(n,)`` or ``(..., n)``.
+
+    Returns
+    -------
+    float or ndarray
+        The peak-to-peak value [signal units], one per row; NaN where no sample is finite.
+    """
     arr, finite, n = _finite_parts(x)
     hi = np.max(np.where(finite, arr, -np.inf), axis=-1, initial=-np.inf)
     lo = np.min(np.where(finite, arr, np.inf), axis=-1, initial=np.inf)
@@ -578,8 +630,21 @@ def peak_to_peak(x: np.ndarray) -> float | np.ndarray:
 
 
 def crest_factor(x: np.ndarray) -> float | np.ndarray:
-    """``peak(x) / rms(x)`` (sqrt(2) for a sinusoid); NaN if rms is 0 or no
-    finite samples."""
+    """Crest factor ``CF = max_n |x_n| / sqrt(sum_n x_n^2 / N)``, :func:`peak` over :func:`rms`.
+
+    sqrt(2) for a sinusoid, about 4 for Gaussian noise over 10^4 samples; impacts of a local
+    gear or bearing fault raise it. Finite samples only.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples [signal units], ``(n,)`` or ``(..., n)``.
+
+    Returns
+    -------
+    float or ndarray
+        The crest factor [-], one per row; NaN where the RMS is 0 or no sample is finite.
+    """
     p = np.asarray(peak(x))
     r = np.asarray(rms(x))
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -588,10 +653,23 @@ def crest_factor(x: np.ndarray) -> float | np.ndarray:
 
 
 def kurtosis(x: np.ndarray) -> float | np.ndarray:
-    """Pearson kurtosis ``m4 / m2^2`` over the last axis (3 for Gaussian,
-    1.5 for a sinusoid): ``scipy.stats.kurtosis(fisher=False, bias=True)`` on
-    the finite samples. NaN with fewer than 2 finite samples or zero
-    variance."""
+    """Pearson kurtosis ``K = m4 / m2^2`` over the last axis.
+
+    ``m_r = sum_n (x_n - xbar)^r / N`` over the finite samples (biased moments:
+    ``scipy.stats.kurtosis(fisher=False, bias=True)``). 3 for Gaussian noise, 1.5 for a
+    sinusoid; impulsive content raises it.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples [signal units], ``(n,)`` or ``(..., n)``.
+
+    Returns
+    -------
+    float or ndarray
+        The kurtosis [-], one per row; NaN with fewer than 2 finite samples or zero
+        variance.
+    """
     arr = np.asarray(x, dtype=float)
     arr = np.where(np.isfinite(arr), arr, np.nan)
     with warnings.catch_warnings():
@@ -602,25 +680,3 @@ def kurtosis(x: np.ndarray) -> float | np.ndarray:
     k = np.asarray(np.ma.filled(k, np.nan), dtype=float)
     k = np.where(np.asarray(var) > 0, k, np.nan)  # zero variance / empty -> NaN
     return k[()] if np.ndim(k) == 0 else k
-
-
-def fm0(
-    x: np.ndarray,
-    spectrum: Spectrum,
-    mesh_harmonics: Sequence[float],
-    tolerance: float | None = None,
-) -> float:
-    """FM0 (Stewart): ``peak_to_peak(x) / sum_h A(h)``, with ``A(h)`` the
-    :func:`peak_near` amplitude of each mesh harmonic ``h`` in an
-    ``'amplitude'`` spectrum of the same signal. Strictly defined on the
-    time-synchronous average; on raw signals it is only a trend indicator.
-    NaN if no harmonic is inside the spectrum.
-    """
-    _check_1d(spectrum)
-    if spectrum.kind != 'amplitude':
-        raise ValueError("fm0 needs an 'amplitude' spectrum")
-    amps = np.array([peak_near(spectrum, h, tolerance).amplitude for h in mesh_harmonics])
-    total = np.nansum(amps)
-    if not np.any(np.isfinite(amps)) or total <= 0:
-        return float('nan')
-    return float(peak_to_peak(np.asarray(x, dtype=float).reshape(-1)) / total)

@@ -26,9 +26,11 @@ The mesh phase comes from the speed input (:func:`mesh_phase_from_speed`,
 there is no speed input, from the mesh line itself (:func:`mesh_phase_from_signal`: the
 unwrapped phase of the analytic signal of a narrow band around f_m).
 
-**Planet separation** (McFadden 1991, "Window functions for the calculation of the time
-domain averages of the vibration of the individual planet gears and sun gear in an
-epicyclic gearbox", J. Vib. Acoust. 116: 179-187; McFadden & Howard 1990): a sensor on the
+**Planet separation** (McFadden 1991, "A technique for calculating the time domain averages
+of the vibration of the individual planet gears and the sun gear in an epicyclic gearbox",
+J. Sound Vib. 144(1) 163-172; McFadden 1994, "Window functions for the calculation of the
+time domain averages of the vibration of the individual planet gears and sun gear in an
+epicyclic gearbox", J. Vib. Acoust. 116(2) 179-187): a sensor on the
 ring hears mostly the planet nearest to it. Each mesh cycle ``k`` is weighted, for planet
 ``n``, by a window of the angle between that planet and the sensor, and its samples are
 added to the slot of the planet tooth in mesh with the ring, ``k mod Z_p`` (one planet
@@ -113,6 +115,16 @@ def mesh_phase_from_speed(
     mesh_per_rev : float
         Mesh cycles per shaft revolution (for the sun input of a planetary stage with
         fixed ring: ``Z_s Z_r / (Z_s + Z_r)``).
+
+    Returns
+    -------
+    ndarray, shape like ``t_s``
+        The mesh phase [mesh cycles], 0 at ``t_s[0]``.
+
+    Raises
+    ------
+    TSAError
+        For fewer than two sample times, or a speed that is not finite and > 0.
     """
     t = np.asarray(t_s, dtype=float)
     if t.ndim != 1 or t.size < 2:
@@ -135,6 +147,28 @@ def mesh_phase_from_signal(
     transform), shifted to start at 0. ``bandwidth_hz`` must hold the speed variation of
     the record and exclude the strongest sidebands (for a planetary stage keep it below
     ``N f_c``, the planet-pass spacing).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The vibration record [signal units], finite, at least 64 samples.
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    mesh_hz : float
+        Nominal gear-mesh frequency f_m of the record [Hz].
+    bandwidth_hz : float
+        Half-width of the band-pass around f_m [Hz].
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The mesh phase [mesh cycles], 0 at the first sample.
+
+    Raises
+    ------
+    TSAError
+        When the band does not fit in (0, f_s / 2), or the record is too short or not
+        finite.
     """
     arr = np.asarray(x, dtype=float)
     fs = float(sample_rate_hz)
@@ -166,12 +200,30 @@ def angular_resample(
     the times where ``phi(t) = k / samples_per_cycle`` for every whole cycle in the record
     (cubic interpolation of the signal, linear inversion of the phase).
 
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The record [signal units].
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    phase_cycles : ndarray, shape (n,)
+        The phase at each sample [cycles], strictly increasing
+        (:func:`mesh_phase_from_speed` or :func:`mesh_phase_from_signal`).
+    samples_per_cycle : int
+        Points per phase cycle on the angle grid (>= 4).
+
     Returns
     -------
     y : ndarray, shape (n_cycles * samples_per_cycle,)
         Samples at ``phi = c0 + k / samples_per_cycle`` [signal units].
     c0 : int
         The first whole cycle (``ceil(phi[0])``).
+
+    Raises
+    ------
+    TSAError
+        For mismatched shapes, ``samples_per_cycle < 4``, a phase that does not increase,
+        or less than one whole cycle.
     """
     arr = np.asarray(x, dtype=float)
     phi = np.asarray(phase_cycles, dtype=float)
@@ -228,9 +280,30 @@ def synchronous_average(
     Parameters
     ----------
     y : ndarray
-        Mesh-phase samples (:func:`angular_resample`), ``samples_per_tooth`` per cycle.
+        Mesh-phase samples (:func:`angular_resample`), ``samples_per_tooth`` per cycle
+        [signal units].
+    teeth : int
+        Mesh cycles per period (the shaft's tooth count).
+    samples_per_tooth : int
+        Points per mesh cycle in ``y``.
+    first_cycle : int, optional
+        Mesh-cycle index of the first cycle in ``y`` (the ``c0`` of
+        :func:`angular_resample`); plain TSA starts at the next multiple of ``teeth``.
     weights, slot_of_cycle : ndarray, shape (n_cycles,), optional
         Per-cycle weight and tooth slot (both or neither).
+    shaft : str, optional
+        Name given to the result (and used in error messages).
+
+    Returns
+    -------
+    SynchronousAverage
+        ``teeth * samples_per_tooth`` points [signal units].
+
+    Raises
+    ------
+    TSAError
+        When the record holds less than one revolution, or (weighted) a tooth slot gets
+        no weight.
     """
     arr = np.asarray(y, dtype=float)
     m = int(samples_per_tooth)
@@ -273,6 +346,24 @@ def planet_pass_phase(
     (counted from mesh cycle 0; ``first_cycle`` is the index of the first cycle in ``y``),
     ``e_k ~ cos(2 pi N (theta_k - theta_0))`` gives the pass phase
     ``theta_0 = -arg(sum_k e_k exp(-2 pi j N theta_k)) / (2 pi N)`` (mod 1 / N).
+
+    Parameters
+    ----------
+    y : ndarray
+        Mesh-phase samples (:func:`angular_resample`) [signal units].
+    ring_teeth : int
+        Z_r, mesh cycles per carrier revolution.
+    n_planets : int
+        N, the number of planets.
+    samples_per_tooth : int
+        Points per mesh cycle in ``y``.
+    first_cycle : int, optional
+        Mesh-cycle index of the first cycle in ``y``.
+
+    Returns
+    -------
+    float
+        theta_0 [carrier revolutions], in ``[0, 1/N)``.
     """
     m = int(samples_per_tooth)
     n_cycles = np.asarray(y).size // m
@@ -303,10 +394,40 @@ def planet_averages(
 
         w_n(k) = cos^2(pi d / D)  for |d| < D / 2, else 0,   D = window_width / N [rev],
 
-    (``window_width = 1``: the windows of neighbouring planets just touch and sum to one,
-    McFadden 1991), and cycle ``k`` goes to planet tooth slot ``k mod Z_p``.
+    (``window_width = 1``: the windows of neighbouring planets just touch, no mesh cycle
+    counts for two planets; ``window_width = 2``: they overlap by half and sum to one,
+    McFadden 1994), and cycle ``k`` goes to planet tooth slot ``k mod Z_p``.
 
-    ``pass_phase_rev`` defaults to :func:`planet_pass_phase` of the record.
+    Parameters
+    ----------
+    y : ndarray
+        Mesh-phase samples (:func:`angular_resample`) [signal units].
+    planet_teeth : int
+        Z_p, the period of a planet average [mesh cycles].
+    ring_teeth : int
+        Z_r, mesh cycles per carrier revolution.
+    planet_angles_rad : sequence of float
+        psi_n, the planets' angles on the carrier [rad].
+    samples_per_tooth : int
+        Points per mesh cycle in ``y``.
+    first_cycle : int, optional
+        Mesh-cycle index of the first cycle in ``y``.
+    pass_phase_rev : float, optional
+        Carrier phase at which planet 1 passes the sensor [rev] (default
+        :func:`planet_pass_phase` of the record).
+    window_width : float, optional
+        Window length in planet spacings, within (0, 2].
+
+    Returns
+    -------
+    list of SynchronousAverage
+        ``'planet1'`` .. ``'planetN'``, ``Z_p * samples_per_tooth`` points each.
+
+    Raises
+    ------
+    TSAError
+        For no planets, a window width outside (0, 2], or a record too short for every
+        tooth slot of a planet to pass through its window.
     """
     n = len(planet_angles_rad)
     if n < 1:
@@ -357,6 +478,33 @@ def planetary_averages(
     mesh phase must count from a mesh cycle that starts a carrier revolution for the
     carrier and sun averages to line up from window to window; within one record any
     origin works (the indicators do not depend on a circular shift).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The vibration record [signal units].
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    mesh_phase_cycles : ndarray, shape (n,)
+        The mesh phase at each sample [mesh cycles], increasing.
+    sun_teeth, planet_teeth, ring_teeth : int
+        Z_s, Z_p, Z_r.
+    planet_angles_rad : sequence of float
+        The planets' angles on the carrier [rad].
+    samples_per_tooth : int, optional
+        Points per mesh cycle of the angle grid.
+    window_width : float, optional
+        Planet window length in planet spacings (:func:`planet_averages`).
+
+    Returns
+    -------
+    dict of str to SynchronousAverage
+        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'ring'``.
+
+    Raises
+    ------
+    TSAError
+        When the record is too short or its phase does not increase.
     """
     y, c0 = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
     out = {

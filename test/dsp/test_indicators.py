@@ -7,20 +7,17 @@ import pytest
 import scipy.stats
 
 from planetary_monitor.dsp.indicators import (
-    band_energy,
     crest_factor,
     default_halfwidth,
     default_tolerance,
-    fm0,
     kurtosis,
+    line_energies,
     match_lines,
     noise_floor,
     peak,
     peak_near,
     peak_to_peak,
     rms,
-    sideband_energy,
-    sideband_energy_ratio,
 )
 from planetary_monitor.dsp.spectrum import (
     amplitude_spectrum,
@@ -141,40 +138,9 @@ def am_signal(m: float, amplitude: float = 1.0) -> np.ndarray:
     return amplitude * (1 + m * np.cos(2 * np.pi * FMOD * T)) * np.cos(2 * np.pi * FC * T)
 
 
-@pytest.mark.parametrize('window', ['hann', 'flattop'])
-@pytest.mark.parametrize('m', [0.1, 0.4, 0.8])
-def test_ser_of_am_signal_is_modulation_index(window, m):
-    # sidebands A*m/2 each -> SER = (A m/2 + A m/2) / A = m; within 1e-3 absolute
-    spec = amplitude_spectrum(am_signal(m, 2.0), FS, window=window, nperseg=NPERSEG)
-    r = sideband_energy_ratio(spec, FC, FMOD, n_sidebands=6)
-    assert r.ser[0] == pytest.approx(m, abs=1e-3)
-    assert r.ser_total == pytest.approx(m, abs=1e-3)
-    assert r.carrier_amplitude[0] == pytest.approx(2.0, rel=1e-6)
-    np.testing.assert_allclose(r.sideband_amplitude[0, [5, 6]], 2.0 * m / 2, rtol=1e-6)
-    assert r.sideband_amplitude.shape == (1, 12)
-
-
-def test_ser_of_pure_carrier_is_zero():
-    spec = amplitude_spectrum(np.cos(2 * np.pi * FC * T), FS, nperseg=NPERSEG)
-    r = sideband_energy_ratio(spec, FC, FMOD)
-    assert r.ser[0] < 1e-6
-
-
-def test_ser_multiple_carriers_and_psd_input():
-    x = am_signal(0.4) + 0.5 * (1 + 0.2 * np.cos(2 * np.pi * FMOD * T)) * np.cos(
-        2 * np.pi * 2 * FC * T
-    )
-    amp = amplitude_spectrum(x, FS, nperseg=NPERSEG)
-    r = sideband_energy_ratio(amp, [FC, 2 * FC], FMOD, n_sidebands=3)
-    np.testing.assert_allclose(r.ser, [0.4, 0.2], atol=1e-3)
-    # total = (0.4*1 + 0.2*0.5) / (1 + 0.5)
-    assert r.ser_total == pytest.approx(0.5 / 1.5, abs=1e-3)
-    psd = power_spectral_density(x, FS, nperseg=NPERSEG)
-    r_psd = sideband_energy_ratio(psd, [FC, 2 * FC], FMOD, n_sidebands=3)
-    np.testing.assert_allclose(r_psd.ser, r.ser, rtol=1e-6)
-
-
-def test_sideband_energy_of_am_signal():
+def test_line_energies_of_am_signal():
+    # A (1 + m cos(2 pi fm t)) cos(2 pi fc t): carrier A, sidebands A m / 2 at fc +- fm, so
+    # mean squares A^2 / 2 and (A m / 2)^2 / 2 each, whatever the window or spectrum kind
     m, a = 0.4, 2.0
     x = am_signal(m, a) + noise(1e-4)
     for spec in (
@@ -182,21 +148,11 @@ def test_sideband_energy_of_am_signal():
         amplitude_spectrum(x, FS, nperseg=NPERSEG, window='flattop'),
         power_spectral_density(x, FS, nperseg=NPERSEG),
     ):
-        # two sidebands of amplitude a m/2 -> mean square 2 * (a m/2)^2 / 2
-        expected = (a * m / 2) ** 2
-        assert sideband_energy(spec, FC, FMOD, n_sidebands=3) == pytest.approx(expected, rel=1e-3)
-        # the carrier itself is excluded but measurable on its own
-        assert band_energy(spec, FC) == pytest.approx(a**2 / 2, rel=1e-3)
+        carrier, lower, upper = line_energies(spec, [FC, FC - FMOD, FC + FMOD])
+        assert carrier == pytest.approx(a**2 / 2, rel=1e-3)
+        assert lower + upper == pytest.approx((a * m / 2) ** 2, rel=1e-3)
     clean = amplitude_spectrum(np.cos(2 * np.pi * FC * T), FS, nperseg=NPERSEG)
-    assert sideband_energy(clean, FC, FMOD) < 1e-12
-
-
-def test_sideband_energy_counts_overlapping_bins_once():
-    spec = amplitude_spectrum(am_signal(0.4), FS, nperseg=NPERSEG)
-    # carriers 1000 and 1100 with spacing 50: sideband 1050 shared, 1100-50
-    # is the other's -1 and 1000+50 is this one's +1 -> counted once
-    one = sideband_energy(spec, [FC, FC + 100.0], FMOD, n_sidebands=1)
-    assert one == pytest.approx(2 * 0.2**2 / 2, rel=1e-3)
+    assert np.all(line_energies(clean, [FC - FMOD, FC + FMOD]) < 1e-12)
 
 
 # ------------------------------------------------------ time-domain indicators
@@ -243,20 +199,6 @@ def test_impulsive_signal_raises_kurtosis_and_crest_factor():
     impacts[::1000] += 15.0  # one impact per 0.1 s
     assert kurtosis(impacts) > 2 * kurtosis(base)
     assert crest_factor(impacts) > 1.5 * crest_factor(base)
-
-
-def test_fm0():
-    # mesh 500 Hz + 2x harmonic: FM0 = ptp / (A1 + A2)
-    x = 1.0 * np.sin(2 * np.pi * 500.0 * T) + 0.5 * np.sin(2 * np.pi * 1000.0 * T)
-    spec = amplitude_spectrum(x, FS, nperseg=NPERSEG)
-    assert fm0(x, spec, [500.0, 1000.0]) == pytest.approx(peak_to_peak(x) / 1.5, rel=1e-6)
-    # a localised defect (impact) raises ptp but not the mesh lines much
-    y = x.copy()
-    y[N // 2] += 10.0
-    spec_y = amplitude_spectrum(y, FS, nperseg=NPERSEG)
-    assert fm0(y, spec_y, [500.0, 1000.0]) > 3 * fm0(x, spec, [500.0, 1000.0])
-    with pytest.raises(ValueError):
-        fm0(x, power_spectral_density(x, FS, nperseg=NPERSEG), [500.0])
 
 
 def test_multichannel_spectrum_needs_channel_selection():

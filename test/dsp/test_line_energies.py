@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planetary_monitor.dsp.indicators import band_energy, line_energies
+from planetary_monitor.dsp.indicators import line_energies
 from planetary_monitor.dsp.spectrum import amplitude_spectrum
 
 FS = 8192.0
@@ -22,14 +22,15 @@ def test_a_sinusoid_gives_a_squared_over_two():
     assert e == pytest.approx([2.0**2 / 2, 0.5**2 / 2], rel=1e-3)
 
 
-def test_it_equals_band_energy_for_separate_bands_and_broadcasts_halfwidths():
+def test_it_sums_the_bins_of_each_band_and_broadcasts_halfwidths():
     rng = np.random.default_rng(0)
     x = tones([100.0, 400.0, 900.0], [1.0, 0.3, 0.1]) + 0.01 * rng.standard_normal(int(4 * FS))
     spec = amplitude_spectrum(x, FS, window='hann', nperseg=4096)
     centres = np.array([100.0, 400.0, 900.0])
     widths = np.array([2.0, 5.0, 10.0])
     e = line_energies(spec, centres, widths)
-    expected = [band_energy(spec, c, w) for c, w in zip(centres, widths)]
+    f, e_bin = spec.frequency_hz, spec.bin_mean_square()
+    expected = [np.sum(e_bin[np.abs(f - c) <= w]) for c, w in zip(centres, widths)]
     assert e == pytest.approx(expected, rel=1e-9)
     # the shape of the centres is kept; overlapping bands each count their bins
     grid = line_energies(spec, centres.reshape(3, 1) + np.array([[-1.0, 0.0, 1.0]]), 4.0)
