@@ -201,41 +201,29 @@ def _mesh(name: str, eq_stiff: str) -> Field:
     )
 
 
+def _zero_or_more(doc: str, unit: str) -> Field:
+    """An optional float key >= 0 that defaults to 0."""
+    return Field('float', doc, default=0.0, check=_non_negative, unit=unit)
+
+
 def _support(name: str, torsional: bool, clearance: bool = True, required: bool = True) -> Field:
     children = {
         'stiffness_n_per_m': Field(
             'float', f'{name} support stiffness, x and y', check=_positive, unit='N/m'
         ),
-        'damping_n_s_per_m': Field(
-            'float',
-            f'{name} support damping, x and y',
-            default=0.0,
-            check=_non_negative,
-            unit='N s/m',
-        ),
+        'damping_n_s_per_m': _zero_or_more(f'{name} support damping, x and y', 'N s/m'),
     }
     if clearance:
-        children['clearance_m'] = Field(
-            'float',
-            f'{name} support clearance (dead-zone half-width), x and y',
-            default=0.0,
-            check=_non_negative,
-            unit='m',
+        children['clearance_m'] = _zero_or_more(
+            f'{name} support clearance (dead-zone half-width), x and y', 'm'
         )
     if torsional:
-        children['torsional_stiffness_n_per_m'] = Field(
-            'float',
+        children['torsional_stiffness_n_per_m'] = _zero_or_more(
             f'{name} torsional stiffness in translational units (k_u acting on u = r theta)',
-            default=0.0,
-            check=_non_negative,
-            unit='N/m',
+            'N/m',
         )
-        children['torsional_damping_n_s_per_m'] = Field(
-            'float',
-            f'{name} torsional damping in translational units',
-            default=0.0,
-            check=_non_negative,
-            unit='N s/m',
+        children['torsional_damping_n_s_per_m'] = _zero_or_more(
+            f'{name} torsional damping in translational units', 'N s/m'
         )
     return Field(
         'section',
@@ -1007,16 +995,7 @@ def _cross_checks(gs: GearSet) -> None:
                 f'{n} planets overlap: neighbouring centres {chord * 1e3:.2f} mm apart, '
                 f'planet tip diameter {tip_d * 1e3:.2f} mm',
             )
-    for member in ('sun', 'planet', 'ring', 'carrier'):
-        m = d.members[member]
-        if m is None:
-            continue
-        if (m.inertia_kg_m2 is None) == (m.equivalent_mass_kg is None):
-            raise GearSetError(
-                src,
-                f'members.{member}',
-                'give exactly one of inertia_kg_m2 and equivalent_mass_kg',
-            )
+    _member_check(src, d.members, ('sun', 'planet', 'ring', 'carrier'))
     if not d.ring.fixed:
         if d.members.ring is None:
             raise GearSetError(src, 'members.ring', 'missing: required when ring.fixed is false')

@@ -39,8 +39,85 @@ __all__ = [
 FRACTIONAL_MESH_ORDERS = (0.25, 0.5, 0.75, 1.0)
 
 
+class _MeshLines:
+    """The mesh lines shared by both kinds of stage: f_m harmonics, fractions and sidebands
+    (needs ``mesh_hz`` and ``sideband_spacing_hz``)."""
+
+    mesh_hz: float
+    sideband_spacing_hz: float
+    fault_hz: dict[str, float]
+
+    def _describe(self) -> dict:
+        raise NotImplementedError
+
+    @property
+    def fractional_mesh_hz(self) -> list[float]:
+        """0.25, 0.5, 0.75 and 1.0 x f_m (the peaks of the paper's Tables 4-6)."""
+        return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
+
+    def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
+        """The mesh harmonics k f_m [Hz], k = 1..n_harmonics.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Number of harmonics.
+
+        Returns
+        -------
+        list of float
+            k f_m [Hz].
+        """
+        return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
+
+    def sidebands(
+        self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None
+    ) -> list[dict]:
+        """Mesh harmonics with their sidebands k f_m +- j s.
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics k = 1..n_harmonics.
+        n_sidebands : int, optional
+            Sidebands j = 1..n_sidebands on each side.
+        spacing_hz : float, optional
+            Sideband spacing s [Hz]; default ``sideband_spacing_hz``: the carrier frequency
+            f_c of a planetary stage, the input-shaft frequency of a parallel stage.
+
+        Returns
+        -------
+        list of dict
+            As :func:`sideband_lines`.
+        """
+        s = self.sideband_spacing_hz if spacing_hz is None else spacing_hz
+        return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
+
+    def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
+        """JSON-ready summary (the `kinematics --json` document).
+
+        Parameters
+        ----------
+        n_harmonics : int, optional
+            Mesh harmonics listed.
+        n_sidebands : int, optional
+            Sidebands per side and harmonic.
+
+        Returns
+        -------
+        dict
+            Teeth, speeds and every characteristic frequency [Hz].
+        """
+        return {
+            **self._describe(),
+            'fault_hz': self.fault_hz,
+            'fractional_mesh_hz': self.fractional_mesh_hz,
+            'mesh_harmonics': self.sidebands(n_harmonics, n_sidebands),
+        }
+
+
 @dataclass(frozen=True)
-class Kinematics:
+class Kinematics(_MeshLines):
     """Characteristic frequencies [Hz] of a planetary stage at one input speed.
 
     Sun input, ring fixed (Eqs. 9-11 of the paper); the properties give f_s, f_c, f_m and the
@@ -121,63 +198,8 @@ class Kinematics:
             'ring': self.n_planets * self.mesh_hz / self.ring_teeth,
         }
 
-    @property
-    def fractional_mesh_hz(self) -> list[float]:
-        """0.25, 0.5, 0.75 and 1.0 x f_m (the peaks of the paper's Tables 4-6)."""
-        return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
-
-    def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
-        """The mesh harmonics k f_m [Hz], k = 1..n_harmonics.
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Number of harmonics.
-
-        Returns
-        -------
-        list of float
-            k f_m [Hz].
-        """
-        return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
-
-    def sidebands(
-        self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None
-    ) -> list[dict]:
-        """Mesh harmonics with their sidebands k f_m +- j s, s = f_c by default.
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Mesh harmonics k = 1..n_harmonics.
-        n_sidebands : int, optional
-            Sidebands j = 1..n_sidebands on each side.
-        spacing_hz : float, optional
-            Sideband spacing s [Hz]; default the carrier frequency f_c.
-
-        Returns
-        -------
-        list of dict
-            As :func:`sideband_lines`.
-        """
-        s = self.carrier_hz if spacing_hz is None else spacing_hz
-        return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
-
-    def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
-        """JSON-ready summary (the `kinematics --json` document).
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Mesh harmonics listed.
-        n_sidebands : int, optional
-            Sidebands per side and harmonic.
-
-        Returns
-        -------
-        dict
-            Teeth, speeds and every characteristic frequency [Hz].
-        """
+    def _describe(self) -> dict:
+        """The stage's own entries of :meth:`to_dict` (teeth, speeds, frequencies)."""
         return {
             'speed_rpm': self.speed_rpm,
             'kind': 'planetary',
@@ -192,9 +214,6 @@ class Kinematics:
             'planet_absolute_hz': self.planet_absolute_hz,
             'planet_pass_hz': self.planet_pass_hz,
             'input_hz': self.input_hz,
-            'fault_hz': self.fault_hz,
-            'fractional_mesh_hz': self.fractional_mesh_hz,
-            'mesh_harmonics': self.sidebands(n_harmonics, n_sidebands),
         }
 
 
@@ -232,7 +251,7 @@ def sideband_lines(
 
 
 @dataclass(frozen=True)
-class ParallelKinematics:
+class ParallelKinematics(_MeshLines):
     """Characteristic frequencies [Hz] of a single parallel-shaft stage.
 
     The input (reference) shaft turns at n / 60; the pinion shaft at f_1, the gear shaft at
@@ -283,62 +302,8 @@ class ParallelKinematics:
     def fault_hz(self) -> dict[str, float]:
         return {'pinion': self.pinion_hz, 'gear': self.gear_hz}
 
-    @property
-    def fractional_mesh_hz(self) -> list[float]:
-        return [k * self.mesh_hz for k in FRACTIONAL_MESH_ORDERS]
-
-    def mesh_harmonics_hz(self, n_harmonics: int = 3) -> list[float]:
-        """The mesh harmonics k f_m [Hz], k = 1..n_harmonics.
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Number of harmonics.
-
-        Returns
-        -------
-        list of float
-            k f_m [Hz].
-        """
-        return [k * self.mesh_hz for k in range(1, n_harmonics + 1)]
-
-    def sidebands(
-        self, n_harmonics: int = 3, n_sidebands: int = 3, spacing_hz: float | None = None
-    ) -> list[dict]:
-        """Mesh harmonics with their sidebands k f_m +- j s, s = the input shaft's by default.
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Mesh harmonics k = 1..n_harmonics.
-        n_sidebands : int, optional
-            Sidebands j = 1..n_sidebands on each side.
-        spacing_hz : float, optional
-            Sideband spacing s [Hz]; default the input-shaft frequency.
-
-        Returns
-        -------
-        list of dict
-            As :func:`sideband_lines`.
-        """
-        s = self.input_hz if spacing_hz is None else spacing_hz
-        return sideband_lines(self.mesh_hz, s, n_harmonics, n_sidebands)
-
-    def to_dict(self, n_harmonics: int = 3, n_sidebands: int = 3) -> dict:
-        """JSON-ready summary (the `kinematics --json` document).
-
-        Parameters
-        ----------
-        n_harmonics : int, optional
-            Mesh harmonics listed.
-        n_sidebands : int, optional
-            Sidebands per side and harmonic.
-
-        Returns
-        -------
-        dict
-            Teeth, speeds and every characteristic frequency [Hz].
-        """
+    def _describe(self) -> dict:
+        """The stage's own entries of :meth:`to_dict` (teeth, speeds, frequencies)."""
         return {
             'speed_rpm': self.speed_rpm,
             'kind': 'parallel',
@@ -349,9 +314,6 @@ class ParallelKinematics:
             'pinion_hz': self.pinion_hz,
             'gear_hz': self.gear_hz,
             'mesh_hz': self.mesh_hz,
-            'fault_hz': self.fault_hz,
-            'fractional_mesh_hz': self.fractional_mesh_hz,
-            'mesh_harmonics': self.sidebands(n_harmonics, n_sidebands),
         }
 
 

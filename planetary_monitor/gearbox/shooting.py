@@ -191,6 +191,7 @@ def _one_step(
     solvers._trbdf2_run) into (qn, vn, acc1), x1 the springs' x at the end; with_var: the
     sensitivities (Q, V, A) -> (Qn, Vn, An). A0, Ad must match d = gamma hh / 2; ``ovr``
     overrides the contact state of the derivative (:func:`_var_stage`)."""
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
     nd = q.shape[0]
     m = Q.shape[1]
     gm = 2.0 - math.sqrt(2.0)
@@ -222,10 +223,7 @@ def _one_step(
     RQ = iwork[3]
     RV = iwork[4]
     # --- trapezoidal stage to t + gamma hh
-    _timefun(
-        s + gm * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
-        fcen, fwid, cl, sl, kt, et, edt, ft,
-    )  # fmt: skip
+    _timefun(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
     for i in range(nd):
         rq[i] = q[i] + d * v[i]
         rv[i] = v[i] + d * acc0[i]
@@ -242,10 +240,7 @@ def _one_step(
         if not _var_stage(RQ, RV, Qg, Vg, Ag, d, Ad, Jw, xw, ovr, gptr, gidx, gval, minv, clr, kt):
             stats[2] += 1
     # --- BDF2 stage to t + hh
-    _timefun(
-        s + ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen,
-        fwid, cl, sl, kt, et, edt, ft,
-    )  # fmt: skip
+    _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
     for i in range(nd):
         rq[i] = c1 * qg[i] - c0 * q[i]
         rv[i] = c1 * vg[i] - c0 * v[i]
@@ -320,6 +315,7 @@ def _variational_run(
     quotient). Without ``events`` the kernel is step for step the sweep's. stats: [0] Newton
     solves, [1] capped stages, [2] non-SPD stage Jacobians, [3] contact switches, [4] split
     steps, [5] steps left whole because several springs cross at the same instant."""
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
     nd = q.shape[0]
     ns = kmean.shape[0]
     L = kc.shape[1]
@@ -359,12 +355,10 @@ def _variational_run(
     Vn = np.zeros((nd, mv))
     An = np.zeros((nd, mv))
     _build_stage_matrices(A0h, Adh, cdense, minv, pinv, 0.5 * gm * h)
+    ovr_none = np.full(ns, -1, dtype=np.int64)
     _reset_extrema(xmax, xmin)
     ip = 0
-    _timefun(
-        s0, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
-        cl, sl, kt, et, edt, ft,
-    )  # fmt: skip
+    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for j in range(ns):
         side[j] = _side(x1[j], clr[j])
@@ -373,25 +367,7 @@ def _variational_run(
             Q[i, i] = 1.0
             V[i, nd + i] = 1.0
         # dq''/dy0 = -M^-1 (K_act dq + C dv) at the start
-        for i in range(nd):
-            for c in range(m):
-                t = 0.0
-                for k in range(nd):
-                    t += cdense[i, k] * V[k, c]
-                A[i, c] = -t
-        for j in range(ns):
-            if clr[j] > 0.0 and side[j] == 0:
-                continue
-            kj = kt[j]
-            for c in range(m):
-                dx = 0.0
-                for p in range(gptr[j], gptr[j + 1]):
-                    dx += gval[p] * Q[gidx[p], c]
-                for p in range(gptr[j], gptr[j + 1]):
-                    A[gidx[p], c] -= kj * dx * gval[p]
-        for i in range(nd):
-            for c in range(m):
-                A[i, c] *= minv[i]
+        _acc_sens(Q, V, A, kt, x1, ovr_none, cdense, gptr, gidx, gval, minv, clr)
     q1 = np.zeros(nd)
     v1 = np.zeros(nd)
     a1 = np.zeros(nd)
@@ -406,7 +382,6 @@ def _variational_run(
     thy = np.zeros(mv)
     dth = 1e-6
     ovr = np.full(ns, -1, dtype=np.int64)
-    ovr_none = np.full(ns, -1, dtype=np.int64)
     cross_th = np.full(ns, -1.0)
     for k in range(n_steps + 1):
         ip = _track(k, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
@@ -523,17 +498,11 @@ def _variational_run(
                     for c in range(m):
                         Q1[i, c] += wq * thy[c]
                         V1[i, c] += wv * thy[c]
-                _timefun(
-                    s + th * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev,
-                    fper, fcen, fwid, cl, sl, kt, et, edt, ft,
-                )  # fmt: skip
+                _timefun(s + th * ds, omega, tf, cl, sl, kt, et, edt, ft)
                 _acc_sens(Q1, V1, A1, kt, x1s, ovr, cdense, gptr, gidx, gval, minv, clr)
                 # ... plus the explicit time dependence of q'' at the crossing instant
                 _accel(q1, v1, ab, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
-                _timefun(
-                    s + (th - dth) * ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
-                    fsev, fper, fcen, fwid, cl, sl, kt, et, edt, ft,
-                )  # fmt: skip
+                _timefun(s + (th - dth) * ds, omega, tf, cl, sl, kt, et, edt, ft)
                 _accel(q1, v1, vb, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
                 for i in range(nd):
                     dadt = (ab[i] - vb[i]) / dth
@@ -578,10 +547,7 @@ def _variational_run(
                     for c in range(m):
                         Qn[i, c] += wq * thy[c]
                         Vn[i, c] += wv * thy[c]
-                _timefun(
-                    s + ds, omega, kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
-                    fcen, fwid, cl, sl, kt, et, edt, ft,
-                )  # fmt: skip
+                _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
                 _acc_sens(Qn, Vn, An, kt, x1, ovr_none, cdense, gptr, gidx, gval, minv, clr)
         # accept the step
         for j in range(ns):

@@ -65,33 +65,12 @@ __all__ = [
 
 # --------------------------------------------------------------------------- kernel
 @njit(cache=True, nogil=True, error_model='numpy')
-def _timefun(
-    s,
-    omega,
-    kmean,
-    kc,
-    ks,
-    e0,
-    ec,
-    es,
-    f0,
-    fc,
-    fs,
-    nh,
-    fsp,
-    fsev,
-    fper,
-    fcen,
-    fwid,
-    cl,
-    sl,
-    kt,
-    et,
-    edt,
-    ft,
-):
+def _timefun(s, omega, tf, cl, sl, kt, et, edt, ft):
     """Time functions at phase s: stiffness kt, transmission error et and its rate edt per
-    spring, external force ft. Same maths as reference_rhs."""
+    spring, external force ft. Same maths as reference_rhs. ``tf`` is the tuple of the
+    time-function arrays of ``SpringSystem.kernel_args`` (kmean, kc ... fwid); cl, sl are
+    work arrays for cos / sin of l 2 pi s."""
+    kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid = tf
     L = kc.shape[1]
     ns = kmean.shape[0]
     nd = f0.shape[0]
@@ -317,31 +296,8 @@ def _rk4_run(
     _reset_extrema(xmax, xmin)
     it = 0
     ip = 0
-    _timefun(
-        s0,
-        omega,
-        kmean,
-        kc,
-        ks,
-        e0,
-        ec,
-        es,
-        f0,
-        fc,
-        fs,
-        nh,
-        fsp,
-        fsev,
-        fper,
-        fcen,
-        fwid,
-        cl,
-        sl,
-        kt,
-        et,
-        edt,
-        ft,
-    )
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, a1, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
         # --- bookkeeping at the state of step k (a1, x1 are q'' and x there)
@@ -355,31 +311,7 @@ def _rk4_run(
         for i in range(nd):
             qt[i] = q[i] + 0.5 * h * v[i]
             v2[i] = v[i] + 0.5 * h * a1[i]
-        _timefun(
-            s + 0.5 * ds,
-            omega,
-            kmean,
-            kc,
-            ks,
-            e0,
-            ec,
-            es,
-            f0,
-            fc,
-            fs,
-            nh,
-            fsp,
-            fsev,
-            fper,
-            fcen,
-            fwid,
-            cl,
-            sl,
-            kt,
-            et,
-            edt,
-            ft,
-        )
+        _timefun(s + 0.5 * ds, omega, tf, cl, sl, kt, et, edt, ft)
         _accel(qt, v2, a2, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         for i in range(nd):
             qt[i] = q[i] + 0.5 * h * v2[i]
@@ -389,31 +321,7 @@ def _rk4_run(
             qt[i] = q[i] + h * v3[i]
             vt[i] = v[i] + h * a3[i]
         s_next = s0 + (k + 1) * ds
-        _timefun(
-            s_next,
-            omega,
-            kmean,
-            kc,
-            ks,
-            e0,
-            ec,
-            es,
-            f0,
-            fc,
-            fs,
-            nh,
-            fsp,
-            fsev,
-            fper,
-            fcen,
-            fwid,
-            cl,
-            sl,
-            kt,
-            et,
-            edt,
-            ft,
-        )
+        _timefun(s_next, omega, tf, cl, sl, kt, et, edt, ft)
         _accel(qt, vt, a4, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         for i in range(nd):
             qn[i] = q[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + vt[i])
@@ -458,35 +366,6 @@ def _envelope_cholesky_solve(J, r, n, env):
         for k in range(i + 1, n):
             if env[k] <= i:
                 t -= J[k, i] * r[k]
-        r[i] = t / J[i, i]
-    return True
-
-
-@njit(cache=True, nogil=True, error_model='numpy')
-def _cholesky_solve(J, r, n):
-    """Solve J x = r in place (x -> r) for SPD J (overwritten by its Cholesky factor)."""
-    for j in range(n):
-        d = J[j, j]
-        for k in range(j):
-            d -= J[j, k] * J[j, k]
-        if d <= 0.0:
-            return False
-        d = math.sqrt(d)
-        J[j, j] = d
-        for i in range(j + 1, n):
-            t = J[i, j]
-            for k in range(j):
-                t -= J[i, k] * J[j, k]
-            J[i, j] = t / d
-    for i in range(n):
-        t = r[i]
-        for k in range(i):
-            t -= J[i, k] * r[k]
-        r[i] = t / J[i, i]
-    for i in range(n - 1, -1, -1):
-        t = r[i]
-        for k in range(i + 1, n):
-            t -= J[k, i] * r[k]
         r[i] = t / J[i, i]
     return True
 
@@ -675,31 +554,8 @@ def _trbdf2_run(
     _reset_extrema(xmax, xmin)
     it_s = 0
     ip = 0
-    _timefun(
-        s0,
-        omega,
-        kmean,
-        kc,
-        ks,
-        e0,
-        ec,
-        es,
-        f0,
-        fc,
-        fs,
-        nh,
-        fsp,
-        fsev,
-        fper,
-        fcen,
-        fwid,
-        cl,
-        sl,
-        kt,
-        et,
-        edt,
-        ft,
-    )
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
         if k >= k_track:
@@ -709,31 +565,7 @@ def _trbdf2_run(
             break
         s = s0 + k * ds
         # --- trapezoidal stage to t + gamma h
-        _timefun(
-            s + gm * ds,
-            omega,
-            kmean,
-            kc,
-            ks,
-            e0,
-            ec,
-            es,
-            f0,
-            fc,
-            fs,
-            nh,
-            fsp,
-            fsev,
-            fper,
-            fcen,
-            fwid,
-            cl,
-            sl,
-            kt,
-            et,
-            edt,
-            ft,
-        )
+        _timefun(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
         for i in range(nd):
             rq[i] = q[i] + d * v[i]
             rv[i] = v[i] + d * acc0[i]
@@ -768,31 +600,7 @@ def _trbdf2_run(
             ft,
         )
         # --- BDF2 stage to t + h
-        _timefun(
-            s + ds,
-            omega,
-            kmean,
-            kc,
-            ks,
-            e0,
-            ec,
-            es,
-            f0,
-            fc,
-            fs,
-            nh,
-            fsp,
-            fsev,
-            fper,
-            fcen,
-            fwid,
-            cl,
-            sl,
-            kt,
-            et,
-            edt,
-            ft,
-        )
+        _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
         for i in range(nd):
             rq[i] = c1 * qg[i] - c0 * q[i]
             rv[i] = c1 * vg[i] - c0 * v[i]
@@ -871,31 +679,8 @@ def _rhs_into(
     fwid,
 ):
     """acc = q'' at (s, q, v) with caller-provided work arrays (compiled_rhs)."""
-    _timefun(
-        s,
-        omega,
-        kmean,
-        kc,
-        ks,
-        e0,
-        ec,
-        es,
-        f0,
-        fc,
-        fs,
-        nh,
-        fsp,
-        fsev,
-        fper,
-        fcen,
-        fwid,
-        cl,
-        sl,
-        kt,
-        et,
-        edt,
-        ft,
-    )
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    _timefun(s, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
@@ -936,31 +721,8 @@ def _rhs_kernel(
     et = np.zeros(ns)
     edt = np.zeros(ns)
     ft = np.zeros(q.shape[0])
-    _timefun(
-        s,
-        omega,
-        kmean,
-        kc,
-        ks,
-        e0,
-        ec,
-        es,
-        f0,
-        fc,
-        fs,
-        nh,
-        fsp,
-        fsev,
-        fper,
-        fcen,
-        fwid,
-        np.zeros(max(L, 1)),
-        np.zeros(max(L, 1)),
-        kt,
-        et,
-        edt,
-        ft,
-    )
+    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    _timefun(s, omega, tf, np.zeros(max(L, 1)), np.zeros(max(L, 1)), kt, et, edt, ft)
     _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
