@@ -37,19 +37,58 @@ IMAG_TOL = 1e-7
 
 
 def max_abs(mult) -> float:
-    """max |mu_i| (0 for an empty set)."""
+    """Spectral radius of a set of Floquet multipliers, max_i |mu_i|.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers mu_i (dimensionless), e.g. ``PeriodicOrbit.multipliers``.
+
+    Returns
+    -------
+    float
+        max_i |mu_i|; 0 for an empty set (an orbit without non-neutral directions).
+    """
     mult = np.asarray(mult)
     return float(np.max(np.abs(mult))) if mult.size else 0.0
 
 
 def is_stable(mult) -> bool:
-    """Asymptotic stability of the orbit: every |mu_i| < 1."""
+    """Asymptotic (linear) stability of a periodic orbit: every |mu_i| < 1.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers, without the structural +1 of neutral directions
+        (:func:`planetary_monitor.gearbox.shooting.reduced_multipliers`).
+
+    Returns
+    -------
+    bool
+        True when ``max_abs(mult) < 1``. A multiplier exactly on the unit circle counts as
+        unstable.
+    """
     return max_abs(mult) < 1.0
 
 
 def flip_test(mult) -> float:
-    """Period-doubling test function det(Phi + I) = prod_i (mu_i + 1) (its real part; it is
-    real for a real Phi). Changes sign exactly when a real multiplier crosses -1."""
+    """Period-doubling test function det(Phi + I) = prod_i (mu_i + 1).
+
+    Complex-conjugate pairs contribute |mu + 1|^2 > 0, so the value is real for a real
+    Phi and changes sign exactly when a real multiplier crosses -1 (a flip bifurcation).
+    The product is formed as sign x exp(sum log |mu_i + 1|) so that it neither over- nor
+    underflows for many DOF.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers mu_i.
+
+    Returns
+    -------
+    float
+        Real part of prod_i (mu_i + 1) (dimensionless); 1 for an empty set.
+    """
     mult = np.asarray(mult, dtype=complex)
     # scale each factor to keep the product in range
     f = mult + 1.0
@@ -58,17 +97,49 @@ def flip_test(mult) -> float:
 
 
 def torus_count(mult) -> int:
-    """Number of non-real multipliers outside the unit circle (even): its change marks a
-    Neimark-Sacker bifurcation."""
+    """Number of non-real Floquet multipliers outside the unit circle.
+
+    A multiplier counts as non-real when |Im mu| > ``IMAG_TOL`` (1 + |mu|). The count is
+    even (conjugate pairs); a change of it along a branch marks a Neimark-Sacker (torus)
+    bifurcation.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers mu_i.
+
+    Returns
+    -------
+    int
+        Number of mu_i with |mu_i| > 1 and a non-negligible imaginary part.
+    """
     mult = np.asarray(mult, dtype=complex)
     cplx = np.abs(mult.imag) > IMAG_TOL * (1.0 + np.abs(mult))
     return int(np.sum(cplx & (np.abs(mult) > 1.0)))
 
 
 def grazing_tests(x_max, x_min, clearance) -> np.ndarray:
-    """(n_springs, 4) grazing test functions x_max - b, x_max + b, x_min - b, x_min + b
-    (in the units of x); a sign change of column c of spring j along a branch is a grazing
-    of that spring with an edge of its dead zone. Springs without a dead zone: NaN."""
+    """Grazing test functions of every spring with a dead zone.
+
+    For spring j with dead-zone half-width b_j the four functions x_max - b, x_max + b,
+    x_min - b, x_min + b; a sign change of one of them between neighbouring orbits of a
+    branch is a grazing: the orbit's extreme deflection touches an edge +-b, i.e. contact
+    on that flank starts or stops.
+
+    Parameters
+    ----------
+    x_max, x_min : array_like of float, shape (n_springs,)
+        Largest and smallest relative deflection x = g.q - e of each spring over the orbit
+        [m] (or nondimensional for ``kind: oscillator``).
+    clearance : array_like of float, shape (n_springs,)
+        Dead-zone half-widths b_j, in the units of x (``SpringSystem.clearance``).
+
+    Returns
+    -------
+    ndarray, shape (n_springs, 4)
+        Columns x_max - b, x_max + b, x_min - b, x_min + b, in the units of x; NaN rows for
+        springs without a dead zone (b <= 0).
+    """
     b = np.asarray(clearance, dtype=float)
     xm = np.asarray(x_max, dtype=float)
     xn = np.asarray(x_min, dtype=float)
@@ -78,8 +149,27 @@ def grazing_tests(x_max, x_min, clearance) -> np.ndarray:
 
 
 def critical_multiplier(mult, kind: str) -> complex:
-    """The multiplier closest to the crossing of a bifurcation ``kind``: +1 (saddle_node),
-    -1 (period_doubling), the unit circle off the real axis (neimark_sacker)."""
+    """The multiplier that takes part in a bifurcation of type ``kind``.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers mu_i.
+    kind : {'saddle_node', 'period_doubling', 'neimark_sacker'}
+        Bifurcation type: the multiplier closest to +1 (saddle-node), to -1 (period
+        doubling), or the non-real multiplier closest to the unit circle (Neimark-Sacker;
+        any multiplier when none is non-real).
+
+    Returns
+    -------
+    complex
+        That multiplier; NaN for an empty set.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is none of the three.
+    """
     mult = np.asarray(mult, dtype=complex)
     if mult.size == 0:
         return complex('nan')

@@ -40,9 +40,31 @@ def _segments(stable):
 def plot_continuation(
     result: ContinuationResult, sweep: SweepResult | None = None, title: str | None = None
 ):
-    """One row per mesh: X_max and X_min along each branch (colour per period k), solid where
-    the orbit is stable and dashed where it is not; bifurcations marked at their speed on the
-    branch they were found on; ``sweep``'s points (up and down) overlaid as dots."""
+    """Figure of a continuation: X_max and X_min of every mesh along every branch.
+
+    One row per mesh group of the model; each branch is drawn in the colour of its period
+    k, solid where the orbit is stable (max |mu| < 1) and dashed where it is not, with the
+    bifurcations marked at their speed on the branch they were found on. X = (delta - e) /
+    b_c is the relative mesh deflection in units of the characteristic length b_c
+    (nondimensional x for ``kind: oscillator``). Draws only; the numbers come from
+    :func:`planetary_monitor.gearbox.arclength.continue_orbits`.
+
+    Parameters
+    ----------
+    result : ContinuationResult
+        The continuation to draw; the speed axis is the input speed [rpm] or, for an
+        oscillator, the excitation frequency Omega (``result.settings['speed_unit']``).
+    sweep : SweepResult, optional
+        A brute-force sweep over the same range; its up and down points are overlaid as dots
+        (the stable responses a sweep finds).
+    title : str, optional
+        Figure title; default names the gear set.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not shown, not saved).
+    """
     model = result.model
     meshes = list(model.mesh_groups)
     fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)

@@ -143,8 +143,26 @@ def _draw_spectrum(ax, resp: TimeResponse, mesh: str, max_order: float = 3.25) -
 
 
 def plot_time_response(resp: TimeResponse, n_periods_shown: int = 12):
-    """Figure: time history, phase portrait (with Poincare points) and amplitude spectrum of
-    the sun-planet and ring-planet meshes (columns)."""
+    """Figure of one steady-state response: time history, phase portrait and spectrum.
+
+    One column per mesh group (sun-planet, ring-planet, or the oscillator's one mesh), rows:
+    X(t) over the last ``n_periods_shown`` excitation periods, the phase portrait
+    (``resp.dX`` over X) with the Poincare points, and the amplitude spectrum of delta - e
+    [um] with the fractional peaks 0.25 ... 1 f_exc marked (green: present, grey: absent)
+    and the excitation orders on a secondary axis. X = (delta - e) / b_c (nondimensional).
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The response (:func:`planetary_monitor.gearbox.analyses.time_response`).
+    n_periods_shown : int, optional
+        Excitation periods of the time history drawn (default 12).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     meshes = meshes_of(resp.model)
     fig, axes = new_figure(3, len(meshes), width=6.0 * len(meshes), row_height=3.4)
     for c, m in enumerate(meshes):
@@ -162,7 +180,22 @@ def plot_time_response(resp: TimeResponse, n_periods_shown: int = 12):
 
 
 def plot_periodicity_grid(responses: Sequence[TimeResponse], mesh: str, n_periods_shown: int = 8):
-    """Figs. 3-4 layout: one row per speed, time history and phase portrait of ``mesh``."""
+    """The layout of the paper's Figs. 3-4: one row per speed, time history and phase portrait.
+
+    Parameters
+    ----------
+    responses : sequence of TimeResponse
+        One steady-state response per speed, drawn in the given order.
+    mesh : str
+        Mesh group to draw (``'sun_planet'``, ``'ring_planet'``, ``'mesh'``).
+    n_periods_shown : int, optional
+        Excitation periods of each time history (default 8).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = new_figure(len(responses), 2, width=11.0, row_height=3.0)
     for r, resp in enumerate(responses):
         _draw_time(axes[r, 0], resp, mesh, n_periods_shown)
@@ -177,7 +210,21 @@ def plot_periodicity_grid(responses: Sequence[TimeResponse], mesh: str, n_period
 
 
 def plot_spectra_grid(responses: Sequence[TimeResponse]):
-    """Figs. 15a-17a layout: one row per speed, spectra of both meshes."""
+    """The layout of the paper's Figs. 15a-17a: one row per speed, the spectra of both meshes.
+
+    Amplitude spectra of the relative mesh deflection delta - e [um] over frequency [Hz],
+    with the simulated excitation frequency f_exc in each title.
+
+    Parameters
+    ----------
+    responses : sequence of TimeResponse
+        One steady-state response per speed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = new_figure(len(responses), 2, width=12.0, row_height=3.2)
     for r, resp in enumerate(responses):
         for c, m in enumerate(meshes_of(resp.model)):
@@ -219,9 +266,27 @@ def _speed_secondary_axis(ax, hz_per_rpm: float) -> None:
 
 
 def plot_sweep(result: SweepResult, model, title: str | None = None):
-    """Fig. 5 layout: X_max and X_min vs speed for each mesh (rows), up branch solid, down
-    branch dashed, jumps marked (triangles: up, inverted: down), impact regions shaded
-    (orange single-sided, red double-sided), contact boundary X = b/b_c dotted."""
+    """The layout of the paper's Fig. 5: X_max and X_min against the input speed, per mesh.
+
+    Up branch solid, down branch dashed; jumps marked (triangle up / down), impact regions
+    shaded (orange single-sided, red double-sided contact loss) and the contact boundary
+    X = b / b_c dotted; the top axis gives the simulated excitation frequency f_exc [Hz].
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep (:func:`planetary_monitor.gearbox.sweep.sweep`).
+    model : DynamicModel
+        The model it was computed with (mesh groups, backlash and b_c, excitation
+        convention).
+    title : str, optional
+        Figure title; default names the gear set.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     meshes = meshes_of(model)
     fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
     hz = excitation_hz_per_rpm(model)
@@ -277,8 +342,23 @@ def plot_sweep(result: SweepResult, model, title: str | None = None):
 
 
 def plot_study(study: StudyResult, title: str | None = None):
-    """Figs. 6-9 layout: the sweeps of every case overlaid (one colour per case; X_max and
-    X_min, up branch solid, down branch dashed; impact points marked x, jumps o)."""
+    """The layout of the paper's Figs. 6-9: the sweeps of every case of a study overlaid.
+
+    One colour per case; X_max and X_min per mesh, up branch solid and down branch dashed,
+    points with contact loss marked x, jumps o.
+
+    Parameters
+    ----------
+    study : StudyResult
+        The parameter study (:func:`planetary_monitor.gearbox.analyses.run_study`).
+    title : str, optional
+        Figure title; default names the varied keys and the gear set.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     meshes = meshes_of(study.models[0])
     fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.8)
     colours = [
@@ -337,7 +417,24 @@ def plot_study(study: StudyResult, title: str | None = None):
 
 
 def plot_bifurcation(result: BifurcationResult, title: str | None = None):
-    """Poincare points X vs speed for each mesh (rows); up branch blue, down branch orange."""
+    """Bifurcation diagram: the Poincare points X against the input speed, per mesh.
+
+    One point per excitation period at the Poincare section (s an integer) of the kept
+    window; a period-k response shows k points per speed. Up branch blue, down branch
+    orange.
+
+    Parameters
+    ----------
+    result : BifurcationResult
+        The diagram's data (:func:`planetary_monitor.gearbox.analyses.bifurcation`).
+    title : str, optional
+        Figure title; default names the gear set.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     meshes = meshes_of(result.model)
     fig, axes = new_figure(len(meshes), 1, width=10.0, row_height=3.6)
     colours = {'up': '#1f77b4', 'down': '#ff7f0e'}
@@ -361,9 +458,26 @@ def plot_bifurcation(result: BifurcationResult, title: str | None = None):
 
 
 def plot_regime_maps(maps: Sequence, titles: Sequence[str] | None = None, suptitle: str = ''):
-    """One panel per (map, mesh): the smallest X_min over the speed window as a colour map
-    over the two varied values, each cell annotated, the contact edge X_min = b / b_c drawn
-    as a contour and cells with contact loss hatched."""
+    """Regime maps: the smallest X_min over a speed window as a colour map over two parameters.
+
+    One panel per (map, mesh); every cell annotated with its value (``(lost)`` where X_min
+    <= b / b_c, i.e. the mesh loses contact), the contact edge X_min = b / b_c drawn as a red
+    contour.
+
+    Parameters
+    ----------
+    maps : sequence of RegimeMap
+        The maps (:func:`planetary_monitor.gearbox.analyses.regime_map`).
+    titles : sequence of str, optional
+        One panel title per map; default the gear set's name and convention.
+    suptitle : str, optional
+        Figure title (none by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     panels = [(k, rm, m) for k, rm in enumerate(maps) for m in rm.x_min]
     cols = min(2, len(panels))
     rows = (len(panels) + cols - 1) // cols

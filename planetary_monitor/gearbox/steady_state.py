@@ -59,9 +59,38 @@ def classify_period(
     max_period: int = MAX_PERIOD,
     tol: float = PERIOD_TOL,
 ) -> int | None:
-    """Smallest period k = m * base (m = 1..max_period) of the Poincare sequence ``points``
-    (shape (n_samples, n_features)) with max |p_{i+k} - p_i| <= tol * amplitude over all
-    available pairs; requires n_samples - 1 >= 2 k. None if no candidate fits."""
+    """Smallest period of a Poincare sequence, in excitation periods.
+
+    Returns the smallest k = m ``base`` (m = 1..``max_period``) with
+
+        max_i |p_{i+k} - p_i| <= tol x amplitude
+
+    over every available pair and every feature (docs/model.md, "Steady state"). A
+    candidate needs at least 2 k + 1 samples (n_samples - 1 >= 2 k); the search stops at the
+    first candidate that does not fit in the sequence.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n_samples, n_features)
+        Poincare points, one row per excitation period (the steady-state code uses X and
+        dX/dphi of every mesh of every planet, nondimensional).
+    amplitude : float
+        Scale of the tolerance, in the units of ``points`` (the largest peak-to-peak X over
+        the meshes); floored at 1e-12.
+    base : int, optional
+        Excitation period P in mesh cycles (P > 1 with local faults); only multiples of it
+        are candidates. Default 1.
+    max_period : int, optional
+        Largest multiple m tested (default ``MAX_PERIOD`` = 8).
+    tol : float, optional
+        Relative tolerance (default ``PERIOD_TOL`` = 5e-3).
+
+    Returns
+    -------
+    int or None
+        The period k in mesh cycles, or None when no candidate fits ("not periodic":
+        quasi-periodic, chaotic, or an unconverged transient).
+    """
     pts = np.asarray(points, dtype=float)
     n = pts.shape[0]
     scale = max(float(amplitude), 1e-12)
@@ -76,8 +105,27 @@ def classify_period(
 
 
 def classify_impact(x_min: float, backlash: float) -> str:
-    """'none' | 'single_sided' | 'double_sided' from the minimum relative deflection and
-    the backlash half-width b (same units). b = 0: no dead zone, 'none'."""
+    """Contact class of a mesh (or bearing) from its smallest relative deflection.
+
+    With b the dead-zone half-width: ``'none'`` when X_min >= b (the drive flank stays in
+    contact), ``'single_sided'`` when -b < X_min < b (contact is lost, the back flank is not
+    reached), ``'double_sided'`` when X_min <= -b (back-flank contact). The comparisons allow
+    a margin of 1e-9 b for round-off.
+
+    Parameters
+    ----------
+    x_min : float
+        Smallest relative deflection (delta - e) over the kept window, in the units of
+        ``backlash`` (the steady-state code passes X_min = x_min / b_c and b / b_c).
+    backlash : float
+        Dead-zone half-width b, same units; b <= 0 (no dead zone, a linear spring) always
+        gives ``'none'``.
+
+    Returns
+    -------
+    str
+        One of ``IMPACT_KINDS``: ``'none'``, ``'single_sided'``, ``'double_sided'``.
+    """
     if backlash <= 0.0:
         return 'none'
     margin = 1e-9 * backlash
@@ -90,22 +138,55 @@ def classify_impact(x_min: float, backlash: float) -> str:
 
 @dataclass(eq=False)
 class SteadyState:
-    """Steady-state response at one speed.
+    """Steady-state response of a model at one speed (:func:`steady_state`).
 
-    Attributes:
-        speed: input speed (rpm for the gear model).
-        omega: excitation frequency w_m [rad/s]; ``mesh_hz`` = w_m / 2 pi, the frequency of
-            the simulated mesh excitation (= kinematic f_m in the physical convention).
-        time_s, phase_cycles: (S,) sample times (from the start of the kept window) and
-            excitation phases; ``samples_per_period`` samples per mesh period.
-        q, v: (ndof, S) sampled states.
-        mesh_deflection_m: {'sun_planet': (N, S), 'ring_planet': (N, S)} relative deflections
-            delta - e [m].
-        x_max, x_min: {mesh: (N,)} extremes of (delta - e) / b_c over the kept window.
-        poincare: {mesh: (N, kept + 1)} X at every mesh period of the kept window.
-        period: int (mesh periods) or None (not periodic).
-        impact: {mesh: str} for the reported planet ``planet``; impact_all: {mesh: [str] * N}.
-        final_state: :class:`SimState` at the end (continue from it).
+    X denotes the relative mesh deflection (delta - e) / b_c, nondimensional (b_c =
+    ``model.length_scale_m``); N is the number of springs of a mesh group (planets), S the
+    number of samples of the kept window.
+
+    Attributes
+    ----------
+    model : DynamicModel
+        The model it was computed with.
+    speed : float
+        Input speed [rpm] (the excitation frequency Omega itself for ``kind: oscillator``).
+    omega : float
+        Excitation frequency w_m [rad/s]; :attr:`mesh_hz` = w_m / 2 pi is the frequency of
+        the simulated mesh excitation (= the kinematic f_m in the physical convention).
+    planet : int
+        Index of the planet whose meshes :attr:`impact` and :meth:`to_dict` report (0 =
+        planet 1).
+    time_s : ndarray, shape (S,)
+        Sample times [s] from the start of the kept window.
+    phase_cycles : ndarray, shape (S,)
+        Excitation phase s at the samples [mesh cycles].
+    q, v : ndarray, shape (ndof, S)
+        Sampled coordinates [m] and velocities [m/s] (u = r theta for rotations).
+    mesh_deflection_m : dict of str to ndarray, shape (N, S)
+        Relative mesh deflections delta - e [m] per mesh group.
+    x_max, x_min : dict of str to ndarray, shape (N,)
+        Extremes of X over the kept window (parabola-refined between steps).
+    poincare : dict of str to ndarray, shape (N, kept_periods + 1)
+        X at every integer excitation phase of the kept window.
+    period : int or None
+        Period in mesh cycles (:func:`classify_period`), None if not periodic.
+    impact : dict of str to str
+        Contact class (:func:`classify_impact`) of the reported planet's meshes.
+    impact_all : dict of str to list of str
+        Contact class of every planet's mesh, per group.
+    final_state : SimState
+        State at the end of the run; pass it as ``initial_state`` to continue.
+    transient_periods, kept_periods : int
+        Mesh periods integrated before and inside the kept window.
+    steps_per_period : int
+        Integrator steps per excitation period.
+    method : str
+        Integrator (``'trbdf2'`` or ``'rk4'``).
+    amplitude : float
+        Largest peak-to-peak X over the meshes (the scale of the period test).
+    period_mismatch : dict of int to float
+        For every candidate period k that fits in the window, max |p_{i+k} - p_i| /
+        amplitude (the number the period test compared with ``period_tol``).
     """
 
     model: object
@@ -153,7 +234,19 @@ class SteadyState:
         )
 
     def mesh_summary(self, planet: int | None = None) -> dict:
-        """{mesh: {'max', 'min', 'impact'}} for one planet (default the reported one)."""
+        """X_max, X_min and the contact class of one planet's meshes.
+
+        Parameters
+        ----------
+        planet : int, optional
+            Planet index (0 = planet 1); default the reported :attr:`planet`.
+
+        Returns
+        -------
+        dict
+            ``{mesh: {'max': X_max, 'min': X_min, 'impact': class}}`` per mesh group, X
+            nondimensional (in b_c).
+        """
         p = self.planet if planet is None else int(planet)
         b_c = self.model.length_scale_m
         out = {}
@@ -168,7 +261,19 @@ class SteadyState:
         return out
 
     def to_dict(self, direction: str | None = None) -> dict:
-        """The sweep-point JSON form: speed_rpm, [direction,] period, meshes."""
+        """The JSON form of a sweep point.
+
+        Parameters
+        ----------
+        direction : str, optional
+            Branch (``'up'``/``'down'``) to record; left out when None.
+
+        Returns
+        -------
+        dict
+            ``{'speed_rpm', ['direction',] 'period', 'meshes'}`` with ``meshes`` as
+            :meth:`mesh_summary`.
+        """
         d = {'speed_rpm': float(self.speed)}
         if direction is not None:
             d['direction'] = direction
@@ -275,11 +380,55 @@ def steady_state(
     steps_per_period: int | None = None,
     period_tol: float = PERIOD_TOL,
 ) -> SteadyState:
-    """Steady state of ``model`` at ``speed`` (rpm for the gear model): integrate
-    ``transient_periods`` mesh periods from ``initial_state`` (default the static
-    equilibrium at phase 0), then ``kept_periods`` periods that are analysed and sampled
-    at ``samples_per_period`` points per period (0: no time history). ``planet`` selects
-    whose meshes ``impact`` / :meth:`SteadyState.to_dict` report (0 = planet 1)."""
+    """Steady-state response of ``model`` at one constant speed.
+
+    Integrates ``transient_periods`` excitation periods from ``initial_state`` (default: the
+    static equilibrium under the mean load, phase 0), then ``kept_periods`` periods that are
+    analysed: extremes of X = (delta - e) / b_c of every mesh, the Poincare section at every
+    integer excitation phase s, the period (:func:`classify_period` on X and dX/dphi =
+    (delta' - e') / (b_c w_m)), the contact class of every mesh (:func:`classify_impact`)
+    and a sampled time history. With local faults (excitation period P > 1 mesh cycles)
+    ``kept_periods`` is raised to at least 2 P and only multiples of P are candidate periods.
+    Equations of motion: docs/model.md ("The model as implemented"); integrator:
+    :func:`planetary_monitor.gearbox.solvers.integrate_periods`.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        Any model of :mod:`planetary_monitor.gearbox.model` (``build_model``).
+    speed : float
+        Input speed [rpm]; for ``kind: oscillator`` the nondimensional excitation frequency
+        Omega.
+    transient_periods : int, optional
+        Excitation periods discarded as transient (default 150).
+    kept_periods : int, optional
+        Excitation periods analysed (default 50; at least 1).
+    samples_per_period : int, optional
+        Uniform samples per kept period of the time history (default 32; 0: none). The step
+        count per period is rounded up to a multiple of it.
+    initial_state : SimState, optional
+        Start state (e.g. the ``final_state`` of the previous speed of a sweep).
+    planet : int, optional
+        Whose meshes :attr:`SteadyState.impact` and :meth:`SteadyState.to_dict` report (0 =
+        planet 1).
+    method : {'trbdf2', 'rk4'}, optional
+        Fixed-step integrator (default TR-BDF2).
+    steps_per_period : int, optional
+        Steps per excitation period (TR-BDF2 default 64; RK4 default from its stability
+        limit).
+    period_tol : float, optional
+        Relative tolerance of the period test (default ``PERIOD_TOL`` = 5e-3).
+
+    Returns
+    -------
+    SteadyState
+        The analysed response; ``final_state.time_s`` continues the initial state's time.
+
+    Raises
+    ------
+    ValueError
+        If ``kept_periods`` < 1 or ``method`` is unknown.
+    """
     P, transient, kept = _prepare(model, transient_periods, kept_periods)
     omega = float(model.excitation_omega(speed))
     if initial_state is None:
@@ -312,7 +461,26 @@ def steady_state(
 
 
 def steady_states(model, speeds, workers: int | None = None, **kwargs) -> list[SteadyState]:
-    """Independent steady states (each from the static equilibrium, or ``initial_state``)
-    at several speeds, in parallel threads."""
+    """Independent steady states at several speeds, in parallel threads.
+
+    Every point starts from the static equilibrium (or the same ``initial_state`` in
+    ``kwargs``): no continuation, unlike :func:`planetary_monitor.gearbox.sweep.sweep`.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speeds : iterable of float
+        Input speeds [rpm] (Omega for ``kind: oscillator``).
+    workers : int, optional
+        Threads (default :func:`planetary_monitor.gearbox.solvers.default_workers`).
+    **kwargs
+        Passed to :func:`steady_state`.
+
+    Returns
+    -------
+    list of SteadyState
+        One per speed, in the order given.
+    """
     jobs = [lambda s=s: steady_state(model, s, **kwargs) for s in speeds]
     return run_batch(jobs, workers)
