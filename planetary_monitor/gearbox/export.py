@@ -39,6 +39,26 @@ __all__ = [
 
 
 def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence]) -> Path:
+    """Write a CSV file: one header row, then the rows.
+
+    Floats are written with 10 significant digits (``'%.10g'``), None as an empty cell,
+    everything else as ``str``. Missing parent directories are created; an existing file is
+    replaced.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write.
+    header : sequence of str
+        Column names.
+    rows : iterable of sequence
+        The rows, each as long as ``header``.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open('w', newline='') as fh:
@@ -52,8 +72,26 @@ def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence])
 
 
 def sweep_document(result: SweepResult, model, speeds_rpm=None) -> dict:
-    """The CLI JSON of a sweep: SweepResult.to_dict() (points, jumps, impact_regions,
-    settings) plus the model identity and the speed grid."""
+    """The JSON document the ``sweep`` command writes.
+
+    ``SweepResult.to_dict()`` (points, jumps, impact_regions, settings) with the model's
+    identity (:func:`planetary_monitor.gearbox.analyses.model_info`: gear set, overrides,
+    convention, b_c, excitation per rpm, ...) and the reported planet counted from 1.
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep.
+    model : DynamicModel
+        The model it was computed with.
+    speeds_rpm : sequence of float, optional
+        The requested speed grid [rpm], recorded as ``speeds_rpm`` when given.
+
+    Returns
+    -------
+    dict
+        JSON-ready document.
+    """
     doc = result.to_dict()
     out = {
         **model_info(model),
@@ -69,7 +107,19 @@ def sweep_document(result: SweepResult, model, speeds_rpm=None) -> dict:
 
 
 def sweep_header(meshes: Sequence[str] = MESHES) -> list[str]:
-    """CSV header of :func:`sweep_rows` for the given mesh groups."""
+    """CSV header of :func:`sweep_rows`.
+
+    Parameters
+    ----------
+    meshes : sequence of str, optional
+        Mesh groups, in column order (default sun-planet, ring-planet).
+
+    Returns
+    -------
+    list of str
+        ``speed_rpm, direction, period`` then ``<mesh>_max, <mesh>_min, <mesh>_impact`` per
+        mesh (X_max, X_min in b_c, and the contact class).
+    """
     return ['speed_rpm', 'direction', 'period'] + [
         f'{m}_{k}' for m in meshes for k in ('max', 'min', 'impact')
     ]
@@ -79,7 +129,21 @@ SWEEP_HEADER = sweep_header()
 
 
 def sweep_rows(result: SweepResult, prefix: Sequence = ()):
-    """CSV rows (see :func:`sweep_header`): up branch then down branch, ascending speed."""
+    """CSV rows of a sweep under :func:`sweep_header`: up branch, then down branch, each in
+    ascending speed.
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep.
+    prefix : sequence, optional
+        Cells put in front of every row (the study's case index and label).
+
+    Yields
+    ------
+    list
+        ``[*prefix, speed_rpm, direction, period, X_max, X_min, impact, ...]``.
+    """
     for d in ('up', 'down'):
         for p in result.branch(d):
             yield [*prefix, float(p.speed_rpm), d, p.period] + [
@@ -94,18 +158,52 @@ BIFURCATION_HEADER = ['speed_rpm', 'direction', 'period', 'mesh', 'X_poincare']
 
 
 def study_header(study: StudyResult) -> list[str]:
-    """CSV header of :func:`study_rows`: case index and label, then the sweep columns."""
+    """CSV header of :func:`study_rows`: ``case, label`` then the sweep columns.
+
+    Parameters
+    ----------
+    study : StudyResult
+        The study (its first model gives the mesh groups).
+
+    Returns
+    -------
+    list of str
+        The column names.
+    """
     return ['case', 'label'] + sweep_header(meshes_of(study.models[0]))
 
 
 def study_rows(study: StudyResult):
-    """One :func:`sweep_rows` block per case, prefixed with (case index, label)."""
+    """CSV rows of a parameter study: one :func:`sweep_rows` block per case.
+
+    Parameters
+    ----------
+    study : StudyResult
+        The study.
+
+    Yields
+    ------
+    list
+        ``[case index, label, speed_rpm, direction, period, X_max, X_min, impact, ...]``.
+    """
     for i, (c, r) in enumerate(zip(study.cases, study.results)):
         yield from sweep_rows(r, (i, c.label))
 
 
 def bifurcation_rows(result: BifurcationResult):
-    """(speed_rpm, direction, period, mesh, X_poincare), one row per Poincare point."""
+    """CSV rows of a bifurcation diagram (header ``BIFURCATION_HEADER``), one per Poincare
+    point.
+
+    Parameters
+    ----------
+    result : BifurcationResult
+        The diagram (:func:`planetary_monitor.gearbox.analyses.bifurcation`).
+
+    Yields
+    ------
+    list
+        ``[speed_rpm, direction, period, mesh, X]``, X = (delta - e) / b_c at the section.
+    """
     for p in result.points:
         for m in p.meshes:
             for x in p.poincare[m]:
@@ -113,7 +211,19 @@ def bifurcation_rows(result: BifurcationResult):
 
 
 def time_response_header(resp: TimeResponse) -> list[str]:
-    """time_s, phase_cycles, then X and dX/dtau of every planet's meshes."""
+    """CSV header of :func:`time_response_rows`.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The response (its model gives the mesh groups and planet count).
+
+    Returns
+    -------
+    list of str
+        ``time_s, phase_cycles``, then ``<mesh><n>_X, <mesh><n>_dX_dtau`` for every planet n
+        (from 1) of every mesh group.
+    """
     cols = ['time_s', 'phase_cycles']
     for m in meshes_of(resp.model):
         for i in range(len(resp.model.mesh_groups[m])):
@@ -122,8 +232,24 @@ def time_response_header(resp: TimeResponse) -> list[str]:
 
 
 def time_response_rows(resp: TimeResponse):
-    """Rows of :func:`time_response_header`: X = (delta - e) / b_c and dX/dtau =
-    (delta' - e') / (b_c omega_n) of every planet's meshes over the kept window."""
+    """CSV rows of a steady-state time history under :func:`time_response_header`.
+
+    Per sample: time [s] from the start of the kept window, excitation phase s [mesh
+    cycles], and for every planet's meshes X = (delta - e) / b_c and dX/dtau =
+    (delta' - e') / (b_c omega_n), tau = omega_n t with ``model.omega_n`` [rad/s] the
+    model's reference frequency (planetary: the sun-planet mesh frequency of model-notes
+    item 5; mesh oscillators: the sun-planet one; an oscillator: 1, tau is its time).
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The response; it must have been computed with ``samples_per_period`` > 0.
+
+    Returns
+    -------
+    iterator of tuple of float
+        One row per sample.
+    """
     st = resp.steady
     model = resp.model
     b_c = model.length_scale_m
@@ -136,5 +262,18 @@ def time_response_rows(resp: TimeResponse):
 
 
 def write_time_response_csv(resp: TimeResponse, path: str | Path) -> Path:
-    """``simulate.csv``: :func:`time_response_rows` under :func:`time_response_header`."""
+    """Write ``simulate.csv``: :func:`time_response_rows` under :func:`time_response_header`.
+
+    Parameters
+    ----------
+    resp : TimeResponse
+        The response.
+    path : str or Path
+        The file to write (parents created).
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
     return write_csv(path, time_response_header(resp), time_response_rows(resp))

@@ -29,12 +29,12 @@ Newton tolerance.
 Saltation. The dead zone f_b is continuous, only its slope jumps at |x| = b; the vector
 field is therefore continuous across the switching surfaces and the saltation matrix
 S = I + (f^+ - f^-) n' / (n' f^-) is the identity. No correction term is needed; what
-remains is the kink itself, which the scheme places at step resolution (the switching
-instant is not event-located: the stage Jacobian switches with the contact state of the
-stage solution). docs/continuation.md discusses what this means near grazing.
-
-The derivative with respect to the speed is a forward difference of phi (one extra
-kernel run per Newton iteration).
+remains is the kink itself. With ``events=False`` the scheme places it at step
+resolution (the stage Jacobian switches with the contact state of the stage solution);
+with ``events=True`` (the default of :func:`poincare_map` and :func:`shoot`) the step is
+split at the located crossing and the crossing time's dependence on y_0 is carried
+through (:func:`_variational_run`). docs/continuation.md discusses what this means near
+grazing.
 """
 
 from __future__ import annotations
@@ -575,12 +575,23 @@ def _variational_run(
 # --------------------------------------------------------------------------- map
 @dataclass
 class MapRun:
-    """One evaluation of the Poincare map over ``n_periods`` excitation periods.
+    """One evaluation of the Poincare map phi over ``n_periods`` excitation periods.
 
-    ``y`` the end state (2 ndof), ``Phi`` its Jacobian d y / d y0 (None unless asked),
-    ``x_max``/``x_min`` (n_track,) extremes of x = g.q - e of the tracked springs [m],
-    ``poincare`` (n_periods + 1, 2 ndof) the state at every period boundary,
-    ``stats`` {newton_solves, capped_stages, non_spd, contact_switches}."""
+    Attributes
+    ----------
+    y : ndarray, shape (2 ndof,)
+        End state (q [m], q' [m/s]).
+    Phi : ndarray, shape (2 ndof, 2 ndof) or None
+        Its Jacobian d y / d y0 (the monodromy matrix over ``n_periods``); None unless
+        asked for.
+    x_max, x_min : ndarray, shape (n_track,)
+        Extremes of x = g.q - e of the tracked springs over the run [m].
+    poincare : ndarray, shape (n_periods + 1, 2 ndof)
+        The state at every period boundary (integer excitation phase).
+    stats : dict
+        Kernel counters: ``newton_solves``, ``capped_stages``, ``non_spd``,
+        ``contact_switches``, ``split_steps``, ``simultaneous_crossings``.
+    """
 
     y: np.ndarray
     Phi: np.ndarray | None
@@ -601,11 +612,49 @@ def poincare_map(
     jacobian: bool = True,
     events: bool = True,
 ) -> MapRun:
-    """phi(y0): ``n_periods`` excitation periods (2 pi / omega each) of the fast TR-BDF2
-    kernel, ``n_per`` steps per period, from y0 = (q, v) at phase s0 [cycles]; with
-    ``jacobian`` also the monodromy matrix Phi = d phi / d y0 from the variational
-    equations of the scheme (module docstring). ``track``: spring indices whose extremes
-    are recorded (default all springs)."""
+    """The Poincare map y0 -> phi(y0) and its Jacobian, with the sweep's TR-BDF2 kernel.
+
+    Integrates ``n_periods`` excitation periods T = 2 pi / omega (``n_per`` steps each) of
+    M q'' = F(s) - sum_j [k_j(s) f_b(g_j.q - e_j) + c_j (g_j.q' - e_j')] g_j from y0 at
+    phase s0. With ``jacobian`` the monodromy matrix Phi = d phi / d y0 comes from the
+    variational equations of the discrete scheme: each implicit stage is differentiated,
+    one more solve with J = M/d^2 + C/d + sum_j k_j H_j g_j g_j' (module docstring;
+    docs/continuation.md). With ``events`` every step in which a spring crosses an edge of
+    its dead zone is split at the crossing (Illinois iteration to 1e-13 b) and the crossing
+    time's dependence on y0 is carried through both sub-steps.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model (at the speed: :func:`system_at`).
+    omega : float
+        Excitation frequency w_m [rad/s].
+    y0 : array_like, shape (2 ndof,)
+        Start state (q [m], q' [m/s]) at the Poincare section.
+    s0 : float
+        Excitation phase of the section [mesh cycles] (an integer for the usual section).
+    n_periods : int
+        Excitation periods of the map (k P for a period-k orbit).
+    n_per : int, optional
+        Steps per excitation period (default 64, the sweep's).
+    track : array_like of int, optional
+        Springs whose extremes are recorded (default all).
+    jacobian : bool, optional
+        Also compute Phi (default True).
+    events : bool, optional
+        Locate dead-zone crossings inside the steps (default True); False is step for step
+        the sweep's map.
+
+    Returns
+    -------
+    MapRun
+        End state, Phi, extremes, Poincare states and the kernel's counters.
+
+    Raises
+    ------
+    ValueError
+        If ``y0`` does not have 2 ndof entries.
+    """
     nd = system.ndof
     y0 = np.asarray(y0, dtype=float)
     if y0.shape != (2 * nd,):
@@ -663,21 +712,59 @@ def poincare_map(
 
 
 def system_at(model, speed: float) -> SpringSystem:
-    """The model's spring system at ``speed`` (``model.system_for(speed)`` when a term
-    depends on the speed, such as the centrifugal planet preload; else ``model.system``)."""
+    """The model's spring system at one speed.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speed : float
+        Input speed [rpm] (Omega for an oscillator).
+
+    Returns
+    -------
+    SpringSystem
+        ``model.system_for(speed)`` when the system depends on the speed (the centrifugal
+        planet preload m_p r_c Omega_c^2), else ``model.system``.
+    """
     fn = getattr(model, 'system_for', None)
     return fn(speed) if fn is not None else model.system
 
 
 def orbit_period_cycles(model, period_k: int) -> int:
-    """Excitation periods (mesh cycles) of a period-k orbit: k x the model's excitation
-    period P (P > 1 with local faults)."""
+    """Excitation periods (mesh cycles) spanned by a period-k orbit: k P.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model; P = ``model.excitation_period_cycles`` (1 without local faults, the lcm
+        of the fault periods with them).
+    period_k : int
+        Period in units of the excitation period P.
+
+    Returns
+    -------
+    int
+        k P.
+    """
     return int(period_k) * max(1, int(getattr(model, 'excitation_period_cycles', 1)))
 
 
 def state_scales(model, omega_ref: float) -> np.ndarray:
-    """Scales of y = (q, v) used for norms and the arclength: the model's length scale b_c
-    for coordinates, b_c omega_ref for velocities."""
+    """Scales of the state y = (q, v) for norms, tolerances and the arclength.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model; b_c = ``model.length_scale_m``.
+    omega_ref : float
+        Reference frequency [rad/s] for the velocity scale (the excitation frequency).
+
+    Returns
+    -------
+    ndarray, shape (2 ndof,)
+        b_c [m] for every coordinate, b_c omega_ref [m/s] for every velocity.
+    """
     nd = model.system.ndof
     b = float(model.length_scale_m)
     return np.concatenate((np.full(nd, b), np.full(nd, b * float(omega_ref))))
@@ -685,15 +772,28 @@ def state_scales(model, omega_ref: float) -> np.ndarray:
 
 # --------------------------------------------------------------------------- neutral directions
 def neutral_basis(system: SpringSystem, x_max, x_min) -> np.ndarray:
-    """Orthonormal basis W (2 ndof x r) of the *neutral directions* of an orbit: coordinate
-    shifts w (velocity part 0) that change the deflection of no spring that is ever outside
-    its dead zone over the orbit (x_max, x_min: extremes of every spring's x [m]). Moving the
-    orbit along w changes no force, so every such w is a periodic orbit again: the orbits
-    form a family, Phi w = w exactly, and r Floquet multipliers sit at +1 for a structural
-    reason. This happens in the planetary model when a planet floats inside its radial
-    bearing clearance with equal sun and ring pressure angles (both lines of action only see
-    u - zeta sin(alpha)). Shooting fixes the position along W; the stability verdict uses
-    the other multipliers (:func:`reduced_multipliers`)."""
+    """Orthonormal basis of the neutral directions of an orbit.
+
+    The coordinate shifts w (velocity part 0) in the null space of the rows g_j of every
+    spring that is ever outside its dead zone over the orbit (|x| > b at an extreme, or b =
+    0): moving the orbit along w changes no force, so it is a periodic orbit again; the
+    orbits form a family, Phi w = w exactly and these multipliers sit at +1 for a structural
+    reason. In the planetary model this happens when a planet floats inside its radial
+    bearing clearance with equal sun and ring pressure angles (both lines of action see
+    only u - zeta sin alpha). Rank decision: singular values above 1e-10 of the largest.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    x_max, x_min : array_like, shape (n_springs,)
+        Extremes of every spring's x = g.q - e over the orbit [m].
+
+    Returns
+    -------
+    ndarray, shape (2 ndof, r)
+        The basis W (r = 0 when there is no neutral direction).
+    """
     b = system.clearance
     active = (b <= 0.0) | (np.asarray(x_max) > b) | (np.asarray(x_min) < -b)
     nd = system.ndof
@@ -708,9 +808,24 @@ def neutral_basis(system: SpringSystem, x_max, x_min) -> np.ndarray:
 
 
 def reduced_multipliers(Phi: np.ndarray, W: np.ndarray) -> np.ndarray:
-    """Floquet multipliers of Phi without the structural ones of the invariant neutral
-    subspace span(W) (Phi W = W): the eigenvalues of U' Phi U, U an orthonormal basis of
-    the orthogonal complement of W (Phi is block triangular in the basis [W U])."""
+    """Floquet multipliers without the structural +1 of the neutral directions.
+
+    span(W) is invariant (Phi W = W), so Phi is block triangular in the basis [W U], U an
+    orthonormal basis of the orthogonal complement of W; the remaining multipliers are the
+    eigenvalues of U' Phi U.
+
+    Parameters
+    ----------
+    Phi : ndarray, shape (n, n)
+        Monodromy matrix.
+    W : ndarray, shape (n, r)
+        Orthonormal neutral directions (:func:`neutral_basis`).
+
+    Returns
+    -------
+    ndarray of complex, shape (n - r,)
+        The multipliers (every eigenvalue of Phi when r = 0).
+    """
     if W.shape[1] == 0:
         return np.linalg.eigvals(Phi)
     n = Phi.shape[0]
@@ -722,12 +837,40 @@ def reduced_multipliers(Phi: np.ndarray, W: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- Newton
 @dataclass
 class PeriodicOrbit:
-    """A periodic orbit: state y0 = (q, v) at phase s0 of the Poincare section, its period
-    (``period_k`` in units of the model's excitation period, ``n_periods`` excitation
-    periods), the monodromy matrix, its Floquet multipliers (``multipliers``: without the
-    structural +1 of the neutral directions ``neutral``, see :func:`neutral_basis`;
-    ``all_multipliers``: every eigenvalue of Phi), the extremes of every spring's relative
-    deflection x = g.q - e over the period [m], and the Newton record."""
+    """A converged periodic orbit (:func:`shoot`, :func:`make_orbit`).
+
+    Attributes
+    ----------
+    speed : float
+        Input speed [rpm] (Omega for an oscillator).
+    omega : float
+        Excitation frequency w_m [rad/s].
+    period_k : int
+        Period in units of the model's excitation period P.
+    n_periods : int
+        Excitation periods (mesh cycles) of the orbit, k P.
+    y0 : ndarray, shape (2 ndof,)
+        State (q [m], q' [m/s]) at the Poincare section (phase s0).
+    monodromy : ndarray, shape (2 ndof, 2 ndof)
+        Phi = d phi / d y0 over the orbit.
+    multipliers : ndarray of complex
+        Floquet multipliers without the structural +1 of ``neutral``
+        (:func:`reduced_multipliers`); stability is judged on these.
+    all_multipliers : ndarray of complex
+        Every eigenvalue of Phi.
+    neutral : ndarray, shape (2 ndof, r)
+        Neutral directions (:func:`neutral_basis`).
+    x_max, x_min : ndarray, shape (n_springs,)
+        Extremes of every spring's relative deflection x = g.q - e over the orbit [m].
+    poincare : ndarray, shape (n_periods + 1, 2 ndof)
+        The state at every integer excitation phase of the orbit.
+    iterations : int
+        Newton iterations taken.
+    residual : float
+        Final scaled residual max |r_i / scale_i| (:func:`state_scales`).
+    stats : dict, optional
+        Kernel counters of the last map evaluation (:class:`MapRun`).
+    """
 
     speed: float
     omega: float
@@ -755,13 +898,36 @@ class PeriodicOrbit:
 
 
 def center_neutral(system: SpringSystem, y0, x_max, x_min, W):
-    """The member of a family of orbits (neutral directions W, :func:`neutral_basis`) whose
-    floating springs sit in the middle of their dead zones: the shift W c minimising
-    sum_j ((x_max_j + x_min_j) / 2 + g_j . N c)^2 over the springs never engaged (N the
-    coordinate part of W). Returns (y0, x_max, x_min) shifted; a shift along W changes no
-    force, so the shifted state is a periodic orbit again (the floating springs' extremes
-    move by g_j . N c). Without it the family member drifts along a continuation until a
-    floating planet reaches its bearing edge, a spurious non-smooth point."""
+    """The centred member of a family of orbits along the neutral directions W.
+
+    Finds the shift y0 + W c that puts the floating springs (dead zone never left over the
+    orbit) mid-clearance, c minimising
+
+        sum_j ((x_max,j + x_min,j) / 2 + g_j . N c)^2,    N the coordinate part of W,
+
+    by least squares. A shift along W changes no force, so the result is a periodic orbit
+    again; the floating springs' extremes move by g_j . N c. Without it the member drifts
+    along a continuation until a planet reaches its bearing edge, a spurious non-smooth
+    point.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    y0 : array_like, shape (2 ndof,)
+        A member of the family (q [m], q' [m/s]).
+    x_max, x_min : array_like, shape (n_springs,)
+        Its extremes of x = g.q - e [m].
+    W : ndarray, shape (2 ndof, r)
+        Neutral directions (:func:`neutral_basis`).
+
+    Returns
+    -------
+    y0 : ndarray
+        The centred state.
+    x_max, x_min : ndarray
+        Its extremes [m].
+    """
     x_max = np.array(x_max, dtype=float)
     x_min = np.array(x_min, dtype=float)
     if W.shape[1] == 0:
@@ -782,8 +948,36 @@ def center_neutral(system: SpringSystem, y0, x_max, x_min, W):
 
 
 def make_orbit(model, speed, omega, period_k, y0, run: MapRun, iterations, residual):
-    """A :class:`PeriodicOrbit` from a converged map evaluation at y0 (a family of orbits
-    along neutral directions represented by its centred member, :func:`center_neutral`)."""
+    """A :class:`PeriodicOrbit` from a converged map evaluation at y0.
+
+    The neutral directions are found from the run's extremes and the orbit replaced by the
+    family's centred member (:func:`center_neutral`; the Poincare states move with it);
+    the multipliers are the reduced ones.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speed : float
+        Input speed [rpm] (Omega for an oscillator).
+    omega : float
+        Excitation frequency w_m [rad/s].
+    period_k : int
+        Period in units of the excitation period P.
+    y0 : array_like, shape (2 ndof,)
+        The converged start state.
+    run : MapRun
+        The map evaluation at ``y0``, with ``Phi``.
+    iterations : int
+        Newton iterations taken.
+    residual : float
+        Final scaled residual.
+
+    Returns
+    -------
+    PeriodicOrbit
+        The orbit.
+    """
     W = neutral_basis(model.system, run.x_max, run.x_min)
     y_old = np.array(y0, dtype=float)
     y0, x_max, x_min = center_neutral(model.system, y_old, run.x_max, run.x_min, W)
@@ -812,9 +1006,32 @@ def _scaled_norm(r, scale):
 
 
 def newton_step(Phi, r, W, scale, extra_rows=None, extra_rhs=None):
-    """Solve (Phi - I) dy = -r in the scaled variables y / scale, with dy orthogonal to
-    the neutral directions W (bordered least squares: the family of orbits along W is
-    pinned), plus optional extra rows (the arclength condition). Returns dy (unscaled)."""
+    """One Newton correction of the periodic-orbit equation r(y) = phi(y) - y = 0.
+
+    Solves (Phi - I) dy = -r in the scaled unknowns z = y / scale, bordered by W' dy = 0
+    (the neutral family is pinned) and optional extra rows (the arclength condition), as
+    one least-squares system.
+
+    Parameters
+    ----------
+    Phi : ndarray, shape (n, n)
+        Monodromy matrix at y.
+    r : ndarray, shape (n,)
+        Residual phi(y) - y (q [m], q' [m/s]).
+    W : ndarray, shape (n, r)
+        Neutral directions (:func:`neutral_basis`; r may be 0).
+    scale : ndarray, shape (n,)
+        State scales (:func:`state_scales`).
+    extra_rows : ndarray, shape (m, n), optional
+        Further equations in the scaled unknowns.
+    extra_rhs : ndarray, shape (m,), optional
+        Their right-hand sides.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The correction dy, unscaled.
+    """
     n = Phi.shape[0]
     S = np.diag(scale)
     Si = np.diag(1.0 / scale)
@@ -847,15 +1064,47 @@ def shoot(
     transient_periods: int = 0,
     events: bool = True,
 ) -> PeriodicOrbit:
-    """Periodic orbit of ``model`` at fixed ``speed`` by Newton on r(y0) = phi(y0) - y0:
-    (Phi - I) dy = -r (:func:`newton_step`), with a backtracking line search on |r|.
+    """Periodic orbit at a fixed speed by Newton on the Poincare map.
 
-    ``y0``: the start (default: the static equilibrium after ``transient_periods``
-    excitation periods). ``tol``: convergence when max |r_i / scale_i| <= tol + 1e-12
-    max |y_i / scale_i| (scales from :func:`state_scales`: b_c for coordinates, b_c omega
-    for velocities; the relative part covers the round-off of large coordinates). Raises
-    :class:`ShootingError` (with the residual history) when it does not converge.
-    ``events``: dead-zone crossings located inside the steps (:func:`poincare_map`)."""
+    Newton on r(y0) = phi(y0) - y0 with (Phi - I) dy = -r (:func:`newton_step`) and a
+    backtracking line search on the scaled residual (up to 8 halvings, at least 0.02 of the
+    step). Converged when max |r_i / scale_i| <= tol + 1e-12 max |y_i / scale_i| (the
+    relative part covers the round-off of large coordinates, e.g. the soft carrier anchor).
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speed : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    y0 : array_like, shape (2 ndof,), optional
+        Start (default: the static equilibrium after ``transient_periods`` periods).
+    period_k : int, optional
+        Period in units of the excitation period P (default 1).
+    n_per : int, optional
+        Steps per excitation period (default 64).
+    tol : float, optional
+        Absolute part of the convergence test, in the scaled variables (default 1e-9).
+    max_iter : int, optional
+        Newton iterations (default 30).
+    s0 : float, optional
+        Excitation phase of the Poincare section [mesh cycles] (default 0).
+    transient_periods : int, optional
+        Excitation periods integrated from the static state before Newton when ``y0`` is
+        not given (default 0).
+    events : bool, optional
+        Locate dead-zone crossings inside the steps (:func:`poincare_map`; default True).
+
+    Returns
+    -------
+    PeriodicOrbit
+        The converged orbit with its multipliers.
+
+    Raises
+    ------
+    ShootingError
+        If Newton does not converge in ``max_iter`` iterations (with the last residuals).
+    """
     sysm = system_at(model, speed)
     omega = float(model.excitation_omega(speed))
     P = orbit_period_cycles(model, period_k)

@@ -748,7 +748,23 @@ def _rk4_R(z):
 
 
 def rk4_stability_radius(lam: complex) -> float:
-    """Largest h with |R(h lam)| <= 1 on [0, h] for classical RK4 (bisection on the ray)."""
+    """Largest step h with |R(h lam)| <= 1 on the whole segment [0, h lam] for classical RK4.
+
+    R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 is the RK4 stability function; the radius is found
+    by marching along the ray z = r lam / |lam| in steps of 0.01 to the first exit from the
+    stability region and bisecting (60 halvings) on that interval.
+
+    Parameters
+    ----------
+    lam : complex
+        An eigenvalue of the linearised system [1/s].
+
+    Returns
+    -------
+    float
+        The step limit [s]; ``inf`` for lam = 0 or when the ray stays inside the region up
+        to |z| = 4 (the imaginary-axis reach of RK4 is 2.83, the real one 2.79).
+    """
     lam = complex(lam)
     if abs(lam) == 0.0:
         return math.inf
@@ -775,9 +791,23 @@ _STEP_CACHE: dict = {}
 
 
 def stable_step(system: SpringSystem) -> float:
-    """RK4 stability limit [s] of the linearised system: the smallest stability radius
-    over the eigenvalues of [[0, I], [-M^-1 K, -M^-1 C]] for K with every spring engaged
-    and with the dead-zone springs disengaged, each at mean and at peak mesh stiffness."""
+    """RK4 stability limit [s] of a spring system, linearised.
+
+    The smallest :func:`rk4_stability_radius` over the eigenvalues of the first-order system
+    matrix [[0, I], [-M^-1 K, -M^-1 C]], for K with every spring engaged and with the
+    dead-zone springs disengaged, each at the mean and at the peak mesh stiffness
+    (``SpringSystem.linear_matrices``). Cached per system object.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+
+    Returns
+    -------
+    float
+        The step limit [s] (about 4.3 us for dong2021; docs/model.md).
+    """
     key = id(system)
     hit = _STEP_CACHE.get(key)
     if hit is not None and hit[0] is system:
@@ -807,8 +837,29 @@ def steps_per_period(
     multiple_of: int = 1,
     min_steps: int = 32,
 ) -> int:
-    """Steps per excitation period: the smallest multiple of ``multiple_of`` (and at least
-    ``min_steps``) whose step T / n is at most ``safety`` x :func:`stable_step`."""
+    """Steps per excitation period that keep RK4 within its stability limit.
+
+    n = max(ceil(T / (safety h_s)), min_steps) rounded up to a multiple of ``multiple_of``,
+    with T = 2 pi / omega and h_s = :func:`stable_step`.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    omega : float
+        Excitation frequency w_m [rad/s].
+    safety : float, optional
+        Fraction of the stability limit used (default 0.8).
+    multiple_of : int, optional
+        The count is rounded up to a multiple of this (samples per period), default 1.
+    min_steps : int, optional
+        Lower bound (default 32).
+
+    Returns
+    -------
+    int
+        Steps per period.
+    """
     T = TWO_PI / omega
     n = max(int(math.ceil(T / (safety * stable_step(system)))), int(min_steps))
     m = max(1, int(multiple_of))
@@ -850,14 +901,53 @@ def integrate_periods(
     method: str = DEFAULT_METHOD,
     safety: float = DEFAULT_SAFETY,
 ) -> PeriodRun:
-    """Integrate ``n_periods`` excitation periods (2 pi / omega each) with a fast kernel
-    from (q0, v0) at phase s0. The last ``kept_periods`` (default all) are tracked:
-    max/min of x = g.q - e for the ``track`` springs, states at period boundaries and
-    ``samples_per_period`` uniformly spaced states per kept period.
+    """Integrate whole excitation periods with a compiled fixed-step kernel.
 
-    ``method``: 'trbdf2' (default; ``n_per`` steps per period, default DEFAULT_STEPS,
-    rounded up to a multiple of samples_per_period) or 'rk4' (``n_per`` default from the
-    stability limit x ``safety``)."""
+    Solves M q'' = F(s) - sum_j [k_j(s) f_b(g_j.q - e_j(s)) + c_j (g_j.q' - e_j'(s))] g_j
+    (docs/model.md, "The model as implemented") from (q0, v0) at phase s0 over
+    ``n_periods`` periods T = 2 pi / omega, the phase advancing as s = s0 + omega t / 2 pi.
+    Over the last ``kept_periods`` periods it tracks the extremes of x = g.q - e of the
+    ``track`` springs (parabola-refined between steps), the state at every period boundary
+    and, optionally, ``samples_per_period`` uniform samples per period (cubic Hermite
+    between steps).
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    omega : float
+        Excitation frequency w_m [rad/s].
+    q0, v0 : array_like, shape (ndof,)
+        Initial coordinates [m] and velocities [m/s] (u = r theta for rotations).
+    s0 : float
+        Initial excitation phase [mesh cycles].
+    n_periods : int
+        Periods to integrate.
+    kept_periods : int, optional
+        Periods tracked at the end (default all).
+    track : sequence of int, optional
+        Indices of the springs whose extremes are tracked.
+    samples_per_period : int, optional
+        Uniform samples per tracked period (default 0: none).
+    n_per : int, optional
+        Steps per period: TR-BDF2 default ``DEFAULT_STEPS`` (64) rounded up to a multiple of
+        ``samples_per_period``; RK4 default from :func:`steps_per_period`.
+    method : {'trbdf2', 'rk4'}, optional
+        Kernel (default TR-BDF2: L-stable, second order, semismooth Newton per stage).
+    safety : float, optional
+        RK4 only: fraction of the stability limit (default 0.8).
+
+    Returns
+    -------
+    PeriodRun
+        Final state and phase, extremes x_max / x_min [m] of the tracked springs, Poincare
+        states (kept + 1, 2 ndof), samples (n, 2 ndof), steps per period and step [s].
+
+    Raises
+    ------
+    ValueError
+        If ``method`` is unknown.
+    """
     n_periods = int(n_periods)
     kept = n_periods if kept_periods is None else int(min(kept_periods, n_periods))
     spp = int(samples_per_period)
@@ -978,8 +1068,24 @@ def default_workers() -> int:
 
 
 def run_batch(jobs: Sequence[Callable[[], object]], workers: int | None = None) -> list:
-    """Run independent jobs (closures calling the nogil kernels) on ``workers`` threads;
-    results in order. With one worker (or one job) runs inline."""
+    """Run independent jobs on a thread pool, results in order.
+
+    The compiled kernels release the GIL, so trajectories (speeds, parameter sets, the two
+    branches of a sweep) run in parallel threads.
+
+    Parameters
+    ----------
+    jobs : sequence of callable
+        Callables without arguments.
+    workers : int, optional
+        Threads (default :func:`default_workers`: ``PLANETARY_MONITOR_THREADS``, else
+        min(2, cpus)); with one worker or one job the jobs run inline.
+
+    Returns
+    -------
+    list
+        The jobs' return values, in the order of ``jobs``.
+    """
     workers = default_workers() if workers is None else max(1, int(workers))
     if workers == 1 or len(jobs) <= 1:
         return [job() for job in jobs]
@@ -1071,12 +1177,54 @@ def integrate_reference(
     max_step: float | None = None,
     rhs: str = 'numpy',
 ) -> ReferenceRun:
-    """Adaptive reference: ``solve_ivp`` (``method``, default DOP853) on
-    :func:`planetary_monitor.gearbox.model.reference_rhs` (``rhs='numpy'``, default) or on
-    :func:`compiled_rhs` (``rhs='compiled'``, the same equations) from y0 at phase s0 over
-    ``n_periods`` excitation periods (time starts at 0). ``atol`` defaults to ``rtol`` x
-    the state's scale (the larger of backlash and transmission error for displacements,
-    times omega for velocities)."""
+    """Adaptive high-accuracy reference solution with scipy ``solve_ivp``.
+
+    Integrates y' = f(t, y), y = (q, q'), of the same equations and arrays as the fast
+    kernels (:func:`planetary_monitor.gearbox.model.reference_rhs`), with the phase s = s0 +
+    omega t / 2 pi and the time starting at 0.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    omega : float
+        Excitation frequency w_m [rad/s].
+    y0 : array_like, shape (2 ndof,)
+        Initial state (q [m], q' [m/s]).
+    s0 : float
+        Initial excitation phase [mesh cycles].
+    n_periods : float
+        Duration in excitation periods 2 pi / omega.
+    t_eval : array_like, optional
+        Output times [s] (``solve_ivp``'s ``t_eval``).
+    method : str, optional
+        ``solve_ivp`` method (default ``'DOP853'``).
+    rtol : float, optional
+        Relative tolerance (default 1e-10).
+    atol : float or array_like, optional
+        Absolute tolerance; default ``rtol`` x the state's scale: max(b, e_0) over the springs
+        for coordinates [m], that times omega for velocities [m/s].
+    dense_output : bool, optional
+        Keep ``solve_ivp``'s dense output (``ReferenceRun.sol.sol``).
+    max_step : float, optional
+        Largest step [s].
+    rhs : {'numpy', 'compiled'}, optional
+        Right-hand side: the plain-numpy :func:`reference_rhs` (default) or the compiled
+        kernel's (:func:`compiled_rhs`, ~10x cheaper per call).
+
+    Returns
+    -------
+    ReferenceRun
+        Times ``t`` [s], states ``y`` (2 ndof, n), phases ``s`` [cycles], the scipy result and
+        the number of right-hand-side calls.
+
+    Raises
+    ------
+    ValueError
+        If ``rhs`` is unknown.
+    RuntimeError
+        If ``solve_ivp`` fails.
+    """
     y0 = np.asarray(y0, dtype=float)
     T = TWO_PI / omega
     t_end = n_periods * T
@@ -1118,8 +1266,17 @@ def integrate_reference(
 # --------------------------------------------------------------------------- simulate
 @dataclass
 class SimState:
-    """Continuation state between :func:`simulate` calls: coordinates, velocities, the
-    excitation phase s [mesh cycles] and the time [s]."""
+    """State carried between :func:`simulate` calls.
+
+    Attributes
+    ----------
+    q, v : ndarray, shape (ndof,)
+        Coordinates [m] and velocities [m/s].
+    phase_cycles : float, optional
+        Excitation phase s [mesh cycles] (kept bounded modulo the excitation period).
+    time_s : float, optional
+        Time [s].
+    """
 
     q: np.ndarray
     v: np.ndarray
@@ -1127,17 +1284,33 @@ class SimState:
     time_s: float = 0.0
 
     def copy(self) -> SimState:
+        """A deep copy (own q and v arrays)."""
         return SimState(self.q.copy(), self.v.copy(), self.phase_cycles, self.time_s)
 
 
 @dataclass
 class SimResult:
-    """Time history from :func:`simulate`.
+    """Time history from :func:`simulate`; S samples.
 
-    ``time_s`` (S,), ``phase_cycles`` (S,), ``q``/``v`` (ndof, S), ``state`` the final
-    :class:`SimState` (pass it as ``initial_state`` to continue), ``speed``, ``omega`` and
-    ``dt`` the integration step. For planetary models, :meth:`mesh_deflection_m`,
-    :meth:`mesh_force_n`, :meth:`housing_force_n` derive the outputs."""
+    Attributes
+    ----------
+    model : DynamicModel
+        The model simulated.
+    speed : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    omega : float
+        Excitation frequency w_m [rad/s].
+    time_s : ndarray, shape (S,)
+        Sample times [s].
+    phase_cycles : ndarray, shape (S,)
+        Excitation phase at the samples [mesh cycles].
+    q, v : ndarray, shape (ndof, S)
+        Coordinates [m] and velocities [m/s].
+    state : SimState
+        Final state; pass it as ``initial_state`` to continue.
+    dt : float
+        Integration step [s].
+    """
 
     model: object
     speed: float
@@ -1150,15 +1323,41 @@ class SimResult:
     dt: float
 
     def mesh_deflection_m(self) -> dict:
+        """Relative mesh deflections delta - e = g.q - e(s) per mesh group.
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            [m] (nondimensional for ``kind: oscillator``).
+        """
         e, _ = self.model.system.transmission_error(self.phase_cycles)
         x = self.model.system.G @ self.q - e
         return {name: x[idx] for name, idx in self.model.mesh_groups.items()}
 
     def mesh_force_n(self) -> dict:
+        """Dynamic mesh forces k_j(s) f_b(delta - e) + c_j (delta' - e') per mesh group.
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            [N] (nondimensional for ``kind: oscillator``).
+        """
         st = spring_state(self.model.system, self.phase_cycles, self.q, self.v, self.omega)
         return {name: st['force'][idx] for name, idx in self.model.mesh_groups.items()}
 
     def housing_force_n(self, frame: str = 'fixed') -> np.ndarray:
+        """Net force on the housing (planetary models; :meth:`NonlinearModel.housing_force`).
+
+        Parameters
+        ----------
+        frame : {'fixed', 'carrier'}, optional
+            Frame of the x, y components (default the fixed housing frame).
+
+        Returns
+        -------
+        ndarray, shape (2, S)
+            Force x, y [N].
+        """
         return self.model.housing_force(self.q, self.v, self.phase_cycles, self.speed, frame=frame)
 
 
@@ -1174,17 +1373,49 @@ def simulate(
     steps_per_period: int | None = None,
     safety: float = DEFAULT_SAFETY,
 ) -> SimResult:
-    """Integrate ``model`` at constant ``speed`` (rpm for the gear model) for ``duration_s``
-    seconds or ``periods`` excitation periods, from ``initial_state`` (default: the static
-    equilibrium at phase 0, time 0) and return samples at ``sample_rate_hz`` (or
-    ``samples_per_period`` per excitation period; default 32 per period) starting at the
-    initial time (the end point is excluded, so consecutive blocks tile the time axis).
+    """Integrate a model at constant speed for a given time and return sampled states.
 
-    Continuity: pass ``result.state`` to the next call, at any speed; the excitation phase
-    advances as s(t) = s0 + w_m (t - t0) / 2 pi within a block. The step is at most one
-    ``steps_per_period``-th of the excitation period (TR-BDF2, default 64) or
-    ``safety`` x the RK4 stability limit ('rk4'), shortened so that the block holds a whole
-    number of steps; samples between steps are cubic Hermite interpolants."""
+    Time histories in blocks with continuity of state and excitation phase: the phase
+    advances as s(t) = s0 + w_m (t - t0) / 2 pi within a block; samples start at the
+    initial time and exclude the end point, so consecutive blocks tile the time axis. The
+    step is at most T / ``steps_per_period`` (TR-BDF2) or ``safety`` x the RK4 stability
+    limit, shortened so that the block holds a whole number of steps; samples between steps
+    are cubic Hermite interpolants.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model (its ``system_for(speed)`` when it has one: centrifugal preload).
+    speed : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    duration_s : float, optional
+        Duration [s]; give exactly one of ``duration_s`` and ``periods``.
+    periods : float, optional
+        Duration in excitation periods 2 pi / w_m.
+    initial_state : SimState, optional
+        Start (default: the static equilibrium, phase 0, time 0).
+    sample_rate_hz : float, optional
+        Output sample rate [Hz]; default ``samples_per_period`` per excitation period.
+    samples_per_period : int, optional
+        Output samples per excitation period when no rate is given (default 32).
+    method : {'trbdf2', 'rk4'}, optional
+        Kernel (default TR-BDF2).
+    steps_per_period : int, optional
+        TR-BDF2 steps per excitation period (default 64).
+    safety : float, optional
+        RK4 only: fraction of the stability limit (default 0.8).
+
+    Returns
+    -------
+    SimResult
+        The samples and the final state.
+
+    Raises
+    ------
+    ValueError
+        If neither or both of ``duration_s`` and ``periods`` are given, the duration is
+        negative, or ``method`` is unknown.
+    """
     omega = float(model.excitation_omega(speed))
     T = TWO_PI / omega
     if (duration_s is None) == (periods is None):

@@ -47,7 +47,26 @@ __all__ = [
 
 @dataclass
 class SweepPoint:
-    """One speed of one branch."""
+    """One speed of one branch of a sweep.
+
+    X is the relative mesh deflection (delta - e) / b_c (nondimensional).
+
+    Attributes
+    ----------
+    speed_rpm : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    direction : str
+        Branch, ``'up'`` (ascending speeds) or ``'down'``.
+    period : int or None
+        Period of the response in mesh cycles, None if not periodic.
+    meshes : dict
+        ``{mesh: {'max': X_max, 'min': X_min, 'impact': contact class}}`` of the reported
+        planet (``SteadyState.mesh_summary``).
+    amplitude : float, optional
+        Largest peak-to-peak X over every mesh of every planet.
+    impact_all : dict, optional
+        ``{mesh: [contact class per planet]}``.
+    """
 
     speed_rpm: float
     direction: str
@@ -57,6 +76,7 @@ class SweepPoint:
     impact_all: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        """JSON form: ``{'speed_rpm', 'direction', 'period', 'meshes'}``."""
         return {
             'speed_rpm': float(self.speed_rpm),
             'direction': self.direction,
@@ -67,6 +87,23 @@ class SweepPoint:
 
 @dataclass
 class Jump:
+    """A jump of a mesh's response along one branch (criterion: module docstring).
+
+    Attributes
+    ----------
+    mesh : str
+        Mesh group (``'sun_planet'``, ``'ring_planet'``, ``'mesh'``).
+    direction : str
+        Branch on which it was found, ``'up'`` or ``'down'``.
+    speed_rpm : float
+        First speed on the new branch (the later of the two neighbours in sweep order)
+        [rpm].
+    size : float, optional
+        D_i = max(|dX_max|, |dX_min|) across the transition, in b_c.
+    from_impact, to_impact : str, optional
+        Contact class before and after the jump.
+    """
+
     mesh: str
     direction: str
     speed_rpm: float
@@ -75,11 +112,26 @@ class Jump:
     to_impact: str = ''
 
     def to_dict(self) -> dict:
+        """JSON form: ``{'mesh', 'direction', 'speed_rpm'}``."""
         return {'mesh': self.mesh, 'direction': self.direction, 'speed_rpm': float(self.speed_rpm)}
 
 
 @dataclass
 class ImpactRegion:
+    """A maximal run of speeds of one branch on which a mesh loses contact.
+
+    Attributes
+    ----------
+    mesh : str
+        Mesh group.
+    direction : str
+        Branch, ``'up'`` or ``'down'``.
+    impact : str
+        The worst contact class in the run, ``'single_sided'`` or ``'double_sided'``.
+    start_rpm, end_rpm : float
+        First and last speed of the run [rpm] (the sweep's grid points, not interpolated).
+    """
+
     mesh: str
     direction: str
     impact: str  # 'single_sided' or 'double_sided' (the worst in the range)
@@ -87,6 +139,7 @@ class ImpactRegion:
     end_rpm: float
 
     def to_dict(self) -> dict:
+        """JSON form: ``{'mesh', 'direction', 'impact', 'start_rpm', 'end_rpm'}``."""
         return {
             'mesh': self.mesh,
             'direction': self.direction,
@@ -98,7 +151,21 @@ class ImpactRegion:
 
 @dataclass
 class SweepResult:
-    """Sweep output; ``to_dict()`` is the CLI JSON: points, jumps, impact_regions, settings."""
+    """Result of :func:`sweep`.
+
+    Attributes
+    ----------
+    points : list of SweepPoint
+        Every point of every branch, in computation order (up branch first).
+    jumps : list of Jump
+        Jumps found by :func:`detect_jumps`.
+    impact_regions : list of ImpactRegion
+        Contact-loss ranges found by :func:`impact_regions`.
+    settings : dict, optional
+        The sweep's settings (direction, periods, planet, method, jump criterion).
+    final_states : dict, optional
+        ``{direction: SimState}`` at the last speed of each branch (to continue from).
+    """
 
     points: list
     jumps: list
@@ -107,12 +174,38 @@ class SweepResult:
     final_states: dict = field(default_factory=dict)
 
     def branch(self, direction: str) -> list:
-        """Points of one branch in ascending speed order."""
+        """Points of one branch in ascending speed order.
+
+        Parameters
+        ----------
+        direction : {'up', 'down'}
+            The branch.
+
+        Returns
+        -------
+        list of SweepPoint
+            Empty when the sweep did not run that branch.
+        """
         pts = [p for p in self.points if p.direction == direction]
         return sorted(pts, key=lambda p: p.speed_rpm)
 
     def curve(self, mesh: str, direction: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(speeds, X_max, X_min) of one mesh and branch, ascending speed."""
+        """The frequency-response curve of one mesh on one branch.
+
+        Parameters
+        ----------
+        mesh : str
+            Mesh group.
+        direction : {'up', 'down'}
+            The branch.
+
+        Returns
+        -------
+        speeds : ndarray
+            Speeds in ascending order [rpm].
+        x_max, x_min : ndarray
+            X_max and X_min of the reported planet's mesh at those speeds (in b_c).
+        """
         pts = self.branch(direction)
         return (
             np.array([p.speed_rpm for p in pts]),
@@ -121,6 +214,7 @@ class SweepResult:
         )
 
     def to_dict(self) -> dict:
+        """The CLI JSON of a sweep: ``{'points', 'jumps', 'impact_regions', 'settings'}``."""
         return {
             'points': [p.to_dict() for p in self.points],
             'jumps': [j.to_dict() for j in self.jumps],
@@ -215,14 +309,60 @@ def sweep(
     min_jump: float = 0.02,
     first_transient_factor: float = 3.0,
 ) -> SweepResult:
-    """Continuation sweep of ``model`` over ``speeds_rpm`` (sorted internally).
+    """Speed sweep with continuation: steady states along an up and/or a down branch.
 
-    ``direction``: 'up', 'down' or 'both' (up and down in parallel threads). ``progress``:
-    called as progress(1) after every point (from worker threads, serialised), or an
-    object with ``update(n)`` (a tqdm bar). ``planet`` selects whose meshes the points
-    report (0 = planet 1). The first point of a branch starts from the static equilibrium
-    (unless ``initial_state``) and gets ``first_transient_factor`` x the transient. Other
-    arguments as :func:`planetary_monitor.gearbox.steady_state.steady_state`.
+    Each branch starts from the static equilibrium (or ``initial_state``) at its first
+    speed with ``first_transient_factor`` x ``transient_periods``; every further point
+    starts from the previous point's final state, so coexisting responses show up as
+    up/down hysteresis. Jumps and contact-loss ranges are then detected per mesh (module
+    docstring; docs/model.md, "Sweeps").
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model (:func:`planetary_monitor.gearbox.model.build_model`).
+    speeds_rpm : sequence of float
+        Speeds [rpm] (Omega for ``kind: oscillator``); sorted and de-duplicated.
+    direction : {'both', 'up', 'down'}, optional
+        Branches to run (default both, in two threads).
+    transient_periods : int, optional
+        Excitation periods discarded at each point (default 150).
+    kept_periods : int, optional
+        Excitation periods analysed at each point (default 50).
+    planet : int, optional
+        Whose meshes the points report (0 = planet 1).
+    progress : callable or object with ``update``, optional
+        Called as ``progress(1)`` after every point (serialised across the threads), or a
+        tqdm-like bar whose ``update(1)`` is called.
+    initial_state : SimState, optional
+        Start state of both branches (default the static equilibrium).
+    method : {'trbdf2', 'rk4'}, optional
+        Integrator (default TR-BDF2).
+    steps_per_period : int, optional
+        Integrator steps per excitation period (default 64 for TR-BDF2).
+    period_tol : float, optional
+        Relative tolerance of the Poincare period test (default 5e-3).
+    workers : int, optional
+        Threads for the branches (default
+        :func:`planetary_monitor.gearbox.solvers.default_workers`).
+    jump_ratio : float, optional
+        Criterion 1: a jump exceeds this multiple of the local trend of D (default 5).
+    min_jump : float, optional
+        Smallest jump, as a fraction of the mesh's largest X_max - X_min over the branch
+        (default 0.02).
+    first_transient_factor : float, optional
+        Transient multiplier for the first point of a branch started without
+        ``initial_state`` (default 3).
+
+    Returns
+    -------
+    SweepResult
+        Points, jumps, impact regions, settings and the final state of each branch.
+
+    Raises
+    ------
+    ValueError
+        If ``direction`` is not one of the three.
     """
     branches = continuation(
         model,
@@ -266,7 +406,32 @@ def detect_jumps(
     jump_ratio: float = 5.0,
     min_jump: float = 0.02,
 ) -> list[Jump]:
-    """Jumps per the criterion in the module docstring."""
+    """Jumps of the mesh responses along the branches of a sweep.
+
+    Along each branch, D_i = max(|X_max,i+1 - X_max,i|, |X_min,i+1 - X_min,i|) between
+    neighbouring speeds. Transition i is a jump when D_i > ``min_jump`` x (largest X_max -
+    X_min of that mesh over the branch) and either (1) D_i > ``jump_ratio`` x the median
+    of D over the up to 3 neighbouring transitions on each side and the contact class
+    changes, or (2) it ends a bistable range: at i both branches are periodic and differ by
+    more than the same threshold, at i+1 they do not, and D_i is at least half that gap.
+
+    Parameters
+    ----------
+    points : sequence of SweepPoint
+        The points of one or both branches.
+    meshes : sequence of str
+        Mesh groups to examine.
+    jump_ratio : float, optional
+        Multiple of the local trend for criterion 1 (default 5).
+    min_jump : float, optional
+        Smallest jump as a fraction of the mesh's amplitude range (default 0.02).
+
+    Returns
+    -------
+    list of Jump
+        Per branch and mesh in speed order; ``speed_rpm`` is the first speed on the new
+        branch.
+    """
     out: list[Jump] = []
     by_dir: dict[str, list[SweepPoint]] = {}
     for p in points:
@@ -310,7 +475,20 @@ def detect_jumps(
 
 
 def impact_regions(points: Sequence[SweepPoint], meshes: Sequence[str]) -> list[ImpactRegion]:
-    """Contiguous speed ranges (per branch and mesh) whose contact class is not 'none'."""
+    """Maximal speed ranges, per branch and mesh, whose contact class is not ``'none'``.
+
+    Parameters
+    ----------
+    points : sequence of SweepPoint
+        The points of one or both branches.
+    meshes : sequence of str
+        Mesh groups to examine.
+
+    Returns
+    -------
+    list of ImpactRegion
+        Each with the worst class of its run (``'double_sided'`` over ``'single_sided'``).
+    """
     out: list[ImpactRegion] = []
     by_dir: dict[str, list[SweepPoint]] = {}
     for p in points:
