@@ -72,8 +72,19 @@ BIFURCATION_TYPES = ('saddle_node', 'period_doubling', 'neimark_sacker', 'grazin
 
 
 def speed_unit(model) -> str:
-    """'rpm' for gear-set models, 'Omega' for oscillators whose speed is the excitation
-    frequency itself (a model may say so with a ``speed_unit`` attribute)."""
+    """The unit of a model's continuation parameter lambda.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model; a ``speed_unit`` attribute wins when it has one.
+
+    Returns
+    -------
+    str
+        ``'Omega'`` for oscillators (``kind: oscillator``, :class:`BacklashOscillator`),
+        whose speed is the nondimensional excitation frequency itself; else ``'rpm'``.
+    """
     unit = getattr(model, 'speed_unit', None)
     if unit:
         return str(unit)
@@ -85,7 +96,48 @@ def speed_unit(model) -> str:
 
 @dataclass
 class ContinuationSettings:
-    """Settings of :func:`continue_orbits` (``to_dict`` goes into the JSON)."""
+    """Settings of :func:`continue_orbits`; arclength s is measured in the scaled unknowns
+    z = (y / sigma_y, lambda / sigma_lambda) (module docstring).
+
+    Attributes
+    ----------
+    period_k : int
+        Period of the traced orbits, in excitation periods P.
+    steps_per_period : int
+        TR-BDF2 steps per excitation period of the map (64, the sweep's).
+    ds_initial : float
+        First arclength step of a branch.
+    ds_min : float
+        Smallest step; a branch whose corrector fails below it ends.
+    ds_max : float
+        Largest step.
+    max_points : int
+        Points per branch before it is ended.
+    newton_tol : float
+        Absolute tolerance of the scaled residual (b_c, b_c omega_ref units).
+    max_newton : int
+        Corrector iterations per point.
+    speed_tol : float or None
+        Tolerance of the located bifurcation speeds (default 0.1 rpm, 1e-4 in Omega).
+    max_dx : float
+        Largest change of a reported mesh extreme X between neighbouring points [b_c];
+        a larger step is halved.
+    transient_periods : int
+        Excitation periods from the static equilibrium before the first orbit is shot.
+    branch_switching : bool
+        Start the period-2k branch at a period doubling.
+    max_period_k : int
+        Largest period followed by branch switching.
+    max_branches : int
+        Branches traced at most.
+    fd_rel : float
+        Step of the central difference d phi / d lambda, as a fraction of sigma_lambda.
+    events : bool
+        Locate dead-zone crossings inside the steps of the map
+        (:func:`planetary_monitor.gearbox.shooting.poincare_map`).
+    newton_rtol : float
+        Relative part of the tolerance, times max |z| (round-off of large coordinates).
+    """
 
     period_k: int = 1
     steps_per_period: int = DEFAULT_STEPS
@@ -106,12 +158,25 @@ class ContinuationSettings:
     newton_rtol: float = 1e-11
 
     def to_dict(self) -> dict:
+        """The settings as a dict (they go into the JSON)."""
         return dict(self.__dict__)
 
 
 @dataclass
 class BranchPoint:
-    """One converged orbit on a branch: z (scaled unknowns), unit tangent t, the orbit."""
+    """One converged orbit on a branch.
+
+    Attributes
+    ----------
+    z : ndarray, shape (2 ndof + 1,)
+        Scaled unknowns (y0 / sigma_y, lambda / sigma_lambda).
+    t : ndarray, shape (2 ndof + 1,)
+        Unit tangent of the branch at the point, in the scaled unknowns.
+    orbit : PeriodicOrbit
+        The orbit (state, monodromy matrix, multipliers, extremes).
+    dphi_dlambda : ndarray, shape (2 ndof,)
+        d phi / d lambda at the orbit (per rpm, or per unit of Omega).
+    """
 
     z: np.ndarray
     t: np.ndarray
@@ -129,17 +194,62 @@ class BranchPoint:
 
 @dataclass
 class Branch:
+    """A branch of periodic orbits traced by continuation.
+
+    Attributes
+    ----------
+    period_k : int
+        Period of its orbits in excitation periods P.
+    points : list of BranchPoint
+        Its points in arclength order.
+    end : str
+        Why the trace stopped (range end reached, joined another branch, corrector failure,
+        ...).
+    parent : int or None
+        Index of the branch it was switched from at a period doubling (None for a primary
+        branch).
+    """
+
     period_k: int
     points: list = field(default_factory=list)
     end: str = ''
     parent: int | None = None
 
     def speeds(self) -> np.ndarray:
+        """Speeds of the points in arclength order (rpm, or Omega).
+
+        Returns
+        -------
+        ndarray
+            One speed per point; not monotonic across a fold.
+        """
         return np.array([p.speed for p in self.points])
 
 
 @dataclass
 class Bifurcation:
+    """A bifurcation located on a branch.
+
+    Attributes
+    ----------
+    type : str
+        One of ``BIFURCATION_TYPES``: ``'saddle_node'``, ``'period_doubling'``,
+        ``'neimark_sacker'``, ``'grazing'``.
+    speed : float
+        Located speed (rpm, or Omega), to within ``speed_tol``.
+    mesh : str or None
+        The spring group that grazes, or the mesh group with the largest deflection in the
+        critical eigenvector (the tangent for a fold).
+    branch : int
+        Index of the branch it was found on.
+    multiplier : complex, optional
+        The critical Floquet multiplier (NaN for grazing).
+    detail : str, optional
+        Free-text detail (which edge grazes, how it was located).
+    meshes : dict, optional
+        ``{mesh: {'max', 'min', 'impact'}}`` of the orbit at the bifurcation.
+    """
+
     type: str
     speed: float
     mesh: str | None
@@ -150,12 +260,34 @@ class Bifurcation:
     meshes: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        """JSON form: ``{'type', 'speed', 'mesh'}``."""
         return {'type': self.type, 'speed': float(self.speed), 'mesh': self.mesh}
 
 
 @dataclass
 class ContinuationResult:
-    """Branches of periodic orbits and the bifurcations found on them."""
+    """Branches of periodic orbits and the bifurcations found on them.
+
+    Attributes
+    ----------
+    model : DynamicModel
+        The model.
+    branches : list of Branch
+        Every branch traced, the primary one first.
+    bifurcations : list of Bifurcation
+        In the order found.
+    settings : dict
+        The settings, the range, the speed unit and run figures (elapsed time, map
+        evaluations).
+    elapsed_s : float
+        Wall time of the continuation [s].
+    planet : int
+        Whose meshes the summaries report (0 = planet 1).
+    counters : dict
+        ``map_evaluations`` and ``points``.
+    _problems : dict
+        Internal: the per-period correctors, used by :meth:`orbits_at`.
+    """
 
     model: object
     branches: list
@@ -167,7 +299,20 @@ class ContinuationResult:
     _problems: dict = field(default_factory=dict, repr=False)
 
     def mesh_summary(self, orbit: PeriodicOrbit, planet: int | None = None) -> dict:
-        """{mesh: {'max', 'min', 'impact'}} of the reported planet, X = x / b_c."""
+        """X_max, X_min and the contact class of the reported planet's meshes on one orbit.
+
+        Parameters
+        ----------
+        orbit : PeriodicOrbit
+            The orbit.
+        planet : int, optional
+            Planet index (0 = planet 1); default the result's ``planet``.
+
+        Returns
+        -------
+        dict
+            ``{mesh: {'max': X_max, 'min': X_min, 'impact': class}}``, X = x / b_c.
+        """
         p = self.planet if planet is None else int(planet)
         b_c = float(self.model.length_scale_m)
         out = {}
@@ -183,6 +328,19 @@ class ContinuationResult:
         return out
 
     def point_dict(self, pt: BranchPoint) -> dict:
+        """JSON form of one branch point.
+
+        Parameters
+        ----------
+        pt : BranchPoint
+            The point.
+
+        Returns
+        -------
+        dict
+            ``{'speed', 'stable', 'floquet_max_abs', 'meshes'}`` (meshes as
+            :meth:`mesh_summary`).
+        """
         o = pt.orbit
         return {
             'speed': float(o.speed),
@@ -224,7 +382,24 @@ class ContinuationResult:
                 yield row
 
     def curve(self, branch: int, mesh: str):
-        """(speeds, X_max, X_min, stable) of one branch along the arclength."""
+        """X_max, X_min and stability of one mesh along one branch, in arclength order.
+
+        Parameters
+        ----------
+        branch : int
+            Branch index.
+        mesh : str
+            Mesh group.
+
+        Returns
+        -------
+        speeds : ndarray
+            Speeds (rpm, or Omega).
+        x_max, x_min : ndarray
+            Extremes of X = x / b_c of the reported planet's mesh.
+        stable : ndarray of bool
+            Orbit stability (max |mu| < 1).
+        """
         pts = self.branches[branch].points
         ms = [self.mesh_summary(p.orbit)[mesh] for p in pts]
         return (
@@ -235,9 +410,22 @@ class ContinuationResult:
         )
 
     def orbits_at(self, speed: float) -> list:
-        """Every orbit of every branch at exactly ``speed``: for each pair of neighbouring
-        points of a branch that brackets it, a Newton correction at fixed speed from the
-        interpolated point. Returns [(branch index, PeriodicOrbit)]."""
+        """Every orbit of every branch at exactly one speed.
+
+        For each pair of neighbouring points of a branch that brackets ``speed``, a Newton
+        correction at that fixed speed from the linearly interpolated point; a pair whose
+        correction fails is skipped.
+
+        Parameters
+        ----------
+        speed : float
+            The speed (rpm, or Omega).
+
+        Returns
+        -------
+        list of tuple
+            ``(branch index, PeriodicOrbit)`` per orbit found (several on a fold's S-curve).
+        """
         out = []
         for bi, br in enumerate(self.branches):
             pr = self._problems.get(br.period_k)
@@ -259,8 +447,25 @@ class ContinuationResult:
         return out
 
     def values_at(self, speeds, mesh: str, stable_only: bool = True) -> list:
-        """Per speed, the list of (X_max, X_min) of every (stable) branch segment crossing
-        that speed, linearly interpolated between neighbouring points of the branch."""
+        """X_max and X_min of every branch segment that crosses each speed.
+
+        Linearly interpolated between the neighbouring points of a branch that bracket the
+        speed (no new orbit is computed; :meth:`orbits_at` does that).
+
+        Parameters
+        ----------
+        speeds : array_like of float
+            Speeds (rpm, or Omega).
+        mesh : str
+            Mesh group.
+        stable_only : bool, optional
+            Only segments whose two end points are stable (default True).
+
+        Returns
+        -------
+        list of list of tuple
+            Per speed, the ``(X_max, X_min)`` of every crossing segment.
+        """
         out = []
         for sp in np.asarray(speeds, dtype=float):
             vals = []
@@ -446,16 +651,48 @@ def continue_orbits(
     progress: Callable | None = None,
     y0=None,
 ) -> ContinuationResult:
-    """Trace the period-``period_k`` orbits of ``model`` from speed ``start`` to ``stop``
-    (rpm, or Omega for an oscillator; :func:`speed_unit`) by pseudo-arclength continuation
-    (module docstring), locating folds, period doublings, Neimark-Sacker bifurcations and
-    grazings, and switching to the period-2k branch at period doublings.
+    """Trace the periodic orbits of a model over a speed range by pseudo-arclength
+    continuation.
 
-    The first orbit is shot at ``start`` from ``y0`` or, by default, from the state after
-    ``settings.transient_periods`` excitation periods from the static equilibrium (what
-    a sweep would start from). Raises :class:`shooting.ShootingError` when that first
-    orbit cannot be found; later failures end the branch, with the reason in
-    ``Branch.end``. ``progress(n)`` is called with 1 per converged point."""
+    Predictor z_i + ds t_i, corrector Newton on phi(y, lambda) - y = 0, W'(y - y_i) = 0,
+    t_i . (z - z_i) - ds = 0 (module docstring; docs/continuation.md), with folds, period
+    doublings, Neimark-Sacker points and grazings located between neighbouring points and,
+    at a period doubling, the period-2k branch traced as well. If the branch from ``start``
+    folds back out of the range, a second orbit is shot at ``stop`` and traced downwards
+    until it joins the first.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model (any kind).
+    start, stop : float
+        The range (rpm, or Omega for an oscillator; :func:`speed_unit`); stop > start.
+    period_k : int, optional
+        Period of the primary branch in excitation periods P (default 1).
+    settings : ContinuationSettings, optional
+        Step control, tolerances, branch switching (defaults as documented there); its
+        ``period_k`` and a missing ``speed_tol`` are filled in.
+    planet : int, optional
+        Whose meshes the summaries report (0 = planet 1).
+    progress : callable, optional
+        Called with 1 per converged point.
+    y0 : array_like, shape (2 ndof,), optional
+        Start of the first orbit's Newton iteration at ``start`` (default the state after
+        ``settings.transient_periods`` periods from the static equilibrium).
+
+    Returns
+    -------
+    ContinuationResult
+        The branches and bifurcations.
+
+    Raises
+    ------
+    ValueError
+        If ``stop`` is not above ``start``.
+    ShootingError
+        If the first orbit at ``start`` cannot be found (later failures end a branch, with
+        the reason in ``Branch.end``).
+    """
     s = settings or ContinuationSettings(period_k=period_k)
     s.period_k = int(period_k)
     if not stop > start:

@@ -74,15 +74,41 @@ _Loader.add_implicit_resolver(
 
 
 def yaml_load(text: str) -> Any:
-    """Parse YAML text with :class:`_Loader` (YAML 1.2 floats)."""
+    """Parse YAML text the YAML 1.2 way for floats (``1e9``, ``10e-6`` are numbers).
+
+    Parameters
+    ----------
+    text : str
+        YAML document.
+
+    Returns
+    -------
+    object
+        The parsed tree (mappings, lists, scalars); None for an empty document.
+
+    Raises
+    ------
+    yaml.YAMLError
+        On a syntax error (:func:`yaml_error_text` makes it one line).
+    """
     return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
 
 
 def yaml_error_text(exc: yaml.YAMLError) -> str:
     """One line for a YAML syntax error: ``line L, column C: <problem> (<context>)``.
 
-    PyYAML's own text spans 4-8 lines (the marks with a quoted excerpt of the file);
-    the line and column (1-based) and the reason are all a user needs to find it.
+    PyYAML's own text spans 4-8 lines (the marks with a quoted excerpt of the file); the
+    line and column (1-based) and the reason are all a user needs to find it.
+
+    Parameters
+    ----------
+    exc : yaml.YAMLError
+        The error PyYAML raised.
+
+    Returns
+    -------
+    str
+        The message, without the location when PyYAML gives none.
     """
     mark = getattr(exc, 'problem_mark', None) or getattr(exc, 'context_mark', None)
     problem = getattr(exc, 'problem', None) or ''
@@ -560,9 +586,22 @@ _INDEX_RE = re.compile(r'\[\d+\]')
 
 
 def plausible_range(key: str) -> tuple[float, float] | None:
-    """The plausible ``(low, high)`` of a dotted gear-set key (``faults[0].severity``), or None.
+    """The plausible ``(low, high)`` of a dotted gear-set key, or None.
 
-    Looked up in :data:`PLAUSIBLE_RANGES`; list indices match ``[i]``.
+    Looked up in :data:`PLAUSIBLE_RANGES` (in SI units, as the key names say); list indices
+    match ``[i]`` (``faults[0].severity`` -> ``faults[i].severity``), ``*`` matches one key
+    name and a leading ``*.`` any prefix. A value outside the range is rejected on loading
+    with a :class:`GearSetError` that names the range.
+
+    Parameters
+    ----------
+    key : str
+        Dotted key, e.g. ``'meshes.sun_planet.backlash_m'``.
+
+    Returns
+    -------
+    tuple of float or None
+        The bounds (inclusive), or None for a key without a range.
     """
     generic = _INDEX_RE.sub('[i]', key)
     for pattern, bounds in PLAUSIBLE_RANGES.items():
@@ -720,7 +759,15 @@ DYNAMIC_KINDS = ('planetary', 'oscillator', 'mesh_oscillators')
 
 # --------------------------------------------------------------------------- values
 class Section(Mapping[str, Any]):
-    """A read-only nested section of a gear set: attribute and item access."""
+    """A read-only nested section of a gear set, with attribute and item access.
+
+    Parameters
+    ----------
+    data : mapping
+        The section's validated keys and values (nested sections as :class:`Section`).
+    path : str, optional
+        Dotted prefix of the section (``'meshes.sun_planet.'``), used in error messages.
+    """
 
     __slots__ = ('_data', '_path')
 
@@ -859,9 +906,19 @@ def _validate_section(children: Mapping[str, Field], data: Any, prefix: str, src
 # --------------------------------------------------------------------------- gear set
 @dataclass(frozen=True)
 class GearSet:
-    """A validated gear set.
+    """A validated gear set, with derived geometry in SI units.
 
-    ``data`` is the validated tree; the properties give derived geometry in SI units.
+    Attribute access falls through to the top-level section (``gs.members.sun.mass_kg``,
+    ``gs.kind``).
+
+    Parameters
+    ----------
+    data : Section
+        The validated tree (:func:`gearset_from_dict`).
+    source : str, optional
+        Where it came from (a file path, ``'<dict>'``), used in error messages.
+    overrides : tuple of str, optional
+        The ``dotted.key=value`` overrides applied to the file, in order.
     """
 
     data: Section
@@ -899,13 +956,38 @@ class GearSet:
         return math.radians(self.data.geometry.ring_pressure_angle_deg)
 
     def pitch_radius_m(self, member: str) -> float:
-        """Pitch radius m Z / 2 of 'sun', 'planet' or 'ring' [m]."""
+        """Pitch radius r = m Z / 2 of a gear [m] (module m, Z teeth).
+
+        Parameters
+        ----------
+        member : {'sun', 'planet', 'ring'}
+            The gear.
+
+        Returns
+        -------
+        float
+            r [m].
+        """
         g = self.data.geometry
         return g.module_m * g[f'{member}_teeth'] / 2.0
 
     def base_radius_m(self, member: str) -> float:
-        """Base radius r_b = (m Z / 2) cos(alpha) [m]; the planet uses the sun-mesh angle.
-        The carrier's 'base radius' is the planet-centre radius."""
+        """Base radius r_b = (m Z / 2) cos(alpha) [m].
+
+        alpha is the pressure angle of the gear's mesh: the ring's for the ring, the sun's for
+        the sun and the planet (the planet's base radius is taken from the sun mesh).
+
+        Parameters
+        ----------
+        member : {'sun', 'planet', 'ring', 'carrier'}
+            The member; for the carrier the planet-centre radius r_c
+            (:attr:`carrier_radius_m`), the radius its u = r theta coordinate uses.
+
+        Returns
+        -------
+        float
+            r_b [m].
+        """
         if member == 'carrier':
             return self.carrier_radius_m
         alpha = self.ring_pressure_angle_rad if member == 'ring' else self.sun_pressure_angle_rad
@@ -927,7 +1009,24 @@ class GearSet:
         return tuple(TWO_PI * n / p.count for n in range(p.count))
 
     def equivalent_mass_kg(self, member: str) -> float:
-        """Rotary inertia in translational units, m_e = I / r_b**2 [kg] (model-notes item 4)."""
+        """Rotary inertia in translational units, m_e = I / r_b^2 [kg] (model-notes item 4).
+
+        Parameters
+        ----------
+        member : {'sun', 'planet', 'ring', 'carrier'}
+            The member; its ``equivalent_mass_kg`` when the file gives it, else its
+            ``inertia_kg_m2`` over :meth:`base_radius_m` squared.
+
+        Returns
+        -------
+        float
+            m_e [kg].
+
+        Raises
+        ------
+        GearSetError
+            If the member is not in the file.
+        """
         m = self.data.members[member]
         if m is None:
             raise GearSetError(self.source, f'members.{member}', 'missing (needed by this model)')
@@ -936,16 +1035,46 @@ class GearSet:
         return m.inertia_kg_m2 / self.base_radius_m(member) ** 2
 
     def inertia_kg_m2(self, member: str) -> float:
+        """Moment of inertia I = m_e r_b^2 about the member's axis [kg m^2].
+
+        Parameters
+        ----------
+        member : {'sun', 'planet', 'ring', 'carrier'}
+            The member (it must be in the file); its ``inertia_kg_m2`` when given, else its
+            ``equivalent_mass_kg`` times :meth:`base_radius_m` squared.
+
+        Returns
+        -------
+        float
+            I [kg m^2].
+        """
         m = self.data.members[member]
         if m.inertia_kg_m2 is not None:
             return m.inertia_kg_m2
         return m.equivalent_mass_kg * self.base_radius_m(member) ** 2
 
     def to_dict(self) -> dict[str, Any]:
+        """The validated tree as plain nested dicts and lists (YAML/JSON-serialisable)."""
         return self.data.to_dict()
 
     def with_overrides(self, overrides: Iterable[str]) -> GearSet:
-        """A new gear set with ``dotted.key=value`` overrides applied and re-validated."""
+        """A new gear set with further overrides applied and re-validated.
+
+        Parameters
+        ----------
+        overrides : iterable of str
+            ``dotted.key=value`` texts (:func:`apply_overrides`).
+
+        Returns
+        -------
+        GearSet
+            The new set; its ``overrides`` are this set's followed by the new ones.
+
+        Raises
+        ------
+        GearSetError
+            If an override is malformed or the result fails validation.
+        """
         overrides = tuple(overrides)
         raw = apply_overrides(self.to_dict(), overrides, self.source)
         return gearset_from_dict(raw, self.source, self.overrides + overrides)
@@ -1048,7 +1177,33 @@ def _mesh_oscillator_checks(gs: GearSet) -> None:
 def gearset_from_dict(
     raw: Any, source: str = '<dict>', overrides: tuple[str, ...] = ()
 ) -> GearSet:
-    """Validate a parsed gear-set tree. Raises :class:`GearSetError`."""
+    """Validate a parsed gear-set tree against the schema of its ``kind``.
+
+    Checks every key's type, default, constraint and plausible range
+    (:data:`KIND_SCHEMAS`, :data:`PLAUSIBLE_RANGES`), then the cross-checks of the kind
+    (planetary: the teeth assemble, Z_r = Z_s + 2 Z_p, the planets do not overlap, exactly
+    one of inertia and equivalent mass per member, ring data when the ring is elastic,
+    faults on existing planets and teeth).
+
+    Parameters
+    ----------
+    raw : mapping
+        The parsed tree (``kind`` defaults to ``'planetary'``).
+    source : str, optional
+        Where it came from, for the error messages.
+    overrides : tuple of str, optional
+        Overrides already applied to ``raw``, recorded on the result.
+
+    Returns
+    -------
+    GearSet
+        The validated gear set.
+
+    Raises
+    ------
+    GearSetError
+        Naming the source, the dotted key and the reason of the first problem.
+    """
     kind = raw.get('kind', 'planetary') if isinstance(raw, Mapping) else 'planetary'
     if isinstance(kind, str) and kind not in KIND_SCHEMAS:
         raise GearSetError(
@@ -1101,7 +1256,24 @@ def bundled_gearsets() -> dict[str, Path]:
 
 
 def resolve_gearset_path(name_or_path: str | os.PathLike) -> Path:
-    """A path to an existing file, or the name of a bundled gear set ('dong2021')."""
+    """The file of a gear set given as a path or as the name of a bundled set.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+        An existing file, or a bundled name such as ``'dong2021'``
+        (:func:`bundled_gearsets`).
+
+    Returns
+    -------
+    Path
+        The file.
+
+    Raises
+    ------
+    GearSetError
+        If it is neither (the message lists the bundled names).
+    """
     p = Path(name_or_path)
     if p.is_file():
         return p
@@ -1117,7 +1289,26 @@ def resolve_gearset_path(name_or_path: str | os.PathLike) -> Path:
 
 
 def parse_override(text: str) -> tuple[str, Any]:
-    """Parse one ``dotted.key=value``; the value is read as YAML (numbers, booleans, lists)."""
+    """Parse one ``dotted.key=value`` override; the value is read as YAML.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``'meshes.sun_planet.backlash_m=5e-6'`` or ``'faults[0].severity=0.3'``;
+        numbers, booleans and lists are read as such.
+
+    Returns
+    -------
+    key : str
+        The dotted key.
+    value : object
+        The parsed value (``''`` for an empty value).
+
+    Raises
+    ------
+    GearSetError
+        If there is no ``=`` or no key, or the value is not valid YAML.
+    """
     key, sep, value = text.partition('=')
     key = key.strip()
     if not sep or not key:
@@ -1151,9 +1342,33 @@ def _split_key(key: str) -> list[str | int]:
 def apply_overrides(
     raw: Mapping[str, Any], overrides: Iterable[str], source: str = ''
 ) -> dict[str, Any]:
-    """Apply ``dotted.key=value`` overrides (``meshes.sun_planet.backlash_m=5e-6``,
-    ``faults[0].severity=0.3``) to a raw tree; returns a new tree. Unknown keys are
-    caught by validation afterwards, which names them."""
+    """Apply ``dotted.key=value`` overrides to a raw gear-set tree.
+
+    Missing (or null) sections on the way are created; a list grows by one entry when the
+    key ends with the index just past its end (``planets.position_angles_deg[3]=270`` on a
+    three-planet list). Unknown keys are left for the validation that follows, which names
+    them.
+
+    Parameters
+    ----------
+    raw : mapping
+        The parsed tree (not modified).
+    overrides : iterable of str
+        ``dotted.key=value`` texts (:func:`parse_override`), applied in order.
+    source : str, optional
+        Where the tree came from (unused in the messages, which name ``--set``).
+
+    Returns
+    -------
+    dict
+        A new tree with the overrides applied.
+
+    Raises
+    ------
+    GearSetError
+        If an override is malformed, indexes past the end of a list or descends into a
+        value that is not a section.
+    """
     tree = copy.deepcopy(dict(raw))
     for text in overrides:
         key, value = parse_override(text)
@@ -1189,7 +1404,26 @@ def apply_overrides(
 
 
 def load_gearset(name_or_path: str | os.PathLike, overrides: Iterable[str] = ()) -> GearSet:
-    """Load, override and validate a gear-set file (a path or a bundled name)."""
+    """Load, override and validate a gear-set file.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+        A path or the name of a bundled gear set (:func:`resolve_gearset_path`).
+    overrides : iterable of str, optional
+        ``dotted.key=value`` overrides applied before validation.
+
+    Returns
+    -------
+    GearSet
+        The validated gear set.
+
+    Raises
+    ------
+    GearSetError
+        If the file cannot be found or read, is not UTF-8 or not valid YAML, is empty or not
+        a mapping, or fails validation; the message names the file, the key and the reason.
+    """
     path = resolve_gearset_path(name_or_path)
     src = str(path)
     try:
@@ -1218,7 +1452,21 @@ def load_gearset(name_or_path: str | os.PathLike, overrides: Iterable[str] = ())
 
 # --------------------------------------------------------------------------- docs
 def schema_markdown(schema: Mapping[str, Field] | None = None) -> str:
-    """The schema as a Markdown table (key, type, unit, default, meaning)."""
+    """A gear-set schema as a Markdown table: key, type, unit, default, meaning.
+
+    Nested sections are flattened into dotted keys (list sections as ``key[i].``); the
+    tables of docs/gearsets.md are generated with it.
+
+    Parameters
+    ----------
+    schema : mapping of str to Field, optional
+        The schema (default :data:`SCHEMA`, the planetary one).
+
+    Returns
+    -------
+    str
+        The table.
+    """
     schema = SCHEMA if schema is None else schema
     rows = ['| key | type | unit | default | meaning |', '|---|---|---|---|---|']
 
