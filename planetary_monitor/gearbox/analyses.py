@@ -108,7 +108,30 @@ ProgressFn = Callable[[int], None] | None
 
 
 def speed_grid(start: float, stop: float, step: float) -> np.ndarray:
-    """start, start + step, ..., up to and including ``stop`` (within 1e-9 step)."""
+    """A uniform speed grid start, start + step, ..., up to and including ``stop``.
+
+    ``stop`` is included when it lies on the grid to within 1e-9 step.
+
+    Parameters
+    ----------
+    start : float
+        First speed [rpm], > 0.
+    stop : float
+        Last speed [rpm], >= start.
+    step : float
+        Spacing [rpm], > 0.
+
+    Returns
+    -------
+    ndarray
+        The speeds [rpm].
+
+    Raises
+    ------
+    AnalysisError
+        If a value is not finite, start <= 0, stop < start, step <= 0, or the grid would
+        have more than ``MAX_POINTS`` (20000) speeds; the message names the CLI option.
+    """
     vals = (start, stop, step)
     if not all(math.isfinite(float(v)) for v in vals):
         raise AnalysisError('speeds must be finite numbers')
@@ -125,21 +148,75 @@ def speed_grid(start: float, stop: float, step: float) -> np.ndarray:
 
 
 def meshes_of(model) -> tuple[str, ...]:
-    """The mesh groups a model reports: ('sun_planet', 'ring_planet') for the planetary and
-    mesh-oscillator kinds, ('mesh',) for a single oscillator."""
+    """The mesh groups a model reports, in order.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+
+    Returns
+    -------
+    tuple of str
+        ``('sun_planet', 'ring_planet')`` for the planetary and mesh-oscillator kinds,
+        ``('mesh',)`` for a single oscillator.
+    """
     return tuple(model.mesh_groups)
 
 
 def mesh_label(mesh: str) -> str:
+    """Human-readable name of a mesh group, for figure titles.
+
+    Parameters
+    ----------
+    mesh : str
+        Mesh group.
+
+    Returns
+    -------
+    str
+        E.g. ``'sun–planet (external) mesh'``; ``'<mesh> oscillator'`` for other groups.
+    """
     return MESH_LABELS.get(mesh, f'{mesh} oscillator')
 
 
 def excitation_hz_per_rpm(model) -> float:
+    """Simulated mesh-excitation frequency per unit of speed, f_exc / n = w_m / (2 pi n).
+
+    Evaluated at n = 1000 (the excitation is proportional to the speed): 0.24 Hz/rpm for
+    dong2021 in the physical convention (f_exc = f_m), 0.24 / 2 pi in the paper convention
+    (w_m = f_m numerically, model-notes item 7).
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+
+    Returns
+    -------
+    float
+        f_exc / n [Hz/rpm].
+    """
     return float(model.excitation_omega(1000.0)) / TWO_PI / 1000.0
 
 
 def backlash_over_bc(model, mesh: str, planet: int = 0) -> float:
-    """b / b_c of one planet's mesh."""
+    """Nondimensional backlash b / b_c of one planet's mesh: the contact edge of X.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model (b from ``system.clearance``, b_c = ``length_scale_m``).
+    mesh : str
+        Mesh group.
+    planet : int, optional
+        Planet index (0 = planet 1).
+
+    Returns
+    -------
+    float
+        b / b_c; the mesh is in drive-flank contact while X > b / b_c.
+    """
     idx = model.mesh_groups[mesh][planet]
     return float(model.system.clearance[idx]) / model.length_scale_m
 
@@ -156,7 +233,20 @@ def portable_source(source: str) -> str:
 
 
 def model_info(model) -> dict:
-    """Identity of a gear model for JSON documents."""
+    """The identity of a model for JSON documents.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        A model built from a gear set (``model.gearset``).
+
+    Returns
+    -------
+    dict
+        Gear-set name, portable source path, overrides, excitation convention, f_exc per
+        rpm and f_m per rpm [Hz/rpm], b_c [m], omega_n [rad/s], kind, reported meshes, b / b_c
+        per mesh and ``model.describe()``.
+    """
     gs = model.gearset
     return {
         'gearset': gs.name,
@@ -176,12 +266,31 @@ def model_info(model) -> dict:
 
 @dataclass(eq=False)
 class TimeResponse:
-    """Steady-state response at one speed, for one planet's meshes.
+    """Steady-state response at one speed, for one planet's meshes (:func:`time_response`).
 
-    ``X``/``dX``: {mesh: (S,)} relative deflection and its tau-rate; ``poincare``:
-    {mesh: (kept + 1,)} X once per excitation period; ``spectra``: {mesh: Spectrum} of the
-    deflection delta - e [um]; ``peaks``: {mesh: [dict per fraction]} (see
-    :func:`fractional_peaks`)."""
+    S is the number of samples of the kept window.
+
+    Attributes
+    ----------
+    model : DynamicModel
+        The model.
+    steady : SteadyState
+        The underlying steady state (all planets, the states, the final state).
+    speed_rpm : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    planet : int
+        The planet reported (0 = planet 1).
+    X : dict of str to ndarray, shape (S,)
+        Relative mesh deflection X = (delta - e) / b_c per mesh.
+    dX : dict of str to ndarray, shape (S,)
+        dX/dtau = (delta' - e') / (b_c omega_n), tau = omega_n t (Eq. 13).
+    poincare : dict of str to ndarray, shape (kept_periods + 1,)
+        X at every integer excitation phase.
+    spectra : dict of str to Spectrum
+        Amplitude spectrum of delta - e [um] over the kept window (one Hann segment).
+    peaks : dict of str to list of dict
+        The fractional lines r f_exc (:func:`fractional_peaks`).
+    """
 
     model: object
     steady: SteadyState
@@ -206,6 +315,15 @@ class TimeResponse:
         return self.steady.time_s
 
     def summary(self) -> dict:
+        """JSON summary (the ``simulate --json`` document).
+
+        Returns
+        -------
+        dict
+            :func:`model_info`, speed, planet (from 1), f_m and f_exc [Hz], period, the period
+            test's mismatches, per mesh X_max / X_min / contact class / b / b_c (reported planet
+            and every planet), the spectral peaks and the integration settings.
+        """
         st = self.steady
         meshes = {}
         for m in meshes_of(self.model):
@@ -243,9 +361,30 @@ class TimeResponse:
 def fractional_peaks(
     spectrum: Spectrum, excitation_hz: float, fractions: Sequence[float] = FRACTIONS
 ) -> list[dict]:
-    """The spectral lines near r x f_exc (r in ``fractions``): found frequency, amplitude,
-    SNR over the local floor, level re the 1.0 f_exc line, and ``present`` (a local maximum
-    >= PEAK_SNR_DB over the floor and >= PEAK_LEVEL_DB re the 1.0 f_exc line)."""
+    """The spectral lines at fractions of the excitation frequency, r f_exc.
+
+    For each r: the local maximum within +-4 % of f_exc of r f_exc
+    (:func:`planetary_monitor.dsp.indicators.peak_near`, noise floor over +-max(0.2 f_exc,
+    5 bins)), its amplitude, SNR over the local floor and level re the line at 1.0 f_exc.
+    A line is ``present`` when it is a local maximum inside the window with SNR >= 10 dB and
+    level >= -40 dB re the 1.0 f_exc line (the paper's Tables 4-6 list 0.25, 0.5, 0.75 and
+    1 f_m).
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        Amplitude spectrum (of delta - e [um] in :func:`time_response`).
+    excitation_hz : float
+        Simulated excitation frequency f_exc [Hz].
+    fractions : sequence of float, optional
+        The r (default 0.25, 0.5, 0.75, 1.0).
+
+    Returns
+    -------
+    list of dict
+        Per r: ``fraction``, ``expected_hz``, ``frequency_hz`` (found), ``order`` (found /
+        f_exc), ``amplitude_um``, ``level_db_re_fexc``, ``snr_db``, ``present``.
+    """
     f = spectrum.frequency_hz
     a = np.asarray(spectrum.amplitude)
     tol = PEAK_TOLERANCE * excitation_hz
@@ -300,11 +439,37 @@ def time_response(
     planet: int = 0,
     initial_state: SimState | None = None,
 ) -> TimeResponse:
-    """Steady state at ``speed_rpm`` (after ``transient_periods`` excitation periods from
-    the static equilibrium or ``initial_state``), sampled over ``kept_periods`` periods, with
-    the phase portrait, Poincare points and the amplitude spectrum of each mesh's deflection
-    (one Hann segment over the whole kept window: with an integer number of periods every
-    harmonic of f_exc / k for k | kept lies on a bin)."""
+    """Steady-state time response at one speed, with phase portrait and spectra.
+
+    A :func:`planetary_monitor.gearbox.steady_state.steady_state` after
+    ``transient_periods`` periods, sampled over ``kept_periods`` periods; per mesh of the
+    reported planet X, dX/dtau, the Poincare points and the amplitude spectrum of delta - e
+    [um] as one Hann segment over the whole kept window (with an integer number of periods,
+    every harmonic of f_exc / k for k dividing ``kept_periods`` lies on a bin), and the
+    fractional lines (:func:`fractional_peaks`).
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speed_rpm : float
+        Input speed [rpm] (Omega for ``kind: oscillator``).
+    transient_periods : int, optional
+        Excitation periods discarded (default 300).
+    kept_periods : int, optional
+        Excitation periods analysed (default 128).
+    samples_per_period : int, optional
+        Samples per excitation period (default 64; the sample rate is f_exc x this).
+    planet : int, optional
+        The planet reported (0 = planet 1).
+    initial_state : SimState, optional
+        Start (default the static equilibrium).
+
+    Returns
+    -------
+    TimeResponse
+        The response.
+    """
     st = steady_state(
         model,
         float(speed_rpm),
@@ -340,7 +505,30 @@ def run_sweep(
     planet: int = 0,
     progress: ProgressFn = None,
 ) -> SweepResult:
-    """:func:`planetary_monitor.gearbox.sweep.sweep` with the analysis defaults."""
+    """A speed sweep with the analysis defaults (:func:`planetary_monitor.gearbox.sweep.sweep`).
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speeds_rpm : array_like
+        Speeds [rpm] (Omega for ``kind: oscillator``).
+    direction : {'both', 'up', 'down'}, optional
+        Branches (default both).
+    transient_periods : int, optional
+        Excitation periods discarded per point (default 150).
+    kept_periods : int, optional
+        Excitation periods analysed per point (default 50).
+    planet : int, optional
+        Whose meshes the points report (0 = planet 1).
+    progress : callable, optional
+        Called with 1 after every point.
+
+    Returns
+    -------
+    SweepResult
+        The sweep.
+    """
     return sweep(
         model,
         speeds_rpm,
@@ -354,8 +542,19 @@ def run_sweep(
 
 @dataclass(frozen=True)
 class Variation:
-    """One ``--vary KEY=V1,V2,...``: the dotted keys it sets (``*`` expanded) and the values
-    (YAML text, applied through the gear-set override mechanism)."""
+    """One ``--vary KEY=V1,V2,...`` option of a parameter study.
+
+    Attributes
+    ----------
+    text : str
+        The option as given.
+    key : str
+        The dotted key as given (may contain ``*``).
+    keys : tuple of str
+        The dotted keys it sets, ``*`` expanded over the section's keys.
+    values : tuple of str
+        The values, as YAML text (applied through the gear-set overrides).
+    """
 
     text: str
     key: str
@@ -364,7 +563,23 @@ class Variation:
 
 
 def split_values(text: str) -> list[str]:
-    """Split on commas outside brackets, braces and quotes: '0,[1, 2],{a: 1}' -> 3 items."""
+    """Split a value list on the commas outside brackets, braces and quotes.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``'0,[1, 2],{a: 1}'`` (3 items).
+
+    Returns
+    -------
+    list of str
+        The items, stripped.
+
+    Raises
+    ------
+    AnalysisError
+        On unbalanced brackets or quotes.
+    """
     out, depth, cur, quote = [], 0, [], None
     pairs = {'[': ']', '{': '}', '(': ')'}
     closers = set(pairs.values())
@@ -420,9 +635,30 @@ def _expand_key(key: str, tree: dict) -> list[str]:
 
 
 def parse_vary(texts: Sequence[str], gearset: GearSet) -> list[Variation]:
-    """Parse repeated ``--vary KEY=V1,V2,...`` options. Several options vary in lockstep
-    and need the same number of values. ``*`` in KEY stands for every key of that section
-    (``meshes.*.damping_ratio=0.025,0.04,0.1`` varies both meshes together)."""
+    """Parse the repeated ``--vary KEY=V1,V2,...`` options of a study.
+
+    Several options vary in lockstep and need the same number of values; ``*`` in KEY stands
+    for every key of that section (``meshes.*.damping_ratio=0.025,0.04,0.1`` varies both
+    meshes together).
+
+    Parameters
+    ----------
+    texts : sequence of str
+        The options.
+    gearset : GearSet
+        The base gear set (for expanding ``*``).
+
+    Returns
+    -------
+    list of Variation
+        One per option.
+
+    Raises
+    ------
+    AnalysisError
+        If there is no option, one is malformed (no ``=``, bad key, empty value), a key is
+        varied twice, ``*`` does not stand for a section, or the value counts differ.
+    """
     if not texts:
         raise AnalysisError('give at least one --vary KEY=V1,V2,...')
     out: list[Variation] = []
@@ -462,6 +698,19 @@ def parse_vary(texts: Sequence[str], gearset: GearSet) -> list[Variation]:
 
 @dataclass
 class StudyCase:
+    """One case of a parameter study: a validated gear set with the overrides of one value
+    index.
+
+    Attributes
+    ----------
+    label : str
+        Legend label (``--label``, or ``key = value, ...``).
+    overrides : tuple of str
+        The ``dotted.key=value`` overrides of the case.
+    gearset : GearSet
+        The base gear set with them applied.
+    """
+
     label: str
     overrides: tuple
     gearset: GearSet
@@ -477,8 +726,32 @@ def _short_key(key: str) -> str:
 def study_cases(
     gearset: GearSet, variations: Sequence[Variation], labels: Sequence[str] | None = None
 ) -> list[StudyCase]:
-    """One validated gear set per value index (all variations applied in lockstep).
-    Raises GearSetError (bad value, unknown key) before anything runs."""
+    """One validated gear set per value index of the variations (applied in lockstep).
+
+    Every case is validated before anything runs, so a bad value or an unknown key fails
+    at once.
+
+    Parameters
+    ----------
+    gearset : GearSet
+        The base gear set.
+    variations : sequence of Variation
+        From :func:`parse_vary`.
+    labels : sequence of str, optional
+        One label per case (default ``key = value, ...``).
+
+    Returns
+    -------
+    list of StudyCase
+        The cases.
+
+    Raises
+    ------
+    AnalysisError
+        If the number of labels differs from the number of values.
+    GearSetError
+        If a case's gear set fails validation.
+    """
     n = len(variations[0].values)
     if labels is not None and len(labels) != n:
         raise AnalysisError(f'--label given {len(labels)} times for {n} values')
@@ -496,6 +769,24 @@ def study_cases(
 
 @dataclass(eq=False)
 class StudyResult:
+    """Result of :func:`run_study`: one sweep per case.
+
+    Attributes
+    ----------
+    base : GearSet
+        The base gear set.
+    variations : list of Variation
+        The varied keys and values.
+    cases : list of StudyCase
+        The cases.
+    results : list of SweepResult
+        One sweep per case.
+    models : list of DynamicModel
+        One model per case.
+    speeds_rpm : ndarray
+        The speed grid [rpm].
+    """
+
     base: GearSet
     variations: list
     cases: list
@@ -504,6 +795,15 @@ class StudyResult:
     speeds_rpm: np.ndarray
 
     def to_dict(self) -> dict:
+        """The ``study --json`` document.
+
+        Returns
+        -------
+        dict
+            Gear-set identity, planet (from 1), base overrides, the variations, the speeds, and
+            per case its label, overrides, :func:`sweep_metrics` per mesh, points, jumps and
+            impact regions.
+        """
         return {
             **{
                 k: v
@@ -544,7 +844,38 @@ def run_study(
     convention: str | None = None,
     progress: ProgressFn = None,
 ) -> StudyResult:
-    """A sweep for every case (one after the other; each sweep runs its branches in parallel)."""
+    """Run a sweep for every case of a parameter study, one case after the other.
+
+    Each sweep runs its up and down branches in parallel threads.
+
+    Parameters
+    ----------
+    gearset : GearSet
+        The base gear set.
+    cases : sequence of StudyCase
+        From :func:`study_cases`.
+    variations : sequence of Variation
+        The variations behind the cases (recorded on the result).
+    speeds_rpm : array_like
+        Speeds [rpm].
+    direction : {'both', 'up', 'down'}, optional
+        Branches (default both).
+    transient_periods : int, optional
+        Excitation periods discarded per point (default 150).
+    kept_periods : int, optional
+        Excitation periods analysed per point (default 50).
+    planet : int, optional
+        Whose meshes the points report (0 = planet 1).
+    convention : {'physical', 'paper'}, optional
+        Excitation convention (default the gear set's).
+    progress : callable, optional
+        Called with 1 after every point of every sweep.
+
+    Returns
+    -------
+    StudyResult
+        The sweeps.
+    """
     results, models = [], []
     for c in cases:
         model = build_model(c.gearset, convention=convention)
@@ -566,6 +897,22 @@ def run_study(
 
 @dataclass
 class BifurcationPoint:
+    """One speed of a Poincare bifurcation diagram.
+
+    Attributes
+    ----------
+    speed_rpm : float
+        Input speed [rpm].
+    direction : str
+        Branch, ``'up'`` or ``'down'``.
+    period : int or None
+        Period in mesh cycles, None if not periodic.
+    poincare : dict of str to ndarray, shape (kept_periods + 1,)
+        X at the Poincare section, per mesh of the reported planet.
+    meshes : dict
+        ``{mesh: {'max', 'min', 'impact'}}`` of the reported planet.
+    """
+
     speed_rpm: float
     direction: str
     period: int | None
@@ -573,7 +920,22 @@ class BifurcationPoint:
     meshes: dict  # {mesh: {'max', 'min', 'impact'}}
 
     def distinct(self, mesh: str, tol: float = 1e-3) -> int:
-        """Number of distinct Poincare values (clusters closer than tol x the range merge)."""
+        """Number of distinct Poincare values of one mesh (a period-k response has k).
+
+        Sorted values closer than ``tol`` x max(their range, X_max - X_min) merge into one.
+
+        Parameters
+        ----------
+        mesh : str
+            Mesh group.
+        tol : float, optional
+            Relative merge distance (default 1e-3).
+
+        Returns
+        -------
+        int
+            The count (0 without points).
+        """
         x = np.sort(self.poincare[mesh])
         if x.size == 0:
             return 0
@@ -584,11 +946,27 @@ class BifurcationPoint:
 
 @dataclass
 class BifurcationResult:
+    """Result of :func:`bifurcation`.
+
+    Attributes
+    ----------
+    points : list of BifurcationPoint
+        Per branch in ascending speed.
+    model : DynamicModel
+        The model.
+    settings : dict
+        Direction, transient and kept periods, planet.
+    """
+
     points: list
     model: object
     settings: dict
 
     def to_dict(self) -> dict:
+        """The ``bifurcation --json`` document: model identity, planet (from 1), settings, and per
+        point the speed, direction, period and per mesh X_max / X_min / contact class with the
+        number of distinct Poincare points.
+        """
         return {
             **model_info(self.model),
             'planet': self.settings['planet'] + 1,
@@ -618,8 +996,40 @@ def bifurcation(
     progress: ProgressFn = None,
     first_transient_factor: float = 3.0,
 ) -> BifurcationResult:
-    """Poincare points (X once per excitation period, ``kept_periods`` + 1 of them) vs speed,
-    with continuation along each branch as in :func:`planetary_monitor.gearbox.sweep.sweep`."""
+    """Poincare bifurcation diagram: X at the section against the speed.
+
+    ``kept_periods`` + 1 Poincare points per speed, with continuation along each branch as
+    in :func:`planetary_monitor.gearbox.sweep.sweep`.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The model.
+    speeds_rpm : array_like
+        Speeds [rpm] (Omega for ``kind: oscillator``).
+    direction : {'up', 'down', 'both'}, optional
+        Branches (default up).
+    transient_periods : int, optional
+        Excitation periods discarded per point (default 150).
+    kept_periods : int, optional
+        Excitation periods kept per point (default 64).
+    planet : int, optional
+        The planet reported (0 = planet 1).
+    progress : callable, optional
+        Called with 1 after every point.
+    first_transient_factor : float, optional
+        Transient multiplier of a branch's first point (default 3).
+
+    Returns
+    -------
+    BifurcationResult
+        The points.
+
+    Raises
+    ------
+    AnalysisError
+        If ``direction`` is not one of the three.
+    """
     if direction not in ('up', 'down', 'both'):
         raise AnalysisError("direction must be 'up', 'down' or 'both'")
     branches = continuation(
@@ -652,8 +1062,26 @@ def bifurcation(
 def resonance_peaks(
     speeds: np.ndarray, amplitude: np.ndarray, prominence: float = 0.15
 ) -> list[float]:
-    """Speeds of the local maxima of a peak-to-peak amplitude curve whose prominence is at
-    least ``prominence`` x the curve's range (scipy.signal.find_peaks), highest first."""
+    """Speeds of the resonance peaks of an amplitude-against-speed curve.
+
+    The local maxima (scipy.signal.find_peaks; the curve padded so that a maximum at either
+    end counts) whose prominence is at least ``prominence`` x the curve's range.
+
+    Parameters
+    ----------
+    speeds : array_like
+        Speeds [rpm], ascending.
+    amplitude : array_like
+        Peak-to-peak amplitude X_max - X_min at those speeds (in b_c).
+    prominence : float, optional
+        Smallest prominence as a fraction of max - min (default 0.15).
+
+    Returns
+    -------
+    list of float
+        Peak speeds [rpm], highest amplitude first; empty for fewer than 3 points, a flat
+        curve or non-finite values.
+    """
     a = np.asarray(amplitude, dtype=float)
     if a.size < 3 or not np.all(np.isfinite(a)):
         return []
@@ -669,10 +1097,30 @@ def resonance_peaks(
 
 
 def sweep_metrics(result: SweepResult, mesh: str, model=None) -> dict:
-    """Nonlinearity measures of one mesh in a sweep: jumps, impact ranges (total width in
-    rpm, per branch), largest up/down hysteresis gap, the extremes of X_max / X_min over
-    both branches, and, on the up branch (else the down branch): the peak-to-peak amplitude
-    (max and where), the mean level and the resonance peaks; the periods seen."""
+    """Nonlinearity measures of one mesh in a sweep (the numbers the paper reproduction
+    compares with the paper's claims).
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep.
+    mesh : str
+        Mesh group.
+    model : DynamicModel, optional
+        When given, b / b_c of the mesh is added.
+
+    Returns
+    -------
+    dict
+        ``n_jumps``, ``jump_speeds_rpm``, ``jumps``; ``impact_regions``,
+        ``impact_width_rpm`` per branch (sum of end - start + one speed step [rpm]),
+        ``speed_step_rpm``, ``impact_kinds``; ``hysteresis_gap`` (largest up/down difference
+        of X_max or X_min where both are periodic) and ``hysteresis_gap_all``;
+        on the up branch (else the down branch) ``max_peak_to_peak``,
+        ``max_peak_to_peak_at_rpm``, ``mean_level`` (mean of (X_max + X_min) / 2) and
+        ``resonance_peaks_rpm``; over both branches ``max_x_max``, ``min_x_min``,
+        ``min_x_min_in_contact``; ``periods`` seen and ``non_periodic_points``. X in b_c.
+    """
     jumps = [j for j in result.jumps if j.mesh == mesh]
     regs = [r for r in result.impact_regions if r.mesh == mesh]
     speeds = np.array(sorted({p.speed_rpm for p in result.points}))
@@ -781,10 +1229,26 @@ def oscillations_per_period(
 # =========================================================================== regime maps
 @dataclass(eq=False)
 class RegimeMap:
-    """The smallest X_min of each mesh over a speed window, on a grid of two parameters.
+    """The smallest X_min of each mesh over a speed window, on a grid of two parameters
+    (:func:`regime_map`).
 
-    ``x_min[mesh]`` has shape (len(values_a), len(values_b)); ``contact_lost[mesh]`` is True
-    where X_min <= b / b_c (the mesh enters its backlash somewhere in the window)."""
+    Attributes
+    ----------
+    key_a, key_b : str
+        The two varied gear-set keys.
+    values_a, values_b : tuple
+        Their values.
+    speeds_rpm : ndarray
+        The speed window [rpm].
+    x_min : dict of str to ndarray, shape (len(values_a), len(values_b))
+        Smallest X_min = min (delta - e) / b_c per mesh over the window.
+    backlash_over_bc : dict of str to float
+        b / b_c per mesh; ``contact_lost`` is X_min <= b / b_c.
+    gearset_name : str
+        The base gear set.
+    convention : str
+        Excitation convention of the models.
+    """
 
     key_a: str
     values_a: tuple
@@ -801,6 +1265,7 @@ class RegimeMap:
         return {m: v <= self.backlash_over_bc[m] for m, v in self.x_min.items()}
 
     def to_dict(self) -> dict:
+        """JSON form: keys, values, speeds, ``x_min`` and ``contact_lost`` per mesh, b / b_c."""
         return {
             'gearset': self.gearset_name,
             'convention': self.convention,
