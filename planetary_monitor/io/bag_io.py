@@ -142,14 +142,14 @@ class DecodeError:
 
     Attributes
     ----------
-    topic
-        topic name as stored in the bag.
-    timestamp_ns
-        bag time of the message [ns].
-    msgtype
-        message type of the topic.
-    reason
-        one-line description, e.g. the :class:`WireFormatError` text.
+    topic : str
+        Topic name as stored in the bag.
+    timestamp_ns : int
+        Bag time of the message [ns].
+    msgtype : str
+        Message type of the topic.
+    reason : str
+        One-line description, e.g. the :class:`WireFormatError` text.
     """
 
     topic: str
@@ -159,7 +159,19 @@ class DecodeError:
 
 
 class BagMessage(NamedTuple):
-    """One stored message: topic, type, bag time [ns] and the raw CDR bytes."""
+    """One stored message: topic, type, bag time [ns] and the raw CDR bytes.
+
+    Attributes
+    ----------
+    topic : str
+        Topic name as stored (fully qualified).
+    msgtype : str
+        Message type, e.g. ``'std_msgs/msg/Float64MultiArray'``.
+    timestamp_ns : int
+        Bag time [ns] (the receive time in a recording).
+    raw : bytes
+        The CDR-serialized message.
+    """
 
     topic: str
     msgtype: str
@@ -174,6 +186,17 @@ class QosProfile(NamedTuple):
     ``'volatile'``/``'transient_local'``; ``history``: ``'keep_last'``/
     ``'keep_all'``; other values as rosbag2 spells them (e.g. ``'unknown'``,
     which ``ros2 bag record`` stores for history/depth it cannot discover).
+
+    Attributes
+    ----------
+    reliability : str
+        ``'reliable'``, ``'best_effort'``, ...
+    durability : str
+        ``'volatile'``, ``'transient_local'``, ...
+    history : str
+        ``'keep_last'``, ``'keep_all'``, ...
+    depth : int
+        Keep-last depth [messages] (0 when unknown).
     """
 
     reliability: str
@@ -183,7 +206,17 @@ class QosProfile(NamedTuple):
 
 
 class TopicInfo(NamedTuple):
-    """A topic in a bag: message type, message count, offered QoS profiles."""
+    """A topic in a bag: message type, message count, offered QoS profiles.
+
+    Attributes
+    ----------
+    msgtype : str
+        Message type.
+    count : int
+        Messages stored on the topic.
+    qos : tuple of QosProfile
+        The offered profiles (one per recorded publisher).
+    """
 
     msgtype: str
     count: int
@@ -195,6 +228,13 @@ class SizedIterator(Generic[T]):
 
     ``len()`` is the message count from the bag's metadata (or storage index),
     so ``tqdm(reader.messages())`` shows a total without an extra pass.
+
+    Parameters
+    ----------
+    iterator : iterator
+        The items.
+    total : int
+        How many it will yield.
     """
 
     def __init__(self, iterator: Iterator[T], total: int) -> None:
@@ -219,8 +259,23 @@ def iter_with_progress(
 ) -> Iterable[T]:
     """Wrap ``iterable`` in a ``tqdm`` progress bar sized by ``len(iterable)`` if known.
 
-    Falls back to the plain iterable when tqdm is not installed.  Extra keyword
-    arguments go to ``tqdm`` (e.g. ``disable=True``, ``leave=False``).
+    Falls back to the plain iterable when tqdm is not installed.
+
+    Parameters
+    ----------
+    iterable : iterable
+        The items (a :class:`SizedIterator` gives the bar its total).
+    desc : str, optional
+        The bar's label.
+    unit : str, optional
+        The unit shown per item.
+    **tqdm_kwargs
+        Further ``tqdm`` arguments (e.g. ``disable=True``, ``leave=False``).
+
+    Returns
+    -------
+    iterable
+        The same items, with a progress bar on stderr when tqdm is installed.
     """
     try:
         from tqdm import tqdm  # noqa: PLC0415 - 0.4 s to import; only for a progress bar
@@ -405,23 +460,23 @@ class BagWriter:
 
     Parameters
     ----------
-    path
-        bag directory to create (``ros2 bag record -o`` style).  Its
+    path : Path or str
+        Bag directory to create (``ros2 bag record -o`` style).  Its
         parents are created.  An existing path is a :class:`BagError`
         unless ``overwrite=True``, which deletes it first -- but only if it
         is a directory holding nothing but bag files (``metadata.yaml``,
         ``*.mcap``, ``*.db3``), so a typo cannot delete unrelated data.
-    storage
+    storage : {'mcap', 'sqlite3'}, optional
         ``'mcap'`` (default; the Jazzy default, one chunked and
         indexed file that Foxglove and ``mcap`` tools also read) or
         ``'sqlite3'`` (the pre-Iron default; rosbags commits it on close).
-    typestore
-        rosbags typestore for message definitions and CDR;
+    typestore : rosbags.typesys.store.Typestore, optional
+        Typestore for message definitions and CDR;
         default ``get_typestore(Stores.ROS2_JAZZY)``.
-    overwrite
-        replace an existing bag at ``path``.
-    namespace
-        namespace that relative topic names resolve in (as for a
+    overwrite : bool, optional
+        Replace an existing bag at ``path``.
+    namespace : str, optional
+        Namespace that relative topic names resolve in (as for a
         node), default ``'/'``: ``gearbox/vibration`` is stored as
         ``/gearbox/vibration``, the fully qualified name that
         ``ros2 bag record`` would store.
@@ -432,6 +487,14 @@ class BagWriter:
     is garbage-collected or the interpreter exits.  If finalising fails, the
     directory is renamed to ``<path>.incomplete`` and :class:`BagError` is
     raised, so ``path`` never names a bag that cannot be opened.
+
+    Raises
+    ------
+    BagError
+        For an unknown storage, an existing path (without ``overwrite``, or one that is not
+        a bag directory), or a bag that cannot be created.
+    ValueError
+        For a namespace that is not ``'/'`` or an absolute ROS name.
     """
 
     def __init__(
@@ -563,7 +626,23 @@ class BagWriter:
     # ------------------------------------------------------------------ topics
 
     def resolve(self, topic: str) -> str:
-        """Fully qualified name under which ``topic`` is stored."""
+        """Fully qualified name under which ``topic`` is stored.
+
+        Parameters
+        ----------
+        topic : str
+            A ROS topic name, absolute or relative to the writer's namespace.
+
+        Returns
+        -------
+        str
+            The absolute name.
+
+        Raises
+        ------
+        ValueError
+            For a name that is not a valid ROS name.
+        """
         if not isinstance(topic, str):
             raise ValueError(f'topic name must be a str, got {topic!r}')
         name = topic if topic.startswith('/') else f'{self.namespace}/{topic}'
@@ -594,6 +673,22 @@ class BagWriter:
         (reliable, volatile, keep-last :data:`BLOCK_DEPTH` = 20 for blocks,
         :data:`DEFAULT_DEPTH` = 10 otherwise) if it was not added before.  Adding
         the same topic again with the same settings does nothing.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name (resolved by :meth:`resolve`).
+        msgtype : str
+            Message type, in the writer's typestore.
+        qos : {'reliable', 'best_effort'}, optional
+            Offered reliability.
+        depth : int, optional
+            Offered keep-last depth [messages].
+        durability : {'volatile', 'transient_local'}, optional
+            Offered durability.
+        offered : sequence of (str, str, int), optional
+            ``(reliability, durability, depth)`` per recorded publisher; replaces the three
+            above.
 
         Returns
         -------
@@ -672,9 +767,22 @@ class BagWriter:
 
         Parameters
         ----------
-        timestamp_ns
-            bag time [ns], typically the receive time
+        topic : str
+            Topic name (registered with the node QoS if new).
+        msgtype : str
+            The message type of ``raw_cdr``.
+        timestamp_ns : int
+            Bag time [ns], typically the receive time
             (``node.get_clock().now().nanoseconds``).
+        raw_cdr : bytes-like
+            The serialized message.
+
+        Raises
+        ------
+        BagError
+            If the writer is closed or the topic has another type.
+        TypeError
+            If ``raw_cdr`` is not bytes-like.
         """
         name, connection = self._connection(topic, msgtype)
         stamp = _check_ns(timestamp_ns, 'timestamp_ns')
@@ -688,6 +796,20 @@ class BagWriter:
         """Write a :class:`SampleBlock` as ``std_msgs/msg/Float64MultiArray``.
 
         Bag time is ``block.stamp_s`` (first sample) unless ``receive_time_ns`` is given.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name, e.g. :data:`~planetary_monitor.io.wire_format.VIBRATION_TOPIC`.
+        block : SampleBlock
+            The block (m/s^2 for vibration, m for predicted mesh).
+        receive_time_ns : int, optional
+            Bag time [ns] to store instead (the receive time of a recording).
+
+        Raises
+        ------
+        BagError
+            If the writer is closed or the topic has another type.
         """
         name, connection = self._connection(topic, FLOAT64_MULTIARRAY)
         stamp = (
@@ -708,6 +830,26 @@ class BagWriter:
         """Write an input speed [rad/s] as ``sensor_msgs/msg/JointState`` (``velocity``).
 
         Bag time is ``stamp_s`` (the header stamp) unless ``receive_time_ns`` is given.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name, e.g. :data:`~planetary_monitor.io.wire_format.INPUT_SPEED_TOPIC`.
+        stamp_s : float
+            ``header.stamp`` [s].
+        rad_s : float
+            The input shaft speed [rad/s].
+        joint : str, optional
+            The joint's name (parameter ``input_joint``).
+        receive_time_ns : int, optional
+            Bag time [ns] to store instead (the receive time of a recording).
+
+        Raises
+        ------
+        BagError
+            If the writer is closed or the topic has another type.
+        WireFormatError
+            For a speed that is not finite or an invalid stamp.
         """
         name, connection = self._connection(topic, JOINT_STATE)
         msg = to_joint_state(stamp_s, rad_s, joint, self._msg_types)
@@ -730,6 +872,22 @@ class BagWriter:
         """Write :class:`CheckStatus` results as ``diagnostic_msgs/msg/DiagnosticArray``.
 
         Bag time is ``stamp_s`` (the header stamp) unless ``receive_time_ns`` is given.
+
+        Parameters
+        ----------
+        topic : str
+            Topic name, e.g. :data:`~planetary_monitor.io.wire_format.DIAGNOSTICS_TOPIC`.
+        stamp_s : float
+            ``header.stamp`` [s].
+        statuses : iterable of CheckStatus
+            The statuses of one array.
+        receive_time_ns : int, optional
+            Bag time [ns] to store instead (the receive time of a recording).
+
+        Raises
+        ------
+        BagError
+            If the writer is closed or the topic has another type.
         """
         name, connection = self._connection(topic, DIAGNOSTIC_ARRAY)
         msg = to_diagnostic_array(stamp_s, statuses, self._msg_types)
@@ -751,7 +909,17 @@ class BagWriter:
         """Store what was monitored: the :class:`GearboxDescription` as a
         ``std_msgs/msg/String`` on the latched ``gearbox/description`` topic
         (``transient_local``, keep-last 1, as ``sensor_node`` publishes it) and in
-        ``metadata.yaml``'s ``custom_data``."""
+        ``metadata.yaml``'s ``custom_data``.
+
+        Parameters
+        ----------
+        description : GearboxDescription
+            What was monitored.
+        timestamp_ns : int
+            Bag time of the message [ns].
+        topic : str, optional
+            Topic name.
+        """
         name = self.resolve(topic)
         if name not in self._topics:
             self.add_topic(name, DESCRIPTION_TYPE, depth=1, durability='transient_local')
@@ -761,7 +929,13 @@ class BagWriter:
         self.set_description_metadata(description)
 
     def set_description_metadata(self, description: GearboxDescription) -> None:
-        """Put the description into ``metadata.yaml``'s ``custom_data`` only."""
+        """Put the description into ``metadata.yaml``'s ``custom_data`` only.
+
+        Parameters
+        ----------
+        description : GearboxDescription
+            What was monitored.
+        """
         self._check_open()
         self._writer.set_custom_data(CUSTOM_DATA_KEY, description.to_yaml())
 
@@ -770,7 +944,21 @@ class BagWriter:
 
 
 class BagReader:
-    """An open bag (use :func:`open_bag`).  Close it, or use it as a context manager."""
+    """An open bag (use :func:`open_bag`).  Close it, or use it as a context manager.
+
+    Parameters
+    ----------
+    reader : rosbags.rosbag2.Reader
+        The open rosbags reader.
+    path : Path
+        The bag's path as given to :func:`open_bag`.
+    storage : str
+        ``'mcap'``, ``'sqlite3'`` (or ``'unknown'``).
+    has_metadata : bool
+        Whether the bag was read through its ``metadata.yaml``.
+    typestore : rosbags.typesys.store.Typestore
+        Typestore used for decoding.
+    """
 
     def __init__(
         self, reader: Any, path: Path, *, storage: str, has_metadata: bool, typestore: Any
@@ -833,7 +1021,23 @@ class BagReader:
         return (self._end_ns - self._start_ns) / _NS_PER_S
 
     def count(self, topics: Iterable[str] | None = None) -> int:
-        """Number of messages on the selected topics (see :meth:`messages`)."""
+        """Number of messages on the selected topics.
+
+        Parameters
+        ----------
+        topics : iterable of str, optional
+            Topic names as for :meth:`messages` (all if None).
+
+        Returns
+        -------
+        int
+            The messages stored on them.
+
+        Raises
+        ------
+        BagError
+            For a name that matches no topic.
+        """
         return sum(c.msgcount for c in self._select(topics))
 
     def _select(self, topics: Iterable[str] | None, *, decodable: bool = False) -> list[Any]:
@@ -885,10 +1089,15 @@ class BagReader:
 
         Parameters
         ----------
-        topics
-            topic names to read (all if None).  A relative name
+        topics : iterable of str, optional
+            Topic names to read (all if None).  A relative name
             (``gearbox/vibration``) matches it in any namespace; an
             absolute one must match exactly.
+
+        Returns
+        -------
+        SizedIterator of BagMessage
+            The messages; ``len()`` is their count.
 
         Raises
         ------
@@ -915,12 +1124,23 @@ class BagReader:
 
         Parameters
         ----------
-        topics
-            as for :meth:`messages`; default: every topic of one of
+        topics : iterable of str, optional
+            As for :meth:`messages`; default: every topic of one of
             the three types.  Naming a topic of another type is a
             :class:`BagError`.
-        joint
-            joint whose velocity is the input speed (``input_joint``).
+        joint : str, optional
+            Joint whose velocity is the input speed (``input_joint``).
+
+        Returns
+        -------
+        SizedIterator of (str, int, object)
+            ``(topic, timestamp_ns, obj)``; ``len()`` is the message count.
+
+        Raises
+        ------
+        BagError
+            Now, for a name that matches no topic or a topic of another type; while
+            iterating, for storage damage.
         """
         connections = self._select(topics, decodable=True)
         decoders = {
@@ -1048,6 +1268,16 @@ class BagReader:
 
         A required name matches as in :meth:`messages`; a planetary_monitor
         topic (:data:`EXPECTED_TYPES`) must also have its wire-format type.
+
+        Parameters
+        ----------
+        require : sequence of str
+            Topic names that must be present, e.g. ``(VIBRATION_TOPIC,)``.
+
+        Raises
+        ------
+        BagError
+            Naming the missing, empty or mistyped topics and the topics the bag has.
         """
         if isinstance(require, str):
             require = (require,)
@@ -1132,6 +1362,17 @@ def unfinished_reason(path: Path | str) -> str | None:
     rosbags fill both on close). ``planetary-monitor bag-recover`` rebuilds such a bag
     (:func:`planetary_monitor.io.bag_recovery.recover_bag`). Files that are not
     recordings at all (garbage, another format) are not "unfinished": None.
+
+    Parameters
+    ----------
+    path : Path or str
+        A bag directory or a single ``.mcap``/``.db3`` file.
+
+    Returns
+    -------
+    str or None
+        One line naming the file and what is missing; None for a finished bag, a path
+        that does not exist or cannot be read, or a file that is not a recording.
     """
     path = Path(path)
     has_metadata = path.is_dir() and (path / 'metadata.yaml').is_file()
@@ -1178,16 +1419,21 @@ def open_bag(path: Path | str, require: Sequence[str] = (), typestore: Any = Non
 
     Parameters
     ----------
-    path
-        a bag directory, or a single ``.mcap``/``.db3`` storage file.
+    path : Path or str
+        A bag directory, or a single ``.mcap``/``.db3`` storage file.
         A directory without ``metadata.yaml`` but with exactly one storage
         file is read from that file (its own index carries the topics,
         counts and QoS); ``BagReader.has_metadata`` is then False.
-    require
-        topics that must be present, of their wire-format type, and
+    require : sequence of str, optional
+        Topics that must be present, of their wire-format type, and
         have at least one message, e.g. ``(VIBRATION_TOPIC,)``.
-    typestore
-        rosbags typestore used for decoding (default ROS 2 Jazzy).
+    typestore : rosbags.typesys.store.Typestore, optional
+        Typestore used for decoding (default ROS 2 Jazzy).
+
+    Returns
+    -------
+    BagReader
+        The open bag (close it, or use it in a ``with`` block).
 
     Raises
     ------
@@ -1264,6 +1510,16 @@ def bag_summary(path: Path | str) -> dict[str, Any]:
     ``start_s``, ``end_s``, ``duration_s`` and ``topics`` (name -> ``type``,
     ``count``, ``qos``: list of dicts with ``reliability``, ``durability``,
     ``history``, ``depth``), topics sorted by name.
+
+    Parameters
+    ----------
+    path : Path or str
+        The bag (as for :func:`open_bag`).
+
+    Returns
+    -------
+    dict
+        The summary; times in s.
 
     Raises
     ------

@@ -59,16 +59,23 @@ _U64 = struct.Struct('<Q')
 class RecoveryReport:
     """What :func:`recover_bag` did.
 
-    Attributes:
-        path: the bag directory (now a finalised bag).
-        storage: ``'mcap'`` or ``'sqlite3'``.
-        counts: messages recovered per topic (topics without messages included).
-        start_ns, end_ns: bag time of the first and last recovered message [ns] (None if
-            there are none).
-        problems: one line per thing that could not be recovered (the torn tail, a bad
-            chunk, a message on an undefined channel); empty if everything was kept.
-        damaged: where the original storage file was kept (None if deleted).
-        already_complete: True if the bag was finalised already (nothing was changed).
+    Attributes
+    ----------
+    path : Path
+        The bag directory (now a finalised bag).
+    storage : str
+        ``'mcap'`` or ``'sqlite3'``.
+    counts : dict of str to int
+        Messages recovered per topic (topics without messages included).
+    start_ns, end_ns : int or None
+        Bag time of the first and last recovered message [ns] (None if there are none).
+    problems : list of str
+        One line per thing that could not be recovered (the torn tail, a bad chunk, a
+        message on an undefined channel); empty if everything was kept.
+    damaged : Path or None
+        Where the original storage file was kept (None if deleted).
+    already_complete : bool
+        True if the bag was finalised already (nothing was changed).
     """
 
     path: Path

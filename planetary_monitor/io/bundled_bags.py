@@ -71,9 +71,29 @@ GFD_RECORDINGS = {'gfd_healthy': 'h30hz0.csv.gz', 'gfd_broken_tooth': 'b30hz0.cs
 
 @dataclass(frozen=True)
 class Scenario:
-    """One bundled rig bag. ``quality``: events as (kind, time_s) with kind ``nan`` (a
-    50 ms NaN burst), ``drop`` (three blocks not published) or ``rate`` (the sample rate
-    changes to 5120 Hz from then on)."""
+    """One bundled rig bag.
+
+    Attributes
+    ----------
+    name : str
+        The bag's directory name under ``bags/``.
+    profile : str
+        Speed profile of the virtual rig (:class:`~planetary_monitor.sources.rig_parts.
+        SpeedProfile` spec: ``'constant:1500'``, ``'ramp:1000:3000:20'`` [rpm, s]).
+    seconds : float
+        Length of the recording [s].
+    fault : str, optional
+        Seeded fault (:func:`~planetary_monitor.sources.rig_parts.parse_faults` spec, e.g.
+        ``'sun:0.3@12'``: member, severity, start time [s]); empty for a healthy gearbox.
+    seed : int, optional
+        Seed of the rig's random parts (noise, jitter), so the bag is reproducible.
+    quality : tuple of (str, float), optional
+        Data-quality events as ``(kind, time_s)``: ``nan`` (a 50 ms NaN burst), ``drop``
+        (three blocks not published) or ``rate`` (the sample rate changes to 5120 Hz from
+        then on).
+    description : str, optional
+        One line for docs/bags.md.
+    """
 
     name: str
     profile: str
@@ -145,8 +165,47 @@ def make_rig_bag(
     overwrite: bool = False,
     start_s: float | None = None,
 ) -> dict:
-    """Write one scenario's bag, from ``start_s`` [s since the epoch; default
-    :data:`BUNDLED_START_S`]; returns {topic: messages written}."""
+    """Write one scenario's bag of the virtual rig: vibration, input speed, predicted mesh.
+
+    Every ``block_s`` a vibration block (bag time: its end, the receive time of a live
+    recording) and the input speed at its middle; every ``predicted_every_s`` a block of
+    the healthy model's steady-state mesh deflection at the current speed.
+
+    Parameters
+    ----------
+    path : str or Path
+        The bag directory to write.
+    scenario : Scenario
+        What to record.
+    gearset : str, optional
+        Gear set name or YAML path (:func:`~planetary_monitor.gearbox.gearset.load_gearset`).
+    sample_rate_hz : float, optional
+        Vibration sampling rate [Hz].
+    channels : tuple of str, optional
+        Accelerometer channel names.
+    block_s : float, optional
+        Length of a vibration block [s].
+    predicted_every_s : float, optional
+        Interval between predicted-mesh blocks [s].
+    predicted_block_s : float, optional
+        Length of a predicted-mesh block [s].
+    storage : {'mcap', 'sqlite3'}, optional
+        Bag storage.
+    overwrite : bool, optional
+        Replace an existing bag at ``path``.
+    start_s : float, optional
+        Time of the first sample [s since the epoch] (default :data:`BUNDLED_START_S`).
+
+    Returns
+    -------
+    dict of str to int
+        Messages written per topic.
+
+    Raises
+    ------
+    BagError
+        If the bag cannot be written (see :class:`~planetary_monitor.io.bag_io.BagWriter`).
+    """
     start_s = BUNDLED_START_S if start_s is None else float(start_s)
     gs = load_gearset(gearset)
     rig = VirtualRig(
@@ -231,11 +290,35 @@ def add_diagnostics(
 ) -> int:
     """Copy the bag ``source`` to ``path`` with ``/diagnostics`` added.
 
-    ``timeline``: ``(stamp_s, [CheckStatus, ...])`` in time order, as the comparison node
-    publishes them (e.g. the ``timeline`` of an offline analysis of ``source``); each is one
-    ``DiagnosticArray``, bag time = its stamp. Every message of ``source`` is copied raw,
-    with its topic's offered QoS, and the gearbox description is kept. Returns the number of
-    diagnostics messages written.
+    Every message of ``source`` is copied raw, with its topic's offered QoS, and the
+    gearbox description is kept; each timeline entry becomes one ``DiagnosticArray``, bag
+    time = its stamp, merged in time order.
+
+    Parameters
+    ----------
+    source : str or Path
+        The bag to copy.
+    path : str or Path
+        The new bag.
+    timeline : iterable of (float, list of CheckStatus)
+        ``(stamp_s [s], statuses)`` in time order, as the comparison node publishes them
+        (e.g. the ``timeline`` of an offline analysis of ``source``).
+    topic : str, optional
+        The diagnostics topic.
+    storage : {'mcap', 'sqlite3'}, optional
+        Storage of the new bag.
+    overwrite : bool, optional
+        Replace an existing bag at ``path``.
+
+    Returns
+    -------
+    int
+        The number of diagnostics messages written.
+
+    Raises
+    ------
+    BagError
+        If ``source`` cannot be read or ``path`` cannot be written.
     """
     entries = [(_ns(t), statuses) for t, statuses in timeline]
     with open_bag(source) as reader, BagWriter(path, storage=storage, overwrite=overwrite) as out:

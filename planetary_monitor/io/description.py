@@ -75,7 +75,18 @@ def sha256_text(text: str) -> str:
 
 
 def non_default_fields(config: Any) -> dict[str, Any]:
-    """``{name: value}`` of a dataclass instance's fields that differ from their defaults."""
+    """``{name: value}`` of a dataclass instance's fields that differ from their defaults.
+
+    Parameters
+    ----------
+    config : dataclass instance
+        E.g. a :class:`~planetary_monitor.monitoring.config.PipelineConfig`.
+
+    Returns
+    -------
+    dict
+        The differing fields (tuples as lists, for YAML and JSON).
+    """
     out = {}
     for f in dataclasses.fields(config):
         value = getattr(config, f.name)
@@ -93,20 +104,20 @@ class GearboxDescription:
 
     Attributes
     ----------
-    gearset_name
-        the gear-set file's stem.
-    gearset_text
-        the gear-set file, verbatim.
-    overrides
+    gearset_name : str
+        The gear-set file's stem.
+    gearset_text : str
+        The gear-set file, verbatim.
+    overrides : tuple of str
         ``dotted.key=value`` overrides applied after loading.
-    channels
-        vibration channel names published ('' unknown: empty).
-    channel
-        the analysed channel ('' = the first).
-    pipeline
-        monitoring parameters that differ from the defaults.
-    baseline
-        the healthy reference compared with (``Baseline.to_dict()``), or None.
+    channels : tuple of str
+        Vibration channel names published (empty: unknown).
+    channel : str
+        The analysed channel ('' = the first).
+    pipeline : mapping
+        Monitoring parameters that differ from the defaults.
+    baseline : mapping or None
+        The healthy reference compared with (``Baseline.to_dict()``), or None.
     """
 
     gearset_name: str
@@ -131,6 +142,27 @@ class GearboxDescription:
     ) -> GearboxDescription:
         """The description of a gear-set file (a path or a bundled name).
 
+        Parameters
+        ----------
+        name_or_path : str or Path
+            A gear-set YAML path or the name of a bundled one (``config/gearsets``).
+        overrides : iterable of str, optional
+            ``dotted.key=value`` overrides applied after loading.
+        channels : iterable of str, optional
+            Vibration channel names published.
+        channel : str, optional
+            The analysed channel ('' = the first).
+        pipeline : mapping, optional
+            Monitoring parameters that differ from the defaults
+            (:func:`non_default_fields`).
+        baseline : mapping, optional
+            The healthy reference (``Baseline.to_dict()``).
+
+        Returns
+        -------
+        GearboxDescription
+            The description, the file's text stored verbatim.
+
         Raises
         ------
         GearSetError
@@ -153,7 +185,26 @@ class GearboxDescription:
 
     @classmethod
     def for_loaded(cls, gearset: GearSet, **kwargs: Any) -> GearboxDescription:
-        """The description of a gear set loaded from a file (``load_gearset``)."""
+        """The description of a gear set loaded from a file (``load_gearset``).
+
+        Parameters
+        ----------
+        gearset : GearSet
+            The loaded gear set (its ``source`` file and ``overrides``).
+        **kwargs
+            ``channels``, ``channel``, ``pipeline``, ``baseline`` as for
+            :meth:`for_gearset`.
+
+        Returns
+        -------
+        GearboxDescription
+            The description.
+
+        Raises
+        ------
+        GearSetError
+            The source file cannot be read any more.
+        """
         return cls.for_gearset(gearset.source, gearset.overrides, **kwargs)
 
     # ------------------------------------------------------------------ properties
@@ -215,6 +266,18 @@ class GearboxDescription:
     @classmethod
     def from_yaml(cls, text: str, where: str = 'gearbox description') -> GearboxDescription:
         """Parse a document written by :meth:`to_yaml`.
+
+        Parameters
+        ----------
+        text : str
+            The YAML document.
+        where : str, optional
+            Where it came from, for the error message (e.g. ``'<bag>: custom_data'``).
+
+        Returns
+        -------
+        GearboxDescription
+            The description.
 
         Raises
         ------

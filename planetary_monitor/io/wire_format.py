@@ -124,6 +124,21 @@ class MessageTypes:
     * float64 sequences: rclpy takes ``array.array('d')`` (copied with a
       memcpy; a numpy array would be converted element by element), rosbags
       takes a float64 ``numpy.ndarray``.
+
+    Attributes
+    ----------
+    Float64MultiArray, MultiArrayLayout, MultiArrayDimension : type
+        ``std_msgs/msg`` classes of the sample blocks.
+    JointState : type
+        ``sensor_msgs/msg/JointState`` (the input speed).
+    Header : type
+        ``std_msgs/msg/Header``.
+    Time : type
+        ``builtin_interfaces/msg/Time``.
+    DiagnosticArray, DiagnosticStatus, KeyValue : type
+        ``diagnostic_msgs/msg`` classes of the statuses.
+    is_rclpy : bool
+        True for rclpy's classes, False for a rosbags typestore's.
     """
 
     Float64MultiArray: type
@@ -144,6 +159,16 @@ def rclpy_types() -> MessageTypes:
 
     The ROS message packages are imported here, when messages are built, and nowhere at module
     level: the codec (and the whole core) imports and runs without ROS 2.
+
+    Returns
+    -------
+    MessageTypes
+        rclpy's classes, ``is_rclpy=True`` (one object, cached).
+
+    Raises
+    ------
+    ImportError
+        When the ROS 2 message packages are not installed.
     """
     from builtin_interfaces.msg import Time  # noqa: PLC0415 - ROS only when messages are built
     from diagnostic_msgs.msg import (  # noqa: PLC0415 - ROS only when messages are built
@@ -176,8 +201,20 @@ def rclpy_types() -> MessageTypes:
 def rosbags_types(typestore: Any) -> MessageTypes:
     """Return the message classes of a rosbags typestore.
 
-    Args:
-        typestore: e.g. ``rosbags.typesys.get_typestore(Stores.ROS2_JAZZY)``.
+    Parameters
+    ----------
+    typestore : rosbags.typesys.store.Typestore
+        E.g. ``rosbags.typesys.get_typestore(Stores.ROS2_JAZZY)``.
+
+    Returns
+    -------
+    MessageTypes
+        The typestore's classes, ``is_rclpy=False``.
+
+    Raises
+    ------
+    KeyError
+        When the typestore lacks one of the message types.
     """
     types = typestore.types
     return MessageTypes(
@@ -228,12 +265,26 @@ def _string(value: Any, what: str) -> str:
 def stamp_to_time_fields(stamp_s: float) -> tuple[int, int]:
     """Split a time stamp [s] into ``builtin_interfaces/Time`` ``(sec, nanosec)``.
 
-    ``nanosec`` is rounded to the nearest nanosecond and carried into ``sec``
-    so that ``0 <= nanosec < 1e9`` always holds.
+    ``sec = floor(t)``, ``nanosec = round((t - sec) 1e9)``, carried into ``sec`` so that
+    ``0 <= nanosec < 1e9`` always holds.
 
-    Raises:
-        WireFormatError: if the stamp is not a finite, non-negative number or
-            does not fit the int32 ``sec`` field.
+    Parameters
+    ----------
+    stamp_s : float
+        The time stamp t [s], finite and >= 0.
+
+    Returns
+    -------
+    sec : int
+        Whole seconds [s].
+    nanosec : int
+        Nanoseconds [ns], in ``[0, 1e9)``.
+
+    Raises
+    ------
+    WireFormatError
+        If the stamp is not a finite, non-negative number or does not fit the int32
+        ``sec`` field.
     """
     stamp = _real(stamp_s, 'time stamp')
     if not math.isfinite(stamp) or stamp < 0.0:
@@ -248,11 +299,24 @@ def stamp_to_time_fields(stamp_s: float) -> tuple[int, int]:
 
 
 def time_fields_to_stamp(sec: int, nanosec: int) -> float:
-    """Combine ``builtin_interfaces/Time`` fields into a time stamp [s].
+    """Combine ``builtin_interfaces/Time`` fields into a time stamp, ``t = sec + nanosec / 1e9``.
 
-    Raises:
-        WireFormatError: if the fields are not integers, ``sec < 0`` or
-            ``nanosec`` is outside ``[0, 1e9)``.
+    Parameters
+    ----------
+    sec : int
+        Whole seconds [s], >= 0.
+    nanosec : int
+        Nanoseconds [ns], in ``[0, 1e9)``.
+
+    Returns
+    -------
+    float
+        The time stamp t [s].
+
+    Raises
+    ------
+    WireFormatError
+        If the fields are not integers, ``sec < 0`` or ``nanosec`` is outside ``[0, 1e9)``.
     """
     sec = _integer(sec, 'Time.sec')
     nanosec = _integer(nanosec, 'Time.nanosec')
@@ -283,9 +347,21 @@ def _header(stamp_s: float, frame_id: str, msg_types: MessageTypes) -> Any:
 def to_multiarray(block: SampleBlock, msg_types: MessageTypes) -> Any:
     """Encode a :class:`SampleBlock` as a ``std_msgs/msg/Float64MultiArray``.
 
-    Args:
-        block: the block to encode.
-        msg_types: message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+    ``data = [stamp_s, sample_rate_hz, sequence, input_speed_rad_s, samples...]``, the
+    samples channel-major; ``layout.dim = [channels (label: the names joined by commas),
+    sample]``, ``data_offset = 4`` (docs/wire_format.md).
+
+    Parameters
+    ----------
+    block : SampleBlock
+        The block to encode (samples in m/s^2 for vibration, m for predicted mesh).
+    msg_types : MessageTypes
+        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+
+    Returns
+    -------
+    Float64MultiArray
+        A message of the flavour of ``msg_types``.
     """
     n_channels, n_samples = block.samples.shape
     header = np.array(
@@ -311,10 +387,22 @@ def to_multiarray(block: SampleBlock, msg_types: MessageTypes) -> Any:
 def from_multiarray(msg: Any) -> SampleBlock:
     """Decode and validate a ``Float64MultiArray`` sample block (rclpy or rosbags object).
 
-    Raises:
-        WireFormatError: naming the breach (dimension count, labels, sizes,
-            strides, ``data_offset``, data length, header values, channel
-            names ...).  Never raises anything else for a malformed message.
+    Parameters
+    ----------
+    msg : Float64MultiArray
+        The message, rclpy or rosbags (duck-typed).
+
+    Returns
+    -------
+    SampleBlock
+        The block; NaN samples pass through unchanged.
+
+    Raises
+    ------
+    WireFormatError
+        Naming the breach (dimension count, labels, sizes, strides, ``data_offset``, data
+        length, header values, channel names ...). Never raises anything else for a
+        malformed message.
     """
     layout = _attr(msg, 'layout', 'Float64MultiArray')
     dims = _attr(layout, 'dim', 'layout')
@@ -409,7 +497,20 @@ def from_multiarray(msg: Any) -> SampleBlock:
 
 
 def encode_cdr(block: SampleBlock, typestore: Any) -> bytes:
-    """Serialize a block to CDR bytes (``std_msgs/msg/Float64MultiArray``) for a bag."""
+    """Serialize a block to CDR bytes (``std_msgs/msg/Float64MultiArray``) for a bag.
+
+    Parameters
+    ----------
+    block : SampleBlock
+        The block to encode.
+    typestore : rosbags.typesys.store.Typestore
+        The bag's typestore (ROS 2 Jazzy).
+
+    Returns
+    -------
+    bytes
+        The CDR-serialized message.
+    """
     msg = to_multiarray(block, rosbags_types(typestore))
     return bytes(typestore.serialize_cdr(msg, FLOAT64_MULTIARRAY))
 
@@ -417,8 +518,22 @@ def encode_cdr(block: SampleBlock, typestore: Any) -> bytes:
 def decode_cdr(raw: bytes | memoryview, typestore: Any) -> SampleBlock:
     """Deserialize CDR bytes of a ``Float64MultiArray`` and decode the block.
 
-    Raises:
-        WireFormatError: if the bytes are not valid CDR or the block is malformed.
+    Parameters
+    ----------
+    raw : bytes or memoryview
+        The CDR-serialized message (a bag record's payload).
+    typestore : rosbags.typesys.store.Typestore
+        The bag's typestore (ROS 2 Jazzy).
+
+    Returns
+    -------
+    SampleBlock
+        The decoded block (:func:`from_multiarray`).
+
+    Raises
+    ------
+    WireFormatError
+        If the bytes are not valid CDR or the block is malformed.
     """
     from rosbags.serde import SerdeError  # noqa: PLC0415 - the codec imports without rosbags
 
@@ -439,10 +554,23 @@ def speed_from_joint_state(msg: Any, joint_name: str = DEFAULT_INPUT_JOINT) -> S
     the time is ``header.stamp``.  Other joints are ignored, so the message may
     come from ros2_control's ``joint_state_broadcaster`` (``/joint_states``).
 
-    Raises:
-        WireFormatError: if the joint is absent or listed twice, ``velocity``
-            is empty or not the length of ``name``, the velocity is not finite,
-            or the stamp is invalid.
+    Parameters
+    ----------
+    msg : JointState
+        The message, rclpy or rosbags (duck-typed).
+    joint_name : str, optional
+        The joint carrying the input speed (parameter ``input_joint``).
+
+    Returns
+    -------
+    SpeedSample
+        ``header.stamp`` [s] and the joint's velocity [rad/s].
+
+    Raises
+    ------
+    WireFormatError
+        If the joint is absent or listed twice, ``velocity`` is empty or not the length of
+        ``name``, the velocity is not finite, or the stamp is invalid.
     """
     names = _attr(msg, 'name', 'JointState')
     velocities = _attr(msg, 'velocity', 'JointState')
@@ -484,8 +612,28 @@ def to_joint_state(
 
     ``position`` and ``effort`` are left empty.
 
-    Raises:
-        WireFormatError: if the speed is not finite or the stamp is invalid.
+    Parameters
+    ----------
+    stamp_s : float
+        ``header.stamp`` [s].
+    speed_rad_s : float
+        The joint's velocity [rad/s], finite.
+    joint_name : str
+        The joint's name (``name[0]``).
+    msg_types : MessageTypes
+        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+    frame_id : str, optional
+        ``header.frame_id``.
+
+    Returns
+    -------
+    JointState
+        A message of the flavour of ``msg_types``.
+
+    Raises
+    ------
+    WireFormatError
+        If the speed is not finite or the stamp is invalid.
     """
     speed = _real(speed_rad_s, 'speed_rad_s')
     if not math.isfinite(speed):
@@ -507,6 +655,18 @@ def status_to_message(status: CheckStatus, msg_types: MessageTypes) -> Any:
 
     ``level`` is written as ``bytes([level])`` when ``msg_types.is_rclpy``
     (rclpy's ``byte`` field) and as ``int`` otherwise (rosbags).
+
+    Parameters
+    ----------
+    status : CheckStatus
+        The status (level, name, message, hardware_id, key/value pairs).
+    msg_types : MessageTypes
+        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+
+    Returns
+    -------
+    DiagnosticStatus
+        A message of the flavour of ``msg_types``.
     """
     level = bytes([int(status.level)]) if msg_types.is_rclpy else int(status.level)
     return msg_types.DiagnosticStatus(
@@ -521,8 +681,20 @@ def status_to_message(status: CheckStatus, msg_types: MessageTypes) -> Any:
 def status_from_message(msg: Any) -> CheckStatus:
     """Decode a ``DiagnosticStatus`` (rclpy ``bytes`` level or rosbags ``int`` level).
 
-    Raises:
-        WireFormatError: if the level is invalid or a field is missing/not a str.
+    Parameters
+    ----------
+    msg : DiagnosticStatus
+        The message, rclpy or rosbags (duck-typed).
+
+    Returns
+    -------
+    CheckStatus
+        The status.
+
+    Raises
+    ------
+    WireFormatError
+        If the level is invalid or a field is missing or not a str.
     """
     raw_level = _attr(msg, 'level', 'DiagnosticStatus')
     try:
@@ -550,7 +722,29 @@ def status_from_message(msg: Any) -> CheckStatus:
 def to_diagnostic_array(
     stamp_s: float, statuses: Iterable[CheckStatus], msg_types: MessageTypes, frame_id: str = ''
 ) -> Any:
-    """Build a ``diagnostic_msgs/msg/DiagnosticArray`` stamped at ``stamp_s`` [s]."""
+    """Build a ``diagnostic_msgs/msg/DiagnosticArray`` stamped at ``stamp_s`` [s].
+
+    Parameters
+    ----------
+    stamp_s : float
+        ``header.stamp`` [s].
+    statuses : iterable of CheckStatus
+        The statuses, in order.
+    msg_types : MessageTypes
+        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+    frame_id : str, optional
+        ``header.frame_id``.
+
+    Returns
+    -------
+    DiagnosticArray
+        A message of the flavour of ``msg_types``.
+
+    Raises
+    ------
+    WireFormatError
+        If the stamp is invalid.
+    """
     return msg_types.DiagnosticArray(
         header=_header(stamp_s, frame_id, msg_types),
         status=[status_to_message(status, msg_types) for status in statuses],
@@ -560,8 +754,22 @@ def to_diagnostic_array(
 def from_diagnostic_array(msg: Any) -> tuple[float, list[CheckStatus]]:
     """Decode a ``DiagnosticArray`` into ``(stamp_s, statuses)``.
 
-    Raises:
-        WireFormatError: if the stamp or any status is malformed.
+    Parameters
+    ----------
+    msg : DiagnosticArray
+        The message, rclpy or rosbags (duck-typed).
+
+    Returns
+    -------
+    stamp_s : float
+        ``header.stamp`` [s].
+    statuses : list of CheckStatus
+        The statuses, in order.
+
+    Raises
+    ------
+    WireFormatError
+        If the stamp or any status is malformed.
     """
     stamp = _stamp_from_header(msg, 'DiagnosticArray')
     try:
