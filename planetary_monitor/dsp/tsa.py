@@ -198,7 +198,9 @@ def angular_resample(
     samples_per_cycle * f_min`` when that is below ``0.45 fs`` (``f_min``: the lowest
     phase rate of the record), so the angle-domain grid does not alias; then evaluated at
     the times where ``phi(t) = k / samples_per_cycle`` for every whole cycle in the record
-    (cubic interpolation of the signal, linear inversion of the phase).
+    (cubic interpolation of the signal, linear inversion of the phase). Only the whole
+    cycles between the second and the last-but-one sample are taken, so every grid point is
+    interpolated between its neighbours, never extrapolated.
 
     Parameters
     ----------
@@ -217,7 +219,7 @@ def angular_resample(
     y : ndarray, shape (n_cycles * samples_per_cycle,)
         Samples at ``phi = c0 + k / samples_per_cycle`` [signal units].
     c0 : int
-        The first whole cycle (``ceil(phi[0])``).
+        The first whole cycle (``ceil(phi[1])``).
 
     Raises
     ------
@@ -239,8 +241,12 @@ def angular_resample(
     if cutoff < 0.45 * fs:
         sos = signal.butter(8, cutoff, fs=fs, output='sos')
         arr = signal.sosfiltfilt(sos, arr)
-    c0 = int(math.ceil(phi[0]))
-    c1 = int(math.floor(phi[-1]))
+    # Whole cycles whose every grid point has the four samples Catmull-Rom needs on both
+    # sides (phi[1] <= target < phi[-2]): a point before phi[1] or after phi[-2] would be
+    # an extrapolation, 2 x0 - 3 x1 + 3 x2 - x3 at the first sample, which multiplies the
+    # noise by sqrt(23) ~ 4.8 and put one outlier into every window's averages.
+    c0 = int(math.ceil(phi[1])) if phi.size > 3 else 0
+    c1 = int(math.floor(phi[-2])) if phi.size > 3 else 0
     n_cycles = c1 - c0
     if n_cycles < 1:
         raise TSAError('angular resampling: the record holds less than one whole cycle')

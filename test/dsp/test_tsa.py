@@ -46,6 +46,21 @@ def test_angular_resampling_turns_a_chirp_into_a_pure_order():
     assert np.max(np.abs(y[inner] - expected[inner])) < 2e-3
 
 
+@pytest.mark.parametrize('at', [0, -1])
+def test_angular_resampling_never_extrapolates_at_the_record_ends(at):
+    # A phase that starts and ends on whole cycles: the grid points at the first and last
+    # samples would need a sample beyond the record. An impulse there must not come out
+    # amplified (a cubic extrapolation 2 x0 - 3 x1 + 3 x2 - x3 gives 2); Catmull-Rom weights
+    # between neighbours sum in magnitude to at most 1.25 (at u = 1/2: -1/16, 9/16, 9/16,
+    # -1/16). 0.25 cycles per sample with 8 points per cycle needs no anti-alias filter.
+    phi = 0.25 * np.arange(401)  # 0 .. 100 cycles
+    x = np.zeros(phi.size)
+    x[at] = 1.0
+    y, c0 = angular_resample(x, FS, phi, 8)
+    assert np.max(np.abs(y)) <= 1.25
+    assert c0 >= phi[1] and c0 + y.size / 8 <= phi[-2] + 1e-12
+
+
 def test_tsa_keeps_the_synchronous_part_and_divides_noise_variance_by_m():
     rng = np.random.default_rng(1)
     teeth, m, revs = 18, 16, 400
@@ -137,8 +152,10 @@ def test_planetary_averages_have_the_expected_periods():
     assert set(avgs) == {'sun', 'planet1', 'planet2', 'planet3', 'ring'}
     assert avgs['sun'].n_points == 18 * 16 and avgs['ring'].n_points == 24 * 16
     assert avgs['planet2'].n_points == 27 * 16
-    # 4 s at 360 Hz: 1439 whole cycles -> 79 sun revolutions, 59 planet passes
-    assert avgs['sun'].n_averages == 79 and avgs['ring'].n_averages == 59
+    # 4 s at 360 Hz: whole cycles 1 .. 1438 between the second and the last-but-one sample;
+    # revolutions aligned on cycle 0: sun from cycle 18, (1439 - 18) // 18 = 78; planet
+    # passes (24 cycles) from cycle 24, (1439 - 24) // 24 = 58
+    assert avgs['sun'].n_averages == 78 and avgs['ring'].n_averages == 58
 
 
 def test_too_short_a_record_is_one_clear_error():
