@@ -101,9 +101,13 @@ def trend_status(result, config: PipelineConfig) -> CheckStatus:
     Returns
     -------
     CheckStatus
-        Level OK, the window span and speed as message, :func:`trend_values` as key/values.
+        Level OK, the window span and speed as message, :func:`trend_values` as key/values
+        (the window stamps to the microsecond, the other numbers to six significant digits).
     """
-    values = trend_values(result)
+    values: dict[str, object] = dict(trend_values(result))
+    for key in ('window_start_s', 'window_end_s'):
+        # stamps on the ROS clock (~1.8e9 s) need more than format_value's six digits
+        values[key] = f'{values[key]:.6f}'
     span = f'{result.start_s:.3f}-{result.end_s:.3f} s'
     speed = '' if math.isnan(result.speed_rpm) else f' at {result.speed_rpm:.0f} rpm'
     return CheckStatus.make(

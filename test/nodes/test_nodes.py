@@ -28,6 +28,7 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset  # noqa: E402
 from planetary_monitor.gearbox.kinematics import kinematics  # noqa: E402
 from planetary_monitor.io.wire_format import (
+    INDICATORS_TOPIC,
     INPUT_SPEED_TOPIC,
     PREDICTED_MESH_TOPIC,
     VIBRATION_TOPIC,
@@ -298,6 +299,97 @@ def test_comparison_saves_and_loads_a_baseline(ros, tmp_path):
     loaded = _comparison(ros, baseline_file=str(path))
     assert loaded.pipeline.baseline.frozen
     assert loaded.pipeline.baseline.lookup(RPM) is not None
+
+
+def _tone_reference():
+    """What the indicators of ``_tone_blocks`` must be, from their definitions.
+
+    The analysed channel is ``x = sin(w t) + 0.5 sin(2 w t) + 0.25 sin(3 w t) + n``, w the
+    mesh frequency, n white Gaussian with sigma 0.05; its mesh cycle on a dense grid gives the
+    deterministic part's moments, peak and peak-to-peak.
+    """
+    sigma = 0.05
+    phase = np.linspace(0.0, 2 * np.pi, 200_001)
+    s = np.sin(phase) + 0.5 * np.sin(2 * phase) + 0.25 * np.sin(3 * phase)
+    s2, s4 = np.mean(s**2), np.mean(s**4)
+    m2 = s2 + sigma**2  # independent noise adds its moments
+    m4 = s4 + 6 * s2 * sigma**2 + 3 * sigma**4
+    # ISO 20816 velocity, 10-1000 Hz: the lines at f_m and 2 f_m (3 f_m = 1080 Hz is out of
+    # band) as A / (2 pi f sqrt 2), plus the white noise's PSD sigma^2 / (fs / 2) over 1/(2 pi f)^2
+    lines = sum((a / (2 * np.pi * h * F_M)) ** 2 / 2 for h, a in ((1, 1.0), (2, 0.5)))
+    noise = sigma**2 / (FS / 2) / (2 * np.pi) ** 2 * (1 / 10.0 - 1 / 1000.0)
+    return {
+        'sigma': sigma,
+        'rms': float(np.sqrt(m2)),
+        'kurtosis': float(m4 / m2**2),
+        'crest_factor': float(np.max(np.abs(s)) / np.sqrt(s2)),
+        'velocity_rms_mm_s': float(1000 * np.sqrt(lines + noise)),
+        # FM0 = PP / sum of the mesh-harmonic amplitudes (1 + 0.5 + 0.25) of the average
+        'fm0': float(np.ptp(s) / 1.75),
+    }
+
+
+def test_comparison_publishes_one_indicator_record_per_window(ros):
+    """``gearbox/indicators`` (docs/wire_format.md): one DiagnosticArray per analysis window,
+    the documented keys in their order, values that follow from the indicators' definitions
+    on a known signal: three mesh harmonics in white noise at a constant speed."""
+    window_s, overlap, learn = 1.0, 0.5, 4
+    node = _comparison(ros, baseline_windows=learn)
+    decode = from_diagnostic_array
+    trend = ros.collect(T.DiagnosticArray, INDICATORS_TOPIC, DIAGNOSTICS_QOS, decode)
+    feeder = Feeder(ros)
+    seconds = 5.0
+    feeder.feed(seconds)
+    assert node.wait_idle(10.0)
+    # windows of n samples every hop, each analysed once input_delay_s more data has come
+    n, hop = int(window_s * FS), int(window_s * (1 - overlap) * FS)
+    lag = int(node.pipeline.config.input_delay_s * FS)
+    expected = (int(seconds * FS) - n - lag) // hop + 1
+    ros.spin_until(lambda: len(trend) >= expected, 10.0, f'{expected} indicator records')
+    ros.spin(0.5)
+    assert len(trend) == expected  # once per window: none missing, none twice
+    shafts = ('sun', 'planet1', 'planet2', 'planet3', 'ring')  # dong2021: three planets
+    window_keys = ['window_start_s', 'window_end_s', 'speed_rpm', 'rms', 'kurtosis']
+    window_keys += ['crest_factor', 'velocity_rms_mm_s']
+    window_keys += ['envelope_sun', 'envelope_planet', 'envelope_ring']
+    ref = _tone_reference()
+    starts, fm4s, na4s = [], [], []
+    for i, (stamp, statuses) in enumerate(trend):
+        assert len(statuses) == 1
+        status = statuses[0]
+        assert status.name == 'planetary_monitor: indicators'
+        assert status.level == Level.OK and status.hardware_id == 'test_box'
+        v = {k: float(x) for k, x in status.values}
+        compared = i >= learn  # NA4/NB4 need the learned baseline's variances
+        per_shaft = ('fm0', 'fm4', 'na4', 'nb4') if compared else ('fm0', 'fm4')
+        assert list(v) == window_keys + [f'{s}_{k}' for s in shafts for k in per_shaft]
+        assert stamp == pytest.approx(v['window_end_s'], abs=1e-6)
+        assert v['window_end_s'] - v['window_start_s'] == pytest.approx(window_s, abs=1e-6)
+        assert f'{v["window_start_s"]:.3f}' in status.message and '1500 rpm' in status.message
+        starts.append(v['window_start_s'])
+        assert v['speed_rpm'] == pytest.approx(RPM)
+        assert v['rms'] == pytest.approx(ref['rms'], rel=0.01)
+        assert v['kurtosis'] == pytest.approx(ref['kurtosis'], abs=0.03)
+        # the peak: the waveform's, raised by at most a 5-sigma noise sample
+        assert ref['crest_factor'] <= v['crest_factor']
+        assert v['crest_factor'] <= ref['crest_factor'] + 5 * ref['sigma'] / ref['rms']
+        assert v['velocity_rms_mm_s'] == pytest.approx(ref['velocity_rms_mm_s'], rel=0.03)
+        for member in ('sun', 'planet', 'ring'):  # no modulation at any fault frequency
+            assert 0.0 <= v[f'envelope_{member}'] < 0.05
+        for s in shafts:
+            # the averaged noise only adds to the peak-to-peak
+            assert 0.98 * ref['fm0'] < v[f'{s}_fm0'] < 1.12 * ref['fm0']
+            # the difference signal is the averaged Gaussian noise: FM4 about 3
+            assert 1.8 < v[f'{s}_fm4'] < 5.0
+            fm4s.append(v[f'{s}_fm4'])
+            if compared:
+                # NA4: Gaussian residual over its own baseline variance, about 3
+                assert 1.5 < v[f'{s}_na4'] < 8.0
+                assert v[f'{s}_nb4'] > 0
+                na4s.append(v[f'{s}_na4'])
+    assert np.diff(starts) == pytest.approx(hop / FS, abs=1e-6)  # consecutive windows
+    assert np.mean(fm4s) == pytest.approx(3.0, abs=0.3)
+    assert 2.4 < np.median(na4s) < 4.5
 
 
 # --------------------------------------------------------------------------- sensor node
