@@ -34,7 +34,12 @@ MODULES = [
     'planetary_monitor.dsp.spectrum',
     'planetary_monitor.dsp.tsa',
     'planetary_monitor.errors',
+    'planetary_monitor.fleet.discovery',
+    'planetary_monitor.fleet.distributed',
+    'planetary_monitor.fleet.html_report',
     'planetary_monitor.fleet.settings',
+    'planetary_monitor.fleet.tables',
+    'planetary_monitor.fleet.task',
     'planetary_monitor.gearbox.analyses',
     'planetary_monitor.gearbox.arclength',
     'planetary_monitor.gearbox.export',
@@ -71,11 +76,6 @@ MODULES = [
 #: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
 #: section is missing or incomplete (when this list was made; the note of issue 9).
 NOT_YET: dict[str, str] = {
-    'planetary_monitor.fleet.discovery': '2 gaps',
-    'planetary_monitor.fleet.distributed': '3 gaps',
-    'planetary_monitor.fleet.html_report': '2 gaps',
-    'planetary_monitor.fleet.tables': '5 gaps',
-    'planetary_monitor.fleet.task': '5 gaps',
     'planetary_monitor.gearbox.model': '43 gaps',
     'planetary_monitor.monitoring.baseline': '9 gaps',
     'planetary_monitor.monitoring.checks': '19 gaps',

@@ -25,6 +25,19 @@ def _is_bag_dir(path: Path) -> bool:
 def find_bags(paths: list[str | Path]) -> list[Path]:
     """Every bag under ``paths``, each once, in a stable (sorted per path) order.
 
+    A bag is a folder with ``metadata.yaml`` (not searched further) or a ``.mcap``/``.db3``
+    file; hidden folders are skipped.
+
+    Parameters
+    ----------
+    paths : list of str or Path
+        Bags, or folders searched recursively for bags.
+
+    Returns
+    -------
+    list of Path
+        The bags, as found (not resolved); a bag reached twice is listed once.
+
     Raises
     ------
     DiscoveryError
@@ -68,8 +81,21 @@ def find_bags(paths: list[str | Path]) -> list[Path]:
 
 
 def bag_labels(bags: list[Path]) -> list[str]:
-    """A short, unique, file-system-safe label per bag (for its figures folder): the bag's
-    name, with its parent folders prepended where two bags share a name."""
+    """A short, unique, file-system-safe label per bag (for its figures folder).
+
+    The bag's name, with its parent folders prepended (joined by ``__``) where two bags
+    share a name; characters other than letters, digits and ``._-`` become ``_``.
+
+    Parameters
+    ----------
+    bags : list of Path
+        The bags (:func:`find_bags`).
+
+    Returns
+    -------
+    list of str
+        One label per bag, in order.
+    """
     parts = [list(b.resolve().parts[1:]) for b in bags]
     depth = [1] * len(bags)
     while True:

@@ -53,16 +53,45 @@ _LOCAL_CONFIG = {
 
 @dataclass
 class FleetRun:
-    """What a fleet run produced: the ``--json`` document and the files written."""
+    """What a fleet run produced: the ``--json`` document and the files written.
+
+    Attributes
+    ----------
+    document : dict
+        ``bags`` (bag, gearbox, worst level, per-check levels), ``workers``,
+        ``elapsed_s`` [s] and ``failed`` (bag, error).
+    outputs : dict of str to Path
+        ``windows``, ``bags``, ``summary``, ``report``: the files written.
+    """
 
     document: dict
     outputs: dict[str, Path] = field(default_factory=dict)
 
 
 def connect(workers: int | None = None, scheduler: str | None = None):
-    """A ``(client, cluster)`` pair: a new loopback LocalCluster of ``workers`` processes
-    (default the CPU count) with one thread each, or a client of the scheduler at
-    ``scheduler`` (cluster None)."""
+    """A ``(client, cluster)`` pair for a fleet run.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Processes of a new loopback ``LocalCluster``, one thread each (default the CPU
+        count).
+    scheduler : str, optional
+        Address of a running Dask scheduler (e.g. ``'tcp://127.0.0.1:8786'``); then no
+        cluster is started.
+
+    Returns
+    -------
+    client : distributed.Client
+        The client (not the default one).
+    cluster : distributed.LocalCluster or None
+        The cluster started, None for ``scheduler``.
+
+    Raises
+    ------
+    FleetError
+        When the scheduler cannot be reached within 20 s.
+    """
     if scheduler:
         try:
             return Client(scheduler, timeout='20s', set_as_default=False), None
@@ -98,10 +127,41 @@ def run_fleet(
     task: Callable = analyze_one,
     allowed_failures: int = ALLOWED_FAILURES,
 ) -> FleetRun:
-    """Analyse ``bags`` on Dask and write ``windows.parquet``, ``bags.parquet``,
-    ``summary.json``, ``index.html`` and ``bags/<label>/`` (figures, report) in
-    ``out_dir``. ``on_done(bag, error)`` is called as each bag finishes (progress);
-    ``allowed_failures``: worker deaths a task survives on the local cluster."""
+    """Analyse ``bags`` on Dask and write the fleet tables and report.
+
+    ``out_dir`` receives ``windows.parquet`` (one row per window x check), ``bags.parquet``
+    (one row per bag), ``summary.json``, ``index.html`` and ``bags/<label>/`` (figures,
+    report). A bag that fails is recorded with its error; the others are kept.
+
+    Parameters
+    ----------
+    bags : list of Path
+        The bags (:func:`~planetary_monitor.fleet.discovery.find_bags`).
+    settings : FleetSettings
+        How every bag is analysed.
+    out_dir : str or Path
+        The output folder (created).
+    workers : int, optional
+        Local worker processes (see :func:`connect`).
+    scheduler : str, optional
+        Address of a running Dask scheduler instead of a local cluster.
+    on_done : callable, optional
+        ``on_done(bag, error)`` as each bag finishes (error None on success): progress.
+    task : callable, optional
+        The per-bag task, ``task(bag, settings) -> BagReport``.
+    allowed_failures : int, optional
+        Worker deaths a task survives on the local cluster.
+
+    Returns
+    -------
+    FleetRun
+        The summary document and the files written.
+
+    Raises
+    ------
+    FleetError
+        When the output folder cannot be written or the scheduler cannot be reached.
+    """
     out = Path(out_dir)
     parts_dir = out / '.parts'
     try:

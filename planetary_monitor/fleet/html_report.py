@@ -260,7 +260,23 @@ def _worst(levels) -> str | None:
 
 
 def render(bags: list[dict], trends: dict[tuple, list[dict]], title: str) -> str:
-    """The page for the bag rows (``bags.parquet`` as dicts) and the window trends."""
+    """The page for the bag rows (``bags.parquet`` as dicts) and the window trends.
+
+    Parameters
+    ----------
+    bags : list of dict
+        The rows of ``bags.parquet``.
+    trends : dict of tuple to list of dict
+        Per ``(hardware_id, gearbox)`` the trend points from ``windows.parquet`` (time,
+        sideband rise, its level and thresholds, rms, speed), in time order.
+    title : str
+        The page title.
+
+    Returns
+    -------
+    str
+        A self-contained HTML page (inline SVG charts and script, no external resources).
+    """
     groups: dict[tuple, list[dict]] = defaultdict(list)
     failed = []
     for b in bags:
@@ -388,7 +404,24 @@ def render(bags: list[dict], trends: dict[tuple, list[dict]], title: str) -> str
 
 
 def write_report(out_dir: Path, bags_path: Path, windows_path: Path, path: Path) -> Path:
-    """Render ``index.html`` from the fleet tables in ``out_dir``."""
+    """Render ``index.html`` from the fleet tables in ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The fleet output folder (its name titles the page).
+    bags_path : Path
+        ``bags.parquet``.
+    windows_path : Path
+        ``windows.parquet``.
+    path : Path
+        The page to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     bags = pq.read_table(bags_path).to_pylist()
     trends = _load_trends(windows_path)
     path.write_text(render(bags, trends, f'Fleet report: {Path(out_dir).resolve().name}'))

@@ -68,7 +68,20 @@ BASE_COLUMNS = tuple(BASE_SCHEMA.names)
 
 
 def short_check(name: str) -> str:
-    """``'rig2/planetary_monitor: sideband fault'`` -> ``'sideband fault'``."""
+    """A status name without its node prefix.
+
+    ``'rig2/planetary_monitor: sideband fault'`` -> ``'sideband fault'``.
+
+    Parameters
+    ----------
+    name : str
+        A ``DiagnosticStatus.name``.
+
+    Returns
+    -------
+    str
+        The part after the first ``': '`` (the whole name without one).
+    """
     return name.split(': ', 1)[1] if ': ' in name else name
 
 
@@ -81,7 +94,21 @@ def _finite(v) -> float | None:
 
 
 def windows_table(result: OfflineResult, bag: str) -> pa.Table:
-    """One row per window x check of one analysed bag (see the module docstring)."""
+    """One row per window x check of one analysed bag (see the module docstring).
+
+    Parameters
+    ----------
+    result : OfflineResult
+        The bag's analysis.
+    bag : str
+        The bag's path, stored in every row.
+
+    Returns
+    -------
+    pyarrow.Table
+        :data:`BASE_SCHEMA` (times in us since the epoch) plus one float64 column per
+        indicator (null where not finite or not computed).
+    """
     cols: dict[str, list] = {name: [] for name in BASE_COLUMNS}
     indicator_names: list[str] = []
     for w, _ in result.window_statuses():
@@ -113,8 +140,23 @@ def windows_table(result: OfflineResult, bag: str) -> pa.Table:
 
 
 def merge_parts(parts: Iterable[Path], out: Path) -> int:
-    """Concatenate per-bag Parquet files into ``out`` under one schema (indicator columns a
-    bag lacks are null), reading one part at a time. Returns the row count."""
+    """Concatenate per-bag Parquet files into ``out`` under one schema.
+
+    Indicator columns a bag lacks are null; one part is read at a time, so memory does not
+    grow with the fleet.
+
+    Parameters
+    ----------
+    parts : iterable of Path
+        The per-bag ``windows_table`` files.
+    out : Path
+        The merged file (zstd-compressed Parquet).
+
+    Returns
+    -------
+    int
+        The rows written.
+    """
     parts = list(parts)
     schemas = [pq.read_schema(p) for p in parts]
     if schemas:
@@ -136,8 +178,21 @@ def merge_parts(parts: Iterable[Path], out: Path) -> int:
 
 
 def bags_table(rows: list[dict]) -> pa.Table:
-    """One row per bag: identity, span, worst levels (overall and per check; null where a
-    check was not evaluated), figures folder, and the error of a bag that failed."""
+    """One row per bag: identity, span, worst levels, figures folder, error.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Per bag: ``bag``, ``label``, ``gearbox``, ``hardware_id``, ``start``/``end`` [s],
+        ``windows``, ``worst_level``, ``decode_errors``, ``baseline``, ``figures``,
+        ``elapsed_s`` [s], ``warning``, ``error`` and ``all_checks`` (check -> worst
+        level, None where not evaluated).
+
+    Returns
+    -------
+    pyarrow.Table
+        Those columns (times as timestamps) plus one string column per check.
+    """
     fields = [
         ('bag', pa.string()),
         ('label', pa.string()),
@@ -169,4 +224,18 @@ def bags_table(rows: list[dict]) -> pa.Table:
 
 
 def write_json(path: Path, document: dict) -> None:
+    """Write ``document`` as indented JSON (strict: NaN and inf are an error).
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    document : dict
+        JSON-serialisable data.
+
+    Raises
+    ------
+    ValueError
+        For a non-finite float in ``document``.
+    """
     path.write_text(json.dumps(document, indent=2, allow_nan=False) + '\n')

@@ -46,7 +46,39 @@ __all__ = [
 
 @dataclass
 class BagReport:
-    """What one task returns: identity, verdicts, table rows and output files of a bag."""
+    """What one task returns: identity, verdicts, table rows and output files of a bag.
+
+    Attributes
+    ----------
+    bag : str
+        The bag's path.
+    gearbox : str
+        The gear set's name.
+    hardware_id : str
+        The statuses' hardware id (the configured one when they differ).
+    start_s, end_s : float or None
+        First sample and last status [s since the epoch]; None for an empty analysis.
+    windows : int
+        Analysis windows.
+    worst_level : str
+        The worst level of any check (``'OK'``, ``'WARN'``, ``'ERROR'``, ``'STALE'``).
+    checks : dict of str to str
+        Evaluated checks, short name -> worst level.
+    all_checks : dict of str to str or None
+        Every check, None where not evaluated.
+    decode_errors : int
+        Messages that broke the wire format.
+    baseline : str
+        Where the baseline came from (a path, ``'stored in the bag'``, ``'learned'``).
+    windows_table : pyarrow.Table
+        :func:`~planetary_monitor.fleet.tables.windows_table` of the bag.
+    files : dict of str to bytes
+        The analysis outputs (figures, report) by file name.
+    elapsed_s : float
+        Wall time of the task [s].
+    warning : str
+        A gear-set mismatch warning, or ''.
+    """
 
     bag: str
     gearbox: str
@@ -55,8 +87,8 @@ class BagReport:
     end_s: float | None
     windows: int
     worst_level: str
-    checks: dict[str, str]  # evaluated checks, short name -> worst level
-    all_checks: dict[str, str | None]  # every check, None where not evaluated
+    checks: dict[str, str]
+    all_checks: dict[str, str | None]
     decode_errors: int
     baseline: str
     windows_table: pa.Table
@@ -67,8 +99,19 @@ class BagReport:
 
 @dataclass(frozen=True)
 class ResolvedBag:
-    """How one bag is analysed: gear set, configuration, the baseline stored with it (or
-    None) and a warning when the gear set given differs from the one the bag carries."""
+    """How one bag is analysed (:func:`resolve_bag`).
+
+    Attributes
+    ----------
+    gearset : GearSet
+        The gear set analysed with.
+    config : PipelineConfig
+        The pipeline configuration.
+    stored_baseline : Baseline or None
+        The baseline stored with the bag's description, if any (and no gear set given).
+    warning : str
+        Set when the gear set given differs from the one the bag carries.
+    """
 
     gearset: GearSet
     config: PipelineConfig
@@ -82,7 +125,26 @@ def resolve_bag(bag: str | Path, settings: FleetSettings) -> ResolvedBag:
     (:mod:`planetary_monitor.io.description`) gives the gear set, the channel and the
     non-default parameters; ``settings.gearset`` replaces its gear set (with a warning
     when it differs), ``settings.params`` override its parameters; a bag without a
-    description gets :data:`DEFAULT_GEARSET` and the defaults."""
+    description gets :data:`DEFAULT_GEARSET` and the defaults.
+
+    Parameters
+    ----------
+    bag : str or Path
+        The bag.
+    settings : FleetSettings
+        Gear set, overrides and parameters given for the fleet.
+
+    Returns
+    -------
+    ResolvedBag
+        Gear set, configuration, stored baseline and warning.
+
+    Raises
+    ------
+    BagTaskError
+        The bag or its description cannot be read, or the gear set, parameters or stored
+        baseline are invalid (one line, naming the bag).
+    """
     try:
         with open_bag(bag) as reader:
             stored = reader.description()
@@ -157,7 +219,24 @@ def report_from_result(
     result: OfflineResult, bag: str, baseline: str, figures: bool = True
 ) -> BagReport:
     """Reduce an :class:`~planetary_monitor.monitoring.offline.OfflineResult` to a
-    :class:`BagReport` (the verdicts as ``analyze-bag --json`` computes them)."""
+    :class:`BagReport` (the verdicts as ``analyze-bag --json`` computes them).
+
+    Parameters
+    ----------
+    result : OfflineResult
+        The bag's analysis.
+    bag : str
+        The bag's path.
+    baseline : str
+        Where the baseline came from.
+    figures : bool, optional
+        Render the figures and report into :attr:`BagReport.files`.
+
+    Returns
+    -------
+    BagReport
+        The report (``elapsed_s`` and ``warning`` left to the caller).
+    """
     doc = result.to_json()
     checks, all_checks = {}, {}
     for c in doc['checks']:
@@ -192,6 +271,18 @@ def report_from_result(
 
 def analyze_one(bag: str, settings: FleetSettings) -> BagReport:
     """Analyse one bag of the fleet (see the module docstring).
+
+    Parameters
+    ----------
+    bag : str
+        The bag.
+    settings : FleetSettings
+        How the fleet is analysed.
+
+    Returns
+    -------
+    BagReport
+        The bag's verdicts, table and files.
 
     Raises
     ------
