@@ -75,13 +75,21 @@ _log = logging.getLogger('planetary_monitor.opcua')
 class OpcUaSettings:
     """Configuration of :class:`DiagnosticsServer` (the ``opcua_bridge`` node's parameters).
 
-    Attributes:
-        endpoint: ``opc.tcp://host:port/path``.
-        certificate: server certificate file (DER or PEM).
-        private_key: its private key file (PEM).
-        user, password: the one account clients log in with on a secured endpoint.
-        allow_anonymous: accept anonymous unsecured clients on a non-loopback endpoint.
-        trusted_certificates: folder of client certificates allowed to connect ('' = any).
+    Attributes
+    ----------
+    endpoint : str
+        ``opc.tcp://host:port/path``; the host an IP address of this machine or
+        ``localhost`` (port 4840 when omitted).
+    certificate : str
+        Server certificate file (DER or PEM); '' for none.
+    private_key : str
+        Its private key file (PEM); '' for none.
+    user, password : str
+        The one account clients log in with on a secured endpoint.
+    allow_anonymous : bool
+        Accept anonymous unsecured clients on a non-loopback endpoint.
+    trusted_certificates : str
+        Folder of client certificates allowed to connect ('' = any).
     """
 
     endpoint: str = DEFAULT_ENDPOINT
@@ -95,7 +103,19 @@ class OpcUaSettings:
 
 @dataclass(frozen=True)
 class Security:
-    """What the server offers: the policies, the identity tokens, and why."""
+    """What the server offers: the policies, the identity tokens, and why.
+
+    Attributes
+    ----------
+    policies : tuple of asyncua.ua.SecurityPolicyType
+        The security policies of the endpoint.
+    tokens : tuple of type
+        The accepted identity token classes (anonymous, user name).
+    anonymous : bool
+        Whether anonymous clients are accepted.
+    summary : str
+        One line for the log, e.g. ``Basic256Sha256 sign and encrypt, user 'scada'``.
+    """
 
     policies: tuple[ua.SecurityPolicyType, ...]
     tokens: tuple[type, ...]
@@ -104,7 +124,18 @@ class Security:
 
 
 def is_local_host(host: str) -> bool:
-    """True for the loopback endpoint hosts of :data:`LOCAL_HOSTS` (not for 127.0.0.2)."""
+    """True for the loopback endpoint hosts of :data:`LOCAL_HOSTS` (not for 127.0.0.2).
+
+    Parameters
+    ----------
+    host : str
+        A host name or address (case-insensitive).
+
+    Returns
+    -------
+    bool
+        Whether it is ``127.0.0.1``, ``localhost`` or ``::1``.
+    """
     return host.lower() in LOCAL_HOSTS
 
 
@@ -131,12 +162,24 @@ def _host_port(endpoint: str) -> tuple[str, int]:
 def resolve_security(settings: OpcUaSettings) -> Security:
     """The security the endpoint gets (see the module docstring).
 
+    Parameters
+    ----------
+    settings : OpcUaSettings
+        The endpoint, certificate, key, account and anonymous setting.
+
+    Returns
+    -------
+    Security
+        Policies and tokens to offer.
+
     Raises
     ------
     OpcUaError
         a non-loopback endpoint without certificate, key, user and password
         and without ``allow_anonymous``; a certificate without its key (or the reverse);
-        a user without a password.
+        a user without a password; a certificate, key or trust folder that does not exist;
+        an endpoint that is not ``opc.tcp://HOST:PORT/PATH`` with an IP address or
+        ``localhost``.
     """
     host, _ = _host_port(settings.endpoint)
     has_cert = bool(settings.certificate or settings.private_key)
@@ -215,7 +258,18 @@ class _Check:
 
 
 class DiagnosticsServer:
-    """The OPC UA server of the diagnostics (see the module docstring)."""
+    """The OPC UA server of the diagnostics (see the module docstring).
+
+    Parameters
+    ----------
+    settings : OpcUaSettings
+        Endpoint and security.
+
+    Raises
+    ------
+    OpcUaError
+        For settings :func:`resolve_security` refuses.
+    """
 
     def __init__(self, settings: OpcUaSettings):
         self.settings = settings
@@ -232,6 +286,11 @@ class DiagnosticsServer:
     # ------------------------------------------------------------------ lifecycle
     def start(self, timeout: float = 30.0) -> None:
         """Start the server on its own thread; returns when it listens.
+
+        Parameters
+        ----------
+        timeout : float, optional
+            How long to wait for it to listen [s].
 
         Raises
         ------
@@ -294,7 +353,13 @@ class DiagnosticsServer:
         self._server = server
 
     def stop(self, timeout: float = 10.0) -> None:
-        """Stop the server and its thread (idempotent)."""
+        """Stop the server and its thread (idempotent).
+
+        Parameters
+        ----------
+        timeout : float, optional
+            How long to wait for the thread to end [s].
+        """
         if self._loop is None or self._thread is None:
             return
         if self._loop.is_running():
@@ -304,8 +369,26 @@ class DiagnosticsServer:
 
     # ------------------------------------------------------------------ updates
     def publish(self, statuses: Iterable[CheckStatus], stamp_s: float | None = None):
-        """Apply a batch of statuses (one ``DiagnosticArray``) from any thread; returns a
-        ``concurrent.futures.Future`` that completes once the address space holds them."""
+        """Apply a batch of statuses (one ``DiagnosticArray``) from any thread.
+
+        Parameters
+        ----------
+        statuses : iterable of CheckStatus
+            The statuses of one array.
+        stamp_s : float, optional
+            Their time [s since the epoch] (default now): the ``SourceTimestamp`` of the
+            values written and the ``Since`` of a level change.
+
+        Returns
+        -------
+        concurrent.futures.Future
+            Completes once the address space holds them.
+
+        Raises
+        ------
+        OpcUaError
+            If the server is not running.
+        """
         if self._loop is None or not self._loop.is_running():
             raise OpcUaError('the OPC UA server is not running')
         stamp = (
@@ -314,7 +397,18 @@ class DiagnosticsServer:
         return asyncio.run_coroutine_threadsafe(self.apply(list(statuses), stamp), self._loop)
 
     async def apply(self, statuses: list[CheckStatus], stamp: datetime) -> None:
-        """Write the statuses into the address space (on the server's loop)."""
+        """Write the statuses into the address space (a coroutine, on the server's loop).
+
+        Gearboxes, checks and numeric keys seen for the first time are added; a value is
+        written only when it changed.
+
+        Parameters
+        ----------
+        statuses : list of CheckStatus
+            The statuses.
+        stamp : datetime
+            Their time (UTC): ``SourceTimestamp`` and ``Since``.
+        """
         for status in statuses:
             await self._apply_one(status, stamp)
 
@@ -369,4 +463,5 @@ class DiagnosticsServer:
     # ------------------------------------------------------------------ introspection
     @property
     def endpoint(self) -> str:
+        """The configured endpoint URL."""
         return self.settings.endpoint

@@ -98,6 +98,22 @@ def _quasi_text(r: dict) -> str:
 
 
 def summary_text(results: dict, verdicts: dict) -> str:
+    """The report's opening paragraph: how many claims each model reproduces, and why not.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`~planetary_monitor.reproduction.runs.run_all` results, per column
+        (``'physical'``, ``'paper'``, ``'uncoupled'``).
+    verdicts : dict
+        Per claim: ``claim``, ``reason`` and per column ``{'verdict': ..., 'model': ...}``
+        (the model's numbers).
+
+    Returns
+    -------
+    str
+        One paragraph (Markdown).
+    """
     count = {
         c: {
             v: sum(1 for x in verdicts.values() if x[c]['verdict'] == v)
@@ -414,7 +430,18 @@ def _zero_backlash_text(results: dict) -> str:
 
 
 def reasons(results: dict) -> dict:
-    """Why the model differs from the paper, per claim, from the numbers of both runs."""
+    """Why the model differs from the paper, per claim, from the numbers of both runs.
+
+    Parameters
+    ----------
+    results : dict
+        :func:`~planetary_monitor.reproduction.runs.run_all` results.
+
+    Returns
+    -------
+    dict
+        Claim key -> the explanation (Markdown text).
+    """
     ph, pa = results['physical'], results['paper']
     info = ph['model']['model']
     load = info['mean_mesh_load_n']['sun_planet']

@@ -46,9 +46,16 @@ SUMMARY_NAME = 'reproduction_summary.json'
 
 
 class FigureWriter:
-    """The ``draw`` callback of :func:`planetary_monitor.reproduction.runs.run_convention`:
+    """The ``draw`` callback of :func:`planetary_monitor.reproduction.runs.run_convention`.
+
     ``writer(file_name, plot_name, *data)`` draws ``planetary_monitor.gearbox.plots.<plot_name>
-    (*data)`` and saves it as ``figdir/file_name``; returns the file name."""
+    (*data)`` and saves it as ``figdir/file_name``; returns the file name.
+
+    Parameters
+    ----------
+    figdir : Path
+        The figures folder (created).
+    """
 
     def __init__(self, figdir: Path):
         self.figdir = Path(figdir)
@@ -576,6 +583,31 @@ def _inconsistencies(results: dict) -> list[str]:
 
 
 def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, command: str) -> Path:
+    """Write ``out/paper_reproduction.md`` and ``out/figures/reproduction_summary.json``.
+
+    The report holds, per claim of the paper, the verdict of each column with its evidence
+    and the reasons (:func:`~planetary_monitor.reproduction.explain.reasons`), the tables and
+    figures, and how to regenerate them; the summary holds every number behind it (so
+    :func:`render_only` can rewrite the report without running the model).
+
+    Parameters
+    ----------
+    out : Path
+        The output folder (its ``figures/`` already holds the figures).
+    results : dict
+        :func:`~planetary_monitor.reproduction.runs.run_all` results.
+    st : Settings
+        The settings of the run (grids, periods).
+    elapsed_s : float
+        Wall time of the run [s].
+    command : str
+        The command that regenerates the report (quoted in it).
+
+    Returns
+    -------
+    Path
+        The report file.
+    """
     rs = reasons(results)
     ph = results['physical']
     sg = st.speeds
@@ -925,10 +957,26 @@ def _plain(o):
 
 
 def render_only(out: Path) -> Path:
-    """Rewrite ``out/paper_reproduction.md`` from ``out/figures/reproduction_summary.json`` of
-    an earlier run (same settings, elapsed time and command as that run), without running
-    the model. Raises :class:`~planetary_monitor.errors.UserError` when the summary is
-    missing or is not one."""
+    """Rewrite ``out/paper_reproduction.md`` from ``out/figures/reproduction_summary.json``.
+
+    The summary of an earlier run gives the numbers, settings, elapsed time and command; the
+    model is not run.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder of the earlier run.
+
+    Returns
+    -------
+    Path
+        The report file.
+
+    Raises
+    ------
+    UserError
+        When the summary is missing or is not a reproduction summary.
+    """
     path = out / 'figures' / SUMMARY_NAME
     try:
         summary = json.loads(path.read_text())

@@ -68,8 +68,27 @@ def _mass_ranges(model) -> dict:
 
 def anchor_probe(gs, conv: str, base: dict) -> dict:
     """The lowest mode ``base`` (of the gear-set file, with its carrier torsional anchor)
-    against the lowest mode with a 4x stiffer anchor. A mode of the rigid train turning on
-    the anchor scales as sqrt(k_anchor), i.e. x2."""
+    against the lowest mode with a 4x stiffer anchor.
+
+    A mode of the rigid train turning on the anchor scales as ``f ~ sqrt(k_anchor / m)``,
+    so a 4x stiffer anchor doubles it (``ratio`` 2); a mode that does not involve the
+    anchor keeps ``ratio`` near 1.
+
+    Parameters
+    ----------
+    gs : GearSet
+        The coupled gear set.
+    conv : str
+        Excitation convention, ``'physical'`` or ``'paper'``.
+    base : dict
+        The lowest damped mode of ``gs`` (``frequency_hz`` [Hz]).
+
+    Returns
+    -------
+    dict
+        ``stiffness_n_per_m`` [N/m], ``damping_n_s_per_m`` [N s/m] of the anchor,
+        ``lowest_mode_hz``, ``lowest_mode_hz_stiffer_anchor`` [Hz] and their ``ratio``.
+    """
     k = float(gs.supports.carrier.torsional_stiffness_n_per_m)
     stiff = damped_modes(
         build_model(
@@ -94,10 +113,30 @@ def run_convention(
     """Every run of one column of the report on the gear sets ``gearsets`` (name ->
     GearSet): the coupled model in the excitation convention ``conv`` ('physical' |
     'paper'), or, with ``column='uncoupled'``, the mesh-oscillator reading
-    (:data:`UNCOUPLED_GEARSET`, its own convention). ``draw(file_name, plot_name, *data)``
-    makes each figure (see :class:`planetary_monitor.reproduction.report.FigureWriter`)
-    and returns its file name. Returns the numbers the verdicts and the report use
-    (JSON-able)."""
+    (:data:`UNCOUPLED_GEARSET`, its own convention).
+
+    Parameters
+    ----------
+    conv : str
+        Excitation convention, ``'physical'`` or ``'paper'``.
+    st : Settings
+        Grids and periods of the run.
+    draw : callable
+        ``draw(file_name, plot_name, *data)`` makes each figure and returns its file name
+        (:class:`planetary_monitor.reproduction.report.FigureWriter`).
+    log : Progress
+        Progress messages.
+    gearsets : dict of str to GearSet
+        The loaded gear sets, by name.
+    column : str, optional
+        ``'uncoupled'`` for the mesh-oscillator column; default the column ``conv``.
+
+    Returns
+    -------
+    dict
+        The numbers the verdicts and the report use (JSON-able): model, modes, time
+        responses, sweeps, spectra, bifurcation diagrams, studies, regime maps.
+    """
     label = column or conv
     coupled = label != UNCOUPLED
     gs = gearsets[GEARSET if coupled else UNCOUPLED_GEARSET]
@@ -418,9 +457,28 @@ def _period_summary_points(points) -> dict:
 
 
 def run_all(st: Settings, draw, log: Progress) -> tuple[dict, float]:
-    """Both conventions on the same gear-set data: every gear set is loaded once, its file
-    hashed, and a warning logged when a file changed during the run. Returns (results,
-    elapsed seconds); ``results['gearset_files']`` records the files and hashes."""
+    """Both conventions on the same gear-set data, and the uncoupled column.
+
+    Every gear set is loaded once, its file hashed, and a warning logged when a file changed
+    during the run.
+
+    Parameters
+    ----------
+    st : Settings
+        Grids and periods of the run.
+    draw : callable
+        The figure callback (:class:`planetary_monitor.reproduction.report.FigureWriter`).
+    log : Progress
+        Progress messages.
+
+    Returns
+    -------
+    results : dict
+        :func:`run_convention` per column; ``results['gearset_files']`` records the files
+        and their hashes.
+    elapsed_s : float
+        Wall time of the model runs [s].
+    """
     t0 = time.perf_counter()
     gearsets = {name: load_gearset(name) for name in (GEARSET, CONTEXT_GEARSET, UNCOUPLED_GEARSET)}
     hashes = {name: _file_hash(gs.source) for name, gs in gearsets.items()}

@@ -97,6 +97,37 @@ STUDIES = {
 
 @dataclass
 class Settings:
+    """Grids and period counts of a reproduction run (:meth:`make`).
+
+    Attributes
+    ----------
+    quick : bool
+        The ``--quick`` smoke test (coarse grids, few periods) rather than the full run.
+    speeds : ndarray
+        Input speeds of Fig. 5 and the bifurcation diagrams [rpm].
+    study_speeds : ndarray
+        Input speeds of the parameter studies and the context run [rpm].
+    sweep_transient, sweep_kept : int
+        Excitation periods discarded and kept per sweep point.
+    resp_transient, resp_kept : int
+        Excitation periods discarded and kept per time response (Figs. 3-4).
+    spec_kept : int
+        Excitation periods of a spectrum (one Hann window).
+    bif_kept : int
+        Excitation periods kept per speed of a bifurcation diagram.
+    persistence_factor : int
+        A response that is not period-1 is re-run with this many times the transient.
+    map_speeds : int
+        Speeds per resonance window of a regime map.
+    map_force : tuple of float
+        Nondimensional mean mesh forces F_1 of the regime maps.
+    map_damping : tuple of float
+        Mesh damping ratios zeta of the regime maps [-].
+    map_te : tuple of float
+        First transmission-error harmonic amplitudes e_1 of the regime maps
+        (nondimensional).
+    """
+
     quick: bool
     speeds: np.ndarray
     study_speeds: np.ndarray
@@ -114,6 +145,19 @@ class Settings:
 
     @classmethod
     def make(cls, quick: bool) -> Settings:
+        """The settings of the full run or of the quick smoke test.
+
+        Parameters
+        ----------
+        quick : bool
+            The ``--quick`` settings (1000-10000 rpm in 1500 rpm steps, short responses).
+
+        Returns
+        -------
+        Settings
+            The full run: 50-12000 rpm in 50 rpm steps (studies 100-12000 in 100), 150 + 50
+            periods per sweep point.
+        """
         if quick:
             return cls(
                 True,
@@ -145,6 +189,7 @@ class Settings:
         )
 
     def describe(self) -> str:
+        """The grids and periods in one paragraph, for the report."""
         s, q = self.speeds, self.study_speeds
         return (
             f'Fig. 5 and bifurcation diagrams: speeds {s[0]:g}–{s[-1]:g} rpm in steps of '
@@ -163,6 +208,14 @@ class Settings:
 
 
 class Progress:
+    """Progress messages on stderr, each with the time since the start [s].
+
+    Parameters
+    ----------
+    enabled : bool
+        Print them (False: silent).
+    """
+
     def __init__(self, enabled: bool):
         self.enabled = enabled
         self.t0 = time.perf_counter()

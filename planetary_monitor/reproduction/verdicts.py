@@ -49,8 +49,25 @@ def _low_modes(r: dict, fmax: float = 1000.0) -> list[dict]:
 
 
 def explain_speed(r: dict, speed_rpm: float, tol: float = 0.08) -> str:
-    """'l x f_exc = <mode> Hz' when a harmonic l = 1..3 of the excitation meets one of the
-    lowest modes at this speed (within tol), else ''."""
+    """Which resonance explains a speed: ``l x f_exc ~ f_mode``.
+
+    With ``f_exc = excitation_hz_per_rpm x speed_rpm``, the harmonic ``l = 1..3`` and mode
+    below 1 kHz with the smallest ``|l f_exc - f_mode| / f_mode <= tol``.
+
+    Parameters
+    ----------
+    r : dict
+        One column's results (:func:`~planetary_monitor.reproduction.runs.run_convention`).
+    speed_rpm : float
+        The input speed [rpm].
+    tol : float, optional
+        Relative tolerance on the frequency match [-].
+
+    Returns
+    -------
+    str
+        ``'l×f_exc ≈ <f> Hz mode'``, or '' when no harmonic meets a mode.
+    """
     f = r['model']['excitation_hz_per_rpm'] * speed_rpm
     best = None
     for m in _low_modes(r):
@@ -92,8 +109,24 @@ def _regions(metrics_by_mesh: dict, meshes=MESHES) -> list[tuple[float, float, s
 
 
 def contact_story(r: dict, metrics_by_mesh: dict | None = None, meshes=MESHES) -> str:
-    """Where and why contact is lost in one convention's sweep (or no contact loss), over
-    ``meshes`` (both, or the one mesh a claim is about: its own smallest X_min)."""
+    """Where and why contact is lost in one convention's sweep (or no contact loss).
+
+    Parameters
+    ----------
+    r : dict
+        One column's results (:func:`~planetary_monitor.reproduction.runs.run_convention`).
+    metrics_by_mesh : dict, optional
+        Sweep metrics per mesh (default ``r['sweep']``): impact regions [rpm], smallest
+        X_min and backlash ``b / b_c`` (nondimensional).
+    meshes : sequence of str, optional
+        Both meshes, or the one mesh a claim is about (then its own smallest X_min).
+
+    Returns
+    -------
+    str
+        One sentence: the merged contact-loss ranges [rpm], their kind and the resonance
+        that explains each (:func:`explain_speed`), and the smallest X_min elsewhere.
+    """
     mm = metrics_by_mesh or r['sweep']
     conv = r['convention']
     b = mm[meshes[0]]['backlash_over_bc']

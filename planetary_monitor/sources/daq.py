@@ -45,8 +45,25 @@ class DaqDevice(Protocol):
         ...
 
     def read(self, n_samples: int, timeout_s: float) -> np.ndarray:
-        """The next ``n_samples`` samples, float64 ``(channels, n)`` in m/s^2; blocks up
-        to ``timeout_s``; raises :class:`DaqError` on timeout or device failure."""
+        """The next samples out of the device's buffer, waiting for them if need be.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+        timeout_s : float
+            Longest wait [s].
+
+        Returns
+        -------
+        ndarray, shape (channels, n_samples)
+            float64 acceleration [m/s^2], contiguous with the previous read.
+
+        Raises
+        ------
+        DaqError
+            On timeout, overrun (samples lost) or device failure.
+        """
         ...
 
     def speed_rad_s(self) -> float:
@@ -63,12 +80,13 @@ class DaqSource:
 
     Parameters
     ----------
-    device
-        the driver (started here).
-    speed_rpm
-        the input speed [rpm] when the device has no tachometer (0 = unknown).
-    timeout_s
-        longest wait for samples in one read.
+    device : DaqDevice
+        The driver (started at the first read, so nothing piles up in its buffer while
+        the process starts).
+    speed_rpm : float, optional
+        The input speed [rpm] when the device has no tachometer (0 = unknown: NaN).
+    timeout_s : float, optional
+        Longest wait for samples in one read [s].
     """
 
     def __init__(self, device: DaqDevice, speed_rpm: float = 0.0, timeout_s: float = 1.0):
@@ -87,10 +105,35 @@ class DaqSource:
             self._started = True
 
     def available(self) -> int:
+        """Samples per channel the device holds now (starting it at the first call).
+
+        Returns
+        -------
+        int
+            Samples per channel readable without blocking.
+        """
         self._start()
         return int(self.device.available())
 
     def read(self, n_samples: int) -> SourceChunk:
+        """The next samples from the device, with its tachometer speed or the fixed one.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+
+        Returns
+        -------
+        SourceChunk
+            ``(channels, n_samples)`` [m/s^2] and the input speed [rad/s] (the tachometer's
+            when finite, else ``speed_rpm`` converted, else NaN).
+
+        Raises
+        ------
+        DaqError
+            On timeout or device failure, or when the device returns another shape.
+        """
         self._start()
         x = np.asarray(self.device.read(int(n_samples), self.timeout_s), dtype=np.float64)
         if x.shape != (len(self.channels), int(n_samples)):
@@ -102,6 +145,7 @@ class DaqSource:
         return SourceChunk(x, tacho if math.isfinite(tacho) else self._speed)
 
     def close(self) -> None:
+        """Stop the device and release it."""
         self.device.close()
 
 
@@ -114,15 +158,37 @@ class FakeDaq:
     ``time.monotonic``) from :meth:`start`, like hardware; ``read`` waits for samples that
     are not acquired yet unless ``realtime`` is False (then every read returns at once).
 
-    Args:
-        channels, sample_rate_hz: as a device.
-        tones: ``((frequency_hz, amplitude_m_s2), ...)``.
-        noise_m_s2: noise standard deviation.
-        speed_rpm: what the simulated tachometer reports (0 = no tachometer: NaN).
-        seed: noise seed.
-        fail_after_samples: raise :class:`DaqError` once this many samples were read
-            (simulates a disconnect; 0 = never).
-        clock, realtime: pacing (tests pass a fake clock).
+    ``x_i(t) = sum_k A_k sin(2 pi f_k t + 0.7 i) / (1 + 0.25 i) + n_i(t)``,
+    ``n_i ~ N(0, noise_m_s2^2)``, ``t = k / sample_rate_hz`` from the first sample read.
+
+    Parameters
+    ----------
+    channels : sequence of str, optional
+        Channel names.
+    sample_rate_hz : float, optional
+        The simulated sample clock [Hz], > 0.
+    tones : sequence of (float, float), optional
+        ``((frequency_hz [Hz], amplitude [m/s^2]), ...)``.
+    noise_m_s2 : float, optional
+        Noise standard deviation [m/s^2].
+    speed_rpm : float, optional
+        What the simulated tachometer reports [rpm] (0 = no tachometer: NaN).
+    seed : int, optional
+        Noise seed.
+    fail_after_samples : int, optional
+        Raise :class:`DaqError` once a read would pass this many samples (simulates a
+        disconnect; 0 = never).
+    clock : callable, optional
+        The time source of the acquisition [s] (tests pass a fake clock).
+    realtime : bool, optional
+        Pace reads by ``clock``; False: every read returns at once.
+
+    Raises
+    ------
+    SourceError
+        For bad channel names.
+    DaqError
+        For a sample rate that is not finite and > 0.
     """
 
     def __init__(
@@ -153,6 +219,7 @@ class FakeDaq:
         self._closed = False
 
     def start(self) -> None:
+        """Start the simulated acquisition: samples accrue at ``sample_rate_hz`` from now."""
         self._t_start = self._clock()
 
     def _acquired(self) -> int:
@@ -161,11 +228,37 @@ class FakeDaq:
         return int(math.floor((self._clock() - self._t_start) * self.sample_rate_hz + 1e-9))
 
     def available(self) -> int:
+        """Samples acquired since :meth:`start` and not read yet (unbounded if not realtime).
+
+        Returns
+        -------
+        int
+            Samples per channel.
+        """
         if not self.realtime:
             return 2**31
         return max(0, self._acquired() - self._read)
 
     def read(self, n_samples: int, timeout_s: float = 1.0) -> np.ndarray:
+        """The next samples of the tones and noise, waiting until the clock has acquired them.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+        timeout_s : float, optional
+            Longest wait [s]; a read that cannot be acquired in time fails at once.
+
+        Returns
+        -------
+        ndarray, shape (channels, n_samples)
+            Acceleration [m/s^2], phase-continuous with the previous read.
+
+        Raises
+        ------
+        DaqError
+            When not started or closed, on timeout, or past ``fail_after_samples``.
+        """
         if self._closed or self._t_start is None:
             raise DaqError('fake DAQ: not started' if not self._closed else 'fake DAQ: closed')
         if self._fail_after and self._read + n_samples > self._fail_after:
@@ -193,9 +286,11 @@ class FakeDaq:
         return out
 
     def speed_rad_s(self) -> float:
+        """The simulated tachometer: ``speed_rpm`` in rad/s, NaN without one."""
         return self._speed
 
     def close(self) -> None:
+        """Stop; later reads raise :class:`DaqError`."""
         self._closed = True
 
 
@@ -216,12 +311,25 @@ class SoundDeviceDaq:
     package (PortAudio). Samples arrive as float32 in [-1, 1) and are multiplied by
     ``scale`` (the sensor's full scale in m/s^2 per unit).
 
-    Args:
-        channels, sample_rate_hz: as a device (the number of input channels opened is
-            ``len(channels)``).
-        device_name: PortAudio device name or index ('' = the default input).
-        scale: m/s^2 per full-scale unit.
-        buffer_s: how much unread audio is kept before an overrun is reported.
+    Parameters
+    ----------
+    channels : sequence of str, optional
+        Channel names; ``len(channels)`` input channels are opened.
+    sample_rate_hz : float, optional
+        The sound card's sample rate [Hz].
+    device_name : str or int, optional
+        PortAudio device name or index ('' = the default input).
+    scale : float, optional
+        Sensor full scale [m/s^2 per full-scale unit].
+    buffer_s : float, optional
+        Unread audio kept before an overrun is reported [s].
+
+    Raises
+    ------
+    DaqError
+        When sounddevice or PortAudio is not installed or the stream cannot be opened.
+    SourceError
+        For bad channel names.
     """
 
     def __init__(
@@ -271,13 +379,41 @@ class SoundDeviceDaq:
             self._cond.notify_all()
 
     def start(self) -> None:
+        """Start the PortAudio input stream (its callback fills the buffer)."""
         self._stream.start()
 
     def available(self) -> int:
+        """Samples per channel received from PortAudio and not read yet.
+
+        Returns
+        -------
+        int
+            Samples per channel.
+        """
         with self._cond:
             return self._buffered
 
     def read(self, n_samples: int, timeout_s: float = 1.0) -> np.ndarray:
+        """The next audio samples, scaled to m/s^2, waiting for PortAudio to deliver them.
+
+        Parameters
+        ----------
+        n_samples : int
+            Samples per channel.
+        timeout_s : float, optional
+            Longest wait [s].
+
+        Returns
+        -------
+        ndarray, shape (channels, n_samples)
+            ``scale x`` the float32 samples [m/s^2].
+
+        Raises
+        ------
+        DaqError
+            On timeout, input overflow or buffer overrun (the buffer is then emptied, so
+            the next read starts at fresh samples).
+        """
         with self._cond:
             if not self._cond.wait_for(
                 lambda: self._buffered >= n_samples or self._error, timeout=timeout_s
@@ -305,9 +441,11 @@ class SoundDeviceDaq:
         return np.concatenate(parts, axis=1)
 
     def speed_rad_s(self) -> float:
+        """NaN: a sound card has no tachometer input."""
         return math.nan
 
     def close(self) -> None:
+        """Stop and close the input stream."""
         try:
             self._stream.stop()
         finally:

@@ -48,7 +48,17 @@ def _number(text: str, what: str, spec: str) -> float:
 
 @dataclass(frozen=True)
 class SpeedProfile:
-    """Input speed [rpm] as a function of time [s] (piecewise linear)."""
+    """Input speed [rpm] as a function of time [s] (piecewise linear, held after the end).
+
+    Attributes
+    ----------
+    times_s : tuple of float
+        Break points [s], non-decreasing (a step repeats its time).
+    speeds_rpm : tuple of float
+        Speeds at the break points [rpm], >= 0.
+    spec : str
+        The profile string it was parsed from (see the module docstring).
+    """
 
     times_s: tuple[float, ...]
     speeds_rpm: tuple[float, ...]
@@ -56,6 +66,25 @@ class SpeedProfile:
 
     @classmethod
     def parse(cls, spec: str) -> SpeedProfile:
+        """Parse ``constant:RPM``, ``ramp:FROM_RPM:TO_RPM:DURATION_S`` or
+        ``steps:RPM@START_S,...`` (see the module docstring).
+
+        Parameters
+        ----------
+        spec : str
+            The profile string.
+
+        Returns
+        -------
+        SpeedProfile
+            The profile.
+
+        Raises
+        ------
+        ProfileError
+            Naming the problem: unknown kind, a field that is not a finite number, a
+            duration <= 0, step times that do not start at 0 and increase, a negative speed.
+        """
         text = spec.strip()
         kind, _, rest = text.partition(':')
         kind = kind.strip().lower()
@@ -101,11 +130,36 @@ class SpeedProfile:
         return cls(tuple(times), tuple(speeds), spec)
 
     def speed_rpm(self, t_s):
-        """Speed at time(s) ``t_s`` [rpm]; held constant after the last point."""
+        """Speed at time(s) ``t_s`` [rpm]; held constant after the last point.
+
+        Parameters
+        ----------
+        t_s : float or array_like
+            Time(s) since the start of the profile [s].
+
+        Returns
+        -------
+        float or ndarray
+            The speed [rpm], linearly interpolated between the break points.
+        """
         return np.interp(t_s, self.times_s, self.speeds_rpm)
 
     def revolutions(self, t0_s: float, t1_s: float) -> float:
-        """Input-shaft revolutions between two times (exact for the piecewise-linear profile)."""
+        """Input-shaft revolutions between two times, ``integral_{t0}^{t1} n(t) dt / 60``.
+
+        Exact for the piecewise-linear profile (trapezoids per segment, the last speed held
+        after the end and the first before the start).
+
+        Parameters
+        ----------
+        t0_s, t1_s : float
+            The interval [s], ``t0_s <= t1_s``.
+
+        Returns
+        -------
+        float
+            Revolutions [rev].
+        """
         t = np.asarray(self.times_s)
         v = np.asarray(self.speeds_rpm)
         total = 0.0
@@ -124,18 +178,47 @@ class SpeedProfile:
 
     @property
     def end_s(self) -> float:
+        """The last break point [s] (the speed is held after it)."""
         return self.times_s[-1]
 
 
 @dataclass(frozen=True)
 class FaultEvent:
+    """One seeded fault of the virtual rig (:func:`parse_faults`).
+
+    Attributes
+    ----------
+    member : str
+        ``'sun'``, ``'planet'`` or ``'ring'``.
+    severity : float
+        Relative mesh-stiffness loss while the faulty tooth is engaged, within (0, 1].
+    start_s : float
+        When the fault appears [s], >= 0.
+    """
+
     member: str
     severity: float
     start_s: float
 
 
 def parse_faults(spec: str) -> tuple[FaultEvent, ...]:
-    """``'sun:0.3@20,ring:0.2'`` → fault events (``''`` → none)."""
+    """``'sun:0.3@20,ring:0.2'`` → fault events (``''`` → none).
+
+    Parameters
+    ----------
+    spec : str
+        ``MEMBER:SEVERITY[@START_S]`` items separated by commas (see the module docstring).
+
+    Returns
+    -------
+    tuple of FaultEvent
+        In the order given.
+
+    Raises
+    ------
+    ProfileError
+        For an unknown member, a severity outside (0, 1], a negative or non-numeric time.
+    """
     events = []
     for item in filter(None, (s.strip() for s in spec.split(','))):
         head, at, t_text = item.partition('@')
@@ -177,9 +260,26 @@ DEFAULT_MODES = {
 def random_modes(
     rng: np.random.Generator, n_modes: int, sample_rate_hz: float
 ) -> tuple[Resonance, ...]:
-    """``n_modes`` housing modes of one transfer path, drawn from ``rng``: frequencies
-    log-uniform in 800 Hz .. min(8 kHz, 0.4 fs), damping ratios uniform in 0.02-0.08,
-    accelerances uniform in 0.02-0.06 m/s^2 per N (20-50 kg of modal mass)."""
+    """``n_modes`` housing modes of one transfer path, drawn from ``rng``.
+
+    Frequencies log-uniform in 800 Hz .. min(8 kHz, 0.4 fs) (sorted), damping ratios
+    uniform in 0.02-0.08, accelerances uniform in 0.02-0.06 m/s^2 per N (17-50 kg of modal
+    mass).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source (the rig's seed).
+    n_modes : int
+        How many modes.
+    sample_rate_hz : float
+        The sample rate f_s [Hz] (caps the frequencies at 0.4 f_s).
+
+    Returns
+    -------
+    tuple of Resonance
+        The modes, by increasing frequency.
+    """
     top = min(8000.0, 0.4 * float(sample_rate_hz))
     f = np.exp(rng.uniform(math.log(800.0), math.log(max(top, 900.0)), n_modes))
     z = rng.uniform(0.02, 0.08, n_modes)
@@ -195,8 +295,18 @@ class HousingPath:
 
     discretised with the bilinear transform (pre-warped at each w_i) and filtered with
     carried state, so consecutive blocks join without transients. Channel c sees the force
-    component along its direction: x, y, or a 45° mix for other names. ``modes`` replaces
-    the default modes per channel (e.g. :func:`random_modes`).
+    component along its direction: x, y, or a 45° mix for other names. Modes at or above
+    0.9 x Nyquist are left out.
+
+    Parameters
+    ----------
+    sample_rate_hz : float
+        Sample rate f_s [Hz].
+    channels : tuple of str
+        Accelerometer channels; ``accel_x``/``accel_y``/``accel_z`` get
+        :data:`DEFAULT_MODES`, other names two modes near 2 and 4.5 kHz.
+    modes : dict of str to tuple of Resonance, optional
+        Modes per channel replacing the defaults (e.g. :func:`random_modes`).
     """
 
     def __init__(
@@ -339,11 +449,29 @@ class RigConditions:
 
     @property
     def is_clean(self) -> bool:
+        """True when every field has its default (the clean rig)."""
         return self == RigConditions()
 
     @classmethod
     def parse(cls, spec: str) -> RigConditions:
-        """``'snr_db=20,speed_jitter=0.005'`` -> RigConditions (``''`` -> the clean rig)."""
+        """``'snr_db=20,speed_jitter=0.005'`` -> RigConditions (``''`` -> the clean rig).
+
+        Parameters
+        ----------
+        spec : str
+            ``KEY=VALUE`` pairs separated by commas, keys the attribute names.
+
+        Returns
+        -------
+        RigConditions
+            The conditions.
+
+        Raises
+        ------
+        ProfileError
+            For an unknown key, a value that is not a number (an integer for
+            ``housing_modes`` and ``rig_seed``), or a value out of range.
+        """
         kwargs: dict = {}
         names = {f.name: f.type for f in cls.__dataclass_fields__.values()}
         for item in filter(None, (s.strip() for s in spec.split(','))):
@@ -392,6 +520,18 @@ class RigConditions:
         return tuple(steps)
 
     def load_factor(self, t_s: float) -> float:
+        """The mean-load factor at a time (the last step started at or before it).
+
+        Parameters
+        ----------
+        t_s : float
+            Time since the start of the run [s].
+
+        Returns
+        -------
+        float
+            The factor on the nominal load [-] (1 before the first step).
+        """
         factor = 1.0
         for start, f in self.load_profile():
             if start <= t_s:
@@ -402,7 +542,15 @@ class RigConditions:
 class SpeedJitter:
     """``j(t) = a sum_i sin(2 pi f_i t + phi_i)`` with eight random ``f_i`` in 0.05-2 Hz
     (log-uniform) and ``a = jitter / 8``, so ``|j| <= jitter`` (a function of time only:
-    the same whatever the read lengths)."""
+    the same whatever the read lengths). Calling it with ``t_s`` [s] gives ``j`` [-].
+
+    Parameters
+    ----------
+    jitter : float
+        Peak relative speed fluctuation [-] (``RigConditions.speed_jitter``).
+    rng : numpy.random.Generator
+        Draws the frequencies and phases.
+    """
 
     def __init__(self, jitter: float, rng: np.random.Generator):
         self.amplitude = float(jitter) / 8.0
@@ -419,7 +567,21 @@ class OtherMachinery:
     """Lines of other machinery on the rig, per channel [m/s^2]: motor electrical lines
     (2, 4, 6 x mains), input-shaft unbalance (1x, ~speed^2), a bearing tone (a non-integer
     order of the input shaft). Each channel hears each source through a gain drawn in
-    0.5-1 and a random phase; shaft-synchronous phases are integrated over the speed."""
+    0.5-1 and a random phase; shaft-synchronous phases are integrated over the speed.
+
+    Calling it with ``(t0_s, n, fs, speed_rpm)`` gives the next ``(channels, n)`` block
+    [m/s^2] at sample rate ``fs`` [Hz] from time ``t0_s`` [s].
+
+    Parameters
+    ----------
+    conditions : RigConditions
+        The amplitudes (``line_m_s2``, ``unbalance_m_s2``, ``bearing_m_s2``), mains
+        frequency and bearing order.
+    n_channels : int
+        Accelerometer channels.
+    rng : numpy.random.Generator
+        Draws the gains and phases (the rig's seed).
+    """
 
     def __init__(self, conditions: RigConditions, n_channels: int, rng: np.random.Generator):
         self.c = conditions
