@@ -47,6 +47,7 @@ MODULES = [
     'planetary_monitor.gearbox.gearset',
     'planetary_monitor.gearbox.kinematics',
     'planetary_monitor.gearbox.modal',
+    'planetary_monitor.gearbox.model',
     'planetary_monitor.gearbox.orbit_plots',
     'planetary_monitor.gearbox.plots',
     'planetary_monitor.gearbox.schema_docs',
@@ -84,7 +85,6 @@ MODULES = [
 #: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
 #: section is missing or incomplete (when this list was made; the note of issue 9).
 NOT_YET: dict[str, str] = {
-    'planetary_monitor.gearbox.model': '43 gaps',
     'planetary_monitor.monitoring.baseline': '9 gaps',
     'planetary_monitor.monitoring.checks': '19 gaps',
     'planetary_monitor.monitoring.config': '2 gaps',

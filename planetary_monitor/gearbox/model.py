@@ -62,17 +62,53 @@ __all__ = [
 
 # --------------------------------------------------------------------------- helpers
 def dead_zone(x, b):
-    """Eq. 22: x - b for x > b, 0 for |x| <= b, x + b for x < -b (b >= 0; b = 0: identity)."""
+    """The backlash (dead-zone) function f_b of Eq. 22.
+
+        f_b(x) = x - b  (x > b),   0  (|x| <= b),   x + b  (x < -b),
+
+    i.e. x - clip(x, -b, b); b = 0 gives the identity (a linear spring).
+
+    Parameters
+    ----------
+    x : array_like
+        Relative deflection delta - e [m] (or nondimensional).
+    b : float or array_like
+        Half-width b >= 0 of the dead zone, in the units of x (broadcast against x).
+
+    Returns
+    -------
+    ndarray
+        f_b(x), in the units of x.
+    """
     x = np.asarray(x, dtype=float)
     return x - np.clip(x, -b, b)
 
 
 def fault_window(x, width):
-    """Smooth loaded-tooth window of a local fault, as a function of the distance ``x``
-    (mesh cycles) from the window centre: 1 for |x| <= w/4, a raised-cosine ramp down to
-    0 over w/4 < |x| < 3w/4, 0 beyond. Its half-height full width and its integral are
-    both ``width`` (the rectangle of the same duration); it is C1, which a fixed-step
-    integrator handles much better than a rectangle."""
+    """Smooth loaded-tooth window W of a local tooth fault.
+
+    With u = (|x| - w/4) / (w/2):
+
+        W = 1  (u <= 0),   (1 + cos(pi u)) / 2  (0 < u < 1),   0  (u >= 1),
+
+    a flat top for |x| <= w/4 and a raised-cosine ramp to 0 at |x| = 3w/4. Its half-height
+    full width and its integral both equal w (the rectangle of the same duration), and it is
+    C1, which a fixed-step integrator resolves without an event search. The mesh stiffness
+    of the faulty tooth's mesh is multiplied by 1 - severity W (docs/model.md, "Local tooth
+    faults").
+
+    Parameters
+    ----------
+    x : array_like
+        Distance from the window centre [mesh cycles].
+    width : float
+        Engagement duration w of one tooth [mesh cycles] (``engagement_fraction``).
+
+    Returns
+    -------
+    ndarray
+        W(x), between 0 and 1.
+    """
     x = np.abs(np.asarray(x, dtype=float))
     u = (x - 0.25 * width) / (0.5 * width)
     return np.where(
@@ -81,6 +117,18 @@ def fault_window(x, width):
 
 
 def lcm_int(values: Sequence[int]) -> int:
+    """Least common multiple of positive integers (the excitation period with several faults).
+
+    Parameters
+    ----------
+    values : sequence of int
+        The integers (e.g. the fault periods Z_s, Z_p, Z_r in mesh cycles).
+
+    Returns
+    -------
+    int
+        Their lcm; 1 for an empty sequence.
+    """
     out = 1
     for v in values:
         out = out * int(v) // math.gcd(out, int(v))
@@ -99,26 +147,59 @@ def _get(section, key, default):
 # --------------------------------------------------------------------------- system
 @dataclass(frozen=True, eq=False)
 class SpringSystem:
-    """The flattened equations of motion (see the module docstring).
+    """The flattened equations of motion of every model kind.
 
-    Shapes: ``ndof`` coordinates, ``n`` springs, ``L`` harmonics, ``nf`` fault windows.
+    A diagonal mass matrix and n springs, each with a deflection vector g_j (delta_j =
+    g_j . q), so that
 
-    Attributes:
-        mass: (ndof,) diagonal mass matrix [kg].
-        G: (n, ndof) deflection vectors g_j (dense); ``gptr, gidx, gval`` the same in CSR.
-        k_mean, damping, clearance: (n,) mean stiffness [N/m], viscous damping [N s/m],
-            dead-zone half-width b [m].
-        kc, ks: (n, L) stiffness harmonics,
-            k_j(s) = k_mean (1 + sum_l kc cos(l phi) - ks sin(l phi)), phi = 2 pi s
-            (kc = k_l cos(lambda'), ks = k_l sin(lambda'), lambda' including the mesh phase).
-        e0, ec, es: (n,), (n, L) transmission error
-            e_j(s) = e0 (1 + sum_l ec sin(l phi) + es cos(l phi)).
-        f0, fc, fs: (ndof,), (L, ndof) external force
-            F(s) = f0 + sum_l fc cos(l phi) - fs sin(l phi) [N].
-        fault_spring, fault_severity, fault_period, fault_center, fault_width: (nf,) fault
-            windows: k_j is multiplied by (1 - severity * W(s - center, width)), the window
-            W of :func:`fault_window` repeating every ``period`` mesh cycles.
-        names: (n,) spring names ('sun_planet1', 'planet2.radial', 'sun.x', ...).
+        M q'' = F(s) - sum_j [ k_j(s) f_b(g_j.q - e_j(s)) + c_j (g_j.q' - e_j'(s)) ] g_j
+
+    with s the excitation phase [mesh cycles], phi = 2 pi s, f_b the dead zone of Eq. 22
+    (:func:`dead_zone`), k_j(s) the mesh stiffness of Eq. 20, e_j(s) the transmission error
+    of Eq. 21 (zero on bearings) and F(s) the input torque of Eq. 14 in u = r_b theta units
+    (docs/model.md, "The model as implemented"). The CSR form of G (``gptr``, ``gidx``,
+    ``gval``) is derived on construction; every array is made read-only. Shapes: ``ndof``
+    coordinates, n springs, L harmonics, nf fault windows. Units as given are those of the
+    planetary model; the oscillator kinds use the same arrays nondimensionally.
+
+    Attributes
+    ----------
+    mass : ndarray, shape (ndof,)
+        Diagonal of the mass matrix M [kg] (equivalent masses I / r_b^2 for rotations).
+    G : ndarray, shape (n, ndof)
+        Deflection vectors g_j as rows (dimensionless; positive delta = compression).
+    k_mean : ndarray, shape (n,)
+        Mean stiffness [N/m].
+    damping : ndarray, shape (n,)
+        Viscous damping c_j [N s/m] (Eq. 23 on meshes).
+    clearance : ndarray, shape (n,)
+        Dead-zone half-width b_j [m] (mesh backlash, bearing clearance; 0: linear).
+    kc, ks : ndarray, shape (n, L)
+        Stiffness harmonics, k_j(s) = k_mean,j (1 + sum_l kc_jl cos(l phi) - ks_jl
+        sin(l phi)); kc = k_l cos(lambda_l'), ks = k_l sin(lambda_l'), lambda_l' including
+        the planet's mesh-phasing lag.
+    e0 : ndarray, shape (n,)
+        Mean transmission error [m].
+    ec, es : ndarray, shape (n, L)
+        Transmission-error harmonics, e_j(s) = e0_j (1 + sum_l ec_jl sin(l phi) + es_jl
+        cos(l phi)).
+    f0 : ndarray, shape (ndof,)
+        Mean external generalised force [N].
+    fc, fs : ndarray, shape (L, ndof)
+        Force harmonics, F(s) = f0 + sum_l fc_l cos(l phi) - fs_l sin(l phi) [N].
+    fault_spring : ndarray of int, shape (nf,)
+        Spring of each fault window.
+    fault_severity : ndarray, shape (nf,)
+        Fractional stiffness loss at the window's top: k_j is multiplied by
+        1 - severity W(s - center).
+    fault_period : ndarray, shape (nf,)
+        Repetition period of the window [mesh cycles].
+    fault_center : ndarray, shape (nf,)
+        Window centre [mesh cycles], modulo the period.
+    fault_width : ndarray, shape (nf,)
+        Window width w of :func:`fault_window` [mesh cycles].
+    names : tuple of str
+        Spring names (``'sun_planet1'``, ``'planet2.radial'``, ``'sun.x'``, ...).
     """
 
     mass: np.ndarray
@@ -287,7 +368,21 @@ class SpringSystem:
         return np.cos(ph), np.sin(ph), ell
 
     def stiffness(self, s) -> np.ndarray:
-        """k_j(s) [N/m], shape (n, S): harmonics and fault windows included."""
+        """Spring stiffness k_j(s) with harmonics (Eq. 20) and fault windows.
+
+        k_j(s) = k_mean,j (1 + sum_l kc_jl cos(2 pi l s) - ks_jl sin(2 pi l s)), multiplied by
+        1 - severity W(s - center) for every fault window on spring j.
+
+        Parameters
+        ----------
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+
+        Returns
+        -------
+        ndarray, shape (n, S)
+            k_j(s) [N/m].
+        """
         cl, sl, _ = self._harm(s)
         k = self.k_mean[:, None] * (1.0 + self.kc @ cl.T - self.ks @ sl.T)
         s = np.atleast_1d(np.asarray(s, dtype=float))
@@ -303,23 +398,77 @@ class SpringSystem:
         return k
 
     def transmission_error(self, s, omega: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(e_j(s), de_j/dt) [m, m/s], shape (n, S); ``omega`` = w_m [rad/s] = 2 pi ds/dt."""
+        """Static transmission error e_j(s) (Eq. 21) and its time derivative.
+
+        e_j(s) = e0_j (1 + sum_l ec_jl sin(2 pi l s) + es_jl cos(2 pi l s)); with s' = omega /
+        2 pi its rate is de_j/dt = e0_j omega sum_l l (ec_jl cos(2 pi l s) - es_jl sin(2 pi l
+        s)).
+
+        Parameters
+        ----------
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+        omega : float, optional
+            Excitation frequency w_m = 2 pi ds/dt [rad/s] (default 0: the rate is zero).
+
+        Returns
+        -------
+        e : ndarray, shape (n, S)
+            e_j(s) [m].
+        edot : ndarray, shape (n, S)
+            de_j/dt [m/s].
+        """
         cl, sl, ell = self._harm(s)
         e = self.e0[:, None] * (1.0 + self.ec @ sl.T + self.es @ cl.T)
         edot = self.e0[:, None] * omega * ((self.ec * ell) @ cl.T - (self.es * ell) @ sl.T)
         return e, edot
 
     def force(self, s) -> np.ndarray:
-        """External generalised force F(s) [N], shape (ndof, S)."""
+        """External generalised force F(s) = f0 + sum_l fc_l cos(2 pi l s) - fs_l sin(2 pi l s).
+
+        Parameters
+        ----------
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+
+        Returns
+        -------
+        ndarray, shape (ndof, S)
+            F(s) [N] (the input torque T / r_bs on the sun's u coordinate for a planetary
+            model, Eq. 14).
+        """
         cl, sl, _ = self._harm(s)
         return self.f0[:, None] + self.fc.T @ cl.T - self.fs.T @ sl.T
 
     def linear_matrices(
         self, contact: str = 'all', stiffness: str = 'mean'
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M, K, C) of the linearised system. ``contact='all'`` keeps every spring,
-        ``'free'`` drops the springs that have a dead zone (b > 0); ``stiffness`` 'mean' or
-        'max' (k_mean (1 + sum |k_l|))."""
+        """Mass, stiffness and damping matrices of the linearised system.
+
+        K = sum_j k_j g_j g_j' and C = sum_j c_j g_j g_j' over the springs kept.
+
+        Parameters
+        ----------
+        contact : {'all', 'free'}, optional
+            ``'all'`` keeps every spring engaged (default); ``'free'`` drops the springs that
+            have a dead zone (b > 0), as when every contact is open.
+        stiffness : {'mean', 'max'}, optional
+            k_j = k_mean,j (default) or its peak k_mean,j (1 + sum_l |k_l|).
+
+        Returns
+        -------
+        M : ndarray, shape (ndof, ndof)
+            diag(mass) [kg].
+        K : ndarray, shape (ndof, ndof)
+            Stiffness [N/m].
+        C : ndarray, shape (ndof, ndof)
+            Damping [N s/m].
+
+        Raises
+        ------
+        ValueError
+            If ``contact`` or ``stiffness`` is not one of its values.
+        """
         k = self.k_mean.copy()
         if stiffness == 'max':
             k = k * (1.0 + np.hypot(self.kc, self.ks).sum(axis=1))
@@ -334,9 +483,26 @@ class SpringSystem:
         return np.diag(self.mass), K, C
 
     def energy(self, q, v, s=0.0) -> np.ndarray:
-        """Mechanical energy 1/2 v'Mv + sum_j k_j(s) F_b(g_j.q - e_j(s)), F_b = f_b^2 / 2 (the
-        dead-zone potential); conserved when undamped, unforced and k, e constant.
-        q, v: (ndof,) or (ndof, S)."""
+        """Mechanical energy of the spring system.
+
+        E = 1/2 v' M v + sum_j k_j(s) f_b(g_j.q - e_j(s))^2 / 2 (the dead-zone potential);
+        conserved when the system is undamped, unforced and k, e are constant (the energy tests
+        of the integrators).
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        v : array_like, shape (ndof,) or (ndof, S)
+            Velocities [m/s].
+        s : float or array_like, optional
+            Excitation phase [mesh cycles] (default 0).
+
+        Returns
+        -------
+        float or ndarray, shape (S,)
+            E [J]; a float for a single state.
+        """
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
         qq = q.reshape(self.ndof, -1)
@@ -350,9 +516,29 @@ class SpringSystem:
 
 
 def spring_state(system: SpringSystem, s, q, v, omega: float):
-    """Per-spring quantities for states q, v (ndof,) or (ndof, S) at phases s (S,):
-    returns dict with 'x' = g.q - e (dead-zone argument, m), 'xdot' [m/s], 'k' [N/m],
-    'force' = k f_b(x) + c xdot [N] (positive = compression), each (n, S)."""
+    """Per-spring deflections, rates, stiffness and forces for given states.
+
+    x_j = g_j.q - e_j(s) (the dead-zone argument), x_j' = g_j.q' - e_j'(s) and the spring
+    force k_j(s) f_b(x_j) + c_j x_j' (positive = compression).
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    s : float or array_like, shape (S,)
+        Excitation phase [mesh cycles].
+    q : array_like, shape (ndof,) or (ndof, S)
+        Coordinates [m].
+    v : array_like, shape (ndof,) or (ndof, S)
+        Velocities [m/s].
+    omega : float
+        Excitation frequency w_m [rad/s] (for e_j').
+
+    Returns
+    -------
+    dict
+        ``'x'`` [m], ``'xdot'`` [m/s], ``'k'`` [N/m], ``'force'`` [N], each of shape (n, S).
+    """
     q = np.asarray(q, dtype=float).reshape(system.ndof, -1)
     v = np.asarray(v, dtype=float).reshape(system.ndof, -1)
     s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
@@ -367,10 +553,34 @@ def spring_state(system: SpringSystem, s, q, v, omega: float):
 def reference_rhs(
     t: float, y: np.ndarray, system: SpringSystem, omega: float, s0: float = 0.0, t0: float = 0.0
 ) -> np.ndarray:
-    """Plain numpy right-hand side y' = F(t, y), y = (q, q'), of the equations of motion in
-    the module docstring, with the excitation phase s = s0 + omega (t - t0) / 2 pi [cycles].
-    The adaptive reference integrator of :mod:`planetary_monitor.gearbox.solvers` uses it; the
-    compiled kernels implement exactly the same function on the same arrays."""
+    """Plain-numpy right-hand side of the equations of motion, y' = f(t, y).
+
+    y = (q, q'), q'' = M^-1 [F(s) - sum_j (k_j(s) f_b(g_j.q - e_j(s)) + c_j (g_j.q' -
+    e_j'(s))) g_j] with s = s0 + omega (t - t0) / 2 pi. The adaptive reference integrator
+    (:func:`planetary_monitor.gearbox.solvers.integrate_reference`) uses it; the compiled
+    kernels implement the same function on the same arrays (tests check both agree to
+    rounding).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray, shape (2 ndof,)
+        State (q [m], q' [m/s]).
+    system : SpringSystem
+        The flattened model.
+    omega : float
+        Excitation frequency w_m [rad/s].
+    s0 : float, optional
+        Excitation phase at t0 [mesh cycles] (default 0).
+    t0 : float, optional
+        Time of s0 [s] (default 0).
+
+    Returns
+    -------
+    ndarray, shape (2 ndof,)
+        (q' [m/s], q'' [m/s^2]).
+    """
     n = system.ndof
     q = y[:n]
     v = y[n:]
@@ -419,17 +629,44 @@ class DynamicModel(Protocol):
     excitation_period_cycles: int
 
     def excitation_omega(self, speed: float) -> float:
-        """Fundamental excitation frequency w_m [rad/s] at ``speed``."""
+        """Fundamental excitation frequency w_m at a speed.
+
+        Parameters
+        ----------
+        speed : float
+            Input speed [rpm] (the nondimensional Omega for an oscillator).
+
+        Returns
+        -------
+        float
+            w_m [rad/s] (Omega for an oscillator).
+        """
 
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(q, v) of the static equilibrium under the mean load (the default start)."""
 
 
 def static_equilibrium(system: SpringSystem, max_iter: int = 100) -> np.ndarray:
-    """Static equilibrium under the mean force f0 with mean stiffness and mean transmission
-    error: sum_j k_j f_b(g_j.q - e0_j) g_j = f0, solved by semismooth Newton on the
-    piecewise-linear residual (springs inside their dead zone get a 1e-9 k regularisation
-    in the Jacobian so that a floating member stays solvable)."""
+    """Static equilibrium under the mean load, mean stiffness and mean transmission error.
+
+    Solves sum_j k_mean,j f_b(g_j.q - e0_j) g_j = f0 by semismooth Newton on the
+    piecewise-linear residual, starting from the fully engaged linear solution; springs
+    inside their dead zone get a 1e-9 k regularisation in the Jacobian so that a floating
+    member stays solvable (least squares). Stops when max |r| <= 1e-10 max(1, max |f0|) and
+    the step is below 1e-15 m.
+
+    Parameters
+    ----------
+    system : SpringSystem
+        The flattened model.
+    max_iter : int, optional
+        Newton iterations at most (default 100).
+
+    Returns
+    -------
+    ndarray, shape (ndof,)
+        q [m] (the velocities of the static state are zero).
+    """
     G, k, b = system.G, system.k_mean, system.clearance
     q = np.zeros(system.ndof)
     # start from the fully engaged linear solution
@@ -456,13 +693,46 @@ def static_equilibrium(system: SpringSystem, max_iter: int = 100) -> np.ndarray:
 # --------------------------------------------------------------------------- planetary
 @dataclass(eq=False)
 class NonlinearModel:
-    """The planetary stage's nonlinear model, built from a :class:`GearSet`.
+    """The nonlinear lumped-parameter model of a planetary stage (``kind: planetary``).
 
-    Use :meth:`from_gearset` (or :func:`build_model`). Springs are ordered: sun-planet
-    meshes 1..N, ring-planet meshes 1..N, planet bearings radial 1..N, tangential 1..N,
-    then the central members' bearings (x, y, and u where a torsional stiffness or
-    damping is given) for sun, [ring,] carrier. ``mesh_groups`` maps 'sun_planet' and
-    'ring_planet' to the N spring indices of each family.
+    3N+6 DOF with the ring fixed (the seed paper), 3N+9 with it elastic
+    (:mod:`planetary_monitor.gearbox.structure`). Build it with :meth:`from_gearset` or
+    :func:`build_model`. Springs in order: sun-planet meshes 1..N, ring-planet meshes 1..N,
+    planet bearings radial 1..N and tangential 1..N, then the central members' bearings
+    (x, y, and u where a torsional stiffness or damping is given) for sun, [ring,] carrier.
+
+    Attributes
+    ----------
+    gearset : GearSet
+        The gear set it was built from.
+    structure : Structure
+        DOF layout and deflection vectors.
+    system : SpringSystem
+        The flattened equations (at zero speed; :meth:`system_for` adds the speed terms).
+    mesh_groups : dict of str to ndarray
+        ``'sun_planet'``, ``'ring_planet'``: the N spring indices of each mesh family.
+    length_scale_m : float
+        b_c [m], the unit of the reported X = (delta - e) / b_c.
+    convention : str
+        ``'physical'`` (w_m = 2 pi f_m) or ``'paper'`` (w_m = f_m numerically,
+        model-notes item 7).
+    omega_n : float
+        w_n = sqrt(k_sm (1/m_es + 1/m_ep)) [rad/s] (model-notes item 5): maps F_1 to the
+        torque and scales dX/dtau.
+    input_torque_n_m : float
+        Mean input torque T_1 on the sun [N m] (``excitation.input_torque_n_m``, or
+        F_1 b_c w_n^2 m_es r_bs, Eq. 13).
+    excitation_period_cycles : int
+        Excitation period P [mesh cycles]: 1, or the lcm of the fault periods.
+    mesh_phase_cycles : dict of str to ndarray
+        Mesh-phasing lags gamma_sn, gamma_rn of each planet [mesh cycles].
+    spring_index : dict
+        Spring indices by name: the mesh families, ``'planet_radial'``,
+        ``'planet_tangential'``, ``'sun.x'``, ``'carrier.u'``, ...
+    centrifugal_force_per_rad2 : ndarray, shape (ndof,), optional
+        m_p r_c on every planet's radial coordinate [kg m] when
+        ``excitation.centrifugal_preload`` is on (times Omega_c^2 gives the force [N]);
+        zeros otherwise.
     """
 
     gearset: GearSet
@@ -491,12 +761,43 @@ class NonlinearModel:
         force_harmonics_absolute: bool | None = None,
         centrifugal_preload: bool | None = None,
     ) -> NonlinearModel:
-        """Build the model. ``convention`` ('physical' | 'paper') and ``mean_force`` (F_1)
-        override the gear set's ``excitation`` section; the physics options (off by default,
-        docs/model.md) ``force_harmonics_absolute`` (Eq. 14 read literally: f_l in units of
-        the F_1 = 1 force) and ``centrifugal_preload`` (m_p r_c Omega_c^2 on every planet,
-        see :meth:`system_for`) override ``excitation.force_harmonics_absolute`` /
-        ``excitation.centrifugal_preload`` where the file has them."""
+        """Build the planetary model from a gear set.
+
+        Assembles the springs of docs/model.md ("Coordinates and springs"): mesh damping by
+        Eq. 23 with m_e = I / r_b^2, c = 2 xi sqrt(k_m / (1/m_e1 + 1/m_e2)); mesh stiffness
+        and transmission error with their harmonics (Eqs. 20-21) and the planets' mesh-phasing
+        lags; the mean input torque T_1 = F_1 b_c w_n^2 m_es r_bs (Eq. 13, w_n^2 = k_sm
+        (1/m_es + 1/m_ep)) with its harmonics (Eq. 14) on the sun; the local-fault windows.
+
+        Parameters
+        ----------
+        gearset : GearSet or str
+            A gear set, or a file path / bundled name to load.
+        convention : {'physical', 'paper'}, optional
+            Excitation convention; default ``excitation.convention`` of the file.
+        mean_force : float, optional
+            F_1, the nondimensional mean load: the static deflection, in b_c, of one
+            sun-planet pair carrying the whole torque (docs/model.md, "Mapping of F_1");
+            overrides ``excitation.mean_force`` and, when given, ``input_torque_n_m``.
+        force_harmonics_absolute : bool, optional
+            Read the f_l of Eq. 14 as absolute, in units of the F_1 = 1 torque, instead of
+            relative to F_1; default the file's ``excitation.force_harmonics_absolute`` (false).
+        centrifugal_preload : bool, optional
+            Add the radial planet load m_p r_c Omega_c^2 (:meth:`system_for`); default the
+            file's ``excitation.centrifugal_preload`` (false).
+
+        Returns
+        -------
+        NonlinearModel
+            The model.
+
+        Raises
+        ------
+        ValueError
+            If the convention is unknown.
+        GearSetError
+            If ``gearset`` names no loadable file or lacks data the model needs.
+        """
         gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
         return _build_planetary(
             gs, convention, mean_force, force_harmonics_absolute, centrifugal_preload
@@ -504,27 +805,86 @@ class NonlinearModel:
 
     # -- protocol ------------------------------------------------------------------------
     def mesh_frequency_hz(self, speed_rpm: float) -> float:
-        """Kinematic gear-mesh frequency f_m [Hz] at input speed (Eqs. 9-11)."""
+        """Kinematic gear-mesh frequency f_m = Z_r f_c (Eqs. 9-11).
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input (sun) speed [rpm].
+
+        Returns
+        -------
+        float
+            f_m [Hz] (0.24 n for dong2021).
+        """
         return kinematics(self.gearset, speed_rpm).mesh_hz
 
     def excitation_omega(self, speed_rpm: float) -> float:
-        """w_m [rad/s]: 2 pi f_m ('physical') or f_m numerically ('paper', model-notes item 7)."""
+        """Excitation frequency w_m of the simulation.
+
+        w_m = 2 pi f_m (``'physical'``) or w_m = f_m taken numerically (``'paper'``,
+        model-notes item 7).
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        float
+            w_m [rad/s].
+        """
         fm = self.mesh_frequency_hz(speed_rpm)
         return TWO_PI * fm if self.convention == 'physical' else fm
 
     def excitation_hz(self, speed_rpm: float) -> float:
-        """Frequency of the simulated mesh excitation, w_m / 2 pi [Hz] (= f_m, physical)."""
+        """Frequency of the simulated mesh excitation, f_exc = w_m / 2 pi.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        float
+            f_exc [Hz]; equals f_m in the physical convention, f_m / 2 pi in the paper one.
+        """
         return self.excitation_omega(speed_rpm) / TWO_PI
 
     def carrier_omega(self, speed_rpm: float) -> float:
-        """Physical carrier speed Omega_c = 2 pi f_c [rad/s] at ``speed_rpm`` (either
-        convention: the preload is a real-speed effect)."""
+        """Physical carrier speed Omega_c = 2 pi f_c (Eq. 11), in either convention.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        float
+            Omega_c [rad/s] (the centrifugal preload is a real-speed effect).
+        """
         return TWO_PI * kinematics(self.gearset, speed_rpm).carrier_hz
 
     def system_for(self, speed_rpm: float) -> SpringSystem:
-        """The spring system at ``speed_rpm``: :attr:`system`, plus the centrifugal planet
-        preload F_zeta = m_p r_c Omega_c^2 in f0 when ``excitation.centrifugal_preload`` is
-        on (the only speed-dependent term; gyroscopic terms are neglected, docs/model.md)."""
+        """The spring system at a speed.
+
+        :attr:`system` plus, when ``excitation.centrifugal_preload`` is on, the radial planet
+        force m_p r_c Omega_c^2 in f0 (the only speed-dependent term; gyroscopic and
+        centripetal-stiffness terms are neglected, docs/model.md).
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        SpringSystem
+            :attr:`system` itself when there is no preload.
+        """
         cf = self.centrifugal_force_per_rad2
         if cf is None or not np.any(cf):
             return self.system
@@ -538,6 +898,15 @@ class NonlinearModel:
         return q
 
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Static equilibrium under the mean load (:func:`static_equilibrium`), cached.
+
+        Returns
+        -------
+        q : ndarray, shape (ndof,)
+            Coordinates [m].
+        v : ndarray, shape (ndof,)
+            Zero velocities [m/s].
+        """
         return self._static.copy(), np.zeros(self.system.ndof)
 
     @property
@@ -562,12 +931,41 @@ class NonlinearModel:
 
     # -- outputs -------------------------------------------------------------------------
     def springs(self, q, v, s, speed_rpm: float) -> dict:
-        """:func:`spring_state` at this speed (all springs)."""
+        """:func:`spring_state` of every spring at this speed.
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        v : array_like, shape (ndof,) or (ndof, S)
+            Velocities [m/s].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+        speed_rpm : float
+            Input speed [rpm] (gives w_m for e').
+
+        Returns
+        -------
+        dict
+            ``'x'`` [m], ``'xdot'`` [m/s], ``'k'`` [N/m], ``'force'`` [N], each (n, S).
+        """
         return spring_state(self.system, s, q, v, self.excitation_omega(speed_rpm))
 
     def mesh_deflection(self, q, s) -> dict:
-        """Relative mesh deflections delta - e [m] (the dead-zone argument; positive =
-        drive-side compression): {'sun_planet': (N, S), 'ring_planet': (N, S)}."""
+        """Relative mesh deflections delta - e = g.q - e(s), the dead-zone argument.
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            ``'sun_planet'``, ``'ring_planet'`` [m]; positive = drive-side compression.
+        """
         q = np.asarray(q, dtype=float).reshape(self.ndof, -1)
         s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
         e, _ = self.system.transmission_error(s)
@@ -575,16 +973,51 @@ class NonlinearModel:
         return {name: x[idx] for name, idx in self.mesh_groups.items()}
 
     def mesh_force(self, q, v, s, speed_rpm: float) -> dict:
-        """Dynamic mesh forces k(t) f(delta - e) + c (delta' - e') [N] along each line of
-        action: {'sun_planet': (N, S), 'ring_planet': (N, S)}."""
+        """Dynamic mesh forces k(s) f_b(delta - e) + c (delta' - e') along each line of action.
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        v : array_like, shape (ndof,) or (ndof, S)
+            Velocities [m/s].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            ``'sun_planet'``, ``'ring_planet'`` [N]; positive = compression.
+        """
         st = self.springs(q, v, s, speed_rpm)
         return {name: st['force'][idx] for name, idx in self.mesh_groups.items()}
 
     def bearing_force(self, q, v, s, speed_rpm: float) -> dict:
-        """Bearing (support) spring forces k f_b(delta_b) + c delta_b' [N], positive =
-        the spring stretched along its g (see structure): keys 'sun.x', 'sun.y', 'carrier.x',
-        'carrier.y', ('ring.x', 'ring.y' if elastic), torsional 'sun.u'/'carrier.u'/'ring.u' when
-        present, 'planet_radial' (N, S) and 'planet_tangential' (N, S). Carrier frame."""
+        """Bearing (support) spring forces k f_b(delta_b) + c delta_b', in the carrier frame.
+
+        Positive = the spring stretched along its g (:mod:`planetary_monitor.gearbox.structure`).
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        v : array_like, shape (ndof,) or (ndof, S)
+            Velocities [m/s].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        dict of str to ndarray
+            [N]: ``'sun.x'``, ``'sun.y'``, ``'carrier.x'``, ``'carrier.y'`` (and ``'ring.x'``,
+            ``'ring.y'`` when the ring is elastic), the torsional ``'sun.u'``, ``'carrier.u'``,
+            ``'ring.u'`` where present, each (S,); ``'planet_radial'`` and
+            ``'planet_tangential'`` (N, S).
+        """
         st = self.springs(q, v, s, speed_rpm)
         out = {}
         for name, idx in self.spring_index.items():
@@ -594,15 +1027,54 @@ class NonlinearModel:
         return out
 
     def carrier_angle_rad(self, s) -> np.ndarray:
-        """Carrier rotation angle on the excitation timeline, 2 pi s / Z_r (one carrier turn
-        per Z_r mesh cycles; = 2 pi f_c t in the physical convention)."""
+        """Carrier rotation angle on the excitation timeline, theta_c = 2 pi s / Z_r.
+
+        One carrier turn per Z_r mesh cycles; equals 2 pi f_c t in the physical convention.
+
+        Parameters
+        ----------
+        s : float or array_like
+            Excitation phase [mesh cycles].
+
+        Returns
+        -------
+        ndarray
+            theta_c [rad].
+        """
         return TWO_PI * np.asarray(s, dtype=float) / self.gearset.geometry.ring_teeth
 
     def housing_force(self, q, v, s, speed_rpm: float, frame: str = 'fixed') -> np.ndarray:
-        """Net force on the housing [N], shape (2, S) (x, y): the reactions of the ring-planet
-        meshes (ring fixed) or of the ring bearing (ring elastic), plus the sun and carrier
-        bearings. Computed in the carrier frame and, for ``frame='fixed'``, rotated by the
-        carrier angle into the housing frame."""
+        """Net force the housing receives, x and y.
+
+        The reactions of the ring-planet meshes (ring fixed: the mesh force on the ring is
+        -F (-sin psi_rn, cos psi_rn), psi_rn = psi_n + alpha_r) or of the ring bearing (ring
+        elastic), plus the sun and carrier bearings; computed in the carrier frame and, for
+        ``frame='fixed'``, rotated by the carrier angle theta_c = 2 pi s / Z_r. A test checks
+        Newton for the whole train: it equals minus the sum of the bodies' m a.
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        v : array_like, shape (ndof,) or (ndof, S)
+            Velocities [m/s].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+        speed_rpm : float
+            Input speed [rpm].
+        frame : {'fixed', 'carrier'}, optional
+            Frame of the components (default the fixed housing frame).
+
+        Returns
+        -------
+        ndarray, shape (2, S)
+            Force x, y [N].
+
+        Raises
+        ------
+        ValueError
+            If ``frame`` is not one of the two.
+        """
         st = self.springs(q, v, s, speed_rpm)
         F = st['force']
         fx = np.zeros(F.shape[1])
@@ -655,11 +1127,31 @@ class NonlinearModel:
 
 
 def build_model(gearset: GearSet | str, **options):
-    """The dynamic model of a gear set, by its ``kind``: :class:`NonlinearModel`
-    ('planetary', :meth:`NonlinearModel.from_gearset`), :class:`MeshOscillatorModel`
-    ('mesh_oscillators') or :class:`OscillatorModel` ('oscillator'). ``options``:
-    ``convention`` ('physical' | 'paper'; ignored by 'oscillator') and ``mean_force`` (F_1)
-    override the file's ``excitation`` section."""
+    """The dynamic model of a gear set, chosen by its ``kind``.
+
+    ``'planetary'``: :class:`NonlinearModel`; ``'mesh_oscillators'``:
+    :class:`MeshOscillatorModel`; ``'oscillator'``: :class:`OscillatorModel`.
+
+    Parameters
+    ----------
+    gearset : GearSet or str
+        A gear set, or a file path / bundled name (``'dong2021'``).
+    **options
+        Passed to the kind's ``from_gearset``: ``convention`` (``'physical'`` |
+        ``'paper'``; ignored by ``'oscillator'``) and ``mean_force`` (F_1) for every kind;
+        ``force_harmonics_absolute`` for ``'planetary'`` and ``'mesh_oscillators'``;
+        ``centrifugal_preload`` for ``'planetary'``.
+
+    Returns
+    -------
+    NonlinearModel or MeshOscillatorModel or OscillatorModel
+        The model.
+
+    Raises
+    ------
+    GearSetError
+        If the file cannot be loaded or its kind has no dynamic model (``parallel``).
+    """
     gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
     if gs.kind == 'mesh_oscillators':
         return MeshOscillatorModel.from_gearset(gs, **options)
@@ -939,10 +1431,29 @@ def _build_planetary(
 # --------------------------------------------------------------------------- SDOF oscillator
 @dataclass(eq=False)
 class BacklashOscillator:
-    """Single-DOF backlash oscillator x'' + 2 zeta x' + f_b(x) = F_m + F_a cos(Omega t)
-    (dimensionless, Kahraman & Singh 1990 type), in the same :class:`SpringSystem` form so
-    that it runs through the same kernels, steady-state and sweep code as the gear model.
-    The 'speed' of this model is the excitation frequency Omega itself."""
+    """Single-DOF nondimensional backlash oscillator (Kahraman & Singh 1990 type).
+
+        x'' + 2 zeta x' + k(t) f_b(x) = F_m + F_a cos(Omega t),
+        k(t) = 1 + sum_l k_l cos(l Omega t + lambda_l),
+
+    in the same :class:`SpringSystem` form as the gear model, so that it runs through the
+    same kernels, steady-state, sweep and continuation code. Its "speed" is the excitation
+    frequency Omega itself (natural frequency 1), its mesh group ``'mesh'``, its length
+    scale 1.
+
+    Parameters
+    ----------
+    zeta : float, optional
+        Damping ratio (default 0.05).
+    backlash : float, optional
+        Dead-zone half-width b (default 1).
+    mean_force : float, optional
+        F_m (default 0.1).
+    alternating_force : float, optional
+        F_a (default 0.05).
+    stiffness_harmonics : tuple of (float, float), optional
+        (k_l, lambda_l [rad]) per harmonic (default none: k = 1).
+    """
 
     zeta: float = 0.05
     backlash: float = 1.0
@@ -984,9 +1495,28 @@ class BacklashOscillator:
         self.excitation_period_cycles = 1
 
     def excitation_omega(self, speed: float) -> float:
+        """The excitation frequency: the 'speed' itself.
+
+        Parameters
+        ----------
+        speed : float
+            Omega (nondimensional).
+
+        Returns
+        -------
+        float
+            Omega.
+        """
         return float(speed)
 
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Static equilibrium under F_m (:func:`static_equilibrium`) and zero velocity.
+
+        Returns
+        -------
+        q, v : ndarray, shape (1,)
+            x and x'.
+        """
         return static_equilibrium(self.system), np.zeros(1)
 
 
@@ -1092,21 +1622,42 @@ class _SingleSpringOutputs:
 
 @dataclass(eq=False)
 class MeshOscillatorModel(_SingleSpringOutputs):
-    """``kind: mesh_oscillators``: each mesh of a planetary stage as its own isolated
-    single-DOF backlash oscillator (the uncoupled reading of the seed paper, docs/model.md).
+    """``kind: mesh_oscillators``: each mesh of a planetary stage as an isolated single-DOF
+    backlash oscillator (the uncoupled reading of the seed paper, docs/model.md).
 
     Mesh j (sun-planet, ring-planet) in physical units, x_j its deflection [m]:
 
         m_j x_j'' + c_j (x_j' - e_j') + k_j(t) f_b(x_j - e_j(t)) = F_j(t)
 
     with m_sp = 1 / (1/m_es + 1/m_ep), m_rp = m_ep (ring fixed), omega_j = sqrt(k_j / m_j),
-    c_j = 2 xi_j sqrt(k_j m_j) (Eq. 23), k_j(t) of Eq. 20, e_j(t) of Eq. 21 and the force
-    F_j(t) = F_1 b_c k_j (1 + sum_l f_l cos(l w_m t)) (``force_harmonics_absolute``:
-    F_1 b_c k_j + sum_l f_l b_c k_j cos(l w_m t), Eq. 14 read literally). Divided by
-    b_c omega_j^2 m_j this is the paper's dimensionless form with tau = omega_j t, F_1 and
-    Omega = w_m / omega_j. w_m = f_m numerically ('paper', the paper's convention) or
-    2 pi f_m ('physical'). Coordinates, springs and ``mesh_groups`` are 0: 'sun_planet',
-    1: 'ring_planet'; ``omega_n`` (the dX/dtau scale of the reports) is the sun-planet one.
+    c_j = 2 xi_j sqrt(k_j m_j) (Eq. 23), k_j(t) of Eq. 20, e_j(t) of Eq. 21 and
+    F_j(t) = F_1 b_c k_j (1 + sum_l f_l cos(l w_m t + p_l)) (with
+    ``excitation.force_harmonics_absolute``: F_1 b_c k_j + sum_l f_l b_c k_j cos(l w_m t +
+    p_l), Eq. 14 read literally). Divided by b_c omega_j^2 m_j this is the paper's
+    dimensionless form with tau = omega_j t, F_1 and Omega_j = w_m / omega_j. The meshes
+    share the excitation but are not coupled; there is no housing force.
+
+    Attributes
+    ----------
+    gearset : GearSet
+        The gear set.
+    system : SpringSystem
+        Two independent oscillators (G = I); coordinate and spring 0 is
+        ``'sun_planet'``, 1 is ``'ring_planet'``.
+    mesh_groups : dict of str to ndarray
+        ``{'sun_planet': [0], 'ring_planet': [1]}``.
+    length_scale_m : float
+        b_c [m].
+    convention : str
+        ``'physical'`` (w_m = 2 pi f_m) or ``'paper'`` (w_m = f_m numerically).
+    omega_n : float
+        The sun-planet omega_j [rad/s] (the dX/dtau scale of the reports).
+    mesh_omega_n : dict of str to float
+        omega_j per mesh [rad/s] (2208.5 and 1732.5 for Table 1 as printed).
+    equivalent_mass_kg : dict of str to float
+        m_j per mesh [kg].
+    input_torque_n_m : float, optional
+        NaN (the meshes are loaded by forces, not a torque).
     """
 
     gearset: GearSet
@@ -1121,8 +1672,39 @@ class MeshOscillatorModel(_SingleSpringOutputs):
 
     @classmethod
     def from_gearset(
-        cls, gearset: GearSet | str, *, convention: str | None = None, mean_force=None
+        cls,
+        gearset: GearSet | str,
+        *,
+        convention: str | None = None,
+        mean_force=None,
+        force_harmonics_absolute: bool | None = None,
     ) -> MeshOscillatorModel:
+        """Build the two mesh oscillators from a planetary gear set's data.
+
+        Parameters
+        ----------
+        gearset : GearSet or str
+            A gear set of ``kind: mesh_oscillators``, or a file path / bundled name
+            (``'dong2021_uncoupled'``).
+        convention : {'physical', 'paper'}, optional
+            Excitation convention; default the file's.
+        mean_force : float, optional
+            F_1; default ``excitation.mean_force``.
+        force_harmonics_absolute : bool, optional
+            Read the f_l of Eq. 14 as absolute, in units of the F_1 = 1 force b_c k_j,
+            instead of relative to F_1; default the file's
+            ``excitation.force_harmonics_absolute`` (false).
+
+        Returns
+        -------
+        MeshOscillatorModel
+            The model.
+
+        Raises
+        ------
+        ValueError
+            If the convention is unknown.
+        """
         gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
         exc = gs.excitation
         conv = convention or exc.convention
@@ -1134,6 +1716,11 @@ class MeshOscillatorModel(_SingleSpringOutputs):
         masses = {'sun_planet': 1.0 / (1.0 / m_es + 1.0 / m_ep), 'ring_planet': m_ep}
         F1 = exc.mean_force if mean_force is None else float(mean_force)
         fh = _harmonic_list(exc.force_harmonics)
+        absolute = (
+            bool(exc.force_harmonics_absolute)
+            if force_harmonics_absolute is None
+            else bool(force_harmonics_absolute)
+        )
         mass, k, c, b, e0, kh, eh, f0, fhs = ([] for _ in range(9))
         for name in MESH_NAMES:
             mesh = gs.meshes[name]
@@ -1147,7 +1734,7 @@ class MeshOscillatorModel(_SingleSpringOutputs):
             eh.append(_harmonic_list(mesh.transmission_error.harmonics))
             f_unit = b_c * km  # the force of F_1 = 1: b_c omega_j^2 m_j
             f0.append(F1 * f_unit)
-            scale = f_unit if exc.force_harmonics_absolute else F1 * f_unit
+            scale = f_unit if absolute else F1 * f_unit
             fhs.append([(a * scale, p) for a, p in fh])
         system = _single_spring_system(mass, k, c, b, e0, kh, eh, f0, fhs)
         omegas = {n: math.sqrt(kj / mj) for n, kj, mj in zip(MESH_NAMES, k, mass)}
@@ -1163,25 +1750,74 @@ class MeshOscillatorModel(_SingleSpringOutputs):
         )
 
     def mesh_frequency_hz(self, speed_rpm: float) -> float:
-        """Kinematic gear-mesh frequency f_m [Hz] (Eqs. 9-11)."""
+        """Kinematic gear-mesh frequency f_m (Eqs. 9-11).
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        float
+            f_m [Hz].
+        """
         return kinematics(self.gearset, speed_rpm).mesh_hz
 
     def excitation_omega(self, speed_rpm: float) -> float:
-        """w_m [rad/s]: 2 pi f_m ('physical') or f_m numerically ('paper')."""
+        """Excitation frequency w_m: 2 pi f_m (``'physical'``) or f_m numerically (``'paper'``).
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        float
+            w_m [rad/s].
+        """
         fm = self.mesh_frequency_hz(speed_rpm)
         return TWO_PI * fm if self.convention == 'physical' else fm
 
     def frequency_ratio(self, speed_rpm: float) -> dict:
-        """Omega_j = w_m / omega_j of each mesh oscillator at ``speed_rpm``."""
+        """Frequency ratio Omega_j = w_m / omega_j of each mesh oscillator.
+
+        Parameters
+        ----------
+        speed_rpm : float
+            Input speed [rpm].
+
+        Returns
+        -------
+        dict of str to float
+            Omega_j per mesh (1: primary resonance).
+        """
         w = self.excitation_omega(speed_rpm)
         return {n: w / om for n, om in self.mesh_omega_n.items()}
 
     def resonance_rpm(self, order: float = 1.0) -> dict:
-        """Input speed [rpm] at which Omega_j = ``order`` (1: primary resonance) per mesh."""
+        """Input speed at which Omega_j = ``order``, per mesh.
+
+        Parameters
+        ----------
+        order : float, optional
+            Frequency ratio (default 1, the primary resonance; 2 or 1/2 for super- and
+            subharmonic ones).
+
+        Returns
+        -------
+        dict of str to float
+            Speed [rpm] per mesh (9202 and 7219 rpm for dong2021_uncoupled at order 1, paper
+            convention).
+        """
         per_rpm = self.excitation_omega(1000.0) / 1000.0
         return {n: order * om / per_rpm for n, om in self.mesh_omega_n.items()}
 
     def describe(self) -> dict:
+        """Derived constants for docs and the CLI: omega_j, m_j, primary-resonance speeds, mesh
+        damping [N s/m] and mean mesh load [N] per mesh.
+        """
         sy = self.system
         return {
             'ndof': self.ndof,
@@ -1213,7 +1849,25 @@ class OscillatorModel(_SingleSpringOutputs):
 
     built from a gear-set file's ``oscillator`` section (the :class:`BacklashOscillator` of
     the tests, with file, validation and the commands). Its "speed" is Omega itself, its
-    mesh group ``'mesh'`` and its length scale 1 (x is reported as is)."""
+    mesh group ``'mesh'`` and its length scale 1 (x is reported as is).
+
+    Attributes
+    ----------
+    gearset : GearSet
+        The gear set.
+    system : SpringSystem
+        One spring on one coordinate.
+    mesh_groups : dict of str to ndarray
+        ``{'mesh': [0]}``.
+    length_scale_m : float, optional
+        1.
+    convention : str, optional
+        ``'nondimensional'``.
+    omega_n : float, optional
+        1 (tau is the oscillator's own time).
+    input_torque_n_m : float, optional
+        NaN.
+    """
 
     gearset: GearSet
     system: SpringSystem
@@ -1227,6 +1881,23 @@ class OscillatorModel(_SingleSpringOutputs):
     def from_gearset(
         cls, gearset: GearSet | str, *, convention: str | None = None, mean_force=None
     ) -> OscillatorModel:
+        """Build the oscillator from a gear set's ``oscillator`` section.
+
+        Parameters
+        ----------
+        gearset : GearSet or str
+            A gear set of ``kind: oscillator``, or a file path / bundled name
+            (``'backlash_oscillator'``).
+        convention : str, optional
+            Ignored (accepted for :func:`build_model`'s common options).
+        mean_force : float, optional
+            F_m; default ``oscillator.mean_force``.
+
+        Returns
+        -------
+        OscillatorModel
+            The model.
+        """
         gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
         o = gs.oscillator
         fm = o.mean_force if mean_force is None else float(mean_force)
@@ -1242,14 +1913,39 @@ class OscillatorModel(_SingleSpringOutputs):
         return cls(gearset=gs, system=system, mesh_groups={'mesh': np.array([0])})
 
     def mesh_frequency_hz(self, speed: float) -> float:
-        """Excitation frequency Omega / 2 pi (per unit tau)."""
+        """Excitation frequency per unit of tau, Omega / 2 pi.
+
+        Parameters
+        ----------
+        speed : float
+            Omega.
+
+        Returns
+        -------
+        float
+            Omega / 2 pi (cycles per unit tau).
+        """
         return float(speed) / TWO_PI
 
     def excitation_omega(self, speed: float) -> float:
-        """Omega: the swept 'speed' of an oscillator is the frequency ratio itself."""
+        """The excitation frequency: the swept 'speed' of an oscillator is Omega itself.
+
+        Parameters
+        ----------
+        speed : float
+            Omega.
+
+        Returns
+        -------
+        float
+            Omega.
+        """
         return float(speed)
 
     def describe(self) -> dict:
+        """Derived constants for docs and the CLI: damping ratio, backlash, mean and alternating
+        force.
+        """
         o = self.gearset.oscillator
         return {
             'ndof': 1,

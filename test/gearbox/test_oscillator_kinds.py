@@ -192,6 +192,9 @@ def test_force_harmonics_absolute_against_relative():
     )
     np.testing.assert_allclose(ab.system.f0, rel.system.f0)
     np.testing.assert_allclose(ab.system.fc, 0.5 * rel.system.fc)
+    # the same through build_model's option, as for the planetary kind
+    opt = build_model('dong2021_uncoupled', mean_force=2.0, force_harmonics_absolute=True)
+    np.testing.assert_allclose(opt.system.fc, ab.system.fc)
     coupled = build_model('dong2021', mean_force=2.0)
     coupled_abs = build_model('dong2021', mean_force=2.0, force_harmonics_absolute=True)
     np.testing.assert_allclose(coupled_abs.system.fc, 0.5 * coupled.system.fc)
