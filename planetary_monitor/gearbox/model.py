@@ -690,9 +690,167 @@ def static_equilibrium(system: SpringSystem, max_iter: int = 100) -> np.ndarray:
     return q
 
 
+# --------------------------------------------------------------------------- shared outputs
+#: numpydoc fragments shared by several docstrings (see :func:`_shared_doc`)
+_DOC_PARTS = {
+    'state': """q : array_like, shape (ndof,) or (ndof, S)
+    Coordinates [m].
+v : array_like, shape (ndof,) or (ndof, S)
+    Velocities [m/s].
+s : float or array_like, shape (S,)
+    Excitation phase [mesh cycles].""",
+    'speed': """speed : float
+    Input speed [rpm] (the nondimensional Omega for ``kind: oscillator``).""",
+    'speed_rpm': """speed_rpm : float
+    Input (sun) speed [rpm].""",
+}
+_DOC_PARTS['state_at_speed'] = _DOC_PARTS['state'] + '\n' + _DOC_PARTS['speed']
+_DOC_PARTS['state_at_rpm'] = _DOC_PARTS['state'] + '\n' + _DOC_PARTS['speed_rpm']
+
+
+def _shared_doc(func):
+    """Replace every docstring line that is just ``{name}`` by ``_DOC_PARTS[name]``,
+    indented as that line (the parameter entries several methods share)."""
+    lines = []
+    for line in func.__doc__.split('\n'):
+        key = line.strip()
+        if key[:1] == '{' and key[-1:] == '}' and key[1:-1] in _DOC_PARTS:
+            indent = line[: len(line) - len(line.lstrip())]
+            lines += [indent + part for part in _DOC_PARTS[key[1:-1]].split('\n')]
+        else:
+            lines.append(line)
+    func.__doc__ = '\n'.join(lines)
+    return func
+
+
+class _MeshOutputs:
+    """Outputs every model kind derives from its spring system (needs ``system``,
+    ``mesh_groups`` and ``excitation_omega``)."""
+
+    system: SpringSystem
+    mesh_groups: dict
+
+    @property
+    def ndof(self) -> int:
+        """Number of coordinates."""
+        return self.system.ndof
+
+    @property
+    def backlash_m(self) -> dict:
+        """Dead-zone half-width b of every mesh, {mesh: (N,)} [m]."""
+        c = self.system.clearance
+        return {name: c[idx] for name, idx in self.mesh_groups.items()}
+
+    @_shared_doc
+    def springs(self, q, v, s, speed: float) -> dict:
+        """:func:`spring_state` of every spring at this speed.
+
+        Parameters
+        ----------
+        {state_at_speed}
+
+        Returns
+        -------
+        dict
+            ``'x'`` [m], ``'xdot'`` [m/s], ``'k'`` [N/m], ``'force'`` [N], each (n, S).
+        """
+        return spring_state(self.system, s, q, v, self.excitation_omega(speed))
+
+    def mesh_deflection(self, q, s) -> dict:
+        """Relative mesh deflections delta - e = g.q - e(s), the dead-zone argument.
+
+        Parameters
+        ----------
+        q : array_like, shape (ndof,) or (ndof, S)
+            Coordinates [m].
+        s : float or array_like, shape (S,)
+            Excitation phase [mesh cycles].
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            Per mesh group [m]; positive = drive-side compression.
+        """
+        q = np.asarray(q, dtype=float).reshape(self.ndof, -1)
+        s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
+        e, _ = self.system.transmission_error(s)
+        x = self.system.G @ q - e
+        return {name: x[idx] for name, idx in self.mesh_groups.items()}
+
+    @_shared_doc
+    def mesh_force(self, q, v, s, speed: float) -> dict:
+        """Dynamic mesh forces k(s) f_b(delta - e) + c (delta' - e') along each line of action.
+
+        Parameters
+        ----------
+        {state_at_speed}
+
+        Returns
+        -------
+        dict of str to ndarray, shape (N, S)
+            Per mesh group [N]; positive = compression.
+        """
+        st = self.springs(q, v, s, speed)
+        return {name: st['force'][idx] for name, idx in self.mesh_groups.items()}
+
+
+class _KinematicExcitation:
+    """The excitation of the gear-set kinds, from the kinematic mesh frequency (needs
+    ``gearset`` and ``convention``)."""
+
+    @_shared_doc
+    def mesh_frequency_hz(self, speed_rpm: float) -> float:
+        """Kinematic gear-mesh frequency f_m = Z_r f_c (Eqs. 9-11).
+
+        Parameters
+        ----------
+        {speed_rpm}
+
+        Returns
+        -------
+        float
+            f_m [Hz] (0.24 n for dong2021).
+        """
+        return kinematics(self.gearset, speed_rpm).mesh_hz
+
+    @_shared_doc
+    def excitation_omega(self, speed_rpm: float) -> float:
+        """Excitation frequency w_m of the simulation.
+
+        w_m = 2 pi f_m (``'physical'``) or w_m = f_m taken numerically (``'paper'``,
+        model-notes item 7).
+
+        Parameters
+        ----------
+        {speed_rpm}
+
+        Returns
+        -------
+        float
+            w_m [rad/s].
+        """
+        fm = self.mesh_frequency_hz(speed_rpm)
+        return TWO_PI * fm if self.convention == 'physical' else fm
+
+    @_shared_doc
+    def excitation_hz(self, speed_rpm: float) -> float:
+        """Frequency of the simulated mesh excitation, f_exc = w_m / 2 pi.
+
+        Parameters
+        ----------
+        {speed_rpm}
+
+        Returns
+        -------
+        float
+            f_exc [Hz]; equals f_m in the physical convention, f_m / 2 pi in the paper one.
+        """
+        return self.excitation_omega(speed_rpm) / TWO_PI
+
+
 # --------------------------------------------------------------------------- planetary
 @dataclass(eq=False)
-class NonlinearModel:
+class NonlinearModel(_KinematicExcitation, _MeshOutputs):
     """The nonlinear lumped-parameter model of a planetary stage (``kind: planetary``).
 
     3N+6 DOF with the ring fixed (the seed paper), 3N+9 with it elastic
@@ -804,55 +962,6 @@ class NonlinearModel:
         )
 
     # -- protocol ------------------------------------------------------------------------
-    def mesh_frequency_hz(self, speed_rpm: float) -> float:
-        """Kinematic gear-mesh frequency f_m = Z_r f_c (Eqs. 9-11).
-
-        Parameters
-        ----------
-        speed_rpm : float
-            Input (sun) speed [rpm].
-
-        Returns
-        -------
-        float
-            f_m [Hz] (0.24 n for dong2021).
-        """
-        return kinematics(self.gearset, speed_rpm).mesh_hz
-
-    def excitation_omega(self, speed_rpm: float) -> float:
-        """Excitation frequency w_m of the simulation.
-
-        w_m = 2 pi f_m (``'physical'``) or w_m = f_m taken numerically (``'paper'``,
-        model-notes item 7).
-
-        Parameters
-        ----------
-        speed_rpm : float
-            Input speed [rpm].
-
-        Returns
-        -------
-        float
-            w_m [rad/s].
-        """
-        fm = self.mesh_frequency_hz(speed_rpm)
-        return TWO_PI * fm if self.convention == 'physical' else fm
-
-    def excitation_hz(self, speed_rpm: float) -> float:
-        """Frequency of the simulated mesh excitation, f_exc = w_m / 2 pi.
-
-        Parameters
-        ----------
-        speed_rpm : float
-            Input speed [rpm].
-
-        Returns
-        -------
-        float
-            f_exc [Hz]; equals f_m in the physical convention, f_m / 2 pi in the paper one.
-        """
-        return self.excitation_omega(speed_rpm) / TWO_PI
-
     def carrier_omega(self, speed_rpm: float) -> float:
         """Physical carrier speed Omega_c = 2 pi f_c (Eq. 11), in either convention.
 
@@ -920,80 +1029,8 @@ class NonlinearModel:
     def n_planets(self) -> int:
         return self.structure.n_planets
 
-    @property
-    def ndof(self) -> int:
-        return self.system.ndof
-
-    @property
-    def backlash_m(self) -> dict:
-        c = self.system.clearance
-        return {name: c[idx] for name, idx in self.mesh_groups.items()}
-
     # -- outputs -------------------------------------------------------------------------
-    def springs(self, q, v, s, speed_rpm: float) -> dict:
-        """:func:`spring_state` of every spring at this speed.
-
-        Parameters
-        ----------
-        q : array_like, shape (ndof,) or (ndof, S)
-            Coordinates [m].
-        v : array_like, shape (ndof,) or (ndof, S)
-            Velocities [m/s].
-        s : float or array_like, shape (S,)
-            Excitation phase [mesh cycles].
-        speed_rpm : float
-            Input speed [rpm] (gives w_m for e').
-
-        Returns
-        -------
-        dict
-            ``'x'`` [m], ``'xdot'`` [m/s], ``'k'`` [N/m], ``'force'`` [N], each (n, S).
-        """
-        return spring_state(self.system, s, q, v, self.excitation_omega(speed_rpm))
-
-    def mesh_deflection(self, q, s) -> dict:
-        """Relative mesh deflections delta - e = g.q - e(s), the dead-zone argument.
-
-        Parameters
-        ----------
-        q : array_like, shape (ndof,) or (ndof, S)
-            Coordinates [m].
-        s : float or array_like, shape (S,)
-            Excitation phase [mesh cycles].
-
-        Returns
-        -------
-        dict of str to ndarray, shape (N, S)
-            ``'sun_planet'``, ``'ring_planet'`` [m]; positive = drive-side compression.
-        """
-        q = np.asarray(q, dtype=float).reshape(self.ndof, -1)
-        s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
-        e, _ = self.system.transmission_error(s)
-        x = self.system.G @ q - e
-        return {name: x[idx] for name, idx in self.mesh_groups.items()}
-
-    def mesh_force(self, q, v, s, speed_rpm: float) -> dict:
-        """Dynamic mesh forces k(s) f_b(delta - e) + c (delta' - e') along each line of action.
-
-        Parameters
-        ----------
-        q : array_like, shape (ndof,) or (ndof, S)
-            Coordinates [m].
-        v : array_like, shape (ndof,) or (ndof, S)
-            Velocities [m/s].
-        s : float or array_like, shape (S,)
-            Excitation phase [mesh cycles].
-        speed_rpm : float
-            Input speed [rpm].
-
-        Returns
-        -------
-        dict of str to ndarray, shape (N, S)
-            ``'sun_planet'``, ``'ring_planet'`` [N]; positive = compression.
-        """
-        st = self.springs(q, v, s, speed_rpm)
-        return {name: st['force'][idx] for name, idx in self.mesh_groups.items()}
-
+    @_shared_doc
     def bearing_force(self, q, v, s, speed_rpm: float) -> dict:
         """Bearing (support) spring forces k f_b(delta_b) + c delta_b', in the carrier frame.
 
@@ -1001,14 +1038,7 @@ class NonlinearModel:
 
         Parameters
         ----------
-        q : array_like, shape (ndof,) or (ndof, S)
-            Coordinates [m].
-        v : array_like, shape (ndof,) or (ndof, S)
-            Velocities [m/s].
-        s : float or array_like, shape (S,)
-            Excitation phase [mesh cycles].
-        speed_rpm : float
-            Input speed [rpm].
+        {state_at_rpm}
 
         Returns
         -------
@@ -1043,6 +1073,7 @@ class NonlinearModel:
         """
         return TWO_PI * np.asarray(s, dtype=float) / self.gearset.geometry.ring_teeth
 
+    @_shared_doc
     def housing_force(self, q, v, s, speed_rpm: float, frame: str = 'fixed') -> np.ndarray:
         """Net force the housing receives, x and y.
 
@@ -1054,14 +1085,7 @@ class NonlinearModel:
 
         Parameters
         ----------
-        q : array_like, shape (ndof,) or (ndof, S)
-            Coordinates [m].
-        v : array_like, shape (ndof,) or (ndof, S)
-            Velocities [m/s].
-        s : float or array_like, shape (S,)
-            Excitation phase [mesh cycles].
-        speed_rpm : float
-            Input speed [rpm].
+        {state_at_rpm}
         frame : {'fixed', 'carrier'}, optional
             Frame of the components (default the fixed housing frame).
 
@@ -1568,26 +1592,15 @@ def _single_spring_system(
     )
 
 
-class _SingleSpringOutputs:
+class _SingleSpringOutputs(_MeshOutputs):
     """Outputs shared by the oscillator kinds (every coordinate is one mesh's deflection)."""
 
-    system: SpringSystem
-    mesh_groups: dict
     excitation_period_cycles: int = 1
     phase_wrap_cycles: int = 1
 
     @property
-    def ndof(self) -> int:
-        return self.system.ndof
-
-    @property
     def n_planets(self) -> int:
         return 1
-
-    @property
-    def backlash_m(self) -> dict:
-        c = self.system.clearance
-        return {name: c[idx] for name, idx in self.mesh_groups.items()}
 
     def excitation_hz(self, speed: float) -> float:
         return self.excitation_omega(speed) / TWO_PI
@@ -1595,22 +1608,6 @@ class _SingleSpringOutputs:
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
         q = static_equilibrium(self.system)
         return q, np.zeros(self.system.ndof)
-
-    def springs(self, q, v, s, speed: float) -> dict:
-        """:func:`spring_state` at this speed (one spring per mesh)."""
-        return spring_state(self.system, s, q, v, self.excitation_omega(speed))
-
-    def mesh_deflection(self, q, s) -> dict:
-        """Relative deflections x - e per mesh, {mesh: (1, S)}."""
-        q = np.asarray(q, dtype=float).reshape(self.ndof, -1)
-        s = np.broadcast_to(np.asarray(s, dtype=float), (q.shape[1],))
-        e, _ = self.system.transmission_error(s)
-        x = self.system.G @ q - e
-        return {name: x[idx] for name, idx in self.mesh_groups.items()}
-
-    def mesh_force(self, q, v, s, speed: float) -> dict:
-        st = self.springs(q, v, s, speed)
-        return {name: st['force'][idx] for name, idx in self.mesh_groups.items()}
 
     def housing_force(self, *args, **kwargs):
         raise GearSetError(
@@ -1621,7 +1618,7 @@ class _SingleSpringOutputs:
 
 
 @dataclass(eq=False)
-class MeshOscillatorModel(_SingleSpringOutputs):
+class MeshOscillatorModel(_KinematicExcitation, _SingleSpringOutputs):
     """``kind: mesh_oscillators``: each mesh of a planetary stage as an isolated single-DOF
     backlash oscillator (the uncoupled reading of the seed paper, docs/model.md).
 
@@ -1748,37 +1745,6 @@ class MeshOscillatorModel(_SingleSpringOutputs):
             mesh_omega_n=omegas,
             equivalent_mass_kg=masses,
         )
-
-    def mesh_frequency_hz(self, speed_rpm: float) -> float:
-        """Kinematic gear-mesh frequency f_m (Eqs. 9-11).
-
-        Parameters
-        ----------
-        speed_rpm : float
-            Input speed [rpm].
-
-        Returns
-        -------
-        float
-            f_m [Hz].
-        """
-        return kinematics(self.gearset, speed_rpm).mesh_hz
-
-    def excitation_omega(self, speed_rpm: float) -> float:
-        """Excitation frequency w_m: 2 pi f_m (``'physical'``) or f_m numerically (``'paper'``).
-
-        Parameters
-        ----------
-        speed_rpm : float
-            Input speed [rpm].
-
-        Returns
-        -------
-        float
-            w_m [rad/s].
-        """
-        fm = self.mesh_frequency_hz(speed_rpm)
-        return TWO_PI * fm if self.convention == 'physical' else fm
 
     def frequency_ratio(self, speed_rpm: float) -> dict:
         """Frequency ratio Omega_j = w_m / omega_j of each mesh oscillator.
