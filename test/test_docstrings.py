@@ -63,6 +63,9 @@ MODULES = [
     'planetary_monitor.io.recording_import',
     'planetary_monitor.io.wire_format',
     'planetary_monitor.monitoring.alarms',
+    'planetary_monitor.monitoring.figures',
+    'planetary_monitor.monitoring.offline',
+    'planetary_monitor.monitoring.report',
     'planetary_monitor.monitoring.trend',
     'planetary_monitor.plant.opcua_server',
     'planetary_monitor.plotting',
@@ -88,10 +91,7 @@ NOT_YET: dict[str, str] = {
     'planetary_monitor.monitoring.baseline': '9 gaps',
     'planetary_monitor.monitoring.checks': '19 gaps',
     'planetary_monitor.monitoring.config': '2 gaps',
-    'planetary_monitor.monitoring.figures': '4 gaps',
-    'planetary_monitor.monitoring.offline': '8 gaps',
     'planetary_monitor.monitoring.pipeline': '3 gaps',
-    'planetary_monitor.monitoring.report': '5 gaps',
     'planetary_monitor.monitoring.window': '4 gaps',
 }
 

@@ -43,8 +43,25 @@ LEVEL_COLOURS = {
 def characteristic_lines(
     k: Kinematics, n_harmonics: int = 3, fractional: bool = True, shaft_lines: bool = True
 ) -> dict[str, float]:
-    """Label → frequency [Hz] of the lines worth marking on a spectrum (``shaft_lines``: also
-    the shaft, planet-pass and fault frequencies themselves, which sit low in the spectrum)."""
+    """Label → frequency [Hz] of the lines worth marking on a spectrum.
+
+    Parameters
+    ----------
+    k : Kinematics
+        The characteristic frequencies at the window's speed.
+    n_harmonics : int, optional
+        Mesh harmonics ``h f_m``, h = 1..n_harmonics.
+    fractional : bool, optional
+        Also ``0.25, 0.5, 0.75 f_m`` (sub-harmonic response).
+    shaft_lines : bool, optional
+        Also the sun, carrier and planet-pass frequencies and the fault frequencies
+        themselves, which sit low in the spectrum.
+
+    Returns
+    -------
+    dict of str to float
+        Label (``'2 f_m'``, ``'N f_c'``, ...) -> frequency [Hz].
+    """
     lines = {}
     if shaft_lines:
         lines.update({'f_s': k.sun_hz, 'f_c': k.carrier_hz, 'N f_c': k.planet_pass_hz})
@@ -72,7 +89,32 @@ def plot_spectrum(
     title: str | None = None,
 ) -> None:
     """Amplitude spectrum (log scale) with vertical markers at ``lines``; an optional
-    predicted spectrum on a twin axis (its units differ: mesh deflection)."""
+    predicted spectrum on a twin axis (its units differ: mesh deflection).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    spectrum : Spectrum
+        The measured spectrum (its first channel when multi-channel), Hz or order axis.
+    lines : mapping of str to float, optional
+        Label -> position in the spectrum's axis units (:func:`characteristic_lines`);
+        labels closer than 1.2 % of the axis overprint and are left off (the line stays).
+    label : str, optional
+        Legend label of the measured spectrum.
+    unit : str, optional
+        Its amplitude unit (axis label).
+    predicted : Spectrum, optional
+        The model's spectrum, drawn on the twin axis.
+    predicted_unit : str, optional
+        Its amplitude unit.
+    max_x : float, optional
+        Upper end of the axis shown [axis units].
+    log : bool, optional
+        Logarithmic amplitude axes.
+    title : str, optional
+        Axes title.
+    """
     x = spectrum.frequency_hz
     y = np.asarray(spectrum.amplitude)
     if y.ndim == 2:
@@ -139,7 +181,20 @@ def plot_levels(
     *,
     title: str = 'diagnostic levels over time',
 ) -> None:
-    """One row per check, coloured by level (OK green, WARN orange, ERROR red, STALE grey)."""
+    """One row per check, coloured by level (OK green, WARN orange, ERROR red, STALE grey).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    times_s : sequence of float
+        Times of the entries [s], increasing; each bar lasts until the next.
+    levels : mapping of str to sequence of Level
+        Check name -> its level at each time (:class:`Level`, or what :meth:`Level.parse`
+        takes).
+    title : str, optional
+        Axes title.
+    """
     names = list(levels)
     t = np.asarray(times_s, dtype=float)
     if t.size:
@@ -172,7 +227,23 @@ def plot_trend(
     title: str = '',
     log: bool = False,
 ) -> None:
-    """Condition indicators over time: one line per series (NaN = no value that window)."""
+    """Condition indicators over time: one line per series (NaN = no value that window).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    times_s : sequence of float
+        Window times [s].
+    series : mapping of str to sequence of float
+        Name -> value per window (a series without a finite value is not drawn).
+    ylabel : str, optional
+        Value axis label, with its unit.
+    title : str, optional
+        Axes title.
+    log : bool, optional
+        Logarithmic value axis.
+    """
     t = np.asarray(times_s, dtype=float)
     for name, values in series.items():
         v = np.asarray(values, dtype=float)
@@ -202,8 +273,31 @@ def plot_spectrogram(
     max_hz: float | None = None,
     title: str = 'spectrogram',
 ) -> None:
-    """Spectrogram in dB; with ``speed`` = (times, rpm) and ``mesh_hz_per_rpm`` the mesh
-    frequency track is overlaid."""
+    """Spectrogram in dB, ``20 log10(A / 1 unit)``, the colour scale from the 5th percentile
+    to the maximum; with ``speed`` and ``mesh_hz_per_rpm`` the mesh frequency track
+    ``f_m(t) = mesh_hz_per_rpm n(t)`` is overlaid.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    times_s : ndarray
+        Segment times [s].
+    frequency_hz : ndarray
+        Bin frequencies [Hz].
+    values : ndarray, shape (bins, segments)
+        Amplitudes [``unit``].
+    speed : (ndarray, ndarray), optional
+        ``(times [s], input speed [rpm])``.
+    mesh_hz_per_rpm : float, optional
+        f_m per rpm of input speed [Hz/rpm].
+    unit : str, optional
+        Amplitude unit (colour bar label).
+    max_hz : float, optional
+        Upper end of the frequency axis shown [Hz].
+    title : str, optional
+        Axes title.
+    """
     f = np.asarray(frequency_hz)
     v = np.asarray(values)
     if max_hz is not None:

@@ -63,7 +63,35 @@ def _short(topic: str) -> str:
 
 @dataclass
 class OfflineResult:
-    """What one bag gave: windows, the 1 Hz timeline, and the context to report it."""
+    """What one bag gave: windows, the 1 Hz timeline, and the context to report it.
+
+    Attributes
+    ----------
+    bag : str
+        The bag's path.
+    gearset : GearSet
+        The gear set analysed with.
+    config : PipelineConfig
+        The pipeline configuration.
+    windows : list of WindowResult
+        Every analysis window, in time order.
+    timeline : list of (float, list of CheckStatus)
+        ``(time [s], statuses)`` at ``publish_rate_hz``: what the comparison node would
+        publish on ``/diagnostics``.
+    topics_present : set of str
+        The bag's topics (without the leading ``/``).
+    speeds : list of (float, float)
+        ``(stamp [s], input speed [rpm])`` of every speed message.
+    vibration : list of (float, float, ndarray)
+        ``(first sample [s], sample rate [Hz], samples of the analysed channel [m/s^2])``
+        per block (empty with ``keep_signal=False``).
+    decode_errors : int
+        Messages that broke the wire format.
+    baseline : Baseline or None
+        The baseline at the end (given, or learned from the bag).
+    start_s : float
+        Bag time of the first message [s since the epoch].
+    """
 
     bag: str
     gearset: GearSet
@@ -71,10 +99,8 @@ class OfflineResult:
     windows: list[WindowResult]
     timeline: list[tuple[float, list[CheckStatus]]]
     topics_present: set[str]
-    speeds: list[tuple[float, float]] = field(default_factory=list)  # (t, rpm)
-    vibration: list[tuple[float, float, np.ndarray]] = field(
-        default_factory=list
-    )  # (t0, fs, analysed channel)
+    speeds: list[tuple[float, float]] = field(default_factory=list)
+    vibration: list[tuple[float, float, np.ndarray]] = field(default_factory=list)
     decode_errors: int = 0
     baseline: Baseline | None = None
     start_s: float = 0.0
@@ -89,7 +115,18 @@ class OfflineResult:
         return names
 
     def levels(self, name: str) -> list[Level]:
-        """Levels of one check per analysis window (staleness at each window's end)."""
+        """Levels of one check per analysis window (staleness at each window's end).
+
+        Parameters
+        ----------
+        name : str
+            The published status name (:func:`~planetary_monitor.monitoring.config.check_name`).
+
+        Returns
+        -------
+        list of Level
+            One per window that has the check (empty for an unknown name).
+        """
         return [lv for lv in self._window_levels().get(name, [])]
 
     def window_statuses(self) -> list[tuple[WindowResult, list[CheckStatus]]]:
@@ -117,6 +154,13 @@ class OfflineResult:
         return out
 
     def worst_levels(self) -> dict[str, Level]:
+        """The worst level of every check over the windows (STALE for a check never seen).
+
+        Returns
+        -------
+        dict of str to Level
+            Full check name -> worst level (ERROR > STALE > WARN > OK).
+        """
         table = self._window_levels()
         return {
             name: Level.worst(table.get(name, [])) if table.get(name) else Level.STALE
@@ -124,6 +168,13 @@ class OfflineResult:
         }
 
     def worst_level(self) -> Level:
+        """The verdict: the worst level of the evaluated checks (STALE without windows).
+
+        Returns
+        -------
+        Level
+            The bag's worst level.
+        """
         worst = self.worst_levels()
         return (
             Level.worst([worst[n] for n in self.evaluated_checks()])
@@ -132,6 +183,15 @@ class OfflineResult:
         )
 
     def to_json(self) -> dict:
+        """The summary ``analyze-bag --json`` prints.
+
+        Returns
+        -------
+        dict
+            ``bag``, ``gearset``, ``windows``, ``worst_level``, ``decode_errors`` and
+            ``checks`` (per check: ``name``, ``worst_level``, ``levels`` per window,
+            ``evaluated``).
+        """
         table = self._window_levels()
         worst = self.worst_levels()
         checks = []
@@ -168,12 +228,39 @@ def analyze_bag(
 ) -> OfflineResult:
     """Run the monitoring pipeline over a bag (see the module docstring).
 
-    ``progress``: an optional wrapper for the message iterator (e.g. a tqdm factory
-    ``lambda it: tqdm(it, total=len(it))``). ``keep_signal=False`` keeps no samples (no
-    spectrogram); ``keep_spectra=False`` keeps the spectrum of the representative window
-    only (the one the spectrum figure shows): memory then grows with the number of
-    windows, not with the samples (the fleet analysis runs so). Raises ``bag_io.BagError``
-    for a bag that cannot be read or has no vibration topic.
+    Parameters
+    ----------
+    bag_path : str or Path
+        The bag.
+    gearset : GearSet
+        The gear set monitored.
+    config : PipelineConfig, optional
+        Pipeline parameters (default the defaults).
+    baseline : Baseline, optional
+        The healthy reference; without one it is learned from the bag's first windows.
+    joint : str, optional
+        The joint carrying the input speed (parameter ``input_joint``).
+    publish_rate_hz : float, optional
+        Rate of the diagnostics timeline [Hz] (the node's ``publish_rate_hz``).
+    progress : callable, optional
+        A wrapper for the message iterator (e.g. a tqdm factory
+        ``lambda it: tqdm(it, total=len(it))``).
+    keep_signal : bool, optional
+        Keep the analysed channel's samples (for the spectrogram); False keeps none.
+    keep_spectra : bool, optional
+        Keep every window's spectrum; False keeps the representative window's only (the
+        one the spectrum figure shows): memory then grows with the number of windows, not
+        with the samples (the fleet analysis runs so).
+
+    Returns
+    -------
+    OfflineResult
+        Windows, timeline and context.
+
+    Raises
+    ------
+    BagError
+        For a bag that cannot be read or has no vibration topic.
     """
     config = config or PipelineConfig()
     pipe = MonitoringPipeline(gearset, config, baseline)
@@ -263,12 +350,39 @@ def _thin_spectra(windows: list[WindowResult], first_new: int, best: int | None)
 
 
 def exit_code_for(level: Level) -> int:
+    """The exit status of ``analyze-bag`` for a worst level (:data:`EXIT_CODES`).
+
+    Parameters
+    ----------
+    level : Level, int, bytes or str
+        The worst level (anything :meth:`Level.parse` takes).
+
+    Returns
+    -------
+    int
+        0 OK, 10 WARN, 11 STALE, 12 ERROR.
+    """
     return EXIT_CODES[Level.parse(level)]
 
 
 # --------------------------------------------------------------------------- outputs
 def write_outputs(result: OfflineResult, out_dir: str | Path) -> dict[str, Path]:
-    """Timeline (JSON, CSV), figures (PNG) and a Markdown report under ``out_dir``."""
+    """Timeline (JSON, CSV), figures (PNG) and a Markdown report under ``out_dir``.
+
+    Parameters
+    ----------
+    result : OfflineResult
+        The analysis.
+    out_dir : str or Path
+        The output folder (created).
+
+    Returns
+    -------
+    dict of str to Path
+        ``timeline_json`` (diagnostics.json), ``timeline_csv``, ``indicators_csv``,
+        ``report`` (report.md) and the figures written (``levels_png``, ``spectrum_png``,
+        ``spectrogram_png``, ... where there is data for them).
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}

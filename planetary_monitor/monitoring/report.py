@@ -37,14 +37,47 @@ __all__ = ['RunData', 'load_run', 'run_report', 'summarise_diagnostics', 'speed_
 
 @dataclass
 class RunData:
+    """The decoded topics of a monitoring run's bag (:func:`load_run`).
+
+    Attributes
+    ----------
+    start_s : float
+        Bag time of the first message [s since the epoch].
+    vibration : list of SampleBlock
+        ``gearbox/vibration`` blocks [m/s^2].
+    predicted : list of SampleBlock
+        ``gearbox/predicted_mesh`` blocks [m].
+    speeds : list of (float, float)
+        ``(stamp [s], input speed [rpm])``.
+    diagnostics : list of (float, list of CheckStatus)
+        ``(bag time [s], statuses)`` per ``/diagnostics`` message.
+    """
+
     start_s: float
     vibration: list[SampleBlock]
     predicted: list[SampleBlock]
-    speeds: list[tuple[float, float]]  # (stamp_s, rpm)
-    diagnostics: list[tuple[float, list[CheckStatus]]]  # (bag time s, statuses)
+    speeds: list[tuple[float, float]]
+    diagnostics: list[tuple[float, list[CheckStatus]]]
 
 
 def load_run(bag: str | Path) -> RunData:
+    """Read the suite's topics of a bag (in any namespace); bad messages are skipped.
+
+    Parameters
+    ----------
+    bag : str or Path
+        The bag.
+
+    Returns
+    -------
+    RunData
+        Vibration, prediction, speed and diagnostics, in bag-time order.
+
+    Raises
+    ------
+    BagError
+        For a bag that cannot be read.
+    """
     vib, pred, speeds, diags = [], [], [], []
     with open_bag(bag) as reader:
         start = reader.start_s or 0.0
@@ -64,7 +97,24 @@ def load_run(bag: str | Path) -> RunData:
 def speed_segments(
     speeds: list[tuple[float, float]], tolerance_rpm: float = 5.0, min_s: float = 4.0
 ) -> list[tuple[float, float, float]]:
-    """Constant-speed stretches (start_s, end_s, rpm) at least ``min_s`` long."""
+    """Constant-speed stretches of a speed record, at least ``min_s`` long.
+
+    A stretch runs while the speed stays within ``tolerance_rpm`` of its first sample.
+
+    Parameters
+    ----------
+    speeds : list of (float, float)
+        ``(stamp [s], speed [rpm])`` in time order.
+    tolerance_rpm : float, optional
+        Largest departure from the stretch's first speed [rpm].
+    min_s : float, optional
+        Shortest stretch kept [s].
+
+    Returns
+    -------
+    list of (float, float, float)
+        ``(start [s], end [s], speed [rpm])`` per stretch.
+    """
     segments = []
     if not speeds:
         return segments
@@ -99,7 +149,30 @@ def run_report(
     data: RunData | None = None,
     max_segments: int = 4,
 ) -> Path:
-    """Draw the run report (see the module docstring) and write it as PNG."""
+    """Draw the run report (see the module docstring) and write it as PNG.
+
+    Each spectrum is taken over the second half of its segment (past the transient of the
+    speed change), with the characteristic lines of the gear set at that speed and the
+    latest predicted block within 2 % of that speed on the twin axis.
+
+    Parameters
+    ----------
+    bag : str or Path
+        The bag (read unless ``data`` is given).
+    gearset : GearSet
+        The gear set (characteristic frequencies).
+    out_png : str or Path
+        The PNG to write.
+    data : RunData, optional
+        The bag's topics, already read (:func:`load_run`).
+    max_segments : int, optional
+        Spectra drawn at most (the first constant-speed segments).
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     data = data or load_run(bag)
     segments = speed_segments(data.speeds)[:max_segments]
     rows = max(1, len(segments)) + 1
@@ -154,8 +227,21 @@ def run_report(
 
 
 def summarise_diagnostics(diagnostics: list[tuple[float, list[CheckStatus]]]) -> dict[str, dict]:
-    """Per status name: counts per level, the worst level, the first non-OK time and
-    the last message."""
+    """Per status name: counts per level, the worst level, the first problem and the last
+    message.
+
+    Parameters
+    ----------
+    diagnostics : list of (float, list of CheckStatus)
+        ``(time [s], statuses)`` in time order.
+
+    Returns
+    -------
+    dict of str to dict
+        Per name: ``counts`` (level name -> count), ``worst`` (:class:`Level`),
+        ``first_problem_s`` (time of the first WARN or ERROR since the first entry [s], or
+        None) and ``last_message``.
+    """
     out: dict[str, dict] = defaultdict(
         lambda: {
             'counts': {lv.name: 0 for lv in Level},
