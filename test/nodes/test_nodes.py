@@ -324,8 +324,13 @@ def _tone_reference():
         'kurtosis': float(m4 / m2**2),
         'crest_factor': float(np.max(np.abs(s)) / np.sqrt(s2)),
         'velocity_rms_mm_s': float(1000 * np.sqrt(lines + noise)),
-        # FM0 = PP / sum of the mesh-harmonic amplitudes (1 + 0.5 + 0.25) of the average
-        'fm0': float(np.ptp(s) / 1.75),
+        # FM0 = PP / sum of the mesh-harmonic amplitudes (1 + 0.5 + 0.25) of the average; on
+        # the average's grid of 16 points per mesh cycle the peaks may fall between points
+        'fm0_high': float(np.ptp(s) / 1.75),
+        'fm0_low': min(
+            float(np.ptp(np.sin(g) + 0.5 * np.sin(2 * g) + 0.25 * np.sin(3 * g)) / 1.75)
+            for g in (2 * np.pi * (np.arange(16) + o) / 16 for o in np.linspace(0, 1, 101))
+        ),
     }
 
 
@@ -378,7 +383,7 @@ def test_comparison_publishes_one_indicator_record_per_window(ros):
             assert 0.0 <= v[f'envelope_{member}'] < 0.05
         for s in shafts:
             # the averaged noise only adds to the peak-to-peak
-            assert 0.98 * ref['fm0'] < v[f'{s}_fm0'] < 1.12 * ref['fm0']
+            assert 0.99 * ref['fm0_low'] < v[f'{s}_fm0'] < 1.12 * ref['fm0_high']
             # the difference signal is the averaged Gaussian noise: FM4 about 3
             assert 1.8 < v[f'{s}_fm4'] < 5.0
             fm4s.append(v[f'{s}_fm4'])
