@@ -32,6 +32,7 @@ LAYERS: dict[str, int] = {
     'errors': 0,
     'status': 0,
     'plotting': 0,
+    'docstrings': 0,
     'gearbox': 1,
     'dsp': 1,
     'sources': 2,

@@ -26,6 +26,7 @@ import pytest
 #: Modules whose public API is checked.
 MODULES = [
     'planetary_monitor.blocks',
+    'planetary_monitor.docstrings',
     'planetary_monitor.dsp.data_quality',
     'planetary_monitor.dsp.envelope',
     'planetary_monitor.dsp.gear_indicators',

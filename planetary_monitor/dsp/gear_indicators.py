@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal as _signal
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError, planetary_averages
 
 __all__ = [
@@ -73,6 +74,25 @@ def _parts(avg: SynchronousAverage | np.ndarray, teeth: int | None) -> tuple[np.
     if a.ndim != 1 or a.size < 4 * teeth:
         raise TSAError(f'need a 1-D average of at least 4 points per tooth ({4 * teeth})')
     return a, int(teeth)
+
+
+#: numpydoc fragments of the functions that take an average (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'avg_parameters': """\
+Parameters
+----------
+avg : SynchronousAverage or ndarray
+    One-revolution average [signal units], ``L = Z M`` points.
+teeth : int, optional
+    Z, mesh cycles per revolution; needed for a plain array, taken from a
+    :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.""",
+    'avg_raises': """\
+Raises
+------
+TSAError
+    For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.""",
+}
 
 
 def mesh_bins(n_points: int, teeth: int, sidebands: int = 0) -> np.ndarray:
@@ -115,87 +135,64 @@ def _filtered(a: np.ndarray, drop: np.ndarray, keep_only: bool = False) -> np.nd
     return np.fft.irfft(out, a.size)
 
 
+@fill_doc(_DOC)
 def regular_signal(avg, teeth: int | None = None) -> np.ndarray:
     """The mesh harmonics and their first-order sidebands of the average [signal units].
 
     ``g = IFFT(X[q] for q in {h Z, h Z +- 1}, else 0)``.
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
 
     Returns
     -------
     ndarray
         The regular signal, ``L`` points [signal units].
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 1), keep_only=True)
 
 
+@fill_doc(_DOC)
 def residual_signal(avg, teeth: int | None = None) -> np.ndarray:
     """The average without DC and the mesh harmonics ``X[h Z]`` [signal units].
 
     ``r = IFFT(X with X[0] = X[h Z] = 0)``.
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
 
     Returns
     -------
     ndarray
         The residual signal, ``L`` points [signal units].
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 0))
 
 
+@fill_doc(_DOC)
 def difference_signal(avg, teeth: int | None = None) -> np.ndarray:
     """The average without DC, mesh harmonics and first-order sidebands [signal units].
 
     ``d = IFFT(X with X[0] = X[h Z] = X[h Z +- 1] = 0)`` (Stewart 1977).
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
 
     Returns
     -------
     ndarray
         The difference signal, ``L`` points [signal units].
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     a, z = _parts(avg, teeth)
     return _filtered(a, mesh_bins(a.size, z, 1))
 
 
+@fill_doc(_DOC)
 def mesh_envelope(avg, teeth: int | None = None, band_orders: int | None = None) -> np.ndarray:
     """Envelope of the average band-passed around the first mesh harmonic.
 
@@ -203,13 +200,7 @@ def mesh_envelope(avg, teeth: int | None = None, band_orders: int | None = None)
     the half-way points to the neighbouring harmonics), ideal (FFT) band-pass; envelope
     ``E = |analytic signal|`` (``scipy.signal.hilbert``) [signal units].
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
     band_orders : int, optional
         b, the band's half-width [shaft orders] (default ``Z // 2``).
 
@@ -218,10 +209,7 @@ def mesh_envelope(avg, teeth: int | None = None, band_orders: int | None = None)
     ndarray
         The envelope, ``L`` points [signal units].
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     a, z = _parts(avg, teeth)
     b = z // 2 if band_orders is None else int(band_orders)
@@ -241,29 +229,21 @@ def _normalised_kurtosis(x: np.ndarray, variance: float | None = None) -> float:
     return _m(x, 4) / (m2 * m2)
 
 
+@fill_doc(_DOC)
 def fm0(avg, teeth: int | None = None) -> float:
     """``FM0 = (max a - min a) / sum_h A_h``, ``A_h = 2 |X[h Z]| / L`` (Stewart 1977).
 
     Dimensionless; 2 for ``a = A cos(2 pi Z theta)``. The Nyquist bin, when it is a mesh
     harmonic, is not doubled.
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
 
     Returns
     -------
     float
         FM0 [-]; NaN when the mesh harmonics carry no amplitude.
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     a, z = _parts(avg, teeth)
     spec = np.fft.rfft(a)
@@ -274,29 +254,21 @@ def fm0(avg, teeth: int | None = None) -> float:
     return float(np.ptp(a)) / total if total > 0 else math.nan
 
 
+@fill_doc(_DOC)
 def fm4(avg, teeth: int | None = None) -> float:
     """``FM4 = m4(d) / m2(d)^2`` of the difference signal (Stewart 1977).
 
     ``m_k(d) = (1/L) sum (d - dbar)^k``. Dimensionless; 3 for a Gaussian difference
     signal, 1.5 for a sinusoid, large for a local tooth defect.
 
-    Parameters
-    ----------
-    avg : SynchronousAverage or ndarray
-        One-revolution average [signal units], ``L = Z M`` points.
-    teeth : int, optional
-        Z, mesh cycles per revolution; needed for a plain array, taken from a
-        :class:`~planetary_monitor.dsp.tsa.SynchronousAverage`.
+    {avg_parameters}
 
     Returns
     -------
     float
         FM4 [-]; NaN for a zero difference signal.
 
-    Raises
-    ------
-    TSAError
-        For a plain array without ``teeth``, not 1-D, or with fewer than 4 points per tooth.
+    {avg_raises}
     """
     return _normalised_kurtosis(difference_signal(avg, teeth))
 

@@ -31,6 +31,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import interpolate, optimize, signal, stats
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp.spectrum import Spectrum
 
 __all__ = [
@@ -562,21 +563,30 @@ def line_energies(
 # ---------------------------------------------------------------------------
 # time-domain indicators (NaN/inf ignored)
 # ---------------------------------------------------------------------------
+#: numpydoc fragment of the time-domain indicators (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'samples': """\
+Parameters
+----------
+x : array_like
+    Samples [signal units], ``(n,)`` or ``(..., n)``.""",
+}
+
+
 def _finite_parts(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     arr = np.asarray(x, dtype=float)
     finite = np.isfinite(arr)
     return arr, finite, np.sum(finite, axis=-1)
 
 
+@fill_doc(_DOC)
 def rms(x: np.ndarray) -> float | np.ndarray:
     """Root mean square over the last axis, ``sqrt(sum_n x_n^2 / N)``.
 
     No mean removal; the sum runs over the ``N`` finite samples only.
 
-    Parameters
-    ----------
-    x : array_like
-        Samples [signal units], ``(n,)`` or ``(..., n)``.
+    {samples}
 
     Returns
     -------
@@ -590,13 +600,11 @@ def rms(x: np.ndarray) -> float | np.ndarray:
     return out[()] if np.ndim(out) == 0 else out
 
 
+@fill_doc(_DOC)
 def peak(x: np.ndarray) -> float | np.ndarray:
     """Peak value ``max_n |x_n|`` over the last axis, finite samples only.
 
-    Parameters
-    ----------
-    x : array_like
-        Samples [signal units], ``(n,)`` or ``(..., n)``.
+    {samples}
 
     Returns
     -------
@@ -609,13 +617,11 @@ def peak(x: np.ndarray) -> float | np.ndarray:
     return out[()] if np.ndim(out) == 0 else out
 
 
+@fill_doc(_DOC)
 def peak_to_peak(x: np.ndarray) -> float | np.ndarray:
     """Peak-to-peak value ``max_n x_n - min_n x_n`` over the last axis, finite samples only.
 
-    Parameters
-    ----------
-    x : array_like
-        Samples [signal units], ``(n,)`` or ``(..., n)``.
+    {samples}
 
     Returns
     -------
@@ -629,16 +635,14 @@ def peak_to_peak(x: np.ndarray) -> float | np.ndarray:
     return out[()] if np.ndim(out) == 0 else out
 
 
+@fill_doc(_DOC)
 def crest_factor(x: np.ndarray) -> float | np.ndarray:
     """Crest factor ``CF = max_n |x_n| / sqrt(sum_n x_n^2 / N)``, :func:`peak` over :func:`rms`.
 
     sqrt(2) for a sinusoid, about 4 for Gaussian noise over 10^4 samples; impacts of a local
     gear or bearing fault raise it. Finite samples only.
 
-    Parameters
-    ----------
-    x : array_like
-        Samples [signal units], ``(n,)`` or ``(..., n)``.
+    {samples}
 
     Returns
     -------
@@ -652,6 +656,7 @@ def crest_factor(x: np.ndarray) -> float | np.ndarray:
     return out[()] if np.ndim(out) == 0 else out
 
 
+@fill_doc(_DOC)
 def kurtosis(x: np.ndarray) -> float | np.ndarray:
     """Pearson kurtosis ``K = m4 / m2^2`` over the last axis.
 
@@ -659,10 +664,7 @@ def kurtosis(x: np.ndarray) -> float | np.ndarray:
     ``scipy.stats.kurtosis(fisher=False, bias=True)``). 3 for Gaussian noise, 1.5 for a
     sinusoid; impulsive content raises it.
 
-    Parameters
-    ----------
-    x : array_like
-        Samples [signal units], ``(n,)`` or ``(..., n)``.
+    {samples}
 
     Returns
     -------

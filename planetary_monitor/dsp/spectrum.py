@@ -40,6 +40,8 @@ from scipy import signal
 from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import CubicSpline
 
+from planetary_monitor.docstrings import fill_doc
+
 __all__ = [
     'Spectrum',
     'SPECTRUM_KINDS',
@@ -59,10 +61,11 @@ AXIS_KINDS = ('hz', 'order')
 WindowSpec = str | tuple | np.ndarray
 
 
-#: The numpydoc Parameters section of the three Welch spectra (:func:`amplitude_spectrum`,
-#: :func:`power_spectral_density`, :func:`amplitude_spectral_density`): one text, put into
-#: each docstring by :func:`_welch_parameters`.
-_WELCH_PARAMETERS = """\
+#: numpydoc fragments of the three Welch spectra (:func:`amplitude_spectrum`,
+#: :func:`power_spectral_density`, :func:`amplitude_spectral_density`), see
+#: :func:`~planetary_monitor.docstrings.fill_doc`.
+_DOC = {
+    'welch_parameters': """\
 Parameters
 ----------
 x : ndarray
@@ -83,15 +86,8 @@ nfft : int, optional
     FFT length for zero padding (default ``nperseg``).
 detrend : str or bool, optional
     Per-segment detrend passed to welch ('constant' removes DC).
-"""
-
-
-def _welch_parameters(func):
-    """Put :data:`_WELCH_PARAMETERS` at the ``{welch_parameters}`` line of a docstring."""
-    if func.__doc__:  # None under python -OO
-        block = _WELCH_PARAMETERS.replace('\n', '\n    ').rstrip()
-        func.__doc__ = func.__doc__.replace('{welch_parameters}', block)
-    return func
+""",
+}
 
 
 @dataclass(frozen=True, eq=False)
@@ -453,7 +449,7 @@ def _welch(
 # ---------------------------------------------------------------------------
 # public spectra
 # ---------------------------------------------------------------------------
-@_welch_parameters
+@fill_doc(_DOC)
 def amplitude_spectrum(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -490,7 +486,7 @@ def amplitude_spectrum(
     )
 
 
-@_welch_parameters
+@fill_doc(_DOC)
 def power_spectral_density(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -521,7 +517,7 @@ def power_spectral_density(
     )
 
 
-@_welch_parameters
+@fill_doc(_DOC)
 def amplitude_spectral_density(
     x: np.ndarray,
     sample_rate_hz: float,
