@@ -49,6 +49,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from planetary_monitor import __version__
 from planetary_monitor.blocks import SampleBlock, SpeedSample
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.errors import BagError, DescriptionError, WireFormatError
 from planetary_monitor.io.description import (
     CUSTOM_DATA_KEY,
@@ -118,6 +119,20 @@ _BAG_VERSION = 9  # rosbag2 metadata version written by Jazzy
 ROS_DISTRO = 'jazzy'
 """``ros_distro`` written into metadata.yaml (rosbags writes its own name there)."""
 _NS_PER_S = 1_000_000_000
+
+
+#: numpydoc fragments of the ``BagWriter.write_*`` methods (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'receive_time_ns': """\
+receive_time_ns : int, optional
+    Bag time [ns] to store instead (the receive time of a recording).""",
+    'write_raises': """\
+Raises
+------
+BagError
+    If the writer is closed or the topic has another type.""",
+}
 _MAX_TIMESTAMP_NS = 2**63 - 1
 _STORAGE_SUFFIXES = {'.mcap': 'mcap', '.db3': 'sqlite3'}
 # Files a rosbag2 directory may contain; overwrite=True deletes nothing else.
@@ -757,6 +772,7 @@ class BagWriter:
 
     # ------------------------------------------------------------------ writing
 
+    @fill_doc(_DOC)
     def write_raw(
         self, topic: str, msgtype: str, timestamp_ns: int, raw_cdr: bytes | bytearray | memoryview
     ) -> None:
@@ -777,10 +793,7 @@ class BagWriter:
         raw_cdr : bytes-like
             The serialized message.
 
-        Raises
-        ------
-        BagError
-            If the writer is closed or the topic has another type.
+        {write_raises}
         TypeError
             If ``raw_cdr`` is not bytes-like.
         """
@@ -790,6 +803,7 @@ class BagWriter:
             raise TypeError(f'raw_cdr must be bytes-like, got {type(raw_cdr).__name__}')
         self._write(name, connection, stamp, bytes(raw_cdr))
 
+    @fill_doc(_DOC)
     def write_block(
         self, topic: str, block: SampleBlock, receive_time_ns: int | None = None
     ) -> None:
@@ -803,13 +817,9 @@ class BagWriter:
             Topic name, e.g. :data:`~planetary_monitor.io.wire_format.VIBRATION_TOPIC`.
         block : SampleBlock
             The block (m/s^2 for vibration, m for predicted mesh).
-        receive_time_ns : int, optional
-            Bag time [ns] to store instead (the receive time of a recording).
+        {receive_time_ns}
 
-        Raises
-        ------
-        BagError
-            If the writer is closed or the topic has another type.
+        {write_raises}
         """
         name, connection = self._connection(topic, FLOAT64_MULTIARRAY)
         stamp = (
@@ -819,6 +829,7 @@ class BagWriter:
         )
         self._write(name, connection, stamp, encode_cdr(block, self._typestore))
 
+    @fill_doc(_DOC)
     def write_speed(
         self,
         topic: str,
@@ -841,13 +852,9 @@ class BagWriter:
             The input shaft speed [rad/s].
         joint : str, optional
             The joint's name (parameter ``input_joint``).
-        receive_time_ns : int, optional
-            Bag time [ns] to store instead (the receive time of a recording).
+        {receive_time_ns}
 
-        Raises
-        ------
-        BagError
-            If the writer is closed or the topic has another type.
+        {write_raises}
         WireFormatError
             For a speed that is not finite or an invalid stamp.
         """
@@ -862,6 +869,7 @@ class BagWriter:
             name, connection, stamp, bytes(self._typestore.serialize_cdr(msg, JOINT_STATE))
         )
 
+    @fill_doc(_DOC)
     def write_diagnostics(
         self,
         topic: str,
@@ -881,13 +889,9 @@ class BagWriter:
             ``header.stamp`` [s].
         statuses : iterable of CheckStatus
             The statuses of one array.
-        receive_time_ns : int, optional
-            Bag time [ns] to store instead (the receive time of a recording).
+        {receive_time_ns}
 
-        Raises
-        ------
-        BagError
-            If the writer is closed or the topic has another type.
+        {write_raises}
         """
         name, connection = self._connection(topic, DIAGNOSTIC_ARRAY)
         msg = to_diagnostic_array(stamp_s, statuses, self._msg_types)

@@ -40,6 +40,7 @@ from planetary_monitor.blocks import MAX_SEQUENCE, SampleBlock, SpeedSample
 from planetary_monitor.blocks import integer as _integer
 from planetary_monitor.blocks import real as _real
 from planetary_monitor.blocks import validate_channel_names as _validate_channel_names
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.errors import WireFormatError
 from planetary_monitor.status import CheckStatus, Level
 from planetary_monitor.units import rad_s_to_rpm, rpm_to_rad_s
@@ -106,6 +107,19 @@ SAMPLE_DIM_LABEL = 'sample'
 
 _INT32_MAX = 2**31 - 1
 _NS_PER_S = 1_000_000_000
+
+
+#: numpydoc fragments of the message builders (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'msg_types': """\
+msg_types : MessageTypes
+    Message classes, from :func:`rclpy_types` or :func:`rosbags_types`: rclpy's or
+    rosbags' flavour of the message built.""",
+    'frame_id': """\
+frame_id : str, optional
+    ``header.frame_id``.""",
+}
 
 
 # --------------------------------------------------------------------------- message classes
@@ -344,6 +358,7 @@ def _header(stamp_s: float, frame_id: str, msg_types: MessageTypes) -> Any:
 # --------------------------------------------------------------------------- sample blocks
 
 
+@fill_doc(_DOC)
 def to_multiarray(block: SampleBlock, msg_types: MessageTypes) -> Any:
     """Encode a :class:`SampleBlock` as a ``std_msgs/msg/Float64MultiArray``.
 
@@ -355,13 +370,12 @@ def to_multiarray(block: SampleBlock, msg_types: MessageTypes) -> Any:
     ----------
     block : SampleBlock
         The block to encode (samples in m/s^2 for vibration, m for predicted mesh).
-    msg_types : MessageTypes
-        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+    {msg_types}
 
     Returns
     -------
     Float64MultiArray
-        A message of the flavour of ``msg_types``.
+        The block's message, rclpy or rosbags as ``msg_types`` says.
     """
     n_channels, n_samples = block.samples.shape
     header = np.array(
@@ -601,6 +615,7 @@ def speed_from_joint_state(msg: Any, joint_name: str = DEFAULT_INPUT_JOINT) -> S
     return SpeedSample(_stamp_from_header(msg, 'JointState'), speed)
 
 
+@fill_doc(_DOC)
 def to_joint_state(
     stamp_s: float,
     speed_rad_s: float,
@@ -620,15 +635,13 @@ def to_joint_state(
         The joint's velocity [rad/s], finite.
     joint_name : str
         The joint's name (``name[0]``).
-    msg_types : MessageTypes
-        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
-    frame_id : str, optional
-        ``header.frame_id``.
+    {msg_types}
+    {frame_id}
 
     Returns
     -------
     JointState
-        A message of the flavour of ``msg_types``.
+        One joint's message (rclpy or rosbags, as ``msg_types`` says).
 
     Raises
     ------
@@ -650,6 +663,7 @@ def to_joint_state(
 # --------------------------------------------------------------------------- diagnostics
 
 
+@fill_doc(_DOC)
 def status_to_message(status: CheckStatus, msg_types: MessageTypes) -> Any:
     """Build a ``diagnostic_msgs/msg/DiagnosticStatus`` from a :class:`CheckStatus`.
 
@@ -660,13 +674,12 @@ def status_to_message(status: CheckStatus, msg_types: MessageTypes) -> Any:
     ----------
     status : CheckStatus
         The status (level, name, message, hardware_id, key/value pairs).
-    msg_types : MessageTypes
-        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
+    {msg_types}
 
     Returns
     -------
     DiagnosticStatus
-        A message of the flavour of ``msg_types``.
+        The status as a message; its ``level`` in the flavour's form.
     """
     level = bytes([int(status.level)]) if msg_types.is_rclpy else int(status.level)
     return msg_types.DiagnosticStatus(
@@ -719,6 +732,7 @@ def status_from_message(msg: Any) -> CheckStatus:
     return CheckStatus(level=level, values=values, **fields)
 
 
+@fill_doc(_DOC)
 def to_diagnostic_array(
     stamp_s: float, statuses: Iterable[CheckStatus], msg_types: MessageTypes, frame_id: str = ''
 ) -> Any:
@@ -730,15 +744,13 @@ def to_diagnostic_array(
         ``header.stamp`` [s].
     statuses : iterable of CheckStatus
         The statuses, in order.
-    msg_types : MessageTypes
-        Message classes, from :func:`rclpy_types` or :func:`rosbags_types`.
-    frame_id : str, optional
-        ``header.frame_id``.
+    {msg_types}
+    {frame_id}
 
     Returns
     -------
     DiagnosticArray
-        A message of the flavour of ``msg_types``.
+        One array of all the statuses, in order.
 
     Raises
     ------
