@@ -130,25 +130,31 @@ def conditions(case: Case, load_step: bool) -> str:
     )
 
 
+#: Bump when the rig's or the model's physics change (the cache key follows only the rig's
+#: own modules, see :func:`_code_digest`).
+RIG_STREAM_VERSION = 1
+
+
 def _code_digest() -> str:
-    """A digest of the code that makes the rig's samples (the cache key must change with it):
-    the syntax trees of sources/ and gearbox/ without their docstrings (a docstring or a
-    layout edit keeps the cache), and the gear set."""
-    h = hashlib.sha256()
-    for pkg in ('sources', 'gearbox'):
-        for f in sorted((REPO / 'planetary_monitor' / pkg).glob('*.py')):
-            tree = ast.parse(f.read_text())
-            for node in ast.walk(tree):
-                body = getattr(node, 'body', None)
-                if (
-                    isinstance(body, list)
-                    and body
-                    and isinstance(body[0], ast.Expr)
-                    and isinstance(body[0].value, ast.Constant)
-                    and isinstance(body[0].value.value, str)
-                ):
-                    node.body = body[1:] or [ast.Pass()]
-            h.update(f.name.encode() + ast.dump(tree).encode())
+    """A digest of the rig's own code for the cache key: the syntax trees of
+    sources/virtual_rig.py and sources/rig_parts.py without their docstrings (a docstring or
+    a layout edit keeps the cache), the gear set and :data:`RIG_STREAM_VERSION`. The model
+    under it (gearbox/) is not digested, so that behaviour-preserving edits there keep the
+    cache: after a change to the model's physics, bump the version or clear the folder."""
+    h = hashlib.sha256(f'v{RIG_STREAM_VERSION}'.encode())
+    for name in ('virtual_rig.py', 'rig_parts.py'):
+        tree = ast.parse((REPO / 'planetary_monitor' / 'sources' / name).read_text())
+        for node in ast.walk(tree):
+            body = getattr(node, 'body', None)
+            if (
+                isinstance(body, list)
+                and body
+                and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)
+            ):
+                node.body = body[1:] or [ast.Pass()]
+        h.update(name.encode() + ast.dump(tree).encode())
     h.update((REPO / 'config' / 'gearsets' / 'dong2021.yaml').read_bytes())
     return h.hexdigest()[:16]
 
@@ -352,7 +358,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         '--cache',
         type=Path,
-        help='keep the rig streams in this folder (re-scoring then skips the model: ~5x faster)',
+        help='keep the rig streams in this folder (re-scoring then skips the model: ~3x faster); '
+        'report final figures from a run without it or with a fresh folder',
     )
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
