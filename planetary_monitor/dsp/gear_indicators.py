@@ -8,8 +8,8 @@ mesh cycles of ``M`` points. In the FFT ``X[q]`` of the average, bin ``q`` is sh
 Signals (Stewart 1977; Zakrajsek, Townsend & Decker 1993; Samuel & Pines 2005):
 
 - **regular signal**: the mesh harmonics ``q = h Z`` and their first-order sidebands
-  ``q = h Z +- 1`` (plus the shaft order 1 and its harmonics below the first mesh
-  harmonic are *not* included: they are shaft-rate content);
+  ``q = h Z +- 1`` (the shaft order 1 and its harmonics below the first mesh harmonic are
+  *not* included: they are shaft-rate content);
 - **residual signal** ``r``: the average without DC and the mesh harmonics
   (``X[h Z] := 0``);
 - **difference signal** ``d``: the average without DC, the mesh harmonics and their

@@ -57,7 +57,8 @@ class BagReport:
     hardware_id : str
         The statuses' hardware id (the configured one when they differ).
     start_s, end_s : float or None
-        First sample and last status [s since the epoch]; None for an empty analysis.
+        The bag's first message and last diagnostics tick [s since the epoch]; None for an
+        empty analysis.
     windows : int
         Analysis windows.
     worst_level : str

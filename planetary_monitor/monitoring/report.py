@@ -61,7 +61,8 @@ class RunData:
 
 
 def load_run(bag: str | Path) -> RunData:
-    """Read the suite's topics of a bag (in any namespace); bad messages are skipped.
+    """Read the suite's topics of a bag (vibration, prediction and speed in any namespace,
+    ``/diagnostics``); messages that break the wire format are skipped.
 
     Parameters
     ----------
