@@ -51,6 +51,7 @@ from planetary_monitor.gearbox.solvers import (
     DEFAULT_STEPS,
     _accel,
     _reset_extrema,
+    _split,
     _stage,
     _timefun,
     _track,
@@ -184,14 +185,13 @@ def _side(x, b):
 @njit(cache=True, nogil=True, error_model='numpy')
 def _one_step(
     q, v, acc0, Q, V, A, s, hh, omega, with_var, A0, Ad, J, Jw, work, iwork, bwork, ovr,
-    qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, gptr, gidx, gval, minv,
-    kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+    qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, sa,
 ):  # fmt: skip
     """One TR-BDF2 step of size hh from (q, v, acc0) at phase s (exactly the stages of
     solvers._trbdf2_run) into (qn, vn, acc1), x1 the springs' x at the end; with_var: the
     sensitivities (Q, V, A) -> (Qn, Vn, An). A0, Ad must match d = gamma hh / 2; ``ovr``
     overrides the contact state of the derivative (:func:`_var_stage`)."""
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
     nd = q.shape[0]
     m = Q.shape[1]
     gm = 2.0 - math.sqrt(2.0)
@@ -199,8 +199,8 @@ def _one_step(
     c1 = 1.0 / (gm * (2.0 - gm))
     c0 = (1.0 - gm) * (1.0 - gm) / (gm * (2.0 - gm))
     ds = omega * hh / TWO_PI
-    ns = kmean.shape[0]
-    nL = max(kc.shape[1], 1)
+    ns = clr.shape[0]
+    nL = max(tf[1].shape[1], 1)
     cl = work[0, :nL]
     sl = work[1, :nL]
     kt = work[2, :ns]
@@ -295,8 +295,7 @@ def _acc_sens(Q, V, A, kt, x1, ovr, cdense, gptr, gidx, gval, minv, clr):
 @njit(cache=True, nogil=True, error_model='numpy')
 def _variational_run(
     q, v, s0, omega, h, n_per, n_steps, with_var, events, track, xmax, xmin, poinc, Phi,
-    stats, cdense, pinv, gidxp, env, gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0,
-    ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+    stats, cdense, pinv, gidxp, env, sa,
 ):  # fmt: skip
     """The TR-BDF2 kernel of solvers._trbdf2_run (same stages, same arithmetic), every step
     tracked (extrema of x = g.q - e of the ``track`` springs, the state every n_per steps
@@ -315,10 +314,10 @@ def _variational_run(
     quotient). Without ``events`` the kernel is step for step the sweep's. stats: [0] Newton
     solves, [1] capped stages, [2] non-SPD stage Jacobians, [3] contact switches, [4] split
     steps, [5] steps left whole because several springs cross at the same instant."""
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
     nd = q.shape[0]
-    ns = kmean.shape[0]
-    L = kc.shape[1]
+    ns = clr.shape[0]
+    L = tf[1].shape[1]
     nt = track.shape[0]
     m = 2 * nd
     gm = 2.0 - math.sqrt(2.0)
@@ -392,9 +391,7 @@ def _variational_run(
             xs[j] = x1[j]
         _one_step(
             q, v, acc0, Q, V, A, s, h, omega, with_var, A0h, Adh, J, Jw, work, iwork, bwork,
-            ovr_none, qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, gptr, gidx, gval,
-            minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen,
-            fwid,
+            ovr_none, qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env, sa,
         )  # fmt: skip
         # earliest crossing of a dead-zone edge inside the step
         theta = 2.0
@@ -444,9 +441,7 @@ def _variational_run(
                 _build_stage_matrices(A0, Ad, cdense, minv, pinv, 0.5 * gm * th * h)
                 _one_step(
                     q, v, acc0, Q, V, A, s, th * h, omega, False, A0, Ad, J, Jw, work, iwork,
-                    bwork, ovr_none, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, gptr,
-                    gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
-                    fsev, fper, fcen, fwid,
+                    bwork, ovr_none, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, sa,
                 )  # fmt: skip
                 g = x1s[jx] - ex
                 if abs(g) <= tol_x or _it == 11:
@@ -472,9 +467,7 @@ def _variational_run(
                         ovr[j] = 1 if side[j] != 0 else 0
                 _one_step(
                     q, v, acc0, Q, V, A, s, th * h, omega, True, A0, Ad, J, Jw, work, iwork, bwork,
-                    ovr, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, gptr, gidx, gval,
-                    minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper,
-                    fcen, fwid,
+                    ovr, q1, v1, a1, Q1, V1, A1, x1s, stats, pinv, gidxp, env, sa,
                 )  # fmt: skip
                 # the crossing time depends on y0: d th / d y0 = -(g_jx . dq1) / (dx / dth),
                 # and every later state through it (the discrete saltation terms); d / d th
@@ -483,8 +476,7 @@ def _variational_run(
                 _one_step(
                     q, v, acc0, Q, V, A, s, (th - dth) * h, omega, False, A0, Ad, J, Jw, work,
                     iwork, bwork, ovr_none, qb, vb, ab, Q1, V1, A1, xb, stats, pinv, gidxp, env,
-                    gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh,
-                    fsp, fsev, fper, fcen, fwid,
+                    sa,
                 )  # fmt: skip
                 dxdth = (x1s[jx] - xb[jx]) / dth
                 for c in range(m):
@@ -529,8 +521,7 @@ def _variational_run(
             _one_step(
                 q1, v1, a1, Q1, V1, A1, s + th * ds, rest, omega, with_var, A0, Ad, J, Jw, work,
                 iwork, bwork, ovr_none, qn, vn, acc1, Qn, Vn, An, x1, stats, pinv, gidxp, env,
-                gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp,
-                fsev, fper, fcen, fwid,
+                sa,
             )  # fmt: skip
             if with_var:
                 rest_b = (1.0 - th - dth) * h
@@ -538,8 +529,7 @@ def _variational_run(
                 _one_step(
                     q1, v1, a1, Q1, V1, A1, s + (th + dth) * ds, rest_b, omega, False, A0, Ad, J,
                     Jw, work, iwork, bwork, ovr_none, qb, vb, ab, Q1, V1, A1, xb, stats, pinv,
-                    gidxp, env, gptr, gidx, gval, minv, kmean, damp, clr, kc, ks, e0, ec, es, f0,
-                    fc, fs, nh, fsp, fsev, fper, fcen, fwid,
+                    gidxp, env, sa,
                 )  # fmt: skip
                 for i in range(nd):
                     wq = (qb[i] - qn[i]) / dth
@@ -692,7 +682,7 @@ def poincare_map(
         pinv,
         gidxp,
         env,
-        *system.kernel_args(),
+        system.kernel_args(),
     )
     return MapRun(
         y=np.concatenate((q, v)),

@@ -120,6 +120,16 @@ def _timefun(s, omega, tf, cl, sl, kt, et, edt, ft):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+def _split(sa):
+    """The arrays of ``SpringSystem.kernel_args()`` (``sa``) as the kernels use them:
+    (gptr, gidx, gval, minv, damp, clr) for :func:`_accel` / :func:`_stage` and the
+    time-function tuple ``tf`` of :func:`_timefun`."""
+    tf = (sa[4], sa[7], sa[8], sa[9], sa[10], sa[11], sa[12], sa[13], sa[14], sa[15], sa[16])
+    tf = tf + (sa[17], sa[18], sa[19], sa[20])
+    return sa[0], sa[1], sa[2], sa[3], sa[5], sa[6], tf
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
 def _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
     """acc = q'' for given time functions; xout = g.q - e per spring."""
     ns = kt.shape[0]
@@ -237,27 +247,7 @@ def _rk4_run(
     xmin,
     poinc,
     samples,
-    gptr,
-    gidx,
-    gval,
-    minv,
-    kmean,
-    damp,
-    clr,
-    kc,
-    ks,
-    e0,
-    ec,
-    es,
-    f0,
-    fc,
-    fs,
-    nh,
-    fsp,
-    fsev,
-    fper,
-    fcen,
-    fwid,
+    sa,
 ):
     """n_steps classical RK4 steps of size h from phase s0 (in place on q, v); the phase
     advances by omega h / 2 pi per step, and n_per steps make one 'period' (bookkeeping).
@@ -267,9 +257,10 @@ def _rk4_run(
     ``tau``: sorted sample positions in units of steps from the start; states there (cubic
     Hermite inside a step) go to ``samples``. Returns the number of samples written.
     """
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
     nd = q.shape[0]
-    ns = kmean.shape[0]
-    L = kc.shape[1]
+    ns = clr.shape[0]
+    L = tf[1].shape[1]
     nt = track.shape[0]
     ds = omega * h / (TWO_PI)
     cl = np.zeros(max(L, 1))
@@ -296,7 +287,6 @@ def _rk4_run(
     _reset_extrema(xmax, xmin)
     it = 0
     ip = 0
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
     _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, a1, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
@@ -485,36 +475,17 @@ def _trbdf2_run(
     pinv,
     gidxp,
     env,
-    gptr,
-    gidx,
-    gval,
-    minv,
-    kmean,
-    damp,
-    clr,
-    kc,
-    ks,
-    e0,
-    ec,
-    es,
-    f0,
-    fc,
-    fs,
-    nh,
-    fsp,
-    fsev,
-    fper,
-    fcen,
-    fwid,
+    sa,
 ):
     """TR-BDF2 (Bank et al. 1985; Hosea & Shampine 1996), gamma = 2 - sqrt 2: per step a
     trapezoidal stage to t + gamma h and a BDF2 stage to t + h, both implicit with the same
     coefficient d = gamma h / 2 and solved by :func:`_stage`. L-stable, second order. Same
     arguments and bookkeeping as _rk4_run; stats[0] += Newton solves, stats[1] += stages
     that hit the iteration cap."""
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
     nd = q.shape[0]
-    ns = kmean.shape[0]
-    L = kc.shape[1]
+    ns = clr.shape[0]
+    L = tf[1].shape[1]
     nt = track.shape[0]
     gm = 2.0 - math.sqrt(2.0)
     d = 0.5 * gm * h
@@ -554,7 +525,6 @@ def _trbdf2_run(
     _reset_extrema(xmax, xmin)
     it_s = 0
     ip = 0
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
     _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
@@ -656,30 +626,10 @@ def _rhs_into(
     edt,
     ft,
     xw,
-    gptr,
-    gidx,
-    gval,
-    minv,
-    kmean,
-    damp,
-    clr,
-    kc,
-    ks,
-    e0,
-    ec,
-    es,
-    f0,
-    fc,
-    fs,
-    nh,
-    fsp,
-    fsev,
-    fper,
-    fcen,
-    fwid,
+    sa,
 ):
     """acc = q'' at (s, q, v) with caller-provided work arrays (compiled_rhs)."""
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
     _timefun(s, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
@@ -692,36 +642,16 @@ def _rhs_kernel(
     v,
     acc,
     xout,
-    gptr,
-    gidx,
-    gval,
-    minv,
-    kmean,
-    damp,
-    clr,
-    kc,
-    ks,
-    e0,
-    ec,
-    es,
-    f0,
-    fc,
-    fs,
-    nh,
-    fsp,
-    fsev,
-    fper,
-    fcen,
-    fwid,
+    sa,
 ):
     """Test hook: one evaluation of the compiled right-hand side."""
-    L = kc.shape[1]
-    ns = kmean.shape[0]
+    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    L = tf[1].shape[1]
+    ns = clr.shape[0]
     kt = np.zeros(ns)
     et = np.zeros(ns)
     edt = np.zeros(ns)
     ft = np.zeros(q.shape[0])
-    tf = (kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid)
     _timefun(s, omega, tf, np.zeros(max(L, 1)), np.zeros(max(L, 1)), kt, et, edt, ft)
     _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
@@ -737,7 +667,7 @@ def kernel_rhs(system: SpringSystem, s: float, omega: float, q: np.ndarray, v: n
         np.ascontiguousarray(v, dtype=float),
         acc,
         x,
-        *system.kernel_args(),
+        system.kernel_args(),
     )
     return acc, x
 
@@ -1028,7 +958,7 @@ def _run_kernel(
             xmin,
             poinc,
             samples,
-            *system.kernel_args(),
+            system.kernel_args(),
         )
     elif method == 'trbdf2':
         pinv, gidxp, env = system.solve_ordering
@@ -1052,7 +982,7 @@ def _run_kernel(
             pinv,
             gidxp,
             env,
-            *system.kernel_args(),
+            system.kernel_args(),
         )
     else:
         raise ValueError(f"method must be 'trbdf2' or 'rk4', got {method!r}")
@@ -1157,7 +1087,7 @@ def compiled_rhs(system: SpringSystem, omega: float, s0: float = 0.0, t0: float 
         out = np.empty(2 * nd)
         out[:nd] = y[nd:]
         acc = out[nd:]
-        _rhs_into(s0 + omega * (t - t0) / TWO_PI, omega, y[:nd], y[nd:], acc, *work, *args)
+        _rhs_into(s0 + omega * (t - t0) / TWO_PI, omega, y[:nd], y[nd:], acc, *work, args)
         return out
 
     return f
