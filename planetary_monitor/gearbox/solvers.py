@@ -130,6 +130,19 @@ def _split(sa):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+def _time_work(L, ns, nd):
+    """Zeroed work arrays of :func:`_timefun`: cl, sl (max(L, 1)), kt, et, edt (ns), ft (nd)."""
+    return (
+        np.zeros(max(L, 1)),
+        np.zeros(max(L, 1)),
+        np.zeros(ns),
+        np.zeros(ns),
+        np.zeros(ns),
+        np.zeros(nd),
+    )
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
 def _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
     """acc = q'' for given time functions; xout = g.q - e per spring."""
     ns = kt.shape[0]
@@ -263,12 +276,7 @@ def _rk4_run(
     L = tf[1].shape[1]
     nt = track.shape[0]
     ds = omega * h / (TWO_PI)
-    cl = np.zeros(max(L, 1))
-    sl = np.zeros(max(L, 1))
-    kt = np.zeros(ns)
-    et = np.zeros(ns)
-    edt = np.zeros(ns)
-    ft = np.zeros(nd)
+    cl, sl, kt, et, edt, ft = _time_work(L, ns, nd)
     x1 = np.zeros(ns)
     xw = np.zeros(ns)
     a1 = np.zeros(nd)
@@ -492,12 +500,7 @@ def _trbdf2_run(
     c1 = 1.0 / (gm * (2.0 - gm))
     c0 = (1.0 - gm) * (1.0 - gm) / (gm * (2.0 - gm))
     ds = omega * h / (TWO_PI)
-    cl = np.zeros(max(L, 1))
-    sl = np.zeros(max(L, 1))
-    kt = np.zeros(ns)
-    et = np.zeros(ns)
-    edt = np.zeros(ns)
-    ft = np.zeros(nd)
+    cl, sl, kt, et, edt, ft = _time_work(L, ns, nd)
     x1 = np.zeros(ns)
     xw = np.zeros(ns)
     act = np.zeros(ns, dtype=np.bool_)
@@ -646,13 +649,8 @@ def _rhs_kernel(
 ):
     """Test hook: one evaluation of the compiled right-hand side."""
     gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
-    L = tf[1].shape[1]
-    ns = clr.shape[0]
-    kt = np.zeros(ns)
-    et = np.zeros(ns)
-    edt = np.zeros(ns)
-    ft = np.zeros(q.shape[0])
-    _timefun(s, omega, tf, np.zeros(max(L, 1)), np.zeros(max(L, 1)), kt, et, edt, ft)
+    cl, sl, kt, et, edt, ft = _time_work(tf[1].shape[1], clr.shape[0], q.shape[0])
+    _timefun(s, omega, tf, cl, sl, kt, et, edt, ft)
     _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
@@ -1070,17 +1068,7 @@ def compiled_rhs(system: SpringSystem, omega: float, s0: float = 0.0, t0: float 
     per-call cost dominates."""
     args = system.kernel_args()
     nd = system.ndof
-    L = system.n_harmonics
-    ns = system.n_springs
-    work = (
-        np.zeros(max(L, 1)),
-        np.zeros(max(L, 1)),
-        np.zeros(ns),
-        np.zeros(ns),
-        np.zeros(ns),
-        np.zeros(nd),
-        np.zeros(ns),
-    )
+    work = (*_time_work(system.n_harmonics, system.n_springs, nd), np.zeros(system.n_springs))
 
     def f(t, y, *_):
         y = np.ascontiguousarray(y, dtype=float)
