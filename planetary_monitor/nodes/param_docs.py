@@ -22,7 +22,18 @@ DOCS_PATH = Path(__file__).resolve().parents[2] / 'docs' / 'nodes.md'
 
 
 def markdown_table(specs: Sequence[ParamSpec]) -> str:
-    """The parameter table of docs/nodes.md for one node."""
+    """The parameter table of docs/nodes.md for one node.
+
+    Parameters
+    ----------
+    specs : sequence of ParamSpec
+        The node's parameter table.
+
+    Returns
+    -------
+    str
+        The markdown table, one row per parameter.
+    """
     rows = [
         '| name | type | default | range / allowed | read-only | meaning |',
         '|---|---|---|---|---|---|',
@@ -52,7 +63,25 @@ def all_node_specs() -> dict[str, Sequence[ParamSpec]]:
 
 
 def update_docs(text: str, tables: Mapping[str, Sequence[ParamSpec]] | None = None) -> str:
-    """Replace every ``<!-- params:NODE:begin -->...<!-- params:NODE:end -->`` block."""
+    """Replace every ``<!-- params:NODE:begin -->...<!-- params:NODE:end -->`` block.
+
+    Parameters
+    ----------
+    text : str
+        The markdown (docs/nodes.md).
+    tables : mapping, optional
+        ``{node name: specs}`` (default :func:`all_node_specs`).
+
+    Returns
+    -------
+    str
+        ``text`` with every block rewritten from the tables.
+
+    Raises
+    ------
+    KeyError
+        A block names a node that has no table.
+    """
     tables = all_node_specs() if tables is None else tables
 
     def sub(match: re.Match) -> str:
@@ -68,7 +97,18 @@ def update_docs(text: str, tables: Mapping[str, Sequence[ParamSpec]] | None = No
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Rewrite the parameter tables of docs/nodes.md from the code."""
+    """Rewrite the parameter tables of docs/nodes.md from the code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        ``[path]`` of the file to rewrite (default docs/nodes.md).
+
+    Returns
+    -------
+    int
+        0.
+    """
     path = Path(argv[0]) if argv else DOCS_PATH
     text = path.read_text()
     new = update_docs(text)

@@ -21,6 +21,7 @@ from typing import Any
 
 from scipy.signal import get_window
 
+from planetary_monitor.monitoring.comparison import NODE_SET_FIELDS
 from planetary_monitor.monitoring.config import DEFAULT_MAX_SPEED_RPM, PipelineConfig
 from planetary_monitor.nodes.params import ParamSpec, non_negative, positive
 from planetary_monitor.plant.opcua_server import DEFAULT_ENDPOINT
@@ -64,6 +65,7 @@ def gearset_specs() -> tuple[ParamSpec, ...]:
 
 
 def input_joint_spec() -> ParamSpec:
+    """``input_joint``, common to the nodes that publish or follow the input speed."""
     return ParamSpec(
         'input_joint',
         'input_shaft',
@@ -590,12 +592,6 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}
 
 
-#: PipelineConfig fields the node sets itself, not parameters: ``namespace`` is the node's.
-NODE_SET_FIELDS = frozenset({'namespace'})
-#: Identity fields, left out of the description's "pipeline parameters".
-_IDENTITY_FIELDS = frozenset({'namespace', 'hardware_id'})
-
-
 def pipeline_specs() -> tuple[ParamSpec, ...]:
     """One :class:`ParamSpec` per :class:`PipelineConfig` field, in field order (but the
     fields of :data:`NODE_SET_FIELDS`)."""
@@ -673,7 +669,20 @@ COMPARISON_PARAMS: tuple[ParamSpec, ...] = (
 
 # --------------------------------------------------------------------------- opcua_bridge
 def bridge_specs(endpoint_param: str = 'endpoint', default: str = DEFAULT_ENDPOINT):
-    """The bridge's parameters; in ``monitor`` the endpoint is ``opcua_endpoint`` ('' = off)."""
+    """The bridge's parameters.
+
+    Parameters
+    ----------
+    endpoint_param : str, optional
+        Name of the endpoint parameter (in ``monitor``: ``opcua_endpoint``).
+    default : str, optional
+        Its default (in ``monitor``: ``''``, no OPC UA server).
+
+    Returns
+    -------
+    tuple of ParamSpec
+        The endpoint and the security parameters.
+    """
     return (
         ParamSpec(
             endpoint_param,

@@ -1,7 +1,8 @@
-"""Parameter tables of the planetary_monitor nodes.
+"""The parameters of the planetary_monitor nodes: :class:`ParamSpec` and what is made of it.
 
 Every node describes its parameters with a tuple of :class:`ParamSpec` (name, default,
-type, range, read-only flag, meaning, extra checks). From that one table come
+type, range, read-only flag, meaning, extra checks), in
+:mod:`~planetary_monitor.nodes.param_tables`. From that one table come
 
 * the declarations (:func:`declare_parameters`) with a ``ParameterDescriptor`` each
   (description, ``FloatingPointRange`` / ``IntegerRange``, ``read_only``,
@@ -22,7 +23,8 @@ internals only through :mod:`planetary_monitor.nodes.runtime`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,6 +37,7 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
+from planetary_monitor.errors import PlanetaryMonitorError
 from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
 from planetary_monitor.nodes.runtime import StartupError, parameter_overrides, store_empty_array
 
@@ -48,8 +51,7 @@ __all__ = [
     'non_negative',
     'format_value',
     'load_gearset_param',
-    'rig_identity',
-    'DEFAULT_HARDWARE_ID',
+    'startup_errors',
 ]
 
 _KINDS = {
@@ -70,12 +72,34 @@ _KINDS = {
 
 
 def positive(value: Any) -> str | None:
-    """Check: a finite number > 0."""
+    """Check: a finite number > 0.
+
+    Parameters
+    ----------
+    value : float
+        The value.
+
+    Returns
+    -------
+    str or None
+        The problem, or None.
+    """
     return None if math.isfinite(value) and value > 0 else 'must be > 0'
 
 
 def non_negative(value: Any) -> str | None:
-    """Check: a finite number >= 0."""
+    """Check: a finite number >= 0.
+
+    Parameters
+    ----------
+    value : float
+        The value.
+
+    Returns
+    -------
+    str or None
+        The problem, or None.
+    """
     return None if math.isfinite(value) and value >= 0 else 'must be >= 0'
 
 
@@ -83,20 +107,30 @@ def non_negative(value: Any) -> str | None:
 class ParamSpec:
     """One node parameter.
 
-    Attributes:
-        name: parameter name.
-        default: default value (its Python type gives the ROS type unless ``kind`` is set;
-            a tuple of str is a string array).
-        description: meaning, with the unit, shown in the descriptor and in docs/nodes.md.
-        kind: 'double', 'integer', 'string', 'bool', 'string_array', 'double_array'
-            ('' = from ``default``).
-        range: inclusive (low, high) for doubles and integers -> ``FloatingPointRange`` /
-            ``IntegerRange`` (enforced by rclpy itself).
-        read_only: the value cannot change at run time (``ros2 param set`` is refused).
-        choices: allowed values of a string parameter.
-        check: extra check, value -> error text or None (e.g. :func:`positive`).
-        constraints: human-readable constraint text (``additional_constraints``); derived
-            from range/choices/check when empty.
+    Attributes
+    ----------
+    name : str
+        Parameter name.
+    default : object
+        Default value (its Python type gives the ROS type unless ``kind`` is set; a tuple of
+        str is a string array).
+    description : str
+        Meaning, with the unit, shown in the descriptor and in docs/nodes.md.
+    kind : str
+        'double', 'integer', 'string', 'bool', 'string_array', 'double_array'
+        ('' = from ``default``).
+    range : tuple of float, optional
+        Inclusive (low, high) for doubles and integers -> ``FloatingPointRange`` /
+        ``IntegerRange`` (enforced by rclpy itself).
+    read_only : bool
+        The value cannot change at run time (``ros2 param set`` is refused).
+    choices : tuple of str
+        Allowed values of a string parameter.
+    check : callable, optional
+        Extra check, value -> error text or None (e.g. :func:`positive`).
+    constraints : str
+        Human-readable constraint text (``additional_constraints``); derived from
+        range/choices/check when empty.
     """
 
     name: str
@@ -156,6 +190,7 @@ class ParamSpec:
         return d
 
     def ros_type(self):
+        """The ``rclpy.parameter.Parameter.Type`` of this parameter."""
         return {
             'double': Parameter.Type.DOUBLE,
             'integer': Parameter.Type.INTEGER,
@@ -183,7 +218,18 @@ def _infer_kind(default: Any) -> str:
 
 
 def format_value(value: Any) -> str:
-    """A parameter value as docs and error messages print it (``inf``, ``%g``)."""
+    """A parameter value as docs and error messages print it (``inf``, ``%g``).
+
+    Parameters
+    ----------
+    value : object
+        The value.
+
+    Returns
+    -------
+    str
+        Its text.
+    """
     if isinstance(value, float):
         if math.isinf(value):
             return 'inf' if value > 0 else '-inf'
@@ -192,7 +238,20 @@ def format_value(value: Any) -> str:
 
 
 def check_value(spec: ParamSpec, value: Any) -> str | None:
-    """Validate one value against its spec; returns the reason it is bad, or None."""
+    """Validate one value against its spec.
+
+    Parameters
+    ----------
+    spec : ParamSpec
+        The parameter.
+    value : object
+        The value.
+
+    Returns
+    -------
+    str or None
+        The reason it is bad, or None.
+    """
     if not _KINDS[spec.kind][1](value):
         return f'must be of type {spec.type_name}, got {value!r}'
     if spec.kind == 'double' and not math.isfinite(value):
@@ -217,9 +276,23 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict[str, Any]:
     (``-p window_s:=2``) is accepted as a double. An empty list (which ROS reads as
     "not set") gives the empty array.
 
-    Raises:
-        StartupError: naming the parameter, for a value of the wrong type, out of range or
-            failing its check.
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node.
+    specs : sequence of ParamSpec
+        Its parameter table.
+
+    Returns
+    -------
+    dict
+        ``{name: value}`` (arrays as tuples).
+
+    Raises
+    ------
+    StartupError
+        Naming the parameter, for a value of the wrong type, out of range or failing its
+        check.
     """
     overrides = parameter_overrides(node)
     values: dict[str, Any] = {}
@@ -280,6 +353,18 @@ class ParameterHandler:
     ``validate(changes)`` gets ``{name: new value}`` of the parameters being set (already
     type/range/read-only checked by rclpy and checked against their specs here) and returns a
     reason to refuse, or None. ``apply(changes)`` is called after rclpy stored the values.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node whose parameter callbacks are added.
+    specs : sequence of ParamSpec
+        Its parameter table.
+    validate : callable, optional
+        ``validate(changes) -> reason or None``; an exception it raises refuses the change
+        with the exception's text.
+    apply : callable, optional
+        ``apply(changes)``, after rclpy stored the values.
     """
 
     def __init__(
@@ -337,25 +422,52 @@ class ParameterHandler:
             )
 
 
-DEFAULT_HARDWARE_ID = 'planetary_gearbox'
-"""``hardware_id`` of a gearbox monitored at the root namespace."""
-
-
-def rig_identity(namespace: str) -> tuple[str, str]:
-    """(namespace for status names, default hardware_id) of a node namespace: ``/rig2`` ->
-    ``('rig2', 'rig2')``; the root namespace -> ``('', 'planetary_gearbox')``. Several
-    gearboxes on one graph are told apart by these."""
-    ns = namespace.strip('/')
-    return ns, ns or DEFAULT_HARDWARE_ID
-
-
 def load_gearset_param(values: Mapping[str, Any], node_name: str):
     """Load the gear set named by the ``gearset``/``gearset_overrides`` values.
 
-    Raises:
-        StartupError: one line naming the file, the key and the reason.
+    Parameters
+    ----------
+    values : mapping
+        The node's parameter values.
+    node_name : str
+        The node's logger name, for the error.
+
+    Returns
+    -------
+    GearSet
+        The gear set.
+
+    Raises
+    ------
+    StartupError
+        One line naming the file, the key and the reason.
     """
     try:
         return load_gearset(values['gearset'], tuple(values.get('gearset_overrides', ())))
     except GearSetError as exc:
         raise StartupError(f"invalid parameter 'gearset': {exc}", node_name) from None
+
+
+@contextmanager
+def startup_errors(node, prefix: str = '') -> Iterator[None]:
+    """Turn a core error raised while ``node`` starts into its one fatal line.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node that starts.
+    prefix : str, optional
+        Put before the error's message (``"invalid parameter 'baseline_file': "``).
+
+    Raises
+    ------
+    StartupError
+        ``prefix`` + the message of a :class:`~planetary_monitor.errors.PlanetaryMonitorError`
+        raised inside the block (a ``StartupError`` passes unchanged).
+    """
+    try:
+        yield
+    except StartupError:
+        raise
+    except PlanetaryMonitorError as exc:
+        raise StartupError(f'{prefix}{exc}', node.get_logger().name) from None

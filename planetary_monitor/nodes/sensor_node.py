@@ -15,8 +15,9 @@ Reads samples from the source named by parameter ``source`` (:mod:`planetary_mon
   (:class:`~planetary_monitor.io.description.GearboxDescription`), so that a recording made
   with ``planetary-monitor record`` carries its gearbox.
 
-The node is thin: the source and :class:`~planetary_monitor.sources.BlockStreamer` (ROS-free)
-do the work. See docs/nodes.md.
+The node is thin: :func:`~planetary_monitor.sources.source_from_params` opens the source its
+parameters name (the one dispatch on the kind), and the source and
+:class:`~planetary_monitor.sources.BlockStreamer` (ROS-free) do the work. See docs/nodes.md.
 """
 
 from __future__ import annotations
@@ -28,8 +29,7 @@ from typing import Any
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from planetary_monitor.errors import GearSetError, WireFormatError
-from planetary_monitor.gearbox.kinematics import kinematics
+from planetary_monitor.errors import WireFormatError
 from planetary_monitor.io.description import DESCRIPTION_TOPIC, GearboxDescription
 from planetary_monitor.io.wire_format import (
     INPUT_SPEED_TOPIC,
@@ -43,12 +43,7 @@ from planetary_monitor.nodes._periodic import PeriodicThread
 from planetary_monitor.nodes.param_tables import SENSOR_PARAMS
 from planetary_monitor.nodes.params import StartupError
 from planetary_monitor.nodes.qos import BLOCK_QOS, DESCRIPTION_QOS, SPEED_QOS
-from planetary_monitor.sources import (
-    BlockStreamer,
-    SourceError,
-    make_source,
-)
-from planetary_monitor.sources.rig_parts import RigConditions, SpeedProfile, parse_faults
+from planetary_monitor.sources import BlockStreamer, source_from_params
 
 __all__ = ['SensorNode', 'main']
 
@@ -56,14 +51,20 @@ NODE_NAME = 'sensor_node'
 
 
 class SensorNode(Node):
-    """Vibration and speed publisher over a :class:`~planetary_monitor.sources.SampleSource`."""
+    """Vibration and speed publisher over a :class:`~planetary_monitor.sources.SampleSource`.
+
+    Parameters
+    ----------
+    sample_source : SampleSource, optional
+        An already opened source (tests); else the one the ``source`` parameter names.
+    analysis : dict, optional
+        ``{'channel', 'pipeline', 'baseline'}`` of the comparison node analysing this sensor,
+        for the description (the ``monitor`` process passes it).
+    **kwargs
+        For :class:`rclpy.node.Node` (``parameter_overrides``, ``context``, ``namespace`` ...).
+    """
 
     def __init__(self, sample_source=None, *, analysis=None, **kwargs: Any):
-        """``sample_source``: an already opened source (tests); else the ``source`` parameter's.
-        ``analysis``: ``{'channel', 'pipeline', 'baseline'}`` of the comparison node analysing
-        this sensor, for the description (the ``monitor`` process passes it). Other keyword
-        arguments go to :class:`rclpy.node.Node` (``parameter_overrides``, ``context``,
-        ``namespace`` ...)."""
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self.source = None
         try:
@@ -74,10 +75,12 @@ class SensorNode(Node):
 
     def _setup(self, source, analysis) -> None:
         self._types = rclpy_types()
-        p = params.declare_parameters(self, SENSOR_PARAMS)
-        self.params = p
-        self.source = source if source is not None else self._open_source(p)
-        fs = float(self.source.sample_rate_hz)
+        p = self.params = params.declare_parameters(self, SENSOR_PARAMS)
+        if source is None:
+            with params.startup_errors(self):  # names the parameter, or the source kind
+                source = source_from_params(p)
+        self.source = source
+        fs = float(source.sample_rate_hz)
         block_size = int(round(fs / p['block_rate_hz']))
         if block_size < 1:
             raise StartupError(
@@ -85,16 +88,16 @@ class SensorNode(Node):
                 f'more than the sample rate {fs:g} Hz',
                 self.get_logger().name,
             )
-        self.streamer = BlockStreamer(self.source, block_size)
+        self.streamer = BlockStreamer(source, block_size)
         self._joint = p['input_joint']
-        self._pub_block = self.create_publisher(
-            self._types.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS
-        )
-        self._pub_speed = self.create_publisher(
-            self._types.JointState, INPUT_SPEED_TOPIC, SPEED_QOS
-        )
         self._last_speed = math.nan
-        self.description = self._describe(p, analysis)
+        T = self._types
+        self._pub_block = self.create_publisher(T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS)
+        self._pub_speed = self.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)
+        with params.startup_errors(self, "invalid parameter 'gearset': "):
+            self.description = GearboxDescription.for_gearset(
+                p['gearset'], p['gearset_overrides'], channels=source.channels, **(analysis or {})
+            )
         self._pub_description = self.create_publisher(String, DESCRIPTION_TOPIC, DESCRIPTION_QOS)
         self._pub_description.publish(String(data=self.description.to_yaml()))
         # The source is read and the blocks published by a thread of the node's own, paced at
@@ -107,105 +110,11 @@ class SensorNode(Node):
             self._speed_timer = self.create_timer(1.0 / p['speed_rate_hz'], self._on_speed_timer)
         params.ParameterHandler(self, SENSOR_PARAMS)
         self.startup_message = (
-            f'source {p["source"]}: {len(self.source.channels)} channel(s) '
-            f'({",".join(self.source.channels)}) at {fs:g} Hz, blocks of {block_size} samples '
+            f'source {p["source"]}: {len(source.channels)} channel(s) '
+            f'({",".join(source.channels)}) at {fs:g} Hz, blocks of {block_size} samples '
             f'every {block_size / fs * 1e3:.4g} ms on {self.resolve_topic_name(VIBRATION_TOPIC)}'
         )
 
-    # ------------------------------------------------------------------ set-up
-    def _open_source(self, p: dict[str, Any]):
-        kind = p['source']
-        try:
-            if kind == 'virtual_rig':
-                gearset = params.load_gearset_param(p, self.get_logger().name)
-                self._check_rig_strings(p)
-                return make_source(
-                    'virtual_rig',
-                    gearset=gearset,
-                    profile=p['profile'],
-                    sample_rate_hz=p['sample_rate_hz'],
-                    channels=p['channels'],
-                    noise_m_s2=p['noise_m_s2'],
-                    fault=p['fault'],
-                    seed=p['seed'],
-                    conditions=p['rig_conditions'],
-                )
-            if kind == 'file':
-                return make_source(
-                    'file',
-                    path=p['file_path'],
-                    sample_rate_hz=p['file_sample_rate_hz'],
-                    speed_rpm=p['file_speed_rpm'],
-                    channels=p['file_channels'],
-                    loop=p['file_loop'],
-                    scale=p['file_scale'],
-                    variable=p['file_variable'],
-                )
-            if p['daq_device'] == 'fake':
-                gearset = params.load_gearset_param(p, self.get_logger().name)
-                rpm = p['daq_fake_rpm'] or p['daq_speed_rpm']
-                tones = ()
-                if rpm > 0:
-                    f_m = kinematics(gearset, rpm).mesh_hz
-                    tones = tuple(
-                        (h * f_m, a)
-                        for h, a in ((1, 1.0), (2, 0.5), (3, 0.25))
-                        if h * f_m < p['sample_rate_hz'] / 2
-                    )
-                return make_source(
-                    'daq',
-                    device='fake',
-                    speed_rpm=p['daq_speed_rpm'],
-                    timeout_s=p['daq_timeout_s'],
-                    channels=p['channels'],
-                    sample_rate_hz=p['sample_rate_hz'],
-                    tones=tones,
-                    noise_m_s2=p['noise_m_s2'],
-                    seed=p['seed'],
-                )
-            return make_source(
-                'daq',
-                device='sounddevice',
-                speed_rpm=p['daq_speed_rpm'],
-                timeout_s=p['daq_timeout_s'],
-                channels=p['channels'],
-                sample_rate_hz=p['sample_rate_hz'],
-                device_name=p['daq_device_name'],
-                scale=p['daq_scale'],
-            )
-        except StartupError:
-            raise
-        except (SourceError, ValueError, TypeError) as exc:  # GearSetError/ProfileError too
-            raise StartupError(f'source {kind}: {exc}', self.get_logger().name) from None
-
-    def _describe(self, p: dict[str, Any], analysis) -> GearboxDescription:
-        try:
-            return GearboxDescription.for_gearset(
-                p['gearset'],
-                p['gearset_overrides'],
-                channels=self.source.channels,
-                **(analysis or {}),
-            )
-        except GearSetError as exc:
-            raise StartupError(
-                f"invalid parameter 'gearset': {exc}", self.get_logger().name
-            ) from None
-
-    def _check_rig_strings(self, p: dict[str, Any]) -> None:
-        """The profile and fault strings, checked before the rig is built (clear errors)."""
-        for name, parse in (
-            ('profile', SpeedProfile.parse),
-            ('fault', parse_faults),
-            ('rig_conditions', RigConditions.parse),
-        ):
-            try:
-                parse(p[name])
-            except ValueError as exc:
-                raise StartupError(
-                    f"invalid parameter '{name}': {exc}", self.get_logger().name
-                ) from None
-
-    # ------------------------------------------------------------------ publishing
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
@@ -213,16 +122,16 @@ class SensorNode(Node):
         now = self._now_s()
         if now <= 0.0:  # use_sim_time before the first /clock message
             return
-        jumps = self.streamer.jumps
+        log, jumps = self.get_logger(), self.streamer.jumps
         try:
             blocks = self.streamer.poll(now)
         except Exception as exc:  # noqa: BLE001 - a failing source must not kill the node
-            self.get_logger().error(
+            log.error(
                 f'source read failed: {type(exc).__name__}: {exc}', throttle_duration_sec=5.0
             )
             return
         if self.streamer.jumps != jumps:
-            self.get_logger().warning(
+            log.warning(
                 'the stream was more than 2 s off the clock (a stall, or '
                 'the clock jumped); re-anchored: a time jump in the blocks',
                 throttle_duration_sec=10.0,
@@ -236,7 +145,7 @@ class SensorNode(Node):
                     block.stamp_s + 0.5 * block.duration_s, block.input_speed_rad_s
                 )
         if self.streamer.exhausted:
-            self.get_logger().info(
+            log.info(
                 f'end of the recording after {self.streamer.sequence} blocks; publishing stopped'
             )
             self._producer.request_stop()
@@ -254,6 +163,7 @@ class SensorNode(Node):
         self._pub_speed.publish(msg)
 
     def destroy_node(self) -> None:
+        """Stop the source thread and close the source, then destroy the node."""
         producer = getattr(self, '_producer', None)
         if producer is not None:
             producer.stop()
@@ -266,7 +176,18 @@ class SensorNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor sensor_node [--ros-args ...]``."""
+    """``ros2 run planetary_monitor sensor_node [--ros-args ...]``.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line (default ``sys.argv``).
+
+    Returns
+    -------
+    int
+        The exit status (2 for a start-up error).
+    """
     return runtime.run_nodes([SensorNode], args=args)
 
 

@@ -26,11 +26,12 @@ dataclass and ``PIPELINE_PARAM_DOCS``) plus ``gearset``, ``gearset_overrides``,
 ``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``.
 Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
+The mapping of the parameters onto the configuration, the description and the level-change
+log lines are in :mod:`planetary_monitor.monitoring.comparison` (ROS-free).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import threading
 import time
@@ -39,7 +40,6 @@ from typing import Any
 from rclpy.node import Node
 
 from planetary_monitor.errors import WireFormatError
-from planetary_monitor.io.description import non_default_fields
 from planetary_monitor.io.wire_format import (
     DIAGNOSTICS_TOPIC,
     INDICATORS_TOPIC,
@@ -51,17 +51,12 @@ from planetary_monitor.io.wire_format import (
     speed_from_joint_state,
     to_diagnostic_array,
 )
-from planetary_monitor.monitoring.pipeline import (
-    Baseline,
-    BaselineError,
-    MonitoringPipeline,
-    PipelineConfig,
-)
+from planetary_monitor.monitoring import comparison
+from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, MonitoringPipeline
 from planetary_monitor.monitoring.trend import trend_status
 from planetary_monitor.nodes import params, runtime
 from planetary_monitor.nodes.inbox import BoundedInbox
-from planetary_monitor.nodes.param_tables import COMPARISON_PARAMS, NODE_SET_FIELDS
-from planetary_monitor.nodes.params import StartupError
+from planetary_monitor.nodes.param_tables import COMPARISON_PARAMS
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
     DIAGNOSTICS_QOS,
@@ -75,19 +70,20 @@ __all__ = ['SpectralComparisonNode', 'main']
 
 NODE_NAME = 'spectral_comparison_node'
 
-_CONFIG_FIELDS = frozenset(PipelineConfig.field_names()) - NODE_SET_FIELDS
-#: Identity fields, left out of the description's "pipeline parameters".
-_IDENTITY_FIELDS = frozenset({'namespace', 'hardware_id'})
-
 
 class SpectralComparisonNode(Node):
-    """Thin node over :class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline`."""
+    """Thin node over :class:`~planetary_monitor.monitoring.pipeline.MonitoringPipeline`.
+
+    Parameters
+    ----------
+    subscription_events : bool, optional
+        False leaves out rclpy's QoS event handlers of the subscriptions (the ``monitor``
+        process; see :func:`~planetary_monitor.nodes.qos.subscription_event_callbacks`).
+    **kwargs
+        For :class:`rclpy.node.Node` (``parameter_overrides``, ``context``, ``namespace`` ...).
+    """
 
     def __init__(self, *, subscription_events: bool = True, **kwargs: Any):
-        """``subscription_events=False`` leaves out rclpy's QoS event handlers of the
-        subscriptions (the ``monitor`` process; see
-        :func:`~planetary_monitor.nodes.qos.subscription_event_callbacks`); other keyword
-        arguments go to :class:`rclpy.node.Node`."""
         super().__init__(kwargs.pop('node_name', NODE_NAME), **kwargs)
         self.pipeline: MonitoringPipeline | None = None
         try:
@@ -97,27 +93,16 @@ class SpectralComparisonNode(Node):
             raise
 
     def _setup(self, subscription_events: bool) -> None:
-        self._types = rclpy_types()
-        p = params.declare_parameters(self, COMPARISON_PARAMS)
-        self.params = p
+        T = self._types = rclpy_types()
+        p = self.params = params.declare_parameters(self, COMPARISON_PARAMS)
         gearset = params.load_gearset_param(p, self.get_logger().name)
-        fields = {k: p[k] for k in _CONFIG_FIELDS}
-        namespace, default_hardware_id = params.rig_identity(self.get_namespace())
-        if not p['hardware_id'] or 'hardware_id' not in runtime.parameter_overrides(self):
-            fields['hardware_id'] = default_hardware_id  # several rigs: the namespace
-        fields['namespace'] = namespace  # status names 'rig2/planetary_monitor: ...'
-        try:
-            config = PipelineConfig(**fields)
-        except (ValueError, TypeError) as exc:
-            raise StartupError(f'invalid parameters: {exc}', self.get_logger().name) from None
+        given = 'hardware_id' in runtime.parameter_overrides(self)
+        with params.startup_errors(self, 'invalid parameters: '):
+            config = comparison.config_from_params(p, self.get_namespace(), given)
         baseline = None
         if p['baseline_file']:
-            try:
+            with params.startup_errors(self, "invalid parameter 'baseline_file': "):
                 baseline = Baseline.load(p['baseline_file'])
-            except BaselineError as exc:
-                raise StartupError(
-                    f"invalid parameter 'baseline_file': {exc}", self.get_logger().name
-                ) from None
         self.pipeline = MonitoringPipeline(gearset, config, baseline)
         # The pipeline runs on a worker thread of its own, fed in arrival order: the
         # subscription callbacks only decode and enqueue, so they never hold the executor
@@ -133,47 +118,32 @@ class SpectralComparisonNode(Node):
         )
         self._worker.start()
         self._joint = p['input_joint']
-        self._levels: dict[str, Level] = {}
+        self._level_changes = comparison.LevelChanges()
         self.rejected = 0
         self.lost = 0
-        events = subscription_events
-        self.create_subscription(
-            self._types.Float64MultiArray,
-            VIBRATION_TOPIC,
-            self._on_vibration,
-            BLOCK_QOS,
-            event_callbacks=subscription_event_callbacks(events),
+        inputs = (
+            (T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, self._on_vibration),
+            (T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, self._on_predicted),
+            (T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, self._on_speed),
         )
-        self.create_subscription(
-            self._types.Float64MultiArray,
-            PREDICTED_MESH_TOPIC,
-            self._on_predicted,
-            BLOCK_QOS,
-            event_callbacks=subscription_event_callbacks(events),
-        )
-        self.create_subscription(
-            self._types.JointState,
-            INPUT_SPEED_TOPIC,
-            self._on_speed,
-            SPEED_QOS,
-            event_callbacks=subscription_event_callbacks(events),
-        )
+        for msg_type, topic, qos, callback in inputs:
+            self.create_subscription(
+                msg_type,
+                topic,
+                callback,
+                qos,
+                event_callbacks=subscription_event_callbacks(subscription_events),
+            )
         # Without the event handlers the watch reports what they would have (QoS); with
         # them it still reports publishers of another type (no DDS event for those).
         self.publisher_watch = PublisherWatch(
             self,
-            [
-                (VIBRATION_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                (PREDICTED_MESH_TOPIC, self._types.Float64MultiArray, BLOCK_QOS),
-                (INPUT_SPEED_TOPIC, self._types.JointState, SPEED_QOS),
-            ],
-            check_qos=not events,
+            [(topic, msg_type, qos) for msg_type, topic, qos, _ in inputs],
+            check_qos=not subscription_events,
         )
-        self._pub = self.create_publisher(
-            self._types.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS
-        )
+        self._pub = self.create_publisher(T.DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS_QOS)
         self._trend_pub = self.create_publisher(
-            self._types.DiagnosticArray, INDICATORS_TOPIC, DIAGNOSTICS_QOS
+            T.DiagnosticArray, INDICATORS_TOPIC, DIAGNOSTICS_QOS
         )
         self.create_timer(1.0 / p['publish_rate_hz'], self._on_timer)
         params.ParameterHandler(
@@ -183,43 +153,35 @@ class SpectralComparisonNode(Node):
             f'comparing {self.resolve_topic_name(VIBRATION_TOPIC)} with '
             f'{self.resolve_topic_name(PREDICTED_MESH_TOPIC)} for gear set {gearset.name!r} '
             f'({"baseline " + p["baseline_file"] if p["baseline_file"] else "learning baseline"});'
-            ' '
-            f'diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}'
+            f' diagnostics on {DIAGNOSTICS_TOPIC} as {config.hardware_id!r}'
         )
 
     # ------------------------------------------------------------------ parameters
     def _validate_changes(self, changes: dict[str, Any]) -> str | None:
-        fields = {k: v for k, v in changes.items() if k in _CONFIG_FIELDS}
-        if fields:
-            try:
-                dataclasses.replace(self.pipeline.config, **fields)
-            except (ValueError, TypeError) as exc:
-                return str(exc)
+        try:
+            comparison.changed_config(self.pipeline.config, changes)
+        except (ValueError, TypeError) as exc:
+            return str(exc)
         return None
 
     def _apply_changes(self, changes: dict[str, Any]) -> None:
-        fields = {k: v for k, v in changes.items() if k in _CONFIG_FIELDS}
-        if fields:
-            # Safe: the pipeline reads self.config at every call; the fields that shape its
-            # state (window, baseline bins ...) are read-only.
-            with self._lock:
-                self.pipeline.config = dataclasses.replace(self.pipeline.config, **fields)
+        # Safe: the pipeline reads self.config at every call; the fields that shape its
+        # state (window, baseline bins ...) are read-only.
+        with self._lock:
+            self.pipeline.config = comparison.changed_config(self.pipeline.config, changes)
 
     def analysis_description(self) -> dict[str, Any]:
         """What this node adds to the gearbox description
-        (:mod:`planetary_monitor.io.description`): the analysed channel, the monitoring
-        parameters that differ from the defaults and the baseline given in ``baseline_file``."""
-        config = self.pipeline.config
-        changed = non_default_fields(config)
-        out = {
-            'channel': config.channel,
-            'pipeline': {
-                k: v for k, v in changed.items() if k not in _IDENTITY_FIELDS | {'channel'}
-            },
-        }
-        if self.params['baseline_file']:
-            out['baseline'] = self.pipeline.baseline.to_dict()
-        return out
+        (:func:`~planetary_monitor.monitoring.comparison.analysis_description`).
+
+        Returns
+        -------
+        dict
+            The analysed channel, the monitoring parameters that differ from the defaults and
+            the baseline given in ``baseline_file``.
+        """
+        baseline = self.pipeline.baseline if self.params['baseline_file'] else None
+        return comparison.analysis_description(self.pipeline.config, baseline)
 
     # ------------------------------------------------------------------ inputs
     def _now_s(self) -> float:
@@ -235,38 +197,27 @@ class SpectralComparisonNode(Node):
             throttle_duration_sec=5.0,
         )
 
-    def _decode_block(self, topic: str, msg):
-        """The block of a Float64MultiArray, or None (rejected: malformed, or more values
-        than ``max_block_samples``, checked before decoding)."""
+    def _on_block(self, topic: str, add, msg) -> None:
+        """Decode a Float64MultiArray block and queue it for ``add``; a malformed block, or
+        one of more values than ``max_block_samples`` (checked before decoding), is rejected."""
         n = len(msg.data)
         if n > self._max_block_samples:
             self._reject(
                 topic, f'block of {n} values exceeds max_block_samples ({self._max_block_samples})'
             )
-            return None
+            return
         try:
-            return from_multiarray(msg)
+            block = from_multiarray(msg)
         except WireFormatError as exc:
             self._reject(topic, str(exc))
-            return None
+            return
+        self._inbox.put(topic, (topic, add, (block,), self._now_s()), block.samples.size)
 
     def _on_vibration(self, msg) -> None:
-        block = self._decode_block(VIBRATION_TOPIC, msg)
-        if block is not None:
-            self._inbox.put(
-                VIBRATION_TOPIC,
-                (VIBRATION_TOPIC, self.pipeline.add_vibration, (block,), self._now_s()),
-                block.samples.size,
-            )
+        self._on_block(VIBRATION_TOPIC, self.pipeline.add_vibration, msg)
 
     def _on_predicted(self, msg) -> None:
-        block = self._decode_block(PREDICTED_MESH_TOPIC, msg)
-        if block is not None:
-            self._inbox.put(
-                PREDICTED_MESH_TOPIC,
-                (PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, (block,), self._now_s()),
-                block.samples.size,
-            )
+        self._on_block(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, msg)
 
     def _on_speed(self, msg) -> None:
         try:
@@ -274,14 +225,9 @@ class SpectralComparisonNode(Node):
         except WireFormatError as exc:
             self._reject(INPUT_SPEED_TOPIC, str(exc))
             return
+        args = (sample.stamp_s, sample.speed_rad_s)
         self._inbox.put(
-            INPUT_SPEED_TOPIC,
-            (
-                INPUT_SPEED_TOPIC,
-                self.pipeline.add_speed,
-                (sample.stamp_s, sample.speed_rad_s),
-                self._now_s(),
-            ),
+            INPUT_SPEED_TOPIC, (INPUT_SPEED_TOPIC, self.pipeline.add_speed, args, self._now_s())
         )
 
     def _work(self) -> None:
@@ -308,7 +254,18 @@ class SpectralComparisonNode(Node):
             self.pipeline.count_lost(f'inbox full, oldest dropped: {what}', sum(lost.values()))
 
     def wait_idle(self, timeout_s: float = 10.0) -> bool:
-        """Wait until every message received so far has been through the pipeline."""
+        """Wait until every message received so far has been through the pipeline.
+
+        Parameters
+        ----------
+        timeout_s : float, optional
+            Longest wait [s].
+
+        Returns
+        -------
+        bool
+            False when the wait timed out.
+        """
         deadline = time.monotonic() + timeout_s
         while self._inbox.unfinished:
             if time.monotonic() > deadline:
@@ -342,26 +299,18 @@ class SpectralComparisonNode(Node):
             self._report_lost()
             statuses = self.pipeline.statuses(now)
         self._pub.publish(to_diagnostic_array(now, statuses, self._types))
-        self._log_changes(statuses)
-
-    def _log_changes(self, statuses) -> None:
         log = self.get_logger()
-        for s in statuses:
-            old = self._levels.get(s.name)
-            if old == s.level:
-                continue
-            self._levels[s.name] = s.level
-            if old is None and s.level in (Level.OK, Level.STALE):
-                continue
-            text = f'{s.name}: {s.level.name}: {s.message}'
-            if s.level == Level.ERROR:
+        for level, text in self._level_changes(statuses):
+            # one call site per severity (rclpy's rule)
+            if level == Level.ERROR:
                 log.error(text)
-            elif s.level == Level.WARN:
+            elif level == Level.WARN:
                 log.warning(text)
             else:
                 log.info(text)
 
     def destroy_node(self) -> None:
+        """Stop the pipeline's thread, save the learned baseline if asked, destroy the node."""
         worker = getattr(self, '_worker', None)
         if worker is not None and worker.is_alive():
             self._inbox.put('', None, 0)
@@ -377,7 +326,18 @@ class SpectralComparisonNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor spectral_comparison_node [--ros-args ...]``."""
+    """``ros2 run planetary_monitor spectral_comparison_node [--ros-args ...]``.
+
+    Parameters
+    ----------
+    args : list of str, optional
+        The command line (default ``sys.argv``).
+
+    Returns
+    -------
+    int
+        The exit status (2 for a start-up error).
+    """
     return runtime.run_nodes([SpectralComparisonNode], args=args)
 
 

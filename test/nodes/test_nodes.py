@@ -634,7 +634,7 @@ def test_simulator_follows_the_speed_off_the_executor_thread(ros):
     )
     assert len(calls) == 2
     _check_contiguous(blocks, N, FS)
-    assert node.computations == 2
+    assert node.predictor.computations == 2
 
 
 def test_simulator_publishes_the_model_response_at_the_current_speed(ros):
@@ -659,7 +659,7 @@ def test_simulator_rejects_a_bad_tolerance_at_run_time(ros):
     bad = node.set_parameters(params(speed_tolerance_rpm=0.0))[0]
     assert not bad.successful and 'speed_tolerance_rpm must be > 0' in bad.reason
     assert node.set_parameters(params(speed_tolerance_rpm=5.0))[0].successful
-    assert node._tolerance == 5.0
+    assert node.predictor.tolerance_rpm == 5.0
 
 
 def _threads_named(name):
@@ -709,7 +709,7 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
     node = _simulator(ros, compute, speed_tolerance_rpm=20.0, publish_rate_hz=20.0)
     blocks = ros.collect(T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, from_multiarray)
     speed = ros.probe.create_publisher(T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS)
-    source = node.source
+    source = node.predictor.source
     state = {'reading': False, 'overlaps': 0, 'switches': 0, 'reads': 0}
     read, set_response = source.read, source.set_response
 
@@ -731,7 +731,7 @@ def test_simulator_speed_changes_never_interleave_with_a_block_read(ros):
     for rpm in (1500.0, 1600.0):  # compute both bins first
         speed.publish(to_joint_state(ros.now(), rpm_to_rad_s(rpm), 'input_shaft', T))
         want = 1 if rpm == 1500.0 else 2
-        ros.spin_until(lambda want=want: node.computations == want, 5.0, f'{rpm} rpm')
+        ros.spin_until(lambda want=want: node.predictor.computations == want, 5.0, f'{rpm} rpm')
     end = time.monotonic() + 2.0
     k = 0
     while time.monotonic() < end:  # switch between the cached bins at ~100 Hz

@@ -324,3 +324,17 @@ def test_docs_parameter_tables_are_current():
     )
     for node in _specs():
         assert f'<!-- params:{node}:begin -->' in text
+
+
+def test_every_source_kind_maps_the_sensor_table():
+    """Each kind's parameter mapping (sources.factory) reads only parameters of the sensor
+    node's table, and gets a value of every one it reads from the table's defaults."""
+    from planetary_monitor.nodes.param_tables import SENSOR_PARAMS
+    from planetary_monitor.sources import SOURCE_KINDS, SOURCE_TABLE
+
+    defaults = {s.name: s.default for s in SENSOR_PARAMS}
+    assert set(SOURCE_KINDS) == set(next(s for s in SENSOR_PARAMS if s.name == 'source').choices)
+    for kind in SOURCE_KINDS:
+        for device in ('fake', 'sounddevice'):
+            kw = SOURCE_TABLE[kind].keywords(dict(defaults, source=kind, daq_device=device), None)
+            assert kw, kind
