@@ -1057,9 +1057,10 @@ def shoot(
     """Periodic orbit at a fixed speed by Newton on the Poincare map.
 
     Newton on r(y0) = phi(y0) - y0 with (Phi - I) dy = -r (:func:`newton_step`) and a
-    backtracking line search on the scaled residual (up to 8 halvings, at least 0.02 of the
-    step). Converged when max |r_i / scale_i| <= tol + 1e-12 max |y_i / scale_i| (the
-    relative part covers the round-off of large coordinates, e.g. the soft carrier anchor).
+    backtracking line search on the scaled residual (the step halved until the residual
+    decreases, at most 6 times, down to 1/64). Converged when max |r_i / scale_i| <= tol
+    + 1e-12 max |y_i / scale_i| (the relative part covers the round-off of large
+    coordinates, e.g. the soft carrier anchor).
 
     Parameters
     ----------

@@ -1275,6 +1275,11 @@ class SimResult:
         -------
         ndarray, shape (2, S)
             Force x, y [N].
+
+        Raises
+        ------
+        GearSetError
+            For the oscillator kinds, whose isolated meshes have no housing.
         """
         return self.model.housing_force(self.q, self.v, self.phase_cycles, self.speed, frame=frame)
 
