@@ -144,7 +144,13 @@ def mesh_phase_from_signal(
 
     The signal is band-passed to ``mesh_hz +- bandwidth_hz`` (4th-order Butterworth,
     zero phase), and ``phi_m(t) = unwrap(arg(x_bp(t) + j H{x_bp}(t))) / (2 pi)`` (H: Hilbert
-    transform), shifted to start at 0. ``bandwidth_hz`` must hold the speed variation of
+    transform), shifted to start at 0; filter and transform run on the record extended by
+    its odd reflection over ``4 f_s / bandwidth_hz`` samples at each end, so neither the
+    filter's ringing nor the transform's wrap-around reaches the record's ends, and over
+    the first and last ``g = f_s / bandwidth_hz`` samples (where the reflection still mixes
+    in) the phase is the quadratic fitted to the next ``2 g`` samples inside (records of at
+    least ``8 g`` samples).
+    ``bandwidth_hz`` must hold the speed variation of
     the record and exclude the strongest sidebands (for a planetary stage keep it below
     ``N f_c``, the planet-pass spacing).
 
@@ -180,8 +186,29 @@ def mesh_phase_from_signal(
     if arr.ndim != 1 or arr.size < 64 or not np.all(np.isfinite(arr)):
         raise TSAError('mesh phase: need a finite 1-D record of at least 64 samples')
     sos = signal.butter(4, [lo, hi], btype='bandpass', fs=fs, output='sos')
-    analytic = signal.hilbert(signal.sosfiltfilt(sos, arr))
+    # The narrow band rings for ~1 / bandwidth and the FFT Hilbert transform wraps around:
+    # both would corrupt the ends (the phase slipped by whole cycles in the last tenths of
+    # a second). Filter and transform the record extended at both ends by its odd
+    # reflection (continuous in value and slope), then keep the record's own span.
+    pad = min(arr.size - 1, int(math.ceil(4.0 * fs / bandwidth_hz)))
+    ext = np.concatenate(
+        [2.0 * arr[0] - arr[pad:0:-1], arr, 2.0 * arr[-1] - arr[-2 : -pad - 2 : -1]]
+    )
+    analytic = signal.hilbert(signal.sosfiltfilt(sos, ext))[pad : pad + arr.size]
     phase = np.unwrap(np.angle(analytic)) / TWO_PI
+    # Within ~1 / bandwidth of an end the reflection still mixes in (up to a quarter cycle
+    # at the first samples): there the phase is the quadratic fitted to the next two
+    # guard lengths inside (exact for a constant speed and a linear ramp).
+    guard = int(math.ceil(fs / bandwidth_hz))
+    n = arr.size
+    if n >= 8 * guard:
+        idx = np.arange(n, dtype=float)
+        for fit, fill in (
+            (slice(guard, 3 * guard), slice(0, guard)),
+            (slice(n - 3 * guard, n - guard), slice(n - guard, n)),
+        ):
+            poly = np.polynomial.Polynomial.fit(idx[fit], phase[fit], 2)
+            phase[fill] = poly(idx[fill])
     return phase - phase[0]
 
 
