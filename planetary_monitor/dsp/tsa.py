@@ -56,6 +56,7 @@ __all__ = [
     'TSAError',
     'SynchronousAverage',
     'mesh_phase_from_speed',
+    'mesh_line_guard',
     'mesh_phase_from_signal',
     'angular_resample',
     'synchronous_average',
@@ -137,6 +138,29 @@ def mesh_phase_from_speed(
     return mesh_per_rev * phase
 
 
+def mesh_line_guard(sample_rate_hz: float, bandwidth_hz: float) -> int:
+    """Samples at each end of a record where :func:`mesh_phase_from_signal` extrapolates.
+
+    ``g = ceil(f_s / B)`` for the half-width ``B`` of the band around the mesh line: the
+    band-pass rings for about ``1 / B``, so within ``g`` of an end the tracked phase is the
+    quadratic fitted inside, which does not follow a speed change there. A synchronous
+    average on a tracked phase should leave these samples out.
+
+    Parameters
+    ----------
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    bandwidth_hz : float
+        Half-width B of the band-pass around the mesh line [Hz], > 0.
+
+    Returns
+    -------
+    int
+        ``g`` [samples].
+    """
+    return int(math.ceil(float(sample_rate_hz) / float(bandwidth_hz)))
+
+
 def mesh_phase_from_signal(
     x: np.ndarray, sample_rate_hz: float, mesh_hz: float, bandwidth_hz: float
 ) -> np.ndarray:
@@ -199,7 +223,7 @@ def mesh_phase_from_signal(
     # Within ~1 / bandwidth of an end the reflection still mixes in (up to a quarter cycle
     # at the first samples): there the phase is the quadratic fitted to the next two
     # guard lengths inside (exact for a constant speed and a linear ramp).
-    guard = int(math.ceil(fs / bandwidth_hz))
+    guard = mesh_line_guard(fs, bandwidth_hz)
     n = arr.size
     if n >= 8 * guard:
         idx = np.arange(n, dtype=float)
@@ -298,13 +322,18 @@ def synchronous_average(
     weights: np.ndarray | None = None,
     slot_of_cycle: np.ndarray | None = None,
     shaft: str = '',
+    revolutions_multiple: int = 1,
 ) -> SynchronousAverage:
     """Average mesh-phase samples over revolutions of a ``teeth``-cycle period.
 
     Plain TSA (no weights): ``a[i] = (1/M) sum_{r=0}^{M-1} y[r L + i]`` over the ``M``
     whole revolutions of ``L = teeth * samples_per_tooth`` points, revolutions counted
     from mesh cycle ``first_cycle`` (a multiple of ``teeth`` aligns revolutions with
-    cycle 0).
+    cycle 0). ``M`` is the largest multiple of ``revolutions_multiple`` that fits (all
+    the revolutions when fewer than that fit): content of another period ``P`` (e.g. the
+    planet pass in a sun average) then cancels exactly when ``revolutions_multiple *
+    teeth`` is a multiple of ``P``, instead of leaving ``1/M`` of itself, a residue that
+    changes with ``M`` from window to window.
 
     Weighted, slotted (planet separation): each mesh cycle ``k`` carries a weight
     ``w_k`` and goes to tooth slot ``s_k`` (``0 <= s_k < teeth``); slot ``s`` is
@@ -326,6 +355,8 @@ def synchronous_average(
         Per-cycle weight and tooth slot (both or neither).
     shaft : str, optional
         Name given to the result (and used in error messages).
+    revolutions_multiple : int, optional
+        Plain TSA: use a multiple of this many revolutions when at least that many fit.
 
     Returns
     -------
@@ -350,6 +381,9 @@ def synchronous_average(
                 f'synchronous average {shaft!r}: the record holds less than one revolution '
                 f'({n_cycles} mesh cycles, {teeth} per revolution)'
             )
+        q = max(1, int(revolutions_multiple))
+        if revs >= q:
+            revs -= revs % q
         block = cycles[offset : offset + revs * teeth].reshape(revs, teeth * m)
         return SynchronousAverage(shaft, block.mean(axis=0), int(teeth), m, float(revs))
     w = np.asarray(weights, dtype=float)[:n_cycles]
@@ -507,8 +541,10 @@ def planetary_averages(
     mesh cycles, one planet pass: the ring is fixed, so a ring-tooth fault recurs at every
     planet pass with the same transfer path to the sensor; in this average the regular
     planet-pass modulation is the first-order sideband pair of the mesh harmonics; Z_r when
-    N does not divide Z_r). The
-    mesh phase must count from a mesh cycle that starts a carrier revolution for the
+    N does not divide Z_r). Both average a whole number of ``lcm(Z_s, Z_r)``-cycle periods
+    where one fits (the sun and the carrier back in the same relative position), so the
+    planet-pass modulation does not leak into the sun average, nor the sun's into the
+    ring's. The mesh phase must count from a mesh cycle that starts a carrier revolution for the
     carrier and sun averages to line up from window to window; within one record any
     origin works (the indicators do not depend on a circular shift).
 
@@ -540,8 +576,19 @@ def planetary_averages(
         When the record is too short or its phase does not increase.
     """
     y, c0 = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    # The sun and ring averages span whole periods of lcm(Z_s, Z_r) mesh cycles where they
+    # fit: carrier-synchronous content (the planet pass) cancels in the sun average and
+    # sun-synchronous content in the ring average (see synchronous_average).
+    common = math.lcm(int(sun_teeth), int(ring_teeth))
     out = {
-        'sun': synchronous_average(y, sun_teeth, samples_per_tooth, first_cycle=c0, shaft='sun'),
+        'sun': synchronous_average(
+            y,
+            sun_teeth,
+            samples_per_tooth,
+            first_cycle=c0,
+            shaft='sun',
+            revolutions_multiple=common // sun_teeth,
+        ),
     }
     for avg in planet_averages(
         y,
@@ -555,5 +602,12 @@ def planetary_averages(
         out[avg.shaft] = avg
     n = len(planet_angles_rad)
     period = ring_teeth // n if ring_teeth % n == 0 else ring_teeth
-    out['ring'] = synchronous_average(y, period, samples_per_tooth, first_cycle=c0, shaft='ring')
+    out['ring'] = synchronous_average(
+        y,
+        period,
+        samples_per_tooth,
+        first_cycle=c0,
+        shaft='ring',
+        revolutions_multiple=math.lcm(period, common) // period,
+    )
     return out

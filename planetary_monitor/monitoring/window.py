@@ -341,8 +341,9 @@ def condition_indicators(
       averages}`` for the shafts ``sun``, ``planet1..N`` and ``ring`` of a planetary set
       (:func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`), the mesh
       phase integrated from the input speed (``tsa_reference = 'speed'``) or tracked on the
-      mesh line (``'mesh_line'``, band ``+- N f_c / 2``); absent when the window holds too
-      few revolutions.
+      mesh line (``'mesh_line'``, band ``+- N f_c / 2``, the window's first and last
+      :func:`~planetary_monitor.dsp.tsa.mesh_line_guard` samples left out); absent when the
+      window holds too few revolutions.
 
     Windows longer than :data:`CONDITION_MAX_SAMPLES` get only the first two (the others'
     filtering and Hilbert transforms would cost seconds and hundreds of MB per window).
@@ -381,9 +382,14 @@ def condition_indicators(
             pass
     if gearset.is_planetary:
         mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+        x_tsa = x
         try:
             if c.tsa_reference == 'mesh_line':
-                phase = tsa.mesh_phase_from_signal(x, fs, f_m, 0.5 * k.n_planets * k.carrier_hz)
+                track = 0.5 * k.n_planets * k.carrier_hz
+                phase = tsa.mesh_phase_from_signal(x, fs, f_m, track)
+                guard = tsa.mesh_line_guard(fs, track)
+                if x.size > 4 * guard:  # the ends' tracked phase is extrapolated: left out
+                    x_tsa, phase = x[guard:-guard], phase[guard:-guard]
             else:
                 shaft_hz = rad_s_to_hz(speed_rad_s)
                 phase = (
@@ -392,7 +398,7 @@ def condition_indicators(
                     / fs
                 )
             tsa_values = gear_indicators.planetary_window_indicators(
-                x,
+                x_tsa,
                 fs,
                 phase,
                 sun_teeth=k.sun_teeth,

@@ -153,9 +153,34 @@ def test_planetary_averages_have_the_expected_periods():
     assert avgs['sun'].n_points == 18 * 16 and avgs['ring'].n_points == 24 * 16
     assert avgs['planet2'].n_points == 27 * 16
     # 4 s at 360 Hz: whole cycles 1 .. 1438 between the second and the last-but-one sample;
-    # revolutions aligned on cycle 0: sun from cycle 18, (1439 - 18) // 18 = 78; planet
-    # passes (24 cycles) from cycle 24, (1439 - 24) // 24 = 58
-    assert avgs['sun'].n_averages == 78 and avgs['ring'].n_averages == 58
+    # revolutions aligned on cycle 0: sun from cycle 18, (1439 - 18) // 18 = 78, planet
+    # passes (24 cycles) from cycle 24, (1439 - 24) // 24 = 58; then whole lcm(18, 72) = 72
+    # cycle periods: 76 sun revolutions (multiples of 4), 57 planet passes (of 3)
+    assert avgs['sun'].n_averages == 76 and avgs['ring'].n_averages == 57
+
+
+def test_the_planet_pass_does_not_leak_into_the_sun_average():
+    # The mesh tone modulated at the planet pass (N / Z_r = 1/24 per mesh cycle): in the sun
+    # average (18 cycles) the modulation is 0.75 cycles per revolution and cancels only over
+    # whole multiples of 4 revolutions; otherwise 1/M of it stays, depending on M.
+    phi = np.arange(0, 4.0, 1 / FS) * 360.0
+    x = np.cos(2 * math.pi * phi) * (1 + 0.5 * np.cos(2 * math.pi * phi / 24))
+    avgs = planetary_averages(
+        x,
+        FS,
+        phi,
+        sun_teeth=18,
+        planet_teeth=27,
+        ring_teeth=72,
+        planet_angles_rad=[0, 2 * math.pi / 3, 4 * math.pi / 3],
+        samples_per_tooth=16,
+    )
+    sun = avgs['sun'].average
+    pure = np.cos(2 * math.pi * np.arange(sun.size) / 16)
+    assert np.max(np.abs(sun - pure)) < 2e-3  # the resampling's own error
+    y, c0 = angular_resample(x, FS, phi, 16)
+    leaky = synchronous_average(y, 18, 16, first_cycle=c0)  # 78 revolutions
+    assert np.max(np.abs(leaky.average - pure)) > 0.5 / 78 * 0.5
 
 
 def test_too_short_a_record_is_one_clear_error():
