@@ -163,13 +163,24 @@ def public_api(module_name: str):
             if getattr(obj, '__module__', None) != module_name:
                 continue  # re-exported from the module that defines it
             yield f'{module_name}.{name}', obj, 'class'
-            for attr, member in vars(obj).items():
-                if attr.startswith('_'):
-                    continue
-                if isinstance(member, staticmethod | classmethod):
-                    member = member.__func__
-                if inspect.isfunction(member):
-                    yield f'{module_name}.{name}.{attr}', getattr(obj, attr), 'method'
+            # its own methods and those it inherits from the package's private bases (a
+            # shared implementation such as gearbox.model._MeshOutputs is public API here)
+            owners = [obj] + [
+                base
+                for base in obj.__mro__[1:]
+                if base.__name__.startswith('_')
+                and base.__module__.startswith('planetary_monitor')
+            ]
+            seen: set[str] = set()
+            for owner in owners:
+                for attr, member in vars(owner).items():
+                    if attr.startswith('_') or attr in seen:
+                        continue
+                    seen.add(attr)
+                    if isinstance(member, staticmethod | classmethod):
+                        member = member.__func__
+                    if inspect.isfunction(member):
+                        yield f'{module_name}.{name}.{attr}', getattr(obj, attr), 'method'
         elif inspect.isfunction(obj) and getattr(obj, '__module__', None) == module_name:
             yield f'{module_name}.{name}', obj, 'function'
 

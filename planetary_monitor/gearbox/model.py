@@ -38,6 +38,7 @@ from typing import Protocol
 
 import numpy as np
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.gearbox.gearset import DYNAMIC_KINDS, GearSet, GearSetError, load_gearset
 from planetary_monitor.gearbox.kinematics import kinematics
 from planetary_monitor.gearbox.structure import Structure, build_structure
@@ -691,7 +692,7 @@ def static_equilibrium(system: SpringSystem, max_iter: int = 100) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- shared outputs
-#: numpydoc fragments shared by several docstrings (see :func:`_shared_doc`)
+#: numpydoc fragments shared by several docstrings (filled in by :func:`fill_doc`)
 _DOC_PARTS = {
     'state': """q : array_like, shape (ndof,) or (ndof, S)
     Coordinates [m].
@@ -708,19 +709,7 @@ _DOC_PARTS['state_at_speed'] = _DOC_PARTS['state'] + '\n' + _DOC_PARTS['speed']
 _DOC_PARTS['state_at_rpm'] = _DOC_PARTS['state'] + '\n' + _DOC_PARTS['speed_rpm']
 
 
-def _shared_doc(func):
-    """Replace every docstring line that is just ``{name}`` by ``_DOC_PARTS[name]``,
-    indented as that line (the parameter entries several methods share)."""
-    lines = []
-    for line in func.__doc__.split('\n'):
-        key = line.strip()
-        if key[:1] == '{' and key[-1:] == '}' and key[1:-1] in _DOC_PARTS:
-            indent = line[: len(line) - len(line.lstrip())]
-            lines += [indent + part for part in _DOC_PARTS[key[1:-1]].split('\n')]
-        else:
-            lines.append(line)
-    func.__doc__ = '\n'.join(lines)
-    return func
+_shared_doc = fill_doc(_DOC_PARTS)
 
 
 class _MeshOutputs:
@@ -1600,16 +1589,50 @@ class _SingleSpringOutputs(_MeshOutputs):
 
     @property
     def n_planets(self) -> int:
+        """Planets of the model: 1 (an oscillator stands for one mesh path)."""
         return 1
 
+    @_shared_doc
     def excitation_hz(self, speed: float) -> float:
+        """Frequency of the simulated mesh excitation, f_exc = w_m / 2 pi.
+
+        Parameters
+        ----------
+        {speed}
+
+        Returns
+        -------
+        float
+            f_exc [Hz] (for ``kind: oscillator`` Omega / 2 pi in nondimensional time).
+        """
         return self.excitation_omega(speed) / TWO_PI
 
     def static_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Static equilibrium under the mean load (:func:`static_equilibrium`).
+
+        Returns
+        -------
+        q : ndarray, shape (ndof,)
+            Deflections [m] (nondimensional for ``kind: oscillator``).
+        v : ndarray, shape (ndof,)
+            Zero velocities.
+        """
         q = static_equilibrium(self.system)
         return q, np.zeros(self.system.ndof)
 
     def housing_force(self, *args, **kwargs):
+        """Not defined for the oscillator kinds: their meshes are isolated, with no housing.
+
+        Parameters
+        ----------
+        *args, **kwargs
+            As :meth:`NonlinearModel.housing_force`; ignored.
+
+        Raises
+        ------
+        GearSetError
+            Always.
+        """
         raise GearSetError(
             self.gearset.source,
             'kind',
