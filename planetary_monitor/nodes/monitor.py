@@ -72,9 +72,7 @@ def _opcua_bridge():
 NODE_FACTORIES = (_simulator, _comparison, _sensor, _opcua_bridge)
 
 
-def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor monitor [--ros-args ...]``."""
-    return runtime.run_nodes(NODE_FACTORIES, args=args, multithreaded=True)
+main = runtime.node_main('monitor', NODE_FACTORIES, multithreaded=True)
 
 
 if __name__ == '__main__':

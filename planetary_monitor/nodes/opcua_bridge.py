@@ -88,9 +88,7 @@ class OpcUaBridge(Node):
         return super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor opcua_bridge [--ros-args ...]``."""
-    return runtime.run_nodes([OpcUaBridge], args=args)
+main = runtime.node_main('opcua_bridge', [OpcUaBridge])
 
 
 if __name__ == '__main__':

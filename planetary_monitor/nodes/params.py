@@ -37,6 +37,7 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.errors import PlanetaryMonitorError
 from planetary_monitor.gearbox.gearset import GearSetError, load_gearset
 from planetary_monitor.nodes.runtime import StartupError, parameter_overrides, store_empty_array
@@ -71,34 +72,33 @@ _KINDS = {
 }
 
 
+_CHECK_DOC = {
+    'check': """Parameters
+----------
+value : float
+    The value.
+
+Returns
+-------
+str or None
+    The problem, or None.""",
+}
+
+
+@fill_doc(_CHECK_DOC)
 def positive(value: Any) -> str | None:
-    """Check: a finite number > 0.
+    """Check (a :attr:`ParamSpec.check`): a finite number > 0.
 
-    Parameters
-    ----------
-    value : float
-        The value.
-
-    Returns
-    -------
-    str or None
-        The problem, or None.
+    {check}
     """
     return None if math.isfinite(value) and value > 0 else 'must be > 0'
 
 
+@fill_doc(_CHECK_DOC)
 def non_negative(value: Any) -> str | None:
-    """Check: a finite number >= 0.
+    """Check (a :attr:`ParamSpec.check`): a finite number >= 0.
 
-    Parameters
-    ----------
-    value : float
-        The value.
-
-    Returns
-    -------
-    str or None
-        The problem, or None.
+    {check}
     """
     return None if math.isfinite(value) and value >= 0 else 'must be >= 0'
 

@@ -46,36 +46,26 @@ __all__ = [
 
 BLOCK_DEPTH = 20
 
-BLOCK_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=BLOCK_DEPTH,
-    durability=DurabilityPolicy.VOLATILE,
-)
+
+def _reliable_keep_last(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
+    return QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        durability=durability,
+    )
+
+
+BLOCK_QOS = _reliable_keep_last(BLOCK_DEPTH)
 """Sample blocks (``gearbox/vibration``, ``gearbox/predicted_mesh``)."""
 
-SPEED_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    durability=DurabilityPolicy.VOLATILE,
-)
+SPEED_QOS = _reliable_keep_last(10)
 """Input speed (``gearbox/input_speed``, ``sensor_msgs/JointState``)."""
 
-DIAGNOSTICS_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    durability=DurabilityPolicy.VOLATILE,
-)
+DIAGNOSTICS_QOS = _reliable_keep_last(10)
 """``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
 
-DESCRIPTION_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
+DESCRIPTION_QOS = _reliable_keep_last(1, DurabilityPolicy.TRANSIENT_LOCAL)
 """``gearbox/description`` (``std_msgs/String``, latched)."""
 
 

@@ -40,6 +40,7 @@ __all__ = [
     'EXIT_CONFIG_ERROR',
     'StartupError',
     'run_nodes',
+    'node_main',
     'exit_with',
     'parameter_overrides',
     'store_empty_array',
@@ -135,6 +136,38 @@ def run_nodes(
             node.destroy_node()
         rclpy.try_shutdown()
     return status
+
+
+def node_main(
+    executable: str, factories: Iterable[Callable[[], Any]], multithreaded: bool = False
+) -> Callable[[list[str] | None], int]:
+    """The ``main`` of an executable: :func:`run_nodes` over ``factories``.
+
+    Parameters
+    ----------
+    executable : str
+        The executable's name (``ros2 run planetary_monitor EXECUTABLE``), for the docstring.
+    factories : iterable of callables
+        As :func:`run_nodes` takes them (a node class is one).
+    multithreaded : bool, optional
+        As :func:`run_nodes` takes it.
+
+    Returns
+    -------
+    callable
+        ``main(args=None) -> int``: ``args`` the command line (``None``: ``sys.argv``), the
+        exit status returned (:data:`EXIT_CONFIG_ERROR` for a start-up error).
+    """
+    factories = tuple(factories)
+
+    def main(args: list[str] | None = None) -> int:
+        return run_nodes(factories, args=args, multithreaded=multithreaded)
+
+    main.__doc__ = (
+        f'``ros2 run planetary_monitor {executable} [--ros-args ...]``: '
+        f'``main(args=None) -> exit status`` (:func:`{__name__}.run_nodes`).'
+    )
+    return main
 
 
 def exit_with(status: int) -> None:

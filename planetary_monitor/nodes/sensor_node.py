@@ -175,20 +175,7 @@ class SensorNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor sensor_node [--ros-args ...]``.
-
-    Parameters
-    ----------
-    args : list of str, optional
-        The command line (default ``sys.argv``).
-
-    Returns
-    -------
-    int
-        The exit status (2 for a start-up error).
-    """
-    return runtime.run_nodes([SensorNode], args=args)
+main = runtime.node_main('sensor_node', [SensorNode])
 
 
 if __name__ == '__main__':

@@ -215,20 +215,7 @@ class SimulatorNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor simulator_node [--ros-args ...]``.
-
-    Parameters
-    ----------
-    args : list of str, optional
-        The command line (default ``sys.argv``).
-
-    Returns
-    -------
-    int
-        The exit status (2 for a start-up error).
-    """
-    return runtime.run_nodes([SimulatorNode], args=args)
+main = runtime.node_main('simulator_node', [SimulatorNode])
 
 
 if __name__ == '__main__':

@@ -325,20 +325,7 @@ class SpectralComparisonNode(Node):
         super().destroy_node()
 
 
-def main(args: list[str] | None = None) -> int:
-    """``ros2 run planetary_monitor spectral_comparison_node [--ros-args ...]``.
-
-    Parameters
-    ----------
-    args : list of str, optional
-        The command line (default ``sys.argv``).
-
-    Returns
-    -------
-    int
-        The exit status (2 for a start-up error).
-    """
-    return runtime.run_nodes([SpectralComparisonNode], args=args)
+main = runtime.node_main('spectral_comparison_node', [SpectralComparisonNode])
 
 
 if __name__ == '__main__':

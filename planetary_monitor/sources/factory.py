@@ -254,7 +254,7 @@ def source_from_params(values: Mapping[str, Any], gearset: GearSet | None = None
     Returns
     -------
     SampleSource
-        The opened source.
+        The source of the kind ``values['source']``, open.
 
     Raises
     ------
