@@ -39,7 +39,22 @@ class BoundedInbox:
         self._cond = threading.Condition()
 
     def put(self, topic: str, item: Any, weight: int = 1) -> int:
-        """Append ``item`` (from ``topic``); returns how many old items were dropped."""
+        """Append an item, dropping the oldest while the inbox is full.
+
+        Parameters
+        ----------
+        topic : str
+            Where it came from (the lost ones are counted per topic).
+        item : object
+            The item.
+        weight : int, optional
+            Its weight (samples) against ``max_weight``.
+
+        Returns
+        -------
+        int
+            How many old items were dropped.
+        """
         weight = max(0, int(weight))
         dropped = 0
         with self._cond:
@@ -58,7 +73,18 @@ class BoundedInbox:
         return dropped
 
     def get(self, timeout: float | None = None) -> Any:
-        """The oldest item (blocks; ``None`` after ``timeout`` seconds with nothing)."""
+        """Take the oldest item (blocks).
+
+        Parameters
+        ----------
+        timeout : float, optional
+            Longest wait [s] (None: forever).
+
+        Returns
+        -------
+        object
+            The item, or None after ``timeout`` with nothing.
+        """
         with self._cond:
             if not self._cond.wait_for(lambda: self._items, timeout=timeout):
                 return None

@@ -37,7 +37,17 @@ NODE_NAME = 'opcua_bridge'
 
 
 class OpcUaBridge(Node):
-    """``/diagnostics`` -> :class:`~planetary_monitor.plant.opcua_server.DiagnosticsServer`."""
+    """``/diagnostics`` -> :class:`~planetary_monitor.plant.opcua_server.DiagnosticsServer`.
+
+    Parameters
+    ----------
+    endpoint_param : str, optional
+        Name of the endpoint parameter (in ``monitor``: ``opcua_endpoint``).
+    default : str, optional
+        Its default (in ``monitor``: ``''``, no server).
+    **kwargs
+        For :class:`rclpy.node.Node`.
+    """
 
     def __init__(
         self, endpoint_param: str = 'endpoint', default: str = DEFAULT_ENDPOINT, **kwargs

@@ -79,6 +79,16 @@ def subscription_event_callbacks(enabled: bool):
     queued for a pool thread) the executor loop then spins until a pool thread takes the
     message. Without handlers the executor waits properly; an incompatible publisher is then
     reported by :class:`PublisherWatch` (and on the publisher's side by its own handlers).
+
+    Parameters
+    ----------
+    enabled : bool
+        Whether the subscription gets rclpy's default handlers.
+
+    Returns
+    -------
+    rclpy.event_handler.SubscriptionEventCallbacks or None
+        None (rclpy's defaults) or callbacks without the default handlers.
     """
     if enabled:
         return None
@@ -97,11 +107,21 @@ class PublisherWatch:
     message would ever arrive from it) or whose message type differs: what rclpy's default
     subscription event handlers would have reported.
 
-    ``subscriptions``: ``(topic, message class, subscription QoS)``. Warnings are also kept
-    in :attr:`warnings` (newest last). ``check_qos=False`` checks the types only: for nodes
-    whose rclpy event handlers report incompatible QoS themselves; a publisher of another
-    type is reported by nothing else (Fast DDS raises no incompatible-type event), so every
-    node runs a watch.
+    Warnings are also kept in :attr:`warnings` (newest last). A publisher of another type is
+    reported by nothing else (Fast DDS raises no incompatible-type event), so every node runs
+    a watch.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The subscribing node (the watch's timer is its).
+    subscriptions : iterable of tuple
+        ``(topic, message class, subscription QoS)`` of the subscriptions watched.
+    period_s : float, optional
+        Check period [s].
+    check_qos : bool, optional
+        False checks the types only: for nodes whose rclpy event handlers report
+        incompatible QoS themselves.
     """
 
     def __init__(self, node, subscriptions, period_s: float = 5.0, *, check_qos: bool = True):
@@ -116,6 +136,7 @@ class PublisherWatch:
         self.timer = node.create_timer(period_s, self.check)
 
     def check(self) -> None:
+        """Warn once about each new incompatible publisher of a watched topic."""
         for topic, type_name, qos in self._subs:
             for info in self._node.get_publishers_info_by_topic(topic):
                 key = (topic, bytes(info.endpoint_gid))

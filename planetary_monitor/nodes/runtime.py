@@ -52,14 +52,41 @@ EXIT_CONFIG_ERROR = 2
 
 # --------------------------------------------------------------------------- private rclpy
 def parameter_overrides(node) -> dict[str, Any]:
-    """The node's parameter overrides ``{name: rclpy.parameter.Parameter}`` (mutable: a value
-    replaced here is what the next ``declare_parameter`` sees); ``{}`` if rclpy hides them."""
+    """The node's parameter overrides (``Node._parameter_overrides``).
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node.
+
+    Returns
+    -------
+    dict
+        ``{name: rclpy.parameter.Parameter}``, mutable: a value replaced here is what the next
+        ``declare_parameter`` sees; ``{}`` if rclpy hides them.
+    """
     return getattr(node, '_parameter_overrides', {})
 
 
 def store_empty_array(node, name: str, ros_type, descriptor):
-    """Store an empty array of ``ros_type`` into the declared, unset parameter ``name`` and
-    return the parameter; the unset parameter where rclpy offers no way to do so."""
+    """Store an empty array into a declared, unset parameter (``Node._declare_parameter_common``).
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node.
+    name : str
+        The parameter.
+    ros_type : rclpy.parameter.Parameter.Type
+        Its array type.
+    descriptor : rcl_interfaces.msg.ParameterDescriptor
+        Its descriptor (its ``type`` is set here).
+
+    Returns
+    -------
+    rclpy.parameter.Parameter
+        The parameter; the unset one where rclpy offers no way to store it.
+    """
     empty = Parameter(name, ros_type, [])
     fill = getattr(node, '_declare_parameter_common', None)
     if fill is None:  # pragma: no cover - other rclpy versions: leave it unset
@@ -70,8 +97,15 @@ def store_empty_array(node, name: str, ros_type, descriptor):
 
 
 def join_executor_pool(executor) -> None:
-    """Wait for the callbacks still running on a ``MultiThreadedExecutor``'s pool threads
-    (rclpy Jazzy's ``shutdown`` does not); nothing for other executors."""
+    """Wait for the callbacks still running on a ``MultiThreadedExecutor``'s pool threads.
+
+    rclpy Jazzy's ``shutdown`` does not (``Executor._executor``); nothing for other executors.
+
+    Parameters
+    ----------
+    executor : rclpy.executors.Executor
+        The executor, shut down.
+    """
     pool = getattr(executor, '_executor', None)
     if pool is not None:
         pool.shutdown(wait=True, cancel_futures=True)
@@ -171,5 +205,11 @@ def node_main(
 
 
 def exit_with(status: int) -> None:
-    """``sys.exit`` for ``if __name__ == '__main__'`` blocks."""
+    """``sys.exit`` for ``if __name__ == '__main__'`` blocks.
+
+    Parameters
+    ----------
+    status : int
+        The exit status.
+    """
     sys.exit(status)

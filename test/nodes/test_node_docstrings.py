@@ -6,11 +6,16 @@ from __future__ import annotations
 import pytest
 from test_docstrings import problems, public_api
 
-#: The node modules whose public API is checked (the rest of nodes/ is still Google style).
+#: The node modules whose public API is checked (bag_player and bag_recorder are not yet).
 NODE_MODULES = [
+    'planetary_monitor.nodes.inbox',
+    'planetary_monitor.nodes.monitor',
+    'planetary_monitor.nodes.opcua_bridge',
     'planetary_monitor.nodes.param_docs',
     'planetary_monitor.nodes.param_tables',
     'planetary_monitor.nodes.params',
+    'planetary_monitor.nodes.qos',
+    'planetary_monitor.nodes.runtime',
     'planetary_monitor.nodes.sensor_node',
     'planetary_monitor.nodes.simulator_node',
     'planetary_monitor.nodes.spectral_comparison_node',
