@@ -33,10 +33,18 @@ Design (fixed seeds; nothing here is tuned to a run or a file):
   faults whose named member is right: the member named by the first alarmed window that
   names one (gear condition first, then sideband fault); "unlocalised" counts as wrong.
   T: the median delay [s] from the onset to the end of the first alarmed window.
-- SpectraQuest (``bags/gfd_healthy``, ``bags/gfd_broken_tooth``, gear set
-  ``spectraquest_gfd``): baseline learned on the healthy recording (its first windows),
-  then the broken-tooth recording analysed against it; reported on its own lines and not
-  in D/F/L.
+- SpectraQuest (``bags/gfd_healthy``, ``bags/gfd_broken_tooth``: the whole recordings,
+  8.9 s each at the nominal 10 kHz): the rig's own configuration from the bags'
+  description (gear set ``spectraquest_gfd``, windows of 16 input-shaft revolutions,
+  0.69 s, for a 23 Hz shaft seen through a short recording; every threshold at its
+  default), each of the four accelerometers analysed on its own. The baseline is learned
+  on the first ``baseline_windows`` windows of the healthy recording; false alarms are
+  counted on the healthy windows that share no sample with those (held out), detection and
+  naming on the broken-tooth recording against the frozen baseline; ``any``: a window
+  alarmed on any channel. Vibration severity is not counted there (ISO 20816 needs a
+  calibrated acceleration on a true time base; the recordings' units and rate are not
+  documented). Reported on its own lines, not in D/F/L (which broken member is the true
+  one is not documented, so the name is reported, not scored).
 
 Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two shared cores)::
 
@@ -303,47 +311,124 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
     }
 
 
-def gfd_lines() -> list[str]:
-    """The SpectraQuest pair: baseline on the healthy recording, the broken tooth against it."""
+#: The SpectraQuest recordings' four accelerometers (data/gfd/README.md), each analysed.
+GFD_CHANNELS = ('a1', 'a2', 'a3', 'a4')
+#: The checks whose alarms count on the SpectraQuest pair: all the condition checks but
+#: vibration severity, whose ISO 20816 zones need a calibrated acceleration [m/s^2] on a
+#: true time base; the recordings' units and sampling rate are not documented (the import
+#: gives them a nominal 10 kHz), so an absolute velocity in mm/s means nothing there.
+GFD_CHECKS = tuple(n for n in CONDITION_CHECKS if n != 'vibration severity')
+#: The members of the gear set ``spectraquest_gfd`` as its checks name them.
+GFD_MEMBERS = "'pinion' = the 32-tooth pinion on the input (f0) shaft, 'gear' = the 80-tooth gear"
+
+
+def _gfd_alarms(window) -> list[str]:
+    levels = {short_name(s.name): s for s in window.statuses}
+    return [n for n in GFD_CHECKS if n in levels and levels[n].level in (Level.WARN, Level.ERROR)]
+
+
+def gfd_channel(channel: str) -> dict:
+    """One channel of the SpectraQuest pair, held out (see the module docstring).
+
+    The rig's own configuration comes with the bags (their gearbox description: gear set
+    ``spectraquest_gfd``, windows of 16 input revolutions; every threshold at its default).
+    The pipeline learns its baseline on the first ``baseline_windows`` windows of the
+    healthy recording; the healthy windows that share no sample with those are the
+    held-out ones whose alarms are false alarms; the broken-tooth recording is analysed
+    against the frozen baseline.
+    """
+    from planetary_monitor.io.bag_io import open_bag  # noqa: PLC0415
     from planetary_monitor.monitoring.offline import analyze_bag  # noqa: PLC0415
 
-    gearset = load_gearset('spectraquest_gfd')
-    config = PipelineConfig()
-    healthy = analyze_bag(REPO / 'bags' / 'gfd_healthy', gearset, config, keep_signal=False)
-    lines = []
-    base = healthy.baseline or None
-    n_cmp = n_alarm = 0
-    for w in healthy.windows:
-        levels = {short_name(s.name): s for s in w.statuses}
-        if 'baseline_rms' in dict(levels['vibration level'].values):
-            n_cmp += 1
-            n_alarm += any(levels[n].level in (Level.WARN, Level.ERROR) for n in CONDITION_CHECKS)
-    lines.append(
-        f'gfd_healthy        windows {len(healthy.windows)} compared {n_cmp} alarmed {n_alarm}'
-    )
-    if base is None or not any(b.learned for b in base.bins.values()):
-        lines.append(
-            'gfd_broken_tooth   not evaluated: the healthy recording completed no baseline'
-        )
-        return lines
-    frozen = Baseline.from_dict(base.to_dict())
-    broken = analyze_bag(
-        REPO / 'bags' / 'gfd_broken_tooth', gearset, config, frozen, keep_signal=False
-    )
-    alarmed, named = 0, {}
+    bags = REPO / 'bags'
+    with open_bag(bags / 'gfd_healthy') as reader:
+        description = reader.description()
+    gearset = description.gearset()
+    config = PipelineConfig(**{**dict(description.pipeline), 'channel': channel})
+    opts = dict(keep_signal=False, keep_spectra=False)
+    healthy = analyze_bag(bags / 'gfd_healthy', gearset, config, **opts)
+    t0 = healthy.windows[0].start_s
+    learning = [
+        w
+        for w in healthy.windows
+        if 'baseline_rms'
+        not in dict({short_name(s.name): s for s in w.statuses}['vibration level'].values)
+    ]
+    learned_until = max(w.end_s for w in learning) if learning else t0
+    held = [w for w in healthy.windows if w not in learning and w.start_s >= learned_until]
+    out = {
+        'channel': channel,
+        'config': config,
+        'learning': len(learning),
+        'learned_s': learned_until - t0,
+        'held': [bool(_gfd_alarms(w)) for w in held],
+        'broken': [],
+        'checks': {},
+        'named': {},
+        'severity_zones': sorted(
+            {
+                dict(s.values).get('zone', '-')
+                for w in held
+                for s in w.statuses
+                if short_name(s.name) == 'vibration severity'
+            }
+        ),
+    }
+    if healthy.baseline is None or not any(b.learned for b in healthy.baseline.bins.values()):
+        return out
+    frozen = Baseline.from_dict(healthy.baseline.to_dict())
+    broken = analyze_bag(bags / 'gfd_broken_tooth', gearset, config, frozen, **opts)
     for w in broken.windows:
+        hits = _gfd_alarms(w)
+        out['broken'].append(bool(hits))
         levels = {short_name(s.name): s for s in w.statuses}
-        hits = [n for n in CONDITION_CHECKS if levels[n].level in (Level.WARN, Level.ERROR)]
-        alarmed += bool(hits)
-        for n in NAMING_CHECKS:
-            if n in hits:
-                m = dict(levels[n].values).get('likely_member', '')
-                named[f'{n}: {m}'] = named.get(f'{n}: {m}', 0) + 1
-    lines.append(
-        f'gfd_broken_tooth   windows {len(broken.windows)} alarmed {alarmed} '
-        f'named {dict(sorted(named.items())) or "none"} (the broken tooth is on the pinion of '
-        f'a parallel stage; "planet"/"sun" map to its gears)'
-    )
+        for n in hits:
+            out['checks'][n] = out['checks'].get(n, 0) + 1
+            if n in NAMING_CHECKS:
+                key = f'{n}: {_gfd_named(levels[n])}'
+                out['named'][key] = out['named'].get(key, 0) + 1
+    return out
+
+
+def _gfd_named(status) -> str:
+    member = dict(status.values).get('likely_member', '')
+    return member if member in ('pinion', 'gear') else 'unlocalised'
+
+
+def _counts(counts: dict) -> str:
+    return ', '.join(f'{k} {v}' for k, v in sorted(counts.items())) or '-'
+
+
+def gfd_lines(workers: int = 2) -> list[str]:
+    """The SpectraQuest lines: one per channel and one for the four together (a window is
+    alarmed when any channel's is), then what the member names mean."""
+    with multiprocessing.get_context('fork').Pool(workers) as pool:
+        runs = pool.map(gfd_channel, GFD_CHANNELS, chunksize=1)
+    first = runs[0]
+    lines = [
+        f'SpectraQuest GFD pair (real data, {first["config"].window_revs:g}-revolution windows, '
+        f'default thresholds): baseline from the first {first["learning"]} healthy windows '
+        f'(0-{first["learned_s"]:.2f} s), false alarms on the healthy windows after them',
+        'channel held_out false_alarms broken alarmed checks (windows) / member named',
+    ]
+    for r in runs:
+        lines.append(
+            f'{r["channel"]:<7} {len(r["held"]):<8} {sum(r["held"]):<12} '
+            f'{len(r["broken"]):<6} {sum(r["broken"]):<7} {_counts(r["checks"])} / '
+            f'{_counts(r["named"])}'
+        )
+    held = [any(v) for v in zip(*(r['held'] for r in runs))]
+    broken = [any(v) for v in zip(*(r['broken'] for r in runs))]
+    lines.append(f'{"any":<7} {len(held):<8} {sum(held):<12} {len(broken):<6} {sum(broken)}')
+    zones = ', '.join(f'{r["channel"]} {"/".join(r["severity_zones"])}' for r in runs)
+    lines += [
+        f'members: {GFD_MEMBERS} (0.4 f0); which one is broken is not documented with the '
+        'data, so the name is reported, not scored',
+        f'the first {first["config"].alarm_k - 1} broken windows cannot alarm yet (a level is '
+        f'raised after {first["config"].alarm_k} of {first["config"].alarm_n} windows)',
+        f'vibration severity not counted (units and rate undocumented); it read zones {zones} '
+        'on the held-out healthy windows at the nominal rate',
+    ]
     return lines
 
 
@@ -399,7 +484,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     if not args.no_gfd:
         print()
-        for line in gfd_lines():
+        for line in gfd_lines(args.workers):
             print(line)
     faulty = [r for r in results if r['case'].member and r['case'].severity >= 0.1]
     detected = [r for r in faulty if r['detected']]

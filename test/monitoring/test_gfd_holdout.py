@@ -1,0 +1,70 @@
+"""The real SpectraQuest pair, held out (as benchmarks/detection_eval.py evaluates it).
+
+The bundled bags hold the whole recordings (data/gfd/). With the rig's own configuration
+from the bags (gear set, windows of 16 input-shaft revolutions) and every threshold at its
+default, the pipeline learns its baseline on the first windows of the healthy recording;
+the healthy windows that share no sample with those must not be alarmed, and the
+broken-tooth recording must be, against the frozen baseline. Channels a1 and a2: the two on
+which the broken tooth shows (a3 and a4 are reported by the benchmark). Vibration severity
+is not counted: its ISO 20816 zones need a calibrated acceleration on a true time base, and
+the recordings' units and sampling rate are not documented.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from planetary_monitor.io.bag_io import open_bag
+from planetary_monitor.monitoring.baseline import Baseline
+from planetary_monitor.monitoring.config import PipelineConfig, short_name
+from planetary_monitor.monitoring.offline import analyze_bag
+from planetary_monitor.status import Level
+
+BAGS = Path(__file__).resolve().parents[2] / 'bags'
+CHECKS = ('sideband fault', 'gear condition', 'mesh family', 'vibration level')
+
+
+def _alarmed(window) -> bool:
+    levels = {short_name(s.name): s.level for s in window.statuses}
+    return any(levels.get(n) in (Level.WARN, Level.ERROR) for n in CHECKS)
+
+
+def _compared(window) -> bool:
+    levels = {short_name(s.name): s for s in window.statuses}
+    return 'baseline_rms' in levels['vibration level'].values_dict()
+
+
+@pytest.fixture(scope='module', params=['a1', 'a2'])
+def pair(request):
+    with open_bag(BAGS / 'gfd_healthy') as reader:
+        description = reader.description()
+    config = PipelineConfig(**{**dict(description.pipeline), 'channel': request.param})
+    # the rig's configuration is its window length only: every threshold is the default
+    assert config == PipelineConfig(window_revs=16.0, channel=request.param)
+    gearset = description.gearset()
+    opts = dict(keep_signal=False, keep_spectra=False)
+    healthy = analyze_bag(BAGS / 'gfd_healthy', gearset, config, **opts)
+    frozen = Baseline.from_dict(healthy.baseline.to_dict())
+    broken = analyze_bag(BAGS / 'gfd_broken_tooth', gearset, config, frozen, **opts)
+    return config, healthy.windows, broken.windows
+
+
+def test_the_held_out_healthy_windows_are_not_alarmed(pair):
+    config, healthy, _ = pair
+    learning = [w for w in healthy if not _compared(w)]
+    assert len(learning) == config.baseline_windows
+    held_out = [w for w in healthy if w.start_s >= max(w.end_s for w in learning)]
+    assert len(held_out) >= 30  # 8.9 s of recording, 0.69 s windows every 0.17 s
+    assert all(_compared(w) for w in held_out)
+    assert [w.start_s for w in held_out if _alarmed(w)] == []
+
+
+def test_the_broken_tooth_is_alarmed(pair):
+    config, _, broken = pair
+    assert all(_compared(w) for w in broken)
+    # a level is raised once it held in alarm_k of the last alarm_n windows
+    judged = broken[config.alarm_k - 1 :]
+    assert len(judged) >= 30
+    assert sum(map(_alarmed, judged)) >= 0.9 * len(judged)
