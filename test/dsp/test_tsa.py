@@ -135,11 +135,9 @@ def test_planet_separation_puts_a_tooth_pulse_on_its_planet_only(faulty):
     assert energy[faulty] > 10 * max(others)
 
 
-def test_planetary_averages_have_the_expected_periods():
-    t = np.arange(0, 4.0, 1 / FS)
-    phi = 360.0 * t
-    x = np.cos(2 * math.pi * phi)
-    avgs = planetary_averages(
+def _three_planet_averages(x, phi):
+    """planetary_averages of a 18/27/72 set with three equally spaced planets."""
+    return planetary_averages(
         x,
         FS,
         phi,
@@ -149,6 +147,13 @@ def test_planetary_averages_have_the_expected_periods():
         planet_angles_rad=[0, 2 * math.pi / 3, 4 * math.pi / 3],
         samples_per_tooth=16,
     )
+
+
+def test_planetary_averages_have_the_expected_periods():
+    t = np.arange(0, 4.0, 1 / FS)
+    phi = 360.0 * t
+    x = np.cos(2 * math.pi * phi)
+    avgs = _three_planet_averages(x, phi)
     assert set(avgs) == {'sun', 'planet1', 'planet2', 'planet3', 'ring'}
     assert avgs['sun'].n_points == 18 * 16 and avgs['ring'].n_points == 24 * 16
     assert avgs['planet2'].n_points == 27 * 16
@@ -165,16 +170,7 @@ def test_the_planet_pass_does_not_leak_into_the_sun_average():
     # whole multiples of 4 revolutions; otherwise 1/M of it stays, depending on M.
     phi = np.arange(0, 4.0, 1 / FS) * 360.0
     x = np.cos(2 * math.pi * phi) * (1 + 0.5 * np.cos(2 * math.pi * phi / 24))
-    avgs = planetary_averages(
-        x,
-        FS,
-        phi,
-        sun_teeth=18,
-        planet_teeth=27,
-        ring_teeth=72,
-        planet_angles_rad=[0, 2 * math.pi / 3, 4 * math.pi / 3],
-        samples_per_tooth=16,
-    )
+    avgs = _three_planet_averages(x, phi)
     sun = avgs['sun'].average
     pure = np.cos(2 * math.pi * np.arange(sun.size) / 16)
     assert np.max(np.abs(sun - pure)) < 2e-3  # the resampling's own error
