@@ -22,8 +22,11 @@ other address (including other 127.x.y.z addresses and ``0.0.0.0``) the server o
 the ``Basic256Sha256`` policy in ``SignAndEncrypt`` mode, with the server certificate and
 private key given, and accepts only the configured user name and password, unless
 ``allow_anonymous`` is set explicitly (then an unsecured anonymous endpoint is offered too).
-``trusted_certificates``: a folder of client certificates (DER or PEM); when given, only
-clients whose certificate is in it may open a secure channel.
+``trusted_certificates``: a folder of client certificates (DER or PEM); when given, a client
+may open a secure channel only with a certificate that is one of them (compared byte for byte:
+a certificate is trusted itself, not through the CA that issued it); any other is refused
+while the channel opens, before a session exists. Unsecured anonymous clients of the loopback
+endpoint (or of ``allow_anonymous``) present no certificate and are not affected.
 
 The server runs its own asyncio loop in a thread: :meth:`DiagnosticsServer.start`,
 :meth:`DiagnosticsServer.publish` (thread-safe, from any thread, e.g. a ROS callback) and
@@ -33,6 +36,8 @@ The server runs its own asyncio loop in a thread: :meth:`DiagnosticsServer.start
 from __future__ import annotations
 
 import asyncio
+import dataclasses
+import hashlib
 import hmac
 import ipaddress
 import logging
@@ -46,8 +51,10 @@ from urllib.parse import urlparse
 
 from asyncua import Server, ua
 from asyncua.crypto.permission_rules import User, UserRole
-from asyncua.crypto.truststore import TrustStore
+from asyncua.crypto.security_policies import SecurityPolicyNone
 from asyncua.crypto.validator import CertificateValidator, CertificateValidatorOptions
+from cryptography import x509
+from cryptography.hazmat.primitives import serialization
 
 from planetary_monitor.errors import OpcUaError
 from planetary_monitor.status import CheckStatus, Level
@@ -60,6 +67,7 @@ __all__ = [
     'Security',
     'resolve_security',
     'is_local_host',
+    'load_trusted_certificates',
     'DiagnosticsServer',
 ]
 
@@ -193,6 +201,11 @@ def resolve_security(settings: OpcUaSettings) -> Security:
             raise OpcUaError(f'{name} {path}: no such file')
     if settings.trusted_certificates and not Path(settings.trusted_certificates).is_dir():
         raise OpcUaError(f'trusted_certificates {settings.trusted_certificates}: no such folder')
+    if settings.trusted_certificates and not has_cert:
+        raise OpcUaError(
+            'trusted_certificates restricts the secure channels: it needs certificate and '
+            'private_key (without them the server offers no secure channel)'
+        )
     secure = ua.SecurityPolicyType.Basic256Sha256_SignAndEncrypt
     open_ = ua.SecurityPolicyType.NoSecurity
     if is_local_host(host) or settings.allow_anonymous:
@@ -214,6 +227,101 @@ def resolve_security(settings: OpcUaSettings) -> Security:
         False,
         f'Basic256Sha256 sign and encrypt, user {settings.user!r}',
     )
+
+
+#: File name endings of the certificates :func:`load_trusted_certificates` reads.
+CERTIFICATE_SUFFIXES = ('.der', '.cer', '.crt', '.pem')
+
+
+def load_trusted_certificates(folder: str | Path) -> frozenset[bytes]:
+    """The client certificates of a ``trusted_certificates`` folder, as DER bytes.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        A folder; its files ending in one of :data:`CERTIFICATE_SUFFIXES` are read (not its
+        sub-folders), a PEM file may hold several certificates.
+
+    Returns
+    -------
+    frozenset of bytes
+        The DER encoding of every certificate found (empty: no client is trusted).
+
+    Raises
+    ------
+    OpcUaError
+        The folder does not exist, or one of its certificate files is not a certificate.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise OpcUaError(f'trusted_certificates {folder}: no such folder')
+    trusted = set()
+    for path in sorted(folder.iterdir()):
+        if not path.is_file() or path.suffix.lower() not in CERTIFICATE_SUFFIXES:
+            continue
+        data = path.read_bytes()
+        try:
+            if data.lstrip().startswith(b'-----BEGIN'):
+                certs = x509.load_pem_x509_certificates(data)
+            else:
+                certs = [x509.load_der_x509_certificate(data)]
+        except ValueError as exc:
+            raise OpcUaError(
+                f'trusted_certificates: {path} is not a certificate (DER or PEM): '
+                + ' '.join(str(exc).split())
+            ) from None
+        trusted.update(c.public_bytes(serialization.Encoding.DER) for c in certs)
+    return frozenset(trusted)
+
+
+def _describe(der: bytes) -> str:
+    """Subject and SHA-1 thumbprint of a DER certificate, for the log."""
+    thumbprint = hashlib.sha1(der).hexdigest()  # noqa: S324 - the OPC UA thumbprint, not security
+    try:
+        subject = x509.load_der_x509_certificate(der).subject.rfc4514_string()
+    except ValueError:
+        subject = 'unreadable certificate'
+    return f'{subject} (SHA-1 thumbprint {thumbprint})'
+
+
+class _TrustedChannels:
+    """A server-side security policy factory of asyncua that opens a secure channel only for
+    a client certificate of the trust list (asyncua's own ``certificate_validator`` only sees
+    the certificate a client names in CreateSession, after the channel is open, and not at
+    all when the client names none)."""
+
+    def __init__(self, factory, trusted: frozenset[bytes]):
+        self._factory = factory
+        self._trusted = trusted
+
+    def matches(self, uri, mode=None):
+        return self._factory.matches(uri, mode)
+
+    def create(self, peer_certificate):
+        der = bytes(peer_certificate or b'')
+        if der not in self._trusted:
+            _log.warning(
+                'OPC UA secure channel refused: client certificate %s is not in '
+                'trusted_certificates',
+                _describe(der) if der else '(none)',
+            )
+            # asyncua closes the connection on this error while the channel opens
+            raise ua.uaerrors.BadUserAccessDenied
+        return self._factory.create(peer_certificate)
+
+
+class _Server(Server):
+    """asyncua's server, whose secure channels check the trust list when one is set."""
+
+    trusted: frozenset[bytes] | None = None
+
+    async def _setup_server_nodes(self) -> None:
+        await super()._setup_server_nodes()
+        if self.trusted is not None:
+            self._policies[:] = [
+                p if p.cls is SecurityPolicyNone else _TrustedChannels(p, self.trusted)
+                for p in self._policies
+            ]
 
 
 class _Users:
@@ -273,7 +381,16 @@ class DiagnosticsServer:
 
     def __init__(self, settings: OpcUaSettings):
         self.settings = settings
-        self.security = resolve_security(settings)
+        security = resolve_security(settings)
+        self._trusted = None
+        if settings.trusted_certificates:
+            self._trusted = load_trusted_certificates(settings.trusted_certificates)
+            security = dataclasses.replace(
+                security,
+                summary=f'{security.summary}; secure channels only for the '
+                f'{len(self._trusted)} client certificate(s) of trusted_certificates',
+            )
+        self.security = security
         self._loop: asyncio.AbstractEventLoop | None = None
         self._thread: threading.Thread | None = None
         self._server: Server | None = None
@@ -327,7 +444,8 @@ class DiagnosticsServer:
 
     async def _start(self) -> None:
         s = self.settings
-        server = Server(user_manager=_Users(s, self.security.anonymous))
+        server = _Server(user_manager=_Users(s, self.security.anonymous))
+        server.trusted = self._trusted
         await server.init()
         server.set_endpoint(s.endpoint)
         server.set_server_name('planetary_monitor diagnostics')
@@ -337,14 +455,13 @@ class DiagnosticsServer:
         if s.certificate:
             await server.load_certificate(s.certificate)
             await server.load_private_key(s.private_key)
-        if s.trusted_certificates:
-            store = TrustStore([Path(s.trusted_certificates)], [])
-            store.load()
-            validator = CertificateValidator(
-                CertificateValidatorOptions.BASIC_VALIDATION | CertificateValidatorOptions.TRUSTED,
-                store,
+        if self._trusted is not None:
+            # the channel itself is checked against the trust list (_TrustedChannels); the
+            # certificate a client names in CreateSession must be in its validity period and
+            # carry the client's application URI
+            server.set_certificate_validator(
+                CertificateValidator(CertificateValidatorOptions.BASIC_VALIDATION)
             )
-            server.set_certificate_validator(validator)
         self._ns = await server.register_namespace(NAMESPACE_URI)
         self._root = await server.nodes.objects.add_folder(
             ua.NodeId('Gearboxes', self._ns), ua.QualifiedName('Gearboxes', self._ns)

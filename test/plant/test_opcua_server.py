@@ -1,10 +1,14 @@
 """The OPC UA server of the diagnostics, with a real asyncua client over loopback: browse,
 read, subscribe to a data change when a fault appears, read-only; and the security rules (a
-client without credentials is refused on a non-loopback endpoint)."""
+client without credentials is refused on a non-loopback endpoint, a client certificate not in
+``trusted_certificates`` cannot open a secure channel)."""
 
 from __future__ import annotations
 
 import asyncio
+import dataclasses
+import hashlib
+import logging
 import socket
 from datetime import UTC, datetime
 
@@ -12,6 +16,8 @@ import pytest
 from asyncua import Client, ua
 from asyncua.crypto.cert_gen import setup_self_signed_certificate
 from asyncua.crypto.security_policies import SecurityPolicyBasic256Sha256
+from cryptography import x509
+from cryptography.hazmat.primitives import serialization
 from cryptography.x509.oid import ExtendedKeyUsageOID
 
 from planetary_monitor.plant.opcua_server import (
@@ -19,6 +25,7 @@ from planetary_monitor.plant.opcua_server import (
     DiagnosticsServer,
     OpcUaError,
     OpcUaSettings,
+    load_trusted_certificates,
     resolve_security,
 )
 from planetary_monitor.status import CheckStatus
@@ -123,6 +130,7 @@ def certificates(tmp_path_factory):
         for who, use in (
             ('server', ExtendedKeyUsageOID.SERVER_AUTH),
             ('client', ExtendedKeyUsageOID.CLIENT_AUTH),
+            ('intruder', ExtendedKeyUsageOID.CLIENT_AUTH),  # a second, untrusted client
         ):
             await setup_self_signed_certificate(
                 folder / f'{who}_key.pem',
@@ -212,6 +220,106 @@ def test_non_loopback_endpoint_refuses_clients_without_credentials(certificates)
         asyncio.run(scenario())
     finally:
         server.stop()
+
+
+async def _secure_client(endpoint, certificates, who, user, password):
+    """A Basic256Sha256 SignAndEncrypt client presenting ``<who>_cert.der``."""
+    client = Client(endpoint, timeout=10)
+    client.application_uri = f'urn:planetary_monitor:{who}'
+    await client.set_security(
+        SecurityPolicyBasic256Sha256,
+        str(certificates / f'{who}_cert.der'),
+        str(certificates / f'{who}_key.pem'),
+        server_certificate=str(certificates / 'server_cert.der'),
+        mode=ua.MessageSecurityMode.SignAndEncrypt,
+    )
+    client.set_user(user)
+    client.set_password(password)
+    return client
+
+
+def test_trusted_certificates_admit_only_the_listed_client(certificates, tmp_path, caplog):
+    """With ``trusted_certificates`` holding client certificate A (as PEM, beside a file that
+    is no certificate), a client presenting A opens a secure channel and reads; a client
+    presenting another certificate B is refused while its channel opens, even with the right
+    user and password (the plant-network endpoint, as docs/plant.md configures it)."""
+    trusted = tmp_path / 'trusted'
+    trusted.mkdir()
+    der = (certificates / 'client_cert.der').read_bytes()
+    pem = x509.load_der_x509_certificate(der).public_bytes(serialization.Encoding.PEM)
+    (trusted / 'scada_client.pem').write_bytes(pem)
+    (trusted / 'README.txt').write_text('client certificates of the SCADA gateway\n')
+    host = '127.0.0.2'
+    endpoint = f'opc.tcp://{host}:{_free_port(host)}/planetary_monitor/'
+    server = DiagnosticsServer(
+        OpcUaSettings(
+            endpoint=endpoint,
+            certificate=str(certificates / 'server_cert.der'),
+            private_key=str(certificates / 'server_key.pem'),
+            user='scada',
+            password='s3cret-Pa55',
+            trusted_certificates=str(trusted),
+        )
+    )
+    assert 'the 1 client certificate(s) of trusted_certificates' in server.security.summary
+    server.start()
+    server.publish([_status('ERROR', 'sun fault suspected', 26.0)]).result(10)
+    intruder = (certificates / 'intruder_cert.der').read_bytes()
+    thumbprint = hashlib.sha1(intruder).hexdigest()  # noqa: S324 - how OPC UA names a cert
+
+    async def scenario():
+        client = await _secure_client(endpoint, certificates, 'client', 'scada', 's3cret-Pa55')
+        async with client:
+            ns = await client.get_namespace_index(NAMESPACE_URI)
+            prefix = 'Gearboxes/rig2/sideband fault'
+            assert await client.get_node(ua.NodeId(f'{prefix}/Level', ns)).read_value() == 2
+            message = client.get_node(ua.NodeId(f'{prefix}/Message', ns))
+            assert await message.read_value() == 'sun fault suspected'
+        with caplog.at_level(logging.WARNING, logger='planetary_monitor.opcua'):
+            client = await _secure_client(
+                endpoint, certificates, 'intruder', 'scada', 's3cret-Pa55'
+            )
+            with pytest.raises((ConnectionError, ua.UaError, TimeoutError)):
+                async with client:
+                    await client.nodes.objects.get_children()
+        refusals = [r.getMessage() for r in caplog.records if 'refused' in r.getMessage()]
+        assert len(refusals) == 1 and thumbprint in refusals[0], refusals
+        # the trusted client still gets in after the refusal
+        client = await _secure_client(endpoint, certificates, 'client', 'scada', 's3cret-Pa55')
+        async with client:
+            ns = await client.get_namespace_index(NAMESPACE_URI)
+            level = client.get_node(ua.NodeId('Gearboxes/rig2/sideband fault/Level', ns))
+            assert await level.read_value() == 2
+
+    try:
+        asyncio.run(scenario())
+    finally:
+        server.stop()
+
+
+def test_trusted_certificates_bad_input_is_one_clear_error(certificates, tmp_path):
+    folder = tmp_path / 'trusted'
+    folder.mkdir()
+    (folder / 'broken.der').write_bytes(b'not a certificate')
+    settings = OpcUaSettings(
+        endpoint='opc.tcp://127.0.0.1:4840/x/',
+        certificate=str(certificates / 'server_cert.der'),
+        private_key=str(certificates / 'server_key.pem'),
+        trusted_certificates=str(folder),
+    )
+    with pytest.raises(OpcUaError, match=r'broken\.der is not a certificate'):
+        DiagnosticsServer(settings)
+    with pytest.raises(OpcUaError, match='no such folder'):
+        DiagnosticsServer(
+            dataclasses.replace(settings, trusted_certificates=str(tmp_path / 'missing'))
+        )
+    # a trust list without a server certificate would restrict nothing: refused
+    with pytest.raises(OpcUaError, match='needs certificate and private_key'):
+        resolve_security(
+            OpcUaSettings(endpoint='opc.tcp://127.0.0.1:4840/x/', trusted_certificates=str(folder))
+        )
+    (folder / 'broken.der').unlink()
+    assert load_trusted_certificates(folder) == frozenset()  # nobody trusted
 
 
 def test_a_port_in_use_is_one_clear_error():
