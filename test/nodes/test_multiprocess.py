@@ -7,8 +7,11 @@ always stopped (SIGINT, then kill) and must exit cleanly.
 
 from __future__ import annotations
 
+import asyncio
+import math
 import os
 import signal
+import socket
 import subprocess
 import time
 
@@ -18,6 +21,7 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 import rclpy  # noqa: E402
+from asyncua import Client, ua  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from ros_install import installed_env  # noqa: E402
@@ -25,6 +29,7 @@ from ros_install import installed_env  # noqa: E402
 from planetary_monitor.io.wire_format import from_diagnostic_array, rclpy_types  # noqa: E402
 from planetary_monitor.monitoring.config import CHECK_NAMES  # noqa: E402
 from planetary_monitor.nodes.qos import DIAGNOSTICS_QOS  # noqa: E402
+from planetary_monitor.plant.opcua_server import NAMESPACE_URI  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
 
 DOMAIN_ID = 1 + (os.getpid() + 66) % 100
@@ -128,7 +133,7 @@ def diagnostics():
         DIAGNOSTICS_QOS,
     )
 
-    def wait_for(condition, children, timeout, latest=None):
+    def wait_for(condition, children, timeout, latest=None, history=None):
         """Spin until ``condition(latest(received))``; ``timeout`` counts from the children's
         start-up (see STARTUP_ALLOWANCE_S)."""
         latest = latest or _latest
@@ -139,6 +144,8 @@ def diagnostics():
                 started = True
                 end = min(end, time.monotonic() + timeout)
             executor.spin_once(timeout_sec=0.1)
+            if history is not None:
+                history.extend(received[len(history) :])  # every array so far, for the caller
             if received and condition(latest(received)):
                 return latest(received)
             children.assert_running()
@@ -270,4 +277,123 @@ def test_two_installed_monitors_on_one_graph_are_told_apart(children, diagnostic
             seen[f'rig1/planetary_monitor: {check}'],
         )
     assert children.stop() == {'monitor_rig1': 0, 'monitor_rig2': 0}, children.logs()
+    assert 'Traceback' not in children.logs(), children.logs()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def _opcua_snapshot(endpoint: str) -> dict[tuple[str, str], dict[str, object]]:
+    """Every check the server holds, as docs/plant.md lays it out:
+    ``{(hardware_id, check): {variable name: value}}`` (Objects/Gearboxes/<hw>/<check>/...)."""
+
+    async def read():
+        async with Client(endpoint, timeout=10) as client:
+            ns = await client.get_namespace_index(NAMESPACE_URI)
+            gearboxes = await client.nodes.objects.get_child([f'{ns}:Gearboxes'])
+            snapshot = {}
+            for gearbox in await gearboxes.get_children():
+                hardware_id = (await gearbox.read_browse_name()).Name
+                for check in await gearbox.get_children():
+                    name = (await check.read_browse_name()).Name
+                    variables = await check.get_children()
+                    names = [(await v.read_browse_name()).Name for v in variables]
+                    values = await client.read_values(variables)  # one Read request
+                    snapshot[hardware_id, name] = dict(zip(names, values, strict=True))
+                    # the stable NodeIds a SCADA tag list names
+                    level = client.get_node(ua.NodeId(f'Gearboxes/{hardware_id}/{name}/Level', ns))
+                    assert await level.read_data_type_as_variant_type() == ua.VariantType.Int32
+            return snapshot
+
+    return asyncio.run(read())
+
+
+def _more_arrays(history: list, more: int):
+    """A ``wait_for`` condition: ``more`` arrays have arrived beyond those in ``history``."""
+    seen = len(history)
+    return lambda statuses: len(history) >= seen + more
+
+
+def _served_as(status) -> dict[str, object]:
+    """What the server should hold for a /diagnostics status (Since left out: its own)."""
+    served = {'Level': int(status.level), 'Message': status.message}
+    for key, text in status.values:
+        try:
+            served.setdefault(key, float(text))
+        except ValueError:
+            pass  # text values are not served
+    return served
+
+
+def _same(served: dict, read: dict) -> bool:
+    if set(served) != set(read) - {'Since'}:
+        return False
+    for key, value in served.items():
+        got = read[key]
+        if isinstance(value, float):
+            if not (got == value or (math.isnan(value) and math.isnan(got))):
+                return False
+        elif got != value:
+            return False
+    return True
+
+
+def test_installed_monitor_serves_its_statuses_over_opcua(children, diagnostics):
+    """`monitor -p opcua_endpoint:=opc.tcp://127.0.0.1:PORT/planetary_monitor/` (the bridge in
+    the one-process monitor, docs/plant.md) on the DAQ with a speed mismatch: an asyncua
+    client reads, for every check the monitor publishes on /diagnostics, the Level, Message and
+    numeric values of a status that was published (a status is written variable by variable,
+    so a read may fall between two windows: it is read again until it matches)."""
+    endpoint = f'opc.tcp://127.0.0.1:{_free_port()}/planetary_monitor/'
+    children.start(
+        'monitor',
+        *FAST,
+        '-p',
+        'source:=daq',
+        '-p',
+        'daq_speed_rpm:=1500.0',
+        '-p',
+        'daq_fake_rpm:=1600.0',
+        '-p',
+        'hardware_id:=mp_opcua',
+        '-p',
+        f'opcua_endpoint:={endpoint}',
+    )
+    history: list = []
+    latest = diagnostics(
+        lambda st: (
+            _levels(st).get('speed consistency') == Level.ERROR and len(st) >= len(CHECK_NAMES)
+        ),
+        children,
+        timeout=45.0,
+        history=history,
+    )
+    assert 'anonymous read-only access (loopback endpoint)' in children.logs()
+    expected = {(s.hardware_id, name.split(': ', 1)[1]) for name, s in latest.items()}
+    assert {('mp_opcua', c) for c in CHECK_NAMES} <= expected, sorted(expected)
+    mismatched: dict = {}
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        snapshot = _opcua_snapshot(endpoint)
+        published: dict[tuple[str, str], list] = {}
+        for _, statuses in history:
+            for s in statuses:
+                published.setdefault((s.hardware_id, s.name.split(': ', 1)[1]), []).append(s)
+        mismatched = {  # a check not there yet counts as a mismatch, read again
+            key: snapshot.get(key)
+            for key in expected
+            if key not in snapshot
+            or not any(_same(_served_as(s), snapshot[key]) for s in published[key][-20:])
+        }
+        if not mismatched:
+            break
+        diagnostics(_more_arrays(history, 3), children, timeout=10.0, history=history)
+    assert not mismatched, mismatched
+    speed = snapshot['mp_opcua', 'speed consistency']
+    assert speed['Level'] == 2 and ('+6.6' in speed['Message'] or '+6.7' in speed['Message'])
+    assert snapshot['mp_opcua', 'input vibration']['Level'] == 0
+    assert children.stop() == {'monitor': 0}, children.logs()
     assert 'Traceback' not in children.logs(), children.logs()
