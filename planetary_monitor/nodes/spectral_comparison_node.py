@@ -14,9 +14,10 @@ Data are timed by their message stamps; staleness is judged against the node clo
 (``use_sim_time`` works). A message that breaks the wire format, or a block of more than
 ``max_block_samples`` values (checked before decoding), is rejected: counted by the pipeline
 under ``data quality`` and logged as a throttled warning; the node keeps running. The
-callbacks only decode and enqueue; the pipeline runs on a worker thread fed through a
-:class:`~planetary_monitor.nodes.inbox.BoundedInbox` (at most ``inbox_max_messages`` messages
-and ``inbox_max_samples`` samples; when full the oldest are dropped and reported as lost under
+callbacks only decode and hand the message to a
+:class:`~planetary_monitor.monitoring.feed.PipelineFeed` (ROS-free), which runs the pipeline on
+a worker thread fed through a bounded inbox (at most ``inbox_max_messages`` messages and
+``inbox_max_samples`` samples; when full the oldest are dropped and reported as lost under
 ``data quality``), so memory stays bounded however fast the messages come.
 
 Parameters (:data:`~planetary_monitor.nodes.param_tables.COMPARISON_PARAMS`): the fields of
@@ -33,8 +34,6 @@ log lines are in :mod:`planetary_monitor.monitoring.comparison` (ROS-free).
 from __future__ import annotations
 
 import sys
-import threading
-import time
 from typing import Any
 
 from rclpy.node import Node
@@ -52,10 +51,9 @@ from planetary_monitor.io.wire_format import (
     to_diagnostic_array,
 )
 from planetary_monitor.monitoring import comparison
+from planetary_monitor.monitoring.feed import PipelineFeed
 from planetary_monitor.monitoring.pipeline import Baseline, BaselineError, MonitoringPipeline
-from planetary_monitor.monitoring.trend import trend_status
 from planetary_monitor.nodes import params, runtime
-from planetary_monitor.nodes.inbox import BoundedInbox
 from planetary_monitor.nodes.param_tables import COMPARISON_PARAMS
 from planetary_monitor.nodes.qos import (
     BLOCK_QOS,
@@ -108,19 +106,20 @@ class SpectralComparisonNode(Node):
         # subscription callbacks only decode and enqueue, so they never hold the executor
         # (a long callback holds a pool thread of the `monitor` process's
         # MultiThreadedExecutor, and the other nodes' callbacks wait behind it; see
-        # planetary_monitor.nodes.monitor). The lock guards the pipeline between the worker
-        # and the timer.
-        self._lock = threading.Lock()
-        self._inbox = BoundedInbox(p['inbox_max_messages'], p['inbox_max_samples'])
-        self._max_block_samples = p['max_block_samples']
-        self._worker = threading.Thread(
-            target=self._work, name='spectral_comparison.pipeline', daemon=True
+        # planetary_monitor.nodes.monitor).
+        self.feed = PipelineFeed(
+            self.pipeline,
+            p['inbox_max_messages'],
+            p['inbox_max_samples'],
+            on_trend=self._publish_trend,
+            on_reject=self._log_reject,
+            on_error=self._log_error,
+            clock=self._now_s,
+            name='spectral_comparison.pipeline',
         )
-        self._worker.start()
+        self._max_block_samples = p['max_block_samples']
         self._joint = p['input_joint']
         self._level_changes = comparison.LevelChanges()
-        self.rejected = 0
-        self.lost = 0
         inputs = (
             (T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, self._on_vibration),
             (T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, self._on_predicted),
@@ -165,10 +164,7 @@ class SpectralComparisonNode(Node):
         return None
 
     def _apply_changes(self, changes: dict[str, Any]) -> None:
-        # Safe: the pipeline reads self.config at every call; the fields that shape its
-        # state (window, baseline bins ...) are read-only.
-        with self._lock:
-            self.pipeline.config = comparison.changed_config(self.pipeline.config, changes)
+        self.feed.reconfigure(comparison.changed_config(self.pipeline.config, changes))
 
     def analysis_description(self) -> dict[str, Any]:
         """What this node adds to the gearbox description
@@ -183,75 +179,15 @@ class SpectralComparisonNode(Node):
         baseline = self.pipeline.baseline if self.params['baseline_file'] else None
         return comparison.analysis_description(self.pipeline.config, baseline)
 
-    # ------------------------------------------------------------------ inputs
-    def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+    @property
+    def rejected(self) -> int:
+        """Messages rejected so far."""
+        return self.feed.rejected
 
-    def _reject(self, topic: str, reason: str) -> None:
-        self.rejected += 1
-        self._inbox.put(
-            topic, (topic, self.pipeline.reject, (self._now_s(), f'{topic}: {reason}'), None)
-        )
-        self.get_logger().warning(
-            f'rejected a message on {self.resolve_topic_name(topic)}: {reason}',
-            throttle_duration_sec=5.0,
-        )
-
-    def _on_block(self, topic: str, add, msg) -> None:
-        """Decode a Float64MultiArray block and queue it for ``add``; a malformed block, or
-        one of more values than ``max_block_samples`` (checked before decoding), is rejected."""
-        n = len(msg.data)
-        if n > self._max_block_samples:
-            self._reject(
-                topic, f'block of {n} values exceeds max_block_samples ({self._max_block_samples})'
-            )
-            return
-        try:
-            block = from_multiarray(msg)
-        except WireFormatError as exc:
-            self._reject(topic, str(exc))
-            return
-        self._inbox.put(topic, (topic, add, (block,), self._now_s()), block.samples.size)
-
-    def _on_vibration(self, msg) -> None:
-        self._on_block(VIBRATION_TOPIC, self.pipeline.add_vibration, msg)
-
-    def _on_predicted(self, msg) -> None:
-        self._on_block(PREDICTED_MESH_TOPIC, self.pipeline.add_predicted, msg)
-
-    def _on_speed(self, msg) -> None:
-        try:
-            sample = speed_from_joint_state(msg, self._joint)
-        except WireFormatError as exc:
-            self._reject(INPUT_SPEED_TOPIC, str(exc))
-            return
-        args = (sample.stamp_s, sample.speed_rad_s)
-        self._inbox.put(
-            INPUT_SPEED_TOPIC, (INPUT_SPEED_TOPIC, self.pipeline.add_speed, args, self._now_s())
-        )
-
-    def _work(self) -> None:
-        """The pipeline's thread: messages in arrival order, until None."""
-        while True:
-            item = self._inbox.get()
-            if item is None:
-                return
-            topic, call, args, received_s = item
-            with self._lock:
-                self._report_lost()
-                if received_s is None:
-                    self._guard(topic, call, *args)
-                else:
-                    self._guard(topic, call, *args, received_s=received_s)
-            self._inbox.task_done()
-
-    def _report_lost(self) -> None:
-        """Messages dropped from the full inbox go to the pipeline's data quality (lock held)."""
-        lost = self._inbox.take_lost()
-        if lost:
-            self.lost += sum(lost.values())
-            what = ', '.join(f'{n} on {topic}' for topic, n in sorted(lost.items()))
-            self.pipeline.count_lost(f'inbox full, oldest dropped: {what}', sum(lost.values()))
+    @property
+    def lost(self) -> int:
+        """Messages dropped from the full inbox so far."""
+        return self.feed.lost
 
     def wait_idle(self, timeout_s: float = 10.0) -> bool:
         """Wait until every message received so far has been through the pipeline.
@@ -266,38 +202,63 @@ class SpectralComparisonNode(Node):
         bool
             False when the wait timed out.
         """
-        deadline = time.monotonic() + timeout_s
-        while self._inbox.unfinished:
-            if time.monotonic() > deadline:
-                return False
-            time.sleep(0.01)
-        return True
+        return self.feed.wait_idle(timeout_s)
 
-    def _guard(self, topic: str, call, *args, **kwargs) -> None:
-        """The pipeline must not take the node down: an exception is logged and counted.
-        Staleness is judged on the node clock at arrival (``received_s``), so replayed
-        recordings with old stamps are fresh while they flow."""
+    # ------------------------------------------------------------------ inputs
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_vibration(self, msg) -> None:
+        block = self._decode_block(VIBRATION_TOPIC, msg)
+        if block is not None:
+            self.feed.add_vibration(block, self._now_s())
+
+    def _on_predicted(self, msg) -> None:
+        block = self._decode_block(PREDICTED_MESH_TOPIC, msg)
+        if block is not None:
+            self.feed.add_predicted(block, self._now_s())
+
+    def _decode_block(self, topic: str, msg):
+        """The block of a Float64MultiArray, or None (rejected: malformed, or more values
+        than ``max_block_samples``, checked before decoding)."""
+        n = len(msg.data)
+        if n > self._max_block_samples:
+            reason = f'block of {n} values exceeds max_block_samples ({self._max_block_samples})'
+            self.feed.reject(topic, reason, self._now_s())
+            return None
         try:
-            result = call(*args, **kwargs)
-            if topic == VIBRATION_TOPIC and result:
-                for window in result:  # one trend record per completed window
-                    status = trend_status(window, self.pipeline.config)
-                    self._trend_pub.publish(
-                        to_diagnostic_array(window.end_s, [status], self._types)
-                    )
-        except Exception as exc:  # noqa: BLE001
-            self.get_logger().error(
-                f'pipeline failed on a {topic} message: {type(exc).__name__}: {exc}',
-                throttle_duration_sec=5.0,
-            )
-            self._reject(topic, f'not analysable ({type(exc).__name__}: {exc})')
+            return from_multiarray(msg)
+        except WireFormatError as exc:
+            self.feed.reject(topic, str(exc), self._now_s())
+            return None
+
+    def _on_speed(self, msg) -> None:
+        try:
+            sample = speed_from_joint_state(msg, self._joint)
+        except WireFormatError as exc:
+            self.feed.reject(INPUT_SPEED_TOPIC, str(exc), self._now_s())
+            return
+        self.feed.add_speed(sample.stamp_s, sample.speed_rad_s, self._now_s())
 
     # ------------------------------------------------------------------ output
+    def _log_reject(self, topic: str, reason: str) -> None:
+        self.get_logger().warning(
+            f'rejected a message on {self.resolve_topic_name(topic)}: {reason}',
+            throttle_duration_sec=5.0,
+        )
+
+    def _log_error(self, topic: str, exc: Exception) -> None:
+        self.get_logger().error(
+            f'pipeline failed on a {topic} message: {type(exc).__name__}: {exc}',
+            throttle_duration_sec=5.0,
+        )
+
+    def _publish_trend(self, end_s: float, status) -> None:
+        self._trend_pub.publish(to_diagnostic_array(end_s, [status], self._types))
+
     def _on_timer(self) -> None:
         now = self._now_s()
-        with self._lock:
-            self._report_lost()
-            statuses = self.pipeline.statuses(now)
+        statuses = self.feed.statuses(now)
         self._pub.publish(to_diagnostic_array(now, statuses, self._types))
         log = self.get_logger()
         for level, text in self._level_changes(statuses):
@@ -311,10 +272,9 @@ class SpectralComparisonNode(Node):
 
     def destroy_node(self) -> None:
         """Stop the pipeline's thread, save the learned baseline if asked, destroy the node."""
-        worker = getattr(self, '_worker', None)
-        if worker is not None and worker.is_alive():
-            self._inbox.put('', None, 0)
-            worker.join(timeout=30.0)
+        feed = getattr(self, 'feed', None)
+        if feed is not None:
+            feed.close()
         path = getattr(self, 'params', {}).get('baseline_save_file')
         if path and self.pipeline is not None:
             try:

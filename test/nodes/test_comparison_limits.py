@@ -66,10 +66,10 @@ def test_a_block_above_max_block_samples_is_rejected_before_decoding(node):
 
 
 def test_a_full_inbox_drops_the_oldest_and_reports_them_lost(node):
-    with node._lock:  # a pipeline busy elsewhere: nothing leaves the inbox
+    with node.feed.lock:  # a pipeline busy elsewhere: nothing leaves the inbox
         for seq in range(40):
             node._on_vibration(block_msg(seq))
-        assert len(node._inbox) <= 8
+        assert len(node.feed.inbox) <= 8
     assert node.wait_idle(10.0)
     node._on_timer()
     assert node.lost >= 30

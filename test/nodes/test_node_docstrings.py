@@ -8,7 +8,6 @@ from test_docstrings import problems, public_api
 
 #: The node modules whose public API is checked (bag_player and bag_recorder are not yet).
 NODE_MODULES = [
-    'planetary_monitor.nodes.inbox',
     'planetary_monitor.nodes.monitor',
     'planetary_monitor.nodes.opcua_bridge',
     'planetary_monitor.nodes.param_docs',

@@ -113,4 +113,5 @@ class BoundedInbox:
 
     @property
     def weight(self) -> int:
+        """The total weight held."""
         return self._weight

@@ -1,4 +1,4 @@
-"""nodes.inbox.BoundedInbox: bounded by count and weight, drops the oldest, counts the lost."""
+"""monitoring.inbox.BoundedInbox: bounded by count and weight, drops the oldest, counts lost."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import threading
 
 import pytest
 
-from planetary_monitor.nodes.inbox import BoundedInbox
+from planetary_monitor.monitoring.inbox import BoundedInbox
 
 
 def test_fifo_within_bounds():
