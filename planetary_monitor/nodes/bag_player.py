@@ -55,7 +55,14 @@ def publisher_qos(stored: Iterable[QosProfile]) -> tuple[QoSProfile, str | None]
     warning text. History is keep-last with the stored depth (10 if the bag has none or
     ``unknown``, as ``ros2 bag record`` stores it).
 
-    Returns:
+    Parameters
+    ----------
+    stored : iterable of QosProfile
+        The offered QoS profiles the bag stores for the topic.
+
+    Returns
+    -------
+    tuple of (QoSProfile, str or None)
         ``(profile, warning or None)``.
     """
     stored = list(stored)
@@ -92,19 +99,30 @@ def publisher_qos(stored: Iterable[QosProfile]) -> tuple[QoSProfile, str | None]
 
 @dataclass(frozen=True)
 class PlaybackPlan:
-    """What :class:`BagPlayer` will publish (from :func:`plan_playback`, no ROS needed)."""
+    """What :class:`BagPlayer` will publish (from :func:`plan_playback`, no ROS needed).
+
+    Attributes
+    ----------
+    classes : dict
+        Played topic -> rclpy message class.
+    qos : dict
+        Played topic -> publisher QoS (:func:`publisher_qos`).
+    qos_warnings : dict
+        Played topic -> the warning of :func:`publisher_qos`, where there is one.
+    skipped : dict
+        Topic not played -> reason (its type cannot be imported).
+    total : int
+        Messages of the played topics in one pass (including those before the start).
+    start_ns : int
+        Bag time where playback starts [ns] (bag start + start offset).
+    """
 
     classes: dict[str, type]
-    """Played topic -> rclpy message class."""
     qos: dict[str, QoSProfile]
-    """Played topic -> publisher QoS (:func:`publisher_qos`)."""
     qos_warnings: dict[str, str]
     skipped: dict[str, str]
-    """Topic not played -> reason (its type cannot be imported)."""
     total: int
-    """Messages of the played topics in one pass (including those before the start)."""
     start_ns: int
-    """Bag time where playback starts [ns] (bag start + start offset)."""
 
 
 def plan_playback(
@@ -112,10 +130,28 @@ def plan_playback(
 ) -> PlaybackPlan:
     """Check a playback request against an open bag and plan it (no rclpy.init needed).
 
-    Raises:
-        planetary_monitor.io.bag_io.BagError: a name of ``topics`` matches no topic.
-        ValueError: an explicitly selected topic whose type cannot be imported, nothing to
-            play, or ``start_offset_s`` negative or beyond the end of the bag.
+    Parameters
+    ----------
+    reader : BagReader
+        The open bag.
+    topics : iterable of str, optional
+        Topic names to play (a relative name matches it in any namespace); None for all
+        topics whose message type is importable.
+    start_offset_s : float, optional
+        Skip the first ``start_offset_s`` seconds of the bag [s].
+
+    Returns
+    -------
+    PlaybackPlan
+        What will be published.
+
+    Raises
+    ------
+    planetary_monitor.io.bag_io.BagError
+        A name of ``topics`` matches no topic.
+    ValueError
+        An explicitly selected topic whose type cannot be imported, nothing to
+        play, or ``start_offset_s`` negative or beyond the end of the bag.
     """
     if not 0 <= start_offset_s < float('inf'):
         raise ValueError(f'start offset must be >= 0 s, got {start_offset_s!r}')
@@ -162,26 +198,38 @@ def plan_playback(
 class BagPlayer(Node):
     """Publish a bag's messages paced by bag time (see module docstring).
 
-    Args:
-        bag: bag path (directory or ``.mcap``/``.db3``), or an open
-            :class:`~planetary_monitor.io.bag_io.BagReader` (then closed by
-            :meth:`destroy_node` too).
-        topics: topic names to play (as :meth:`BagReader.messages`: a relative name
-            matches it in any namespace); None for all topics whose message type is
-            importable (the others are skipped, see :attr:`skipped_topics`).
-        rate: time scale, > 0 (2 = twice as fast).
-        start_offset_s: skip the first ``start_offset_s`` seconds of the bag.
-        loop: repeat until :meth:`stop`.
-        clock_hz: publish bag time on ``/clock`` at this rate (0 = no clock).
-        node_name: node name (default ``bag_player``).
-        **node_kwargs: passed to :class:`rclpy.node.Node` (``context``, ``namespace`` ...).
+    Parameters
+    ----------
+    bag
+        Bag path (directory or ``.mcap``/``.db3``), or an open
+        :class:`~planetary_monitor.io.bag_io.BagReader` (then closed by
+        :meth:`destroy_node` too).
+    topics
+        Topic names to play (as :meth:`BagReader.messages`: a relative name
+        matches it in any namespace); None for all topics whose message type is
+        importable (the others are skipped, see :attr:`skipped_topics`).
+    rate
+        Time scale, > 0 (2 = twice as fast).
+    start_offset_s
+        Skip the first ``start_offset_s`` seconds of the bag.
+    loop
+        Repeat until :meth:`stop`.
+    clock_hz
+        Publish bag time on ``/clock`` at this rate (0 = no clock).
+    node_name
+        Node name (default ``bag_player``).
+    **node_kwargs
+        Passed to :class:`rclpy.node.Node` (``context``, ``namespace`` ...).
 
-    Raises:
-        planetary_monitor.io.bag_io.BagError: missing, foreign or corrupt bag; a topic of
-            ``topics`` not in the bag.
-        ValueError: bad ``rate``/``start_offset_s``/``clock_hz``, an explicitly selected
-            topic whose type cannot be imported, nothing to play, or ``start_offset_s``
-            beyond the end of the bag.
+    Raises
+    ------
+    planetary_monitor.io.bag_io.BagError
+        Missing, foreign or corrupt bag; a topic of
+        ``topics`` not in the bag.
+    ValueError
+        Bad ``rate``/``start_offset_s``/``clock_hz``, an explicitly selected
+        topic whose type cannot be imported, nothing to play, or ``start_offset_s``
+        beyond the end of the bag.
     """
 
     def __init__(
@@ -267,7 +315,14 @@ class BagPlayer(Node):
         DDS discovery takes a moment after the publishers are created; messages published
         before a subscriber is matched are lost for it (volatile durability).
 
-        Returns:
+        Parameters
+        ----------
+        timeout_s : float
+            Longest wait [s].
+
+        Returns
+        -------
+        bool
             True if every topic has a subscriber, False after the timeout (or on stop()).
         """
         deadline = time.monotonic() + max(0.0, timeout_s)
@@ -288,19 +343,25 @@ class BagPlayer(Node):
 
         Blocks until the end of the bag (or, with ``loop``, until :meth:`stop`).
 
-        Args:
-            on_message: called after each message read, with the message and whether it
-                was published (False for messages before the start offset), e.g. to
-                advance a progress bar by one.
-            on_pass: called with the pass number (0, 1, ...) before each pass.
-            linger_s: at the end, wait up to this long for reliable subscribers to
-                acknowledge the last messages (``Publisher.wait_for_all_acked``). Fast DDS
-                acknowledges with its periodic heartbeat (3 s), so a full wait is slow; the
-                default 0.5 s covers the delivery itself on a local network. The wait
-                ends early on :meth:`stop`.
+        Parameters
+        ----------
+        on_message
+            Called after each message read, with the message and whether it
+            was published (False for messages before the start offset), e.g. to
+            advance a progress bar by one.
+        on_pass
+            Called with the pass number (0, 1, ...) before each pass.
+        linger_s
+            At the end, wait up to this long for reliable subscribers to
+            acknowledge the last messages (``Publisher.wait_for_all_acked``). Fast DDS
+            acknowledges with its periodic heartbeat (3 s), so a full wait is slow; the
+            default 0.5 s covers the delivery itself on a local network. The wait
+            ends early on :meth:`stop`.
 
-        Raises:
-            planetary_monitor.io.bag_io.BagError: storage damage found while reading.
+        Raises
+        ------
+        planetary_monitor.io.bag_io.BagError
+            Storage damage found while reading.
         """
         topics = list(self.topic_publishers)
         try:

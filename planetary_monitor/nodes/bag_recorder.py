@@ -75,7 +75,23 @@ DEFAULT_CHUNK_S = 1.0
 
 
 def normalize_msgtype(text: str) -> str:
-    """``pkg/msg/Type`` from ``pkg/msg/Type`` or ``pkg/Type``; ValueError otherwise."""
+    """``pkg/msg/Type`` from ``pkg/msg/Type`` or ``pkg/Type``.
+
+    Parameters
+    ----------
+    text : str
+        The type name.
+
+    Returns
+    -------
+    str
+        ``pkg/msg/Type``.
+
+    Raises
+    ------
+    ValueError
+        Any other form.
+    """
     text = text.strip()
     if not _TYPE_RE.fullmatch(text):
         raise ValueError(
@@ -88,8 +104,20 @@ def normalize_msgtype(text: str) -> str:
 def import_message_type(msgtype: str) -> type:
     """The rclpy message class of ``pkg/msg/Type`` (``importlib`` of ``pkg.msg``).
 
-    Raises:
-        ValueError: one line, if the name is malformed or the type cannot be imported.
+    Parameters
+    ----------
+    msgtype : str
+        ``pkg/msg/Type`` (or ``pkg/Type``).
+
+    Returns
+    -------
+    type
+        The message class.
+
+    Raises
+    ------
+    ValueError
+        One line, if the name is malformed or the type cannot be imported.
     """
     msgtype = normalize_msgtype(msgtype)
     pkg, _, name = msgtype.split('/')
@@ -111,6 +139,16 @@ def suite_type(topic: str) -> str | None:
 
     ``gearbox/vibration``, ``/gearbox/vibration`` and ``/rig1/gearbox/vibration`` all
     name the vibration topic; ``/diagnostics`` must be given as it is.
+
+    Parameters
+    ----------
+    topic : str
+        The topic name.
+
+    Returns
+    -------
+    str or None
+        ``pkg/msg/Type``, or None for a topic of no planetary_monitor node.
     """
     for pattern, msgtype in EXPECTED_TYPES.items():
         if pattern.startswith('/'):
@@ -135,7 +173,17 @@ def _suite_qos(topic: str) -> QoSProfile:
 
 @dataclass(frozen=True)
 class TopicSpec:
-    """One topic to record: name (as given), type, subscription QoS (also stored in the bag)."""
+    """One topic to record (its QoS is also stored in the bag).
+
+    Attributes
+    ----------
+    name : str
+        The topic name, as given.
+    msgtype : str
+        Its type, ``pkg/msg/Type``.
+    qos : QoSProfile
+        The subscription QoS.
+    """
 
     name: str
     msgtype: str
@@ -150,8 +198,20 @@ def parse_topic_spec(text: str) -> TopicSpec:
     the ROS system default (reliable, volatile, keep-last 10). Suite topics use the
     profiles of :mod:`planetary_monitor.nodes.qos` unless a QoS is given.
 
-    Raises:
-        ValueError: one line naming the problem.
+    Parameters
+    ----------
+    text : str
+        The spec.
+
+    Returns
+    -------
+    TopicSpec
+        The topic, its type and QoS.
+
+    Raises
+    ------
+    ValueError
+        One line naming the problem.
     """
     if not isinstance(text, str) or not text.strip():
         raise ValueError('empty topic name')
@@ -248,26 +308,40 @@ def _as_specs(topics: Iterable[str | TopicSpec] | Mapping[str, str] | None) -> l
 class BagRecorder(Node):
     """Record topics to a rosbag2 bag via raw subscriptions (see module docstring).
 
-    Args:
-        path: bag directory to create (must not exist unless ``overwrite``; see
-            :class:`~planetary_monitor.io.bag_io.BagWriter`).
-        topics: None for :data:`DEFAULT_TOPICS`; else an iterable of topic specs
-            (``'gearbox/vibration'``, ``'/chatter:std_msgs/msg/String'``,
-            ``'/scan:sensor_msgs/msg/LaserScan:best_effort'``, or :class:`TopicSpec`),
-            or a mapping ``{name: 'pkg/msg/Type'}``. Relative names resolve in the node's
-            namespace (and remappings apply), as for any subscription.
-        storage: ``'mcap'`` (default) or ``'sqlite3'``.
-        overwrite: replace an existing bag at ``path`` (bag files only).
-        chunk_s: flush period [s] (MCAP chunk closed, SQLite commit; :meth:`flush`);
-            None flushes only on close (a crash then loses everything).
-        node_name: node name (default ``bag_recorder``).
-        **node_kwargs: passed to :class:`rclpy.node.Node` (``namespace``, ``context``,
-            ``parameter_overrides``, ``cli_args`` ...).
+    Parameters
+    ----------
+    path
+        Bag directory to create (must not exist unless ``overwrite``; see
+        :class:`~planetary_monitor.io.bag_io.BagWriter`).
+    topics
+        None for :data:`DEFAULT_TOPICS`; else an iterable of topic specs
+        (``'gearbox/vibration'``, ``'/chatter:std_msgs/msg/String'``,
+        ``'/scan:sensor_msgs/msg/LaserScan:best_effort'``, or :class:`TopicSpec`),
+        or a mapping ``{name: 'pkg/msg/Type'}``. Relative names resolve in the node's
+        namespace (and remappings apply), as for any subscription.
+    storage
+        ``'mcap'`` (default) or ``'sqlite3'``.
+    overwrite
+        Replace an existing bag at ``path`` (bag files only).
+    chunk_s
+        Flush period [s] (MCAP chunk closed, SQLite commit; :meth:`flush`);
+        None flushes only on close (a crash then loses everything).
+    node_name
+        Node name (default ``bag_recorder``).
+    typestore
+        The rosbags type store the messages are encoded with (default: the ROS 2 Jazzy
+        store).
+    **node_kwargs
+        Passed to :class:`rclpy.node.Node` (``namespace``, ``context``,
+        ``parameter_overrides``, ``cli_args`` ...).
 
-    Raises:
-        ValueError: for a bad topic spec or a message type that cannot be imported.
-        planetary_monitor.io.bag_io.BagError: if the bag cannot be created (path exists ...)
-            or a type is not in the rosbags typestore. Nothing is left on disk then.
+    Raises
+    ------
+    ValueError
+        For a bad topic spec or a message type that cannot be imported.
+    planetary_monitor.io.bag_io.BagError
+        If the bag cannot be created (path exists ...)
+        or a type is not in the rosbags typestore. Nothing is left on disk then.
 
     Callbacks may run on any executor thread; writing and :meth:`close` are serialised
     by a lock.
@@ -419,9 +493,11 @@ class BagRecorder(Node):
 
         The subscriptions are destroyed first, so nothing arrives after the bag is closed.
 
-        Raises:
-            planetary_monitor.io.bag_io.BagError: if finalising failed (the directory was
-                renamed to ``<path>.incomplete``; ``path`` never holds a broken bag).
+        Raises
+        ------
+        planetary_monitor.io.bag_io.BagError
+            If finalising failed (the directory was
+            renamed to ``<path>.incomplete``; ``path`` never holds a broken bag).
         """
         timer, self._flush_timer = getattr(self, '_flush_timer', None), None
         if timer is not None:

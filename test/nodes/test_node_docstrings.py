@@ -6,8 +6,10 @@ from __future__ import annotations
 import pytest
 from test_docstrings import problems, public_api
 
-#: The node modules whose public API is checked (bag_player and bag_recorder are not yet).
+#: The node modules whose public API is checked: all of them.
 NODE_MODULES = [
+    'planetary_monitor.nodes.bag_player',
+    'planetary_monitor.nodes.bag_recorder',
     'planetary_monitor.nodes.monitor',
     'planetary_monitor.nodes.opcua_bridge',
     'planetary_monitor.nodes.param_docs',
@@ -25,3 +27,17 @@ NODE_MODULES = [
 def test_node_api_documents_its_parameters(module_name):
     found = [p for q, o, k in public_api(module_name) for p in problems(q, o, k)]
     assert found == [], '\n'.join(found)
+
+
+def test_every_node_module_is_checked():
+    import pkgutil
+
+    import planetary_monitor.nodes
+
+    prefix = 'planetary_monitor.nodes.'
+    found = {
+        info.name
+        for info in pkgutil.iter_modules(planetary_monitor.nodes.__path__, prefix)
+        if not info.name.removeprefix(prefix).startswith('_')
+    }
+    assert sorted(found - set(NODE_MODULES)) == []
