@@ -98,6 +98,9 @@ CONDITION_CHECKS = (
     'vibration severity',
 )
 NAMING_CHECKS = ('gear condition', 'sideband fault')
+#: The gear condition's fault-lattice evidence (rise of the finer members' own lines): on
+#: healthy windows its spread is what ``localisation_margin_db`` must stand above.
+LATTICE_RISE_KEYS = ('planet_lattice_rise_db', 'sun_lattice_rise_db')
 
 
 @dataclass(frozen=True)
@@ -276,6 +279,7 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
     )
     windows = feed(pipe, stream)
     healthy_windows = healthy_alarms = 0
+    lattice_rises: list[float] = []
     first_alarm = None
     named = ''
     for w in windows:
@@ -289,6 +293,8 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
             if compared and 'baseline_rms' in dict(levels['vibration level'].values):
                 healthy_windows += 1
                 healthy_alarms += int(alarmed)
+                gear = levels['gear condition'].values_dict()
+                lattice_rises += [float(gear[k]) for k in LATTICE_RISE_KEYS if k in gear]
             continue
         if w.end_s > ONSET_S + WITHIN_S:
             continue
@@ -308,6 +314,7 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
         'named': named,
         'healthy_windows': healthy_windows,
         'healthy_alarms': healthy_alarms,
+        'lattice_rises': lattice_rises,
     }
 
 
@@ -432,6 +439,49 @@ def gfd_lines(workers: int = 2) -> list[str]:
     return lines
 
 
+def confusion_lines(results: list[dict]) -> list[str]:
+    """The localisation's confusion matrix over the faults that count in L (detected,
+    severity >= 0.1): true member x member named; then L split by severity, SNR and
+    variant (right / detected)."""
+    counted = [
+        r for r in results if r['case'].member and r['case'].severity >= 0.1 and r['detected']
+    ]
+    named = (*CLASSES, 'unlocalised')
+    lines = ['localisation confusion (detected faults, severity >= 0.1; rows true, columns named)']
+    lines.append('true     ' + ' '.join(f'{n:<11}' for n in named))
+    for member in CLASSES:
+        row = [r for r in counted if r['case'].member == member]
+        cells = [
+            sum((r['named'] if r['named'] in CLASSES else 'unlocalised') == n for r in row)
+            for n in named
+        ]
+        lines.append(f'{member:<8} ' + ' '.join(f'{c:<11}' for c in cells))
+
+    def split(title, key, keys):
+        parts = []
+        for k in keys:
+            cell = [r for r in counted if key(r['case']) == k]
+            right = sum(r['named'] == r['case'].member for r in cell)
+            parts.append(
+                f'{k:g}:{right}/{len(cell)}'
+                if isinstance(k, float)
+                else f'{k}:{right}/{len(cell)}'
+            )
+        lines.append(f'localisation by {title}: ' + '  '.join(parts))
+
+    rises = np.abs([x for r in results for x in r.get('lattice_rises', [])])
+    if rises.size:
+        lines.append(
+            f'healthy windows: |lattice rise| of the planet and sun lines, {rises.size} values: '
+            f'median {np.median(rises):.2f} dB, 99th percentile '
+            f'{np.percentile(rises, 99):.2f} dB, max {rises.max():.2f} dB'
+        )
+    split('severity', lambda c: c.severity, [s for s in SEVERITIES if s >= 0.1])
+    split('snr_dB', lambda c: c.snr_db, list(SNRS))
+    split('variant', lambda c: c.variant, list(VARIANTS))
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--quick', action='store_true', help='1 run per cell, 3 healthy runs')
@@ -482,6 +532,9 @@ def main(argv: list[str] | None = None) -> int:
         f'healthy  -        {len(healthy_runs):<4} runs alarmed '
         f'{sum(r["healthy_alarms"] > 0 for r in healthy_runs)}; windows {hw}, alarmed {ha}'
     )
+    print()
+    for line in confusion_lines(results):
+        print(line)
     if not args.no_gfd:
         print()
         for line in gfd_lines(args.workers):

@@ -1,6 +1,10 @@
 """Synthetic planetary-gear vibration for pipeline tests (McFadden-style AM of the mesh
 harmonics), independent of the nonlinear model: carrier rotation modulates the mesh
-tone at the planet-pass frequency; a local fault adds modulation at its fault frequency."""
+tone at the planet-pass frequency; a local fault adds modulation at its fault frequency,
+seen through the path of the planet that carries it (McFadden & Smith 1985): a ring fault
+is met by every planet at the same place under the sensor (constant gain), a sun fault by
+each planet in turn at its own angle to the sensor, a planet fault by one planet carried
+round the sensor."""
 
 from __future__ import annotations
 
@@ -19,6 +23,21 @@ def fault_pulses(t_s, fault_hz, width_cycles=0.1):
     return np.where(d < 0.5, 0.5 * (1.0 + np.cos(2 * np.pi * d)), 0.0)
 
 
+def path_gain(k, t_s, member):
+    """Gain of the path from the planet that meets a ``member`` fault to a sensor at angle
+    0: ``((1 + cos(angle)) / 2)^2`` of that planet's angle to the sensor (carrier angle
+    ``2 pi f_c t`` plus the planet's place ``2 pi i / N``; a sun fault's i-th event is on
+    planet ``i mod N``); 1 for a ring fault (the ring is fixed)."""
+    t = np.asarray(t_s, dtype=float)
+    if member == 'ring':
+        return np.ones_like(t)
+    angle = 2 * np.pi * k.carrier_hz * t
+    if member == 'sun':
+        event = np.floor(t * k.fault_hz['sun'] + 0.5)
+        angle = angle + 2 * np.pi * np.mod(event, k.n_planets) / k.n_planets
+    return (0.5 * (1.0 + np.cos(angle))) ** 2
+
+
 def gear_signal(
     gearset,
     t_s,
@@ -35,7 +54,9 @@ def gear_signal(
     k = kinematics(gearset, speed_rpm)
     am = 1.0 + 0.3 * np.cos(2 * np.pi * k.planet_pass_hz * t_s)
     if fault:
-        am = am * (1.0 - fault_depth * fault_pulses(t_s, k.fault_hz[fault]))
+        am = am * (
+            1.0 - fault_depth * fault_pulses(t_s, k.fault_hz[fault]) * path_gain(k, t_s, fault)
+        )
     x = sum(
         a * np.sin(2 * np.pi * (h + 1) * k.mesh_hz * t_s + 0.3 * h)
         for h, a in enumerate(harmonics)

@@ -64,6 +64,7 @@ MODULES = [
     'planetary_monitor.io.recording_import',
     'planetary_monitor.io.wire_format',
     'planetary_monitor.monitoring.alarms',
+    'planetary_monitor.monitoring.checks',
     'planetary_monitor.monitoring.comparison',
     'planetary_monitor.monitoring.feed',
     'planetary_monitor.monitoring.figures',
@@ -71,6 +72,7 @@ MODULES = [
     'planetary_monitor.monitoring.offline',
     'planetary_monitor.monitoring.report',
     'planetary_monitor.monitoring.trend',
+    'planetary_monitor.monitoring.window',
     'planetary_monitor.plant.opcua_server',
     'planetary_monitor.plotting',
     'planetary_monitor.reproduction.explain',
@@ -95,10 +97,8 @@ MODULES = [
 #: section is missing or incomplete (when this list was made; the note of issue 9).
 NOT_YET: dict[str, str] = {
     'planetary_monitor.monitoring.baseline': '9 gaps',
-    'planetary_monitor.monitoring.checks': '19 gaps',
     'planetary_monitor.monitoring.config': '2 gaps',
     'planetary_monitor.monitoring.pipeline': '3 gaps',
-    'planetary_monitor.monitoring.window': '4 gaps',
 }
 
 SECTION = re.compile(

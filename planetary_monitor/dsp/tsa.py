@@ -43,8 +43,9 @@ planets are numbered by passage order from the start of the record.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 from scipy import signal
@@ -63,6 +64,9 @@ __all__ = [
     'planet_pass_phase',
     'planet_averages',
     'planetary_averages',
+    'FaultLattice',
+    'fault_lattice',
+    'lattice_powers',
 ]
 
 
@@ -610,4 +614,191 @@ def planetary_averages(
         shaft='ring',
         revolutions_multiple=math.lcm(period, common) // period,
     )
+    return out
+
+
+# --------------------------------------------------------------------------- fault lattices
+def _gcd(a: Fraction, b: Fraction) -> Fraction:
+    """Greatest common divisor of two positive rationals (the coarsest common lattice)."""
+    return Fraction(
+        math.gcd(a.numerator * b.denominator, b.numerator * a.denominator),
+        a.denominator * b.denominator,
+    )
+
+
+@dataclass(frozen=True)
+class FaultLattice:
+    """The mesh orders at which a local tooth fault of each member of a planetary stage can
+    put energy, as lattices of the order ``1 / period`` (orders counted per mesh cycle).
+
+    Attributes
+    ----------
+    period : int
+        Common period P [mesh cycles] of every member's fault signature (for Z_s = 18,
+        Z_p = 27, Z_r = 72, N = 3: P = 216, three carrier revolutions).
+    step : Mapping[str, int]
+        Lattice step of each member in units of ``1 / P``: its fault lines lie at the
+        orders ``j step / P``, j = 1, 2, ... (ring 9, sun 3, planet 1 for that set).
+    """
+
+    period: int
+    step: Mapping[str, int]
+
+    def own_bins(self, j: np.ndarray) -> dict[str, np.ndarray]:
+        """Masks over lattice indices ``j`` (order ``j / P``) of each member's *own* lines:
+        those on its lattice and on no coarser member's lattice (a coarser lattice is one
+        with a larger step that the member's step divides).
+
+        Parameters
+        ----------
+        j : ndarray of int
+            Lattice indices (orders ``j / period``).
+        """
+        j = np.asarray(j)
+        out = {}
+        for m, s in self.step.items():
+            mask = j % s == 0
+            for other, t in self.step.items():
+                if other != m and t > s and t % s == 0:
+                    mask &= j % t != 0
+            out[m] = mask
+        return out
+
+
+def fault_lattice(
+    sun_teeth: int, planet_teeth: int, ring_teeth: int, n_planets: int
+) -> FaultLattice:
+    """The fault lattices of a planetary stage with a fixed ring (see :class:`FaultLattice`).
+
+    With the sensor on the ring, each planet is heard through a path that depends on its
+    angle to the sensor (period one carrier revolution, ``Z_r`` mesh cycles: orders
+    ``n / Z_r``). A local tooth fault is an event train modulated by that path:
+
+    - **ring**: the faulty tooth is met by a planet every ``Z_r / N`` mesh cycles, always at
+      the same place under the sensor: orders ``k N / Z_r`` (the planet-pass lattice, on
+      which the healthy planet-pass modulation lies too);
+    - **sun**: the faulty tooth meets a planet every ``Z_s / N`` cycles, each time another
+      planet at another angle to the sensor: orders ``k N / Z_s + n / Z_r``;
+    - **planet**: the faulty tooth meets the sun and the ring once per planet turn
+      (``Z_p`` cycles), carried round past the sensor: orders ``k / Z_p + n / Z_r``.
+
+    Each lattice is spanned by the gcd of its generators: ``gcd(N / Z_r)``,
+    ``gcd(N / Z_s, 1 / Z_r)``, ``gcd(1 / Z_p, 1 / Z_r)``; ``P`` is the lcm of their
+    denominators. For Z_s = 18, Z_p = 27, Z_r = 72, N = 3: steps 1/24, 1/72, 1/216, so the
+    ring's lines are a subset of the sun's and the sun's of the planet's, and what tells
+    the members apart is the energy *off* the coarser lattices.
+
+    Parameters
+    ----------
+    sun_teeth, planet_teeth, ring_teeth : int
+        Tooth numbers Z_s, Z_p, Z_r.
+    n_planets : int
+        Number of planets N (equally spaced).
+    """
+    if min(sun_teeth, planet_teeth, ring_teeth, n_planets) < 1:
+        raise TSAError('fault lattice: tooth numbers and planet count must be >= 1')
+    c = Fraction(1, ring_teeth)
+    spacing = {
+        'sun': _gcd(Fraction(n_planets, sun_teeth), c),
+        'planet': _gcd(Fraction(1, planet_teeth), c),
+        'ring': Fraction(n_planets, ring_teeth),
+    }
+    period = math.lcm(*(f.denominator for f in spacing.values()))
+    return FaultLattice(period, {m: int(f * period) for m, f in spacing.items()})
+
+
+def lattice_powers(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    mesh_phase_cycles: np.ndarray,
+    lattice: FaultLattice,
+    *,
+    samples_per_tooth: int = 16,
+    orders: tuple[float, float] = (0.25, 6.0),
+    exclude_orders: Sequence[float] = (),
+) -> dict[str, float]:
+    """Synchronous line power of each member's own fault lines over the local noise.
+
+    The record is resampled in the mesh-phase domain (:func:`angular_resample`) and cut to
+    ``M`` whole periods of ``P = lattice.period`` mesh cycles; its periodogram
+    ``X_b = |DFT(y)_b|^2`` has bins at the orders ``b / (M P)``. The *synchronous* bins
+    ``b = j M`` hold the P-periodic part (the synchronous average over P cycles, M
+    averages); the ``M - 1`` bins between two synchronous bins hold only what is not
+    P-periodic (noise, other machinery, smearing). Each synchronous bin is normalised by
+    the mean of the non-synchronous bins within one lattice step on either side,
+
+        p_j = X_{jM} / mean(X_b, 0 < |b - jM| < M),
+
+    so ``p_j`` is about 1 for noise, whatever the noise level, gain or transfer path.
+    The value of member m is the geometric mean of ``p_j`` over its own lines
+    (:meth:`FaultLattice.own_bins`) within ``orders`` (orders of f_m),
+
+        G_m = 10^( mean_j log10 p_j ),
+
+    which a local fault raises on many lines at once, and a few strong lines of another
+    origin (a healthy asymmetry, a machinery line on a synchronous bin) hardly move.
+
+    Parameters
+    ----------
+    x : ndarray
+        The record [signal units].
+    sample_rate_hz : float
+        Sample rate [Hz].
+    mesh_phase_cycles : ndarray
+        Mesh phase at each sample [cycles] (:func:`mesh_phase_from_speed`).
+    lattice : FaultLattice
+        The stage's fault lattices (:func:`fault_lattice`).
+    samples_per_tooth : int
+        Points per mesh cycle of the angular resampling (Nyquist ``samples_per_tooth / 2``
+        orders).
+    orders : tuple of float
+        Band of mesh orders examined ``(lo, hi)``; ``hi`` is capped at 0.4
+        ``samples_per_tooth`` (the resampling's anti-alias cut-off).
+    exclude_orders : sequence of float
+        Orders (per mesh cycle) whose harmonics are left out, e.g. the input shaft's
+        rotation ``1 / (mesh cycles per revolution)``: unbalance and misalignment put lines
+        there whatever the gears' condition.
+
+    Returns
+    -------
+    dict
+        ``{member: G_m}``, ``{member}_lines``: the number of its own lines, and
+        ``periods``: M.
+
+    Raises
+    ------
+    TSAError
+        When the record holds fewer than 2 periods of P mesh cycles (no bin between two
+        synchronous ones) or the band holds no line of a member.
+    """
+    y, _ = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    p = lattice.period
+    m = (y.size // samples_per_tooth) // p
+    if m < 2:
+        raise TSAError(
+            f'fault lattice: the record holds {y.size // samples_per_tooth} mesh cycles, '
+            f'fewer than 2 periods of {p}'
+        )
+    y = y[: m * p * samples_per_tooth]
+    power = np.abs(np.fft.rfft(y - y.mean())) ** 2
+    lo, hi = orders
+    hi = min(hi, 0.4 * samples_per_tooth)
+    j = np.arange(max(1, math.ceil(lo * p)), math.floor(hi * p) + 1)
+    j = j[(j + 1) * m < power.size]
+    sync = power[j * m]
+    offsets = np.concatenate([np.arange(-m + 1, 0), np.arange(1, m)])
+    noise = power[j[:, None] * m + offsets[None, :]].mean(axis=1)
+    ratio = sync / np.maximum(noise, 1e-300)
+    keep = np.ones(j.size, dtype=bool)
+    for order in exclude_orders:
+        step = order * p  # harmonics of this order at j = h * step
+        near = np.abs(j / step - np.round(j / step)) * step
+        keep &= near > 0.5
+    out: dict[str, float] = {'periods': float(m)}
+    for member, mask in lattice.own_bins(j).items():
+        mask = mask & keep
+        if not mask.any():
+            raise TSAError(f'fault lattice: no {member} line within orders {lo:g}-{hi:g}')
+        out[member] = float(10.0 ** np.mean(np.log10(np.maximum(ratio[mask], 1e-30))))
+        out[f'{member}_lines'] = float(mask.sum())
     return out

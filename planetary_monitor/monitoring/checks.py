@@ -66,6 +66,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
@@ -86,6 +87,10 @@ __all__ = [
     'DataQuality',
     'Freshness',
     'InputTimes',
+    'Localisation',
+    'decide_member',
+    'localise',
+    'LATTICE_ORDER',
     'WINDOW_CHECKS',
     'INPUT_CHECKS',
     'db',
@@ -130,20 +135,54 @@ class Check:
     persistent: bool = False
 
     def severity_db(self, status: CheckStatus) -> float | None:
-        """The value of ``status`` compared with :meth:`thresholds_db` [dB], or None."""
+        """The value of ``status`` compared with :meth:`thresholds_db` [dB], or None.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned.
+        """
         return None
 
     def thresholds_db(self, config: PipelineConfig) -> tuple[float, float] | None:
-        """``(warn, error)`` thresholds of :meth:`severity_db` [dB], or None."""
+        """``(warn, error)`` thresholds of :meth:`severity_db` [dB], or None.
+
+        Parameters
+        ----------
+        config : PipelineConfig
+            The pipeline's parameters (the thresholds are fields of it).
+        """
         return None
 
     def run(self, subject, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
+        """Decide one status.
+
+        Parameters
+        ----------
+        subject : Window or InputTimes
+            What the check reads: the analysis window (window checks) or the inputs'
+            arrival times (input checks).
+        config : PipelineConfig
+            The pipeline's parameters.
+        """
         raise NotImplementedError
 
     def status(
         self, config: PipelineConfig, level: Level, message: str, values: Mapping | None = None
     ) -> CheckStatus:
-        """A status of this check, named and attributed from ``config``."""
+        """A status of this check, named and attributed from ``config``.
+
+        Parameters
+        ----------
+        config : PipelineConfig
+            ``namespace`` (the name) and ``hardware_id``.
+        level : Level
+            The status level.
+        message : str
+            One line for the operator.
+        values : Mapping, optional
+            Key/values of the evidence.
+        """
         return CheckStatus.make(
             check_name(self.name, config.namespace), level, message, config.hardware_id, values
         )
@@ -158,6 +197,16 @@ class SpectralCheck(Check):
     persistent = True
 
     def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        """``not evaluated`` (at the window's ``skipped_level``) when the window has no
+        spectrum, else :meth:`evaluate`.
+
+        Parameters
+        ----------
+        window : Window
+            The analysis window.
+        config : PipelineConfig
+            The pipeline's parameters.
+        """
         if window.spectrum is None:
             return self.status(
                 config, window.skipped_level, f'not evaluated: {window.skipped}', {}
@@ -165,6 +214,15 @@ class SpectralCheck(Check):
         return self.evaluate(window, config)
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
+        """Decide the status of a window that has a spectrum (see the class docstring).
+
+        Parameters
+        ----------
+        window : Window
+            The analysis window (spectrum, kinematics, indicators, baseline entry).
+        config : PipelineConfig
+            The pipeline's parameters.
+        """
         raise NotImplementedError
 
 
@@ -398,6 +456,27 @@ class SidebandFault(SpectralCheck):
                 f'(largest: {top_member} {top:+.1f} dB)',
                 values,
             )
+        loc = localise(window, c)
+        if loc is not None:
+            values.update(_lattice_values(loc))
+            values['likely_member'] = loc.member
+            values['localisation'] = 'fault lattice'
+            if loc.member == 'unlocalised':
+                return self.status(
+                    c,
+                    level,
+                    f'gear fault suspected, unlocalised ({loc.reason}): sidebands up to '
+                    f'{top:+.1f} dB over baseline',
+                    values,
+                )
+            return self.status(
+                c,
+                level,
+                f'{loc.member} fault suspected ({loc.reason}); sidebands up to {top:+.1f} dB '
+                f'over baseline',
+                values,
+            )
+        values['localisation'] = 'sideband lines'
         owners = [m for m in members if has_exclusive[m]] or list(members)
         worst = max(owners, key=lambda m: score[m])
         for m in members:
@@ -506,7 +585,9 @@ class GearCondition(SpectralCheck):
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
         ind = window.indicators
-        shafts = sorted({key.split('_')[1] for key in ind if key.startswith('tsa_')})
+        shafts = sorted(
+            {key.split('_')[1] for key in ind if key.startswith('tsa_') and key.endswith('_fm0')}
+        )
         values: dict = {'warn_db': c.gear_warn_db, 'error_db': c.gear_error_db}
         if not shafts:
             return self.status(
@@ -570,6 +651,9 @@ class GearCondition(SpectralCheck):
             localisation_lead_db=lead,
             localisation_margin_db=c.localisation_margin_db,
         )
+        loc = localise(window, c)
+        if loc is not None:
+            values.update(_lattice_values(loc))
         if level == Level.OK:
             values['likely_member'] = 'none'
             return self.status(
@@ -579,6 +663,25 @@ class GearCondition(SpectralCheck):
                 f'(largest: {top_shaft} {top:+.1f} dB)',
                 values,
             )
+        if loc is not None:
+            values['likely_member'] = loc.member
+            values['localisation'] = 'fault lattice'
+            if loc.member == 'unlocalised':
+                return self.status(
+                    c,
+                    level,
+                    f'gear damage suspected, unlocalised ({loc.reason}): {top_shaft} average '
+                    f'{top:+.1f} dB over baseline',
+                    values,
+                )
+            return self.status(
+                c,
+                level,
+                f'{loc.member} damage suspected ({loc.reason}); averages up to {top:+.1f} dB '
+                f'over baseline',
+                values,
+            )
+        values['localisation'] = 'shaft averages'
         if lead < c.localisation_margin_db:
             values['likely_member'] = 'unlocalised'
             return self.status(
@@ -663,6 +766,15 @@ class DataQuality(Check):
     name = 'data quality'
 
     def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
+        """The data-quality status of a window (see the class docstring).
+
+        Parameters
+        ----------
+        window : Window
+            The analysis window (its data-quality counts and span).
+        config : PipelineConfig
+            ``clip_warn_fraction``, ``nonfinite_error_fraction``.
+        """
         c = config
         q = window.quality
         counts = q.continuity
@@ -726,7 +838,15 @@ class DataQuality(Check):
     def interim(self, q: QualityCounts, config: PipelineConfig) -> CheckStatus:
         """Rejected messages and readings reported at once, not only when the next window
         completes (a stream of nothing but malformed blocks or implausible speeds completes
-        none). ``q``: the counts since the last window."""
+        none).
+
+        Parameters
+        ----------
+        q : QualityCounts
+            The counts since the last window.
+        config : PipelineConfig
+            The pipeline's parameters.
+        """
         parts = []
         values = {'rejected_messages': q.rejected, 'last_rejected': q.last_rejected}
         if q.rejected:
@@ -751,10 +871,142 @@ def _implausible_text(q: QualityCounts) -> str:
     return f'{q.implausible} implausible readings rejected (last: {q.last_implausible})'
 
 
+#: Members in the order of their fault lattices, finest first (for a fixed ring: the
+#: planet's lines hold the sun's, the sun's hold the ring's; :func:`~planetary_monitor.dsp.
+#: tsa.fault_lattice`).
+LATTICE_ORDER = ('planet', 'sun', 'ring')
+
+
+@dataclass(frozen=True)
+class Localisation:
+    """Which member a window's fault evidence points to (:func:`localise`).
+
+    Attributes
+    ----------
+    member : str
+        ``'sun'``, ``'planet'``, ``'ring'`` or ``'unlocalised'``.
+    rise_db : Mapping[str, float]
+        Per member, ``10 log10(G / G_0)`` [dB]: the rise of the geometric-mean synchronous
+        line power over noise on its own fault lines (``G``,
+        :func:`~planetary_monitor.dsp.tsa.lattice_powers`) against the baseline's (``G_0``).
+    reason : str
+        One sentence saying why (for the status message).
+    """
+
+    member: str
+    rise_db: Mapping[str, float]
+    reason: str
+
+
+def decide_member(
+    rise_db: Mapping[str, float], margin_db: float, order: tuple[str, ...] = LATTICE_ORDER
+) -> tuple[str, str]:
+    """The localisation rule on the fault-lattice evidence (nested hypotheses).
+
+    A local tooth fault of member m puts its energy only on m's lattice of mesh orders, and
+    the lattices are nested (``order``, finest first: planet, sun, ring for a fixed ring;
+    :func:`~planetary_monitor.dsp.tsa.fault_lattice`); the coarsest one also holds the
+    healthy meshing. Hypothesis m predicts a rise on its own lines (those on no coarser
+    lattice) and on the coarser lattices, none on a finer member's own lines; a fault
+    spread over its lattice raises its own lines and those of the coarser non-coarsest
+    members about equally. Walking from the finest lattice, with ``m`` a member and ``c``
+    the next coarser one:
+
+    - when the larger of ``rise_m`` and ``rise_c`` (``c`` not the coarsest) reaches
+      ``margin_db``, there is energy off the coarser lattices: m is named when
+      ``rise_m >= rise_c / 2`` (closer to m's prediction, equal rises, than to c's, none
+      on m's lines), else the walk goes on with ``c``;
+    - the last non-coarsest member is named when its rise reaches ``margin_db``;
+    - otherwise the added energy lies on the coarsest lattice only (for a fixed ring: the
+      planet-pass lattice) and the coarsest member is named by exclusion.
+
+    Parameters
+    ----------
+    rise_db : Mapping[str, float]
+        Rise of each member's own-line power against the baseline [dB].
+    margin_db : float
+        Rise that counts as evidence [dB] (``lattice_margin_db``).
+    order : tuple of str
+        The members, finest lattice first.
+
+    Returns
+    -------
+    tuple of str
+        ``(member, reason)``; ``member`` is ``'unlocalised'`` when the evidence of a finer
+        member is missing (not a finite number).
+    """
+    finer = order[:-1]
+    missing = [m for m in finer if not math.isfinite(rise_db.get(m, math.nan))]
+    if missing:
+        return 'unlocalised', f'no lattice evidence for {", ".join(missing)}'
+    for i, m in enumerate(finer):
+        coarser = order[i + 1]
+        r = rise_db[m]
+        if coarser in finer:
+            rc = rise_db[coarser]
+            if max(r, rc) >= margin_db and r >= rc / 2:
+                return m, (
+                    f'its own fault lines rose {r:+.1f} dB ({coarser} lines {rc:+.1f} dB), '
+                    f'where no {" or ".join(order[i + 1 :])} fault puts energy'
+                )
+        elif r >= margin_db:
+            return m, (
+                f'its own fault lines rose {r:+.1f} dB (>= {margin_db:g} dB), '
+                f'where no {" or ".join(order[i + 1 :])} fault puts energy'
+            )
+    coarsest = order[-1]
+    seen = ', '.join(f'{m} {rise_db[m]:+.1f} dB' for m in finer)
+    return coarsest, (
+        f'the added energy lies on the {coarsest} lattice only (own lines of {seen}, '
+        f'all < {margin_db:g} dB)'
+    )
+
+
+def localise(window: Window, config: PipelineConfig) -> Localisation | None:
+    """The fault-lattice localisation of a window against its baseline, or None when the
+    window or its baseline holds no lattice evidence (not a planetary set, fewer than two
+    common fault periods in the window, a baseline without it).
+
+    The evidence (:func:`~planetary_monitor.monitoring.window.condition_indicators`,
+    ``tsa_lattice_{member}``) is the geometric-mean synchronous line power over the local
+    noise on each member's own fault lines (:func:`~planetary_monitor.dsp.tsa.
+    lattice_powers`); the rule is :func:`decide_member` with ``config.lattice_margin_db``.
+
+    Parameters
+    ----------
+    window : Window
+        The analysed window (its indicators and baseline entry).
+    config : PipelineConfig
+        ``lattice_margin_db``.
+    """
+    ind, base = window.indicators, window.baseline
+    if base is None:
+        return None
+    rise = {}
+    for m in LATTICE_ORDER:
+        now, ref = ind.get(f'tsa_lattice_{m}'), base.get(f'tsa_lattice_{m}')
+        if now is None or ref is None or not ref > 0:
+            return None
+        rise[m] = db(now / ref)
+    member, reason = decide_member(rise, config.lattice_margin_db)
+    return Localisation(member, MappingProxyType(rise), reason)
+
+
+def _lattice_values(loc: Localisation) -> dict:
+    return {f'{m}_lattice_rise_db': loc.rise_db[m] for m in LATTICE_ORDER}
+
+
 @dataclass(frozen=True)
 class InputTimes:
-    """What the input checks read: the publication time and each input's last arrival
-    (receiver's clock [s]; None when nothing has arrived)."""
+    """What the input checks read.
+
+    Attributes
+    ----------
+    now_s : float
+        The publication time (receiver's clock) [s].
+    last_seen : Mapping[str, float or None]
+        Each input's last arrival (receiver's clock) [s]; None when nothing has arrived.
+    """
 
     now_s: float
     last_seen: Mapping[str, float | None]
@@ -763,13 +1015,29 @@ class InputTimes:
 class Freshness(Check):
     """Freshness of one input, like diagnostic_updater's ``TimeStampStatus``: STALE after
     ``stale_after_s`` without a message (age on the receiver's clock; a stamp ahead of the
-    clock counts as fresh), else OK with the age."""
+    clock counts as fresh), else OK with the age.
+
+    Parameters
+    ----------
+    key : str
+        The input: ``'vibration'``, ``'speed'`` or ``'prediction'`` (the check is named
+        ``input <key>``).
+    """
 
     def __init__(self, key: str):
         self.key = key
         self.name = f'input {key}'
 
     def run(self, inputs: InputTimes, config: PipelineConfig) -> CheckStatus:
+        """STALE or OK with the input's age.
+
+        Parameters
+        ----------
+        inputs : InputTimes
+            The publication time and the inputs' last arrivals.
+        config : PipelineConfig
+            ``stale_after_s``.
+        """
         c = config
         seen = inputs.last_seen.get(self.key)
         if seen is None:

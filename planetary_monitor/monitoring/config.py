@@ -128,6 +128,7 @@ class PipelineConfig:
     gear_warn_db: float = 6.0  # rise of FM4 / difference-signal moment of a shaft's average
     gear_error_db: float = 12.0
     localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
+    lattice_margin_db: float = 1.5  # rise of a member's own fault-lattice lines that names it
     tsa_samples_per_tooth: int = 16  # angular resampling: points per mesh cycle
     tsa_reference: str = 'speed'  # mesh phase from the 'speed' input or the 'mesh_line'
     # vibration severity (ISO 20816 velocity RMS of the acceleration channel)
@@ -221,6 +222,12 @@ class PipelineConfig:
             problems.append(
                 f'localisation_margin_db must be >= 0 (got {self.localisation_margin_db!r})'
             )
+        if not (
+            isinstance(self.lattice_margin_db, (int, float))
+            and math.isfinite(self.lattice_margin_db)
+            and self.lattice_margin_db > 0
+        ):
+            problems.append(f'lattice_margin_db must be > 0 (got {self.lattice_margin_db!r})')
         if not isinstance(self.tsa_samples_per_tooth, int) or not (
             4 <= self.tsa_samples_per_tooth <= 256
         ):

@@ -71,7 +71,7 @@ def trend_values(result) -> dict[str, float]:
         if key in ind:
             out[key] = float(ind[key])
     shafts = sorted(
-        {k.split('_')[1] for k in ind if k.startswith('tsa_')},
+        {k.split('_')[1] for k in ind if k.startswith('tsa_') and k.endswith('_fm0')},
         key=lambda s: (s != 'sun', s == 'ring', s),
     )
     gear = {}

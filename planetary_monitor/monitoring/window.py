@@ -63,9 +63,17 @@ __all__ = [
 class Prediction:
     """The lines of one predicted mesh-deflection block.
 
-    ``amplitude_m`` maps an order of f_m (0.25, 0.5, 0.75, 1, 2, ...) to the predicted line
-    amplitude [m], for the lines above ``predicted_line_fraction`` of the strongest;
-    ``orders`` are its keys, sorted; ``stamp_s`` the block's stamp.
+    Attributes
+    ----------
+    speed_rpm : float
+        The block's input speed [rpm].
+    orders : tuple of float
+        The keys of ``amplitude_m``, sorted.
+    amplitude_m : Mapping[float, float]
+        Order of f_m (0.25, 0.5, 0.75, 1, 2, ...) -> predicted line amplitude [m], for the
+        lines above ``predicted_line_fraction`` of the strongest.
+    stamp_s : float
+        The block's stamp [s].
     """
 
     speed_rpm: float
@@ -82,6 +90,13 @@ class SidebandLines:
     ``n_sidebands`` times the largest fault frequency, at most f_m / 2), offsets closer than
     3 bins merged; ``member[m]`` is a boolean mask over ``offsets``. The structure depends only
     on the tooth numbers, so line i is the same line at every speed.
+
+    Attributes
+    ----------
+    offsets : ndarray
+        The sideband offsets [axis units].
+    member : Mapping[str, ndarray]
+        Per member, the boolean mask of its lines over ``offsets``.
     """
 
     offsets: np.ndarray
@@ -90,7 +105,35 @@ class SidebandLines:
 
 @dataclass(frozen=True)
 class QualityCounts:
-    """Data-quality events of the vibration input since the previous window."""
+    """Data-quality events of the vibration input since the previous window.
+
+    Attributes
+    ----------
+    continuity : ContinuityCounts
+        Lost, duplicate, reordered blocks, rate changes, timestamp jumps, restarts.
+    nonfinite, clipped, samples : int
+        Non-finite samples, clipped samples, samples received.
+    rejected : int
+        Malformed messages rejected; ``last_rejected`` says why, for the last.
+    last_rejected : str
+        The last rejection's reason.
+    dead_channels : frozenset of str
+        Channels without signal.
+    events : tuple of str
+        Other data-quality events, one sentence each.
+    implausible : int
+        Readings rejected as implausible (a speed beyond ``max_speed_rpm`` ...).
+    last_implausible : str
+        The last one.
+    failed_windows : int
+        Windows dropped because their analysis failed.
+    last_failure : str
+        The last failure's reason.
+    lost : int
+        Messages lost before the pipeline (a full inbox).
+    last_lost : str
+        The last loss.
+    """
 
     continuity: ContinuityCounts = field(default_factory=ContinuityCounts)
     nonfinite: int = 0
@@ -116,6 +159,8 @@ class Window:
     ----------
     start_s, end_s : float
         Span (sample stamps) [s].
+    sample_rate_hz : float
+        Sample rate [Hz].
     speed_rpm : float
         Mean input speed over the window [rpm]; NaN when unknown.
     spread_rpm : float
@@ -137,6 +182,8 @@ class Window:
     baseline : Mapping[str, float] or None
         The healthy baseline entry of this speed bin; None with the reason in
         ``baseline_note``.
+    baseline_note : str
+        Why ``baseline`` is None ('' when it is not).
     prediction : Prediction or None
         The latest prediction stamped at or before ``end_s``.
     quality : QualityCounts
@@ -343,10 +390,33 @@ def condition_indicators(
       phase integrated from the input speed (``tsa_reference = 'speed'``) or tracked on the
       mesh line (``'mesh_line'``, band ``+- N f_c / 2``, the window's first and last
       :func:`~planetary_monitor.dsp.tsa.mesh_line_guard` samples left out); absent when the
-      window holds too few revolutions.
+      window holds too few revolutions;
+    - ``tsa_lattice_{sun, planet, ring}`` (and ``..._lines``, ``tsa_lattice_periods``): the
+      synchronous line power of each member's own fault lines over the local noise
+      (:func:`~planetary_monitor.dsp.tsa.lattice_powers` over the stage's
+      :func:`~planetary_monitor.dsp.tsa.fault_lattice`; the harmonics of the input shaft's
+      rotation excluded, where unbalance and misalignment put their lines), the evidence of
+      the localisation (:func:`~planetary_monitor.monitoring.checks.localise`); absent when
+      the window holds fewer than two common fault periods.
 
     Windows longer than :data:`CONDITION_MAX_SAMPLES` get only the first two (the others'
     filtering and Hilbert transforms would cost seconds and hundreds of MB per window).
+
+    Parameters
+    ----------
+    x : ndarray
+        The window's samples [m/s^2], mean removed, non-finite samples zeroed.
+    fs : float
+        Sample rate [Hz].
+    speed_rad_s : ndarray
+        The input speed at each sample [rad/s].
+    k : Kinematics
+        Characteristic frequencies at the window's speed.
+    gearset : GearSet
+        The monitored gear set (planet angles).
+    config : PipelineConfig
+        ``severity_f_lo_hz``, ``severity_f_hi_hz``, ``n_sidebands``,
+        ``order_tracking_threshold``, ``tsa_reference``, ``tsa_samples_per_tooth``.
     """
     c = config
     out: dict[str, float] = {
@@ -408,6 +478,16 @@ def condition_indicators(
                 samples_per_tooth=c.tsa_samples_per_tooth,
             )
             out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
+            lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
+            powers = tsa.lattice_powers(
+                x_tsa,
+                fs,
+                phase,
+                lattice,
+                samples_per_tooth=c.tsa_samples_per_tooth,
+                exclude_orders=(1.0 / mesh_per_rev,),
+            )
+            out.update({f'tsa_lattice_{key}': value for key, value in powers.items()})
         except TSAError:
             pass
     return out

@@ -530,6 +530,14 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 100.0),
         None,
     ),
+    'lattice_margin_db': (
+        "localisation on a planetary set: rise of a member's own fault-lattice lines (the "
+        'geometric-mean synchronous line power over noise, against the baseline) that counts '
+        'as evidence off the planet-pass lattice; with none the ring is named [dB]',
+        False,
+        (0.01, 100.0),
+        None,
+    ),
     'tsa_samples_per_tooth': (
         'time-synchronous averages: points per mesh cycle of the angular resampling',
         True,

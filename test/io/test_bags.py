@@ -88,6 +88,9 @@ def assert_expected(bag: str, windows):
             elif start_s >= FAULT_ONSET_S:
                 assert side.level in (Level.WARN, Level.ERROR), (bag, w.start_s, side.message)
                 assert side.values_dict()['likely_member'] == kind, side.message
+                gear = levels[name('gear condition')]
+                if gear.level in (Level.WARN, Level.ERROR):
+                    assert gear.values_dict()['likely_member'] == kind, gear.message
             for check in ('speed consistency', 'data quality'):
                 assert levels[name(check)].level == Level.OK
     if kind == 'quality':

@@ -1,0 +1,100 @@
+"""Fault lattices of a planetary stage and the synchronous line power on them, against
+analytic signals built in the mesh-phase domain (dsp.tsa.fault_lattice, lattice_powers)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planetary_monitor.dsp.tsa import TSAError, fault_lattice, lattice_powers
+
+FS = 10_240.0
+MESH_HZ = 480.0  # 2000 rpm on Z_s = 18, Z_r = 72
+LATTICE = fault_lattice(18, 27, 72, 3)
+
+
+def test_dong2021_lattices_are_nested_24_72_216():
+    # ring N / Z_r = 1/24, sun gcd(N / Z_s, 1 / Z_r) = 1/72, planet gcd(1/27, 1/72) = 1/216
+    assert LATTICE.period == 216
+    assert dict(LATTICE.step) == {'ring': 9, 'sun': 3, 'planet': 1}
+    own = LATTICE.own_bins(np.arange(1, 217))
+    assert own['ring'].sum() == 24 and own['sun'].sum() == 48 and own['planet'].sum() == 144
+    assert not np.any(own['ring'] & own['sun']) and not np.any(own['sun'] & own['planet'])
+
+
+def test_a_set_whose_sun_lattice_is_not_the_carrier_lattice():
+    # Z_s = 21, Z_p = 18, Z_r = 57, N = 3: sun gcd(1/7, 1/57) = 1/399, planet 1/342,
+    # ring 1/19; P = lcm(399, 342, 19) = 2394
+    lat = fault_lattice(21, 18, 57, 3)
+    assert lat.period == 2394
+    assert dict(lat.step) == {'sun': 6, 'planet': 7, 'ring': 126}
+
+
+def test_a_bad_stage_is_one_clear_error():
+    with pytest.raises(TSAError, match='>= 1'):
+        fault_lattice(18, 27, 72, 0)
+
+
+def _signal(member, seconds=4.0, depth=0.5, noise=0.005, seed=1):
+    """Mesh tone (planet-pass AM) plus a fault's pulse train seen through the planet path:
+    ring every 24 cycles at constant gain, sun every 6 cycles on planet k mod 3, planet
+    every 27 cycles on one planet; the path gain of a planet at carrier angle a is
+    ((1 + cos a) / 2)^2, the carrier turning once per 72 cycles."""
+    t = np.arange(0, seconds, 1 / FS)
+    phi = MESH_HZ * t  # mesh phase [cycles]
+    carrier = 2 * np.pi * phi / 72
+    am = 1 + 0.3 * np.cos(3 * carrier)
+    x = am * np.sin(2 * np.pi * phi)
+    if member:
+        period = {'ring': 24, 'sun': 6, 'planet': 27}[member]
+        d = (phi / period + 0.5) % 1.0 - 0.5
+        pulse = np.where(np.abs(d) < 0.05, np.cos(np.pi * d / 0.1) ** 2, 0.0)
+        angle = carrier.copy()
+        if member == 'sun':
+            angle += 2 * np.pi * (np.floor(phi / 6 + 0.5) % 3) / 3
+        gain = np.ones_like(t) if member == 'ring' else (0.5 * (1 + np.cos(angle))) ** 2
+        x = x * (1 - depth * pulse * gain)
+    x = x + noise * np.random.default_rng(seed).standard_normal(t.size)
+    return x, phi
+
+
+@pytest.mark.parametrize('member', ['ring', 'sun', 'planet'])
+def test_a_fault_raises_its_own_lines_and_no_finer_ones(member):
+    x0, phi0 = _signal('', seed=2)
+    x1, phi1 = _signal(member, seed=3)
+    healthy = lattice_powers(x0, FS, phi0, LATTICE)
+    faulty = lattice_powers(x1, FS, phi1, LATTICE)
+    rise = {m: 10 * np.log10(faulty[m] / healthy[m]) for m in ('planet', 'sun', 'ring')}
+    finer = {'ring': ('planet', 'sun'), 'sun': ('planet',), 'planet': ()}[member]
+    for m in finer:
+        assert abs(rise[m]) < 1.0, (member, rise)
+    assert rise[member] > 3.0, (member, rise)
+    assert healthy['periods'] == faulty['periods'] == 8.0  # 4 s x 480 Hz / 216 = 8.9
+
+
+def test_noise_alone_gives_the_same_value_on_every_lattice():
+    # p_j = X_j / mean of 2 (M - 1) neighbours: for white noise the same distribution on
+    # every line, so the geometric means agree within their scatter (~0.3 dB here)
+    x = np.random.default_rng(4).standard_normal(int(4 * FS))
+    phi = MESH_HZ * np.arange(x.size) / FS
+    out = lattice_powers(x, FS, phi, LATTICE)
+    values = [out[m] for m in ('planet', 'sun', 'ring')]
+    assert max(values) / min(values) < 10 ** (1.0 / 10)
+    assert out['planet_lines'] > out['sun_lines'] > out['ring_lines'] > 0
+
+
+def test_the_input_shaft_harmonics_are_left_out():
+    x, phi = _signal('')
+    full = lattice_powers(x, FS, phi, LATTICE)
+    cut = lattice_powers(x, FS, phi, LATTICE, exclude_orders=(5 / 72,))
+    # the shaft's harmonics h 15/216 lie on the sun lattice (15 = 3 x 5) and the ring's
+    # (every ninth, h = 3k): their lines are no longer counted
+    assert cut['sun_lines'] < full['sun_lines']
+    assert cut['ring_lines'] < full['ring_lines']
+    assert cut['planet_lines'] == full['planet_lines']
+
+
+def test_too_short_a_record_is_one_clear_error():
+    x, phi = _signal('', seconds=0.5)  # 240 mesh cycles: one period of 216
+    with pytest.raises(TSAError, match='fewer than 2 periods'):
+        lattice_powers(x, FS, phi, LATTICE)
