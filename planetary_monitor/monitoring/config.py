@@ -128,7 +128,7 @@ class PipelineConfig:
     gear_warn_db: float = 6.0  # rise of FM4 / difference-signal moment of a shaft's average
     gear_error_db: float = 12.0
     localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
-    lattice_margin_db: float = 1.5  # rise of a member's own fault-lattice lines that names it
+    lattice_margin_db: float = 2.0  # rise of a member's own fault-lattice lines that names it
     tsa_samples_per_tooth: int = 16  # angular resampling: points per mesh cycle
     tsa_reference: str = 'speed'  # mesh phase from the 'speed' input or the 'mesh_line'
     # vibration severity (ISO 20816 velocity RMS of the acceleration channel)
