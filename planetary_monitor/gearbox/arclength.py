@@ -925,7 +925,7 @@ def _events(pr, br, bi, a: BranchPoint, b: BranchPoint, result, pending):
     fa, fb = floquet.flip_test(ma), floquet.flip_test(mb)
     if fa * fb < 0:
         found.append('period_doubling')
-    if floquet.torus_count(ma) != floquet.torus_count(mb):
+    if floquet.neimark_sacker_between(ma, mb):
         found.append('neimark_sacker')
     for kind in found:
         try:

@@ -11,7 +11,9 @@ Along a branch, stability is lost (or regained) when multipliers cross the unit 
   Test function det(Phi + I) = prod (mu_i + 1), real, whose sign changes exactly then
   (complex pairs contribute |mu + 1|^2 > 0).
 - Neimark-Sacker (torus): a complex pair through |mu| = 1; test: the number of
-  non-real multipliers outside the unit circle changes.
+  non-real multipliers outside the unit circle changes, and so does the number of all
+  multipliers outside it (:func:`neimark_sacker_between`: two real multipliers that meet
+  off the unit circle and leave it as a complex pair change the first count only).
 - grazing: a non-smooth event, not a multiplier crossing: the orbit's extreme deflection
   of a spring with a dead zone touches an edge +-b (contact starts or stops on one flank).
   The multipliers then jump (the map's Jacobian changes discontinuously). Test functions
@@ -28,6 +30,8 @@ __all__ = [
     'max_abs',
     'flip_test',
     'torus_count',
+    'outside_count',
+    'neimark_sacker_between',
     'grazing_tests',
     'critical_multiplier',
 ]
@@ -116,6 +120,49 @@ def torus_count(mult) -> int:
     mult = np.asarray(mult, dtype=complex)
     cplx = np.abs(mult.imag) > IMAG_TOL * (1.0 + np.abs(mult))
     return int(np.sum(cplx & (np.abs(mult) > 1.0)))
+
+
+def outside_count(mult) -> int:
+    """Number of Floquet multipliers outside the unit circle, real or not.
+
+    Parameters
+    ----------
+    mult : array_like of complex
+        Floquet multipliers mu_i.
+
+    Returns
+    -------
+    int
+        Number of mu_i with |mu_i| > 1 (the orbit's unstable dimension).
+    """
+    return int(np.sum(np.abs(np.asarray(mult, dtype=complex)) > 1.0))
+
+
+def neimark_sacker_between(mult_a, mult_b) -> bool:
+    """Whether a complex pair crossed the unit circle between two orbits of a branch.
+
+    With n_c the number of non-real multipliers outside the unit circle
+    (:func:`torus_count`) and n the number of all multipliers outside it
+    (:func:`outside_count`): a Neimark-Sacker crossing changes n_c and n by 2; two real
+    multipliers that meet off the circle and leave the real axis as a complex pair (or the
+    reverse) change n_c but not n, and a real multiplier through +1 or -1 (fold, flip)
+    changes n but not n_c. So the test is: n_c and n both differ between the orbits.
+    Between orbits far apart several events may combine (e.g. a collision outside the
+    circle and a flip); the continuation's steps are short enough that one event per step
+    is the rule.
+
+    Parameters
+    ----------
+    mult_a, mult_b : array_like of complex
+        The Floquet multipliers of two neighbouring orbits (same number of them).
+
+    Returns
+    -------
+    bool
+        True when both counts differ.
+    """
+    pair_moved = torus_count(mult_a) != torus_count(mult_b)
+    return pair_moved and outside_count(mult_a) != outside_count(mult_b)
 
 
 def grazing_tests(x_max, x_min, clearance) -> np.ndarray:

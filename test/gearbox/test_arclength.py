@@ -6,12 +6,20 @@ integration of the period-2 orbits found by branch switching."""
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, fsolve
 
-from planetary_monitor.gearbox.arclength import ContinuationSettings, continue_orbits
+from planetary_monitor.gearbox import floquet
+from planetary_monitor.gearbox.arclength import (
+    BranchPoint,
+    ContinuationSettings,
+    _locate,  # the bifurcation locator, driven here on a synthetic branch
+    continue_orbits,
+)
 from planetary_monitor.gearbox.model import BacklashOscillator, build_model
 from planetary_monitor.gearbox.sweep import sweep
 from planetary_monitor.units import TWO_PI
@@ -196,6 +204,81 @@ def test_fold_is_located_to_the_speed_tolerance():
     assert f1[0].detail == 'located'
     assert abs(f1[0].speed - f2[0].speed) <= 1e-4
     assert abs(abs(f1[0].multiplier) - 1.0) < 0.02  # a real multiplier through +1
+
+
+class _SyntheticBranch:
+    """A stand-in for the continuation's problem (``arclength._Problem``) without a map: the
+    branch is the curve y = 0.3 sin(2 lambda) in the scaled unknowns z = (y, lambda / sl), its
+    corrector puts a point on the curve in the hyperplane t.(z - z_pred) = 0 (as the real one
+    does), and the orbit at lambda carries ``multipliers(lambda)``."""
+
+    def __init__(self, multipliers, speed_tol):
+        self.s = ContinuationSettings(speed_tol=speed_tol)
+        self.sl = 0.05
+        self.multipliers = multipliers
+        self.corrections = 0
+
+    def point(self, lam):
+        z = np.array([0.3 * np.sin(2 * lam), lam / self.sl])
+        t = np.array([0.6 * np.cos(2 * lam), 1.0 / self.sl])
+        mult = np.asarray(self.multipliers(lam), dtype=complex)
+        orbit = SimpleNamespace(speed=lam, multipliers=mult, stable=floquet.is_stable(mult))
+        return BranchPoint(z, t / np.linalg.norm(t), orbit, np.zeros(1))
+
+    def correct(self, z_pred, t):
+        self.corrections += 1
+        lam0 = z_pred[-1] * self.sl
+        lam = brentq(lambda lam: t @ (self.point(lam).z - z_pred), lam0 - 0.5, lam0 + 0.5)
+        return self.point(lam), 1
+
+
+def _eig(*blocks):
+    return np.concatenate([np.linalg.eigvals(np.atleast_2d(b)) for b in blocks])
+
+
+@pytest.mark.parametrize(
+    ('name', 'lam_a', 'lam_b', 'lam_ns', 'multipliers'),
+    [
+        # a complex pair at both ends, |mu| = exp(0.5 (lambda - lambda_ns)): the secant on
+        # max |mu_complex| - 1
+        (
+            'pair through |mu| = 1',
+            1.0,
+            1.5,
+            1.2345678,
+            lambda lam: _eig(
+                np.exp(0.5 * (lam - 1.2345678))
+                * np.array([[np.cos(0.9), -np.sin(0.9)], [np.sin(0.9), np.cos(0.9)]]),
+                0.6,
+            ),
+        ),
+        # the pair is real (0.6 +- sqrt(kappa), inside) at the first end, complex from
+        # kappa < 0 (lambda > 1.1), |mu|^2 = 0.36 - kappa = 1 at lambda = 1.9: the bisection
+        # on the torus count
+        (
+            'real pair turning complex, then through |mu| = 1',
+            1.0,
+            2.0,
+            1.9,
+            lambda lam: _eig(np.array([[0.6, 1.0], [-0.8 * (lam - 1.1), 0.6]]), 0.3),
+        ),
+    ],
+)
+def test_neimark_sacker_is_located_on_a_synthetic_branch(name, lam_a, lam_b, lam_ns, multipliers):
+    """Detection (``floquet.neimark_sacker_between``, as ``arclength._events`` applies it
+    between neighbouring points) and location (``arclength._locate``) of a torus point
+    whose speed is known, to the speed tolerance. Only the Floquet side of the continuation
+    is exercised: no gear model has a known Neimark-Sacker point (docs/continuation.md)."""
+    tol = 1e-4
+    pr = _SyntheticBranch(multipliers, tol)
+    a, b = pr.point(lam_a), pr.point(lam_b)
+    assert a.stable and not b.stable
+    assert floquet.neimark_sacker_between(a.orbit.multipliers, b.orbit.multipliers)
+    assert floquet.flip_test(a.orbit.multipliers) * floquet.flip_test(b.orbit.multipliers) > 0
+    loc = _locate(pr, a, b, 'neimark_sacker')
+    assert abs(loc.speed - lam_ns) <= tol, name
+    assert abs(floquet.max_abs(loc.orbit.multipliers) - 1.0) < 1e-3
+    assert pr.corrections < 60
 
 
 def _mathieu_flip(W, zeta, eps):
