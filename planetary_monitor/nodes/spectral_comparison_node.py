@@ -189,21 +189,6 @@ class SpectralComparisonNode(Node):
         """Messages dropped from the full inbox so far."""
         return self.feed.lost
 
-    def wait_idle(self, timeout_s: float = 10.0) -> bool:
-        """Wait until every message received so far has been through the pipeline.
-
-        Parameters
-        ----------
-        timeout_s : float, optional
-            Longest wait [s].
-
-        Returns
-        -------
-        bool
-            False when the wait timed out.
-        """
-        return self.feed.wait_idle(timeout_s)
-
     # ------------------------------------------------------------------ inputs
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9

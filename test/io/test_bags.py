@@ -268,7 +268,7 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
         deadline = time.monotonic() + 20.0
         while len(node.pipeline.windows) < n_windows and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert node.wait_idle(20.0)
+        assert node.feed.wait_idle(20.0)
         return list(node.pipeline.windows)
     finally:
         executor.shutdown()

@@ -58,7 +58,7 @@ def by_name(statuses):
 
 def test_a_block_above_max_block_samples_is_rejected_before_decoding(node):
     node._on_vibration(block_msg(0, n=5000))  # 5000 values > 4096
-    assert node.wait_idle(5.0)
+    assert node.feed.wait_idle(5.0)
     assert node.rejected == 1
     dq = by_name(node.pipeline.statuses(0.0))['data quality']
     assert dq.level == Level.ERROR
@@ -70,7 +70,7 @@ def test_a_full_inbox_drops_the_oldest_and_reports_them_lost(node):
         for seq in range(40):
             node._on_vibration(block_msg(seq))
         assert len(node.feed.inbox) <= 8
-    assert node.wait_idle(10.0)
+    assert node.feed.wait_idle(10.0)
     node._on_timer()
     assert node.lost >= 30
     dq = by_name(node.pipeline.statuses(0.0))['data quality']
@@ -84,7 +84,7 @@ def test_one_implausible_speed_reading_is_rejected_and_the_node_goes_on(node):
     node._on_speed(to_joint_state(1.0, 1e9, 'input_shaft', T))  # the JointState
     for seq in range(3):
         node._on_vibration(block_msg(seq))
-    assert node.wait_idle(10.0)
+    assert node.feed.wait_idle(10.0)
     dq = by_name(node.pipeline.statuses(2.0))['data quality']
     assert dq.level == Level.ERROR
     assert 'implausible readings rejected' in dq.message and 'max_speed_rpm' in dq.message

@@ -345,7 +345,7 @@ def test_comparison_publishes_one_indicator_record_per_window(ros):
     feeder = Feeder(ros)
     seconds = 5.0
     feeder.feed(seconds)
-    assert node.wait_idle(10.0)
+    assert node.feed.wait_idle(10.0)
     # windows of n samples every hop, each analysed once input_delay_s more data has come
     n, hop = int(window_s * FS), int(window_s * (1 - overlap) * FS)
     lag = int(node.pipeline.config.input_delay_s * FS)
