@@ -59,6 +59,7 @@ def envelope_spectrum(
     *,
     nperseg: int | None = None,
     window: str = 'hann',
+    env: np.ndarray | None = None,
 ) -> Spectrum:
     """Amplitude spectrum [signal units] of the envelope of the band ``centre +- halfwidth``.
 
@@ -80,12 +81,15 @@ def envelope_spectrum(
         Segment length of the envelope's spectrum [samples]; default the whole record.
     window : str, optional
         Spectral window (any ``scipy.signal.get_window`` name).
+    env : ndarray, optional
+        ``envelope(x, sample_rate_hz, centre_hz, halfwidth_hz)`` when the caller has it
+        already (it is not computed again) [signal units].
 
     Returns
     -------
     Spectrum
         Amplitude spectrum of the envelope minus its mean [signal units].
     """
-    e = envelope(x, sample_rate_hz, centre_hz, halfwidth_hz)
+    e = envelope(x, sample_rate_hz, centre_hz, halfwidth_hz) if env is None else env
     n = e.size if nperseg is None else int(nperseg)
     return amplitude_spectrum(e - e.mean(), sample_rate_hz, window=window, nperseg=n)

@@ -439,8 +439,9 @@ def condition_indicators(
     )
     if steady_speed and f_m + band < 0.5 * fs:
         try:
-            env = envelope.envelope_spectrum(x, fs, f_m, band)
-            e_mean = float(np.mean(envelope.envelope(x, fs, f_m, band)))
+            e = envelope.envelope(x, fs, f_m, band)
+            env = envelope.envelope_spectrum(x, fs, f_m, band, env=e)
+            e_mean = float(np.mean(e))
             for member, f_fault in k.fault_hz.items():
                 amps = [
                     indicators.peak_near(env, h * f_fault).amplitude
