@@ -128,7 +128,7 @@ def outside_count(mult) -> int:
     Parameters
     ----------
     mult : array_like of complex
-        Floquet multipliers mu_i.
+        The multipliers mu_i of one orbit (real ones included).
 
     Returns
     -------

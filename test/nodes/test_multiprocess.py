@@ -48,6 +48,16 @@ FAST = [
     'publish_rate_hz:=4.0',
 ]
 
+#: The DAQ source whose mesh tones are for 1600 rpm while it reports 1500 rpm.
+SPEED_MISMATCH_DAQ = [
+    '-p',
+    'source:=daq',
+    '-p',
+    'daq_speed_rpm:=1500.0',
+    '-p',
+    'daq_fake_rpm:=1600.0',
+]
+
 
 class Children:
     def __init__(self, install, workdir):
@@ -215,16 +225,7 @@ def test_three_installed_nodes_report_a_healthy_gearbox(children, diagnostics):
 def test_installed_monitor_flags_a_speed_mismatch(children, diagnostics):
     """`monitor` (all three in one process): the DAQ's mesh tones are for 1600 rpm, the
     reported speed is 1500 rpm: speed consistency is an ERROR."""
-    children.start(
-        'monitor',
-        *FAST,
-        '-p',
-        'source:=daq',
-        '-p',
-        'daq_speed_rpm:=1500.0',
-        '-p',
-        'daq_fake_rpm:=1600.0',
-    )
+    children.start('monitor', *FAST, *SPEED_MISMATCH_DAQ)
     latest = diagnostics(
         lambda st: _levels(st).get('speed consistency') == Level.ERROR, children, timeout=45.0
     )
@@ -351,12 +352,7 @@ def test_installed_monitor_serves_its_statuses_over_opcua(children, diagnostics)
     children.start(
         'monitor',
         *FAST,
-        '-p',
-        'source:=daq',
-        '-p',
-        'daq_speed_rpm:=1500.0',
-        '-p',
-        'daq_fake_rpm:=1600.0',
+        *SPEED_MISMATCH_DAQ,
         '-p',
         'hardware_id:=mp_opcua',
         '-p',

@@ -15,6 +15,8 @@ os.environ.pop('ROS_LOCALHOST_ONLY', None)
 
 import rclpy  # noqa: E402
 from asyncua import Client, ua  # noqa: E402
+from asyncua.crypto.cert_gen import setup_self_signed_certificate  # noqa: E402
+from cryptography.x509.oid import ExtendedKeyUsageOID  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -94,3 +96,40 @@ def test_bridge_serves_what_diagnostics_carries(context):
 def test_default_endpoint_without_credentials_does_not_start(context):
     with pytest.raises(StartupError, match='not the loopback address 127.0.0.1'):
         OpcUaBridge(context=context)
+
+
+def test_bridge_passes_its_trust_list_to_the_server(context, tmp_path):
+    """``trusted_certificates`` reaches the server (the count in the start-up line); a trust
+    folder holding a file that is no certificate is one start-up error naming it."""
+    trusted = tmp_path / 'trusted'
+    trusted.mkdir()
+
+    async def make():
+        for who, use, folder in (
+            ('server', ExtendedKeyUsageOID.SERVER_AUTH, tmp_path),
+            ('scada', ExtendedKeyUsageOID.CLIENT_AUTH, trusted),
+        ):
+            await setup_self_signed_certificate(
+                tmp_path / f'{who}_key.pem',
+                folder / f'{who}_cert.der',
+                f'urn:planetary_monitor:{who}',
+                'localhost',
+                [use],
+                {'commonName': who},
+            )
+
+    asyncio.run(make())
+    overrides = [
+        Parameter('endpoint', value=f'opc.tcp://127.0.0.1:{_free_port()}/planetary_monitor/'),
+        Parameter('certificate', value=str(tmp_path / 'server_cert.der')),
+        Parameter('private_key', value=str(tmp_path / 'server_key.pem')),
+        Parameter('trusted_certificates', value=str(trusted)),
+    ]
+    bridge = OpcUaBridge(context=context, parameter_overrides=overrides)
+    try:
+        assert 'the 1 client certificate(s) of trusted_certificates' in bridge.startup_message
+    finally:
+        bridge.destroy_node()
+    (trusted / 'notes.pem').write_text('ask IT for the historian certificate\n')
+    with pytest.raises(StartupError, match=r'notes\.pem is not a certificate'):
+        OpcUaBridge(context=context, parameter_overrides=overrides)

@@ -31,6 +31,7 @@ from planetary_monitor.plant.opcua_server import (
 from planetary_monitor.status import CheckStatus
 
 SIDEBAND = 'rig2/planetary_monitor: sideband fault'
+SIDEBAND_NODE = 'Gearboxes/rig2/sideband fault'
 
 
 def _free_port(host: str) -> int:
@@ -163,38 +164,56 @@ def test_security_rules():
         resolve_security(OpcUaSettings(endpoint='http://127.0.0.1:4840/'))
 
 
-def test_non_loopback_endpoint_refuses_clients_without_credentials(certificates):
-    """127.0.0.2 is not the loopback endpoint 127.0.0.1 (module docstring): the server
-    offers Basic256Sha256 sign-and-encrypt only and needs the user and password."""
+def _plant_server(certificates, **settings) -> DiagnosticsServer:
+    """A server as on a plant network (docs/plant.md): not the loopback address (127.0.0.2),
+    Basic256Sha256 sign-and-encrypt with the server certificate, user ``scada``."""
     host = '127.0.0.2'
-    endpoint = f'opc.tcp://{host}:{_free_port(host)}/planetary_monitor/'
-    server = DiagnosticsServer(
+    return DiagnosticsServer(
         OpcUaSettings(
-            endpoint=endpoint,
+            endpoint=f'opc.tcp://{host}:{_free_port(host)}/planetary_monitor/',
             certificate=str(certificates / 'server_cert.der'),
             private_key=str(certificates / 'server_key.pem'),
             user='scada',
             password='s3cret-Pa55',
+            **settings,
         )
     )
+
+
+async def _secure_client(endpoint, certificates, who, user=None, password=None):
+    """A Basic256Sha256 SignAndEncrypt client presenting ``<who>_cert.der``."""
+    client = Client(endpoint, timeout=10)
+    client.application_uri = f'urn:planetary_monitor:{who}'
+    await client.set_security(
+        SecurityPolicyBasic256Sha256,
+        str(certificates / f'{who}_cert.der'),
+        str(certificates / f'{who}_key.pem'),
+        server_certificate=str(certificates / 'server_cert.der'),
+        mode=ua.MessageSecurityMode.SignAndEncrypt,
+    )
+    if user:
+        client.set_user(user)
+        client.set_password(password)
+    return client
+
+
+async def _sideband_level(client) -> int:
+    """rig2's sideband-fault Level, read by its stable NodeId."""
+    ns = await client.get_namespace_index(NAMESPACE_URI)
+    return await client.get_node(ua.NodeId(f'{SIDEBAND_NODE}/Level', ns)).read_value()
+
+
+def test_non_loopback_endpoint_refuses_clients_without_credentials(certificates):
+    """127.0.0.2 is not the loopback endpoint 127.0.0.1 (module docstring): the server
+    offers Basic256Sha256 sign-and-encrypt only and needs the user and password."""
+    server = _plant_server(certificates)
+    endpoint = server.endpoint
     assert not server.security.anonymous
     server.start()
     server.publish([_status('WARN', 'rising', 7.0)]).result(10)
 
     async def secure_client(user=None, password=None):
-        client = Client(endpoint, timeout=10)
-        client.application_uri = 'urn:planetary_monitor:client'
-        await client.set_security(
-            SecurityPolicyBasic256Sha256,
-            str(certificates / 'client_cert.der'),
-            str(certificates / 'client_key.pem'),
-            server_certificate=str(certificates / 'server_cert.der'),
-            mode=ua.MessageSecurityMode.SignAndEncrypt,
-        )
-        if user:
-            client.set_user(user)
-            client.set_password(password)
-        return client
+        return await _secure_client(endpoint, certificates, 'client', user, password)
 
     async def scenario():
         # no security, anonymous: refused
@@ -212,30 +231,12 @@ def test_non_loopback_endpoint_refuses_clients_without_credentials(certificates)
         # secured, with the account: reads the status
         client = await secure_client('scada', 's3cret-Pa55')
         async with client:
-            ns = await client.get_namespace_index(NAMESPACE_URI)
-            level = client.get_node(ua.NodeId('Gearboxes/rig2/sideband fault/Level', ns))
-            assert await level.read_value() == 1
+            assert await _sideband_level(client) == 1
 
     try:
         asyncio.run(scenario())
     finally:
         server.stop()
-
-
-async def _secure_client(endpoint, certificates, who, user, password):
-    """A Basic256Sha256 SignAndEncrypt client presenting ``<who>_cert.der``."""
-    client = Client(endpoint, timeout=10)
-    client.application_uri = f'urn:planetary_monitor:{who}'
-    await client.set_security(
-        SecurityPolicyBasic256Sha256,
-        str(certificates / f'{who}_cert.der'),
-        str(certificates / f'{who}_key.pem'),
-        server_certificate=str(certificates / 'server_cert.der'),
-        mode=ua.MessageSecurityMode.SignAndEncrypt,
-    )
-    client.set_user(user)
-    client.set_password(password)
-    return client
 
 
 def test_trusted_certificates_admit_only_the_listed_client(certificates, tmp_path, caplog):
@@ -249,18 +250,8 @@ def test_trusted_certificates_admit_only_the_listed_client(certificates, tmp_pat
     pem = x509.load_der_x509_certificate(der).public_bytes(serialization.Encoding.PEM)
     (trusted / 'scada_client.pem').write_bytes(pem)
     (trusted / 'README.txt').write_text('client certificates of the SCADA gateway\n')
-    host = '127.0.0.2'
-    endpoint = f'opc.tcp://{host}:{_free_port(host)}/planetary_monitor/'
-    server = DiagnosticsServer(
-        OpcUaSettings(
-            endpoint=endpoint,
-            certificate=str(certificates / 'server_cert.der'),
-            private_key=str(certificates / 'server_key.pem'),
-            user='scada',
-            password='s3cret-Pa55',
-            trusted_certificates=str(trusted),
-        )
-    )
+    server = _plant_server(certificates, trusted_certificates=str(trusted))
+    endpoint = server.endpoint
     assert 'the 1 client certificate(s) of trusted_certificates' in server.security.summary
     server.start()
     server.publish([_status('ERROR', 'sun fault suspected', 26.0)]).result(10)
@@ -271,9 +262,8 @@ def test_trusted_certificates_admit_only_the_listed_client(certificates, tmp_pat
         client = await _secure_client(endpoint, certificates, 'client', 'scada', 's3cret-Pa55')
         async with client:
             ns = await client.get_namespace_index(NAMESPACE_URI)
-            prefix = 'Gearboxes/rig2/sideband fault'
-            assert await client.get_node(ua.NodeId(f'{prefix}/Level', ns)).read_value() == 2
-            message = client.get_node(ua.NodeId(f'{prefix}/Message', ns))
+            assert await _sideband_level(client) == 2
+            message = client.get_node(ua.NodeId(f'{SIDEBAND_NODE}/Message', ns))
             assert await message.read_value() == 'sun fault suspected'
         with caplog.at_level(logging.WARNING, logger='planetary_monitor.opcua'):
             client = await _secure_client(
@@ -287,9 +277,7 @@ def test_trusted_certificates_admit_only_the_listed_client(certificates, tmp_pat
         # the trusted client still gets in after the refusal
         client = await _secure_client(endpoint, certificates, 'client', 'scada', 's3cret-Pa55')
         async with client:
-            ns = await client.get_namespace_index(NAMESPACE_URI)
-            level = client.get_node(ua.NodeId('Gearboxes/rig2/sideband fault/Level', ns))
-            assert await level.read_value() == 2
+            assert await _sideband_level(client) == 2
 
     try:
         asyncio.run(scenario())
