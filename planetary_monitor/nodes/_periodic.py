@@ -21,15 +21,41 @@ class PeriodicThread:
     once and the schedule restarts from it, so ticks never bunch up. An exception in a tick
     is logged on the node's logger (at most every 10 s) and the thread goes on; one raised
     while the context is shutting down ends the thread quietly.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node (its logger, and its context: the thread ends when it shuts down).
+    period_s : float
+        Tick period [s] (> 0).
+    tick : callable
+        ``tick()``, on the thread.
+    name : str
+        The thread's name.
+    clock : callable, optional
+        ``clock() -> s``, monotonic (default ``time.monotonic``).
+    wait : callable, optional
+        ``wait(timeout_s) -> stopping`` (default: wait on the stop event); with ``clock``,
+        for a schedule tested without real time.
     """
 
-    def __init__(self, node, period_s: float, tick: Callable[[], None], name: str):
+    def __init__(
+        self,
+        node,
+        period_s: float,
+        tick: Callable[[], None],
+        name: str,
+        clock: Callable[[], float] = time.monotonic,
+        wait: Callable[[float], bool] | None = None,
+    ):
         if not period_s > 0:
             raise ValueError(f'period_s must be > 0, got {period_s!r}')
         self._node = node
         self._period_s = float(period_s)
         self._tick = tick
         self._stopping = threading.Event()
+        self._clock = clock
+        self._wait = wait or self._stopping.wait
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
 
     @property
@@ -51,13 +77,13 @@ class PeriodicThread:
             self._thread.join(timeout=timeout_s)
 
     def _run(self) -> None:
-        deadline = time.monotonic()
+        deadline = self._clock()
         while True:
             deadline += self._period_s
-            now = time.monotonic()
+            now = self._clock()
             if deadline < now:
                 deadline = now
-            if self._stopping.wait(deadline - now) or not self._node.context.ok():
+            if self._wait(deadline - now) or not self._node.context.ok():
                 return
             try:
                 self._tick()

@@ -52,18 +52,24 @@ def test_ticks_on_schedule_and_stop_joins():
 
 
 def test_a_stall_does_not_bunch_the_following_ticks():
-    node, ticks = FakeNode(), []
+    """On a simulated clock (the loop run in the test's thread): the late tick runs at once,
+    then the schedule restarts from it, the missed ticks are not made up in a burst."""
+    node, ticks, now = FakeNode(), [], [0.0]
 
     def tick():
-        ticks.append(time.monotonic())
+        ticks.append(now[0])
         if len(ticks) == 3:
-            time.sleep(0.2)  # ten periods late
+            now[0] += 0.2  # the tick stalls: ten periods late
+        if len(ticks) == 8:
+            t.request_stop()
 
-    t = PeriodicThread(node, 0.02, tick, 'test.stall').start()
-    _wait(lambda: len(ticks) >= 8)
-    t.stop()
-    after = [b - a for a, b in zip(ticks[3:], ticks[4:])]
-    assert min(after) >= 0.015  # the late ticks are not made up in a burst
+    def wait(timeout_s):
+        now[0] += max(0.0, timeout_s)  # as Event.wait: no waiting backwards
+        return t._stopping.is_set()
+
+    t = PeriodicThread(node, 0.02, tick, 'test.stall', clock=lambda: now[0], wait=wait)
+    t._run()
+    assert ticks == pytest.approx([0.02, 0.04, 0.06, 0.26, 0.28, 0.30, 0.32, 0.34])
 
 
 def test_an_exception_is_logged_and_the_thread_goes_on():
