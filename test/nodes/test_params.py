@@ -120,7 +120,7 @@ def startup_runs():
             )
         results = {}
         for key, proc in procs.items():
-            out, _ = proc.communicate(timeout=60)
+            out, _ = proc.communicate(timeout=180)  # 12 processes at once on a loaded machine
             results[key] = proc.returncode, [ln for ln in out.splitlines() if ln.strip()]
         return results
     finally:
