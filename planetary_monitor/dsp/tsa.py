@@ -716,6 +716,7 @@ def lattice_powers(
     samples_per_tooth: int = 16,
     orders: tuple[float, float] = (0.25, 6.0),
     exclude_orders: Sequence[float] = (),
+    cap: float = 30.0,
 ) -> dict[str, float]:
     """Synchronous line power of each member's own fault lines over the local noise.
 
@@ -730,13 +731,15 @@ def lattice_powers(
         p_j = X_{jM} / mean(X_b, 0 < |b - jM| < M),
 
     so ``p_j`` is about 1 for noise, whatever the noise level, gain or transfer path.
-    The value of member m is the geometric mean of ``p_j`` over its own lines
-    (:meth:`FaultLattice.own_bins`) within ``orders`` (orders of f_m),
+    The value of member m is the mean of ``p_j``, each limited to ``cap``, over its own
+    lines (:meth:`FaultLattice.own_bins`) within ``orders`` (orders of f_m),
 
-        G_m = 10^( mean_j log10 p_j ),
+        G_m = mean_j min(p_j, cap),
 
-    which a local fault raises on many lines at once, and a few strong lines of another
-    origin (a healthy asymmetry, a machinery line on a synchronous bin) hardly move.
+    a winsorised mean: a local fault raises many lines out of the noise at once and moves
+    it, while a line far above the noise for another reason (a healthy asymmetry between
+    the planets, a machinery line on a synchronous bin) counts as one line present, not by
+    its power, and its fluctuations do not.
 
     Parameters
     ----------
@@ -758,6 +761,8 @@ def lattice_powers(
         Orders (per mesh cycle) whose harmonics are left out, e.g. the input shaft's
         rotation ``1 / (mesh cycles per revolution)``: unbalance and misalignment put lines
         there whatever the gears' condition.
+    cap : float
+        Largest ratio a line counts with (30: 15 dB over the noise).
 
     Returns
     -------
@@ -771,6 +776,8 @@ def lattice_powers(
         When the record holds fewer than 2 periods of P mesh cycles (no bin between two
         synchronous ones) or the band holds no line of a member.
     """
+    if not cap > 1:
+        raise TSAError(f'fault lattice: cap must be > 1 (got {cap!r})')
     y, _ = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
     p = lattice.period
     m = (y.size // samples_per_tooth) // p
@@ -799,6 +806,6 @@ def lattice_powers(
         mask = mask & keep
         if not mask.any():
             raise TSAError(f'fault lattice: no {member} line within orders {lo:g}-{hi:g}')
-        out[member] = float(10.0 ** np.mean(np.log10(np.maximum(ratio[mask], 1e-30))))
+        out[member] = float(np.mean(np.minimum(ratio[mask], cap)))
         out[f'{member}_lines'] = float(mask.sum())
     return out

@@ -886,7 +886,7 @@ class Localisation:
     member : str
         ``'sun'``, ``'planet'``, ``'ring'`` or ``'unlocalised'``.
     rise_db : Mapping[str, float]
-        Per member, ``10 log10(G / G_0)`` [dB]: the rise of the geometric-mean synchronous
+        Per member, ``10 log10(G / G_0)`` [dB]: the rise of the (winsorised) mean synchronous
         line power over noise on its own fault lines (``G``,
         :func:`~planetary_monitor.dsp.tsa.lattice_powers`) against the baseline's (``G_0``).
     reason : str
@@ -968,7 +968,7 @@ def localise(window: Window, config: PipelineConfig) -> Localisation | None:
     common fault periods in the window, a baseline without it).
 
     The evidence (:func:`~planetary_monitor.monitoring.window.condition_indicators`,
-    ``tsa_lattice_{member}``) is the geometric-mean synchronous line power over the local
+    ``tsa_lattice_{member}``) is the winsorised mean synchronous line power over the local
     noise on each member's own fault lines (:func:`~planetary_monitor.dsp.tsa.
     lattice_powers`); the rule is :func:`decide_member` with ``config.lattice_margin_db``.
 

@@ -532,7 +532,7 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
     ),
     'lattice_margin_db': (
         "localisation on a planetary set: rise of a member's own fault-lattice lines (the "
-        'geometric-mean synchronous line power over noise, against the baseline) that counts '
+        'winsorised mean synchronous line power over noise, against the baseline) that counts '
         'as evidence off the planet-pass lattice; with none the ring is named [dB]',
         False,
         (0.01, 100.0),

@@ -74,7 +74,7 @@ def test_a_fault_raises_its_own_lines_and_no_finer_ones(member):
 
 def test_noise_alone_gives_the_same_value_on_every_lattice():
     # p_j = X_j / mean of 2 (M - 1) neighbours: for white noise the same distribution on
-    # every line, so the geometric means agree within their scatter (~0.3 dB here)
+    # every line, so the (winsorised) means agree within their scatter (~0.3 dB here)
     x = np.random.default_rng(4).standard_normal(int(4 * FS))
     phi = MESH_HZ * np.arange(x.size) / FS
     out = lattice_powers(x, FS, phi, LATTICE)
