@@ -470,11 +470,13 @@ def confusion_lines(results: list[dict]) -> list[str]:
         lines.append(f'localisation by {title}: ' + '  '.join(parts))
 
     rises = np.abs([x for r in results for x in r.get('lattice_rises', [])])
+    margin = PipelineConfig().lattice_margin_db
     if rises.size:
         lines.append(
             f'healthy windows: |lattice rise| of the planet and sun lines, {rises.size} values: '
             f'median {np.median(rises):.2f} dB, 99th percentile '
-            f'{np.percentile(rises, 99):.2f} dB, max {rises.max():.2f} dB'
+            f'{np.percentile(rises, 99):.2f} dB, max {rises.max():.2f} dB, '
+            f'{int(np.sum(rises >= margin))} at or over lattice_margin_db ({margin:g} dB)'
         )
     split('severity', lambda c: c.severity, [s for s in SEVERITIES if s >= 0.1])
     split('snr_dB', lambda c: c.snr_db, list(SNRS))
