@@ -17,13 +17,16 @@ rosbag2_bagfile_information:
       32\n      gear_teeth: 80\n      input: pinion\n    faults: []\nchannels:\n-
       a1\n- a2\n- a3\n- a4\nchannel: ''\npipeline:\n  window_revs: 16.0\nbaseline:\n\
       \  format: planetary_monitor.baseline\n  version: 1\n  gearset: spectraquest_gfd\n\
-      \  bin_rpm: 100.0\n  windows: 8\n  bins:\n  - speed_rpm: 1400.0\n    rms: 5.868224406699547\n\
-      \    mesh_h1: 0.002815015128175673\n    mesh_h2: 0.023530671521335582\n    mesh_h3:
-      0.020824142003710355\n    sideband_line0: 0.014299448398652008\n    sideband_line1:
-      0.006450099861910965\n    sideband_line2: 0.0056718351501521495\n    sideband_line3:
-      0.009567059363017326\n    sideband_line4: 0.00755351671321701\n    sideband_line5:
-      0.0062125885308592\n    sideband_line6: 0.009224559549043013\n    sideband_pinion:
-      0.030866094735959436\n    sideband_gear: 0.06112976328232794\n"
+      \  bin_rpm: 100.0\n  windows: 8\n  bins:\n  - speed_rpm: 1400.0\n    sideband_line4:
+      0.00755351671321701\n    envelope_pinion: 0.8733928861618333\n    rms: 5.868224406699547\n\
+      \    mesh_h2: 0.023530671521335582\n    velocity_rms_mm_s: 1.3186586793937514\n\
+      \    sideband_pinion: 0.030866094735959436\n    mesh_h1: 0.002815015128175673\n\
+      \    envelope_gear: 0.5466102933026826\n    sideband_gear: 0.06112976328232794\n\
+      \    crest_factor: 6.3210201607818615\n    sideband_line5: 0.0062125885308592\n\
+      \    sideband_line6: 0.009224559549043013\n    sideband_line1: 0.006450099861910965\n\
+      \    sideband_line2: 0.0056718351501521495\n    sideband_line3: 0.009567059363017326\n\
+      \    kurtosis: 5.868209818024747\n    sideband_line0: 0.014299448398652008\n\
+      \    mesh_h3: 0.020824142003710355\n"
     planetary_monitor.version: 0.1.0
   duration:
     nanoseconds: 9000000000
