@@ -459,22 +459,8 @@ class SidebandFault(SpectralCheck):
         loc = localise(window, c)
         if loc is not None:
             values.update(_lattice_values(loc))
-            values['likely_member'] = loc.member
-            values['localisation'] = 'fault lattice'
-            if loc.member == 'unlocalised':
-                return self.status(
-                    c,
-                    level,
-                    f'gear fault suspected, unlocalised ({loc.reason}): sidebands up to '
-                    f'{top:+.1f} dB over baseline',
-                    values,
-                )
-            return self.status(
-                c,
-                level,
-                f'{loc.member} fault suspected ({loc.reason}); sidebands up to {top:+.1f} dB '
-                f'over baseline',
-                values,
+            return _lattice_status(
+                self, c, level, loc, values, 'fault', f'sidebands up to {top:+.1f} dB'
             )
         values['localisation'] = 'sideband lines'
         owners = [m for m in members if has_exclusive[m]] or list(members)
@@ -664,22 +650,8 @@ class GearCondition(SpectralCheck):
                 values,
             )
         if loc is not None:
-            values['likely_member'] = loc.member
-            values['localisation'] = 'fault lattice'
-            if loc.member == 'unlocalised':
-                return self.status(
-                    c,
-                    level,
-                    f'gear damage suspected, unlocalised ({loc.reason}): {top_shaft} average '
-                    f'{top:+.1f} dB over baseline',
-                    values,
-                )
-            return self.status(
-                c,
-                level,
-                f'{loc.member} damage suspected ({loc.reason}); averages up to {top:+.1f} dB '
-                f'over baseline',
-                values,
+            return _lattice_status(
+                self, c, level, loc, values, 'damage', f'{top_shaft} average {top:+.1f} dB'
             )
         values['localisation'] = 'shaft averages'
         if lead < c.localisation_margin_db:
@@ -990,6 +962,27 @@ def localise(window: Window, config: PipelineConfig) -> Localisation | None:
         rise[m] = db(now / ref)
     member, reason = decide_member(rise, config.lattice_margin_db)
     return Localisation(member, MappingProxyType(rise), reason)
+
+
+def _lattice_status(
+    check: Check,
+    config: PipelineConfig,
+    level: Level,
+    loc: Localisation,
+    values: dict,
+    what: str,
+    evidence: str,
+) -> CheckStatus:
+    """The alarmed status of a check whose member the fault lattices named: ``'<member>
+    <what> suspected (<reason>); <evidence> over baseline'`` (``'gear <what> suspected,
+    unlocalised ...'`` without a member)."""
+    values['likely_member'] = loc.member
+    values['localisation'] = 'fault lattice'
+    if loc.member == 'unlocalised':
+        message = f'gear {what} suspected, unlocalised ({loc.reason}): {evidence} over baseline'
+    else:
+        message = f'{loc.member} {what} suspected ({loc.reason}); {evidence} over baseline'
+    return check.status(config, level, message, values)
 
 
 def _lattice_values(loc: Localisation) -> dict:
