@@ -90,6 +90,10 @@ RUN_S = 45.0
 BASELINE_S = 20.0
 SETTLE_S = 3.0  # rig time discarded at the start of every run (the simulator's start-up)
 WITHIN_S = 30.0
+#: Seed bases: the development grid (thresholds are chosen on it) and the held-out grid
+#: (reported, never tuned on).
+DEV_SEEDS = 1000
+TEST_SEEDS = 2000
 CONDITION_CHECKS = (
     'sideband fault',
     'gear condition',
@@ -101,6 +105,16 @@ NAMING_CHECKS = ('gear condition', 'sideband fault')
 #: The gear condition's fault-lattice evidence (rise of the finer members' own lines): on
 #: healthy windows its spread is what ``localisation_margin_db`` must stand above.
 LATTICE_RISE_KEYS = ('planet_lattice_rise_db', 'sun_lattice_rise_db')
+#: The virtual rig's machine class for the ISO 20816 zones of ``vibration severity``: the
+#: rig's absolute vibration level is the model's, not a calibrated machine's, and its healthy
+#: runs lie anywhere from zone A to D of the default table (group 2, rigid: 1.4/2.8/4.5 mm/s)
+#: depending on speed and SNR. A zone table is a property of the machine that its user
+#: declares; the rig is declared group 1 on a flexible foundation (3.5/7.1/11 mm/s), the
+#: most permissive ISO 20816-3 class, so that its zone D means a really rough machine. Every
+#: other parameter is the pipeline's default.
+RIG_CLASS = {'severity_group': 1, 'severity_foundation': 'flexible'}
+ALARM_LEVELS = (Level.WARN, Level.ERROR)
+STEP_S = 8.0  # the ramp's end and the load step [s from the first sample fed]
 
 
 @dataclass(frozen=True)
@@ -111,31 +125,38 @@ class Case:
     speed_rpm: float
     snr_db: float
     variant: str
+    seed_base: int = DEV_SEEDS
+
+    @property
+    def seed_offset(self) -> int:
+        """The case's seed offset: its rig is ``rig_seed = offset + 1``, its baseline and
+        labelled runs seeds ``2 offset + 1`` and ``2 offset + 2``."""
+        return self.seed_base - DEV_SEEDS + self.index
 
     @property
     def label(self) -> str:
         return self.member or 'healthy'
 
 
-def make_cases(runs_per_cell: int, healthy_runs: int) -> list[Case]:
+def make_cases(runs_per_cell: int, healthy_runs: int, seed_base: int = DEV_SEEDS) -> list[Case]:
     """The labelled grid: ``runs_per_cell`` runs per (class, severity), plus healthy runs;
-    speed, SNR and variant drawn per case from its own seed."""
+    speed, SNR and variant drawn per case from its own seed ``seed_base + case``."""
     cells = [(m, s) for m in CLASSES for s in SEVERITIES for _ in range(runs_per_cell)]
     cells += [('', 0.0)] * healthy_runs
     cases = []
     for i, (member, sev) in enumerate(cells):
-        rng = np.random.default_rng(1000 + i)
+        rng = np.random.default_rng(seed_base + i)
         speed = float(np.round(rng.uniform(800.0, 3000.0), -1))
         snr = float(SNRS[(i + int(rng.integers(4))) % 4])
         variant = VARIANTS[int(rng.integers(3))]
-        cases.append(Case(i, member, sev, speed, snr, variant))
+        cases.append(Case(i, member, sev, speed, snr, variant, seed_base))
     return cases
 
 
 def conditions(case: Case, load_step: bool) -> str:
-    steps = f',load_steps=1@0;1.25@{8 + SETTLE_S:g}' if load_step else ''
+    steps = f',load_steps=1@0;1.25@{STEP_S + SETTLE_S:g}' if load_step else ''
     return (
-        f'rig_seed={case.index + 1},housing_modes=3,snr_db={case.snr_db:g},line_hz=50,'
+        f'rig_seed={case.seed_offset + 1},housing_modes=3,snr_db={case.snr_db:g},line_hz=50,'
         f'line_m_s2=0.02,unbalance_m_s2=0.05,bearing_m_s2=0.02,speed_jitter=0.005,'
         f'gain_drift_per_h=0.05{steps}'
     )
@@ -234,9 +255,31 @@ def _named(status) -> str:
     return member if member in CLASSES else ''
 
 
-def run_case(case: Case, cache: Path | None = None) -> dict:
+def phase_of(case: Case, start_s: float, end_s: float) -> str:
+    """The operating phase of a window of the labelled run (for the false-alarm split):
+    ``steady``; ``ramp`` / ``after ramp`` (the ramp ends at 8 s); ``before step``,
+    ``across step`` (the window holds the load step at 8 s), ``after step``."""
+    if case.variant == 'ramp':
+        return 'ramp' if start_s < STEP_S else 'after ramp'
+    if case.variant == 'load step':
+        if end_s <= STEP_S:
+            return 'before step'
+        return 'across step' if start_s < STEP_S else 'after step'
+    return 'steady'
+
+
+def eval_config(**overrides) -> PipelineConfig:
+    """The pipeline's defaults with the rig's declared machine class (:data:`RIG_CLASS`)."""
+    return PipelineConfig(**{**RIG_CLASS, **overrides})
+
+
+def analyse_case(case: Case, cache: Path | None = None, config: PipelineConfig | None = None):
+    """Learn the baseline on the case's healthy baseline run, freeze it, and analyse the
+    labelled run: ``(pipeline, windows)`` (the labelled run's
+    :class:`~planetary_monitor.monitoring.pipeline.WindowResult`), or ``(None, [])`` when the
+    baseline run completed no bin."""
     gearset = load_gearset('dong2021')
-    config = PipelineConfig()
+    config = config or eval_config()
     learn = MonitoringPipeline(gearset, config)
     base_profile = f'constant:{case.speed_rpm:g}'
     feed(
@@ -245,24 +288,17 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
             gearset,
             base_profile,
             '',
-            2 * case.index + 1,
+            2 * case.seed_offset + 1,
             conditions(case, False),
             BASELINE_S,
             cache,
         ),
     )
     if not any(b.learned for b in learn.baseline.bins.values()):
-        return {
-            'case': case,
-            'detected': False,
-            'delay_s': None,
-            'named': 'no baseline',
-            'healthy_windows': 0,
-            'healthy_alarms': 0,
-        }
+        return None, []
     baseline = Baseline.from_dict(learn.baseline.to_dict())
     profile = (
-        f'ramp:{0.8 * case.speed_rpm:g}:{case.speed_rpm:g}:{8 + SETTLE_S:g}'
+        f'ramp:{0.8 * case.speed_rpm:g}:{case.speed_rpm:g}:{STEP_S + SETTLE_S:g}'
         if case.variant == 'ramp'
         else base_profile
     )
@@ -272,29 +308,53 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
         gearset,
         profile,
         fault,
-        2 * case.index + 2,
+        2 * case.seed_offset + 2,
         conditions(case, case.variant == 'load step'),
         RUN_S,
         cache,
     )
-    windows = feed(pipe, stream)
+    return pipe, feed(pipe, stream)
+
+
+def score(case: Case, windows) -> dict:
+    """Detection, delay, member named and the healthy windows' alarms of one labelled run
+    (``windows``: its WindowResults, published statuses)."""
+    if not windows:
+        return {
+            'case': case,
+            'detected': False,
+            'delay_s': None,
+            'named': 'no baseline',
+            'healthy_windows': 0,
+            'healthy_alarms': 0,
+            'healthy_records': [],
+        }
     healthy_windows = healthy_alarms = 0
     lattice_rises: list[float] = []
+    records = []
     first_alarm = None
     named = ''
     for w in windows:
         levels = {short_name(s.name): s for s in w.statuses}
-        compared = w.indicators.get('rms') is not None and levels['vibration level'].values
+        raw = {short_name(s.name): s for s in w.raw_statuses}
         alarmed = any(
             levels[n].level in (Level.WARN, Level.ERROR) for n in CONDITION_CHECKS if n in levels
         )
         before_onset = not case.member or w.end_s <= ONSET_S
         if before_onset:
-            if compared and 'baseline_rms' in dict(levels['vibration level'].values):
+            if w.window is not None and w.window.baseline is not None:
                 healthy_windows += 1
                 healthy_alarms += int(alarmed)
                 gear = levels['gear condition'].values_dict()
                 lattice_rises += [float(gear[k]) for k in LATTICE_RISE_KEYS if k in gear]
+                records.append(
+                    (
+                        phase_of(case, w.start_s, w.end_s),
+                        case.snr_db,
+                        tuple(n for n in CONDITION_CHECKS if levels[n].level in ALARM_LEVELS),
+                        tuple(n for n in CONDITION_CHECKS if raw[n].level in ALARM_LEVELS),
+                    )
+                )
             continue
         if w.end_s > ONSET_S + WITHIN_S:
             continue
@@ -315,7 +375,43 @@ def run_case(case: Case, cache: Path | None = None) -> dict:
         'healthy_windows': healthy_windows,
         'healthy_alarms': healthy_alarms,
         'lattice_rises': lattice_rises,
+        'healthy_records': records,
     }
+
+
+def run_case(case: Case, cache: Path | None = None) -> dict:
+    """:func:`analyse_case` and :func:`score` of one case under the default parameters."""
+    _, windows = analyse_case(case, cache)
+    return score(case, windows)
+
+
+def false_alarm_split(results: list[dict]) -> list[str]:
+    """Which check alarms on healthy windows, per operating phase and per SNR: published
+    (alarm-filtered) and raw (per-window) counts, ``alarmed/compared``."""
+    recs = [r for res in results for r in res['healthy_records']]
+    if not recs:
+        return ['false-alarm split: no healthy window compared']
+    phases = sorted({r[0] for r in recs})
+    snrs = sorted({r[1] for r in recs})
+    head = f'{"check":<19}' + ''.join(f'{p:>13}' for p in phases)
+    head += ''.join(f'{f"{s:g} dB":>10}' for s in snrs) + f'{"raw all":>11}'
+    lines = ['false alarms on healthy windows (published level; alarmed/compared)', head]
+    for n in CONDITION_CHECKS + ('any',):
+
+        def hit(r, n=n):
+            return bool(r[2]) if n == 'any' else n in r[2]
+
+        row = f'{n:<19}'
+        for p in phases:
+            sel = [r for r in recs if r[0] == p]
+            row += f'{f"{sum(map(hit, sel))}/{len(sel)}":>13}'
+        for s in snrs:
+            sel = [r for r in recs if r[1] == s]
+            row += f'{f"{sum(map(hit, sel))}/{len(sel)}":>10}'
+        raw = sum(bool(r[3]) if n == 'any' else n in r[3] for r in recs)
+        row += f'{f"{raw}/{len(recs)}":>11}'
+        lines.append(row)
+    return lines
 
 
 #: The SpectraQuest recordings' four accelerometers (data/gfd/README.md), each analysed.
@@ -498,9 +594,19 @@ def main(argv: list[str] | None = None) -> int:
         help='keep the rig streams in this folder (re-scoring then skips the model: ~3x faster); '
         'report final figures from a run without it or with a fresh folder',
     )
+    ap.add_argument(
+        '--split',
+        choices=('dev', 'test'),
+        default='dev',
+        help='dev: the seeds the defaults were chosen on; test: held-out seeds',
+    )
+    ap.add_argument('--seed-base', type=int, help='seed base of the grid (overrides --split)')
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
-    cases = make_cases(per_cell, healthy)
+    seed_base = args.seed_base
+    if seed_base is None:
+        seed_base = DEV_SEEDS if args.split == 'dev' else TEST_SEEDS
+    cases = make_cases(per_cell, healthy, seed_base)
     if args.only:
         cases = [c for c in cases if c.index in args.only]
     t0 = time.perf_counter()
@@ -537,6 +643,9 @@ def main(argv: list[str] | None = None) -> int:
     print()
     for line in confusion_lines(results):
         print(line)
+    print()
+    for line in false_alarm_split(results):
+        print(line)
     if not args.no_gfd:
         print()
         for line in gfd_lines(args.workers):
@@ -548,7 +657,7 @@ def main(argv: list[str] | None = None) -> int:
     loc = sum(r['named'] == r['case'].member for r in detected) / len(detected) if detected else 0
     t = float(np.median([r['delay_s'] for r in detected])) if detected else math.nan
     print()
-    print(f'{len(results)} runs in {elapsed:.0f} s ({args.workers} workers)')
+    print(f'{len(results)} runs (seed base {seed_base}), {elapsed:.0f} s, {args.workers} workers')
     print(
         f'detection_rate {d:.3f} false_alarm_rate {f:.4f} localisation {loc:.3f} delay_s {t:.1f}'
     )
