@@ -64,12 +64,15 @@ MODULES = [
     'planetary_monitor.io.recording_import',
     'planetary_monitor.io.wire_format',
     'planetary_monitor.monitoring.alarms',
+    'planetary_monitor.monitoring.baseline',
     'planetary_monitor.monitoring.checks',
     'planetary_monitor.monitoring.comparison',
+    'planetary_monitor.monitoring.config',
     'planetary_monitor.monitoring.feed',
     'planetary_monitor.monitoring.figures',
     'planetary_monitor.monitoring.inbox',
     'planetary_monitor.monitoring.offline',
+    'planetary_monitor.monitoring.pipeline',
     'planetary_monitor.monitoring.report',
     'planetary_monitor.monitoring.trend',
     'planetary_monitor.monitoring.window',
@@ -95,11 +98,7 @@ MODULES = [
 
 #: Core modules not checked yet: "N gaps" counts their public callables whose Parameters
 #: section is missing or incomplete (when this list was made; the note of issue 9).
-NOT_YET: dict[str, str] = {
-    'planetary_monitor.monitoring.baseline': '9 gaps',
-    'planetary_monitor.monitoring.config': '2 gaps',
-    'planetary_monitor.monitoring.pipeline': '3 gaps',
-}
+NOT_YET: dict[str, str] = {}
 
 SECTION = re.compile(
     r'^(?P<indent>[ \t]*)(?P<name>[A-Z][A-Za-z ]+)\n(?P=indent)-{3,}[ \t]*$', re.M

@@ -14,6 +14,10 @@ is the *alarm* level kept by one :class:`Alarm` per check, as condition-monitori
   windows below it still hold in ``alarm_k`` of them (else OK).
 - A window that is not evaluated (raw STALE) is published as it is and leaves the alarm
   state untouched; data quality is not filtered (its events are facts, reported at once).
+- A window the check did not compare with the baseline (``comparison = paused``: the bin is
+  learning, or the operating condition changes within the window) leaves the alarm state
+  untouched too: an active level is published as held (``... held, comparison paused: ...``),
+  else the raw status as it is.
 
 With ``alarm_k = alarm_n = clear_windows = 1`` and ``hysteresis_db = 0`` the published level is
 the raw level.
@@ -63,8 +67,8 @@ class Alarm:
     ----------
     check
         The check whose statuses it filters; its ``severity_db(status)`` (the graded value
-        in dB, or None) and ``thresholds_db(config)`` (``(warn, error)`` in dB, or None) give
-        the hysteresis.
+        in dB, or None) and ``thresholds_db(status, config)`` (the window's ``(warn, error)``
+        limits in dB, or None) give the hysteresis.
     """
 
     def __init__(self, check):
@@ -96,7 +100,7 @@ class Alarm:
         if raw >= self.active:
             return False
         severity = self.check.severity_db(status)
-        thresholds = self.check.thresholds_db(config)
+        thresholds = self.check.thresholds_db(status, config)
         if severity is None or thresholds is None:
             return True
         threshold = thresholds[self.active - 1]
@@ -124,6 +128,23 @@ class Alarm:
         c = config
         if status.level == Level.STALE:
             return status
+        if getattr(self.check, 'paused', None) is not None and self.check.paused(status):
+            values = list(status.values) + [
+                ('raw_level', status.level.name),
+                ('alarm_windows', f'{self._count(max(self.active, 1))}/{c.alarm_n}'),
+            ]
+            if self.active == 0:
+                return CheckStatus(
+                    status.name, status.level, status.message, status.hardware_id, tuple(values)
+                )
+            level = _LEVEL[self.active]
+            values += [
+                ('alarm_since_s', f'{self.since_s:.6f}'),
+                ('alarm_held_s', f'{end_s - self.since_s:.6g}'),
+            ]
+            message = f'{level.name} held since {self.since_s:.3f} s, comparison paused: '
+            message += status.message
+            return CheckStatus(status.name, level, message, status.hardware_id, tuple(values))
         raw = rank(status.level)
         while len(self.history) >= c.alarm_n:
             self.history.popleft()

@@ -109,6 +109,12 @@ def db(ratio: float) -> float:
     return 10.0 * math.log10(ratio) if ratio > 0 else -math.inf
 
 
+_RANK_OF = {Level.OK: 0, Level.WARN: 1, Level.ERROR: 2}
+#: The value a baseline check adds when its window was not compared (learning, not
+#: stationary): its alarm then holds its state (:meth:`Check.paused`).
+PAUSED = {'comparison': 'paused'}
+
+
 def graded(value: float, warn: float, error: float) -> Level:
     """OK below ``warn``, WARN below ``error``, else ERROR.
 
@@ -128,31 +134,149 @@ class Check:
     ``persistent`` checks report a condition: the pipeline publishes their level through an
     :class:`~planetary_monitor.monitoring.alarms.Alarm` (raised on persistence, cleared with
     hysteresis), for which :meth:`severity_db` and :meth:`thresholds_db` give the graded value
-    and its thresholds (None for a check not graded in dB).
+    and its limits (None for a check not graded in dB).
+
+    A check that compares a window with the baseline declares its statistics in
+    :meth:`deviations` (dB against the reference); the baseline learns their spread
+    ``(mu, sigma)`` on its own learning windows, and :meth:`limits` turns a statistic into
+    its excess over ``mu`` and its WARN/ERROR limits ``max(floor, z sigma)``.
     """
 
     name: str = ''
     persistent: bool = False
 
-    def severity_db(self, status: CheckStatus) -> float | None:
-        """The value of ``status`` compared with :meth:`thresholds_db` [dB], or None.
+    def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
+        """The statistics this check compares, of ``window`` against ``reference`` [dB].
+
+        Parameters
+        ----------
+        window : Window
+            An analysed window (its indicators, lines, kinematics).
+        reference : Mapping[str, float]
+            The baseline's reference indicators of the window's speed bin.
+
+        Returns
+        -------
+        dict
+            ``{statistic: deviation_db}``; empty for a check that compares nothing.
+        """
+        return {}
+
+    @staticmethod
+    def paused(status: CheckStatus) -> bool:
+        """Whether ``status`` is of a window that was not compared with the baseline
+        (``comparison = paused``: learning, or the operating condition changing): its alarm
+        neither counts it nor clears on it.
 
         Parameters
         ----------
         status : CheckStatus
             A status this check returned.
         """
-        return None
+        return status.values_dict().get('comparison') == 'paused'
 
-    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float] | None:
-        """``(warn, error)`` thresholds of :meth:`severity_db` [dB], or None.
+    def severity_db(self, status: CheckStatus) -> float | None:
+        """The graded value of ``status`` (``graded_db``: the excess of its leading statistic
+        over the baseline's ``mu``) [dB], or None when it was not graded in dB.
 
         Parameters
         ----------
-        config : PipelineConfig
-            The pipeline's parameters (the thresholds are fields of it).
+        status : CheckStatus
+            A status this check returned.
         """
-        return None
+        value = status.values_dict().get('graded_db')
+        return None if value is None else float(value)
+
+    def thresholds_db(
+        self, status: CheckStatus, config: PipelineConfig
+    ) -> tuple[float, float] | None:
+        """``(warn, error)`` limits of :meth:`severity_db` in ``status`` [dB], or None.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned.
+        config : PipelineConfig
+            The pipeline's parameters (unused: the limits are in the status).
+        """
+        v = status.values_dict()
+        if 'warn_limit_db' not in v or 'error_limit_db' not in v:
+            return None
+        return float(v['warn_limit_db']), float(v['error_limit_db'])
+
+    @staticmethod
+    def limits(
+        name: str,
+        deviation_db: float,
+        window: Window,
+        config: PipelineConfig,
+        floors: tuple[float, float],
+        two_sided: bool = False,
+    ) -> tuple[float, float, float]:
+        """A statistic's excess and limits: ``(x, warn, error)`` [dB].
+
+        With the learned spread ``(mu, sigma)`` of statistic ``name`` in the window's bin
+        (``(0, 0)`` when unknown), ``x = d - mu`` (``|d - mu|`` when ``two_sided``),
+        ``warn = max(floor_warn, warn_z sigma)`` and
+        ``error = max(floor_error, error_z sigma, warn)``.
+
+        Parameters
+        ----------
+        name : str
+            The statistic (a key of :meth:`deviations`).
+        deviation_db : float
+            Its deviation ``d`` in this window [dB].
+        window : Window
+            The window (its ``baseline_spread``).
+        config : PipelineConfig
+            ``warn_z``, ``error_z``.
+        floors : tuple of float
+            ``(floor_warn, floor_error)`` [dB]: the check's own ``*_warn_db``, ``*_error_db``.
+        two_sided : bool, optional
+            A change either way counts.
+        """
+        mu, sigma = window.baseline_spread.get(name, (0.0, 0.0))
+        x = deviation_db - mu
+        if two_sided:
+            x = abs(x)
+        warn = max(floors[0], config.warn_z * sigma)
+        error = max(floors[1], config.error_z * sigma, warn)
+        return x, warn, error
+
+    @staticmethod
+    def grade(graded_x: Mapping[str, tuple[float, float, float]]) -> tuple[Level, str]:
+        """The level of a set of statistics ``{name: (x, warn, error)}`` (the worst of
+        ``graded(x, warn, error)``) and the leading statistic: the one furthest over (or
+        closest to) its WARN limit, ``argmax (x - warn)``.
+
+        Parameters
+        ----------
+        graded_x : Mapping
+            ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).
+        """
+        top = max(graded_x, key=lambda n: graded_x[n][0] - graded_x[n][1])
+        level = max((graded(*graded_x[n]) for n in graded_x), key=_RANK_OF.get)
+        return level, top
+
+    @staticmethod
+    def graded_values(graded: Mapping[str, tuple[float, float, float]], top: str) -> dict:
+        """The status values of the leading statistic: ``graded_statistic``, ``graded_db``,
+        ``warn_limit_db``, ``error_limit_db``.
+
+        Parameters
+        ----------
+        graded : Mapping
+            ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).
+        top : str
+            The leading statistic (:meth:`grade`).
+        """
+        x, warn, error = graded[top]
+        return {
+            'graded_statistic': top,
+            'graded_db': x,
+            'warn_limit_db': warn,
+            'error_limit_db': error,
+        }
 
     def run(self, subject, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
         """Decide one status.
@@ -307,14 +431,22 @@ class MeshFamily(SpectralCheck):
 
     name = 'mesh family'
 
-    def severity_db(self, status: CheckStatus) -> float | None:
-        if 'lines missing' in status.message:
-            return None  # graded by the missing lines, not in dB
-        changes = [abs(float(v)) for k, v in status.values if k.endswith(' change_db')]
-        return max(changes) if changes else None
+    def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
+        """Statistics ``mesh_h<h>``: ``10 log10(share_h / share_h,0)`` per mesh harmonic.
 
-    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
-        return config.sideband_warn_db, config.sideband_error_db
+        Parameters
+        ----------
+        window : Window
+            An analysed window.
+        reference : Mapping[str, float]
+            The baseline's reference indicators of its speed bin.
+        """
+        ind = window.indicators
+        return {
+            key: db(value / reference[key])
+            for key, value in ind.items()
+            if key.startswith('mesh_h') and reference.get(key, 0) > 0 and value > 0
+        }
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -322,7 +454,6 @@ class MeshFamily(SpectralCheck):
         f_m = window.mesh
         speed_rpm = window.speed_rpm
         nyquist = spec.frequency_hz[-1]
-        ind = window.indicators
         pred = window.prediction
         fresh = pred is not None and abs(pred.speed_rpm - speed_rpm) <= max(0.02 * speed_rpm, 10.0)
         orders = pred.orders if fresh else (1.0,)
@@ -361,24 +492,26 @@ class MeshFamily(SpectralCheck):
             values['predicted_amplitude_f_m_m'] = pred.amplitude_m.get(1.0, math.nan)
         src = 'predicted' if fresh else 'kinematic (no fresh prediction)'
         base = window.baseline
-        changes = {}
-        if base is not None:
-            for key, value in ind.items():
-                if key.startswith('mesh_h') and key in base and base[key] > 0 and value > 0:
-                    changes[key] = db(value / base[key])
-                    values[f'{key[5:]} change_db'] = changes[key]
+        changes = self.deviations(window, base) if base is not None else {}
+        for key, change in changes.items():
+            values[f'{key[5:]} change_db'] = change
         if missing:
             level = Level.ERROR if '1 f_m' in missing else Level.WARN
             return self.status(c, level, f'{src} lines missing: {", ".join(missing)}', values)
         if changes:
-            key = max(changes, key=lambda k: abs(changes[k]))
-            top = abs(changes[key])
-            if top >= c.sideband_warn_db:
+            floors = (c.sideband_warn_db, c.sideband_error_db)
+            graded_x = {
+                key: self.limits(key, d, window, c, floors, two_sided=True)
+                for key, d in changes.items()
+            }
+            level, key = self.grade(graded_x)
+            values.update(self.graded_values(graded_x, key))
+            if level != Level.OK:
                 return self.status(
                     c,
-                    graded(top, c.sideband_warn_db, c.sideband_error_db),
+                    level,
                     f'mesh harmonic {key[6:]} f_m {changes[key]:+.1f} dB against baseline '
-                    f'(share of the window energy)',
+                    f'(share of the window energy; WARN limit {graded_x[key][1]:.1f} dB)',
                     values,
                 )
         present = ', '.join(label for label, _ in lines)
@@ -405,14 +538,34 @@ class SidebandFault(SpectralCheck):
 
     name = 'sideband fault'
 
-    def severity_db(self, status: CheckStatus) -> float | None:
-        rises = [
-            float(v) for k, v in status.values if k.endswith('_rise_db') and 'median' not in k
-        ]
-        return max(rises) if rises else None
+    def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
+        """Per member m, ``10 log10(mean_i E_i / B_i)`` over its lines (statistic
+        ``sideband <m>``).
 
-    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
-        return config.sideband_warn_db, config.sideband_error_db
+        Parameters
+        ----------
+        window : Window
+            An analysed window.
+        reference : Mapping[str, float]
+            The baseline's reference indicators of its speed bin.
+        """
+        ratio = self._ratios(window, reference)
+        return {
+            f'sideband {m}': db(float(np.mean(ratio[mask])))
+            for m, mask in window.lines.member.items()
+        }
+
+    @staticmethod
+    def _ratios(window: Window, reference: Mapping[str, float]) -> np.ndarray:
+        """``E_i / B_i`` of every sideband line i of the window."""
+        ind = window.indicators
+        n_lines = window.lines.offsets.size
+        now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
+        ref = np.array([reference.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
+        if not np.all(np.isfinite(ref)):
+            raise BaselineError("the baseline does not hold this gear set's sideband lines")
+        tiny = 1e-30
+        return (now + tiny) / (ref + tiny)
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -423,15 +576,9 @@ class SidebandFault(SpectralCheck):
         values.update(warn_db=c.sideband_warn_db, error_db=c.sideband_error_db)
         base = window.baseline
         if base is None:
-            return self.status(c, Level.OK, window.baseline_note, values)
+            return self.status(c, Level.OK, window.baseline_note, {**values, **PAUSED})
         member = window.lines.member
-        n_lines = window.lines.offsets.size
-        now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
-        ref = np.array([base.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
-        if not np.all(np.isfinite(ref)):
-            raise BaselineError("the baseline does not hold this gear set's sideband lines")
-        tiny = 1e-30
-        ratio = (now + tiny) / (ref + tiny)
+        ratio = self._ratios(window, base)
         r_db = 10.0 * np.log10(ratio)
         count = np.sum([member[m] for m in members], axis=0)
         rise, score, has_exclusive = {}, {}, {}
@@ -446,14 +593,20 @@ class SidebandFault(SpectralCheck):
             values[f'{m}_fault_hz'] = k.fault_hz[m]
         top_member = max(members, key=lambda m: rise[m])
         top = rise[top_member]
-        level = graded(top, c.sideband_warn_db, c.sideband_error_db)
+        floors = (c.sideband_warn_db, c.sideband_error_db)
+        graded_x = {
+            f'sideband {m}': self.limits(f'sideband {m}', rise[m], window, c, floors)
+            for m in members
+        }
+        level, top_stat = self.grade(graded_x)
+        values.update(self.graded_values(graded_x, top_stat))
         if level == Level.OK:
             values['likely_member'] = 'none'
             return self.status(
                 c,
                 Level.OK,
-                f'sidebands within {c.sideband_warn_db:g} dB of baseline '
-                f'(largest: {top_member} {top:+.1f} dB)',
+                f'sidebands within their limits (largest: {top_member} {top:+.1f} dB; '
+                f'WARN limit {graded_x[top_stat][1]:.1f} dB)',
                 values,
             )
         loc = localise(window, c)
@@ -500,16 +653,26 @@ class SidebandFault(SpectralCheck):
 
 
 class VibrationLevel(SpectralCheck):
-    """Window RMS against the baseline RMS: ``rise = 20 log10(rms / rms_0)`` [dB]."""
+    """Window RMS against the baseline RMS: ``rise = 20 log10(rms / rms_0)`` [dB], graded as
+    ``rise - mu`` against ``max(level_warn_db, warn_z sigma)`` /
+    ``max(level_error_db, error_z sigma)`` (:meth:`Check.limits`)."""
 
     name = 'vibration level'
 
-    def severity_db(self, status: CheckStatus) -> float | None:
-        value = status.values_dict().get('rise_db')
-        return None if value is None else float(value)
+    def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
+        """Statistic ``rms``: ``20 log10(rms / rms_0)``.
 
-    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
-        return config.level_warn_db, config.level_error_db
+        Parameters
+        ----------
+        window : Window
+            An analysed window.
+        reference : Mapping[str, float]
+            The baseline's reference indicators of its speed bin.
+        """
+        rms_value, rms_0 = window.indicators.get('rms'), reference.get('rms')
+        if rms_value is None or not rms_0 or rms_0 <= 0 or rms_value <= 0:
+            return {}
+        return {'rms': db((rms_value / rms_0) ** 2)}
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -517,13 +680,19 @@ class VibrationLevel(SpectralCheck):
         base = window.baseline
         values = {'rms': rms_value, 'warn_db': c.level_warn_db, 'error_db': c.level_error_db}
         if base is None:
-            return self.status(c, Level.OK, f'RMS {rms_value:.4g}; {window.baseline_note}', values)
+            return self.status(
+                c, Level.OK, f'RMS {rms_value:.4g}; {window.baseline_note}', {**values, **PAUSED}
+            )
         rise = db((rms_value / base['rms']) ** 2) if base['rms'] > 0 else math.inf
-        values.update(baseline_rms=base['rms'], rise_db=rise)
+        floors = (c.level_warn_db, c.level_error_db)
+        graded_x = {'rms': self.limits('rms', rise, window, c, floors)}
+        level, top = self.grade(graded_x)
+        values.update(baseline_rms=base['rms'], rise_db=rise, **self.graded_values(graded_x, top))
         return self.status(
             c,
-            graded(rise, c.level_warn_db, c.level_error_db),
-            f'RMS {rms_value:.4g}, {rise:+.1f} dB against baseline {base["rms"]:.4g}',
+            level,
+            f'RMS {rms_value:.4g}, {rise:+.1f} dB against baseline {base["rms"]:.4g} '
+            f'(WARN limit {graded_x["rms"][1]:.1f} dB)',
             values,
         )
 
@@ -561,12 +730,28 @@ class GearCondition(SpectralCheck):
 
     name = 'gear condition'
 
-    def severity_db(self, status: CheckStatus) -> float | None:
-        value = status.values_dict().get('top_rise_db')
-        return None if value is None else float(value)
+    def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
+        """Per shaft s with a baseline average: ``gear <s> difference``
+        (``5 log10(m4(d) / m4(d)_0)``) and ``gear <s> fm4`` (``10 log10(FM4 / FM4_0)``).
 
-    def thresholds_db(self, config: PipelineConfig) -> tuple[float, float]:
-        return config.gear_warn_db, config.gear_error_db
+        Parameters
+        ----------
+        window : Window
+            An analysed window.
+        reference : Mapping[str, float]
+            The baseline's reference indicators of its speed bin.
+        """
+        ind = window.indicators
+        out = {}
+        for s in sorted({key.split('_')[1] for key in ind if key.startswith('tsa_')}):
+            d4_0 = reference.get(f'tsa_{s}_difference_m4', 0.0)
+            fm4_0 = reference.get(f'tsa_{s}_fm4', 0.0)
+            d4, fm4 = ind.get(f'tsa_{s}_difference_m4', 0.0), ind.get(f'tsa_{s}_fm4', 0.0)
+            if d4_0 > 0 and d4 > 0:
+                out[f'gear {s} difference'] = 0.5 * db(d4 / d4_0)
+            if fm4_0 > 0 and fm4 > 0:
+                out[f'gear {s} fm4'] = db(fm4 / fm4_0)
+        return out
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -584,7 +769,7 @@ class GearCondition(SpectralCheck):
             values[f'{s}_fm4'] = ind[f'tsa_{s}_fm4']
         base = window.baseline
         if base is None:
-            return self.status(c, Level.OK, window.baseline_note, values)
+            return self.status(c, Level.OK, window.baseline_note, {**values, **PAUSED})
         if not any(key.startswith('tsa_') for key in base):
             return self.status(
                 c, Level.OK, 'the baseline holds no synchronous-average indicators', values
@@ -622,6 +807,14 @@ class GearCondition(SpectralCheck):
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
         top_shaft = max(evidence, key=evidence.get)
         top = evidence[top_shaft]
+        floors = (c.gear_warn_db, c.gear_error_db)
+        graded_x = {
+            name: self.limits(name, d, window, c, floors)
+            for name, d in self.deviations(window, base).items()
+            if name.split(' ')[1] in evidence
+        }
+        if not graded_x:
+            return self.status(c, Level.OK, 'no shaft average in the baseline', values)
         by_member: dict[str, tuple[float, str]] = {}
         for s, e in excess.items():
             member = 'planet' if s.startswith('planet') else s
@@ -631,7 +824,8 @@ class GearCondition(SpectralCheck):
         best, shaft = by_member[worst]
         runner_up = max((e for m, (e, _) in by_member.items() if m != worst), default=0.0)
         lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
-        level = graded(top, c.gear_warn_db, c.gear_error_db)
+        level, top_stat = self.grade(graded_x)
+        values.update(self.graded_values(graded_x, top_stat))
         values.update(
             top_rise_db=top,
             localisation_lead_db=lead,
@@ -645,8 +839,9 @@ class GearCondition(SpectralCheck):
             return self.status(
                 c,
                 Level.OK,
-                f'shaft averages within {c.gear_warn_db:g} dB of baseline '
-                f'(largest: {top_shaft} {top:+.1f} dB)',
+                f'shaft averages within their limits (largest: {top_shaft} {top:+.1f} dB; '
+                f'{top_stat} {graded_x[top_stat][0]:+.1f} dB, WARN limit '
+                f'{graded_x[top_stat][1]:.1f} dB)',
                 values,
             )
         if loc is not None:
@@ -678,9 +873,22 @@ class GearCondition(SpectralCheck):
 class VibrationSeverity(SpectralCheck):
     """ISO 20816 vibration severity: the velocity RMS over ``severity_f_lo_hz`` ..
     ``severity_f_hi_hz`` of the acceleration channel, in mm/s, sorted into zones A-D
-    (:mod:`~planetary_monitor.dsp.severity`): A/B OK, C (restricted operation) WARN,
-    D (damage) ERROR. Boundaries: ``severity_ab/bc/cd_mm_s`` when given, else the ISO
-    20816-3 table for ``severity_group`` and ``severity_foundation``. Needs no baseline."""
+    (:mod:`~planetary_monitor.dsp.severity`). Boundaries: ``severity_ab/bc/cd_mm_s`` when
+    given, else the ISO 20816-3 table for ``severity_group`` and ``severity_foundation``.
+
+    - ERROR (ISO "TRIP"): zone D, whatever the baseline (damage likely).
+    - WARN (ISO "ALARM"): as ISO 20816-1 (6.5) recommends once the machine's own normal is
+      known, a velocity ``v >= v_0 + severity_alarm_fraction x BC`` over the baseline's
+      velocity ``v_0`` (BC the B/C boundary; the standard suggests 25 % of it), in a
+      stationary window compared with the baseline; without a baseline (a bin still
+      learning, ``severity_alarm_fraction = 0``) zone C. A window whose operating condition
+      changes (a ramp, a level step) is judged by zone D only: the zones describe steady
+      operation.
+
+    The zone is always in the message and the values (``zone``), and a baseline that itself
+    lies in zone C or D is said so: its boundaries may not fit the machine (ISO 20816-3
+    covers 15 kW - 50 MW; gear units have their own part, ISO 20816-9), and a machine
+    commissioned rough is not made to look smooth by its baseline."""
 
     name = 'vibration severity'
 
@@ -711,20 +919,35 @@ class VibrationSeverity(SpectralCheck):
             )
         z = severity.zone(v, bounds)
         values.update(velocity_rms_mm_s=v, zone=z)
-        level = {'A': Level.OK, 'B': Level.OK, 'C': Level.WARN, 'D': Level.ERROR}[z]
         meaning = {
             'A': 'as newly commissioned',
             'B': 'acceptable for long-term operation',
             'C': 'restricted operation: plan remedial action',
             'D': 'damage likely: act now',
         }[z]
-        return self.status(
-            c,
-            level,
+        text = (
             f'velocity {v:.3g} mm/s RMS ({values["band_hz"]} Hz): zone {z}, {meaning} '
-            f'({bounds.source})',
-            values,
+            f'({bounds.source})'
         )
+        base = window.baseline
+        v_0 = base.get('velocity_rms_mm_s') if base is not None else None
+        if z == 'D':
+            level = Level.ERROR
+        elif v_0 is not None and c.severity_alarm_fraction > 0:
+            alarm = v_0 + c.severity_alarm_fraction * bounds.bc_mm_s
+            values.update(baseline_velocity_mm_s=v_0, alarm_mm_s=alarm)
+            level = Level.WARN if v >= alarm else Level.OK
+            text += f'; ALARM at {alarm:.3g} mm/s (baseline {v_0:.3g} mm/s'
+            z_0 = severity.zone(v_0, bounds)
+            if z_0 in ('C', 'D'):
+                text += f', itself in zone {z_0}: check the zone boundaries for this machine'
+            text += ')'
+        elif not window.steady:
+            level = Level.OK
+            text += f'; zone C not judged: {window.baseline_note}' if z == 'C' else ''
+        else:
+            level = Level.WARN if z == 'C' else Level.OK
+        return self.status(c, level, text, values)
 
 
 class DataQuality(Check):

@@ -87,7 +87,138 @@ def short_name(name: str) -> str:
 
 @dataclass(frozen=True)
 class PipelineConfig:
-    """Parameters of the pipeline (the node's parameters of the same names)."""
+    """Parameters of the pipeline (the node's parameters of the same names).
+
+    Every field is checked when the object is made (:class:`PipelineConfigError` naming
+    each problem). docs/checks.md and docs/alarms.md say how the checks use them.
+
+    Attributes
+    ----------
+    hardware_id : str
+        `hardware_id` of every published DiagnosticStatus (the monitored gearbox); when not given
+        or '', the node namespace (`rig2` in `/rig2`; `planetary_gearbox` at the root). Default
+        'planetary_gearbox'.
+    channel : str
+        Vibration channel analysed ('' = the first of the block). Default ''.
+    window_s : float
+        Analysis window length [s]. Default 4.0.
+    window_revs : float
+        Analysis window length in input-shaft revolutions (0 = use window_s); keeps the order
+        resolution constant across speeds. Default 0.0.
+    overlap : float
+        Overlap of successive windows, 0 <= overlap < 1. Default 0.75.
+    window_function : str
+        Spectral window (any scipy.signal.get_window name). Default 'hann'.
+    averages : int
+        Welch segments per window (50 % overlap). Default 3.
+    n_harmonics : int
+        Mesh harmonics examined. Default 3.
+    n_sidebands : int
+        Sidebands per side and harmonic. Default 3.
+    speed_tolerance : float
+        Relative deviation of the measured from the expected mesh frequency for WARN (ERROR at 3x).
+        Default 0.02.
+    speed_search_fraction : float
+        Search band for the measured mesh frequency, relative to f_m. Default 0.1.
+    order_tracking_threshold : float
+        Relative speed variation in a window above which the spectrum is order-tracked. Default
+        0.01.
+    min_snr_db : float
+        A spectral line is present this far above the noise floor [dB]. Default 6.0.
+    predicted_line_fraction : float
+        Predicted lines weaker than this fraction of the strongest are ignored. Default 0.05.
+    sideband_warn_db : float
+        Floor of the WARN limit of the sideband rise and the mesh-share change over the baseline
+        (limit max(floor, warn_z sigma)) [dB]. Default 6.0.
+    sideband_error_db : float
+        Floor of the ERROR limit of the sideband rise and mesh-share change [dB] (>= warn). Default
+        12.0.
+    level_warn_db : float
+        Floor of the WARN limit of the RMS rise over the baseline [dB]. Default 6.0.
+    level_error_db : float
+        Floor of the ERROR limit of the RMS rise over the baseline [dB] (>= warn). Default 12.0.
+    baseline_windows : int
+        Healthy windows learned per speed bin. Default 8.
+    baseline_speed_bin_rpm : float
+        Width of a baseline speed bin [rpm]. Default 100.0.
+    stale_after_s : float
+        An input is STALE after this long without a message [s]. Default 3.0.
+    full_scale : float
+        Sensor full scale for clipping detection [m/s^2]; 0 = unknown. Default 0.0.
+    clip_warn_fraction : float
+        Fraction of clipped samples for a data-quality WARN. Default 0.0001.
+    nonfinite_error_fraction : float
+        Fraction of NaN/inf samples tolerated before a data-quality ERROR. Default 0.0.
+    min_speed_rpm : float
+        Below this input speed the spectral checks are not run [rpm]. Default 60.0.
+    input_delay_s : float
+        A window is analysed once this much more data has arrived, so that speed and prediction
+        messages up to its end are in [s]. Default 0.5.
+    max_speed_rpm : float
+        Input speeds beyond this magnitude are implausible: rejected as data-quality events, never
+        used [rpm] (default 30000, above any industrial planetary input shaft). Default 30000.0.
+    max_window_s : float
+        Longest analysis window [s] (caps window_revs at low speed). Default 60.0.
+    max_spectrum_points : int
+        Most samples in an analysis window and in its order-tracking grid; beyond it the data are
+        not analysed (a data-quality event). Default 4194304.
+    alarm_k : int
+        A level (WARN, ERROR) is raised when it holds in alarm_k of the last alarm_n windows.
+        Default 3.
+    alarm_n : int
+        Windows of the k-of-n persistence rule (>= alarm_k). Default 5.
+    clear_windows : int
+        An active level clears after this many consecutive windows below it. Default 5.
+    hysteresis_db : float
+        For the dB-graded checks a window is below a level only this far under its threshold [dB].
+        Default 3.0.
+    warn_z : float
+        Statistical limits: a compared statistic is a WARN beyond max(its check floor *_warn_db,
+        warn_z sigma) over its learned mean (sigma: its standard deviation over the baseline
+        windows) [-]. Default 4.0.
+    error_z : float
+        Statistical limits: ERROR beyond max(*_error_db, error_z sigma) (>= warn_z) [-]. Default
+        8.0.
+    stationarity_step_db : float
+        A window whose halves differ in RMS by more than this (a load step, another machine
+        starting) is not compared with the baseline nor learned [dB]. Default 1.0.
+    namespace : str
+        Prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' ('' =
+        'planetary_monitor: <check>'). Default ''.
+    gear_warn_db : float
+        Gear condition: floor of the WARN limit of a shaft average's rise (FM4, difference-signal
+        moment) over the baseline [dB]. Default 6.0.
+    gear_error_db : float
+        Gear condition: floor of the ERROR limit of a shaft average rise [dB] (>= warn). Default
+        12.0.
+    localisation_margin_db : float
+        A member is named only when its evidence leads every other member by this much [dB]; else
+        the status says 'unlocalised'. Default 3.0.
+    tsa_samples_per_tooth : int
+        Time-synchronous averages: points per mesh cycle of the angular resampling. Default 16.
+    tsa_reference : str
+        Mesh phase of the synchronous averages: 'speed' (integrated input speed) or 'mesh_line'
+        (tracked on the mesh line, when the speed input is only nominal). Default 'speed'.
+    severity_group : int
+        ISO 20816-3 machine group for the vibration-severity zones: 1 (300 kW - 50 MW) or 2 (15 -
+        300 kW). Default 2.
+    severity_foundation : str
+        ISO 20816-3 foundation: 'rigid' or 'flexible' (lowest machine-foundation mode below 1.25 x
+        the running frequency). Default 'rigid'.
+    severity_ab_mm_s : float
+        Explicit zone boundary A/B [mm/s RMS]; 0 = from the ISO 20816-3 table. Default 0.0.
+    severity_bc_mm_s : float
+        Explicit zone boundary B/C [mm/s RMS]; 0 = table. Default 0.0.
+    severity_cd_mm_s : float
+        Explicit zone boundary C/D [mm/s RMS]; 0 = table. Default 0.0.
+    severity_alarm_fraction : float
+        Vibration severity: with a baseline, WARN (the ISO 20816-1 ALARM) at the baseline velocity
+        plus this fraction of the zone B/C boundary (0 = zone C); zone D is ERROR. Default 0.25.
+    severity_f_lo_hz : float
+        Lower edge of the velocity band [Hz] (ISO 20816-1: 10). Default 10.0.
+    severity_f_hi_hz : float
+        Upper edge of the velocity band [Hz] (ISO 20816-1: 1000). Default 1000.0.
+    """
 
     hardware_id: str = 'planetary_gearbox'
     channel: str = ''  # analysed vibration channel; '' = the first
@@ -123,6 +254,14 @@ class PipelineConfig:
     alarm_n: int = 5  # ... of the last alarm_n evaluated windows
     clear_windows: int = 5  # and cleared after this many windows below it ...
     hysteresis_db: float = 3.0  # ... by this margin under its threshold (dB-graded checks)
+    # statistical limits: a compared statistic's WARN limit is max(<check>_warn_db, warn_z
+    # sigma) over its learned mean, ERROR max(<check>_error_db, error_z sigma); sigma is its
+    # standard deviation over the baseline's learning windows [dB]
+    warn_z: float = 4.0
+    error_z: float = 8.0
+    # stationarity: a window whose second half's RMS differs from its first half's by more
+    # than this is not compared with the baseline (nor learned) [dB]
+    stationarity_step_db: float = 1.0
     namespace: str = ''  # status names '<namespace>/planetary_monitor: <check>' ('' = root)
     # gear condition (TSA indicators against the baseline) and localisation
     gear_warn_db: float = 6.0  # rise of FM4 / difference-signal moment of a shaft's average
@@ -137,6 +276,7 @@ class PipelineConfig:
     severity_ab_mm_s: float = 0.0  # explicit zone boundaries [mm/s]; 0 = from the table
     severity_bc_mm_s: float = 0.0
     severity_cd_mm_s: float = 0.0
+    severity_alarm_fraction: float = 0.25  # ISO 20816-1 ALARM: baseline + this x B/C boundary
     severity_f_lo_hz: float = 10.0  # velocity band [Hz]
     severity_f_hi_hz: float = 1000.0
 
@@ -152,6 +292,7 @@ class PipelineConfig:
             'predicted_line_fraction',
             'max_speed_rpm',
             'max_window_s',
+            'stationarity_step_db',
         )
         for name in positive:
             v = getattr(self, name)
@@ -181,6 +322,8 @@ class PipelineConfig:
                 problems.append(
                     f'alarm_k must be <= alarm_n (got {self.alarm_k} of {self.alarm_n})'
                 )
+        if self.error_z < self.warn_z:
+            problems.append('error_z must be >= warn_z')
         if self.sideband_error_db < self.sideband_warn_db:
             problems.append('sideband_error_db must be >= sideband_warn_db')
         if self.level_error_db < self.level_warn_db:
@@ -199,6 +342,9 @@ class PipelineConfig:
             'min_speed_rpm',
             'min_snr_db',
             'hysteresis_db',
+            'warn_z',
+            'error_z',
+            'severity_alarm_fraction',
         ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -259,4 +405,5 @@ class PipelineConfig:
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
+        """The names of the parameters, in declaration order."""
         return tuple(f.name for f in fields(cls))

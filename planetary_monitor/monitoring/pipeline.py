@@ -95,7 +95,27 @@ __all__ = [
 @dataclass(frozen=True)
 class WindowResult:
     """One analysis window: its time span, speed, spectrum, the window checks' statuses,
-    and the :class:`~planetary_monitor.monitoring.window.Window` they were computed from."""
+    and the :class:`~planetary_monitor.monitoring.window.Window` they were computed from.
+
+    Attributes
+    ----------
+    start_s, end_s : float
+        The window's span (sample stamps) [s].
+    speed_rpm : float
+        Its mean input speed [rpm]; NaN when unknown.
+    axis : str
+        ``'hz'`` or ``'order'`` (order-tracked spectrum).
+    spectrum : Spectrum or None
+        Its amplitude spectrum; None when not analysed.
+    statuses : tuple of CheckStatus
+        The window checks' published statuses (through the alarms), in publication order.
+    indicators : dict
+        The window's indicators (``rms``, line shares, condition indicators).
+    window : Window or None
+        The analysed window the statuses were computed from.
+    raw_statuses : tuple of CheckStatus
+        The window checks' own statuses, before the alarm semantics.
+    """
 
     start_s: float
     end_s: float
@@ -108,7 +128,18 @@ class WindowResult:
     raw_statuses: tuple[CheckStatus, ...] = ()  # before the alarm semantics
 
     def level(self, short_name: str) -> Level:
-        """Level of the window check ``short_name`` (e.g. ``'sideband fault'``)."""
+        """Level of a window check in this window.
+
+        Parameters
+        ----------
+        short_name : str
+            The check's short name, e.g. ``'sideband fault'``.
+
+        Raises
+        ------
+        KeyError
+            When no status of that check is in the window.
+        """
         for s in self.statuses:
             if s.name.endswith(PREFIX + short_name):
                 return s.level
@@ -471,7 +502,7 @@ class MonitoringPipeline:
             self._prediction_for(end_s),
             quality,
         )
-        raw = tuple(self._run(check, window) for check in self.window_checks)
+        raw = self.run_checks(window)
         levels = {check.name: s.level for check, s in zip(self.window_checks, raw)}
         learn = (
             window.spectrum is not None
@@ -480,8 +511,56 @@ class MonitoringPipeline:
             and levels.get('speed consistency', Level.OK) == Level.OK
         )
         if learn:
-            self.baseline.learn(window.speed_rpm, dict(window.indicators))
-        return self._keep(window, raw)
+            self.baseline.learn(
+                window.speed_rpm,
+                dict(window.indicators),
+                lambda reference, w=window: self._deviations(w, reference),
+            )
+        return self.publish(window, raw)
+
+    def run_checks(self, window: Window) -> tuple[CheckStatus, ...]:
+        """The window checks' raw statuses of one analysed window (before the alarms).
+
+        Parameters
+        ----------
+        window : Window
+            An analysed window (:func:`~planetary_monitor.monitoring.window.analyse_window`),
+            e.g. one kept from an earlier run (``WindowResult.window``).
+
+        Returns
+        -------
+        tuple of CheckStatus
+            One raw status per window check, in publication order.
+        """
+        return tuple(self._run(check, window) for check in self.window_checks)
+
+    def judge(self, window: Window) -> WindowResult:
+        """Run the window checks on a kept window and publish them through this pipeline's
+        alarms, without learning: re-scoring recorded windows under other check or alarm
+        parameters (``benchmarks/detection_sweep.py``) without re-analysing them.
+
+        Parameters
+        ----------
+        window : Window
+            An analysed window; the baseline entry it holds is used as it is.
+
+        Returns
+        -------
+        WindowResult
+            As the pipeline would have published it (the alarms advance by one window).
+        """
+        return self.publish(window, self.run_checks(window))
+
+    def _deviations(self, window: Window, reference) -> dict[str, float]:
+        """The window checks' statistics of ``window`` against ``reference`` [dB] (what the
+        baseline learns the spread of); a check that fails to compute them adds none."""
+        out: dict[str, float] = {}
+        for check in self.window_checks:
+            try:
+                out.update(check.deviations(window, reference))
+            except Exception:  # noqa: BLE001, S112 - as in _run: one check must not stop others
+                continue
+        return out
 
     def _run(self, check: Check, window: Window) -> CheckStatus:
         """One check on one window; a check that fails goes STALE with the reason."""
@@ -508,11 +587,23 @@ class MonitoringPipeline:
             last_failure=f'{start_s:.3f}-{end_s:.3f} s: {reason}',
         )
         window = failed_window(start_s, end_s, fs, f'analysis failed ({reason})', quality)
-        raw = tuple(self._run(check, window) for check in self.window_checks)
-        return self._keep(window, raw)
+        return self.publish(window, self.run_checks(window))
 
-    def _keep(self, window: Window, raw: tuple[CheckStatus, ...]) -> WindowResult:
-        """Publish a window: the raw statuses through the alarms, kept as the latest."""
+    def publish(self, window: Window, raw: tuple[CheckStatus, ...]) -> WindowResult:
+        """Publish a window: its raw statuses through the alarms, kept as the latest.
+
+        Parameters
+        ----------
+        window : Window
+            The window.
+        raw : tuple of CheckStatus
+            Its raw statuses (:meth:`run_checks`), one per window check.
+
+        Returns
+        -------
+        WindowResult
+            The window with its published (alarm-filtered) and raw statuses.
+        """
         start_s, end_s = window.start_s, window.end_s
         statuses = tuple(
             self._alarms[i].update(s, start_s, end_s, self.config) if i in self._alarms else s
@@ -576,5 +667,7 @@ class MonitoringPipeline:
         )
 
     def last_input_s(self) -> float | None:
+        """The latest arrival of any input on the receiver's clock [s] (None before the
+        first message)."""
         seen = [v for v in self._last_seen.values() if v is not None]
         return max(seen) if seen else None

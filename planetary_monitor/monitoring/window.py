@@ -6,7 +6,12 @@ The pipeline cuts the analysed vibration channel into windows and hands each one
 
 1. the input speed over the window: the speed samples (speed topic, else the blocks' header
    speed) interpolated onto the window's samples; ``speed_rpm`` is their mean, ``spread_rpm``
-   their range, and the window is *steady* when ``spread_rpm <= baseline_speed_bin_rpm / 2``;
+   their range; the window is *steady* (stationary) when ``spread_rpm <=
+   baseline_speed_bin_rpm / 2`` and the RMS of its second half is within
+   ``stationarity_step_db`` of its first half's (``step_db = 20 log10(rms_2 / rms_1)``: a load
+   step, a machine switched on nearby, a sensor knocked); only a steady window is compared
+   with the baseline or learned, as a condition-monitoring system acquires under steady
+   operating conditions only;
 2. the spectrum: a Welch amplitude spectrum in Hz (``averages`` segments, 50 % overlap), or,
    when the relative speed variation ``(max - min) / mean`` exceeds
    ``order_tracking_threshold``, a computed-order-tracking spectrum with the sun (input)
@@ -16,8 +21,9 @@ The pipeline cuts the analysed vibration channel into windows and hands each one
 4. the sideband lines (:class:`SidebandLines`, computed once per window) and the line-energy
    indicators (:func:`line_indicators`) as shares of the window's mean square;
 5. the baseline entry of the window's speed bin (None while learning or off-steady, with the
-   reason), the latest prediction stamped at or before the window's end, and the
-   data-quality counts since the previous window (:class:`QualityCounts`).
+   reason) and the learned spread of the checks' statistics in it, the latest prediction
+   stamped at or before the window's end, and the data-quality counts since the previous
+   window (:class:`QualityCounts`).
 
 A window that cannot be analysed spectrally (no speed, a speed below ``min_speed_rpm``, fewer
 than half of its samples finite) has ``spectrum = None`` and says why in ``skipped``.
@@ -50,6 +56,7 @@ __all__ = [
     'SidebandLines',
     'QualityCounts',
     'analyse_window',
+    'level_step_db',
     'failed_window',
     'sideband_lines',
     'line_indicators',
@@ -166,7 +173,8 @@ class Window:
     spread_rpm : float
         Range (max - min) of the input speed within the window [rpm]; NaN when unknown.
     steady : bool
-        ``spread_rpm <= baseline_speed_bin_rpm / 2``: baseline comparison and learning allowed.
+        ``spread_rpm <= baseline_speed_bin_rpm / 2`` and ``|step_db| <= stationarity_step_db``:
+        baseline comparison and learning allowed.
     axis : str
         ``'hz'`` or ``'order'`` (order-tracked spectrum).
     scale : float
@@ -184,6 +192,13 @@ class Window:
         ``baseline_note``.
     baseline_note : str
         Why ``baseline`` is None ('' when it is not).
+    baseline_spread : Mapping[str, tuple of float]
+        ``{statistic: (mu, sigma)}`` [dB]: the spread of the checks' statistics over the
+        bin's learning windows (:meth:`~planetary_monitor.monitoring.baseline.Baseline.spread`;
+        empty when unknown).
+    step_db : float
+        ``20 log10(rms_2 / rms_1)`` of the window's second half over its first [dB] (NaN when
+        not computed).
     prediction : Prediction or None
         The latest prediction stamped at or before ``end_s``.
     quality : QualityCounts
@@ -213,6 +228,10 @@ class Window:
     quality: QualityCounts
     skipped: str = ''
     skipped_level: Level = Level.STALE
+    baseline_spread: Mapping[str, tuple[float, float]] = field(
+        default_factory=lambda: MappingProxyType({})
+    )
+    step_db: float = math.nan
 
     @property
     def mesh(self) -> float:
@@ -307,6 +326,7 @@ def line_indicators(
     lines: SidebandLines,
     n_harmonics: int,
     mean_square: float,
+    smear: float = 0.0,
 ) -> dict[str, float]:
     """Line energies as shares of the window's mean square (a pure gain change cancels).
 
@@ -314,8 +334,11 @@ def line_indicators(
     (:func:`~planetary_monitor.dsp.indicators.line_energies`) and ``ms`` the window's mean
     square:
 
-    - ``mesh_h{h} = E(h f_m, hw_c) / ms`` for the mesh harmonics below 0.95 x Nyquist
-      (``hw_c = 1.5`` bins);
+    - ``mesh_h{h} = E(h f_m, hw_h) / ms`` for the mesh harmonics below 0.95 x Nyquist, with
+      ``hw_h = hw_c + smear h f_m`` (``hw_c = 1.5`` bins): a speed that varies by
+      ``+- smear`` (relative) within the window spreads line h over ``h f_m (1 +- smear)``,
+      and the band holds all of it (speed jitter would otherwise move energy out of a fixed
+      band from window to window);
     - ``sideband_line{i} = sum_h [E(h f_m + o_i, hw) + E(h f_m - o_i, hw)] / ms`` for sideband
       line i (offset ``o_i``), with ``hw = min(hw_c, 0.45 x the smallest line gap)``;
     - ``sideband_{m}``: the sum over member m's lines.
@@ -334,6 +357,9 @@ def line_indicators(
         Mesh harmonics h = 1..n_harmonics examined.
     mean_square : float
         The window's mean square [units^2] (the normaliser ``ms``).
+    smear : float, optional
+        Relative half-range of the speed within the window, ``(max - min) / (2 mean)``, on a
+        Hz axis (0 for an order-tracked spectrum, whose lines do not move).
     """
     nyquist = spec.frequency_hz[-1]
     carriers = np.array(
@@ -348,7 +374,8 @@ def line_indicators(
         [carriers[:, None] + offsets[None, :], carriers[:, None] - offsets[None, :]]
     )
     centres = np.concatenate([carriers, both.ravel()])
-    widths = np.concatenate([np.full(carriers.size, halfwidth), np.full(both.size, hw)])
+    carrier_widths = halfwidth + max(float(smear), 0.0) * carriers
+    widths = np.concatenate([carrier_widths, np.full(both.size, hw)])
     energy = indicators.line_energies(spec, centres, widths) / norm
     ind = {f'mesh_h{h}': float(e) for h, e in enumerate(energy[: carriers.size], start=1)}
     e = energy[carriers.size :].reshape(both.shape).sum(axis=0)
@@ -494,6 +521,27 @@ def condition_indicators(
     return out
 
 
+def level_step_db(x: np.ndarray, finite: np.ndarray | None = None) -> float:
+    """The level step within a window: ``20 log10(rms_2 / rms_1)`` [dB], the RMS of its
+    second half over that of its first (finite samples only; NaN when a half has none, or is
+    silent).
+
+    Parameters
+    ----------
+    x : ndarray
+        The window's samples, mean removed.
+    finite : ndarray of bool, optional
+        Which samples are finite (default: all).
+    """
+    half = x.size // 2
+    ok = np.ones(x.size, bool) if finite is None else finite
+    first, second = x[:half][ok[:half]], x[half:][ok[half:]]
+    if first.size == 0 or second.size == 0:
+        return math.nan
+    ms1, ms2 = float(np.mean(first**2)), float(np.mean(second**2))
+    return 10.0 * math.log10(ms2 / ms1) if ms1 > 0 and ms2 > 0 else math.nan
+
+
 def failed_window(
     start_s: float, end_s: float, fs: float, reason: str, quality: QualityCounts
 ) -> Window:
@@ -626,7 +674,14 @@ def analyse_window(
     v_grid = np.interp(start_s + np.arange(x.size) / fs, t, v)
     variation = (v_grid.max() - v_grid.min()) / max(np.mean(v_grid), 1e-9)
     spread_rpm = float(rad_s_to_rpm(float(v_grid.max() - v_grid.min())))
-    steady = spread_rpm <= 0.5 * c.baseline_speed_bin_rpm
+    step_db = level_step_db(xf, finite)
+    unsteady = ''
+    if abs(step_db) > c.stationarity_step_db:
+        unsteady = (
+            f'level step {step_db:+.1f} dB between the halves of the window, more than '
+            f'stationarity_step_db {c.stationarity_step_db:g}'
+        )
+    steady = spread_rpm <= 0.5 * c.baseline_speed_bin_rpm and not unsteady
     k = kinematics(gearset, speed_rpm)
     nperseg = max(16, int(2 * x.size / (c.averages + 1)))
     if variation > c.order_tracking_threshold:
@@ -655,9 +710,12 @@ def analyse_window(
         spec = amplitude_spectrum(xf, fs, window=c.window_function, nperseg=nperseg, overlap=0.5)
         scale = 1.0
     lines = sideband_lines(k, scale, spec.resolution_hz, c.n_sidebands)
-    ind.update(line_indicators(spec, k.mesh_hz * scale, lines, c.n_harmonics, ind['rms'] ** 2))
+    smear = 0.5 * variation if axis == 'hz' else 0.0
+    ind.update(
+        line_indicators(spec, k.mesh_hz * scale, lines, c.n_harmonics, ind['rms'] ** 2, smear)
+    )
     ind.update(condition_indicators(xf, fs, v_grid, k, gearset, c))
-    base, note = baseline.entry(speed_rpm, steady, spread_rpm)
+    base, note = baseline.entry(speed_rpm, steady, spread_rpm, unsteady)
     return Window(
         **common,
         speed_rpm=speed_rpm,
@@ -672,4 +730,6 @@ def analyse_window(
         baseline=base,
         baseline_note=note,
         quality=quality,
+        baseline_spread=MappingProxyType(dict(baseline.spread(speed_rpm))) if base else {},
+        step_db=step_db,
     )

@@ -420,15 +420,31 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 1.0),
         positive,
     ),
-    'sideband_warn_db': ('sideband rise over the baseline for WARN [dB]', False, None, None),
-    'sideband_error_db': (
-        'sideband rise over the baseline for ERROR [dB] (>= warn)',
+    'sideband_warn_db': (
+        'floor of the WARN limit of the sideband rise and the mesh-share change over the '
+        'baseline (limit max(floor, warn_z sigma)) [dB]',
         False,
         None,
         None,
     ),
-    'level_warn_db': ('RMS rise over the baseline for WARN [dB]', False, None, None),
-    'level_error_db': ('RMS rise over the baseline for ERROR [dB] (>= warn)', False, None, None),
+    'sideband_error_db': (
+        'floor of the ERROR limit of the sideband rise and mesh-share change [dB] (>= warn)',
+        False,
+        None,
+        None,
+    ),
+    'level_warn_db': (
+        'floor of the WARN limit of the RMS rise over the baseline [dB]',
+        False,
+        None,
+        None,
+    ),
+    'level_error_db': (
+        'floor of the ERROR limit of the RMS rise over the baseline [dB] (>= warn)',
+        False,
+        None,
+        None,
+    ),
     'baseline_windows': ('healthy windows learned per speed bin', True, (1, 100000), None),
     'baseline_speed_bin_rpm': ('width of a baseline speed bin [rpm]', True, None, positive),
     'stale_after_s': (
@@ -508,6 +524,27 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 100.0),
         None,
     ),
+    'warn_z': (
+        'statistical limits: a compared statistic is a WARN beyond max(its check floor '
+        '*_warn_db, warn_z sigma) over its learned mean (sigma: its standard deviation over '
+        'the baseline windows) [-]',
+        False,
+        (0.0, 100.0),
+        None,
+    ),
+    'error_z': (
+        'statistical limits: ERROR beyond max(*_error_db, error_z sigma) (>= warn_z) [-]',
+        False,
+        (0.0, 100.0),
+        None,
+    ),
+    'stationarity_step_db': (
+        'a window whose halves differ in RMS by more than this (a load step, another machine '
+        'starting) is not compared with the baseline nor learned [dB]',
+        False,
+        None,
+        positive,
+    ),
     'namespace': (  # not a parameter: the node's own namespace (NODE_SET_FIELDS)
         "prefix of the status names: 'rig2' publishes 'rig2/planetary_monitor: <check>' "
         "('' = 'planetary_monitor: <check>')",
@@ -516,13 +553,18 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         None,
     ),
     'gear_warn_db': (
-        'gear condition: rise of a shaft average (NA4, FM4, residual energy) over the '
-        'baseline for WARN [dB]',
+        "gear condition: floor of the WARN limit of a shaft average's rise (FM4, "
+        'difference-signal moment) over the baseline [dB]',
         False,
         None,
         positive,
     ),
-    'gear_error_db': ('gear condition: rise for ERROR [dB] (>= warn)', False, None, None),
+    'gear_error_db': (
+        'gear condition: floor of the ERROR limit of a shaft average rise [dB] (>= warn)',
+        False,
+        None,
+        None,
+    ),
     'localisation_margin_db': (
         'a member is named only when its evidence leads every other member by this much [dB]; '
         "else the status says 'unlocalised'",
@@ -563,6 +605,13 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         '1.25 x the running frequency)',
         False,
         None,
+        None,
+    ),
+    'severity_alarm_fraction': (
+        'vibration severity: with a baseline, WARN (the ISO 20816-1 ALARM) at the baseline '
+        'velocity plus this fraction of the zone B/C boundary (0 = zone C); zone D is ERROR',
+        False,
+        (0.0, 10.0),
         None,
     ),
     'severity_ab_mm_s': (

@@ -8,6 +8,7 @@ level changes.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +26,19 @@ BAGS = Path(__file__).resolve().parents[2] / 'bags'
 CFG = PipelineConfig(alarm_k=2, alarm_n=3, clear_windows=2, hysteresis_db=3.0)
 
 
-def sideband(level, rise_db):
+def sideband(level, rise_db, limits=(6.0, 12.0)):
+    """A raw sideband status graded ``rise_db`` against WARN/ERROR limits ``limits``."""
     return CheckStatus.make(
         'planetary_monitor: sideband fault',
         level,
         f'raw {level.name}',
         '',
-        {'sun_rise_db': rise_db},
+        {
+            'sun_rise_db': rise_db,
+            'graded_db': rise_db,
+            'warn_limit_db': limits[0],
+            'error_limit_db': limits[1],
+        },
     )
 
 
@@ -122,17 +129,22 @@ def changes(levels):
 
 def test_a_bag_near_its_threshold_does_not_flap():
     """Ring fault bag, sideband WARN threshold at the median of the fault's own plateau:
-    the raw window levels flap, the published alarm is raised once and held."""
+    the raw window levels flap, the published alarm is raised once and held. The limits are
+    the floors alone (``warn_z = error_z = 0``), so the threshold is where the test puts it."""
     gs = load_gearset('dong2021')
     bag = BAGS / 'ring_fault_1500rpm'
-    first = analyze_bag(bag, gs, PipelineConfig(), keep_signal=False)
+    floors_only = PipelineConfig(warn_z=0.0, error_z=0.0)
+    first = analyze_bag(bag, gs, floors_only, keep_signal=False)
     plateau = [
-        max(float(v) for k, v in w.raw_statuses[2].values if k.endswith('_rise_db'))
+        float(w.raw_statuses[2].values_dict()['graded_db'])
         for w in first.windows
         if w.start_s - BUNDLED_START_S >= 12.0  # windows wholly after the fault onset
+        and 'graded_db' in w.raw_statuses[2].values_dict()
     ]
     threshold = float(np.median(plateau))
-    cfg = PipelineConfig(sideband_warn_db=threshold, sideband_error_db=threshold + 100.0)
+    cfg = dataclasses.replace(
+        floors_only, sideband_warn_db=threshold, sideband_error_db=threshold + 100.0
+    )
     result = analyze_bag(bag, gs, cfg, keep_signal=False)
     raw = [w.raw_statuses[2].level for w in result.windows]
     published = [w.statuses[2].level for w in result.windows]
@@ -148,3 +160,27 @@ def test_a_bag_near_its_threshold_does_not_flap():
     assert changes([s.level for s in timeline]) <= 2  # STALE -> OK -> WARN
     last = timeline[-1].values_dict()
     assert float(last['alarm_held_s']) > 0 and 'alarm_since_s' in last
+
+
+def test_a_window_not_compared_holds_the_alarm():
+    """Windows the check did not compare (learning, a changing operating condition) neither
+    count towards raising nor clear an active level."""
+    W, O = Level.WARN, Level.OK  # noqa: N806, E741
+    alarm = Alarm(SidebandFault())
+    drive(alarm, [(W, 7.0), (W, 7.0)])
+    paused = CheckStatus.make(
+        'planetary_monitor: sideband fault',
+        Level.OK,
+        'operating condition changing (level step): baseline comparison paused',
+        '',
+        {'comparison': 'paused'},
+    )
+    held = [alarm.update(paused, 2.0 + i, 6.0 + i, CFG) for i in range(5)]
+    assert all(s.level == W for s in held)
+    assert 'WARN held since 0.000 s, comparison paused' in held[0].message
+    assert held[-1].values_dict()['raw_level'] == 'OK'
+    assert drive(alarm, [(O, 2.0)])[0].level == W  # the first window below counts 1 of 2
+    fresh = Alarm(SidebandFault())
+    out = [fresh.update(paused, float(i), float(i) + 4, CFG) for i in range(3)]
+    assert [s.level for s in out] == [O, O, O]
+    assert drive(fresh, [(W, 7.0)])[0].level == O  # paused windows did not count

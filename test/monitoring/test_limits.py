@@ -1,0 +1,207 @@
+"""Statistical alarm limits, the stationarity gate and the ISO 20816-1 ALARM (issue 11).
+
+- the baseline learns the spread (mu, sigma) of every statistic the checks compare, on its
+  own learning windows (Welford), and keeps it through its file;
+- a check's limits are ``max(floor, z sigma)`` over ``mu``;
+- a window across a level step is neither compared nor learned, and says why;
+- vibration severity: WARN at the baseline velocity plus 25 % of the B/C boundary, zone D
+  always ERROR.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import MappingProxyType
+
+import numpy as np
+import pytest
+from gear_signals import BlockStream, gear_signal
+
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.baseline import Baseline, Welford
+from planetary_monitor.monitoring.checks import VibrationLevel, VibrationSeverity
+from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.monitoring.window import level_step_db
+from planetary_monitor.status import Level
+from planetary_monitor.units import rpm_to_rad_s
+
+RPM = 1500.0
+
+
+@pytest.fixture(scope='module')
+def gs():
+    return load_gearset('dong2021')
+
+
+def config(**kw):
+    base = dict(baseline_windows=4, alarm_k=1, alarm_n=1, clear_windows=1, hysteresis_db=0.0)
+    base.update(kw)
+    return PipelineConfig(**base)
+
+
+def feed(pipe, stream, seconds, fn):
+    out = []
+    for _ in range(int(round(seconds * stream.fs / stream.n))):
+        block = stream.next(fn, RPM)
+        pipe.add_speed(block.stamp_s, float(rpm_to_rad_s(RPM)))
+        out += pipe.add_vibration(block)
+    return out
+
+
+def signal(gs, seed=1, level=1.0):
+    rng = np.random.default_rng(seed)
+    return lambda t: gear_signal(gs, t, RPM, rng=rng, level=level)
+
+
+@pytest.fixture(scope='module')
+def compared(gs):
+    """A healthy window compared with its learned baseline."""
+    pipe = MonitoringPipeline(gs, config())
+    res = feed(pipe, BlockStream(), 12, signal(gs))
+    window = res[-1].window
+    assert window.baseline is not None and window.baseline_spread
+    return window
+
+
+def test_welford_is_the_sample_mean_and_deviation():
+    x = np.random.default_rng(3).normal(2.0, 0.7, 50)
+    w = Welford()
+    for v in [*x, math.nan]:
+        w.add(float(v))
+    assert w.n == 50
+    assert w.mean == pytest.approx(np.mean(x))
+    assert w.sd == pytest.approx(np.std(x, ddof=1))
+    assert Welford().sd == 0.0
+
+
+def test_the_spread_is_learned_on_the_bins_own_windows_and_saved(tmp_path):
+    values = [1.0, 1.1, 0.9, 1.3, 1.05]
+    base = Baseline(100.0, len(values))
+    for r in values:
+        base.learn(1500.0, {'rms': r}, lambda ref, r=r: {'rms': 20 * math.log10(r / ref['rms'])})
+    d = 20 * np.log10(np.array(values) / np.median(values))
+    mu, sigma = base.spread(1500.0)['rms']
+    assert mu == pytest.approx(np.mean(d)) and sigma == pytest.approx(np.std(d, ddof=1))
+    assert base.spread(3000.0) == {}
+    path = tmp_path / 'b.json'
+    base.save(path)
+    loaded = Baseline.load(path)
+    assert loaded.spread(1500.0)['rms'] == pytest.approx((mu, sigma))
+    # a version-1 file (no spread) still loads: its checks use the floors
+    doc = base.to_dict()
+    doc['version'] = 1
+    for b in doc['bins']:
+        del b['spread_db']
+    assert Baseline.from_dict(doc).spread(1500.0) == {}
+
+
+def test_the_pipeline_learns_the_spread_of_every_compared_statistic(compared):
+    names = set(compared.baseline_spread)
+    assert 'rms' in names and 'mesh_h1' in names
+    assert {'sideband sun', 'sideband planet', 'sideband ring'} <= names
+    assert any(n.startswith('gear sun ') for n in names)
+    assert all(sigma >= 0 for _, sigma in compared.baseline_spread.values())
+
+
+@pytest.mark.parametrize('sigma, warn, error', [(0.5, 6.0, 12.0), (2.0, 8.0, 16.0)])
+def test_limits_are_the_floor_or_z_sigma_over_mu(compared, sigma, warn, error):
+    window = dataclasses.replace(
+        compared, baseline_spread=MappingProxyType({'rms': (0.25, sigma)})
+    )
+    cfg = config(warn_z=4.0, error_z=8.0)
+    s = VibrationLevel().run(window, cfg).values_dict()
+    assert float(s['warn_limit_db']) == pytest.approx(warn)
+    assert float(s['error_limit_db']) == pytest.approx(error)
+    assert float(s['graded_db']) == pytest.approx(float(s['rise_db']) - 0.25, abs=1e-4)
+    # the same excess is a WARN against the floor alone, OK against 4 sigma = 8 dB
+    big = dataclasses.replace(
+        window,
+        indicators=MappingProxyType(
+            {**window.indicators, 'rms': window.indicators['rms'] * 10 ** (7.0 / 20)}
+        ),
+    )
+    level = VibrationLevel().run(big, cfg).level
+    assert level == (Level.WARN if warn < 7.0 else Level.OK)
+
+
+def test_level_step_of_a_window():
+    x = np.ones(1000)
+    x[500:] = 2.0
+    assert level_step_db(x) == pytest.approx(20 * math.log10(2.0))
+    assert math.isnan(level_step_db(np.zeros(100)))
+
+
+def test_a_window_across_a_level_step_is_neither_compared_nor_learned(gs):
+    pipe = MonitoringPipeline(gs, config())
+    stream = BlockStream()
+    feed(pipe, stream, 10, signal(gs))
+    res = feed(pipe, stream, 10, signal(gs, seed=2, level=1.5))  # +3.5 dB from 10 s
+    across = [r for r in res if r.start_s < 10.0 < r.end_s]
+    after = [r for r in res if r.start_s >= 10.0]
+    assert across and after
+    for r in across:
+        assert r.window.baseline is None and not r.window.steady
+        assert 'operating condition changing (level step' in r.window.baseline_note
+        status = {s.name: s for s in r.statuses}['planetary_monitor: vibration level']
+        assert 'operating condition changing' in status.message
+    assert all(r.window.baseline is not None for r in after)  # compared again once steady
+    # a bin still learning does not learn a window across a step
+    learner = MonitoringPipeline(gs, config(baseline_windows=50))
+    stream = BlockStream()
+    res = feed(learner, stream, 8, signal(gs))
+    before = learner.baseline.progress(RPM)
+    res = feed(learner, stream, 4, signal(gs, seed=2, level=1.5))
+    assert learner.baseline.progress(RPM) == before + sum(r.window.steady for r in res)
+    assert not all(r.window.steady for r in res)
+
+
+def severity_window(window, v, v_0=None, steady=True):
+    base = None if v_0 is None else MappingProxyType({**window.baseline, 'velocity_rms_mm_s': v_0})
+    return dataclasses.replace(
+        window,
+        indicators=MappingProxyType({**window.indicators, 'velocity_rms_mm_s': v}),
+        baseline=base,
+        steady=steady,
+        baseline_note='' if steady else 'operating condition changing (level step +2.0 dB)',
+    )
+
+
+@pytest.mark.parametrize(
+    'v, v_0, steady, level, text',
+    [
+        (3.3, 3.0, True, Level.OK, 'itself in zone C'),  # ALARM at 3.0 + 0.25 x 2.8 = 3.7
+        (3.8, 3.0, True, Level.WARN, 'ALARM at 3.7 mm/s'),
+        (1.6, 1.0, True, Level.OK, 'ALARM at 1.7 mm/s'),
+        (1.8, 1.0, True, Level.WARN, 'zone B'),  # a change from the machine's normal
+        (4.6, 4.0, True, Level.ERROR, 'zone D'),  # zone D: whatever the baseline
+        (3.3, None, True, Level.WARN, 'zone C'),  # no baseline: the zones
+        (3.3, None, False, Level.OK, 'zone C not judged'),  # a changing condition
+        (4.6, None, False, Level.ERROR, 'zone D'),
+    ],
+)
+def test_severity_alarm_over_the_machines_own_baseline(compared, v, v_0, steady, level, text):
+    cfg = config()  # group 2, rigid: 1.4 / 2.8 / 4.5 mm/s
+    s = VibrationSeverity().run(severity_window(compared, v, v_0, steady), cfg)
+    assert s.level == level, s.message
+    assert text in s.message
+
+
+def test_severity_alarm_fraction_zero_is_the_zones(compared):
+    cfg = config(severity_alarm_fraction=0.0)
+    s = VibrationSeverity().run(severity_window(compared, 3.3, 3.0), cfg)
+    assert s.level == Level.WARN
+
+
+@pytest.mark.parametrize(
+    'kw, text',
+    [
+        (dict(warn_z=-1.0), 'warn_z must be >= 0'),
+        (dict(warn_z=5.0, error_z=4.0), 'error_z must be >= warn_z'),
+        (dict(stationarity_step_db=0.0), 'stationarity_step_db must be > 0'),
+        (dict(severity_alarm_fraction=-0.1), 'severity_alarm_fraction must be >= 0'),
+    ],
+)
+def test_bad_limit_parameters(kw, text):
+    with pytest.raises(ValueError, match=text):
+        PipelineConfig(**kw)
