@@ -2,19 +2,23 @@
 """Labelled detection evaluation of the monitoring pipeline (issue 11, item 5).
 
 Runs the very pipeline the comparison node runs (:class:`~planetary_monitor.monitoring.
-pipeline.MonitoringPipeline`, default :class:`PipelineConfig`, offline, no ROS) on labelled
+pipeline.MonitoringPipeline`, default :class:`PipelineConfig` but the rig's declared machine
+class for the ISO zones, :data:`RIG_CLASS`; offline, no ROS) on labelled
 output of the realistic virtual rig (:class:`~planetary_monitor.sources.rig_parts.
 RigConditions`) and on the real SpectraQuest pair in the repository, and prints
 
 1. one line per run (class, severity, speed, SNR, variant, detected, delay, member named);
 2. a table per class and severity: runs, detected, median delay after onset, member right;
-3. the SpectraQuest lines;
-4. LAST, ``detection_rate D false_alarm_rate F localisation L delay_s T``.
+3. the false-alarm split: which check alarms on the healthy windows, per operating phase
+   (steady, ramp / after ramp, before / across / after a load step) and per SNR, published
+   and raw (per-window) levels;
+4. the SpectraQuest lines;
+5. LAST, ``detection_rate D false_alarm_rate F localisation L delay_s T``.
 
 Design (fixed seeds; nothing here is tuned to a run or a file):
 
 - Cases: healthy runs and sun, planet and ring tooth faults at severities 0.05, 0.1, 0.2,
-  0.3; each case draws (seed ``1000 + case``) a speed in 800-3000 rpm, an SNR in
+  0.3; each case draws (seed ``seed_base + case``) a speed in 800-3000 rpm, an SNR in
   {10, 20, 30, 40} dB and a variant: ``steady``, ``ramp`` (the speed ramps up from 80 % of
   its final value over the first 8 s, then holds) or ``load step`` (the mean load rises 25 %
   at 8 s, before the onset). Times count from the first sample fed to the pipeline; the
@@ -46,11 +50,16 @@ Design (fixed seeds; nothing here is tuned to a run or a file):
   documented). Reported on its own lines, not in D/F/L (which broken member is the true
   one is not documented, so the name is reported, not scored).
 
+- Seeds: ``--split dev`` (seed base 1000, the default) is the grid the alarm defaults were
+  chosen on (``benchmarks/detection_sweep.py``); ``--split test`` (seed base 2000: other
+  rigs, speeds, SNRs, variants and noise) is held out, run once to report them.
+
 Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two shared cores)::
 
     .venv/bin/python benchmarks/detection_eval.py --quick   # 1 run per class and severity
     .venv/bin/python benchmarks/detection_eval.py           # the full grid
     .venv/bin/python benchmarks/detection_eval.py --cache /tmp/rig  # keep the rig streams
+    .venv/bin/python benchmarks/detection_eval.py --split test      # the held-out seeds
 """
 
 from __future__ import annotations
