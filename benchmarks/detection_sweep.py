@@ -20,8 +20,8 @@ development seeds only (``--split dev``); the held-out result is
 
 Usage::
 
-    .venv/bin/python benchmarks/detection_sweep.py --cache /work/rigcache           # dev grid
-    .venv/bin/python benchmarks/detection_sweep.py --cache /work/rigcache --quick   # 15 runs
+    .venv/bin/python benchmarks/detection_sweep.py --cache /tmp/rig           # dev grid
+    .venv/bin/python benchmarks/detection_sweep.py --cache /tmp/rig --quick   # 15 runs
 """
 
 from __future__ import annotations
@@ -48,9 +48,9 @@ from planetary_monitor.monitoring.pipeline import MonitoringPipeline  # noqa: E4
 
 #: The swept limits: (warn_z, floor scale); error_z = 2 warn_z, and every check's WARN and
 #: ERROR floors are its default floors times the scale.
-LIMITS = tuple(itertools.product((3.0, 4.0, 6.0), (0.75, 1.0, 1.25)))
+LIMITS = tuple(itertools.product((4.0, 6.0, 8.0), (0.35, 0.5, 0.75, 1.0)))
 #: The swept alarm parameters: (alarm_k, alarm_n, clear_windows, hysteresis_db).
-ALARMS = ((2, 3, 5, 3.0), (3, 5, 5, 3.0), (4, 6, 5, 3.0), (3, 5, 8, 3.0))
+ALARMS = tuple((k, n, 5, h) for k, n in ((2, 3), (3, 5), (4, 6)) for h in (1.5, 3.0))
 FLOORS = (
     'sideband_warn_db',
     'sideband_error_db',
