@@ -13,7 +13,8 @@ on physical grounds (docs/alarms.md).
 
 It prints one line per setting, ``D F L T`` as in ``detection_eval.py``, the settings that
 meet ``D >= 0.95`` and ``F <= 0.01`` marked, and LAST the chosen setting: the highest D
-among the settings with ``F <= 0.01`` (ties: the lower F, then the shorter delay), or the
+among the settings with ``F <= 0.01`` (ties: the lower F, the shorter delay, then the
+higher floors, the larger ``warn_z`` and the larger hysteresis), or the
 lowest F when none reaches it. That is the rule the defaults were chosen by, on the
 development seeds only (``--split dev``); the held-out result is
 ``detection_eval.py --split test``.
@@ -160,8 +161,11 @@ def main(argv: list[str] | None = None) -> int:
             f'{d:.3f}  {f:.4f}  {loc:.3f} {t:<4.1f} {"meets D, F" if ok else ""}'
         )
     within = [r for r in rows if r[2] <= 0.01]
-    if within:  # the highest D with F within the goal; ties: lower F, then shorter delay
-        setting, d, f, loc, t = max(within, key=lambda r: (r[1], -r[2], -r[4]))
+    if within:  # the highest D with F within the goal; ties: lower F, shorter delay, then
+        # the more conservative setting (higher floors, larger z, larger hysteresis)
+        setting, d, f, loc, t = max(
+            within, key=lambda r: (r[1], -r[2], -r[4], r[0][1], r[0][0], r[0][5])
+        )
     else:  # none meets F: the lowest F
         setting, d, f, loc, t = min(rows, key=lambda r: (r[2], -r[1]))
     warn_z, scale, k, n, clear, hyst = setting

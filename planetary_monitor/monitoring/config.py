@@ -129,14 +129,14 @@ class PipelineConfig:
         Predicted lines weaker than this fraction of the strongest are ignored. Default 0.05.
     sideband_warn_db : float
         Floor of the WARN limit of the sideband rise and the mesh-share change over the baseline
-        (limit max(floor, warn_z sigma)) [dB]. Default 6.0.
+        (limit max(floor, warn_z sigma)) [dB]. Default 4.5.
     sideband_error_db : float
         Floor of the ERROR limit of the sideband rise and mesh-share change [dB] (>= warn). Default
-        12.0.
+        9.0.
     level_warn_db : float
-        Floor of the WARN limit of the RMS rise over the baseline [dB]. Default 6.0.
+        Floor of the WARN limit of the RMS rise over the baseline [dB]. Default 4.5.
     level_error_db : float
-        Floor of the ERROR limit of the RMS rise over the baseline [dB] (>= warn). Default 12.0.
+        Floor of the ERROR limit of the RMS rise over the baseline [dB] (>= warn). Default 9.0.
     baseline_windows : int
         Healthy windows learned per speed bin. Default 8.
     baseline_speed_bin_rpm : float
@@ -164,9 +164,9 @@ class PipelineConfig:
         not analysed (a data-quality event). Default 4194304.
     alarm_k : int
         A level (WARN, ERROR) is raised when it holds in alarm_k of the last alarm_n windows.
-        Default 3.
+        Default 4.
     alarm_n : int
-        Windows of the k-of-n persistence rule (>= alarm_k). Default 5.
+        Windows of the k-of-n persistence rule (>= alarm_k). Default 6.
     clear_windows : int
         An active level clears after this many consecutive windows below it. Default 5.
     hysteresis_db : float
@@ -175,10 +175,10 @@ class PipelineConfig:
     warn_z : float
         Statistical limits: a compared statistic is a WARN beyond max(its check floor *_warn_db,
         warn_z sigma) over its learned mean (sigma: its standard deviation over the baseline
-        windows) [-]. Default 4.0.
+        windows) [-]. Default 6.0.
     error_z : float
         Statistical limits: ERROR beyond max(*_error_db, error_z sigma) (>= warn_z) [-]. Default
-        8.0.
+        12.0.
     stationarity_step_db : float
         A window whose halves differ in RMS by more than this (a load step, another machine
         starting) is not compared with the baseline nor learned [dB]. Default 1.0.
@@ -187,10 +187,10 @@ class PipelineConfig:
         'planetary_monitor: <check>'). Default ''.
     gear_warn_db : float
         Gear condition: floor of the WARN limit of a shaft average's rise (FM4, difference-signal
-        moment) over the baseline [dB]. Default 6.0.
+        moment) over the baseline [dB]. Default 4.5.
     gear_error_db : float
         Gear condition: floor of the ERROR limit of a shaft average rise [dB] (>= warn). Default
-        12.0.
+        9.0.
     localisation_margin_db : float
         A member is named only when its evidence leads every other member by this much [dB]; else
         the status says 'unlocalised'. Default 3.0.
@@ -234,10 +234,10 @@ class PipelineConfig:
     order_tracking_threshold: float = 0.01  # relative speed variation that switches to orders
     min_snr_db: float = 6.0  # a line is present this far above the floor
     predicted_line_fraction: float = 0.05  # predicted lines weaker than this are ignored
-    sideband_warn_db: float = 6.0
-    sideband_error_db: float = 12.0
-    level_warn_db: float = 6.0
-    level_error_db: float = 12.0
+    sideband_warn_db: float = 4.5  # floors of the limits (defaults from the evaluation:
+    sideband_error_db: float = 9.0  # docs/alarms.md, benchmarks/detection_sweep.py)
+    level_warn_db: float = 4.5
+    level_error_db: float = 9.0
     baseline_windows: int = 8
     baseline_speed_bin_rpm: float = 100.0
     stale_after_s: float = 3.0
@@ -250,22 +250,22 @@ class PipelineConfig:
     max_speed_rpm: float = DEFAULT_MAX_SPEED_RPM  # |speed| above this is rejected as implausible
     max_window_s: float = 60.0  # longest analysis window (window_revs at a low speed) [s]
     max_spectrum_points: int = 2**22  # cap on a window's samples and order-tracking grid
-    alarm_k: int = 3  # a level is raised when it holds in alarm_k ...
-    alarm_n: int = 5  # ... of the last alarm_n evaluated windows
+    alarm_k: int = 4  # a level is raised when it holds in alarm_k ...
+    alarm_n: int = 6  # ... of the last alarm_n evaluated windows
     clear_windows: int = 5  # and cleared after this many windows below it ...
     hysteresis_db: float = 3.0  # ... by this margin under its threshold (dB-graded checks)
     # statistical limits: a compared statistic's WARN limit is max(<check>_warn_db, warn_z
     # sigma) over its learned mean, ERROR max(<check>_error_db, error_z sigma); sigma is its
     # standard deviation over the baseline's learning windows [dB]
-    warn_z: float = 4.0
-    error_z: float = 8.0
+    warn_z: float = 6.0
+    error_z: float = 12.0
     # stationarity: a window whose second half's RMS differs from its first half's by more
     # than this is not compared with the baseline (nor learned) [dB]
     stationarity_step_db: float = 1.0
     namespace: str = ''  # status names '<namespace>/planetary_monitor: <check>' ('' = root)
     # gear condition (TSA indicators against the baseline) and localisation
-    gear_warn_db: float = 6.0  # rise of FM4 / difference-signal moment of a shaft's average
-    gear_error_db: float = 12.0
+    gear_warn_db: float = 4.5  # rise of FM4 / difference-signal moment of a shaft's average
+    gear_error_db: float = 9.0
     localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
     lattice_margin_db: float = 2.0  # rise of a member's own fault-lattice lines that names it
     tsa_samples_per_tooth: int = 16  # angular resampling: points per mesh cycle

@@ -128,9 +128,10 @@ def changes(levels):
 
 
 def test_a_bag_near_its_threshold_does_not_flap():
-    """Ring fault bag, sideband WARN threshold at the median of the fault's own plateau:
-    the raw window levels flap, the published alarm is raised once and held. The limits are
-    the floors alone (``warn_z = error_z = 0``), so the threshold is where the test puts it."""
+    """Ring fault bag, sideband WARN threshold at the lower quartile of the fault's own
+    plateau (a quarter of its windows under it): the raw window levels flap, the published
+    alarm (default persistence and hysteresis) is raised once and held. The limits are the
+    floors alone (``warn_z = error_z = 0``), so the threshold is where the test puts it."""
     gs = load_gearset('dong2021')
     bag = BAGS / 'ring_fault_1500rpm'
     floors_only = PipelineConfig(warn_z=0.0, error_z=0.0)
@@ -141,7 +142,7 @@ def test_a_bag_near_its_threshold_does_not_flap():
         if w.start_s - BUNDLED_START_S >= 12.0  # windows wholly after the fault onset
         and 'graded_db' in w.raw_statuses[2].values_dict()
     ]
-    threshold = float(np.median(plateau))
+    threshold = float(np.quantile(plateau, 0.25))
     cfg = dataclasses.replace(
         floors_only, sideband_warn_db=threshold, sideband_error_db=threshold + 100.0
     )
