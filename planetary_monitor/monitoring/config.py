@@ -194,6 +194,10 @@ class PipelineConfig:
     localisation_margin_db : float
         A member is named only when its evidence leads every other member by this much [dB]; else
         the status says 'unlocalised'. Default 3.0.
+    lattice_margin_db : float
+        Localisation on a planetary set: rise of a member's own fault-lattice lines (the winsorised
+        mean synchronous line power over noise, against the baseline) that counts as evidence off
+        the planet-pass lattice; with none the ring is named [dB]. Default 2.0.
     tsa_samples_per_tooth : int
         Time-synchronous averages: points per mesh cycle of the angular resampling. Default 16.
     tsa_reference : str

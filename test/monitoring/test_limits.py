@@ -109,7 +109,7 @@ def test_limits_are_the_floor_or_z_sigma_over_mu(compared, sigma, warn, error):
     window = dataclasses.replace(
         compared, baseline_spread=MappingProxyType({'rms': (0.25, sigma)})
     )
-    cfg = config(warn_z=4.0, error_z=8.0)
+    cfg = config(warn_z=4.0, error_z=8.0, level_warn_db=6.0, level_error_db=12.0)
     s = VibrationLevel().run(window, cfg).values_dict()
     assert float(s['warn_limit_db']) == pytest.approx(warn)
     assert float(s['error_limit_db']) == pytest.approx(error)

@@ -155,7 +155,7 @@ def test_a_weak_predicted_line_is_not_required(gs):
 
 
 def test_level_rise_against_baseline(gs):
-    pipe = MonitoringPipeline(gs, config())
+    pipe = MonitoringPipeline(gs, config(level_warn_db=6.0, level_error_db=12.0))
     stream = BlockStream()
     feed(pipe, stream, 10, healthy(gs))
     rng = np.random.default_rng(5)

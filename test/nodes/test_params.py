@@ -188,7 +188,7 @@ def test_run_time_rejection_through_the_parameter_service():
         [bad] = call(level_error_db=1.0)
         assert not bad.successful
         assert 'level_error_db must be >= level_warn_db' in bad.reason
-        assert node.pipeline.config.level_error_db == 12.0
+        assert node.pipeline.config.level_error_db == PipelineConfig().level_error_db  # kept
         [ro] = call(hardware_id='other')
         assert not ro.successful and 'read-only' in ro.reason
         [typ] = call(min_snr_db='loud')
