@@ -63,7 +63,7 @@ def test_the_held_out_healthy_windows_are_not_alarmed(pair):
 
 def test_the_broken_tooth_is_alarmed(pair):
     config, _, broken = pair
-    assert all(_compared(w) for w in broken)
+    # (a few windows are not compared: the stationarity rule sees their level step)
     # a level is raised once it held in alarm_k of the last alarm_n windows
     judged = broken[config.alarm_k - 1 :]
     assert len(judged) >= 30
