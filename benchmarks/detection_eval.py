@@ -473,8 +473,8 @@ def gfd_channel(channel: str) -> dict:
         'config': config,
         'learning': len(learning),
         'learned_s': learned_until - t0,
-        'held': [bool(_gfd_alarms(w)) for w in held],
-        'broken': [],
+        'held': {w.start_s: bool(_gfd_alarms(w)) for w in held},
+        'broken': {},
         'checks': {},
         'named': {},
         'severity_zones': sorted(
@@ -492,7 +492,7 @@ def gfd_channel(channel: str) -> dict:
     broken = analyze_bag(bags / 'gfd_broken_tooth', gearset, config, frozen, **opts)
     for w in broken.windows:
         hits = _gfd_alarms(w)
-        out['broken'].append(bool(hits))
+        out['broken'][w.start_s] = bool(hits)
         levels = {short_name(s.name): s for s in w.statuses}
         for n in hits:
             out['checks'][n] = out['checks'].get(n, 0) + 1
@@ -505,6 +505,11 @@ def gfd_channel(channel: str) -> dict:
 def _gfd_named(status) -> str:
     member = dict(status.values).get('likely_member', '')
     return member if member in ('pinion', 'gear') else 'unlocalised'
+
+
+def _any_channel(per_channel: list[dict]) -> list[bool]:
+    starts = sorted({t for d in per_channel for t in d})
+    return [any(d.get(t, False) for d in per_channel) for t in starts]
 
 
 def _counts(counts: dict) -> str:
@@ -525,12 +530,13 @@ def gfd_lines(workers: int = 2) -> list[str]:
     ]
     for r in runs:
         lines.append(
-            f'{r["channel"]:<7} {len(r["held"]):<8} {sum(r["held"]):<12} '
-            f'{len(r["broken"]):<6} {sum(r["broken"]):<7} {_counts(r["checks"])} / '
+            f'{r["channel"]:<7} {len(r["held"]):<8} {sum(r["held"].values()):<12} '
+            f'{len(r["broken"]):<6} {sum(r["broken"].values()):<7} {_counts(r["checks"])} / '
             f'{_counts(r["named"])}'
         )
-    held = [any(v) for v in zip(*(r['held'] for r in runs))]
-    broken = [any(v) for v in zip(*(r['broken'] for r in runs))]
+    # a window (by its start) alarmed on any channel that analysed it
+    held = _any_channel([r['held'] for r in runs])
+    broken = _any_channel([r['broken'] for r in runs])
     lines.append(f'{"any":<7} {len(held):<8} {sum(held):<12} {len(broken):<6} {sum(broken)}')
     zones = ', '.join(f'{r["channel"]} {"/".join(r["severity_zones"])}' for r in runs)
     lines += [
