@@ -35,11 +35,12 @@
   <exec_depend>python3-dask-pip</exec_depend>
   <exec_depend>python3-pyarrow-pip</exec_depend>
   <exec_depend>python3-asyncua-pip</exec_depend>
+  <!-- the OPC UA server checks client certificates against trusted_certificates -->
+  <exec_depend>python3-cryptography</exec_depend>
   <!-- Optional, imported only when used: sounddevice (source daq, daq_device sounddevice). -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-cryptography</test_depend>
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>
   <test_depend>python3-ruff-pip</test_depend>

@@ -44,16 +44,15 @@ ROSDEP_KEYS = {
     'cloudpickle': 'python3-dask-pip',  # a dependency of dask (the fleet tests use it)
     'pyarrow': 'python3-pyarrow-pip',
     'asyncua': 'python3-asyncua-pip',
-    'cryptography': 'python3-cryptography',  # the OPC UA tests make certificates
+    'cryptography': 'python3-cryptography',  # OPC UA client certificates (server and tests)
 }
 #: Optional modules: imported only inside ``try: ... except ImportError`` where used.
 OPTIONAL = {'sounddevice'}
-#: The tests' own helper modules: every module under test/ that is not a test module
-#: (conftest.py, gear_signals.py, ros_install.py, fleet/fleet_archive.py, ...), and the
+#: The tests' own modules: every module under test/ (helpers such as conftest.py,
+#: gear_signals.py, ros_install.py, fleet/fleet_archive.py, and test modules that another
+#: test imports, as test/nodes/test_node_docstrings.py imports test_docstrings), and the
 #: test package fleet.
-LOCAL_TEST_MODULES = {
-    p.stem for p in (REPO / 'test').rglob('*.py') if not p.name.startswith('test_')
-} | {'fleet'}
+LOCAL_TEST_MODULES = {p.stem for p in (REPO / 'test').rglob('*.py')} | {'fleet'}
 
 
 def _declared() -> dict[str, set[str]]:

@@ -101,11 +101,11 @@ def test_a_planet_fault_raises_gear_condition_on_the_mesh_line_reference(runs):
     statuses = [
         s
         for w in runs['mesh_line']
-        if w.start_s >= ONSET_S - 1.0  # the alarm persistence: 3 of 5 windows
+        if w.start_s >= ONSET_S  # windows wholly in the fault: alarm_k of alarm_n reached
         for s in w.statuses
         if short_name(s.name) == 'gear condition'
     ]
-    assert len(statuses) >= 5
+    assert len(statuses) >= 4
     assert all(s.level in (Level.WARN, Level.ERROR) for s in statuses)
     named = [s.values_dict().get('likely_member') for s in statuses]
     assert np.mean([m == 'planet' for m in named]) > 0.8, named

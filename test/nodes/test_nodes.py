@@ -39,7 +39,7 @@ from planetary_monitor.io.wire_format import (
     to_joint_state,
     to_multiarray,
 )
-from planetary_monitor.monitoring.config import CHECK_NAMES
+from planetary_monitor.monitoring.config import CHECK_NAMES, PipelineConfig
 from planetary_monitor.nodes.qos import BLOCK_QOS, DIAGNOSTICS_QOS, SPEED_QOS  # noqa: E402
 from planetary_monitor.sources import FakeDaq, PeriodicResponse  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
@@ -274,8 +274,9 @@ def test_comparison_thresholds_change_at_run_time(ros):
     bad = node.set_parameters(params(sideband_error_db=1.0))[0]
     assert not bad.successful
     assert 'sideband_error_db must be >= sideband_warn_db' in bad.reason
-    assert node.pipeline.config.sideband_error_db == 12.0
-    assert node.get_parameter('sideband_error_db').value == 12.0
+    default = PipelineConfig().sideband_error_db  # the rejected change left the default
+    assert node.pipeline.config.sideband_error_db == default
+    assert node.get_parameter('sideband_error_db').value == default
     ro = node.set_parameters(params(window_s=2.0))[0]
     assert not ro.successful and 'read-only' in ro.reason
     out = node.set_parameters(params(speed_tolerance=2.0))[0]
