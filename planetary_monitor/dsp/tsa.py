@@ -44,8 +44,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
+from types import MappingProxyType
 
 import numpy as np
 from scipy import signal
@@ -639,10 +640,16 @@ class FaultLattice:
     step : Mapping[str, int]
         Lattice step of each member in units of ``1 / P``: its fault lines lie at the
         orders ``j step / P``, j = 1, 2, ... (ring 9, sun 3, planet 1 for that set).
+    comb : Mapping[str, int]
+        Step of each member's *unmodulated* fault comb in units of ``1 / P``: the orders
+        at which its faulty tooth meets a mating tooth, before the path to the sensor
+        modulates it (sun ``P N / Z_s``, planet ``P / Z_p``, ring ``P N / Z_r``; 36, 8 and
+        9 for that set). Empty when not known.
     """
 
     period: int
     step: Mapping[str, int]
+    comb: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
 
     def own_bins(self, j: np.ndarray) -> dict[str, np.ndarray]:
         """Masks over lattice indices ``j`` (order ``j / P``) of each member's *own* lines:
@@ -662,6 +669,40 @@ class FaultLattice:
                 if other != m and t > s and t % s == 0:
                     mask &= j % t != 0
             out[m] = mask
+        return out
+
+    def comb_bins(self, j: np.ndarray) -> dict[str, np.ndarray]:
+        """Masks over lattice indices ``j`` that split the coarsest lattice (the one every
+        other step divides: the ring's for a fixed ring) by the unmodulated combs that lie
+        on it.
+
+        A member whose fault comb (:attr:`comb`) is a sub-lattice of the coarsest lattice
+        puts most of its energy there, on the coarsest member's lines, when the path to
+        the sensor modulates it little (for Z_s = 18, Z_r = 72, N = 3 the sun's comb
+        ``N / Z_s = 1/6`` lies on the ring's ``1/24``). The masks are ``'<m>_comb'``: the
+        lines of m's comb, and ``'<coarsest>_rest'``: the coarsest lattice's other lines;
+        the mesh harmonics (``j`` a multiple of P) are in neither. Empty when no member's
+        comb lies on the coarsest lattice.
+
+        Parameters
+        ----------
+        j : ndarray of int
+            Lattice indices (orders ``j / period``).
+        """
+        j = np.asarray(j)
+        coarsest = max(self.step, key=self.step.get)
+        c = self.step[coarsest]
+        if any(c % s for s in self.step.values()):
+            return {}
+        on = (j % c == 0) & (j % self.period != 0)
+        out = {}
+        rest = on.copy()
+        for m, s in self.comb.items():
+            if m != coarsest and s > c and s % c == 0:
+                out[f'{m}_comb'] = on & (j % s == 0)
+                rest &= ~out[f'{m}_comb']
+        if out:
+            out[f'{coarsest}_rest'] = rest
         return out
 
 
@@ -704,7 +745,16 @@ def fault_lattice(
         'ring': Fraction(n_planets, ring_teeth),
     }
     period = math.lcm(*(f.denominator for f in spacing.values()))
-    return FaultLattice(period, {m: int(f * period) for m, f in spacing.items()})
+    comb = {
+        'sun': Fraction(n_planets, sun_teeth),
+        'planet': Fraction(1, planet_teeth),
+        'ring': Fraction(n_planets, ring_teeth),
+    }
+    return FaultLattice(
+        period,
+        MappingProxyType({m: int(f * period) for m, f in spacing.items()}),
+        MappingProxyType({m: int(f * period) for m, f in comb.items()}),
+    )
 
 
 def lattice_powers(
@@ -768,7 +818,9 @@ def lattice_powers(
     -------
     dict
         ``{member: G_m}``, ``{member}_lines``: the number of its own lines, and
-        ``periods``: M.
+        ``periods``: M; and the same mean over each split of the coarsest lattice of
+        :meth:`FaultLattice.comb_bins` (``sun_comb``, ``ring_rest`` for a fixed ring whose
+        sun comb lies on the ring lattice), with its ``..._lines``.
 
     Raises
     ------
@@ -808,4 +860,9 @@ def lattice_powers(
             raise TSAError(f'fault lattice: no {member} line within orders {lo:g}-{hi:g}')
         out[member] = float(np.mean(np.minimum(ratio[mask], cap)))
         out[f'{member}_lines'] = float(mask.sum())
+    for name, mask in lattice.comb_bins(j).items():
+        mask = mask & keep
+        if mask.any():
+            out[name] = float(np.mean(np.minimum(ratio[mask], cap)))
+            out[f'{name}_lines'] = float(mask.sum())
     return out

@@ -88,6 +88,7 @@ __all__ = [
     'Freshness',
     'InputTimes',
     'Localisation',
+    'CombEvidence',
     'decide_member',
     'localise',
     'LATTICE_ORDER',
@@ -1086,15 +1087,49 @@ class Localisation:
         :func:`~planetary_monitor.dsp.tsa.lattice_powers`) against the baseline's (``G_0``).
     reason : str
         One sentence saying why (for the status message).
+    comb : CombEvidence or None
+        The split of the coarsest lattice by a finer member's comb, when the window and
+        its baseline hold it.
     """
 
     member: str
     rise_db: Mapping[str, float]
     reason: str
+    comb: CombEvidence | None = None
+
+
+@dataclass(frozen=True)
+class CombEvidence:
+    """The split of the coarsest fault lattice by a finer member's unmodulated fault comb
+    lying on it (:meth:`~planetary_monitor.dsp.tsa.FaultLattice.comb_bins`): for a fixed
+    ring with ``Z_r / Z_s`` whole, the sun's comb ``N / Z_s`` lies on the ring lattice
+    ``N / Z_r``, and a sun fault that the planet paths modulate little puts its energy
+    there, on lines a ring fault raises too.
+
+    Attributes
+    ----------
+    member : str
+        The member whose comb it is (``'sun'``).
+    rise_db : float
+        ``10 log10(G_comb / G_comb,0)`` [dB]: the rise of the comb's mean line power over
+        noise against the baseline.
+    excess : float
+        ``G_comb - G_comb,0``: the comb's added power per line [in units of the local noise].
+    rest_excess : float
+        ``G_rest - G_rest,0``: the same on the coarsest lattice's other lines.
+    """
+
+    member: str
+    rise_db: float
+    excess: float
+    rest_excess: float
 
 
 def decide_member(
-    rise_db: Mapping[str, float], margin_db: float, order: tuple[str, ...] = LATTICE_ORDER
+    rise_db: Mapping[str, float],
+    margin_db: float,
+    order: tuple[str, ...] = LATTICE_ORDER,
+    comb: CombEvidence | None = None,
 ) -> tuple[str, str]:
     """The localisation rule on the fault-lattice evidence (nested hypotheses).
 
@@ -1113,7 +1148,12 @@ def decide_member(
       on m's lines), else the walk goes on with ``c``;
     - the last non-coarsest member is named when its rise reaches ``margin_db``;
     - otherwise the added energy lies on the coarsest lattice only (for a fixed ring: the
-      planet-pass lattice) and the coarsest member is named by exclusion.
+      planet-pass lattice). With ``comb`` evidence, that lattice is split by the finer
+      member's unmodulated comb on it: a fault of the coarsest member adds about the same
+      power per line to both parts, one of the comb's member adds it to its comb only; the
+      comb's member is named when its comb rose by ``margin_db`` and the rest of the
+      lattice gained less than half the comb's excess per line
+      (``rest_excess < excess / 2``). Otherwise the coarsest member is named by exclusion.
 
     Parameters
     ----------
@@ -1123,6 +1163,8 @@ def decide_member(
         Rise that counts as evidence [dB] (``lattice_margin_db``).
     order : tuple of str
         The members, finest lattice first.
+    comb : CombEvidence, optional
+        The split of the coarsest lattice (None: not available).
 
     Returns
     -------
@@ -1151,6 +1193,17 @@ def decide_member(
             )
     coarsest = order[-1]
     seen = ', '.join(f'{m} {rise_db[m]:+.1f} dB' for m in finer)
+    if (
+        comb is not None
+        and math.isfinite(comb.rise_db)
+        and comb.rise_db >= margin_db
+        and comb.rest_excess < comb.excess / 2
+    ):
+        return comb.member, (
+            f'its fault comb on the {coarsest} lattice rose {comb.rise_db:+.1f} dB '
+            f'({comb.excess:.1f} x noise per line), the other {coarsest} lines '
+            f'{comb.rest_excess:+.1f} x noise (own lines of {seen})'
+        )
     return coarsest, (
         f'the added energy lies on the {coarsest} lattice only (own lines of {seen}, '
         f'all < {margin_db:g} dB)'
@@ -1183,8 +1236,25 @@ def localise(window: Window, config: PipelineConfig) -> Localisation | None:
         if now is None or ref is None or not ref > 0:
             return None
         rise[m] = db(now / ref)
-    member, reason = decide_member(rise, config.lattice_margin_db)
-    return Localisation(member, MappingProxyType(rise), reason)
+    comb = _comb_evidence(ind, base)
+    member, reason = decide_member(rise, config.lattice_margin_db, comb=comb)
+    return Localisation(member, MappingProxyType(rise), reason, comb)
+
+
+def _comb_evidence(ind: Mapping[str, float], base: Mapping[str, float]) -> CombEvidence | None:
+    """The :class:`CombEvidence` of a window (``tsa_lattice_<m>_comb`` and
+    ``tsa_lattice_<coarsest>_rest`` in the window and its baseline), or None."""
+    coarsest = LATTICE_ORDER[-1]
+    keys = (f'tsa_lattice_{coarsest}_rest',) + tuple(
+        f'tsa_lattice_{m}_comb' for m in LATTICE_ORDER[:-1]
+    )
+    values = [(k, ind.get(k), base.get(k)) for k in keys]
+    rest, combs = values[0], [v for v in values[1:] if v[1] is not None and v[2] is not None]
+    if rest[1] is None or rest[2] is None or len(combs) != 1 or not combs[0][2] > 0:
+        return None
+    key, now, ref = combs[0]
+    member = key[len('tsa_lattice_') : -len('_comb')]
+    return CombEvidence(member, db(now / ref), now - ref, rest[1] - rest[2])
 
 
 def _lattice_status(
@@ -1209,7 +1279,16 @@ def _lattice_status(
 
 
 def _lattice_values(loc: Localisation) -> dict:
-    return {f'{m}_lattice_rise_db': loc.rise_db[m] for m in LATTICE_ORDER}
+    out = {f'{m}_lattice_rise_db': loc.rise_db[m] for m in LATTICE_ORDER}
+    if loc.comb is not None:
+        out.update(
+            {
+                f'{loc.comb.member}_comb_rise_db': loc.comb.rise_db,
+                f'{loc.comb.member}_comb_excess': loc.comb.excess,
+                f'{LATTICE_ORDER[-1]}_rest_excess': loc.comb.rest_excess,
+            }
+        )
+    return out
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,58 @@ def test_a_set_whose_sun_lattice_is_not_the_carrier_lattice():
     assert dict(lat.step) == {'sun': 6, 'planet': 7, 'ring': 126}
 
 
+def test_the_sun_comb_splits_the_ring_lattice():
+    # the sun's unmodulated comb N / Z_s = 1/6 (36/216) lies on the ring's 1/24 (9/216)
+    assert dict(LATTICE.comb) == {'sun': 36, 'planet': 8, 'ring': 9}
+    j = np.arange(1, 433)
+    split = LATTICE.comb_bins(j)
+    assert set(split) == {'sun_comb', 'ring_rest'}
+    assert list(j[split['sun_comb']]) == [36, 72, 108, 144, 180, 252, 288, 324, 360, 396]
+    assert not np.any(split['sun_comb'] & split['ring_rest'])
+    ring = LATTICE.own_bins(j)['ring'] & (j % 216 != 0)
+    assert np.array_equal(split['sun_comb'] | split['ring_rest'], ring)  # mesh orders in neither
+
+
+def test_no_split_where_no_comb_lies_on_the_coarsest_lattice():
+    # Z_s = 21, Z_r = 57: the sun comb 1/7 is not on the ring lattice 1/19
+    assert fault_lattice(21, 18, 57, 3).comb_bins(np.arange(1, 5000)) == {}
+
+
+def _unmodulated_sun_fault(seconds=4.0, depth=0.5, noise=0.005, seed=1):
+    """Mesh tone (planet-pass AM) and a sun fault every 6 mesh cycles that every planet's
+    path passes at the same gain (no modulation by the carrier angle)."""
+    t = np.arange(0, seconds, 1 / FS)
+    phi = MESH_HZ * t
+    x = (1 + 0.3 * np.cos(3 * 2 * np.pi * phi / 72)) * np.sin(2 * np.pi * phi)
+    d = (phi / 6 + 0.5) % 1.0 - 0.5
+    x = x * (1 - depth * np.where(np.abs(d) < 0.05, np.cos(np.pi * d / 0.1) ** 2, 0.0))
+    return x + noise * np.random.default_rng(seed).standard_normal(t.size), phi
+
+
+def test_an_unmodulated_sun_fault_raises_its_comb_and_not_the_rest_of_the_ring_lattice():
+    # noise 0.1: the comb lines some 10-20 x the noise, under the cap
+    x0, phi0 = _signal('', seed=2, noise=0.1)
+    x1, phi1 = _unmodulated_sun_fault(seed=3, noise=0.1)
+    healthy = lattice_powers(x0, FS, phi0, LATTICE)
+    faulty = lattice_powers(x1, FS, phi1, LATTICE)
+    comb = faulty['sun_comb'] - healthy['sun_comb']  # added power per line [x noise]
+    rest = faulty['ring_rest'] - healthy['ring_rest']  # the fault x planet-pass AM terms
+    assert comb > 10.0 and rest < comb / 4, (comb, rest)
+    assert abs(10 * np.log10(faulty['sun'] / healthy['sun'])) < 1.0  # no path sidebands
+
+
+def test_a_ring_fault_raises_the_comb_and_the_rest_alike():
+    x0, phi0 = _signal('', seed=2, noise=0.1)
+    x1, phi1 = _signal('ring', seed=3, noise=0.1)
+    healthy = lattice_powers(x0, FS, phi0, LATTICE)
+    faulty = lattice_powers(x1, FS, phi1, LATTICE)
+    comb = faulty['sun_comb'] - healthy['sun_comb']
+    rest = faulty['ring_rest'] - healthy['ring_rest']
+    assert comb > 5.0 and rest > comb / 2, (comb, rest)
+    # orders 0.25-6 (j = 54..1296): multiples of 36, of 9 but not 36, neither of 216
+    assert faulty['sun_comb_lines'] == 29 and faulty['ring_rest_lines'] == 104
+
+
 def test_a_bad_stage_is_one_clear_error():
     with pytest.raises(TSAError, match='>= 1'):
         fault_lattice(18, 27, 72, 0)

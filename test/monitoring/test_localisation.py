@@ -9,7 +9,12 @@ from types import MappingProxyType
 import pytest
 
 from planetary_monitor.errors import PipelineConfigError
-from planetary_monitor.monitoring.checks import LATTICE_ORDER, decide_member, localise
+from planetary_monitor.monitoring.checks import (
+    LATTICE_ORDER,
+    CombEvidence,
+    decide_member,
+    localise,
+)
 from planetary_monitor.monitoring.config import PipelineConfig
 from planetary_monitor.monitoring.window import QualityCounts, Window
 
@@ -52,6 +57,29 @@ def test_missing_evidence_of_a_finer_member_is_unlocalised(bad):
     assert named == 'unlocalised'
 
 
+@pytest.mark.parametrize(
+    'comb, member',
+    [
+        (CombEvidence('sun', 9.0, 8.0, 0.3), 'sun'),  # the sun comb only: a sun fault
+        (CombEvidence('sun', 6.0, 3.0, 3.0), 'ring'),  # comb and rest alike: a ring fault
+        (CombEvidence('sun', 6.0, 3.0, 1.6), 'ring'),  # more than half the comb's excess
+        (CombEvidence('sun', 1.0, 0.3, 0.0), 'ring'),  # a comb rise under the margin
+        (CombEvidence('sun', math.nan, 0.0, 0.0), 'ring'),
+        (None, 'ring'),
+    ],
+)
+def test_the_sun_comb_on_the_ring_lattice_tells_a_sun_fault_from_a_ring_fault(comb, member):
+    named, reason = decide_member(rises(0.2, 0.4, 3.0), 1.5, comb=comb)
+    assert named == member, reason
+    if member == 'sun':
+        assert 'comb' in reason and '+9.0 dB' in reason
+
+
+def test_the_comb_does_not_override_a_finer_members_own_lines():
+    comb = CombEvidence('sun', 9.0, 8.0, 0.0)
+    assert decide_member(rises(6.0, 5.0), 1.5, comb=comb)[0] == 'planet'
+
+
 def test_a_larger_margin_turns_a_weak_finer_rise_into_the_coarsest_member():
     assert decide_member(rises(0.0, 2.0), 1.5)[0] == 'sun'
     assert decide_member(rises(0.0, 2.0), 3.0)[0] == 'ring'
@@ -89,6 +117,31 @@ def test_localise_compares_the_window_with_its_baseline():
     # the margin is the config's
     loc = localise(window(now, base), PipelineConfig(lattice_margin_db=12.0))
     assert loc.member == 'ring'
+
+
+def test_localise_reads_the_comb_split_of_window_and_baseline():
+    base = {'tsa_lattice_planet': 1.0, 'tsa_lattice_sun': 1.0, 'tsa_lattice_ring': 4.0}
+    now = {'tsa_lattice_planet': 1.0, 'tsa_lattice_sun': 1.1, 'tsa_lattice_ring': 4.2}
+    base.update(tsa_lattice_sun_comb=1.0, tsa_lattice_ring_rest=4.0)
+    loc = localise(
+        window({**now, 'tsa_lattice_sun_comb': 9.0, 'tsa_lattice_ring_rest': 4.1}, base),
+        PipelineConfig(),
+    )
+    assert loc.member == 'sun' and loc.comb.excess == pytest.approx(8.0)
+    assert loc.comb.rise_db == pytest.approx(9.54, abs=0.01)
+    assert loc.comb.rest_excess == pytest.approx(0.1)
+    loc = localise(
+        window({**now, 'tsa_lattice_sun_comb': 9.0, 'tsa_lattice_ring_rest': 9.0}, base),
+        PipelineConfig(),
+    )
+    assert loc.member == 'ring'
+    # a baseline learned before the split existed: no comb evidence, the ring by exclusion
+    old = {k: v for k, v in base.items() if not k.endswith(('_comb', '_rest'))}
+    loc = localise(
+        window({**now, 'tsa_lattice_sun_comb': 9.0, 'tsa_lattice_ring_rest': 4.1}, old),
+        PipelineConfig(),
+    )
+    assert loc.comb is None and loc.member == 'ring'
 
 
 def test_localise_needs_lattice_evidence_in_window_and_baseline():
