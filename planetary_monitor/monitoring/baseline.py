@@ -249,7 +249,9 @@ class Baseline:
         )
         b.deviations.append(deviations)
         if len(b.samples) >= self.windows:
-            keys = set.intersection(*(set(s) for s in b.samples))  # in every learned window
+            # the indicators of every learned window, in sorted order: the reference (and the
+            # file written from it) does not depend on the string hash seed
+            keys = sorted(set.intersection(*(set(s) for s in b.samples)))
             b.median = {k: float(np.median([s[k] for s in b.samples])) for k in keys}
             stats: dict[str, Welford] = {}
             for fn in b.deviations:
@@ -274,7 +276,7 @@ class Baseline:
             'bins': [
                 {
                     'speed_rpm': k * self.bin_rpm,
-                    **b.median,
+                    **dict(sorted(b.median.items())),
                     'spread_db': {n: [mu, sd] for n, (mu, sd) in sorted(b.spread.items())},
                 }
                 for k, b in sorted(self.bins.items())
