@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import interpolate, optimize, signal, stats
+from scipy import interpolate, ndimage, optimize, signal, stats
 
 from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp.spectrum import Spectrum
@@ -43,6 +43,7 @@ __all__ = [
     'noise_floor',
     'match_lines',
     'line_energies',
+    'noise_energies',
     'rms',
     'peak',
     'peak_to_peak',
@@ -555,6 +556,63 @@ def line_energies(
     f = np.asarray(centres, dtype=float)
     x = spectrum.frequency_hz
     cum = np.concatenate([[0.0], np.cumsum(spectrum.bin_mean_square())])
+    lo = np.searchsorted(x, f - hw, side='left')
+    hi = np.searchsorted(x, f + hw, side='right')
+    return cum[hi] - cum[lo]
+
+
+def noise_energies(
+    spectrum: Spectrum,
+    centres: float | Sequence[float] | np.ndarray,
+    halfwidth: float | Sequence[float] | np.ndarray | None = None,
+    neighbourhood_bins: int = 25,
+) -> np.ndarray:
+    """Mean square (units^2) the local noise floor puts in each band ``centre +- halfwidth``.
+
+    The floor of bin k is the median of the bin mean squares ``e_i``
+    (:meth:`Spectrum.bin_mean_square`) over ``|i - k| <= neighbourhood_bins``,
+
+        n_k = median(e_{k-K} .. e_{k+K}),    K = neighbourhood_bins,
+
+    robust against the lines in the neighbourhood as long as they hold fewer than half of
+    its bins; band ``[f - hw, f + hw]`` gets ``sum n_k`` over its bins, the same bins
+    :func:`line_energies` sums (so that ``line_energies / noise_energies`` is about 1 where
+    a band holds noise only: a little more, the mean of a chi-square over its median). A
+    line whose band energy is near this value is not measurable above the noise.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (amplitude, ASD or PSD; Hz or orders).
+    centres : float or array_like
+        Band centres [axis units].
+    halfwidth : float or array_like, optional
+        Band halfwidths [axis units], one or one per centre; default
+        :func:`default_halfwidth`.
+    neighbourhood_bins : int, optional
+        Half-width K of the running median [bins] (default 25).
+
+    Returns
+    -------
+    ndarray
+        Noise mean square per band [units^2], of the broadcast shape of ``centres`` and
+        ``halfwidth``.
+
+    Raises
+    ------
+    ValueError
+        For a multi-channel spectrum or ``neighbourhood_bins < 1``.
+    """
+    _check_1d(spectrum)
+    if int(neighbourhood_bins) < 1:
+        raise ValueError(f'neighbourhood_bins must be >= 1 (got {neighbourhood_bins!r})')
+    hw = default_halfwidth(spectrum) if halfwidth is None else np.asarray(halfwidth, float)
+    f = np.asarray(centres, dtype=float)
+    x = spectrum.frequency_hz
+    floor = ndimage.median_filter(
+        spectrum.bin_mean_square(), size=2 * int(neighbourhood_bins) + 1, mode='nearest'
+    )
+    cum = np.concatenate([[0.0], np.cumsum(floor)])
     lo = np.searchsorted(x, f - hw, side='left')
     hi = np.searchsorted(x, f + hw, side='right')
     return cum[hi] - cum[lo]

@@ -558,15 +558,26 @@ class SidebandFault(SpectralCheck):
 
     @staticmethod
     def _ratios(window: Window, reference: Mapping[str, float]) -> np.ndarray:
-        """``E_i / B_i`` of every sideband line i of the window."""
+        """``max(E_i, N_i) / max(B_i, N_i)`` of every sideband line i of the window: its
+        energy against the baseline's, both measured no lower than the noise floor
+        ``N_i = max(N_i,window, N_i,baseline)`` (``sideband_noise{i}``; 0 where the window
+        or an older baseline lacks it), so that a line that sinks into the noise in the
+        baseline or in the window is not a ratio of two noise fluctuations."""
         ind = window.indicators
         n_lines = window.lines.offsets.size
         now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
         ref = np.array([reference.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
         if not np.all(np.isfinite(ref)):
             raise BaselineError("the baseline does not hold this gear set's sideband lines")
+        noise = np.array(
+            [
+                max(ind.get(f'sideband_noise{i}', 0.0), reference.get(f'sideband_noise{i}', 0.0))
+                for i in range(n_lines)
+            ]
+        )
+        noise = np.where(np.isfinite(noise), noise, 0.0)
         tiny = 1e-30
-        return (now + tiny) / (ref + tiny)
+        return (np.maximum(now, noise) + tiny) / (np.maximum(ref, noise) + tiny)
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config

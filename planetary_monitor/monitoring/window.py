@@ -340,7 +340,9 @@ def line_indicators(
       and the band holds all of it (speed jitter would otherwise move energy out of a fixed
       band from window to window);
     - ``sideband_line{i} = sum_h [E(h f_m + o_i, hw) + E(h f_m - o_i, hw)] / ms`` for sideband
-      line i (offset ``o_i``), with ``hw = min(hw_c, 0.45 x the smallest line gap)``;
+      line i (offset ``o_i``), with ``hw = min(hw_c, 0.45 x the smallest line gap)``, and
+      ``sideband_noise{i}``, the same sum of what the local noise floor puts in those bands
+      (:func:`~planetary_monitor.dsp.indicators.noise_energies`): the line's measurability;
     - ``sideband_{m}``: the sum over member m's lines.
 
     All bands are summed in one vectorised call over the cumulative bin energy.
@@ -379,8 +381,11 @@ def line_indicators(
     energy = indicators.line_energies(spec, centres, widths) / norm
     ind = {f'mesh_h{h}': float(e) for h, e in enumerate(energy[: carriers.size], start=1)}
     e = energy[carriers.size :].reshape(both.shape).sum(axis=0)
+    noise = indicators.noise_energies(spec, both.ravel(), hw) / norm
+    noise = noise.reshape(both.shape).sum(axis=0)
     for i, value in enumerate(e):
         ind[f'sideband_line{i}'] = float(value)
+        ind[f'sideband_noise{i}'] = float(noise[i])
     for m, mask in lines.member.items():
         ind[f'sideband_{m}'] = float(e[mask].sum())
     return ind

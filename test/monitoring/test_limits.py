@@ -20,7 +20,7 @@ from gear_signals import BlockStream, gear_signal
 
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring.baseline import Baseline, Welford
-from planetary_monitor.monitoring.checks import VibrationLevel, VibrationSeverity
+from planetary_monitor.monitoring.checks import SidebandFault, VibrationLevel, VibrationSeverity
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
 from planetary_monitor.monitoring.window import level_step_db
 from planetary_monitor.status import Level
@@ -205,3 +205,20 @@ def test_severity_alarm_fraction_zero_is_the_zones(compared):
 def test_bad_limit_parameters(kw, text):
     with pytest.raises(ValueError, match=text):
         PipelineConfig(**kw)
+
+
+def test_a_sideband_line_in_the_noise_is_measured_no_lower_than_the_noise(compared):
+    """A line whose baseline energy sank below the noise floor (a near-empty band) is
+    compared as the noise floor, not as a ratio of two noise fluctuations."""
+    w = compared
+    ind, base = dict(w.indicators), dict(w.baseline)
+    base['sideband_line0'] = 1e-6 * ind['sideband_noise0']
+    ratio = SidebandFault._ratios(dataclasses.replace(w, baseline=MappingProxyType(base)), base)
+    bounded = ind['sideband_line0'] / max(ind['sideband_noise0'], base['sideband_noise0'])
+    assert ratio[0] == pytest.approx(max(bounded, 1.0))
+    assert ratio[0] < 10.0
+    # without the noise floors (an older baseline and window) the ratio is unbounded
+    old_ind = {k: v for k, v in ind.items() if not k.startswith('sideband_noise')}
+    old_base = {k: v for k, v in base.items() if not k.startswith('sideband_noise')}
+    old = dataclasses.replace(w, indicators=MappingProxyType(old_ind))
+    assert SidebandFault._ratios(old, old_base)[0] > 1e5
