@@ -7,8 +7,9 @@ counts and times agree with metadata.yaml, stamps are real epoch times at the ba
 nothing but the bag gives each bag's verdict.
 
 Each bag goes through `analyze-bag` (offline) and through the live spectral_comparison_node
-(in process, the bag replayed over DDS by BagPlayer); both run the same pipeline, and the
-per-window diagnostics must be identical. Expected levels per bag are the scenario's truth
+(in process, the bag replayed over DDS by BagPlayer, held back while the node is behind:
+``ConsumerPacing``); both run the same pipeline, and the per-window diagnostics must be
+identical. Expected levels per bag are the scenario's truth
 (healthy: all OK; a tooth fault: the sideband check flags the right member after onset;
 data-quality faults: ERROR in data quality, the rest still analysed), never tuned outputs.
 """
@@ -241,6 +242,60 @@ def ros_context():
     rclpy.try_shutdown(context=context)
 
 
+class ConsumerPacing:
+    """Back-pressure of a replay on the node under test: counts the messages each of the
+    node's subscriptions has taken from its queue (its callback ran) and, after each message
+    the player publishes, holds the player while that topic has half its subscription depth
+    or more published and not yet taken.
+
+    A keep-last subscription overwrites the oldest unread message when its queue is full: a
+    fast replay into a node whose executor thread is starved of CPU (2 cores shared by many
+    processes) loses blocks that an unloaded machine delivers. Paced so, the replay runs at
+    its rate while the node keeps up, and no faster than the node takes messages when it
+    does not, so what the test compares (every block, the offline diagnostics) does not
+    depend on the machine's load. A queue overrun is still reported by the node as lost
+    blocks, and fails the test.
+    """
+
+    def __init__(self, node, timeout_s: float = 60.0):
+        self.timeout_s = timeout_s
+        self._cond = threading.Condition()
+        self.taken: dict[str, int] = {}
+        self.sent: dict[str, int] = {}
+        self.limit: dict[str, int] = {}
+        for sub in node.subscriptions:
+            topic = sub.topic_name
+            self.taken[topic] = self.sent[topic] = 0
+            self.limit[topic] = max(1, sub.qos_profile.depth // 2)
+            sub.callback = self._counting(topic, sub.callback)
+
+    def _counting(self, topic: str, callback):
+        def counted(msg):
+            try:
+                callback(msg)
+            finally:
+                with self._cond:
+                    self.taken[topic] += 1
+                    self._cond.notify_all()
+
+        return counted
+
+    def on_message(self, msg, published: bool) -> None:
+        """``BagPlayer.play(on_message=...)``: wait until the node has room for more."""
+        if not published or msg.topic not in self.sent:
+            return
+        with self._cond:
+            self.sent[msg.topic] += 1
+            ok = self._cond.wait_for(
+                lambda: self.sent[msg.topic] - self.taken[msg.topic] < self.limit[msg.topic],
+                timeout=self.timeout_s,
+            )
+        assert ok, (
+            f'the node took no message on {msg.topic} for {self.timeout_s:g} s '
+            f'({self.taken[msg.topic]} of {self.sent[msg.topic]} taken)'
+        )
+
+
 def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: float = 6.0):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -254,21 +309,24 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
         parameter_overrides=[Parameter(k, value=v) for k, v in params.items()],
     )
     node.pipeline.keep_windows = -1
+    pacing = ConsumerPacing(node)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
     spinner.start()
     try:
-        player = BagPlayer(bag, rate=rate, context=context, node_name='player_under_test')
+        with open_bag(bag) as reader:  # the node's inputs that the bag holds
+            topics = sorted(set(pacing.sent) & set(reader.topics()))
+        player = BagPlayer(bag, topics, rate=rate, context=context, node_name='player_under_test')
         try:
-            player.wait_for_subscribers(10.0)
-            player.play()
+            assert player.wait_for_subscribers(30.0), player.subscriber_counts()
+            player.play(on_message=pacing.on_message)
         finally:
             player.destroy_node()
-        deadline = time.monotonic() + 20.0
+        deadline = time.monotonic() + 60.0
         while len(node.pipeline.windows) < n_windows and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert node.feed.wait_idle(20.0)
+        assert node.feed.wait_idle(60.0)
         return list(node.pipeline.windows)
     finally:
         executor.shutdown()
@@ -276,8 +334,8 @@ def replay_through_node(context, bag: Path, params: dict, n_windows: int, rate: 
         node.destroy_node()
 
 
-# Replay rates the node keeps up with on a shared 2-core machine (a faster replay overruns the
-# subscription queue, which the node then rightly reports as lost blocks).
+# Replay rates of the bags (bag time / wall time); the replay is paced by the node
+# (ConsumerPacing) when the node falls behind, so the rate is an upper bound.
 @pytest.mark.parametrize(
     'bag, rate',
     [
