@@ -45,10 +45,11 @@ Design (fixed seeds; nothing here is tuned to a run or a file):
   on the first ``baseline_windows`` windows of the healthy recording; false alarms are
   counted on the healthy windows that share no sample with those (held out), detection and
   naming on the broken-tooth recording against the frozen baseline; ``any``: a window
-  alarmed on any channel. Vibration severity is not counted there (ISO 20816 needs a
-  calibrated acceleration on a true time base; the recordings' units and rate are not
-  documented). Reported on its own lines, not in D/F/L (which broken member is the true
-  one is not documented, so the name is reported, not scored).
+  alarmed on any channel. Vibration severity is not evaluated there: the channels are
+  declared uncalibrated (``severity_calibrated`` false: ISO 20816 needs a calibrated
+  acceleration on a true time base; the recordings' units and rate are not documented), so
+  it reports OK and its velocity RMS only. Reported on its own lines, not in D/F/L (which
+  broken member is the true one is not documented, so the name is reported, not scored).
 
 - Seeds: ``--split dev`` (seed base 1000, the default) is the grid the alarm defaults were
   chosen on (``benchmarks/detection_sweep.py``); ``--split test`` (seed base 2000: other
@@ -425,18 +426,20 @@ def false_alarm_split(results: list[dict]) -> list[str]:
 
 #: The SpectraQuest recordings' four accelerometers (data/gfd/README.md), each analysed.
 GFD_CHANNELS = ('a1', 'a2', 'a3', 'a4')
-#: The checks whose alarms count on the SpectraQuest pair: all the condition checks but
-#: vibration severity, whose ISO 20816 zones need a calibrated acceleration [m/s^2] on a
-#: true time base; the recordings' units and sampling rate are not documented (the import
-#: gives them a nominal 10 kHz), so an absolute velocity in mm/s means nothing there.
-GFD_CHECKS = tuple(n for n in CONDITION_CHECKS if n != 'vibration severity')
+#: The SpectraQuest channels are declared uncalibrated: vibration severity's ISO 20816 zones
+#: need a calibrated acceleration [m/s^2] on a true time base; the recordings' units and
+#: sampling rate are not documented (the import gives them a nominal 10 kHz), so an absolute
+#: velocity in mm/s means nothing there and the check reports it not evaluated (OK).
+GFD_UNCALIBRATED = {'severity_calibrated': False}
 #: The members of the gear set ``spectraquest_gfd`` as its checks name them.
 GFD_MEMBERS = "'pinion' = the 32-tooth pinion on the input (f0) shaft, 'gear' = the 80-tooth gear"
 
 
 def _gfd_alarms(window) -> list[str]:
     levels = {short_name(s.name): s for s in window.statuses}
-    return [n for n in GFD_CHECKS if n in levels and levels[n].level in (Level.WARN, Level.ERROR)]
+    return [
+        n for n in CONDITION_CHECKS if n in levels and levels[n].level in (Level.WARN, Level.ERROR)
+    ]
 
 
 def gfd_channel(channel: str) -> dict:
@@ -456,7 +459,9 @@ def gfd_channel(channel: str) -> dict:
     with open_bag(bags / 'gfd_healthy') as reader:
         description = reader.description()
     gearset = description.gearset()
-    config = PipelineConfig(**{**dict(description.pipeline), 'channel': channel})
+    config = PipelineConfig(
+        **{**dict(description.pipeline), 'channel': channel, **GFD_UNCALIBRATED}
+    )
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(bags / 'gfd_healthy', gearset, config, **opts)
     t0 = healthy.windows[0].start_s
@@ -477,14 +482,12 @@ def gfd_channel(channel: str) -> dict:
         'broken': {},
         'checks': {},
         'named': {},
-        'severity_zones': sorted(
-            {
-                dict(s.values).get('zone', '-')
-                for w in held
-                for s in w.statuses
-                if short_name(s.name) == 'vibration severity'
-            }
-        ),
+        'severity_velocity': [
+            float(dict(s.values)['velocity_rms_mm_s'])
+            for w in held
+            for s in w.statuses
+            if short_name(s.name) == 'vibration severity' and 'velocity_rms_mm_s' in dict(s.values)
+        ],
     }
     if healthy.baseline is None or not any(b.learned for b in healthy.baseline.bins.values()):
         return out
@@ -538,14 +541,20 @@ def gfd_lines(workers: int = 2) -> list[str]:
     held = _any_channel([r['held'] for r in runs])
     broken = _any_channel([r['broken'] for r in runs])
     lines.append(f'{"any":<7} {len(held):<8} {sum(held):<12} {len(broken):<6} {sum(broken)}')
-    zones = ', '.join(f'{r["channel"]} {"/".join(r["severity_zones"])}' for r in runs)
+    velocity = ', '.join(
+        f'{r["channel"]} {min(r["severity_velocity"]):.2g}-{max(r["severity_velocity"]):.2g}'
+        if r['severity_velocity']
+        else f'{r["channel"]} -'
+        for r in runs
+    )
     lines += [
         f'members: {GFD_MEMBERS} (0.4 f0); which one is broken is not documented with the '
         'data, so the name is reported, not scored',
         f'the first {first["config"].alarm_k - 1} broken windows cannot alarm yet (a level is '
         f'raised after {first["config"].alarm_k} of {first["config"].alarm_n} windows)',
-        f'vibration severity not counted (units and rate undocumented); it read zones {zones} '
-        'on the held-out healthy windows at the nominal rate',
+        'vibration severity not evaluated (severity_calibrated false: units and rate '
+        f'undocumented); it read velocity RMS {velocity} (mm/s were the channels m/s^2) on the '
+        'held-out healthy windows at the nominal rate',
     ]
     return lines
 

@@ -82,9 +82,15 @@ def pipeline_config(params, stored=None) -> PipelineConfig:
     for key, text in params:
         kind = type(fields[key].default)
         try:
-            values[key] = text if kind is str else kind(float(text)) if kind is int else kind(text)
-        except ValueError:
-            raise UserError(f'--param {key}: expected a {kind.__name__}, got {text!r}') from None
+            if kind is bool:  # bool('false') is True: the words, as ROS parameters spell them
+                values[key] = {'true': True, 'false': False}[text.strip().lower()]
+            else:
+                values[key] = (
+                    text if kind is str else kind(float(text)) if kind is int else kind(text)
+                )
+        except (KeyError, ValueError):
+            expected = 'true or false' if kind is bool else f'a {kind.__name__}'
+            raise UserError(f'--param {key}: expected {expected}, got {text!r}') from None
     try:
         return PipelineConfig(**values)
     except ValueError as exc:

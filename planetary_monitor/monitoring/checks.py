@@ -900,12 +900,19 @@ class VibrationSeverity(SpectralCheck):
     The zone is always in the message and the values (``zone``), and a baseline that itself
     lies in zone C or D is said so: its boundaries may not fit the machine (ISO 20816-3
     covers 15 kW - 50 MW; gear units have their own part, ISO 20816-9), and a machine
-    commissioned rough is not made to look smooth by its baseline."""
+    commissioned rough is not made to look smooth by its baseline.
+
+    With ``severity_calibrated`` False (the channel's units or sample rate are not known, so
+    its velocity is not in mm/s) the check is not evaluated: OK, whatever the velocity (its
+    alarm never fires), saying so in the message and in the value ``evaluated``
+    (``'no: channel not calibrated'``), with the velocity RMS still reported as a value."""
 
     name = 'vibration severity'
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
+        if not c.severity_calibrated:
+            return self._uncalibrated(window, c)
         if c.severity_ab_mm_s > 0:
             bounds = severity.ZoneBoundaries(
                 c.severity_ab_mm_s, c.severity_bc_mm_s, c.severity_cd_mm_s, 'given'
@@ -960,6 +967,20 @@ class VibrationSeverity(SpectralCheck):
         else:
             level = Level.WARN if z == 'C' else Level.OK
         return self.status(c, level, text, values)
+
+    def _uncalibrated(self, window: Window, c: PipelineConfig) -> CheckStatus:
+        """OK, not evaluated: the channel is declared uncalibrated (``severity_calibrated``)."""
+        band = f'{c.severity_f_lo_hz:g}-{c.severity_f_hi_hz:g}'
+        values = {'evaluated': 'no: channel not calibrated', 'band_hz': band}
+        text = (
+            'not evaluated: the channel is declared uncalibrated (severity_calibrated false; '
+            'ISO 20816 needs an acceleration in m/s^2 on a true time base)'
+        )
+        v = window.indicators.get('velocity_rms_mm_s')
+        if v is not None:
+            values['velocity_rms_mm_s'] = v
+            text += f'; velocity RMS {v:.3g} ({band} Hz, mm/s only if the channel is m/s^2)'
+        return self.status(c, Level.OK, text, values)
 
 
 class DataQuality(Check):

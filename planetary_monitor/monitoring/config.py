@@ -222,6 +222,11 @@ class PipelineConfig:
         Lower edge of the velocity band [Hz] (ISO 20816-1: 10). Default 10.0.
     severity_f_hi_hz : float
         Upper edge of the velocity band [Hz] (ISO 20816-1: 1000). Default 1000.0.
+    severity_calibrated : bool
+        The analysed channel is a calibrated acceleration [m/s^2] on a true time base, so its
+        ISO 20816 velocity is in mm/s; False (units or sample rate not known) reports
+        vibration severity as not evaluated, OK, with its velocity RMS as a value only.
+        Default True.
     """
 
     hardware_id: str = 'planetary_gearbox'
@@ -283,6 +288,7 @@ class PipelineConfig:
     severity_alarm_fraction: float = 0.25  # ISO 20816-1 ALARM: baseline + this x B/C boundary
     severity_f_lo_hz: float = 10.0  # velocity band [Hz]
     severity_f_hi_hz: float = 1000.0
+    severity_calibrated: bool = True  # channel in m/s^2 on a true time base (else not judged)
 
     def __post_init__(self):
         problems = []
@@ -401,6 +407,10 @@ class PipelineConfig:
             problems.append(
                 'severity_ab_mm_s < severity_bc_mm_s < severity_cd_mm_s must all be > 0 '
                 f'when given (got {explicit})'
+            )
+        if not isinstance(self.severity_calibrated, bool):
+            problems.append(
+                f'severity_calibrated must be true or false (got {self.severity_calibrated!r})'
             )
         if not (0 < self.severity_f_lo_hz < self.severity_f_hi_hz):
             problems.append('0 < severity_f_lo_hz < severity_f_hi_hz is required')

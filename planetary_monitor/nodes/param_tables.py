@@ -644,6 +644,14 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         None,
         positive,
     ),
+    'severity_calibrated': (
+        'the analysed channel is a calibrated acceleration [m/s^2] on a true time base; '
+        'false (units or sample rate not known) reports vibration severity as not '
+        'evaluated (OK, never an alarm), with its velocity RMS as a value only',
+        False,
+        None,
+        None,
+    ),
 }
 
 _TYPES = {'str': str, 'float': float, 'int': int, 'bool': bool}

@@ -97,3 +97,18 @@ def test_errors_are_one_line_without_traceback(args, message):
     assert message in proc.stderr
     assert 'Traceback' not in proc.stderr
     assert len([ln for ln in lines if 'error' in ln]) == 1
+
+
+@pytest.mark.parametrize('text, value', [('false', False), ('False', False), ('true', True)])
+def test_a_bool_pipeline_param_reads_the_words(text, value):
+    from planetary_monitor.commands.analyze_bag import pipeline_config
+
+    assert pipeline_config([('severity_calibrated', text)]).severity_calibrated is value
+
+
+def test_a_bool_pipeline_param_rejects_other_text():
+    from planetary_monitor.commands.analyze_bag import pipeline_config
+    from planetary_monitor.errors import PlanetaryMonitorError
+
+    with pytest.raises(PlanetaryMonitorError, match='severity_calibrated: expected true or false'):
+        pipeline_config([('severity_calibrated', 'no')])

@@ -5,9 +5,10 @@ from the bags (gear set, windows of 16 input-shaft revolutions) and every thresh
 default, the pipeline learns its baseline on the first windows of the healthy recording;
 the healthy windows that share no sample with those must not be alarmed, and the
 broken-tooth recording must be, against the frozen baseline. Channels a1 and a2: the two on
-which the broken tooth shows (a3 and a4 are reported by the benchmark). Vibration severity
-is not counted: its ISO 20816 zones need a calibrated acceleration on a true time base, and
-the recordings' units and sampling rate are not documented.
+which the broken tooth shows (a3 and a4 are reported by the benchmark). The channels are
+declared uncalibrated (``severity_calibrated`` false): vibration severity's ISO 20816 zones
+need a calibrated acceleration on a true time base, and the recordings' units and sampling
+rate are not documented, so it is not evaluated (OK, its alarm never fires).
 """
 
 from __future__ import annotations
@@ -23,7 +24,14 @@ from planetary_monitor.monitoring.offline import analyze_bag
 from planetary_monitor.status import Level
 
 BAGS = Path(__file__).resolve().parents[2] / 'bags'
-CHECKS = ('sideband fault', 'gear condition', 'mesh family', 'vibration level')
+CHECKS = (
+    'sideband fault',
+    'gear condition',
+    'mesh family',
+    'vibration level',
+    'vibration severity',
+)
+UNCALIBRATED = {'severity_calibrated': False}
 
 
 def _alarmed(window) -> bool:
@@ -40,9 +48,11 @@ def _compared(window) -> bool:
 def pair(request):
     with open_bag(BAGS / 'gfd_healthy') as reader:
         description = reader.description()
-    config = PipelineConfig(**{**dict(description.pipeline), 'channel': request.param})
+    config = PipelineConfig(
+        **{**dict(description.pipeline), 'channel': request.param, **UNCALIBRATED}
+    )
     # the rig's configuration is its window length only: every threshold is the default
-    assert config == PipelineConfig(window_revs=16.0, channel=request.param)
+    assert config == PipelineConfig(window_revs=16.0, channel=request.param, **UNCALIBRATED)
     gearset = description.gearset()
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(BAGS / 'gfd_healthy', gearset, config, **opts)
@@ -59,6 +69,8 @@ def test_the_held_out_healthy_windows_are_not_alarmed(pair):
     assert len(held_out) >= 30  # 8.9 s of recording, 0.69 s windows every 0.17 s
     assert all(_compared(w) for w in held_out)
     assert [w.start_s for w in held_out if _alarmed(w)] == []
+    severity = [{short_name(s.name): s for s in w.statuses}['vibration severity'] for w in healthy]
+    assert all(s.values_dict()['evaluated'] == 'no: channel not calibrated' for s in severity)
 
 
 def test_the_broken_tooth_is_alarmed(pair):

@@ -5,7 +5,8 @@
 - a check's limits are ``max(floor, z sigma)`` over ``mu``;
 - a window across a level step is neither compared nor learned, and says why;
 - vibration severity: WARN at the baseline velocity plus 25 % of the B/C boundary, zone D
-  always ERROR.
+  always ERROR; on a channel declared uncalibrated (``severity_calibrated`` false) not
+  evaluated: OK, its velocity RMS reported.
 """
 
 from __future__ import annotations
@@ -191,6 +192,47 @@ def test_severity_alarm_fraction_zero_is_the_zones(compared):
     cfg = config(severity_alarm_fraction=0.0)
     s = VibrationSeverity().run(severity_window(compared, 3.3, 3.0), cfg)
     assert s.level == Level.WARN
+
+
+@pytest.mark.parametrize(
+    'v, v_0, steady', [(4.6, None, True), (3.8, 3.0, True), (9.0, 1.0, False)]
+)
+def test_an_uncalibrated_channel_is_not_judged_by_the_zones(compared, v, v_0, steady):
+    cfg = config(severity_calibrated=False)
+    s = VibrationSeverity().run(severity_window(compared, v, v_0, steady), cfg)
+    assert s.level == Level.OK, s.message
+    assert s.message.startswith('not evaluated: the channel is declared uncalibrated')
+    values = s.values_dict()
+    assert values['evaluated'] == 'no: channel not calibrated'
+    assert float(values['velocity_rms_mm_s']) == pytest.approx(v)
+    assert 'zone' not in values and 'zone' not in s.message
+
+
+def severity_statuses(gs, **kw):
+    pipe = MonitoringPipeline(gs, config(**kw))
+    res = feed(pipe, BlockStream(), 12, signal(gs))
+    return [
+        {st.name: st for st in r.statuses}['planetary_monitor: vibration severity'] for r in res
+    ]
+
+
+def test_an_uncalibrated_channel_never_raises_the_severity_alarm(gs):
+    healthy = severity_statuses(gs)
+    v = max(float(s.values_dict()['velocity_rms_mm_s']) for s in healthy)
+    rough = dict(severity_ab_mm_s=v / 8, severity_bc_mm_s=v / 4, severity_cd_mm_s=v / 2)
+    calibrated = severity_statuses(gs, **rough)  # every window in zone D
+    assert calibrated and all(s.level == Level.ERROR for s in calibrated)
+    uncalibrated = severity_statuses(gs, **rough, severity_calibrated=False)
+    assert [s.level for s in uncalibrated] == [Level.OK] * len(calibrated)
+    assert [s.values_dict()['velocity_rms_mm_s'] for s in uncalibrated] == [
+        s.values_dict()['velocity_rms_mm_s'] for s in calibrated
+    ]
+    assert all('declared uncalibrated' in s.message for s in uncalibrated)
+
+
+def test_severity_calibrated_is_a_bool():
+    with pytest.raises(ValueError, match='severity_calibrated must be true or false'):
+        PipelineConfig(severity_calibrated='false')
 
 
 @pytest.mark.parametrize(

@@ -157,6 +157,23 @@ def test_integer_for_a_double_is_accepted():
         rclpy.try_shutdown(context=rclpy_ctx)
 
 
+def test_severity_calibrated_is_a_bool_parameter_of_the_comparison_node():
+    rclpy_ctx = Context()
+    args = ['--ros-args', '-p', 'severity_calibrated:=false']
+    rclpy.init(context=rclpy_ctx, domain_id=DOMAIN_ID, args=args)
+    try:
+        from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
+        node = SpectralComparisonNode(context=rclpy_ctx)
+        param = node.get_parameter('severity_calibrated')
+        assert param.type_ == Parameter.Type.BOOL and param.value is False
+        assert node.pipeline.config.severity_calibrated is False
+        assert node.analysis_description()['pipeline']['severity_calibrated'] is False
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=rclpy_ctx)
+
+
 def test_run_time_rejection_through_the_parameter_service():
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter_client import AsyncParameterClient
