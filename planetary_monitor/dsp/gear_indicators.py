@@ -491,7 +491,9 @@ def planetary_window_indicators(
     -------
     dict of str to float
         ``{shaft}_{fm0, fm4, residual_m2, residual_m4, difference_m2, difference_m4,
-        envelope_m2, envelope_m4, averages}``.
+        envelope_m2, envelope_m4, averages, noise_m2}`` (``noise_m2``: the white noise's
+        mean square left in the average, :attr:`~planetary_monitor.dsp.tsa.
+        SynchronousAverage.noise_m2`).
 
     Raises
     ------
@@ -527,6 +529,33 @@ def planetary_window_indicators(
                 f'{name}_envelope_m2': e2,
                 f'{name}_envelope_m4': e4,
                 f'{name}_averages': avg.n_averages,
+                f'{name}_noise_m2': avg.noise_m2,
             }
         )
     return out
+
+
+def noise_corrected_m4(m2: float, m4: float, noise_m2: float) -> float:
+    """The fourth moment of a signal without the independent zero-mean Gaussian noise of
+    variance ``noise_m2`` added to it.
+
+    For ``x = s + n``, ``E x^2 = E s^2 + sigma^2`` and
+    ``E x^4 = E s^4 + 6 E s^2 sigma^2 + 3 sigma^4``, so
+
+        m4(s) = m4(x) - 6 (m2(x) - sigma^2) sigma^2 - 3 sigma^4.
+
+    Parameters
+    ----------
+    m2, m4 : float
+        Second and fourth central moments of ``x`` [u^2], [u^4].
+    noise_m2 : float
+        sigma^2 [u^2] (0 or NaN: no correction).
+
+    Returns
+    -------
+    float
+        m4(s) [u^4]; it may be <= 0 when ``x`` is all noise.
+    """
+    if not (noise_m2 > 0):
+        return m4
+    return m4 - 6.0 * (m2 - noise_m2) * noise_m2 - 3.0 * noise_m2**2

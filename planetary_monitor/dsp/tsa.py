@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from types import MappingProxyType
 
@@ -62,6 +62,7 @@ __all__ = [
     'mesh_phase_from_signal',
     'angular_resample',
     'synchronous_average',
+    'white_noise_variance',
     'planet_pass_phase',
     'planet_averages',
     'planetary_averages',
@@ -89,6 +90,14 @@ class SynchronousAverage:
     n_averages : float
         Revolutions averaged (for a windowed planet average: the sum of the weights per
         tooth slot divided by the window's peak, i.e. equivalent full passes).
+    inverse_count : float
+        The share of a white noise's variance the average keeps, ``1 / M`` for plain TSA
+        over M revolutions; for a weighted one the mean over its tooth slots of
+        ``sum w^2 / (sum w)^2``.
+    noise_m2 : float
+        Mean square of the record's white noise left in the average,
+        ``sigma^2 x inverse_count`` (``sigma^2``: :func:`white_noise_variance` of the
+        record), NaN when not estimated.
     """
 
     shaft: str
@@ -96,6 +105,8 @@ class SynchronousAverage:
     teeth: int
     samples_per_tooth: int
     n_averages: float
+    inverse_count: float = math.nan
+    noise_m2: float = math.nan
 
     @property
     def n_points(self) -> int:
@@ -390,7 +401,9 @@ def synchronous_average(
         if revs >= q:
             revs -= revs % q
         block = cycles[offset : offset + revs * teeth].reshape(revs, teeth * m)
-        return SynchronousAverage(shaft, block.mean(axis=0), int(teeth), m, float(revs))
+        return SynchronousAverage(
+            shaft, block.mean(axis=0), int(teeth), m, float(revs), 1.0 / revs
+        )
     w = np.asarray(weights, dtype=float)[:n_cycles]
     s = np.asarray(slot_of_cycle, dtype=int)[:n_cycles]
     total = np.bincount(s, weights=w, minlength=teeth)
@@ -403,7 +416,37 @@ def synchronous_average(
     np.add.at(acc, s, w[:, None] * cycles)
     avg = (acc / total[:, None]).reshape(-1)
     peak = float(np.max(w)) if w.size else 1.0
-    return SynchronousAverage(shaft, avg, int(teeth), m, float(np.min(total)) / max(peak, 1e-300))
+    inverse = float(np.mean(np.bincount(s, weights=w * w, minlength=teeth) / total**2))
+    return SynchronousAverage(
+        shaft, avg, int(teeth), m, float(np.min(total)) / max(peak, 1e-300), inverse
+    )
+
+
+def white_noise_variance(y: np.ndarray) -> float:
+    """Variance per sample of the white part of a record, from the median of its
+    periodogram (robust to the lines and bands that hold less than half of the bins).
+
+    For white noise of variance sigma^2 every periodogram bin ``|Y_k|^2`` (k = 1 ..
+    n/2 - 1) is exponentially distributed with mean ``n sigma^2``, whose median is
+    ``ln 2`` of the mean:
+
+        sigma^2 = median_k |Y_k|^2 / (n ln 2).
+
+    Parameters
+    ----------
+    y : ndarray
+        The record [signal units], e.g. mesh-phase samples (:func:`angular_resample`).
+
+    Returns
+    -------
+    float
+        sigma^2 [signal units^2]; NaN for fewer than 8 samples.
+    """
+    y = np.asarray(y, dtype=float)
+    if y.size < 8:
+        return math.nan
+    power = np.abs(np.fft.rfft(y - y.mean()))[1 : (y.size - 1) // 2 + 1] ** 2
+    return float(np.median(power) / (y.size * math.log(2.0)))
 
 
 # --------------------------------------------------------------------------- planets
@@ -573,7 +616,8 @@ def planetary_averages(
     Returns
     -------
     dict of str to SynchronousAverage
-        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'ring'``.
+        ``'sun'``, ``'planet1'`` .. ``'planetN'``, ``'ring'``, each with its ``noise_m2``
+        from the record's :func:`white_noise_variance`.
 
     Raises
     ------
@@ -615,7 +659,8 @@ def planetary_averages(
         shaft='ring',
         revolutions_multiple=math.lcm(period, common) // period,
     )
-    return out
+    sigma2 = white_noise_variance(y)
+    return {k: replace(a, noise_m2=sigma2 * a.inverse_count) for k, a in out.items()}
 
 
 # --------------------------------------------------------------------------- fault lattices

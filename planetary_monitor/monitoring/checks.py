@@ -71,6 +71,7 @@ from types import MappingProxyType
 import numpy as np
 
 from planetary_monitor.dsp import indicators, severity
+from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
 from planetary_monitor.monitoring.window import QualityCounts, Window
@@ -90,6 +91,7 @@ __all__ = [
     'Localisation',
     'CombEvidence',
     'decide_member',
+    'difference_rise_db',
     'localise',
     'LATTICE_ORDER',
     'WINDOW_CHECKS',
@@ -722,7 +724,8 @@ class GearCondition(SpectralCheck):
     - the evidence of a shaft is the larger of ``10 log10(FM4 / FM4_0)`` and the
       energy-equivalent rise of the fourth moment of the *difference* signal ``d``,
       ``5 log10(m4(d) / m4(d)_0)`` (equal to the energy rise ``10 log10(m2 / m2_0)`` when the
-      waveform keeps its shape, more when it turns impulsive). The difference signal drops
+      waveform keeps its shape, more when it turns impulsive), with the white noise left
+      in the averages taken out of both moments (:func:`difference_rise_db`). The difference signal drops
       the regular meshing pattern -- mesh harmonics and their first-order sidebands, which
       in the ring (planet-pass) average are the planet-pass modulation itself -- so a shaft
       with strong regular modulation is not made to look quiet by it.
@@ -744,7 +747,7 @@ class GearCondition(SpectralCheck):
 
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Per shaft s with a baseline average: ``gear <s> difference``
-        (``5 log10(m4(d) / m4(d)_0)``) and ``gear <s> fm4`` (``10 log10(FM4 / FM4_0)``).
+        (:func:`difference_rise_db`: ``5 log10(m4(d) / m4(d)_0)`` without the noise) and ``gear <s> fm4`` (``10 log10(FM4 / FM4_0)``).
 
         Parameters
         ----------
@@ -756,11 +759,11 @@ class GearCondition(SpectralCheck):
         ind = window.indicators
         out = {}
         for s in sorted({key.split('_')[1] for key in ind if key.startswith('tsa_')}):
-            d4_0 = reference.get(f'tsa_{s}_difference_m4', 0.0)
             fm4_0 = reference.get(f'tsa_{s}_fm4', 0.0)
-            d4, fm4 = ind.get(f'tsa_{s}_difference_m4', 0.0), ind.get(f'tsa_{s}_fm4', 0.0)
-            if d4_0 > 0 and d4 > 0:
-                out[f'gear {s} difference'] = 0.5 * db(d4 / d4_0)
+            fm4 = ind.get(f'tsa_{s}_fm4', 0.0)
+            rise = difference_rise_db(ind, reference, s)
+            if math.isfinite(rise):
+                out[f'gear {s} difference'] = rise
             if fm4_0 > 0 and fm4 > 0:
                 out[f'gear {s} fm4'] = db(fm4 / fm4_0)
         return out
@@ -798,9 +801,8 @@ class GearCondition(SpectralCheck):
                 continue
             na4 = ind[f'tsa_{s}_residual_m4'] / r2_0**2 if r2_0 > 0 else math.nan
             nb4 = ind[f'tsa_{s}_envelope_m4'] / e2_0**2 if e2_0 > 0 else math.nan
-            d4 = ind[f'tsa_{s}_difference_m4']
             rises = {
-                'difference': 0.5 * db(d4 / d4_0) if d4_0 > 0 else math.nan,
+                'difference': difference_rise_db(ind, base, s) if d4_0 > 0 else math.nan,
                 'fm4': db(ind[f'tsa_{s}_fm4'] / fm4_0) if fm4_0 > 0 else math.nan,
             }
             values.update(
@@ -880,6 +882,47 @@ class GearCondition(SpectralCheck):
             f'energy than any other member); averages up to {top:+.1f} dB over baseline',
             values,
         )
+
+
+def difference_rise_db(ind: Mapping[str, float], ref: Mapping[str, float], shaft: str) -> float:
+    """The energy-equivalent rise of the fourth moment of a shaft average's difference
+    signal against the baseline, the white noise left in the averages taken out [dB]:
+
+        rise = 5 log10( max(m4', F) / max(m4'_0, F) ),    F = 3 sigma_max^4,
+
+    with ``m4'`` the fourth moment without the noise
+    (:func:`~planetary_monitor.dsp.gear_indicators.noise_corrected_m4` of
+    ``difference_m2``, ``difference_m4`` and the average's ``noise_m2``, sigma^2), for the
+    window and (subscript 0) the baseline, and ``sigma_max^2`` the larger of their noise
+    levels: a difference signal at or under the noise's own fourth moment ``3 sigma^4`` is
+    not measurable, so that a change of the sensor's noise floor alone (or of the
+    machinery's broadband noise) does not read as gear damage. Without ``noise_m2`` in the
+    window or the baseline (an older baseline) it is ``5 log10(m4 / m4_0)``.
+
+    Parameters
+    ----------
+    ind, ref : Mapping[str, float]
+        The window's indicators and the baseline's reference (``tsa_<shaft>_...``).
+    shaft : str
+        ``'sun'``, ``'planet1'`` .., ``'ring'``.
+
+    Returns
+    -------
+    float
+        The rise [dB]; NaN when the window or the baseline lacks the moments.
+    """
+    key = f'tsa_{shaft}_difference'
+    m2, m4 = ind.get(f'{key}_m2', math.nan), ind.get(f'{key}_m4', math.nan)
+    m2_0, m4_0 = ref.get(f'{key}_m2', math.nan), ref.get(f'{key}_m4', math.nan)
+    if not (m4 > 0 and m4_0 > 0):
+        return math.nan
+    n, n_0 = ind.get(f'tsa_{shaft}_noise_m2', math.nan), ref.get(f'tsa_{shaft}_noise_m2', math.nan)
+    if not (n > 0 and n_0 > 0 and math.isfinite(m2) and math.isfinite(m2_0)):
+        return 0.5 * db(m4 / m4_0)
+    floor = 3.0 * max(n, n_0) ** 2
+    now = max(noise_corrected_m4(m2, m4, n), floor)
+    before = max(noise_corrected_m4(m2_0, m4_0, n_0), floor)
+    return 0.5 * db(now / before)
 
 
 class VibrationSeverity(SpectralCheck):

@@ -21,7 +21,12 @@ from gear_signals import BlockStream, gear_signal
 
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring.baseline import Baseline, Welford
-from planetary_monitor.monitoring.checks import SidebandFault, VibrationLevel, VibrationSeverity
+from planetary_monitor.monitoring.checks import (
+    SidebandFault,
+    VibrationLevel,
+    VibrationSeverity,
+    difference_rise_db,
+)
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
 from planetary_monitor.monitoring.window import level_step_db
 from planetary_monitor.status import Level
@@ -264,3 +269,42 @@ def test_a_sideband_line_in_the_noise_is_measured_no_lower_than_the_noise(compar
     old_base = {k: v for k, v in base.items() if not k.startswith('sideband_noise')}
     old = dataclasses.replace(w, indicators=MappingProxyType(old_ind))
     assert SidebandFault._ratios(old, old_base)[0] > 1e5
+
+
+def _difference(m2_signal, noise, m4_signal=None):
+    """Indicators of a difference signal: its moments with Gaussian noise of variance
+    ``noise`` added (m4 = m4_s + 6 m2_s sigma^2 + 3 sigma^4), and the noise estimate."""
+    m4_s = 1.5 * m2_signal**2 if m4_signal is None else m4_signal
+    return {
+        'tsa_sun_difference_m2': m2_signal + noise,
+        'tsa_sun_difference_m4': m4_s + 6 * m2_signal * noise + 3 * noise**2,
+        'tsa_sun_noise_m2': noise,
+    }
+
+
+def test_a_noise_floor_change_alone_is_no_difference_rise():
+    base = _difference(1.0, 0.5)
+    now = _difference(1.0, 0.5 * 10**0.75)  # the noise 7.5 dB up, the gears unchanged
+    assert difference_rise_db(now, base, 'sun') == pytest.approx(0.0, abs=1e-9)
+    # the uncorrected rise would have read several dB
+    assert 0.5 * 10 * math.log10(now['tsa_sun_difference_m4'] / base['tsa_sun_difference_m4']) > 3
+
+
+def test_a_difference_signal_rising_over_the_noise_is_its_rise():
+    base = _difference(1.0, 0.01)
+    now = _difference(4.0, 0.01)  # 6 dB more energy, same shape
+    assert difference_rise_db(now, base, 'sun') == pytest.approx(6.02, abs=0.05)
+
+
+def test_a_difference_signal_under_the_noise_is_measured_as_the_noise():
+    base = _difference(0.01, 1.0)
+    now = _difference(0.02, 1.0)  # a change 20 dB under the noise: not measurable
+    assert difference_rise_db(now, base, 'sun') == pytest.approx(0.0, abs=1e-9)
+
+
+def test_without_a_noise_estimate_the_rise_is_uncorrected():
+    base, now = _difference(1.0, 0.5), _difference(2.0, 0.5)
+    del base['tsa_sun_noise_m2']  # a baseline learned before the estimate existed
+    expected = 5 * math.log10(now['tsa_sun_difference_m4'] / base['tsa_sun_difference_m4'])
+    assert difference_rise_db(now, base, 'sun') == pytest.approx(expected)
+    assert math.isnan(difference_rise_db(now, {}, 'sun'))
