@@ -725,8 +725,8 @@ class GearCondition(SpectralCheck):
       energy-equivalent rise of the fourth moment of the *difference* signal ``d``,
       ``5 log10(m4(d) / m4(d)_0)`` (equal to the energy rise ``10 log10(m2 / m2_0)`` when the
       waveform keeps its shape, more when it turns impulsive), with the white noise left
-      in the averages taken out of both moments (:func:`difference_rise_db`). The difference signal drops
-      the regular meshing pattern -- mesh harmonics and their first-order sidebands, which
+      in the averages taken out of both moments (:func:`difference_rise_db`). The
+      difference signal drops the regular meshing pattern -- mesh harmonics and their first-order sidebands, which
       in the ring (planet-pass) average are the planet-pass modulation itself -- so a shaft
       with strong regular modulation is not made to look quiet by it.
 
@@ -747,7 +747,8 @@ class GearCondition(SpectralCheck):
 
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Per shaft s with a baseline average: ``gear <s> difference``
-        (:func:`difference_rise_db`: ``5 log10(m4(d) / m4(d)_0)`` without the noise) and ``gear <s> fm4`` (``10 log10(FM4 / FM4_0)``).
+        (:func:`difference_rise_db`: ``5 log10(m4(d) / m4(d)_0)`` without the noise) and
+        ``gear <s> fm4`` (``10 log10(FM4 / FM4_0)``).
 
         Parameters
         ----------
