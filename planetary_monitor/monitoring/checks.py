@@ -726,9 +726,10 @@ class GearCondition(SpectralCheck):
       ``5 log10(m4(d) / m4(d)_0)`` (equal to the energy rise ``10 log10(m2 / m2_0)`` when the
       waveform keeps its shape, more when it turns impulsive), with the white noise left
       in the averages taken out of both moments (:func:`difference_rise_db`). The
-      difference signal drops the regular meshing pattern -- mesh harmonics and their first-order sidebands, which
-      in the ring (planet-pass) average are the planet-pass modulation itself -- so a shaft
-      with strong regular modulation is not made to look quiet by it.
+      difference signal drops the regular meshing pattern -- mesh harmonics and their
+      first-order sidebands, which in the ring (planet-pass) average are the planet-pass
+      modulation itself -- so a shaft with strong regular modulation is not made to look
+      quiet by it.
 
     Level: the largest evidence against ``gear_warn_db`` / ``gear_error_db``.
 
