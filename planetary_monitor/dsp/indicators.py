@@ -519,6 +519,20 @@ def match_lines(
     return out
 
 
+#: numpydoc fragment of the band sums (see :func:`~planetary_monitor.docstrings.fill_doc`).
+_BANDS_DOC = {
+    'bands': """\
+spectrum : Spectrum
+    A 1-D spectrum (amplitude, ASD or PSD; Hz or orders).
+centres : float or array_like
+    Band centres [axis units].
+halfwidth : float or array_like, optional
+    Band halfwidths [axis units], one or one per centre; default
+    :func:`default_halfwidth`.""",
+}
+
+
+@fill_doc(_BANDS_DOC)
 def line_energies(
     spectrum: Spectrum,
     centres: float | Sequence[float] | np.ndarray,
@@ -538,12 +552,7 @@ def line_energies(
 
     Parameters
     ----------
-    spectrum : Spectrum
-        A 1-D spectrum (amplitude, ASD or PSD; Hz or orders).
-    centres : float or array_like
-        Band centres [axis units].
-    halfwidth : float or array_like, optional
-        Band halfwidths [axis units], one or one per centre.
+    {bands}
 
     Returns
     -------
@@ -552,15 +561,22 @@ def line_energies(
         ``halfwidth``.
     """
     _check_1d(spectrum)
+    return _band_sums(spectrum, spectrum.bin_mean_square(), centres, halfwidth)
+
+
+def _band_sums(spectrum: Spectrum, per_bin: np.ndarray, centres, halfwidth) -> np.ndarray:
+    """``sum per_bin`` over the bins of each band ``[f - hw, f + hw]`` (closed), from the
+    cumulative sum and ``searchsorted`` (:func:`line_energies`, :func:`noise_energies`)."""
     hw = default_halfwidth(spectrum) if halfwidth is None else np.asarray(halfwidth, float)
     f = np.asarray(centres, dtype=float)
     x = spectrum.frequency_hz
-    cum = np.concatenate([[0.0], np.cumsum(spectrum.bin_mean_square())])
+    cum = np.concatenate([[0.0], np.cumsum(per_bin)])
     lo = np.searchsorted(x, f - hw, side='left')
     hi = np.searchsorted(x, f + hw, side='right')
     return cum[hi] - cum[lo]
 
 
+@fill_doc(_BANDS_DOC)
 def noise_energies(
     spectrum: Spectrum,
     centres: float | Sequence[float] | np.ndarray,
@@ -582,13 +598,7 @@ def noise_energies(
 
     Parameters
     ----------
-    spectrum : Spectrum
-        A 1-D spectrum (amplitude, ASD or PSD; Hz or orders).
-    centres : float or array_like
-        Band centres [axis units].
-    halfwidth : float or array_like, optional
-        Band halfwidths [axis units], one or one per centre; default
-        :func:`default_halfwidth`.
+    {bands}
     neighbourhood_bins : int, optional
         Half-width K of the running median [bins] (default 25).
 
@@ -606,16 +616,10 @@ def noise_energies(
     _check_1d(spectrum)
     if int(neighbourhood_bins) < 1:
         raise ValueError(f'neighbourhood_bins must be >= 1 (got {neighbourhood_bins!r})')
-    hw = default_halfwidth(spectrum) if halfwidth is None else np.asarray(halfwidth, float)
-    f = np.asarray(centres, dtype=float)
-    x = spectrum.frequency_hz
     floor = ndimage.median_filter(
         spectrum.bin_mean_square(), size=2 * int(neighbourhood_bins) + 1, mode='nearest'
     )
-    cum = np.concatenate([[0.0], np.cumsum(floor)])
-    lo = np.searchsorted(x, f - hw, side='left')
-    hi = np.searchsorted(x, f + hw, side='right')
-    return cum[hi] - cum[lo]
+    return _band_sums(spectrum, floor, centres, halfwidth)
 
 
 # ---------------------------------------------------------------------------

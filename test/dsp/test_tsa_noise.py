@@ -43,24 +43,11 @@ def test_the_averages_of_a_stage_carry_the_noise_they_kept():
     t = np.arange(int(seconds * fs)) / fs
     phase = mesh_hz * t
     x = np.sin(2 * np.pi * phase) + sigma * rng.standard_normal(t.size)
-    avgs = planetary_averages(
-        x,
-        fs,
-        phase,
-        sun_teeth=18,
-        planet_teeth=27,
-        ring_teeth=72,
-        planet_angles_rad=[0.0, 2 * np.pi / 3, 4 * np.pi / 3],
+    stage = dict(
+        sun_teeth=18, planet_teeth=27, ring_teeth=72, planet_angles_rad=[0, 2.0944, 4.18879]
     )
-    pure = planetary_averages(
-        np.sin(2 * np.pi * phase),
-        fs,
-        phase,
-        sun_teeth=18,
-        planet_teeth=27,
-        ring_teeth=72,
-        planet_angles_rad=[0.0, 2 * np.pi / 3, 4 * np.pi / 3],
-    )
+    avgs = planetary_averages(x, fs, phase, **stage)
+    pure = planetary_averages(np.sin(2 * np.pi * phase), fs, phase, **stage)
     for name, avg in avgs.items():
         # what the noise left: the average of the noisy record minus the noise-free one
         left = float(np.mean((avg.average - pure[name].average) ** 2))
