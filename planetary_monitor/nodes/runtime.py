@@ -160,6 +160,11 @@ def run_nodes(
                 node.get_logger().info(message)
         try:
             executor.spin()
+        except RuntimeError:
+            # RCLError from a wait set the executor built while Ctrl-C / SIGTERM was shutting
+            # the context down (a race inside rclpy's spin): a shutdown, not a failure
+            if rclpy.ok():
+                raise
         finally:
             executor.shutdown()
             join_executor_pool(executor)
