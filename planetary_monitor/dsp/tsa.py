@@ -67,6 +67,8 @@ __all__ = [
     'planet_averages',
     'planetary_averages',
     'FaultLattice',
+    'SUN_COMB',
+    'RING_REST',
     'fault_lattice',
     'lattice_powers',
 ]
@@ -672,6 +674,13 @@ def _gcd(a: Fraction, b: Fraction) -> Fraction:
     )
 
 
+#: Name of the sun's unmodulated fault comb on the ring lattice
+#: (:meth:`FaultLattice.comb_bins`; ``lattice_powers`` keys ``'sun_comb'``, ``'sun_comb_lines'``).
+SUN_COMB = 'sun_comb'
+#: Name of the ring lattice's lines off the sun's comb (:meth:`FaultLattice.comb_bins`).
+RING_REST = 'ring_rest'
+
+
 @dataclass(frozen=True)
 class FaultLattice:
     """The mesh orders at which a local tooth fault of each member of a planetary stage can
@@ -717,17 +726,19 @@ class FaultLattice:
         return out
 
     def comb_bins(self, j: np.ndarray) -> dict[str, np.ndarray]:
-        """Masks over lattice indices ``j`` that split the coarsest lattice (the one every
-        other step divides: the ring's for a fixed ring) by the unmodulated combs that lie
-        on it.
+        """Masks over lattice indices ``j`` that split the ring lattice (for a fixed ring
+        the coarsest one: every other member's step divides it) by the sun's unmodulated
+        fault comb, when that comb lies on it.
 
-        A member whose fault comb (:attr:`comb`) is a sub-lattice of the coarsest lattice
-        puts most of its energy there, on the coarsest member's lines, when the path to
-        the sensor modulates it little (for Z_s = 18, Z_r = 72, N = 3 the sun's comb
-        ``N / Z_s = 1/6`` lies on the ring's ``1/24``). The masks are ``'<m>_comb'``: the
-        lines of m's comb, and ``'<coarsest>_rest'``: the coarsest lattice's other lines;
-        the mesh harmonics (``j`` a multiple of P) are in neither. Empty when no member's
-        comb lies on the coarsest lattice.
+        The sun's fault comb (:attr:`comb`) is a sub-lattice of the ring's when
+        ``Z_r / Z_s`` is whole (for Z_s = 18, Z_r = 72, N = 3 the sun's comb
+        ``N / Z_s = 1/6`` lies on the ring's ``1/24``); a sun fault that the path to the
+        sensor modulates little puts most of its energy there, on the ring's lines. The
+        masks have fixed names: :data:`SUN_COMB` (``'sun_comb'``), the lines of the sun's
+        comb, and :data:`RING_REST` (``'ring_rest'``), the ring lattice's other lines; the
+        mesh harmonics (``j`` a multiple of P) are in neither. Empty when the sun's comb
+        does not lie on the ring lattice, or when another member's comb lies on it too
+        (the combs would not be told apart).
 
         Parameters
         ----------
@@ -735,20 +746,20 @@ class FaultLattice:
             Lattice indices (orders ``j / period``).
         """
         j = np.asarray(j)
-        coarsest = max(self.step, key=self.step.get)
-        c = self.step[coarsest]
-        if any(c % s for s in self.step.values()):
+        c = self.step.get('ring')
+        if c is None or any(c % s or (s == c and m != 'ring') for m, s in self.step.items()):
+            return {}  # the ring's is not the one coarsest lattice
+
+        def on_ring(s: int | None) -> bool:
+            return s is not None and s > c and s % c == 0
+
+        others = [m for m, s in self.comb.items() if m not in ('sun', 'ring') and on_ring(s)]
+        s = self.comb.get('sun')
+        if not on_ring(s) or others:
             return {}
         on = (j % c == 0) & (j % self.period != 0)
-        out = {}
-        rest = on.copy()
-        for m, s in self.comb.items():
-            if m != coarsest and s > c and s % c == 0:
-                out[f'{m}_comb'] = on & (j % s == 0)
-                rest &= ~out[f'{m}_comb']
-        if out:
-            out[f'{coarsest}_rest'] = rest
-        return out
+        comb = on & (j % s == 0)
+        return {SUN_COMB: comb, RING_REST: on & ~comb}
 
 
 def fault_lattice(
@@ -863,9 +874,10 @@ def lattice_powers(
     -------
     dict
         ``{member: G_m}``, ``{member}_lines``: the number of its own lines, and
-        ``periods``: M; and the same mean over each split of the coarsest lattice of
-        :meth:`FaultLattice.comb_bins` (``sun_comb``, ``ring_rest`` for a fixed ring whose
-        sun comb lies on the ring lattice), with its ``..._lines``.
+        ``periods``: M; and, when the sun's fault comb lies on the ring lattice, the same
+        mean over the two parts of :meth:`FaultLattice.comb_bins`, under the fixed names
+        :data:`SUN_COMB` (``'sun_comb'``) and :data:`RING_REST` (``'ring_rest'``), with
+        their ``..._lines``.
 
     Raises
     ------

@@ -74,7 +74,12 @@ from planetary_monitor.dsp import indicators, severity
 from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
-from planetary_monitor.monitoring.window import QualityCounts, Window
+from planetary_monitor.monitoring.window import (
+    LATTICE_RING_REST,
+    LATTICE_SUN_COMB,
+    QualityCounts,
+    Window,
+)
 from planetary_monitor.status import CheckStatus, Level
 
 __all__ = [
@@ -1319,19 +1324,14 @@ def localise(window: Window, config: PipelineConfig) -> Localisation | None:
 
 
 def _comb_evidence(ind: Mapping[str, float], base: Mapping[str, float]) -> CombEvidence | None:
-    """The :class:`CombEvidence` of a window (``tsa_lattice_<m>_comb`` and
-    ``tsa_lattice_<coarsest>_rest`` in the window and its baseline), or None."""
-    coarsest = LATTICE_ORDER[-1]
-    keys = (f'tsa_lattice_{coarsest}_rest',) + tuple(
-        f'tsa_lattice_{m}_comb' for m in LATTICE_ORDER[:-1]
-    )
-    values = [(k, ind.get(k), base.get(k)) for k in keys]
-    rest, combs = values[0], [v for v in values[1:] if v[1] is not None and v[2] is not None]
-    if rest[1] is None or rest[2] is None or len(combs) != 1 or not combs[0][2] > 0:
+    """The :class:`CombEvidence` of a window (``tsa_lattice_sun_comb`` and
+    ``tsa_lattice_ring_rest`` in the window and its baseline), or None (a baseline learned
+    before the split, a set whose sun comb is not on the ring lattice)."""
+    comb = ind.get(LATTICE_SUN_COMB), base.get(LATTICE_SUN_COMB)
+    rest = ind.get(LATTICE_RING_REST), base.get(LATTICE_RING_REST)
+    if None in comb or None in rest or not comb[1] > 0:
         return None
-    key, now, ref = combs[0]
-    member = key[len('tsa_lattice_') : -len('_comb')]
-    return CombEvidence(member, db(now / ref), now - ref, rest[1] - rest[2])
+    return CombEvidence('sun', db(comb[0] / comb[1]), comb[0] - comb[1], rest[0] - rest[1])
 
 
 def _lattice_status(

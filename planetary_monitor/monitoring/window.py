@@ -61,6 +61,9 @@ __all__ = [
     'sideband_lines',
     'line_indicators',
     'condition_indicators',
+    'LATTICE_PREFIX',
+    'LATTICE_SUN_COMB',
+    'LATTICE_RING_REST',
     'prediction_from_block',
     'prediction_orders',
 ]
@@ -391,6 +394,15 @@ def line_indicators(
     return ind
 
 
+#: Prefix of the fault-lattice key/values (``tsa_lattice_<name>`` for each name that
+#: :func:`~planetary_monitor.dsp.tsa.lattice_powers` returns).
+LATTICE_PREFIX = 'tsa_lattice_'
+#: The key/values of the ring lattice's split by the sun's fault comb (fixed names; absent
+#: from a window or baseline without the split).
+LATTICE_SUN_COMB = LATTICE_PREFIX + tsa.SUN_COMB
+LATTICE_RING_REST = LATTICE_PREFIX + tsa.RING_REST
+
+
 #: Longest window [samples] for which the velocity, envelope and TSA indicators are computed
 #: (60 s at 25.6 kHz is 1.5 M samples).
 CONDITION_MAX_SAMPLES = 2**21
@@ -429,7 +441,10 @@ def condition_indicators(
       :func:`~planetary_monitor.dsp.tsa.fault_lattice`; the harmonics of the input shaft's
       rotation excluded, where unbalance and misalignment put their lines), the evidence of
       the localisation (:func:`~planetary_monitor.monitoring.checks.localise`); absent when
-      the window holds fewer than two common fault periods.
+      the window holds fewer than two common fault periods; where the sun's fault comb
+      lies on the ring lattice, also its split :data:`LATTICE_SUN_COMB`
+      (``tsa_lattice_sun_comb``) and :data:`LATTICE_RING_REST` (``tsa_lattice_ring_rest``),
+      with their ``..._lines``.
 
     Windows longer than :data:`CONDITION_MAX_SAMPLES` get only the first two (the others'
     filtering and Hilbert transforms would cost seconds and hundreds of MB per window).
@@ -520,7 +535,7 @@ def condition_indicators(
                 samples_per_tooth=c.tsa_samples_per_tooth,
                 exclude_orders=(1.0 / mesh_per_rev,),
             )
-            out.update({f'tsa_lattice_{key}': value for key, value in powers.items()})
+            out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
         except TSAError:
             pass
     return out

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planetary_monitor.dsp.tsa import TSAError, fault_lattice, lattice_powers
+from planetary_monitor.dsp.tsa import RING_REST, SUN_COMB, TSAError, fault_lattice, lattice_powers
 
 FS = 10_240.0
 MESH_HZ = 480.0  # 2000 rpm on Z_s = 18, Z_r = 72
@@ -35,7 +35,7 @@ def test_the_sun_comb_splits_the_ring_lattice():
     assert dict(LATTICE.comb) == {'sun': 36, 'planet': 8, 'ring': 9}
     j = np.arange(1, 433)
     split = LATTICE.comb_bins(j)
-    assert set(split) == {'sun_comb', 'ring_rest'}
+    assert set(split) == {SUN_COMB, RING_REST} == {'sun_comb', 'ring_rest'}  # fixed names
     assert list(j[split['sun_comb']]) == [36, 72, 108, 144, 180, 252, 288, 324, 360, 396]
     assert not np.any(split['sun_comb'] & split['ring_rest'])
     ring = LATTICE.own_bins(j)['ring'] & (j % 216 != 0)
@@ -45,6 +45,14 @@ def test_the_sun_comb_splits_the_ring_lattice():
 def test_no_split_where_no_comb_lies_on_the_coarsest_lattice():
     # Z_s = 21, Z_r = 57: the sun comb 1/7 is not on the ring lattice 1/19
     assert fault_lattice(21, 18, 57, 3).comb_bins(np.arange(1, 5000)) == {}
+
+
+def test_no_split_where_the_planet_comb_lies_on_the_ring_lattice_too():
+    # Z_s = 40, Z_p = 20, Z_r = 80, N = 2: the sun comb 2/40 and the planet comb 1/20 are
+    # the same lines of the ring lattice 1/40; which member's comb rose cannot be told
+    lat = fault_lattice(40, 20, 80, 2)
+    assert lat.comb['sun'] == lat.comb['planet'] == 2 * lat.step['ring']
+    assert lat.comb_bins(np.arange(1, 5000)) == {}
 
 
 def _unmodulated_sun_fault(seconds=4.0, depth=0.5, noise=0.005, seed=1):
