@@ -294,6 +294,9 @@ def angular_resample(
     ------
     TSAError
         For mismatched shapes, ``samples_per_cycle < 4``, a phase that does not increase,
+        a phase that advances half a cycle or more between two samples (the cycle rate at
+        or above the Nyquist frequency ``fs / 2``: the record cannot resolve a cycle, and
+        the angle grid would hold more than ``samples_per_cycle / 2`` points per sample),
         or less than one whole cycle.
     """
     arr = np.asarray(x, dtype=float)
@@ -305,6 +308,13 @@ def angular_resample(
     if not np.all(np.diff(phi) > 0):
         raise TSAError('angular resampling: the phase must increase (speed > 0)')
     fs = float(sample_rate_hz)
+    step_max = float(np.max(np.diff(phi))) if phi.size > 1 else 0.0
+    if step_max >= 0.5:
+        raise TSAError(
+            f'angular resampling: the phase advances {step_max:.3g} cycles between two '
+            f'samples (>= 0.5): the cycle rate {step_max * fs:.6g} Hz is at or above the '
+            f'Nyquist frequency {0.5 * fs:.6g} Hz'
+        )
     rate_min = float(np.min(np.diff(phi))) * fs
     cutoff = 0.4 * samples_per_cycle * rate_min
     if cutoff < 0.45 * fs:

@@ -384,6 +384,16 @@ class SpeedConsistency(SpectralCheck):
         x = spec.frequency_hz
         amp = np.asarray(spec.amplitude)
         top = x[-1] * 0.98
+        if f_m * (1 - c.speed_search_fraction) >= top:
+            # the search grid would span frequencies the spectrum does not hold, in steps
+            # of a quarter bin: unbounded work for nothing to find
+            return self.status(
+                c,
+                Level.WARN,
+                f'f_m = {f_m:.4g} {unit} lies above the spectrum (top {x[-1]:.4g} {unit}): '
+                'the sample rate cannot resolve the mesh',
+                values,
+            )
         harmonics = [
             h for h in range(1, c.n_harmonics + 1) if h * f_m * (1 + c.speed_search_fraction) < top
         ] or [1]

@@ -61,6 +61,22 @@ def test_angular_resampling_never_extrapolates_at_the_record_ends(at):
     assert c0 >= phi[1] and c0 + y.size / 8 <= phi[-2] + 1e-12
 
 
+@pytest.mark.parametrize('step', [0.5, 0.7, 1e6])
+def test_angular_resampling_refuses_a_cycle_rate_above_nyquist(step):
+    # A mesh at or above fs / 2 (0.5 cycles per sample or more) is aliased in the record;
+    # resampling it would only interpolate the alias, on a grid of samples_per_cycle * step
+    # points per sample (a property test's 1e9 rad/s header once asked for tens of GB).
+    phi = step * np.arange(200, dtype=float)
+    with pytest.raises(TSAError, match='Nyquist'):
+        angular_resample(np.zeros(phi.size), FS, phi, 16)
+
+
+def test_angular_resampling_takes_a_cycle_rate_just_under_nyquist():
+    phi = 0.499 * np.arange(200, dtype=float)
+    y, _ = angular_resample(np.cos(2 * math.pi * phi), FS, phi, 4)
+    assert y.size == 4 * (math.floor(phi[-2]) - math.ceil(phi[1]))
+
+
 def test_tsa_keeps_the_synchronous_part_and_divides_noise_variance_by_m():
     rng = np.random.default_rng(1)
     teeth, m, revs = 18, 16, 400

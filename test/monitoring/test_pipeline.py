@@ -121,6 +121,15 @@ def test_missing_mesh_tone(gs):
     assert 'no mesh peak' in res[-1].statuses[0].message
 
 
+def test_a_mesh_above_the_spectrum_is_a_warning_not_a_search(gs):
+    # Sampled at 512 Hz, the 360 Hz mesh lies above Nyquist: the speed check says so at
+    # once instead of searching a quarter-bin grid over frequencies the spectrum lacks.
+    pipe = MonitoringPipeline(gs, config())
+    res = feed(pipe, BlockStream(sample_rate_hz=512.0), 5, healthy(gs))
+    assert res and set(levels(res, 'speed consistency')) == {Level.WARN}
+    assert 'lies above the spectrum' in res[-1].statuses[0].message
+
+
 def test_missing_harmonic_is_a_warning_when_predicted(gs):
     fs = 8192.0
     t = np.arange(4096) / fs

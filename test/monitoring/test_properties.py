@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from planetary_monitor.blocks import SampleBlock
@@ -146,6 +146,13 @@ def assert_bounded(pipe: MonitoringPipeline) -> None:
     assert size['windows'] == 0  # live: nothing kept
 
 
+@example(  # a 1e9 rad/s header on a 1 mHz block once resampled to an angle grid of GB
+    [
+        ('speed', -0.08, 157.08),
+        ('vib', 1, 1.4, 0.001, 129, 1, 'inf', 1e9),
+        ('status', 1e-58),
+    ]
+)
 @settings(
     max_examples=60,
     deadline=None,
