@@ -61,6 +61,11 @@ Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two sha
     .venv/bin/python benchmarks/detection_eval.py           # the full grid
     .venv/bin/python benchmarks/detection_eval.py --cache /tmp/rig  # keep the rig streams
     .venv/bin/python benchmarks/detection_eval.py --split test      # the held-out seeds
+
+``--noise-levels`` prints instead, per case (``--only`` selects), the noise floor of its
+labelled run against its baseline run's (:func:`noise_levels`; seconds, no pipeline)::
+
+    .venv/bin/python benchmarks/detection_eval.py --seed-base 4000 --only 51 57 --noise-levels
 """
 
 from __future__ import annotations
@@ -283,38 +288,28 @@ def eval_config(**overrides) -> PipelineConfig:
     return PipelineConfig(**{**RIG_CLASS, **overrides})
 
 
-def analyse_case(case: Case, cache: Path | None = None, config: PipelineConfig | None = None):
-    """Learn the baseline on the case's healthy baseline run, freeze it, and analyse the
-    labelled run: ``(pipeline, windows)`` (the labelled run's
-    :class:`~planetary_monitor.monitoring.pipeline.WindowResult`), or ``(None, [])`` when the
-    baseline run completed no bin."""
+def case_streams(case: Case, cache: Path | None = None) -> tuple:
+    """The case's two rig streams (:func:`rig_stream`): its healthy baseline run (20 s at
+    the final speed) and its labelled run (45 s: the variant's ramp or load step, the fault
+    from the onset)."""
     gearset = load_gearset('dong2021')
-    config = config or eval_config()
-    learn = MonitoringPipeline(gearset, config)
     base_profile = f'constant:{case.speed_rpm:g}'
-    feed(
-        learn,
-        rig_stream(
-            gearset,
-            base_profile,
-            '',
-            2 * case.seed_offset + 1,
-            conditions(case, False),
-            BASELINE_S,
-            cache,
-        ),
+    baseline = rig_stream(
+        gearset,
+        base_profile,
+        '',
+        2 * case.seed_offset + 1,
+        conditions(case, False),
+        BASELINE_S,
+        cache,
     )
-    if not any(b.learned for b in learn.baseline.bins.values()):
-        return None, []
-    baseline = Baseline.from_dict(learn.baseline.to_dict())
     profile = (
         f'ramp:{0.8 * case.speed_rpm:g}:{case.speed_rpm:g}:{STEP_S + SETTLE_S:g}'
         if case.variant == 'ramp'
         else base_profile
     )
     fault = f'{case.member}:{case.severity:g}@{ONSET_S + SETTLE_S:g}' if case.member else ''
-    pipe = MonitoringPipeline(gearset, config, baseline)
-    stream = rig_stream(
+    labelled = rig_stream(
         gearset,
         profile,
         fault,
@@ -323,7 +318,71 @@ def analyse_case(case: Case, cache: Path | None = None, config: PipelineConfig |
         RUN_S,
         cache,
     )
-    return pipe, feed(pipe, stream)
+    return baseline, labelled
+
+
+def analyse_case(case: Case, cache: Path | None = None, config: PipelineConfig | None = None):
+    """Learn the baseline on the case's healthy baseline run, freeze it, and analyse the
+    labelled run: ``(pipeline, windows)`` (the labelled run's
+    :class:`~planetary_monitor.monitoring.pipeline.WindowResult`), or ``(None, [])`` when the
+    baseline run completed no bin."""
+    gearset = load_gearset('dong2021')
+    config = config or eval_config()
+    baseline_run, labelled_run = case_streams(case, cache)
+    learn = MonitoringPipeline(gearset, config)
+    feed(learn, baseline_run)
+    if not any(b.learned for b in learn.baseline.bins.values()):
+        return None, []
+    baseline = Baseline.from_dict(learn.baseline.to_dict())
+    pipe = MonitoringPipeline(gearset, config, baseline)
+    return pipe, feed(pipe, labelled_run)
+
+
+#: Bands [Hz] of :func:`noise_levels` (1 kHz each up to the Nyquist frequency).
+NOISE_BANDS_HZ = tuple((lo, min(lo + 1000.0, 0.5 * FS)) for lo in range(0, int(0.5 * FS), 1000))
+
+
+def noise_levels(case: Case, cache: Path | None = None) -> list[float]:
+    """The noise floor of the case's labelled run against its baseline run's [dB], per band
+    of :data:`NOISE_BANDS_HZ`, then over ``0 .. f_s / 2``.
+
+    The labelled run is taken from ``STEP_S`` (the ramp's end, the load step) to the onset
+    ``ONSET_S``: the final speed, no fault, what its baseline run was learned on. In each
+    band the floor is the median of the record's periodogram bins (the estimator of
+    ``dsp.tsa.white_noise_variance``: the gears' lines and narrow bands hold far fewer than
+    half of the bins); the figure is ``10 log10(median_labelled / median_baseline)``, the
+    periodograms normalised by their record lengths. Where the rig's broadband noise
+    dominates the floor (its SNR low enough, the vibration unchanged: after a ramp to the
+    baseline's speed) it is the change of that noise; after a load step, which raises the
+    vibration's own broadband part, it is not the noise alone.
+    """
+    baseline_run, labelled_run = case_streams(case, cache)
+    first, last = (int(round(t * FS / BLOCK)) for t in (STEP_S, ONSET_S))
+    records = (baseline_run[1][:, 0, :].ravel(), labelled_run[1][first:last, 0, :].ravel())
+    medians = []
+    for x in records:
+        power = np.abs(np.fft.rfft(x - x.mean())) ** 2 / x.size
+        f = np.fft.rfftfreq(x.size, 1.0 / FS)
+        bands = NOISE_BANDS_HZ + ((0.0, 0.5 * FS),)
+        medians.append([float(np.median(power[(f > lo) & (f < hi)])) for lo, hi in bands])
+    return [10.0 * math.log10(now / ref) for ref, now in zip(*medians)]
+
+
+def print_noise_levels(cases: list[Case], workers: int, cache: Path | None) -> None:
+    """The ``--noise-levels`` table (:func:`noise_levels` per case)."""
+    with multiprocessing.get_context('fork').Pool(workers) as pool:
+        levels = pool.map(functools.partial(noise_levels, cache=cache), cases, chunksize=1)
+    print(
+        'noise floor (median periodogram level) of the labelled run after the ramp or load '
+        "step, before the onset, over its baseline run's [dB]"
+    )
+    heads = [f'{lo / 1000:g}-{hi / 1000:g}kHz' for lo, hi in NOISE_BANDS_HZ] + ['all']
+    print('case class    sev   rpm    snr_dB variant    ' + ' '.join(f'{h:>10}' for h in heads))
+    for c, row in zip(cases, levels):
+        print(
+            f'{c.index:<4} {c.label:<8} {c.severity:<5g} {c.speed_rpm:<6g} {c.snr_db:<6g} '
+            f'{c.variant:<10} ' + ' '.join(f'{v:>+10.1f}' for v in row)
+        )
 
 
 def score(case: Case, windows) -> dict:
@@ -625,6 +684,11 @@ def main(argv: list[str] | None = None) -> int:
         help='dev: the seeds the defaults were chosen on; test: held-out seeds',
     )
     ap.add_argument('--seed-base', type=int, help='seed base of the grid (overrides --split)')
+    ap.add_argument(
+        '--noise-levels',
+        action='store_true',
+        help="print each run's broadband noise against its baseline run's, per band (no scoring)",
+    )
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
     seed_base = args.seed_base
@@ -633,6 +697,9 @@ def main(argv: list[str] | None = None) -> int:
     cases = make_cases(per_cell, healthy, seed_base)
     if args.only:
         cases = [c for c in cases if c.index in args.only]
+    if args.noise_levels:
+        print_noise_levels(cases, args.workers, args.cache)
+        return 0
     t0 = time.perf_counter()
     with multiprocessing.get_context('fork').Pool(args.workers) as pool:
         results = pool.map(functools.partial(run_case, cache=args.cache), cases, chunksize=1)

@@ -26,10 +26,20 @@ whether it was detected, then the detection rate per FNR band, and last one line
 ``detected_above_db X missed_below_db Y``: the weakest in-band signature (FNR_band)
 detected and the strongest missed.
 
+With ``--signature-split`` it prints instead, per faulty case, where the noise-free
+signature's energy lies among the stage's fault lattices (:func:`signature_split`): the
+shares on the mesh harmonics, on the sun's own lattice lines, on the sun's comb and on the
+rest of the ring lattice (the split of ``dsp.tsa.FaultLattice.comb_bins``), on the
+planet's own lines, and elsewhere (between the lattice lines: what is not periodic in
+``P`` mesh cycles). It scores nothing. ``--cases`` selects cases of the grid by index or
+class (``--cases 4`` or ``--cases sun``).
+
 Usage (the noise-free pairs take about 4 min on two cores; ``--cache`` as in
 ``detection_eval.py``, the same folder may be shared)::
 
     .venv/bin/python benchmarks/fault_detectability.py --split dev --cache /tmp/rig
+    .venv/bin/python benchmarks/fault_detectability.py --signature-split --cases sun \\
+        --cache /tmp/rig
 """
 
 from __future__ import annotations
@@ -48,7 +58,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import detection_eval as de  # noqa: E402
 
+from planetary_monitor.dsp import tsa  # noqa: E402
 from planetary_monitor.gearbox.kinematics import kinematics  # noqa: E402
+from planetary_monitor.units import rad_s_to_hz  # noqa: E402
 
 SIGNATURE_S = 8.0
 #: The band of the gear evidence [orders of the mesh frequency].
@@ -57,21 +69,27 @@ BAND_ORDERS = (0.25, 6.0)
 BANDS = (-math.inf, -40.0, -30.0, -20.0, -10.0, 0.0)
 
 
-def signature_fnr(case: de.Case, cache: Path | None) -> tuple[float, float]:
-    """``(FNR, FNR_band)`` [dB] of a faulty case (see the module text)."""
+def signature_pair(case: de.Case, cache: Path | None) -> tuple[np.ndarray, ...]:
+    """The case's noise-free pair (see the module text): the speed per block [rad/s], the
+    healthy record ``h`` and the signature ``d`` (faulty minus healthy) [m/s^2]."""
     gearset = de.load_gearset('dong2021')
     quiet = dataclasses.replace(case, snr_db=math.inf)
     cond = de.conditions(quiet, False)
     profile = f'constant:{case.speed_rpm:g}'
     seed = 2 * case.seed_offset + 2
     fault = f'{case.member}:{case.severity:g}@0'
-    healthy = de.rig_stream(gearset, profile, '', seed, cond, SIGNATURE_S, cache)[1]
+    speeds, healthy, _ = de.rig_stream(gearset, profile, '', seed, cond, SIGNATURE_S, cache)
     faulty = de.rig_stream(gearset, profile, fault, seed, cond, SIGNATURE_S, cache)[1]
     h = healthy[:, 0, :].ravel()
-    d = faulty[:, 0, :].ravel() - h
+    return speeds, h, faulty[:, 0, :].ravel() - h
+
+
+def signature_fnr(case: de.Case, cache: Path | None) -> tuple[float, float]:
+    """``(FNR, FNR_band)`` [dB] of a faulty case (see the module text)."""
+    _, h, d = signature_pair(case, cache)
     h = h - h.mean()
     noise = float(np.mean(h**2)) * 10.0 ** (-case.snr_db / 10.0)
-    mesh_hz = kinematics(gearset, case.speed_rpm).mesh_hz
+    mesh_hz = kinematics(de.load_gearset('dong2021'), case.speed_rpm).mesh_hz
     lo, hi = BAND_ORDERS[0] * mesh_hz, min(BAND_ORDERS[1] * mesh_hz, 0.5 * de.FS)
     f = np.fft.rfftfreq(d.size, 1.0 / de.FS)
     band = (f >= lo) & (f <= hi)
@@ -82,6 +100,75 @@ def signature_fnr(case: de.Case, cache: Path | None) -> tuple[float, float]:
         10.0 * math.log10(float(np.mean(d**2)) / noise),
         10.0 * math.log10(d_band / noise_band),
     )
+
+
+#: The parts of :func:`signature_split`, in its order.
+SPLIT_PARTS = ('mesh', 'sun_own', 'sun_comb', 'ring_rest', 'planet_own', 'elsewhere')
+
+
+def signature_split(case: de.Case, cache: Path | None) -> dict[str, dict[str, float]]:
+    """Shares [%] of the noise-free fault signature's energy on the stage's fault lattices.
+
+    The signature ``d`` (:func:`signature_pair`) is resampled at equal increments of the
+    mesh phase (``dsp.tsa.angular_resample``, the phase integrated from the rig's speed per
+    block as the pipeline does; enough points per mesh cycle that the grid's anti-alias
+    filter stays above 0.45 f_s, so every order of the record is kept) and cut to ``M``
+    whole periods of ``P`` mesh cycles (``dsp.tsa.fault_lattice``: P = 216 for dong2021).
+    Its one-sided periodogram has the lattice lines (order ``j / P``) at the bins
+    ``b = j M``; every bin's energy goes to one part:
+
+    - ``mesh``: the mesh harmonics, j a multiple of P;
+    - ``sun_comb``, ``ring_rest``: the ring lattice off the mesh harmonics, split by the
+      sun's unmodulated comb (``FaultLattice.comb_bins``; all of it in ``ring_rest`` when
+      the set has no split);
+    - ``sun_own``, ``planet_own``: the sun's and the planet's own lines
+      (``FaultLattice.own_bins``: on their lattice and on no coarser one);
+    - ``elsewhere``: the bins between the lattice lines and the mean (b = 0).
+
+    Returns the shares, summing to 100, of all the record's orders (``'all orders'``) and
+    of the orders :data:`BAND_ORDERS` alone (``'orders 0.25-6'``: the band the lattice
+    evidence ``tsa_lattice_*`` is read in).
+    """
+    speeds, _, d = signature_pair(case, cache)
+    k = kinematics(de.load_gearset('dong2021'), case.speed_rpm)
+    lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
+    mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+    shaft_hz = rad_s_to_hz(speeds)
+    stamps = (np.arange(speeds.size) + 0.5) * de.BLOCK / de.FS
+    phase = tsa.mesh_phase_from_speed(np.arange(d.size) / de.FS, stamps, shaft_hz, mesh_per_rev)
+    lowest_mesh_hz = mesh_per_rev * float(shaft_hz.min())
+    per_cycle = 2 * math.ceil(0.45 * de.FS / (0.4 * lowest_mesh_hz) / 2 * 1.05)
+    y, _ = tsa.angular_resample(d, de.FS, phase, per_cycle)
+    p = lattice.period
+    m = (y.size // per_cycle) // p
+    y = y[: m * p * per_cycle]
+    energy = np.abs(np.fft.rfft(y)) ** 2
+    energy[1 : (y.size + 1) // 2] *= 2.0  # one-sided: both signs of every order but 0, Nyquist
+    b = np.arange(energy.size)
+    j, on_line = b // m, b % m == 0
+    own = lattice.own_bins(j)
+    comb = lattice.comb_bins(j).get(tsa.SUN_COMB, np.zeros(b.size, dtype=bool)) & on_line
+    mesh = on_line & (j > 0) & (j % p == 0)
+    ring = on_line & own['ring'] & ~mesh & (j > 0)
+    masks = {
+        'mesh': mesh,
+        'sun_own': on_line & own['sun'],
+        'sun_comb': comb,
+        'ring_rest': ring & ~comb,
+        'planet_own': on_line & own['planet'],
+    }
+    masks['elsewhere'] = ~np.logical_or.reduce(list(masks.values()))
+    order = b / (m * p)
+    bands = {
+        'all orders': np.ones(b.size, dtype=bool),
+        f'orders {BAND_ORDERS[0]:g}-{BAND_ORDERS[1]:g}': (order >= BAND_ORDERS[0])
+        & (order <= BAND_ORDERS[1]),
+    }
+    out = {}
+    for label, band in bands.items():
+        total = float(energy[band].sum())
+        out[label] = {n: 100.0 * float(energy[band & masks[n]].sum()) / total for n in SPLIT_PARTS}
+    return out
 
 
 def run(case: de.Case, cache: Path | None) -> dict:
@@ -98,6 +185,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--workers', type=int, default=2)
     ap.add_argument('--cache', type=Path, help='keep the rig streams in this folder')
     ap.add_argument('--min-severity', type=float, default=0.1, help='cases scored (as D)')
+    ap.add_argument(
+        '--cases',
+        help='comma-separated case indices or classes of the grid (e.g. 4,5 or sun); '
+        'default: every faulty case',
+    )
+    ap.add_argument(
+        '--signature-split',
+        action='store_true',
+        help="print where each noise-free signature's energy lies on the fault lattices "
+        '(no scoring)',
+    )
     args = ap.parse_args(argv)
     seed_base = args.seed_base
     if seed_base is None:
@@ -107,6 +205,16 @@ def main(argv: list[str] | None = None) -> int:
         for c in de.make_cases(args.runs_per_cell, 0, seed_base)
         if c.member and c.severity >= args.min_severity
     ]
+    if args.cases:
+        picked = {t.strip() for t in args.cases.split(',') if t.strip()}
+        unknown = {t for t in picked if not t.isdigit() and t not in de.CLASSES}
+        if unknown:
+            ap.error(f'--cases: not a case index or class: {", ".join(sorted(unknown))}')
+        cases = [c for c in cases if str(c.index) in picked or c.member in picked]
+        if not cases:
+            ap.error(f'--cases {args.cases}: no faulty case of the grid with these')
+    if args.signature_split:
+        return print_split(cases, args.workers, args.cache, seed_base)
     with multiprocessing.get_context('fork').Pool(args.workers) as pool:
         results = pool.map(functools.partial(run, cache=args.cache), cases, chunksize=1)
     results.sort(key=lambda r: r['fnr_band_db'])
@@ -133,6 +241,25 @@ def main(argv: list[str] | None = None) -> int:
         f'detected_above_db {min(detected, default=math.nan):.1f} '
         f'missed_below_db {max(missed, default=math.nan):.1f}'
     )
+    return 0
+
+
+def print_split(cases: list[de.Case], workers: int, cache: Path | None, seed_base: int) -> int:
+    """The ``--signature-split`` table (:func:`signature_split` per case)."""
+    with multiprocessing.get_context('fork').Pool(workers) as pool:
+        splits = pool.map(functools.partial(signature_split, cache=cache), cases, chunksize=1)
+    print("share [%] of the noise-free fault signature's energy (faulty - healthy run)")
+    for label in splits[0]:
+        print()
+        print(f'{label}:')
+        print('case class    sev   rpm    ' + ' '.join(f'{n:>10}' for n in SPLIT_PARTS))
+        for c, split in zip(cases, splits):
+            print(
+                f'{c.index:<4} {c.member:<8} {c.severity:<5g} {c.speed_rpm:<6g} '
+                + ' '.join(f'{split[label][n]:>10.1f}' for n in SPLIT_PARTS)
+            )
+    print()
+    print(f'{len(cases)} faulty cases (seed base {seed_base})')
     return 0
 
 
