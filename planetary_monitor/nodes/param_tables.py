@@ -713,6 +713,16 @@ COMPARISON_PARAMS: tuple[ParamSpec, ...] = (
         read_only=True,
     ),
     ParamSpec(
+        'input_queue_depth',
+        100,
+        'depth of the reliable keep-last subscription queues of the three inputs (blocks, '
+        "predictions, speed): what DDS keeps while the node's executor thread gets no CPU; "
+        '100 holds 10 s of 0.1 s blocks (6 MB at 3 channels x 25.6 kS/s); an overflow '
+        'drops the oldest, counted as lost under data quality',
+        range=(1, 100000),
+        read_only=True,
+    ),
+    ParamSpec(
         'inbox_max_messages',
         1024,
         'messages queued for the pipeline at most; when full the oldest are dropped and '

@@ -41,6 +41,7 @@ __all__ = [
     'DESCRIPTION_QOS',
     'BLOCK_DEPTH',
     'subscription_event_callbacks',
+    'with_depth',
     'PublisherWatch',
 ]
 
@@ -67,6 +68,17 @@ DIAGNOSTICS_QOS = _reliable_keep_last(10)
 
 DESCRIPTION_QOS = _reliable_keep_last(1, DurabilityPolicy.TRANSIENT_LOCAL)
 """``gearbox/description`` (``std_msgs/String``, latched)."""
+
+
+def with_depth(profile: QoSProfile, depth: int) -> QoSProfile:
+    """``profile`` with another keep-last ``depth`` (a subscription's own queue: the depth is
+    local to each endpoint and plays no part in QoS compatibility)."""
+    return QoSProfile(
+        reliability=profile.reliability,
+        history=profile.history,
+        depth=int(depth),
+        durability=profile.durability,
+    )
 
 
 def subscription_event_callbacks(enabled: bool):

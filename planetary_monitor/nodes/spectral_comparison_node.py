@@ -24,7 +24,10 @@ Parameters (:data:`~planetary_monitor.nodes.param_tables.COMPARISON_PARAMS`): th
 :class:`~planetary_monitor.monitoring.pipeline.PipelineConfig` (descriptors generated from the
 dataclass and ``PIPELINE_PARAM_DOCS``) plus ``gearset``, ``gearset_overrides``,
 ``baseline_file``, ``baseline_save_file``, ``input_joint``, ``publish_rate_hz``,
-``max_block_samples``, ``inbox_max_messages`` and ``inbox_max_samples``.
+``max_block_samples``, ``input_queue_depth``, ``inbox_max_messages`` and
+``inbox_max_samples``. The inputs' subscription queues hold ``input_queue_depth`` messages
+each (default 100: 10 s of 0.1 s blocks) for the times the node's executor thread gets no
+CPU; what overflows them is lost and reported as lost blocks under ``data quality``.
 Thresholds can be changed at run time (``ros2 param set``); the
 new :class:`PipelineConfig` is validated first and a bad value is refused with the reason.
 The mapping of the parameters onto the configuration, the description and the level-change
@@ -61,6 +64,7 @@ from planetary_monitor.nodes.qos import (
     SPEED_QOS,
     PublisherWatch,
     subscription_event_callbacks,
+    with_depth,
 )
 from planetary_monitor.status import Level
 
@@ -120,10 +124,12 @@ class SpectralComparisonNode(Node):
         self._max_block_samples = p['max_block_samples']
         self._joint = p['input_joint']
         self._level_changes = comparison.LevelChanges()
+        depth = p['input_queue_depth']
+        block_qos, speed_qos = with_depth(BLOCK_QOS, depth), with_depth(SPEED_QOS, depth)
         inputs = (
-            (T.Float64MultiArray, VIBRATION_TOPIC, BLOCK_QOS, self._on_vibration),
-            (T.Float64MultiArray, PREDICTED_MESH_TOPIC, BLOCK_QOS, self._on_predicted),
-            (T.JointState, INPUT_SPEED_TOPIC, SPEED_QOS, self._on_speed),
+            (T.Float64MultiArray, VIBRATION_TOPIC, block_qos, self._on_vibration),
+            (T.Float64MultiArray, PREDICTED_MESH_TOPIC, block_qos, self._on_predicted),
+            (T.JointState, INPUT_SPEED_TOPIC, speed_qos, self._on_speed),
         )
         for msg_type, topic, qos, callback in inputs:
             self.create_subscription(

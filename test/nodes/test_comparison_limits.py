@@ -33,7 +33,12 @@ def node():
 
     context = Context()
     rclpy.init(context=context, domain_id=(os.getpid() + 57) % 100 + 110)
-    overrides = dict(max_block_samples=4096, inbox_max_messages=8, inbox_max_samples=10**6)
+    overrides = dict(
+        max_block_samples=4096,
+        inbox_max_messages=8,
+        inbox_max_samples=10**6,
+        input_queue_depth=37,
+    )
     n = SpectralComparisonNode(
         context=context,
         parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()],
@@ -54,6 +59,19 @@ def block_msg(seq, n=512, channels=('accel_x',)):
 
 def by_name(statuses):
     return {s.name.split(': ', 1)[1]: s for s in statuses}
+
+
+def test_the_input_subscriptions_keep_input_queue_depth_messages(node):
+    # a starved executor thread loses what overflows these queues: their depth is the node's
+    # parameter, not the publishers' 20
+    depths = {s.topic_name: s.qos_profile.depth for s in node.subscriptions}
+    inputs = {t: d for t, d in depths.items() if t.startswith('/gearbox/')}
+    assert sorted(inputs) == [
+        '/gearbox/input_speed',
+        '/gearbox/predicted_mesh',
+        '/gearbox/vibration',
+    ]
+    assert set(inputs.values()) == {37}
 
 
 def test_a_block_above_max_block_samples_is_rejected_before_decoding(node):
