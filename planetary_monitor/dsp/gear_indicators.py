@@ -460,6 +460,7 @@ def planetary_window_indicators(
     ring_teeth: int,
     planet_angles_rad,
     samples_per_tooth: int = 16,
+    resampled: tuple[np.ndarray, int] | None = None,
 ) -> dict[str, float]:
     """Every TSA indicator of one analysis window of a planetary stage, as a flat dict.
 
@@ -486,6 +487,9 @@ def planetary_window_indicators(
         The planets' angles on the carrier [rad].
     samples_per_tooth : int, optional
         Points per mesh cycle of the angle grid.
+    resampled : tuple of (ndarray, int), optional
+        The window's :func:`~planetary_monitor.dsp.tsa.angular_resample` on that grid,
+        when the caller has it (see :func:`~planetary_monitor.dsp.tsa.planetary_averages`).
 
     Returns
     -------
@@ -509,6 +513,7 @@ def planetary_window_indicators(
         ring_teeth=ring_teeth,
         planet_angles_rad=planet_angles_rad,
         samples_per_tooth=samples_per_tooth,
+        resampled=resampled,
     )
     out: dict[str, float] = {}
     for name, avg in avgs.items():

@@ -593,6 +593,7 @@ def planetary_averages(
     planet_angles_rad: Sequence[float],
     samples_per_tooth: int = 16,
     window_width: float = 1.0,
+    resampled: tuple[np.ndarray, int] | None = None,
 ) -> dict[str, SynchronousAverage]:
     """Synchronous averages of a planetary stage (ring fixed) from one record.
 
@@ -624,6 +625,10 @@ def planetary_averages(
         Points per mesh cycle of the angle grid.
     window_width : float, optional
         Planet window length in planet spacings (:func:`planet_averages`).
+    resampled : tuple of (ndarray, int), optional
+        The record's :func:`angular_resample` at ``samples_per_tooth`` points per mesh
+        cycle, ``(y, c0)``, when the caller already has it (``x`` and the phase are then
+        not resampled again); default: computed here.
 
     Returns
     -------
@@ -636,7 +641,7 @@ def planetary_averages(
     TSAError
         When the record is too short or its phase does not increase.
     """
-    y, c0 = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    y, c0 = resampled or angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
     # The sun and ring averages span whole periods of lcm(Z_s, Z_r) mesh cycles where they
     # fit: carrier-synchronous content (the planet pass) cancels in the sun average and
     # sun-synchronous content in the ring average (see synchronous_average).
@@ -833,6 +838,7 @@ def lattice_powers(
     orders: tuple[float, float] = (0.25, 6.0),
     exclude_orders: Sequence[float] = (),
     cap: float = 30.0,
+    resampled: tuple[np.ndarray, int] | None = None,
 ) -> dict[str, float]:
     """Synchronous line power of each member's own fault lines over the local noise.
 
@@ -879,6 +885,10 @@ def lattice_powers(
         there whatever the gears' condition.
     cap : float
         Largest ratio a line counts with (30: 15 dB over the noise).
+    resampled : tuple of (ndarray, int), optional
+        The record's :func:`angular_resample` at ``samples_per_tooth`` points per mesh
+        cycle, ``(y, c0)``, when the caller already has it (``x`` and the phase are then
+        not resampled again); default: computed here.
 
     Returns
     -------
@@ -897,7 +907,7 @@ def lattice_powers(
     """
     if not cap > 1:
         raise TSAError(f'fault lattice: cap must be > 1 (got {cap!r})')
-    y, _ = angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    y, _ = resampled or angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
     p = lattice.period
     m = (y.size // samples_per_tooth) // p
     if m < 2:

@@ -515,6 +515,8 @@ def condition_indicators(
                     * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
                     / fs
                 )
+            # one angular resampling for the shaft averages and the fault lattices
+            resampled = tsa.angular_resample(x_tsa, fs, phase, c.tsa_samples_per_tooth)
             tsa_values = gear_indicators.planetary_window_indicators(
                 x_tsa,
                 fs,
@@ -524,6 +526,7 @@ def condition_indicators(
                 ring_teeth=k.ring_teeth,
                 planet_angles_rad=gearset.planet_angles_rad,
                 samples_per_tooth=c.tsa_samples_per_tooth,
+                resampled=resampled,
             )
             out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
             lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
@@ -534,6 +537,7 @@ def condition_indicators(
                 lattice,
                 samples_per_tooth=c.tsa_samples_per_tooth,
                 exclude_orders=(1.0 / mesh_per_rev,),
+                resampled=resampled,
             )
             out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
         except TSAError:

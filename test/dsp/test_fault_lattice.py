@@ -6,7 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planetary_monitor.dsp.tsa import RING_REST, SUN_COMB, TSAError, fault_lattice, lattice_powers
+from planetary_monitor.dsp.tsa import (
+    RING_REST,
+    SUN_COMB,
+    TSAError,
+    angular_resample,
+    fault_lattice,
+    lattice_powers,
+    planetary_averages,
+)
 
 FS = 10_240.0
 MESH_HZ = 480.0  # 2000 rpm on Z_s = 18, Z_r = 72
@@ -158,3 +166,19 @@ def test_too_short_a_record_is_one_clear_error():
     x, phi = _signal('', seconds=0.5)  # 240 mesh cycles: one period of 216
     with pytest.raises(TSAError, match='fewer than 2 periods'):
         lattice_powers(x, FS, phi, LATTICE)
+
+
+def test_a_resampling_passed_in_gives_the_same_powers_and_averages():
+    # the window resamples once for the shaft averages and the lattices (resampled=)
+    x, phi = _signal('ring', seed=4, noise=0.1)
+    shared = angular_resample(x, FS, phi, 16)
+    assert lattice_powers(x, FS, phi, LATTICE, resampled=shared) == lattice_powers(
+        x, FS, phi, LATTICE
+    )
+    kw = dict(sun_teeth=18, planet_teeth=27, ring_teeth=72, planet_angles_rad=(0.0, 2.09, 4.19))
+    own = planetary_averages(x, FS, phi, **kw)
+    given = planetary_averages(x, FS, phi, resampled=shared, **kw)
+    assert own.keys() == given.keys()
+    for name, avg in own.items():
+        np.testing.assert_array_equal(given[name].average, avg.average)
+        assert given[name].noise_m2 == avg.noise_m2
