@@ -45,10 +45,11 @@ Design (fixed seeds; nothing here is tuned to a run or a file):
   on the first ``baseline_windows`` windows of the healthy recording; false alarms are
   counted on the healthy windows that share no sample with those (held out), detection and
   naming on the broken-tooth recording against the frozen baseline; ``any``: a window
-  alarmed on any channel. Vibration severity is not evaluated there: the channels are
-  declared uncalibrated (``severity_calibrated`` false: ISO 20816 needs a calibrated
-  acceleration on a true time base; the recordings' units and rate are not documented), so
-  it reports OK and its velocity RMS only. Reported on its own lines, not in D/F/L (which
+  alarmed on any channel. Vibration severity is not evaluated there: the bags' description
+  declares the channels uncalibrated (``severity_calibrated`` false, ``GFD_PIPELINE`` of
+  ``io/bundled_bags.py``: ISO 20816 needs a calibrated acceleration on a true time base;
+  the recordings' units and rate are not documented), so it reports OK and its velocity
+  RMS only. Reported on its own lines, not in D/F/L (which
   broken member is the true one is not documented, so the name is reported, not scored).
 
 - Seeds: ``--split dev`` (seed base 1000, the default) is the grid the alarm defaults were
@@ -485,11 +486,6 @@ def false_alarm_split(results: list[dict]) -> list[str]:
 
 #: The SpectraQuest recordings' four accelerometers (data/gfd/README.md), each analysed.
 GFD_CHANNELS = ('a1', 'a2', 'a3', 'a4')
-#: The SpectraQuest channels are declared uncalibrated: vibration severity's ISO 20816 zones
-#: need a calibrated acceleration [m/s^2] on a true time base; the recordings' units and
-#: sampling rate are not documented (the import gives them a nominal 10 kHz), so an absolute
-#: velocity in mm/s means nothing there and the check reports it not evaluated (OK).
-GFD_UNCALIBRATED = {'severity_calibrated': False}
 #: The members of the gear set ``spectraquest_gfd`` as its checks name them.
 GFD_MEMBERS = "'pinion' = the 32-tooth pinion on the input (f0) shaft, 'gear' = the 80-tooth gear"
 
@@ -518,9 +514,7 @@ def gfd_channel(channel: str) -> dict:
     with open_bag(bags / 'gfd_healthy') as reader:
         description = reader.description()
     gearset = description.gearset()
-    config = PipelineConfig(
-        **{**dict(description.pipeline), 'channel': channel, **GFD_UNCALIBRATED}
-    )
+    config = PipelineConfig(**{**dict(description.pipeline), 'channel': channel})
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(bags / 'gfd_healthy', gearset, config, **opts)
     t0 = healthy.windows[0].start_s
@@ -611,8 +605,13 @@ def gfd_lines(workers: int = 2) -> list[str]:
         'data, so the name is reported, not scored',
         f'the first {first["config"].alarm_k - 1} broken windows cannot alarm yet (a level is '
         f'raised after {first["config"].alarm_k} of {first["config"].alarm_n} windows)',
-        'vibration severity not evaluated (severity_calibrated false: units and rate '
-        f'undocumented); it read velocity RMS {velocity} (mm/s were the channels m/s^2) on the '
+        (
+            'vibration severity not evaluated (severity_calibrated false: units and rate '
+            'undocumented)'
+            if not first['config'].severity_calibrated
+            else 'vibration severity evaluated (the bags declare the channels calibrated)'
+        )
+        + f'; it read velocity RMS {velocity} (mm/s were the channels m/s^2) on the '
         'held-out healthy windows at the nominal rate',
     ]
     return lines

@@ -15,22 +15,22 @@ rosbag2_bagfile_information:
       (inferred from the spectrum)\n    source: inferred from data/gfd (Mukherjee
       et al., Procedia Comput. Sci. 167, 2020)\n    geometry:\n      pinion_teeth:
       32\n      gear_teeth: 80\n      input: pinion\n    faults: []\nchannels:\n-
-      a1\n- a2\n- a3\n- a4\nchannel: ''\npipeline:\n  window_revs: 16.0\nbaseline:\n\
-      \  format: planetary_monitor.baseline\n  version: 2\n  gearset: spectraquest_gfd\n\
-      \  bin_rpm: 100.0\n  windows: 8\n  bins:\n  - speed_rpm: 1400.0\n    crest_factor:
-      6.3210201607818615\n    envelope_gear: 0.5466102933026826\n    envelope_pinion:
-      0.8733928861618333\n    kurtosis: 5.868209818024747\n    mesh_h1: 0.002815015128175673\n\
-      \    mesh_h2: 0.023530671521335582\n    mesh_h3: 0.020824142003710355\n    rms:
-      5.868224406699547\n    sideband_gear: 0.06112976328232794\n    sideband_line0:
-      0.014299448398652008\n    sideband_line1: 0.006450099861910965\n    sideband_line2:
-      0.0056718351501521495\n    sideband_line3: 0.009567059363017326\n    sideband_line4:
-      0.00755351671321701\n    sideband_line5: 0.0062125885308592\n    sideband_line6:
-      0.009224559549043013\n    sideband_noise0: 0.00791163027496722\n    sideband_noise1:
-      0.006852617939748215\n    sideband_noise2: 0.007203852680186871\n    sideband_noise3:
-      0.00860467725466935\n    sideband_noise4: 0.008440800599203437\n    sideband_noise5:
-      0.008342345595453125\n    sideband_noise6: 0.006628562568041632\n    sideband_pinion:
-      0.030866094735959436\n    velocity_rms_mm_s: 1.3186586793937514\n    spread_db:\n\
-      \      mesh_h1:\n      - -0.20058183635574683\n      - 0.45324368799066606\n\
+      a1\n- a2\n- a3\n- a4\nchannel: ''\npipeline:\n  window_revs: 16.0\n  severity_calibrated:
+      false\nbaseline:\n  format: planetary_monitor.baseline\n  version: 2\n  gearset:
+      spectraquest_gfd\n  bin_rpm: 100.0\n  windows: 8\n  bins:\n  - speed_rpm: 1400.0\n\
+      \    crest_factor: 6.3210201607818615\n    envelope_gear: 0.5466102933026826\n\
+      \    envelope_pinion: 0.8733928861618333\n    kurtosis: 5.868209818024747\n\
+      \    mesh_h1: 0.002815015128175673\n    mesh_h2: 0.023530671521335582\n    mesh_h3:
+      0.020824142003710355\n    rms: 5.868224406699547\n    sideband_gear: 0.06112976328232794\n\
+      \    sideband_line0: 0.014299448398652008\n    sideband_line1: 0.006450099861910965\n\
+      \    sideband_line2: 0.0056718351501521495\n    sideband_line3: 0.009567059363017326\n\
+      \    sideband_line4: 0.00755351671321701\n    sideband_line5: 0.0062125885308592\n\
+      \    sideband_line6: 0.009224559549043013\n    sideband_noise0: 0.00791163027496722\n\
+      \    sideband_noise1: 0.006852617939748215\n    sideband_noise2: 0.007203852680186871\n\
+      \    sideband_noise3: 0.00860467725466935\n    sideband_noise4: 0.008440800599203437\n\
+      \    sideband_noise5: 0.008342345595453125\n    sideband_noise6: 0.006628562568041632\n\
+      \    sideband_pinion: 0.030866094735959436\n    velocity_rms_mm_s: 1.3186586793937514\n\
+      \    spread_db:\n      mesh_h1:\n      - -0.20058183635574683\n      - 0.45324368799066606\n\
       \      mesh_h2:\n      - -0.22686163255094594\n      - 0.72797519446198\n  \
       \    mesh_h3:\n      - 0.16581457372435243\n      - 0.6457695326148694\n   \
       \   rms:\n      - -0.015681567746962537\n      - 0.22292981856171026\n     \

@@ -15,7 +15,8 @@ rosbag2_bagfile_information:
       (inferred from the spectrum)\n    source: inferred from data/gfd (Mukherjee
       et al., Procedia Comput. Sci. 167, 2020)\n    geometry:\n      pinion_teeth:
       32\n      gear_teeth: 80\n      input: pinion\n    faults: []\nchannels:\n-
-      a1\n- a2\n- a3\n- a4\nchannel: ''\npipeline:\n  window_revs: 16.0\n"
+      a1\n- a2\n- a3\n- a4\nchannel: ''\npipeline:\n  window_revs: 16.0\n  severity_calibrated:
+      false\n"
     planetary_monitor.version: 0.1.0
   duration:
     nanoseconds: 9000000000

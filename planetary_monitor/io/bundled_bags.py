@@ -60,8 +60,11 @@ __all__ = [
 #: Start of every bundled bag: 2025-01-01T12:00:00Z [s since the epoch].
 BUNDLED_START_S = 1_735_732_800.0
 #: Monitoring parameters stored with the SpectraQuest bags: windows of 16 input-shaft
-#: revolutions (the recordings are short; orders are exact whatever the true rate).
-GFD_PIPELINE = {'window_revs': 16.0}
+#: revolutions (the recordings are short; orders are exact whatever the true rate), and the
+#: channels declared uncalibrated (``severity_calibrated`` false: their units and sample rate
+#: are not documented, so an ISO 20816 velocity in mm/s means nothing there and vibration
+#: severity reports not evaluated).
+GFD_PIPELINE = {'window_revs': 16.0, 'severity_calibrated': False}
 #: Input-shaft frequency of the SpectraQuest recordings in cycles per sample (their README).
 GFD_REFERENCE_CYCLES_PER_SAMPLE = 0.0023245
 #: Nominal sample rate given to them (the real one is not documented; orders are exact).

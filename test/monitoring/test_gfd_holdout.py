@@ -6,9 +6,10 @@ default, the pipeline learns its baseline on the first windows of the healthy re
 the healthy windows that share no sample with those must not be alarmed, and the
 broken-tooth recording must be, against the frozen baseline. Channels a1 and a2: the two on
 which the broken tooth shows (a3 and a4 are reported by the benchmark). The channels are
-declared uncalibrated (``severity_calibrated`` false): vibration severity's ISO 20816 zones
-need a calibrated acceleration on a true time base, and the recordings' units and sampling
-rate are not documented, so it is not evaluated (OK, its alarm never fires).
+declared uncalibrated in the bags' description (``severity_calibrated`` false): vibration
+severity's ISO 20816 zones need a calibrated acceleration on a true time base, and the
+recordings' units and sampling rate are not documented, so it is not evaluated (OK, its
+alarm never fires).
 """
 
 from __future__ import annotations
@@ -31,7 +32,6 @@ CHECKS = (
     'vibration level',
     'vibration severity',
 )
-UNCALIBRATED = {'severity_calibrated': False}
 
 
 def _alarmed(window) -> bool:
@@ -48,11 +48,12 @@ def _compared(window) -> bool:
 def pair(request):
     with open_bag(BAGS / 'gfd_healthy') as reader:
         description = reader.description()
-    config = PipelineConfig(
-        **{**dict(description.pipeline), 'channel': request.param, **UNCALIBRATED}
+    config = PipelineConfig(**{**dict(description.pipeline), 'channel': request.param})
+    # the rig's configuration is its window length and its channels declared uncalibrated:
+    # every threshold is the default
+    assert config == PipelineConfig(
+        window_revs=16.0, severity_calibrated=False, channel=request.param
     )
-    # the rig's configuration is its window length only: every threshold is the default
-    assert config == PipelineConfig(window_revs=16.0, channel=request.param, **UNCALIBRATED)
     gearset = description.gearset()
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(BAGS / 'gfd_healthy', gearset, config, **opts)
