@@ -67,6 +67,13 @@ Usage (2 worker processes; the full grid, 64 runs, takes about 20 min on two sha
 labelled run against its baseline run's (:func:`noise_levels`; seconds, no pipeline)::
 
     .venv/bin/python benchmarks/detection_eval.py --seed-base 4000 --only 51 57 --noise-levels
+
+``--lattice-integration`` prints instead whether long integration of the gear condition's
+fault-lattice evidence (its ``<member>_lattice_rise_db``, averaged over up to the 30 s
+after the onset that D allows) separates the faulty cases from the healthy windows
+(:func:`lattice_integration_lines`; no scoring)::
+
+    .venv/bin/python benchmarks/detection_eval.py --split dev --cache DIR --lattice-integration
 """
 
 from __future__ import annotations
@@ -386,6 +393,204 @@ def print_noise_levels(cases: list[Case], workers: int, cache: Path | None) -> N
         )
 
 
+#: Members whose fault-lattice rise the gear condition check reports
+#: (``<member>_lattice_rise_db``), in the columns of :func:`lattice_case`'s ``rises``.
+LATTICE_MEMBERS = CLASSES
+#: ``--lattice-integration``: spans of the healthy windows' sliding means [s]: at most
+#: ``WITHIN_S`` long (what D allows after the onset), stepped by ``INTEGRATION_STRIDE_S``,
+#: kept when at least ``INTEGRATION_MIN_S`` long (a faulty run has 15 s before its onset).
+INTEGRATION_STRIDE_S = 5.0
+INTEGRATION_MIN_S = 10.0
+
+
+def span_means(
+    ends_s: np.ndarray,
+    rises_db: np.ndarray,
+    start_s: float,
+    stop_s: float,
+    length_s: float = WITHIN_S,
+    stride_s: float = INTEGRATION_STRIDE_S,
+    min_s: float = INTEGRATION_MIN_S,
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""Means of each member's per-window rise over sliding spans of window end times.
+
+    Span ``k`` holds the windows whose end lies in ``(a_k, b_k]``, with
+    ``a_k = start_s + k stride_s`` and ``b_k = min(a_k + length_s, stop_s)``; spans are
+    taken while ``b_k - a_k >= min_s``. In each span, member ``j``'s mean is
+
+    .. math:: \bar r_{kj} = \frac{1}{|W_{kj}|} \sum_{i \in W_{kj}} r_{ij},
+
+    ``W_kj`` the windows of the span whose ``r_ij`` is finite (a window without lattice
+    evidence adds nothing); NaN when there is none. Spans that hold no window are dropped.
+
+    Parameters
+    ----------
+    ends_s : array_like, shape (n,)
+        End time of each window [s].
+    rises_db : array_like, shape (n, m)
+        Each window's rise of each member [dB]; NaN where the window has none.
+    start_s, stop_s : float
+        The stretch the spans lie in [s] (``(start_s, stop_s]`` of end times).
+    length_s, stride_s, min_s : float
+        Longest span, step between span starts, shortest span kept [s].
+
+    Returns
+    -------
+    spans : ndarray, shape (k, 2)
+        ``(a_k, b_k)`` of every span kept [s].
+    means : ndarray, shape (k, m)
+        ``\bar r_kj`` [dB].
+    """
+    ends = np.asarray(ends_s, dtype=float)
+    rises = np.asarray(rises_db, dtype=float).reshape(ends.size, -1)
+    if not (length_s > 0 and stride_s > 0 and 0 < min_s <= length_s):
+        raise ValueError(
+            f'span_means: need 0 < min_s <= length_s and stride_s > 0, got length_s '
+            f'{length_s!r}, stride_s {stride_s!r}, min_s {min_s!r}'
+        )
+    spans, means = [], []
+    k = 0
+    while True:
+        a = start_s + k * stride_s
+        b = min(a + length_s, stop_s)
+        if b - a < min_s - 1e-9:
+            break
+        k += 1
+        sel = rises[(ends > a) & (ends <= b)]
+        if not sel.shape[0]:
+            continue
+        finite = np.isfinite(sel)
+        count = finite.sum(axis=0)
+        total = np.where(finite, sel, 0.0).sum(axis=0)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            means.append(np.where(count > 0, total / np.maximum(count, 1), np.nan))
+        spans.append((a, b))
+    m = rises.shape[1]
+    return np.array(spans, dtype=float).reshape(-1, 2), np.array(means).reshape(-1, m)
+
+
+def max_over_members(rises_db: np.ndarray) -> np.ndarray:
+    """Per row, the largest finite member value [dB]; rows with none are dropped."""
+    rises = np.atleast_2d(np.asarray(rises_db, dtype=float))
+    keep = np.isfinite(rises).any(axis=1)
+    return np.nanmax(rises[keep], axis=1) if keep.any() else np.empty(0)
+
+
+def spread(values) -> tuple[float, float, float]:
+    """``(median, 99th percentile, max)`` of the finite values (NaN each when none)."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if not x.size:
+        return math.nan, math.nan, math.nan
+    return float(np.median(x)), float(np.percentile(x, 99)), float(x.max())
+
+
+def lattice_case(case: Case, cache: Path | None = None) -> dict:
+    """One case for ``--lattice-integration``: :func:`analyse_case`, detected or not
+    (:func:`score`), and of every window compared with the baseline (the windows that
+    :func:`score` counts) its end [s] and the gear condition's ``<member>_lattice_rise_db``
+    of each of :data:`LATTICE_MEMBERS` [dB] (NaN where the window has none)."""
+    _, windows = analyse_case(case, cache)
+    scored = score(case, windows)
+    ends, rises = [], []
+    for w in windows:
+        if w.window is None or w.window.baseline is None:
+            continue
+        levels = {short_name(s.name): s for s in w.statuses}
+        gear = levels['gear condition'].values_dict() if 'gear condition' in levels else {}
+        ends.append(w.end_s)
+        rises.append([float(gear.get(f'{m}_lattice_rise_db', math.nan)) for m in LATTICE_MEMBERS])
+    return {
+        'case': case,
+        'detected': scored['detected'],
+        'ends': np.array(ends, dtype=float),
+        'rises': np.array(rises, dtype=float).reshape(-1, len(LATTICE_MEMBERS)),
+    }
+
+
+def lattice_integration_lines(results: list[dict]) -> list[str]:
+    """The ``--lattice-integration`` lines from :func:`lattice_case` results: the healthy
+    windows' per-window rise and sliding means (:func:`span_means`, max over members), the
+    30 s mean after the onset of every faulty case of severity >= 0.1, and last
+    ``lattice_integration healthy_p99_db X healthy_max_db Y misses_above_healthy_max K of M``
+    (K: missed cases whose 30 s mean, max over members, exceeds Y, the largest healthy
+    sliding mean)."""
+    per_window, means, full = [], [], []
+    healthy_runs = 0
+    for r in results:
+        c = r['case']
+        stop = ONSET_S if c.member else RUN_S
+        keep = r['ends'] <= stop
+        if not keep.any():
+            continue
+        healthy_runs += 1
+        per_window.append(max_over_members(r['rises'][keep]))
+        spans, m = span_means(r['ends'][keep], r['rises'][keep], 0.0, stop)
+        top = max_over_members(m)
+        rows = np.isfinite(m).any(axis=1)
+        means.append(top)
+        full.append(top[(spans[rows, 1] - spans[rows, 0]) >= WITHIN_S - 1e-9])
+    per_window = np.concatenate(per_window) if per_window else np.empty(0)
+    means = np.concatenate(means) if means else np.empty(0)
+    full = np.concatenate(full) if full else np.empty(0)
+
+    def fmt(x):
+        med, p99, top = spread(x)
+        return f'{x.size} values: median {med:.2f} dB, 99th percentile {p99:.2f}, max {top:.2f}'
+
+    names = ', '.join(f'{m}_lattice_rise_db' for m in LATTICE_MEMBERS)
+    lines = [
+        f"lattice integration: the gear condition's fault-lattice rises ({names}) of the "
+        'windows compared with the frozen baseline',
+        f'healthy windows (healthy runs; faulty runs before the onset at {ONSET_S:g} s), '
+        f'{healthy_runs} runs',
+        f'  per window, max over members: {fmt(per_window)}',
+        f'  sliding means over spans (a, a + {WITHIN_S:g} s] of window ends, a every '
+        f'{INTEGRATION_STRIDE_S:g} s from 0, cut at the run end or onset, spans >= '
+        f'{INTEGRATION_MIN_S:g} s; each member its mean, max over members: {fmt(means)}',
+        f'  of those, the full {WITHIN_S:g} s spans (healthy runs only): {fmt(full)}',
+        '',
+        f'faulty cases, severity >= 0.1: means over the windows ending in ({ONSET_S:g}, '
+        f'{ONSET_S + WITHIN_S:g}] s (the {WITHIN_S:g} s after the onset that D allows)',
+        'case class    sev   rpm    snr_dB variant    detected windows own_mean_db max_mean_db',
+    ]
+    healthy_max = spread(means)[2]
+    missed = above = 0
+    for r in results:
+        c = r['case']
+        if not c.member or c.severity < 0.1:
+            continue
+        spans, m = span_means(
+            r['ends'], r['rises'], ONSET_S, ONSET_S + WITHIN_S, WITHIN_S, WITHIN_S, WITHIN_S
+        )
+        n = int(np.sum((r['ends'] > ONSET_S) & (r['ends'] <= ONSET_S + WITHIN_S)))
+        own = m[0, LATTICE_MEMBERS.index(c.member)] if m.shape[0] else math.nan
+        top = max_over_members(m)
+        top = float(top[0]) if top.size else math.nan
+        if not r['detected']:
+            missed += 1
+            above += int(top > healthy_max)
+        lines.append(
+            f'{c.index:<4} {c.label:<8} {c.severity:<5g} {c.speed_rpm:<6g} {c.snr_db:<6g} '
+            f'{c.variant:<10} {"yes" if r["detected"] else "no":<8} {n:<7} {own:<+11.2f} '
+            f'{top:+.2f}'
+        )
+    p99 = spread(means)[1]
+    lines.append(
+        f'lattice_integration healthy_p99_db {p99:.2f} healthy_max_db {healthy_max:.2f} '
+        f'misses_above_healthy_max {above} of {missed}'
+    )
+    return lines
+
+
+def print_lattice_integration(cases: list[Case], workers: int, cache: Path | None) -> None:
+    """The ``--lattice-integration`` report (:func:`lattice_integration_lines`)."""
+    with multiprocessing.get_context('fork').Pool(workers) as pool:
+        results = pool.map(functools.partial(lattice_case, cache=cache), cases, chunksize=1)
+    for line in lattice_integration_lines(results):
+        print(line)
+
+
 def score(case: Case, windows) -> dict:
     """Detection, delay, member named and the healthy windows' alarms of one labelled run
     (``windows``: its WindowResults, published statuses)."""
@@ -688,6 +893,12 @@ def main(argv: list[str] | None = None) -> int:
         action='store_true',
         help="print each run's broadband noise against its baseline run's, per band (no scoring)",
     )
+    ap.add_argument(
+        '--lattice-integration',
+        action='store_true',
+        help='print the fault-lattice rises integrated over up to 30 s, healthy windows against '
+        'the 30 s after the onset of every faulty case (no scoring)',
+    )
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
     seed_base = args.seed_base
@@ -698,6 +909,9 @@ def main(argv: list[str] | None = None) -> int:
         cases = [c for c in cases if c.index in args.only]
     if args.noise_levels:
         print_noise_levels(cases, args.workers, args.cache)
+        return 0
+    if args.lattice_integration:
+        print_lattice_integration(cases, args.workers, args.cache)
         return 0
     t0 = time.perf_counter()
     with multiprocessing.get_context('fork').Pool(args.workers) as pool:
