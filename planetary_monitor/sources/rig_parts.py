@@ -384,9 +384,16 @@ class RigConditions:
         Random housing modes per channel (:func:`random_modes`, drawn from ``rig_seed``);
         0 keeps the fixed default modes.
     snr_db : float
-        Broadband sensor noise ``snr_db`` below each channel's signal power (the power of
-        the channel's first read without noise): ``sigma_c = rms_c 10^(-snr_db / 20)``;
-        ``inf`` leaves only ``noise_m_s2``.
+        Broadband sensor noise ``snr_db`` below each channel's reference signal power:
+        ``sigma_c = rms_c 10^(-snr_db / 20)``, with ``rms_c`` the RMS of the channel's
+        healthy, noise-free vibration of this rig in steady state at
+        ``snr_reference_rpm`` (nominal load, no speed jitter, no gain drift; the rig's
+        housing path and other machinery included). The noise is so a property of the rig
+        and its sensor, the same in every run of the rig whatever its speed profile, faults
+        or run seed; ``inf`` leaves only ``noise_m_s2``.
+    snr_reference_rpm : float
+        The speed of the reference signal power of ``snr_db`` [rpm]; 0 (default): the
+        highest speed of the run's profile.
     line_hz, line_m_s2 : float
         Drive-motor electrical vibration: lines at 2, 4, 6 x the mains frequency
         ``line_hz`` [Hz] with amplitudes ``line_m_s2`` x (1, 1/2, 1/3) [m/s^2].
@@ -411,6 +418,7 @@ class RigConditions:
     rig_seed: int = -1
     housing_modes: int = 0
     snr_db: float = math.inf
+    snr_reference_rpm: float = 0.0
     line_hz: float = 50.0
     line_m_s2: float = 0.0
     unbalance_m_s2: float = 0.0
@@ -435,6 +443,7 @@ class RigConditions:
             'bearing_order',
             'bearing_m_s2',
             'gain_drift_per_h',
+            'snr_reference_rpm',
         ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -60,6 +61,53 @@ __all__ = ['VirtualRig', 'WINDOW_POWER']
 #: window about 80 degrees wide (half power), as a sensor on a stiff ring hears mainly the
 #: nearest planet.
 WINDOW_POWER = 4
+
+
+#: The reference run of ``snr_db`` (:meth:`VirtualRig._reference_rms`): the model's start-up
+#: left out, then the RMS over this long a steady record [s].
+REFERENCE_SETTLE_S = 3.0
+REFERENCE_S = 1.0
+_REFERENCE_CACHE: dict[tuple, np.ndarray] = {}
+
+
+def _reference_rms(
+    gearset: GearSet,
+    speed_rpm: float,
+    sample_rate_hz: float,
+    channels: tuple[str, ...],
+    sensor_angle_deg: float,
+    steps_per_period: int | None,
+    conditions: RigConditions,
+) -> np.ndarray:
+    """RMS per channel of a healthy, noise-free, steady run of the rig at ``speed_rpm``
+    [m/s^2] (kept per process: the runs of one rig share it)."""
+    key = (
+        repr(gearset.to_dict()),
+        speed_rpm,
+        sample_rate_hz,
+        channels,
+        sensor_angle_deg,
+        steps_per_period,
+        conditions,
+    )
+    if key not in _REFERENCE_CACHE:
+        rig = VirtualRig(
+            gearset,
+            f'constant:{speed_rpm!r}',
+            sample_rate_hz,
+            channels,
+            noise_m_s2=0.0,
+            seed=0,
+            sensor_angle_deg=sensor_angle_deg,
+            steps_per_period=steps_per_period,
+            conditions=conditions,
+        )
+        rig.read(int(round(REFERENCE_SETTLE_S * sample_rate_hz)))
+        x = rig.read(int(round(REFERENCE_S * sample_rate_hz))).samples
+        if len(_REFERENCE_CACHE) >= 32:
+            _REFERENCE_CACHE.pop(next(iter(_REFERENCE_CACHE)))
+        _REFERENCE_CACHE[key] = np.sqrt(np.mean((x - x.mean(axis=1, keepdims=True)) ** 2, 1))
+    return _REFERENCE_CACHE[key]
 
 
 class VirtualRig:
@@ -197,6 +245,31 @@ class VirtualRig:
             self._models[key] = build_model(gs)
         return self._models[key]
 
+    def _reference_rms(self) -> np.ndarray:
+        """Per channel, the RMS of this rig's healthy noise-free vibration in steady state
+        at ``conditions.snr_reference_rpm`` (0: the profile's highest speed) [m/s^2]: the
+        reference of ``snr_db`` (:class:`~planetary_monitor.sources.rig_parts.
+        RigConditions`), shared by every run of the rig."""
+        cond = self.conditions
+        ref = cond.snr_reference_rpm or max(self.profile.speeds_rpm)
+        rig_seed = self.seed if cond.rig_seed < 0 else cond.rig_seed
+        return _reference_rms(
+            self.gearset,
+            float(ref),
+            self.sample_rate_hz,
+            self.channels,
+            math.degrees(self.sensor_angle_rad),
+            self.steps_per_period,
+            replace(
+                cond,
+                rig_seed=rig_seed,
+                snr_db=math.inf,
+                speed_jitter=0.0,
+                load_steps='',
+                gain_drift_per_h=0.0,
+            ),
+        )
+
     @property
     def time_s(self) -> float:
         """Rig time of the next sample [s]."""
@@ -251,9 +324,8 @@ class VirtualRig:
         if not cond.is_clean:
             accel += self._machinery(t0, n, self.sample_rate_hz, speed_rpm)
             if math.isfinite(cond.snr_db):
-                if self._snr_sigma is None:  # fixed from the first read's signal power
-                    rms = np.sqrt(np.mean((accel - accel.mean(axis=1, keepdims=True)) ** 2, 1))
-                    self._snr_sigma = rms * 10.0 ** (-cond.snr_db / 20.0)
+                if self._snr_sigma is None:
+                    self._snr_sigma = self._reference_rms() * 10.0 ** (-cond.snr_db / 20.0)
                 accel += self._noise_rng.standard_normal(accel.shape) * self._snr_sigma[:, None]
             if cond.gain_drift_per_h:
                 t = t0 + np.arange(n) / self.sample_rate_hz

@@ -130,12 +130,33 @@ def test_clean_conditions_leave_the_rig_unchanged():
 
 
 def test_snr_sets_the_broadband_noise_power():
-    clean, _ = _record('rig_seed=1')
-    noisy, _ = _record('rig_seed=1,snr_db=10')
+    # the reference: the healthy noise-free rig in steady state at the profile's top speed
+    # (here its only one), after the model's start-up
+    clean, _ = _record('rig_seed=1', seconds=4.0)
+    noisy, _ = _record('rig_seed=1,snr_db=10', seconds=4.0)
     noise = noisy - clean
-    first = clean[: int(0.1 * FS)]
-    snr = 10 * np.log10(np.var(first) / np.var(noise))
+    steady = clean[int(3.0 * FS) :]
+    snr = 10 * np.log10(np.var(steady) / np.var(noise))
     assert snr == pytest.approx(10.0, abs=0.3)
+
+
+def _noise(conditions, profile, seed, fault=''):
+    clean, _ = _record(f'rig_seed=1,{conditions}', seed=seed, profile=profile, fault=fault)
+    noisy, _ = _record(
+        f'rig_seed=1,snr_db=10,{conditions}', seed=seed, profile=profile, fault=fault
+    )
+    return float(np.std(noisy - clean))
+
+
+def test_the_noise_is_the_rigs_whatever_the_run():
+    # a ramp run, a faulty run and another run seed of the same rig get the sensor noise of
+    # its steady run at the same top speed: the noise no longer follows the first read
+    steady = _noise('', 'constant:1500', seed=4)
+    assert _noise('', 'ramp:1200:1500:2', seed=5) == pytest.approx(steady, rel=0.02)
+    assert _noise('', 'constant:1500', seed=6, fault='sun:0.3') == pytest.approx(steady, rel=0.02)
+    # the reference speed is a parameter: at 1200 rpm the rig's vibration is weaker
+    slower = _noise('snr_reference_rpm=1200', 'constant:1500', seed=4)
+    assert slower < 0.95 * steady
 
 
 def test_other_machinery_lines_are_where_they_belong():
