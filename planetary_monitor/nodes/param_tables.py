@@ -158,7 +158,8 @@ SENSOR_PARAMS: tuple[ParamSpec, ...] = (
         'rig_conditions',
         '',
         'virtual rig realism, `key=value` pairs separated by commas (rig_seed, housing_modes, '
-        'snr_db, line_hz, line_m_s2, unbalance_m_s2, bearing_order, bearing_m_s2, '
+        'snr_db, snr_reference_rpm, line_hz, line_m_s2, unbalance_m_s2, bearing_order, '
+        'bearing_m_s2, '
         'speed_jitter, load_steps=F@T;F@T, gain_drift_per_h; see RigConditions in '
         "sources/rig_parts.py); '' = clean",
         read_only=True,
