@@ -11,11 +11,13 @@ no load step), once healthy and once with the fault from the start, ``SIGNATURE_
 each. The two runs differ only by the fault, so their difference ``d`` is the fault's
 signature at the sensor, and
 
-    FNR = 10 log10( mean(d^2) / (mean(h^2) 10^(-SNR / 10)) )    [dB]
+    FNR = 10 log10( mean(d^2) / sigma^2 )    [dB]
 
 is the signature's power against the sensor noise that the labelled run adds at its SNR
-(``h``: the healthy noise-free run; the rig sets the noise ``SNR`` dB under the channel's
-signal power). ``FNR_band`` is the same within the band the gear evidence is read in,
+(``sigma``: the rig's
+:attr:`~planetary_monitor.sources.virtual_rig.VirtualRig.snr_noise_m_s2`, ``SNR`` dB under
+the rig's healthy steady signal power at the case's speed). ``FNR_band`` is the same
+within the band the gear evidence is read in,
 ``BAND_ORDERS`` = 0.25-6 x the mesh frequency (the fault lattices; the sidebands of the
 first mesh harmonics lie inside it), against the white noise's share of that band,
 ``(f_hi - f_lo) / (f_s / 2)``: a signature whose energy lies outside the band (the carrier
@@ -84,11 +86,25 @@ def signature_pair(case: de.Case, cache: Path | None) -> tuple[np.ndarray, ...]:
     return speeds, h, faulty[:, 0, :].ravel() - h
 
 
+def rig_noise_m_s2(case: de.Case) -> float:
+    """The sensor noise the labelled run of a case adds on the recorded channel: the rig's
+    :attr:`~planetary_monitor.sources.virtual_rig.VirtualRig.snr_noise_m_s2` [m/s^2]."""
+    rig = de.VirtualRig(
+        de.load_gearset('dong2021'),
+        f'constant:{case.speed_rpm:g}',
+        de.FS,
+        ('accel_x',),
+        noise_m_s2=0.0,
+        seed=2 * case.seed_offset + 2,
+        conditions=de.conditions(case, False),
+    )
+    return float(rig.snr_noise_m_s2[0])
+
+
 def signature_fnr(case: de.Case, cache: Path | None) -> tuple[float, float]:
     """``(FNR, FNR_band)`` [dB] of a faulty case (see the module text)."""
-    _, h, d = signature_pair(case, cache)
-    h = h - h.mean()
-    noise = float(np.mean(h**2)) * 10.0 ** (-case.snr_db / 10.0)
+    _, _, d = signature_pair(case, cache)
+    noise = rig_noise_m_s2(case) ** 2
     mesh_hz = kinematics(de.load_gearset('dong2021'), case.speed_rpm).mesh_hz
     lo, hi = BAND_ORDERS[0] * mesh_hz, min(BAND_ORDERS[1] * mesh_hz, 0.5 * de.FS)
     f = np.fft.rfftfreq(d.size, 1.0 / de.FS)

@@ -245,6 +245,24 @@ class VirtualRig:
             self._models[key] = build_model(gs)
         return self._models[key]
 
+    @property
+    def snr_noise_m_s2(self) -> np.ndarray:
+        """The standard deviation of the broadband sensor noise of ``snr_db``, per channel,
+
+            sigma_c = rms_c 10^(-snr_db / 20)    [m/s^2],
+
+        with ``rms_c`` the channel's reference RMS (:class:`~planetary_monitor.sources.
+        rig_parts.RigConditions`); zeros without ``snr_db``. Computed at the first use (one
+        short noise-free run of the rig, shared by the rig's runs in a process)."""
+        if self._snr_sigma is None:
+            snr = self.conditions.snr_db
+            self._snr_sigma = (
+                self._reference_rms() * 10.0 ** (-snr / 20.0)
+                if math.isfinite(snr)
+                else np.zeros(len(self.channels))
+            )
+        return self._snr_sigma
+
     def _reference_rms(self) -> np.ndarray:
         """Per channel, the RMS of this rig's healthy noise-free vibration in steady state
         at ``conditions.snr_reference_rpm`` (0: the profile's highest speed) [m/s^2]: the
@@ -324,9 +342,8 @@ class VirtualRig:
         if not cond.is_clean:
             accel += self._machinery(t0, n, self.sample_rate_hz, speed_rpm)
             if math.isfinite(cond.snr_db):
-                if self._snr_sigma is None:
-                    self._snr_sigma = self._reference_rms() * 10.0 ** (-cond.snr_db / 20.0)
-                accel += self._noise_rng.standard_normal(accel.shape) * self._snr_sigma[:, None]
+                sigma = self.snr_noise_m_s2
+                accel += self._noise_rng.standard_normal(accel.shape) * sigma[:, None]
             if cond.gain_drift_per_h:
                 t = t0 + np.arange(n) / self.sample_rate_hz
                 accel *= 1.0 + self._drift[:, None] * t[None, :] / 3600.0
