@@ -187,3 +187,14 @@ def test_housing_modes_belong_to_the_rig_not_the_run():
     c, _ = _record('rig_seed=6,housing_modes=3', seed=1)
     assert np.array_equal(a, b)  # without noise or jitter the run seed does not matter
     assert not np.allclose(a, c)
+
+
+def test_snr_noise_m_s2_is_the_noise_the_rig_adds():
+    def rig(conditions):
+        return VirtualRig(
+            'dong2021', sample_rate_hz=FS, seed=4, conditions=conditions, channels=('accel_x',)
+        )
+
+    assert np.array_equal(rig('rig_seed=1').snr_noise_m_s2, [0.0])
+    added = _noise('', 'constant:1500', seed=4)
+    assert rig('rig_seed=1,snr_db=10').snr_noise_m_s2[0] == pytest.approx(added, rel=0.02)
