@@ -72,7 +72,20 @@ DESCRIPTION_QOS = _reliable_keep_last(1, DurabilityPolicy.TRANSIENT_LOCAL)
 
 def with_depth(profile: QoSProfile, depth: int) -> QoSProfile:
     """``profile`` with another keep-last ``depth`` (a subscription's own queue: the depth is
-    local to each endpoint and plays no part in QoS compatibility)."""
+    local to each endpoint and plays no part in QoS compatibility).
+
+    Parameters
+    ----------
+    profile : QoSProfile
+        The profile whose reliability, history and durability are kept.
+    depth : int
+        The queue depth [messages].
+
+    Returns
+    -------
+    QoSProfile
+        A new profile.
+    """
     return QoSProfile(
         reliability=profile.reliability,
         history=profile.history,
