@@ -43,7 +43,13 @@ from planetary_monitor.io.wire_format import (
     PREDICTED_MESH_TOPIC,
     VIBRATION_TOPIC,
 )
-from planetary_monitor.nodes.qos import BLOCK_QOS, DESCRIPTION_QOS, DIAGNOSTICS_QOS, SPEED_QOS
+from planetary_monitor.nodes.qos import (
+    BLOCK_QOS,
+    DESCRIPTION_QOS,
+    DIAGNOSTICS_QOS,
+    SPEED_QOS,
+    with_depth,
+)
 
 __all__ = [
     'BagRecorder',
@@ -157,6 +163,13 @@ def suite_type(topic: str) -> str | None:
         elif topic in (pattern, '/' + pattern) or topic.endswith('/' + pattern):
             return msgtype
     return None
+
+
+#: The least depth of the recorder's own subscription queues [messages]: what DDS keeps for
+#: it while its executor thread is held (a flush to a slow disk, a starved CPU); 100 is 10 s
+#: of 0.1 s blocks. The bag stores the topic's profile (``TopicSpec.qos``, or what its
+#: publishers offer), not this depth.
+QUEUE_DEPTH = 100
 
 
 def _suite_qos(topic: str) -> QoSProfile:
@@ -405,7 +418,7 @@ class BagRecorder(Node):
                     classes[spec.msgtype],
                     name,
                     self._callback(name, spec.msgtype),
-                    spec.qos,
+                    with_depth(spec.qos, max(int(spec.qos.depth), QUEUE_DEPTH)),
                     raw=True,
                 )
         except BaseException:

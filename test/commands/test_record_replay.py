@@ -43,7 +43,12 @@ from planetary_monitor.io.wire_format import (
     to_multiarray,
 )
 from planetary_monitor.nodes.bag_player import BagPlayer, publisher_qos  # noqa: E402
-from planetary_monitor.nodes.bag_recorder import BagRecorder, parse_topic_spec, suite_type  # noqa: E402
+from planetary_monitor.nodes.bag_recorder import (  # noqa: E402
+    QUEUE_DEPTH,
+    BagRecorder,
+    parse_topic_spec,
+    suite_type,
+)
 from planetary_monitor.nodes.qos import (  # noqa: E402
     BLOCK_QOS,
     DESCRIPTION_QOS,
@@ -204,6 +209,10 @@ def test_record_in_process_round_trip(ctx, executor, tmp_path, storage):
         '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
         '/gearbox/description': 'std_msgs/msg/String',
     }
+    # its own queues are deep (a held executor loses nothing for 10 s of blocks); the bag
+    # stores the topics' profiles (below), not these depths
+    depths = {sub.topic_name: sub.qos_profile.depth for sub in recorder.subscriptions}
+    assert set(depths) == set(recorder.topics) and set(depths.values()) == {QUEUE_DEPTH}
     assert spin_until(executor, pub.matched, 5.0)
     # the latched description, published before the recorder started, is recorded
     assert spin_until(executor, lambda: recorder.counts()['/gearbox/description'] == 1, 10.0)
