@@ -305,17 +305,18 @@ def angular_resample(
         raise TSAError('angular resampling: signal and phase must be 1-D of the same length')
     if samples_per_cycle < 4:
         raise TSAError('angular resampling: samples_per_cycle must be >= 4')
-    if not np.all(np.diff(phi) > 0):
+    dphi = np.diff(phi)
+    if not np.all(dphi > 0):
         raise TSAError('angular resampling: the phase must increase (speed > 0)')
     fs = float(sample_rate_hz)
-    step_max = float(np.max(np.diff(phi))) if phi.size > 1 else 0.0
+    step_max = float(np.max(dphi)) if dphi.size else 0.0
     if step_max >= 0.5:
         raise TSAError(
             f'angular resampling: the phase advances {step_max:.3g} cycles between two '
             f'samples (>= 0.5): the cycle rate {step_max * fs:.6g} Hz is at or above the '
             f'Nyquist frequency {0.5 * fs:.6g} Hz'
         )
-    rate_min = float(np.min(np.diff(phi))) * fs
+    rate_min = float(np.min(dphi)) * fs
     cutoff = 0.4 * samples_per_cycle * rate_min
     if cutoff < 0.45 * fs:
         sos = signal.butter(8, cutoff, fs=fs, output='sos')

@@ -200,7 +200,6 @@ class VirtualRig:
         self._drift = rig_rng.uniform(-1.0, 1.0, len(self.channels)) * cond.gain_drift_per_h
         self._jitter = SpeedJitter(cond.speed_jitter, run_rng)
         self._noise_rng = np.random.default_rng([int(seed), 10])
-        self._snr_sigma: np.ndarray | None = None
         self._models: dict[tuple, object] = {}
         self._state: SimState | None = None
         self._t = 0.0
@@ -208,6 +207,12 @@ class VirtualRig:
         self._alpha_r = self.gearset.ring_pressure_angle_rad
         self._psi = np.asarray(self.gearset.planet_angles_rad)[:, None]
         self.last_speed_rpm = float(self.profile.speed_rpm(0.0))
+        # the sensor noise from the rig's reference run, at start-up rather than in a read
+        self._snr_sigma = (
+            self._reference_rms() * 10.0 ** (-cond.snr_db / 20.0)
+            if math.isfinite(cond.snr_db)
+            else np.zeros(len(self.channels))
+        )
 
     # ------------------------------------------------------------------ helpers
     def active_faults(self, t_s: float) -> tuple[FaultEvent, ...]:
@@ -252,15 +257,9 @@ class VirtualRig:
             sigma_c = rms_c 10^(-snr_db / 20)    [m/s^2],
 
         with ``rms_c`` the channel's reference RMS (:class:`~planetary_monitor.sources.
-        rig_parts.RigConditions`); zeros without ``snr_db``. Computed at the first use (one
-        short noise-free run of the rig, shared by the rig's runs in a process)."""
-        if self._snr_sigma is None:
-            snr = self.conditions.snr_db
-            self._snr_sigma = (
-                self._reference_rms() * 10.0 ** (-snr / 20.0)
-                if math.isfinite(snr)
-                else np.zeros(len(self.channels))
-            )
+        rig_parts.RigConditions`); zeros without ``snr_db``. Computed when the rig is built
+        (one short noise-free run of the rig, shared by the rig's runs in a process), so
+        that no read of a live source waits for it."""
         return self._snr_sigma
 
     def _reference_rms(self) -> np.ndarray:
