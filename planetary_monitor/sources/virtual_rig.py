@@ -63,14 +63,14 @@ __all__ = ['VirtualRig', 'WINDOW_POWER']
 WINDOW_POWER = 4
 
 
-#: The reference run of ``snr_db`` (:meth:`VirtualRig._reference_rms`): the model's start-up
+#: The reference run of ``snr_db`` (:func:`_steady_noise_free_rms`): the model's start-up
 #: left out, then the RMS over this long a steady record [s].
 REFERENCE_SETTLE_S = 3.0
 REFERENCE_S = 1.0
 _REFERENCE_CACHE: dict[tuple, np.ndarray] = {}
 
 
-def _reference_rms(
+def _steady_noise_free_rms(
     gearset: GearSet,
     speed_rpm: float,
     sample_rate_hz: float,
@@ -209,7 +209,7 @@ class VirtualRig:
         self.last_speed_rpm = float(self.profile.speed_rpm(0.0))
         # the sensor noise from the rig's reference run, at start-up rather than in a read
         self._snr_sigma = (
-            self._reference_rms() * 10.0 ** (-cond.snr_db / 20.0)
+            self._snr_reference_rms() * 10.0 ** (-cond.snr_db / 20.0)
             if math.isfinite(cond.snr_db)
             else np.zeros(len(self.channels))
         )
@@ -262,15 +262,16 @@ class VirtualRig:
         that no read of a live source waits for it."""
         return self._snr_sigma
 
-    def _reference_rms(self) -> np.ndarray:
+    def _snr_reference_rms(self) -> np.ndarray:
         """Per channel, the RMS of this rig's healthy noise-free vibration in steady state
         at ``conditions.snr_reference_rpm`` (0: the profile's highest speed) [m/s^2]: the
         reference of ``snr_db`` (:class:`~planetary_monitor.sources.rig_parts.
-        RigConditions`), shared by every run of the rig."""
+        RigConditions`), shared by every run of the rig: this rig's arguments of the
+        reference run, handed to :func:`_steady_noise_free_rms`."""
         cond = self.conditions
         ref = cond.snr_reference_rpm or max(self.profile.speeds_rpm)
         rig_seed = self.seed if cond.rig_seed < 0 else cond.rig_seed
-        return _reference_rms(
+        return _steady_noise_free_rms(
             self.gearset,
             float(ref),
             self.sample_rate_hz,
