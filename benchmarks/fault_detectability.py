@@ -88,7 +88,13 @@ def signature_pair(case: de.Case, cache: Path | None) -> tuple[np.ndarray, ...]:
 
 def rig_noise_m_s2(case: de.Case) -> float:
     """The sensor noise the labelled run of a case adds on the recorded channel: the rig's
-    :attr:`~planetary_monitor.sources.virtual_rig.VirtualRig.snr_noise_m_s2` [m/s^2]."""
+    :attr:`~planetary_monitor.sources.virtual_rig.VirtualRig.snr_noise_m_s2` [m/s^2].
+
+    The rig built here runs no model of its own: its reference run (the healthy noise-free
+    steady RMS that ``snr_db`` is counted from) is kept per process under the same key as
+    the case's baseline and labelled rigs' (the run seed, the ramp and the load step do not
+    enter it), so it is run once per case and process, by whichever rig comes first; with
+    ``--cache`` holding the streams, that is this one."""
     rig = de.VirtualRig(
         de.load_gearset('dong2021'),
         f'constant:{case.speed_rpm:g}',
