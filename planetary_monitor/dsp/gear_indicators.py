@@ -46,6 +46,7 @@ import numpy as np
 from scipy import signal as _signal
 
 from planetary_monitor.docstrings import fill_doc
+from planetary_monitor.dsp.tsa import _DOC as _TSA_DOC
 from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError, planetary_averages
 
 __all__ = [
@@ -450,6 +451,7 @@ def _moments(x: np.ndarray) -> tuple[float, float]:
     return _m(x, 2), _m(x, 4)
 
 
+@fill_doc(_TSA_DOC)
 def planetary_window_indicators(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -487,9 +489,7 @@ def planetary_window_indicators(
         The planets' angles on the carrier [rad].
     samples_per_tooth : int, optional
         Points per mesh cycle of the angle grid.
-    resampled : tuple of (ndarray, int), optional
-        The window's :func:`~planetary_monitor.dsp.tsa.angular_resample` on that grid,
-        when the caller has it (see :func:`~planetary_monitor.dsp.tsa.planetary_averages`).
+    {resampled}
 
     Returns
     -------

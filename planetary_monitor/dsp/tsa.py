@@ -51,6 +51,7 @@ from types import MappingProxyType
 import numpy as np
 from scipy import signal
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.errors import TSAError
 from planetary_monitor.units import TWO_PI
 
@@ -72,6 +73,18 @@ __all__ = [
     'fault_lattice',
     'lattice_powers',
 ]
+
+
+#: numpydoc fragments shared by the functions that take the record's angular resampling
+#: (also :func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`; see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'resampled': """\
+resampled : tuple of (ndarray, int), optional
+    The record's :func:`~planetary_monitor.dsp.tsa.angular_resample` at
+    ``samples_per_tooth`` points per mesh cycle, ``(y, c0)``, when the caller already has
+    it (``x`` and the phase are then not resampled again); default: computed here.""",
+}
 
 
 @dataclass(frozen=True)
@@ -583,6 +596,7 @@ def planet_averages(
     return out
 
 
+@fill_doc(_DOC)
 def planetary_averages(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -626,10 +640,7 @@ def planetary_averages(
         Points per mesh cycle of the angle grid.
     window_width : float, optional
         Planet window length in planet spacings (:func:`planet_averages`).
-    resampled : tuple of (ndarray, int), optional
-        The record's :func:`angular_resample` at ``samples_per_tooth`` points per mesh
-        cycle, ``(y, c0)``, when the caller already has it (``x`` and the phase are then
-        not resampled again); default: computed here.
+    {resampled}
 
     Returns
     -------
@@ -829,6 +840,7 @@ def fault_lattice(
     )
 
 
+@fill_doc(_DOC)
 def lattice_powers(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -886,10 +898,7 @@ def lattice_powers(
         there whatever the gears' condition.
     cap : float
         Largest ratio a line counts with (30: 15 dB over the noise).
-    resampled : tuple of (ndarray, int), optional
-        The record's :func:`angular_resample` at ``samples_per_tooth`` points per mesh
-        cycle, ``(y, c0)``, when the caller already has it (``x`` and the phase are then
-        not resampled again); default: computed here.
+    {resampled}
 
     Returns
     -------
