@@ -48,25 +48,32 @@ __all__ = [
 BLOCK_DEPTH = 20
 
 
-def _reliable_keep_last(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
+def _profile(
+    depth: int,
+    durability=DurabilityPolicy.VOLATILE,
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+) -> QoSProfile:
+    """The one builder of this module's profiles (the topics' and :func:`with_depth`'s):
+    reliable keep-last unless told otherwise, every other policy rclpy's default."""
     return QoSProfile(
-        reliability=ReliabilityPolicy.RELIABLE,
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
+        reliability=reliability,
+        history=history,
+        depth=int(depth),
         durability=durability,
     )
 
 
-BLOCK_QOS = _reliable_keep_last(BLOCK_DEPTH)
+BLOCK_QOS = _profile(BLOCK_DEPTH)
 """Sample blocks (``gearbox/vibration``, ``gearbox/predicted_mesh``)."""
 
-SPEED_QOS = _reliable_keep_last(10)
+SPEED_QOS = _profile(10)
 """Input speed (``gearbox/input_speed``, ``sensor_msgs/JointState``)."""
 
-DIAGNOSTICS_QOS = _reliable_keep_last(10)
+DIAGNOSTICS_QOS = _profile(10)
 """``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``)."""
 
-DESCRIPTION_QOS = _reliable_keep_last(1, DurabilityPolicy.TRANSIENT_LOCAL)
+DESCRIPTION_QOS = _profile(1, DurabilityPolicy.TRANSIENT_LOCAL)
 """``gearbox/description`` (``std_msgs/String``, latched)."""
 
 
@@ -86,12 +93,7 @@ def with_depth(profile: QoSProfile, depth: int) -> QoSProfile:
     QoSProfile
         A new profile.
     """
-    return QoSProfile(
-        reliability=profile.reliability,
-        history=profile.history,
-        depth=int(depth),
-        durability=profile.durability,
-    )
+    return _profile(depth, profile.durability, profile.reliability, profile.history)
 
 
 def subscription_event_callbacks(enabled: bool):
