@@ -363,7 +363,10 @@ class SpeedConsistency(SpectralCheck):
 
     The measured f_m is ``f_m (1 + e*)`` with
     ``e* = argmax_e sum_h log(A(h f_m (1 + e)) + floor)`` over ``|e| <= speed_search_fraction``
-    (step a quarter bin at the highest harmonic, ``floor`` the median amplitude), refined by
+    (step a quarter bin at the highest harmonic, ``floor`` the median amplitude; every
+    frequency searched below ``top``, 0.98 times the spectrum's last: e at most
+    ``top / f_m - 1``, and a harmonic h > 1 is fitted when ``h f_m (1 + e)`` stays below
+    ``top``; a mesh above the spectrum is a WARN, not a search), refined by
     :func:`~planetary_monitor.dsp.indicators.peak_near` within 2 bins; a fixed-offset sideband
     cannot win this fit the way it can win a plain search for the largest peak near f_m.
     """
@@ -394,11 +397,14 @@ class SpeedConsistency(SpectralCheck):
                 'the sample rate cannot resolve the mesh',
                 values,
             )
-        harmonics = [
-            h for h in range(1, c.n_harmonics + 1) if h * f_m * (1 + c.speed_search_fraction) < top
-        ] or [1]
+        # The one bound of the search: every frequency h f_m (1 + e) searched lies below
+        # ``top`` (to half a grid step). The grid of e stops where the fundamental reaches
+        # the top (when f_m lies within the search fraction of it), so the fundamental is
+        # always searched; a higher harmonic is when its whole range fits.
+        e_hi = min(c.speed_search_fraction, top / f_m - 1)
+        harmonics = [1] + [h for h in range(2, c.n_harmonics + 1) if h * f_m * (1 + e_hi) < top]
         step = spec.resolution_hz / (4 * max(harmonics) * f_m)
-        eps = np.arange(-c.speed_search_fraction, c.speed_search_fraction + step / 2, step)
+        eps = np.arange(-c.speed_search_fraction, e_hi + step / 2, step)
         floor = max(float(np.median(amp)), 1e-300)
         score = sum(np.log(np.interp(h * f_m * (1 + eps), x, amp) + floor) for h in harmonics)
         best = float(eps[int(np.argmax(score))])

@@ -130,6 +130,33 @@ def test_a_mesh_above_the_spectrum_is_a_warning_not_a_search(gs):
     assert 'lies above the spectrum' in res[-1].statuses[0].message
 
 
+@pytest.mark.parametrize(
+    'fs, level, measured',
+    [
+        # top = 0.98 x 384 Hz = 376.3 Hz: the 380 Hz line lies in the anti-alias roll-off
+        # band above it, where the search no longer reaches (it searched up to
+        # f_m (1 + 0.1) = 396 Hz, clamped to the last bin, and took the line: WARN +5.6 %)
+        (768.0, Level.OK, 360.0),
+        # top = 392 Hz: the same line lies within the spectrum and the search band
+        (800.0, Level.WARN, 380.0),
+    ],
+)
+def test_the_speed_search_stays_below_the_spectrums_top(gs, fs, level, measured):
+    # 360 Hz mesh within the search fraction (10 %) of the spectrum's top, and a stronger
+    # line at 380 Hz.
+    rng = np.random.default_rng(1)
+
+    def fn(t):
+        x = gear_signal(gs, t, RPM, rng=rng, harmonics=(1.0,))
+        return x + 3.0 * np.sin(2 * np.pi * 380.0 * t)
+
+    pipe = MonitoringPipeline(gs, config())
+    res = feed(pipe, BlockStream(sample_rate_hz=fs), 6, fn)
+    assert res and set(levels(res, 'speed consistency')) == {level}
+    found = float(res[-1].statuses[0].values_dict()['measured_mesh'])
+    assert found == pytest.approx(measured, abs=0.5)
+
+
 def test_missing_harmonic_is_a_warning_when_predicted(gs):
     fs = 8192.0
     t = np.arange(4096) / fs
