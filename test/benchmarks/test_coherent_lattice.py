@@ -3,24 +3,18 @@ signal, and its report (no rig run)."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_modules import load_benchmark
 
 from planetary_monitor.dsp import tsa
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.gearbox.kinematics import kinematics
 from planetary_monitor.units import rpm_to_rad_s
 
-_PATH = Path(__file__).resolve().parents[2] / 'benchmarks' / 'coherent_lattice.py'
-_SPEC = importlib.util.spec_from_file_location('coherent_lattice_under_test', _PATH)
-cl = importlib.util.module_from_spec(_SPEC)
-sys.modules[_SPEC.name] = cl  # dataclasses look their module up there
-_SPEC.loader.exec_module(cl)
+cl = load_benchmark('coherent_lattice')
 de = cl.de
 
 RPM = 1500.0

@@ -3,20 +3,13 @@ is the labelled run's own, and reading it costs no second reference run of the r
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from benchmark_modules import load_benchmark
 
 from planetary_monitor.sources import virtual_rig
 
-_PATH = Path(__file__).resolve().parents[2] / 'benchmarks' / 'fault_detectability.py'
-_SPEC = importlib.util.spec_from_file_location('fault_detectability_under_test', _PATH)
-fd = importlib.util.module_from_spec(_SPEC)
-sys.modules[_SPEC.name] = fd  # dataclasses look their module up there
-_SPEC.loader.exec_module(fd)
+fd = load_benchmark('fault_detectability')
 de = fd.de
 
 

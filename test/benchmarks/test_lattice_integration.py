@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_modules import load_benchmark
 
-_PATH = Path(__file__).resolve().parents[2] / 'benchmarks' / 'detection_eval.py'
-_SPEC = importlib.util.spec_from_file_location('detection_eval_under_test', _PATH)
-de = importlib.util.module_from_spec(_SPEC)
-sys.modules[_SPEC.name] = de  # dataclasses look their module up there
-_SPEC.loader.exec_module(de)
+de = load_benchmark('detection_eval')
 
 
 def _windows(t0: float, t1: float) -> np.ndarray:
