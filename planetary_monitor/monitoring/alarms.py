@@ -9,7 +9,8 @@ is the *alarm* level kept by one :class:`Alarm` per check, as condition-monitori
   of the last ``alarm_n`` evaluated windows;
 - **clear**: an active level L is cleared after ``clear_windows`` consecutive windows *below*
   it: raw level under L and, for checks graded in dB, the graded value at least
-  ``hysteresis_db`` under L's threshold (``x < threshold_L - hysteresis_db``). The windows of
+  ``hysteresis_db`` under L's threshold (``x < threshold_L - hysteresis_db``; a check whose
+  statistics differ in scale gives each its own margin, ``check.below``). The windows of
   the cleared condition are forgotten, and the level falls to the highest one that the
   windows below it still hold in ``alarm_k`` of them (else OK).
 - A window that is not evaluated (raw STALE) is published as it is and leaves the alarm
@@ -66,9 +67,9 @@ class Alarm:
     Parameters
     ----------
     check
-        The check whose statuses it filters; its ``severity_db(status)`` (the graded value
-        in dB, or None) and ``thresholds_db(status, config)`` (the window's ``(warn, error)``
-        limits in dB, or None) give the hysteresis.
+        The check whose statuses it filters; its ``below(status, level, config)`` tells a
+        window below an active level (:meth:`~planetary_monitor.monitoring.checks.Check.
+        below`: the graded value ``hysteresis_db`` under the level's threshold).
     """
 
     def __init__(self, check):
@@ -97,14 +98,7 @@ class Alarm:
         return 0
 
     def _below(self, raw: int, status: CheckStatus, config: PipelineConfig) -> bool:
-        if raw >= self.active:
-            return False
-        severity = self.check.severity_db(status)
-        thresholds = self.check.thresholds_db(status, config)
-        if severity is None or thresholds is None:
-            return True
-        threshold = thresholds[self.active - 1]
-        return severity < threshold - config.hysteresis_db
+        return raw < self.active and self.check.below(status, self.active, config)
 
     def update(
         self, status: CheckStatus, start_s: float, end_s: float, config: PipelineConfig
@@ -181,7 +175,8 @@ class Alarm:
         elif self.active > raw:
             message = (
                 f'{level.name} held since {self.since_s:.3f} s: {status.message} (clears after '
-                f'{c.clear_windows} windows below the threshold by {c.hysteresis_db:g} dB: '
+                f'{c.clear_windows} windows below the threshold by '
+                f'{self.check.hysteresis_db(status, c):g} dB: '
                 f'{self.below}/{c.clear_windows})'
             )
         else:

@@ -251,6 +251,39 @@ class Check:
         error = max(floors[1], config.error_z * sigma, warn)
         return x, warn, error
 
+    def hysteresis_db(self, status: CheckStatus, config: PipelineConfig) -> float:
+        """How far under its threshold the graded value of ``status`` must fall for the
+        window to count as below an active level [dB]: ``config.hysteresis_db``.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned.
+        config : PipelineConfig
+            ``hysteresis_db``.
+        """
+        return config.hysteresis_db
+
+    def below(self, status: CheckStatus, level: int, config: PipelineConfig) -> bool:
+        """Whether the window of ``status`` lies below an active alarm level (1 WARN,
+        2 ERROR) by the hysteresis: ``x < threshold_level - hysteresis_db``, ``x``
+        :meth:`severity_db`; True for a check not graded in dB (its raw level decides).
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned, whose raw level is under ``level``.
+        level : int
+            The active level's rank (1 WARN, 2 ERROR).
+        config : PipelineConfig
+            ``hysteresis_db``.
+        """
+        severity = self.severity_db(status)
+        thresholds = self.thresholds_db(status, config)
+        if severity is None or thresholds is None:
+            return True
+        return severity < thresholds[level - 1] - self.hysteresis_db(status, config)
+
     @staticmethod
     def grade(graded_x: Mapping[str, tuple[float, float, float]]) -> tuple[Level, str]:
         """The level of a set of statistics ``{name: (x, warn, error)}`` (the worst of
@@ -635,6 +668,11 @@ class SidebandFault(SpectralCheck):
         }
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
+        for i, key in enumerate(_CLEAR_MARGIN):
+            values[key] = max(
+                x - limits[i] + (c.lattice_hysteresis_db if n == LATTICE_RING else c.hysteresis_db)
+                for n, (x, *limits) in graded_x.items()
+            )
         if level == Level.OK:
             values['likely_member'] = 'none'
             return self.status(
@@ -789,7 +827,44 @@ class GearCondition(SpectralCheck):
                 out[f'gear {s} difference'] = rise
             if fm4_0 > 0 and fm4 > 0:
                 out[f'gear {s} fm4'] = db(fm4 / fm4_0)
+        for name, key in LATTICE_STATISTICS.items():
+            now, ref = ind.get(key, 0.0), reference.get(key, 0.0)
+            if now > 0 and ref > 0:
+                out[name] = db(now / ref)
         return out
+
+    def hysteresis_db(self, status: CheckStatus, config: PipelineConfig) -> float:
+        """``lattice_hysteresis_db`` when the coarsest fault lattice's rise leads the status
+        (its healthy spread is a tenth of the averages'), else ``hysteresis_db``.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned.
+        config : PipelineConfig
+            ``hysteresis_db``, ``lattice_hysteresis_db``.
+        """
+        top = status.values_dict().get('graded_statistic')
+        return config.lattice_hysteresis_db if top == LATTICE_RING else config.hysteresis_db
+
+    def below(self, status: CheckStatus, level: int, config: PipelineConfig) -> bool:
+        """Below an active level when *every* graded statistic lies under its own threshold
+        by its own hysteresis (:meth:`hysteresis_db`): the status's ``clear_margin_warn_db``
+        / ``clear_margin_error_db``, ``max_s (x_s - threshold_s + h_s)``, is negative.
+
+        Parameters
+        ----------
+        status : CheckStatus
+            A status this check returned, whose raw level is under ``level``.
+        level : int
+            The active level's rank (1 WARN, 2 ERROR).
+        config : PipelineConfig
+            ``hysteresis_db`` (statuses without the margins).
+        """
+        margin = status.values_dict().get(_CLEAR_MARGIN[level - 1])
+        if margin is None:
+            return super().below(status, level, config)
+        return float(margin) < 0
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -844,11 +919,12 @@ class GearCondition(SpectralCheck):
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
         top_shaft = max(evidence, key=evidence.get)
         top = evidence[top_shaft]
-        floors = (c.gear_warn_db, c.gear_error_db)
+        gear_floors = (c.gear_warn_db, c.gear_error_db)  # the averages' and the sun comb's
+        floors = {LATTICE_RING: (c.lattice_warn_db, c.lattice_error_db)}
         graded_x = {
-            name: self.limits(name, d, window, c, floors)
+            name: self.limits(name, d, window, c, floors.get(name, gear_floors))
             for name, d in self.deviations(window, base).items()
-            if name.split(' ')[1] in evidence
+            if name in LATTICE_STATISTICS or name.split(' ')[1] in evidence
         }
         if not graded_x:
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
@@ -863,6 +939,11 @@ class GearCondition(SpectralCheck):
         lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
+        for i, key in enumerate(_CLEAR_MARGIN):
+            values[key] = max(
+                x - limits[i] + (c.lattice_hysteresis_db if n == LATTICE_RING else c.hysteresis_db)
+                for n, (x, *limits) in graded_x.items()
+            )
         values.update(
             top_rise_db=top,
             localisation_lead_db=lead,
@@ -882,9 +963,13 @@ class GearCondition(SpectralCheck):
                 values,
             )
         if loc is not None:
-            return _lattice_status(
-                self, c, level, loc, values, 'damage', f'{top_shaft} average {top:+.1f} dB'
+            lead_x = graded_x[top_stat][0]
+            evidence_text = (
+                f'{top_stat} {lead_x:+.1f} dB'
+                if top_stat in LATTICE_STATISTICS
+                else f'{top_shaft} average {top:+.1f} dB'
             )
+            return _lattice_status(self, c, level, loc, values, 'damage', evidence_text)
         values['localisation'] = 'shaft averages'
         if lead < c.localisation_margin_db:
             values['likely_member'] = 'unlocalised'
@@ -1169,6 +1254,19 @@ def _implausible_text(q: QualityCounts) -> str:
 #: planet's lines hold the sun's, the sun's hold the ring's; :func:`~planetary_monitor.dsp.
 #: tsa.fault_lattice`).
 LATTICE_ORDER = ('planet', 'sun', 'ring')
+#: Status keys of :meth:`GearCondition.below`: per alarm level (WARN, ERROR), the largest
+#: over the graded statistics of ``x - threshold + hysteresis`` [dB] (negative: every one
+#: lies under its threshold by its own hysteresis).
+_CLEAR_MARGIN = ('clear_margin_warn_db', 'clear_margin_error_db')
+#: The gear condition's fault-lattice statistics (:meth:`GearCondition.deviations`: rise of
+#: the window's ``tsa_lattice_<name>`` over the baseline's): the coarsest lattice (for a fixed
+#: ring the planet-pass lattice, on which every member's fault puts energy; graded from
+#: ``lattice_warn_db``), and the sun's fault comb on it (graded from ``gear_warn_db``).
+LATTICE_RING = 'lattice ring'
+LATTICE_COMB = 'lattice sun comb'
+LATTICE_STATISTICS = MappingProxyType(
+    {LATTICE_RING: 'tsa_lattice_ring', LATTICE_COMB: LATTICE_SUN_COMB}
+)
 
 
 @dataclass(frozen=True)

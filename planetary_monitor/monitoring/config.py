@@ -198,6 +198,15 @@ class PipelineConfig:
         Localisation on a planetary set: rise of a member's own fault-lattice lines (the winsorised
         mean synchronous line power over noise, against the baseline) that counts as evidence off
         the planet-pass lattice; with none the ring is named [dB]. Default 2.0.
+    lattice_warn_db : float
+        Gear condition on a planetary set: floor of the WARN limit of the rise of the coarsest
+        fault lattice (for a fixed ring the planet-pass lattice, on which every member's fault
+        puts energy) over the baseline [dB]. Default 0.8.
+    lattice_error_db : float
+        Gear condition: floor of the ERROR limit of that rise [dB] (>= warn). Default 3.0.
+    lattice_hysteresis_db : float
+        Alarm hysteresis of that rise, in place of hysteresis_db when it leads the gear
+        condition [dB] (its healthy spread is a tenth of the averages'). Default 0.4.
     tsa_samples_per_tooth : int
         Time-synchronous averages: points per mesh cycle of the angular resampling. Default 16.
     tsa_reference : str
@@ -277,6 +286,10 @@ class PipelineConfig:
     gear_error_db: float = 9.0
     localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
     lattice_margin_db: float = 2.0  # rise of a member's own fault-lattice lines that names it
+    # rise of the coarsest (planet-pass) fault lattice: WARN / ERROR floors, alarm hysteresis
+    lattice_warn_db: float = 0.8
+    lattice_error_db: float = 3.0
+    lattice_hysteresis_db: float = 0.4
     tsa_samples_per_tooth: int = 16  # angular resampling: points per mesh cycle
     tsa_reference: str = 'speed'  # mesh phase from the 'speed' input or the 'mesh_line'
     # vibration severity (ISO 20816 velocity RMS of the acceleration channel)
@@ -352,6 +365,7 @@ class PipelineConfig:
             'min_speed_rpm',
             'min_snr_db',
             'hysteresis_db',
+            'lattice_hysteresis_db',
             'warn_z',
             'error_z',
             'severity_alarm_fraction',
@@ -384,6 +398,19 @@ class PipelineConfig:
             and self.lattice_margin_db > 0
         ):
             problems.append(f'lattice_margin_db must be > 0 (got {self.lattice_margin_db!r})')
+        if not (
+            isinstance(self.lattice_warn_db, (int, float))
+            and math.isfinite(self.lattice_warn_db)
+            and self.lattice_warn_db > 0
+        ):
+            problems.append(f'lattice_warn_db must be > 0 (got {self.lattice_warn_db!r})')
+        elif not (
+            isinstance(self.lattice_error_db, (int, float))
+            and self.lattice_error_db >= self.lattice_warn_db
+        ):
+            problems.append(
+                f'lattice_error_db must be >= lattice_warn_db (got {self.lattice_error_db!r})'
+            )
         if not isinstance(self.tsa_samples_per_tooth, int) or not (
             4 <= self.tsa_samples_per_tooth <= 256
         ):

@@ -581,6 +581,27 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.01, 100.0),
         None,
     ),
+    'lattice_warn_db': (
+        'gear condition on a planetary set: floor of the WARN limit of the rise of the '
+        'coarsest fault lattice (for a fixed ring the planet-pass lattice, on which every '
+        "member's fault puts energy) over the baseline [dB]",
+        False,
+        None,
+        positive,
+    ),
+    'lattice_error_db': (
+        'gear condition: floor of the ERROR limit of that rise [dB] (>= warn)',
+        False,
+        None,
+        None,
+    ),
+    'lattice_hysteresis_db': (
+        'alarm hysteresis of that rise, in place of hysteresis_db when it leads the gear '
+        "condition [dB] (its healthy spread is a tenth of the averages')",
+        False,
+        (0.0, 100.0),
+        None,
+    ),
     'tsa_samples_per_tooth': (
         'time-synchronous averages: points per mesh cycle of the angular resampling',
         True,
