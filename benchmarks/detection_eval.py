@@ -128,6 +128,10 @@ NAMING_CHECKS = ('gear condition', 'sideband fault')
 #: The gear condition's fault-lattice evidence (rise of the finer members' own lines): on
 #: healthy windows its spread is what ``localisation_margin_db`` must stand above.
 LATTICE_RISE_KEYS = ('planet_lattice_rise_db', 'sun_lattice_rise_db')
+#: The gear condition's graded fault-lattice statistics (``lattice ring``, ``lattice sun
+#: comb``) as its status reports them: their healthy spread is what ``lattice_warn_db`` and
+#: ``gear_warn_db`` must stand above.
+GRADED_LATTICE_KEYS = ('ring_lattice_rise_db', 'sun_comb_rise_db')
 #: The virtual rig's machine class for the ISO 20816 zones of ``vibration severity``: the
 #: rig's absolute vibration level is the model's, not a calibrated machine's, and its healthy
 #: runs lie anywhere from zone A to D of the default table (group 2, rigid: 1.4/2.8/4.5 mm/s)
@@ -606,6 +610,7 @@ def score(case: Case, windows) -> dict:
         }
     healthy_windows = healthy_alarms = 0
     lattice_rises: list[float] = []
+    graded_rises: dict[str, list[float]] = {k: [] for k in GRADED_LATTICE_KEYS}
     records = []
     first_alarm = None
     named = ''
@@ -622,6 +627,9 @@ def score(case: Case, windows) -> dict:
                 healthy_alarms += int(alarmed)
                 gear = levels['gear condition'].values_dict()
                 lattice_rises += [float(gear[k]) for k in LATTICE_RISE_KEYS if k in gear]
+                for k in GRADED_LATTICE_KEYS:
+                    if k in gear:
+                        graded_rises[k].append(float(gear[k]))
                 records.append(
                     (
                         phase_of(case, w.start_s, w.end_s),
@@ -650,6 +658,7 @@ def score(case: Case, windows) -> dict:
         'healthy_windows': healthy_windows,
         'healthy_alarms': healthy_alarms,
         'lattice_rises': lattice_rises,
+        'graded_lattice_rises': graded_rises,
         'healthy_records': records,
     }
 
@@ -861,6 +870,13 @@ def confusion_lines(results: list[dict]) -> list[str]:
             f'{np.percentile(rises, 99):.2f} dB, max {rises.max():.2f} dB, '
             f'{int(np.sum(rises >= margin))} at or over lattice_margin_db ({margin:g} dB)'
         )
+    for key in GRADED_LATTICE_KEYS:
+        x = np.array([v for r in results for v in r.get('graded_lattice_rises', {}).get(key, [])])
+        if x.size:
+            lines.append(
+                f'healthy windows: {key}, {x.size} values: median {np.median(x):+.2f} dB, '
+                f'99th percentile {np.percentile(x, 99):+.2f} dB, max {x.max():+.2f} dB'
+            )
     split('severity', lambda c: c.severity, [s for s in SEVERITIES if s >= 0.1])
     split('snr_dB', lambda c: c.snr_db, list(SNRS))
     split('variant', lambda c: c.variant, list(VARIANTS))
