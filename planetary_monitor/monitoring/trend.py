@@ -16,7 +16,10 @@ shaft):
   depth at each member's fault frequency;
 - per shaft ``s`` in ``sun``, ``planet1..N``, ``ring``: ``s_fm0``, ``s_fm4``, and, once the
   baseline is learned, ``s_na4`` and ``s_nb4`` (normalised by the baseline's residual and
-  envelope variances: NA4*, NB4*).
+  envelope variances: NA4*, NB4*);
+- once the baseline is learned, on a planetary set, the gear condition's fault-lattice
+  rises over the baseline [dB] (:data:`LATTICE_TREND_KEYS`): each member's own lines and
+  the sun's comb on the planet-pass lattice, which the gear condition grades.
 
 A key is left out when the window does not have it (e.g. no synchronous average at a very
 low speed). Values are numbers, so PlotJuggler's diagnostic parser plots each as a series.
@@ -29,7 +32,7 @@ import math
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
 from planetary_monitor.status import CheckStatus, Level
 
-__all__ = ['TREND_NAME', 'TREND_KEYS', 'trend_values', 'trend_status']
+__all__ = ['TREND_NAME', 'TREND_KEYS', 'LATTICE_TREND_KEYS', 'trend_values', 'trend_status']
 
 TREND_NAME = 'indicators'
 #: Window-level keys of the trend record, in order.
@@ -43,6 +46,13 @@ TREND_KEYS = (
     'envelope_ring',
 )
 _SHAFT_KEYS = ('fm0', 'fm4')
+#: The gear condition's fault-lattice rises in the trend record [dB], last, in this order.
+LATTICE_TREND_KEYS = (
+    'planet_lattice_rise_db',
+    'sun_lattice_rise_db',
+    'ring_lattice_rise_db',
+    'sun_comb_rise_db',
+)
 
 
 def trend_values(result) -> dict[str, float]:
@@ -85,6 +95,10 @@ def trend_values(result) -> dict[str, float]:
             value = gear.get(f'{shaft}_{key}')
             if value is not None:
                 out[f'{shaft}_{key}'] = float(value)
+    for key in LATTICE_TREND_KEYS:
+        value = gear.get(key)
+        if value is not None:
+            out[key] = float(value)
     return out
 
 

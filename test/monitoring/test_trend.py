@@ -10,7 +10,12 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring.config import PipelineConfig
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline
-from planetary_monitor.monitoring.trend import TREND_KEYS, trend_status, trend_values
+from planetary_monitor.monitoring.trend import (
+    LATTICE_TREND_KEYS,
+    TREND_KEYS,
+    trend_status,
+    trend_values,
+)
 from planetary_monitor.sources.virtual_rig import VirtualRig
 from planetary_monitor.status import Level
 
@@ -40,6 +45,10 @@ def test_trend_record_has_every_indicator_once_the_baseline_is_learned():
         assert math.isfinite(first[f'{shaft}_fm4'])
         assert f'{shaft}_na4' not in first  # no baseline yet
         assert last[f'{shaft}_na4'] > 0 and last[f'{shaft}_nb4'] > 0
+    # the fault-lattice rises once compared with the baseline, last, in their order
+    assert not any(k in first for k in LATTICE_TREND_KEYS)
+    assert list(last)[-len(LATTICE_TREND_KEYS) :] == list(LATTICE_TREND_KEYS)
+    assert all(abs(last[k]) < 3.0 for k in LATTICE_TREND_KEYS)  # a healthy rig
     # the ISO velocity of this rig: well inside zone A of group 2 (below 1.4 mm/s)
     assert 0.01 < last['velocity_rms_mm_s'] < 1.4
     status = trend_status(res[-1], config)
