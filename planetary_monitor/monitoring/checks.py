@@ -251,9 +251,23 @@ class Check:
         error = max(floors[1], config.error_z * sigma, warn)
         return x, warn, error
 
+    def statistic_hysteresis_db(self, name: str, config: PipelineConfig) -> float:
+        """How far under its threshold statistic ``name`` must fall for a window to count as
+        below an active level [dB]: ``config.hysteresis_db`` (a check whose statistics
+        differ in scale gives each its own).
+
+        Parameters
+        ----------
+        name : str
+            A statistic of :meth:`deviations`.
+        config : PipelineConfig
+            ``hysteresis_db``.
+        """
+        return config.hysteresis_db
+
     def hysteresis_db(self, status: CheckStatus, config: PipelineConfig) -> float:
-        """How far under its threshold the graded value of ``status`` must fall for the
-        window to count as below an active level [dB]: ``config.hysteresis_db``.
+        """The hysteresis of the statistic that leads ``status`` (``graded_statistic``,
+        :meth:`statistic_hysteresis_db`) [dB].
 
         Parameters
         ----------
@@ -262,12 +276,38 @@ class Check:
         config : PipelineConfig
             ``hysteresis_db``.
         """
-        return config.hysteresis_db
+        return self.statistic_hysteresis_db(
+            str(status.values_dict().get('graded_statistic', '')), config
+        )
+
+    def clear_margins(
+        self, graded_x: Mapping[str, tuple[float, float, float]], config: PipelineConfig
+    ) -> dict[str, float]:
+        """Status values for :meth:`below` when the statistics differ in hysteresis: per
+        level L (WARN, ERROR) ``clear_margin_<l>_db = max_s (x_s - limit_L,s + h_s)``, ``h_s``
+        :meth:`statistic_hysteresis_db` [dB]; negative when every statistic lies under its
+        limit by its own hysteresis.
+
+        Parameters
+        ----------
+        graded_x : Mapping
+            ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).
+        config : PipelineConfig
+            ``hysteresis_db`` and what :meth:`statistic_hysteresis_db` reads.
+        """
+        h = {n: self.statistic_hysteresis_db(n, config) for n in graded_x}
+        return {
+            key: max(x[0] - x[1 + i] + h[n] for n, x in graded_x.items())
+            for i, key in enumerate(_CLEAR_MARGIN)
+        }
 
     def below(self, status: CheckStatus, level: int, config: PipelineConfig) -> bool:
         """Whether the window of ``status`` lies below an active alarm level (1 WARN,
-        2 ERROR) by the hysteresis: ``x < threshold_level - hysteresis_db``, ``x``
-        :meth:`severity_db`; True for a check not graded in dB (its raw level decides).
+        2 ERROR) by the hysteresis: with :meth:`clear_margins` in the status, when every
+        statistic lies under its limit by its own hysteresis; else when
+        ``x < threshold_level - hysteresis_db``, ``x`` :meth:`severity_db` (the leading
+        statistic; the others lie further under theirs); True for a check not graded in dB
+        (its raw level decides).
 
         Parameters
         ----------
@@ -278,6 +318,9 @@ class Check:
         config : PipelineConfig
             ``hysteresis_db``.
         """
+        v = status.values_dict()
+        if _CLEAR_MARGIN[level - 1] in v:
+            return float(v[_CLEAR_MARGIN[level - 1]]) < 0
         severity = self.severity_db(status)
         thresholds = self.thresholds_db(status, config)
         if severity is None or thresholds is None:
@@ -668,11 +711,6 @@ class SidebandFault(SpectralCheck):
         }
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
-        for i, key in enumerate(_CLEAR_MARGIN):
-            values[key] = max(
-                x - limits[i] + (c.lattice_hysteresis_db if n == LATTICE_RING else c.hysteresis_db)
-                for n, (x, *limits) in graded_x.items()
-            )
         if level == Level.OK:
             values['likely_member'] = 'none'
             return self.status(
@@ -833,38 +871,18 @@ class GearCondition(SpectralCheck):
                 out[name] = db(now / ref)
         return out
 
-    def hysteresis_db(self, status: CheckStatus, config: PipelineConfig) -> float:
-        """``lattice_hysteresis_db`` when the coarsest fault lattice's rise leads the status
-        (its healthy spread is a tenth of the averages'), else ``hysteresis_db``.
+    def statistic_hysteresis_db(self, name: str, config: PipelineConfig) -> float:
+        """``lattice_hysteresis_db`` for the planet-pass lattice's rise (its healthy spread is
+        a tenth of the averages'), ``hysteresis_db`` for the others [dB].
 
         Parameters
         ----------
-        status : CheckStatus
-            A status this check returned.
+        name : str
+            A statistic of :meth:`deviations`.
         config : PipelineConfig
             ``hysteresis_db``, ``lattice_hysteresis_db``.
         """
-        top = status.values_dict().get('graded_statistic')
-        return config.lattice_hysteresis_db if top == LATTICE_RING else config.hysteresis_db
-
-    def below(self, status: CheckStatus, level: int, config: PipelineConfig) -> bool:
-        """Below an active level when *every* graded statistic lies under its own threshold
-        by its own hysteresis (:meth:`hysteresis_db`): the status's ``clear_margin_warn_db``
-        / ``clear_margin_error_db``, ``max_s (x_s - threshold_s + h_s)``, is negative.
-
-        Parameters
-        ----------
-        status : CheckStatus
-            A status this check returned, whose raw level is under ``level``.
-        level : int
-            The active level's rank (1 WARN, 2 ERROR).
-        config : PipelineConfig
-            ``hysteresis_db`` (statuses without the margins).
-        """
-        margin = status.values_dict().get(_CLEAR_MARGIN[level - 1])
-        if margin is None:
-            return super().below(status, level, config)
-        return float(margin) < 0
+        return config.lattice_hysteresis_db if name == LATTICE_RING else config.hysteresis_db
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -939,11 +957,7 @@ class GearCondition(SpectralCheck):
         lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
-        for i, key in enumerate(_CLEAR_MARGIN):
-            values[key] = max(
-                x - limits[i] + (c.lattice_hysteresis_db if n == LATTICE_RING else c.hysteresis_db)
-                for n, (x, *limits) in graded_x.items()
-            )
+        values.update(self.clear_margins(graded_x, c))
         values.update(
             top_rise_db=top,
             localisation_lead_db=lead,
@@ -1254,9 +1268,9 @@ def _implausible_text(q: QualityCounts) -> str:
 #: planet's lines hold the sun's, the sun's hold the ring's; :func:`~planetary_monitor.dsp.
 #: tsa.fault_lattice`).
 LATTICE_ORDER = ('planet', 'sun', 'ring')
-#: Status keys of :meth:`GearCondition.below`: per alarm level (WARN, ERROR), the largest
-#: over the graded statistics of ``x - threshold + hysteresis`` [dB] (negative: every one
-#: lies under its threshold by its own hysteresis).
+#: Status keys of :meth:`Check.clear_margins` (read by :meth:`Check.below`): per alarm
+#: level, the largest over the graded statistics of ``x - threshold + hysteresis`` [dB]
+#: (negative: every one lies under its threshold by its own hysteresis).
 _CLEAR_MARGIN = ('clear_margin_warn_db', 'clear_margin_error_db')
 #: The gear condition's fault-lattice statistics (:meth:`GearCondition.deviations`: rise of
 #: the window's ``tsa_lattice_<name>`` over the baseline's): the coarsest lattice (for a fixed
