@@ -219,22 +219,15 @@ def coherent_lines(results: list[dict]) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--split', choices=('dev', 'test'), default='dev')
-    ap.add_argument('--seed-base', type=int, help='seed base of the grid (overrides --split)')
-    ap.add_argument('--runs-per-cell', type=int, default=4)
+    de.add_grid_arguments(ap)
     ap.add_argument('--healthy-runs', type=int, default=16)
     ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
     ap.add_argument('--records', type=float, nargs='+', default=list(RECORDS_S))
-    ap.add_argument('--workers', type=int, default=2)
-    ap.add_argument('--cache', type=Path, help='keep the rig streams in this folder')
     args = ap.parse_args(argv)
     bad = [r for r in args.records if not 4.0 <= r <= de.BASELINE_S]
     if bad:
         ap.error(f'--records: lengths must lie in 4-{de.BASELINE_S:g} s, got {bad}')
-    seed_base = args.seed_base
-    if seed_base is None:
-        seed_base = de.DEV_SEEDS if args.split == 'dev' else de.TEST_SEEDS
-    cases = de.make_cases(args.runs_per_cell, args.healthy_runs, seed_base)
+    cases = de.make_cases(args.runs_per_cell, args.healthy_runs, de.seed_base_of(args))
     if args.only:
         cases = [c for c in cases if c.index in args.only]
     job = functools.partial(coherent_case, records_s=tuple(args.records), cache=args.cache)

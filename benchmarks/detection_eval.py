@@ -883,20 +883,17 @@ def confusion_lines(results: list[dict]) -> list[str]:
     return lines
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--quick', action='store_true', help='1 run per cell, 3 healthy runs')
-    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
-    ap.add_argument('--runs-per-cell', type=int, default=4)
-    ap.add_argument('--healthy-runs', type=int, default=16)
-    ap.add_argument('--workers', type=int, default=2)
-    ap.add_argument('--no-gfd', action='store_true', help='skip the SpectraQuest pair')
-    ap.add_argument(
-        '--cache',
-        type=Path,
-        help='keep the rig streams in this folder (re-scoring then skips the model: ~3x faster); '
-        'report final figures from a run without it or with a fresh folder',
-    )
+def add_grid_arguments(ap: argparse.ArgumentParser) -> None:
+    """The options that choose the labelled grid and how it runs, shared by the benchmarks
+    built on it (``detection_eval.py``, ``fault_detectability.py``, ``coherent_lattice.py``):
+    ``--split``, ``--seed-base`` (:func:`seed_base_of`), ``--runs-per-cell``, ``--workers``,
+    ``--cache``.
+
+    Parameters
+    ----------
+    ap : argparse.ArgumentParser
+        The benchmark's parser.
+    """
     ap.add_argument(
         '--split',
         choices=('dev', 'test'),
@@ -904,6 +901,37 @@ def main(argv: list[str] | None = None) -> int:
         help='dev: the seeds the defaults were chosen on; test: held-out seeds',
     )
     ap.add_argument('--seed-base', type=int, help='seed base of the grid (overrides --split)')
+    ap.add_argument('--runs-per-cell', type=int, default=4)
+    ap.add_argument('--workers', type=int, default=2)
+    ap.add_argument(
+        '--cache',
+        type=Path,
+        help='keep the rig streams in this folder (re-scoring then skips the model: ~3x faster); '
+        'report final figures from a run without it or with a fresh folder',
+    )
+
+
+def seed_base_of(args: argparse.Namespace) -> int:
+    """The grid's seed base from :func:`add_grid_arguments`' options: ``--seed-base``, else
+    that of ``--split`` (:data:`DEV_SEEDS`, :data:`TEST_SEEDS`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+    """
+    if args.seed_base is not None:
+        return args.seed_base
+    return DEV_SEEDS if args.split == 'dev' else TEST_SEEDS
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_grid_arguments(ap)
+    ap.add_argument('--quick', action='store_true', help='1 run per cell, 3 healthy runs')
+    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
+    ap.add_argument('--healthy-runs', type=int, default=16)
+    ap.add_argument('--no-gfd', action='store_true', help='skip the SpectraQuest pair')
     ap.add_argument(
         '--noise-levels',
         action='store_true',
@@ -917,9 +945,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
-    seed_base = args.seed_base
-    if seed_base is None:
-        seed_base = DEV_SEEDS if args.split == 'dev' else TEST_SEEDS
+    seed_base = seed_base_of(args)
     cases = make_cases(per_cell, healthy, seed_base)
     if args.only:
         cases = [c for c in cases if c.index in args.only]

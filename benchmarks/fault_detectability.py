@@ -201,11 +201,7 @@ def run(case: de.Case, cache: Path | None) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--split', choices=('dev', 'test'), default='dev')
-    ap.add_argument('--seed-base', type=int, help='seed base of the grid (overrides --split)')
-    ap.add_argument('--runs-per-cell', type=int, default=4)
-    ap.add_argument('--workers', type=int, default=2)
-    ap.add_argument('--cache', type=Path, help='keep the rig streams in this folder')
+    de.add_grid_arguments(ap)
     ap.add_argument('--min-severity', type=float, default=0.1, help='cases scored (as D)')
     ap.add_argument(
         '--cases',
@@ -219,9 +215,7 @@ def main(argv: list[str] | None = None) -> int:
         '(no scoring)',
     )
     args = ap.parse_args(argv)
-    seed_base = args.seed_base
-    if seed_base is None:
-        seed_base = de.DEV_SEEDS if args.split == 'dev' else de.TEST_SEEDS
+    seed_base = de.seed_base_of(args)
     cases = [
         c
         for c in de.make_cases(args.runs_per_cell, 0, seed_base)

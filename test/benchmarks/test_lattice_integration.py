@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 import numpy as np
@@ -77,3 +78,19 @@ def test_summary_counts_misses_above_the_healthy_maximum():
     head = lines[-1].split()
     assert head[0] == 'lattice_integration' and head[-3:] == ['1', 'of', '2']
     assert float(head[4]) < 0.5  # the healthy max of the means: the noise only
+
+
+@pytest.mark.parametrize(
+    'argv, seed_base',
+    [
+        ([], de.DEV_SEEDS),
+        (['--split', 'test'], de.TEST_SEEDS),
+        (['--split', 'test', '--seed-base', '3000'], 3000),  # --seed-base overrides --split
+    ],
+)
+def test_the_grid_options_shared_by_the_benchmarks(argv, seed_base):
+    ap = argparse.ArgumentParser()
+    de.add_grid_arguments(ap)
+    args = ap.parse_args(argv)
+    assert de.seed_base_of(args) == seed_base
+    assert (args.runs_per_cell, args.workers, args.cache) == (4, 2, None)
