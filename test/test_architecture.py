@@ -9,7 +9,10 @@ Three rules:
    below);
 3. nothing outside ``nodes/`` and ``commands/`` imports rclpy (or launch, ament_index), even
    lazily; the ROS message packages only lazily (the wire-format codec builds and reads
-   message objects), so that the core imports and runs without ROS 2.
+   message objects), so that the core imports and runs without ROS 2;
+4. no module imports another package module's private (``_name``) names: what two modules
+   share has a public, documented name in the module that owns it (the pairs in
+   ``PRIVATE_IMPORTS_OPEN`` are known exceptions still to mend).
 """
 
 from __future__ import annotations
@@ -58,6 +61,20 @@ ROS_MESSAGES = {
     'diagnostic_msgs',
     'builtin_interfaces',
     'rosgraph_msgs',
+}
+
+#: (importer, owner) -> why it is still there: private names one module takes from
+#: another, not mended yet (rule 4 fails on any other, and on a pair that no longer needs it).
+PRIVATE_IMPORTS_OPEN: dict[tuple[str, str], str] = {
+    ('planetary_monitor.gearbox.shooting', 'planetary_monitor.gearbox.solvers'): (
+        'the numba kernels of the time integration (_accel, _stage, _split, ...)'
+    ),
+    ('planetary_monitor.reproduction.explain', 'planetary_monitor.reproduction.verdicts'): (
+        'the helpers that read one study result (_regions, _low_modes, _pp, ...)'
+    ),
+    ('planetary_monitor.reproduction.report', 'planetary_monitor.reproduction.verdicts'): (
+        'the helpers that read one study result (_regions, _low_modes, _fmt_settled, ...)'
+    ),
 }
 
 
@@ -230,6 +247,58 @@ def test_the_core_imports_without_ros():
     assert run.returncode == 0 and run.stdout.strip() == 'ok', run.stderr[-2000:]
 
 
+def private_imports(name: str) -> list[tuple[str, str, int]]:
+    """(owner module, private name, line) of every ``from owner import _name`` of a module
+    (lazy ones included) and every ``owner._name`` read through a module it imported."""
+    tree = ast.parse(modules()[name].read_text(encoding='utf-8'))
+    package = name if _is_package(name) else name.rpartition('.')[0]
+    found = []
+    bound: dict[str, str] = {}  # local name -> the package module it is bound to
+
+    def private(attr: str) -> bool:
+        return attr.startswith('_') and not attr.startswith('__')
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split('.')
+                base = base[: len(base) - (node.level - 1)]
+                mod = '.'.join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ''
+            if mod not in modules():
+                continue
+            for a in node.names:
+                if f'{mod}.{a.name}' in modules():
+                    bound[a.asname or a.name] = f'{mod}.{a.name}'
+                elif private(a.name):
+                    found.append((mod, a.name, node.lineno))
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.asname and a.name in modules():
+                    bound[a.asname] = a.name
+    for node in ast.walk(tree):
+        if (
+            isinstance(node, ast.Attribute)
+            and private(node.attr)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in bound
+        ):
+            found.append((bound[node.value.id], node.attr, node.lineno))
+    return [f for f in found if f[0] != name]
+
+
+def test_no_module_imports_another_modules_private_names():
+    bad, seen = [], set()
+    for m in modules():
+        for owner, attr, line in private_imports(m):
+            seen.add((m, owner))
+            if (m, owner) not in PRIVATE_IMPORTS_OPEN:
+                bad.append(f'{modules()[m].relative_to(PACKAGE.parent)}:{line}: {owner}.{attr}')
+    assert not bad, 'private names of another module (give them a public home):\n' + '\n'.join(bad)
+    assert set(PRIVATE_IMPORTS_OPEN) <= seen, set(PRIVATE_IMPORTS_OPEN) - seen
+
+
 def test_the_checks_see_lazy_and_relative_imports(tmp_path, monkeypatch):
     """The rules can fail: a lazy upward import, a cycle and a lazy rclpy import are found."""
     pkg = tmp_path / 'planetary_monitor'
@@ -238,7 +307,9 @@ def test_the_checks_see_lazy_and_relative_imports(tmp_path, monkeypatch):
     (pkg / 'units.py').write_text('def f():\n    import rclpy\n    from .gearbox import a\n')
     (pkg / 'gearbox' / '__init__.py').write_text('')
     (pkg / 'gearbox' / 'a.py').write_text('from planetary_monitor.gearbox import b\n')
-    (pkg / 'gearbox' / 'b.py').write_text('from . import a\n')
+    (pkg / 'gearbox' / 'b.py').write_text(
+        'from . import a\n\n\ndef g():\n    from .a import _x\n\n    return a._Y\n'
+    )
     monkeypatch.setattr(__import__(__name__), 'PACKAGE', pkg)
     modules.cache_clear()
     imports.cache_clear()
@@ -252,6 +323,10 @@ def test_the_checks_see_lazy_and_relative_imports(tmp_path, monkeypatch):
             test_imports_point_down_the_layers()
         with pytest.raises(AssertionError, match='rclpy'):
             test_only_nodes_and_commands_import_ros()
+        assert private_imports('planetary_monitor.gearbox.b') == [
+            ('planetary_monitor.gearbox.a', '_x', 5),
+            ('planetary_monitor.gearbox.a', '_Y', 7),
+        ]
     finally:
         modules.cache_clear()
         imports.cache_clear()

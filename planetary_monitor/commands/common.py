@@ -19,6 +19,7 @@ __all__ = [
     'add_param_argument',
     'pipeline_param',
     'gearset_from_args',
+    'json_text',
     'print_json',
     'positive_float',
     'non_negative_float',
@@ -121,10 +122,27 @@ def _finite(obj: Any) -> Any:
     return obj
 
 
+def json_text(document: Any) -> str:
+    """The text of one JSON document as the commands write it, with its final newline.
+
+    Parameters
+    ----------
+    document : any
+        Dicts, lists, tuples, str, int, float, bool, None, and numpy scalars and arrays
+        (written as numbers and lists); a NaN or infinite float is written as ``null``.
+
+    Returns
+    -------
+    str
+        The document, indented by 2, ending in ``'\\n'``.
+    """
+    text = json.dumps(_finite(document), indent=2, default=_json_default, allow_nan=False)
+    return text + '\n'
+
+
 def print_json(document: Any) -> None:
     """Write one JSON document to stdout (and nothing else)."""
-    json.dump(_finite(document), sys.stdout, indent=2, default=_json_default, allow_nan=False)
-    sys.stdout.write('\n')
+    sys.stdout.write(json_text(document))
 
 
 def _number_parser(kind: type, accept, rule: str):

@@ -12,7 +12,6 @@ This module also holds the options and helpers the other analysis subcommands
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from planetary_monitor.commands.common import (
     UserError,
     add_gearset_arguments,
     gearset_from_args,
+    json_text,
     non_negative_int,
     positive_float,
     positive_int,
@@ -167,11 +167,7 @@ def out_dir(args) -> Path | None:
 
 
 def write_json(path: Path, doc) -> Path:
-    from planetary_monitor.commands.common import _finite, _json_default
-
-    path.write_text(
-        json.dumps(_finite(doc), indent=2, default=_json_default, allow_nan=False) + '\n'
-    )
+    path.write_text(json_text(doc))
     return path
 
 

@@ -46,7 +46,7 @@ import numpy as np
 from scipy import signal as _signal
 
 from planetary_monitor.docstrings import fill_doc
-from planetary_monitor.dsp.tsa import _DOC as _TSA_DOC
+from planetary_monitor.dsp.tsa import DOC_FRAGMENTS as _TSA_DOC
 from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError, planetary_averages
 
 __all__ = [

@@ -72,19 +72,24 @@ __all__ = [
     'RING_REST',
     'fault_lattice',
     'lattice_powers',
+    'DOC_FRAGMENTS',
 ]
 
 
-#: numpydoc fragments shared by the functions that take the record's angular resampling
-#: (also :func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`; see
-#: :func:`~planetary_monitor.docstrings.fill_doc`).
-_DOC = {
-    'resampled': """\
+#: numpydoc fragments of the functions that take the record's angular resampling, here and
+#: in other modules (also
+#: :func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`): fragment
+#: name -> its text, read-only; put into a docstring by
+#: :func:`~planetary_monitor.docstrings.fill_doc`.
+DOC_FRAGMENTS = MappingProxyType(
+    {
+        'resampled': """\
 resampled : tuple of (ndarray, int), optional
     The record's :func:`~planetary_monitor.dsp.tsa.angular_resample` at
     ``samples_per_tooth`` points per mesh cycle, ``(y, c0)``, when the caller already has
     it (``x`` and the phase are then not resampled again); default: computed here.""",
-}
+    }
+)
 
 
 @dataclass(frozen=True)
@@ -596,7 +601,7 @@ def planet_averages(
     return out
 
 
-@fill_doc(_DOC)
+@fill_doc(DOC_FRAGMENTS)
 def planetary_averages(
     x: np.ndarray,
     sample_rate_hz: float,
@@ -840,7 +845,7 @@ def fault_lattice(
     )
 
 
-@fill_doc(_DOC)
+@fill_doc(DOC_FRAGMENTS)
 def lattice_powers(
     x: np.ndarray,
     sample_rate_hz: float,
