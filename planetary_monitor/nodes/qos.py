@@ -24,6 +24,8 @@ incompatible publishers from the ROS graph instead.
 
 from __future__ import annotations
 
+import copy
+
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import (
     DurabilityPolicy,
@@ -54,8 +56,8 @@ def _profile(
     reliability=ReliabilityPolicy.RELIABLE,
     history=HistoryPolicy.KEEP_LAST,
 ) -> QoSProfile:
-    """The one builder of this module's profiles (the topics' and :func:`with_depth`'s):
-    reliable keep-last unless told otherwise, every other policy rclpy's default."""
+    """The one builder of the topics' profiles: reliable keep-last unless told otherwise,
+    every other policy rclpy's default."""
     return QoSProfile(
         reliability=reliability,
         history=history,
@@ -81,19 +83,25 @@ def with_depth(profile: QoSProfile, depth: int) -> QoSProfile:
     """``profile`` with another keep-last ``depth`` (a subscription's own queue: the depth is
     local to each endpoint and plays no part in QoS compatibility).
 
+    Every other field of ``profile`` is kept: history, reliability, durability, deadline,
+    lifespan, liveliness, liveliness lease duration, avoid_ros_namespace_conventions (so a
+    subscription asks for the same deadline and liveliness as the profile it was made from).
+
     Parameters
     ----------
     profile : QoSProfile
-        The profile whose reliability, history and durability are kept.
+        The profile copied; it is not changed.
     depth : int
         The queue depth [messages].
 
     Returns
     -------
     QoSProfile
-        A new profile.
+        A new profile, equal to ``profile`` but for its depth.
     """
-    return _profile(depth, profile.durability, profile.reliability, profile.history)
+    out = copy.copy(profile)
+    out.depth = int(depth)
+    return out
 
 
 def subscription_event_callbacks(enabled: bool):
