@@ -99,6 +99,7 @@ from planetary_monitor.gearbox.gearset import load_gearset  # noqa: E402
 from planetary_monitor.monitoring.baseline import Baseline  # noqa: E402
 from planetary_monitor.monitoring.config import PipelineConfig, short_name  # noqa: E402
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline  # noqa: E402
+from planetary_monitor.monitoring.trend import LATTICE_TREND_KEYS  # noqa: E402
 from planetary_monitor.sources.virtual_rig import VirtualRig  # noqa: E402
 from planetary_monitor.status import Level  # noqa: E402
 
@@ -125,13 +126,14 @@ CONDITION_CHECKS = (
     'vibration severity',
 )
 NAMING_CHECKS = ('gear condition', 'sideband fault')
-#: The gear condition's fault-lattice evidence (rise of the finer members' own lines): on
-#: healthy windows its spread is what ``localisation_margin_db`` must stand above.
-LATTICE_RISE_KEYS = ('planet_lattice_rise_db', 'sun_lattice_rise_db')
+#: The gear condition's fault-lattice evidence (rise of the finer members' own lines, the
+#: first two of the trend's ``LATTICE_TREND_KEYS``): on healthy windows its spread is what
+#: ``localisation_margin_db`` must stand above.
+LATTICE_RISE_KEYS = LATTICE_TREND_KEYS[:2]
 #: The gear condition's graded fault-lattice statistics (``lattice ring``, ``lattice sun
-#: comb``) as its status reports them: their healthy spread is what ``lattice_warn_db`` and
-#: ``gear_warn_db`` must stand above.
-GRADED_LATTICE_KEYS = ('ring_lattice_rise_db', 'sun_comb_rise_db')
+#: comb``: the last two of ``LATTICE_TREND_KEYS``) as its status reports them: their healthy
+#: spread is what ``lattice_warn_db`` and ``gear_warn_db`` must stand above.
+GRADED_LATTICE_KEYS = LATTICE_TREND_KEYS[2:]
 #: The virtual rig's machine class for the ISO 20816 zones of ``vibration severity``: the
 #: rig's absolute vibration level is the model's, not a calibrated machine's, and its healthy
 #: runs lie anywhere from zone A to D of the default table (group 2, rigid: 1.4/2.8/4.5 mm/s)

@@ -46,7 +46,9 @@ TREND_KEYS = (
     'envelope_ring',
 )
 _SHAFT_KEYS = ('fm0', 'fm4')
-#: The gear condition's fault-lattice rises in the trend record [dB], last, in this order.
+#: The gear condition's fault-lattice rises in the trend record [dB], last, in this order:
+#: first the finer members' own lines (planet, sun: the localisation evidence), then the two
+#: statistics the gear condition grades (``lattice ring``, ``lattice sun comb``).
 LATTICE_TREND_KEYS = (
     'planet_lattice_rise_db',
     'sun_lattice_rise_db',
