@@ -136,12 +136,15 @@ def record_lattice(
 def coherent_case(case: de.Case, records_s=RECORDS_S, cache: Path | None = None) -> dict:
     """One case: the pipeline's detection (``detection_eval.run_case``) and, per record
     length, the end times [s] of the labelled run's records and their rises (records,
-    members) [dB] against the baseline run's last record of that length."""
+    members) [dB] against the baseline run's last record of that length. The case's two
+    rig streams are read (or made) once, for both."""
     gearset = de.load_gearset('dong2021')
-    (b_speeds, b_samples, _), (speeds, samples, _) = de.case_streams(case, cache)
+    streams = de.case_streams(case, cache)
+    (b_speeds, b_samples, _), (speeds, samples, _) = streams
     base_s = len(b_speeds) * de.BLOCK / de.FS
     run_s = len(speeds) * de.BLOCK / de.FS
-    out = {'case': case, 'detected': de.run_case(case, cache)['detected'], 'records': {}}
+    detected = de.run_case(case, cache, streams=streams)['detected']
+    out = {'case': case, 'detected': detected, 'records': {}}
     for r in records_s:
         ref = record_lattice(b_speeds, b_samples, base_s - r, base_s, gearset)
         ends = np.arange(math.ceil(r), math.floor(run_s) + 1, 1.0)

@@ -335,14 +335,20 @@ def case_streams(case: Case, cache: Path | None = None) -> tuple:
     return baseline, labelled
 
 
-def analyse_case(case: Case, cache: Path | None = None, config: PipelineConfig | None = None):
+def analyse_case(
+    case: Case,
+    cache: Path | None = None,
+    config: PipelineConfig | None = None,
+    streams: tuple | None = None,
+):
     """Learn the baseline on the case's healthy baseline run, freeze it, and analyse the
     labelled run: ``(pipeline, windows)`` (the labelled run's
     :class:`~planetary_monitor.monitoring.pipeline.WindowResult`), or ``(None, [])`` when the
-    baseline run completed no bin."""
+    baseline run completed no bin. ``streams``: the case's :func:`case_streams` when the
+    caller already has them (they are then not read or made again)."""
     gearset = load_gearset('dong2021')
     config = config or eval_config()
-    baseline_run, labelled_run = case_streams(case, cache)
+    baseline_run, labelled_run = streams or case_streams(case, cache)
     learn = MonitoringPipeline(gearset, config)
     feed(learn, baseline_run)
     if not any(b.learned for b in learn.baseline.bins.values()):
@@ -665,9 +671,10 @@ def score(case: Case, windows) -> dict:
     }
 
 
-def run_case(case: Case, cache: Path | None = None) -> dict:
-    """:func:`analyse_case` and :func:`score` of one case under the default parameters."""
-    _, windows = analyse_case(case, cache)
+def run_case(case: Case, cache: Path | None = None, streams: tuple | None = None) -> dict:
+    """:func:`analyse_case` and :func:`score` of one case under the default parameters
+    (``streams``: the case's :func:`case_streams`, when the caller already has them)."""
+    _, windows = analyse_case(case, cache, streams=streams)
     return score(case, windows)
 
 
