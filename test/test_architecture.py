@@ -69,12 +69,6 @@ PRIVATE_IMPORTS_OPEN: dict[tuple[str, str], str] = {
     ('planetary_monitor.gearbox.shooting', 'planetary_monitor.gearbox.solvers'): (
         'the numba kernels of the time integration (_accel, _stage, _split, ...)'
     ),
-    ('planetary_monitor.reproduction.explain', 'planetary_monitor.reproduction.verdicts'): (
-        'the helpers that read one study result (_regions, _low_modes, _pp, ...)'
-    ),
-    ('planetary_monitor.reproduction.report', 'planetary_monitor.reproduction.verdicts'): (
-        'the helpers that read one study result (_regions, _low_modes, _fmt_settled, ...)'
-    ),
 }
 
 

@@ -18,20 +18,20 @@ from planetary_monitor.reproduction.verdicts import (
     NOT,
     PARTLY,
     REPRODUCED,
-    _anchor_text,
-    _backlash_shift,
-    _is_anchor_mode,
-    _is_linear,
-    _low_modes,
-    _nonlinear_count,
-    _other_jumps,
-    _pp,
-    _present,
-    _regions,
-    _rng,
-    _settled_period,
+    anchor_text,
+    backlash_shift,
+    contact_loss_regions,
     contact_story,
     explain_speed,
+    is_anchor_mode,
+    is_linear,
+    largest_peak_to_peak,
+    low_modes,
+    nonlinear_count,
+    other_jumps,
+    present_peaks,
+    range_text,
+    settled_period,
 )
 
 __all__ = ['reasons', 'summary_text']
@@ -52,12 +52,12 @@ def _quasi_text(r: dict) -> str:
                 + ': a slow transient sampled once per excitation period mimics a multi-period '
                 'response.'
             )
-    odd = [p for p in r['periodicity'] if _settled_period(p) != 1]
+    odd = [p for p in r['periodicity'] if settled_period(p) != 1]
     if not odd:
         return ' '.join(notes)
     out = []
     for q in odd:
-        k = _settled_period(q)
+        k = settled_period(q)
         lt = q.get('long_transient', {})
         src = lt if lt else q
         lines = [
@@ -141,20 +141,20 @@ def summary_text(results: dict, verdicts: dict) -> str:
         )
     where = []
     for c in CONVENTIONS:
-        regs = _regions(results[c]['sweep'])
+        regs = contact_loss_regions(results[c]['sweep'])
         if regs:
             why = {explain_speed(results[c], 0.5 * (a + e)) for a, e, _ in regs} - {''}
             where.append(
-                f'at {", ".join(_rng(a, e) for a, e, _ in regs)} rpm in the {c} convention'
+                f'at {", ".join(range_text(a, e) for a, e, _ in regs)} rpm in the {c} convention'
                 + (f' ({"; ".join(sorted(why))})' if why else '')
             )
     if where:
         f0 = results['physical']['modes'][0]
         txt = "With the paper's parameters the meshes lose contact only " + ' and '.join(where)
-        if any(f'{f0["frequency_hz"]:.0f} Hz mode' in w for w in where) and _anchor_text(
+        if any(f'{f0["frequency_hz"]:.0f} Hz mode' in w for w in where) and anchor_text(
             results['physical']
         ):
-            txt += '; ' + _anchor_text(results['physical'])
+            txt += '; ' + anchor_text(results['physical'])
         txt += (
             '. Every jump and impact of the model, and the nonlinear part of every trend of Figs. '
             '6–9 it shows, '
@@ -199,7 +199,7 @@ def summary_text(results: dict, verdicts: dict) -> str:
                 f'{c}: '
                 + ', '.join(
                     f'period-{k} at {_n_speeds(results[c]["bifurcation_periods"][k]["count"])} '
-                    f'({_rng(bif[c][k]["min_rpm"], bif[c][k]["max_rpm"])} rpm)'
+                    f'({range_text(bif[c][k]["min_rpm"], bif[c][k]["max_rpm"])} rpm)'
                     for k in v
                 )
                 for c, v in multi.items()
@@ -215,7 +215,7 @@ def summary_text(results: dict, verdicts: dict) -> str:
             'Not periodic: '
             + '; '.join(
                 f'{c} '
-                f'{_rng(bif[c]["none"]["min_rpm"], bif[c]["none"]["max_rpm"])} rpm'
+                f'{range_text(bif[c]["none"]["min_rpm"], bif[c]["none"]["max_rpm"])} rpm'
                 f' ({results[c]["bifurcation_periods"]["none"]["count"]} speeds)'
                 for c in nonp
             )
@@ -234,9 +234,9 @@ def _study_story(r: dict, key: str) -> str:
     """One convention's numbers for a study, in case order."""
     st = r['studies'][key]
     cs = st['cases']
-    counts = [_nonlinear_count(c) for c in cs]
+    counts = [nonlinear_count(c) for c in cs]
     conv = r['convention']
-    others = [_other_jumps(c) for c in cs]
+    others = [other_jumps(c) for c in cs]
     other_txt = ''
     if any(others):
         quiet = [o for (j, w), o in zip(counts, others) if o and not (j or w)]
@@ -255,12 +255,12 @@ def _study_story(r: dict, key: str) -> str:
     if not any(j or w for j, w in counts):
         return (
             f'{conv}: no contact loss for any value (peak X_max−X_min '
-            + ' / '.join(f'{_pp(c):.2f}' for c in cs)
+            + ' / '.join(f'{largest_peak_to_peak(c):.2f}' for c in cs)
             + ')'
             + other_txt
         )
-    regs = sorted({rg for c in cs for rg in _regions(c['metrics'])})
-    where = ', '.join(_rng(a, e) for a, e, _ in regs)
+    regs = sorted({rg for c in cs for rg in contact_loss_regions(c['metrics'])})
+    where = ', '.join(range_text(a, e) for a, e, _ in regs)
     why = {explain_speed(r, 0.5 * (a + e)) for a, e, _ in regs} - {''}
     txt = (
         f'{conv}: impact jumps '
@@ -268,7 +268,7 @@ def _study_story(r: dict, key: str) -> str:
         + ', contact loss over '
         + ' / '.join(f'{w:g}' for _, w in counts)
         + ' rpm, peak X_max−X_min '
-        + ' / '.join(f'{_pp(c):.2f}' for c in cs)
+        + ' / '.join(f'{largest_peak_to_peak(c):.2f}' for c in cs)
         + ' (cases in order)'
     )
     if regs:
@@ -301,7 +301,7 @@ def _transition_text(results: dict) -> str:
             continue
         txt = f'{c}: ' + '; '.join(
             f'{"not periodic" if k == "none" else "period-" + k} at {_n_speeds(v["count"])} '
-            f'({_rng(v["min_rpm"], v["max_rpm"])} rpm)'
+            f'({range_text(v["min_rpm"], v["max_rpm"])} rpm)'
             for k, v in odd.items()
         )
         w = r.get('bifurcation_without_planet_clearance')
@@ -316,7 +316,7 @@ def _transition_text(results: dict) -> str:
                     ' ('
                     + '; '.join(
                         f'{"not periodic" if k == "none" else "period-" + k}: {v["count"]} '
-                        f'({_rng(v["min_rpm"], v["max_rpm"])} rpm)'
+                        f'({range_text(v["min_rpm"], v["max_rpm"])} rpm)'
                         for k, v in rest.items()
                     )
                     + ')'
@@ -327,10 +327,10 @@ def _transition_text(results: dict) -> str:
                     'bearings rattling in '
                     'their clearance'
                 )
-        regs = _regions(r['sweep'])
+        regs = contact_loss_regions(r['sweep'])
         txt += (
             '; the Fig. 5 sweep loses mesh contact at '
-            + ', '.join(_rng(a, e) for a, e, _ in regs)
+            + ', '.join(range_text(a, e) for a, e, _ in regs)
             + ' rpm'
             if regs
             else '; the meshes never lose contact, so the mesh backlash the paper credits plays '
@@ -348,9 +348,9 @@ def _fig7_anchor_text(results: dict) -> str:
         r = results[c]
         cs = r['studies']['fig7']['cases']
         f0 = r['modes'][0]['frequency_hz']
-        regs = sorted({rg for x in cs for rg in _regions(x['metrics'])})
+        regs = sorted({rg for x in cs for rg in contact_loss_regions(x['metrics'])})
         at_f0 = any(f'{f0:.0f} Hz mode' in explain_speed(r, 0.5 * (a + e)) for a, e, _ in regs)
-        if at_f0 and _is_anchor_mode(r) and all(x.get('lowest_mode') for x in cs):
+        if at_f0 and is_anchor_mode(r) and all(x.get('lowest_mode') for x in cs):
             z = [x['lowest_mode']['damping_ratio'] for x in cs]
             out.append(
                 f'{c}: the contact loss is at the {f0:.1f} Hz anchor mode, whose damping ratio '
@@ -365,7 +365,7 @@ def _periods_text(results: dict, lossy: list[str], quasi: str) -> str:
     other responses are (``quasi``)."""
     out = []
     for c in CONVENTIONS:
-        if all(_settled_period(p) == 1 for p in results[c]['periodicity']):
+        if all(settled_period(p) == 1 for p in results[c]['periodicity']):
             t = f'{c}: period-1 at all {len(results[c]["periodicity"])} speeds'
             if c not in lossy:
                 t += (
@@ -385,7 +385,7 @@ def _zero_backlash_text(results: dict) -> str:
     for c in CONVENTIONS:
         zero = results[c]['studies']['fig9']['cases'][-1]
         zm = zero['metrics']
-        if _is_linear(zero):
+        if is_linear(zero):
             zparts.append(
                 f'{c}: no jump, no up/down hysteresis where the response is periodic (largest '
                 'difference '
@@ -414,7 +414,7 @@ def _zero_backlash_text(results: dict) -> str:
             {
                 rg
                 for x in results[c]['studies']['fig9']['cases'][:-1]
-                for rg in _regions(x['metrics'])
+                for rg in contact_loss_regions(x['metrics'])
             }
         )
         for c in CONVENTIONS
@@ -423,7 +423,7 @@ def _zero_backlash_text(results: dict) -> str:
         if lost[c]:
             z += (
                 f'With backlash ({c}) contact is lost at '
-                f'{", ".join(_rng(a, e) for a, e, _ in lost[c])} rpm '
+                f'{", ".join(range_text(a, e) for a, e, _ in lost[c])} rpm '
                 f'(row 10). '
             )
     return z
@@ -447,13 +447,13 @@ def reasons(results: dict) -> dict:
     load = info['mean_mesh_load_n']['sun_planet']
     T1 = info['input_torque_n_m']
     b = ph['sweep']['sun_planet']['backlash_over_bc']
-    low_txt = ', '.join(f'{m["frequency_hz"]:.1f} Hz' for m in _low_modes(ph))
+    low_txt = ', '.join(f'{m["frequency_hz"]:.1f} Hz' for m in low_modes(ph))
 
     def speeds(conv):
-        return ', '.join(f'{m["speed_rpm_f_exc"]:.0f}' for m in _low_modes(results[conv]))
+        return ', '.join(f'{m["speed_rpm_f_exc"]:.0f}' for m in low_modes(results[conv]))
 
     past = min(ph['sweep'][m]['mean_level'] for m in MESHES) - b
-    lossy = [c for c in CONVENTIONS if _regions(results[c]['sweep'])]
+    lossy = [c for c in CONVENTIONS if contact_loss_regions(results[c]['sweep'])]
     half = {
         c: 0.5 * max(results[c]['sweep'][m]['max_peak_to_peak'] for m in MESHES)
         for c in CONVENTIONS
@@ -491,7 +491,7 @@ def reasons(results: dict) -> dict:
             f'{mult}×f_exc meets the {m["frequency_hz"]:.0f} Hz mode (damping ratio '
             f'{m["damping_ratio"]:.2f}) at '
             f'{m["speed_rpm_f_exc"] / mult:.0f} rpm'
-            for m in _low_modes(results[c], 5000.0)
+            for m in low_modes(results[c], 5000.0)
             for mult in (1, 2, 3)
             if any(
                 abs(m['speed_rpm_f_exc'] / mult - x) <= JUMP_TOL * x for x in JUMP_CLAIMS.values()
@@ -524,16 +524,19 @@ def reasons(results: dict) -> dict:
 
     def nonlinear_anywhere(key):
         return {
-            c: any(any(_nonlinear_count(x)) for x in results[c]['studies'][key]['cases'])
+            c: any(any(nonlinear_count(x)) for x in results[c]['studies'][key]['cases'])
             for c in CONVENTIONS
         }
 
     # Fig. 8: how much the amplitude grows with F_1
-    f8 = {c: [_pp(x) for x in results[c]['studies']['fig8']['cases']] for c in CONVENTIONS}
+    f8 = {
+        c: [largest_peak_to_peak(x) for x in results[c]['studies']['fig8']['cases']]
+        for c in CONVENTIONS
+    }
     f8_txt = ', '.join(f'×{v[-1] / v[0]:.2f} ({c})' for c, v in f8.items())
     nl8 = nonlinear_anywhere('fig8')
     # Fig. 9
-    shifts = {c: _backlash_shift(results[c]['studies']['fig9']) for c in CONVENTIONS}
+    shifts = {c: backlash_shift(results[c]['studies']['fig9']) for c in CONVENTIONS}
     z = _zero_backlash_text(results)
     sh = [c for c in CONVENTIONS if shifts[c] is not None]
     if sh:
@@ -551,7 +554,7 @@ def reasons(results: dict) -> dict:
         f0 = r['modes'][0]['frequency_hz']
         for sp in r['spectra']:
             for m in MESHES:
-                for p in _present(sp, m):
+                for p in present_peaks(sp, m):
                     if p['fraction'] >= 1:
                         continue
                     note = (
@@ -571,7 +574,7 @@ def reasons(results: dict) -> dict:
                     else:
                         near = [
                             (mult, m0['frequency_hz'])
-                            for m0 in _low_modes(r)
+                            for m0 in low_modes(r)
                             for mult in (1, 2, 3)
                             if abs(p['frequency_hz'] * mult - m0['frequency_hz'])
                             <= 0.03 * m0['frequency_hz']

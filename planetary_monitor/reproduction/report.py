@@ -32,11 +32,11 @@ from planetary_monitor.reproduction.settings import (
 )
 from planetary_monitor.reproduction.verdicts import (
     CLAIMS,
-    _fmt_settled,
-    _jump_text,
-    _low_modes,
-    _regions,
-    _union_width,
+    contact_loss_regions,
+    contact_loss_width,
+    jump_text,
+    low_modes,
+    settled_text,
 )
 from planetary_monitor.units import TWO_PI
 
@@ -95,7 +95,7 @@ def _modes_paragraph(results: dict) -> str:
     paper_hz = results['paper']['model']['excitation_hz_per_rpm']
     near = [
         m
-        for m in _low_modes(results['paper'], 5000.0)
+        for m in low_modes(results['paper'], 5000.0)
         if any(abs(m['speed_rpm_f_exc'] - c) <= JUMP_TOL * c for c in JUMP_CLAIMS.values())
     ]
     hi = [m for m in ph['modes'] if m['frequency_hz'] > 1000.0]
@@ -203,7 +203,7 @@ def _study_table(results: dict, key: str) -> list[str]:
                 only_m = {mm: x if mm == m else {**x, 'impact_regions': []} for mm in MESHES}
                 lines.append(
                     f'| {conv} | {c["label"]} | {m.replace("_", "–")} | {x["n_jumps"]} | '
-                    f'{_union_width(only_m):g} | '
+                    f'{contact_loss_width(only_m):g} | '
                     f'{x["max_peak_to_peak"]:.3f} | '
                     f'{x["max_peak_to_peak_at_rpm"]:g} | {x["mean_level"]:.3f} | '
                     f'{x["max_x_max"]:.3f} | '
@@ -262,7 +262,7 @@ def _shares_section(results: dict) -> list[str]:
     zeta = None
     if u:
         zeta = min(m['damping_ratio'] for m in u['modes'])
-    lossy = [c for c in CONVENTIONS if _regions(results[c]['sweep'])]
+    lossy = [c for c in CONVENTIONS if contact_loss_regions(results[c]['sweep'])]
     head = 'Why the coupled meshes ' + (
         'never lose contact' if not lossy else 'lose contact so little'
     )
@@ -756,7 +756,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         L.append(
             f'- {conv}: '
             + '; '.join(
-                f'{m.replace("_", "–")}: {_jump_text(c["sweep"][m])}, max X_max−X_min '
+                f'{m.replace("_", "–")}: {jump_text(c["sweep"][m])}, max X_max−X_min '
                 f'{c["sweep"][m]["max_peak_to_peak"]:.2f} at '
                 f'{c["sweep"][m]["max_peak_to_peak_at_rpm"]:g} rpm'
                 for m in MESHES
@@ -775,7 +775,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         c = results[conv]['sensitivity']
         L.append(
             f'- {conv}: '
-            + '; '.join(f'{m.replace("_", "–")}: {_jump_text(c["sweep"][m])}' for m in MESHES)
+            + '; '.join(f'{m.replace("_", "–")}: {jump_text(c["sweep"][m])}' for m in MESHES)
             + f' ([figure](figures/{c["png"]}))'
         )
     L += _gamma_section(results)
@@ -794,7 +794,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
     for conv in cols:
         r = results[conv]
         L += [
-            f'{conv} convention — ' + _fmt_settled(r['periodicity']),
+            f'{conv} convention — ' + settled_text(r['periodicity']),
             '',
             _img(r['fig3'], f'Fig. 3, external mesh, {conv}'),
             '',
@@ -813,7 +813,7 @@ def write_report(out: Path, results: dict, st: Settings, elapsed_s: float, comma
         L += [
             f'{conv} convention: '
             + '; '.join(
-                f'{m.replace("_", "–")}: {_jump_text(r["sweep"][m])}, '
+                f'{m.replace("_", "–")}: {jump_text(r["sweep"][m])}, '
                 'resonance peaks at '
                 f'{", ".join(f"{p:g}" for p in r["sweep"][m]["resonance_peaks_rpm"]) or "—"} rpm'
                 for m in MESHES

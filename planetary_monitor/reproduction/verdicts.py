@@ -14,14 +14,50 @@ from planetary_monitor.reproduction.settings import (
     PERIOD_SPEEDS,
 )
 
-__all__ = ['CLAIMS', 'REPRODUCED', 'PARTLY', 'NOT', 'explain_speed', 'contact_story']
+__all__ = [
+    'CLAIMS',
+    'REPRODUCED',
+    'PARTLY',
+    'NOT',
+    'explain_speed',
+    'contact_story',
+    # what explain.py and report.py read of the results, by the same rules as the verdicts
+    'anchor_text',
+    'backlash_shift',
+    'contact_loss_regions',
+    'contact_loss_width',
+    'is_anchor_mode',
+    'is_linear',
+    'jump_text',
+    'largest_peak_to_peak',
+    'low_modes',
+    'nonlinear_count',
+    'other_jumps',
+    'present_peaks',
+    'range_text',
+    'settled_period',
+    'settled_text',
+]
 
 REPRODUCED, PARTLY, NOT = 'reproduced', 'partly', 'not reproduced'
 
 
-def _is_anchor_mode(r: dict) -> bool:
-    """Is the lowest mode the rigid train on its carrier anchor? (f ~ sqrt(k_anchor); a
-    model without an anchor, the mesh oscillators, has none)"""
+def is_anchor_mode(r: dict) -> bool:
+    """Whether the lowest mode is the rigid train turning on its carrier anchor.
+
+    Its frequency scales as ``sqrt(k_anchor)``: with the anchor stiffness scaled by
+    ``ANCHOR_PROBE_FACTOR`` the frequency ratio is ``sqrt(ANCHOR_PROBE_FACTOR)`` within 15 %.
+    A model without an anchor (the mesh oscillators) has no such mode.
+
+    Parameters
+    ----------
+    r : dict
+        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+
+    Returns
+    -------
+    bool
+    """
     if not r.get('anchor'):
         return False
     return abs(r['anchor']['ratio'] - math.sqrt(ANCHOR_PROBE_FACTOR)) <= 0.15 * math.sqrt(
@@ -29,9 +65,20 @@ def _is_anchor_mode(r: dict) -> bool:
     )
 
 
-def _anchor_text(r: dict) -> str:
-    """What the lowest mode is, from the probe, or '' when it is not the anchor mode."""
-    if not _is_anchor_mode(r):
+def anchor_text(r: dict) -> str:
+    """What the lowest mode is, from the anchor probe, or ``''`` when it is not the anchor
+    mode (:func:`is_anchor_mode`).
+
+    Parameters
+    ----------
+    r : dict
+        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+
+    Returns
+    -------
+    str
+    """
+    if not is_anchor_mode(r):
         return ''
     a, f0 = r['anchor'], r['modes'][0]
     return (
@@ -44,7 +91,21 @@ def _anchor_text(r: dict) -> str:
     )
 
 
-def _low_modes(r: dict, fmax: float = 1000.0) -> list[dict]:
+def low_modes(r: dict, fmax: float = 1000.0) -> list[dict]:
+    """The modes of ``r`` below ``fmax``.
+
+    Parameters
+    ----------
+    r : dict
+        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+    fmax : float, optional
+        Upper frequency [Hz].
+
+    Returns
+    -------
+    list of dict
+        Its ``modes`` entries with ``frequency_hz < fmax``.
+    """
     return [m for m in r['modes'] if m['frequency_hz'] < fmax]
 
 
@@ -70,7 +131,7 @@ def explain_speed(r: dict, speed_rpm: float, tol: float = 0.08) -> str:
     """
     f = r['model']['excitation_hz_per_rpm'] * speed_rpm
     best = None
-    for m in _low_modes(r):
+    for m in low_modes(r):
         for ell in (1, 2, 3):
             e = abs(ell * f - m['frequency_hz']) / m['frequency_hz']
             if e <= tol and (best is None or e < best[0]):
@@ -78,7 +139,18 @@ def explain_speed(r: dict, speed_rpm: float, tol: float = 0.08) -> str:
     return '' if best is None else f'{best[1]}×f_exc ≈ {best[2]:.0f} Hz mode'
 
 
-def _rng(a: float, e: float) -> str:
+def range_text(a: float, e: float) -> str:
+    """``'a'`` when ``a == e``, else ``'a–e'`` (numbers as ``:g``).
+
+    Parameters
+    ----------
+    a, e : float
+        Start and end of the range.
+
+    Returns
+    -------
+    str
+    """
     return f'{a:g}' if a == e else f'{a:g}–{e:g}'
 
 
@@ -90,8 +162,22 @@ def _contact_near(r: dict, speed: float, rel: float = 0.1) -> bool:
     )
 
 
-def _regions(metrics_by_mesh: dict, meshes=MESHES) -> list[tuple[float, float, str]]:
-    """Merged contact-loss ranges over ``meshes`` and branches: [(start, end, worst kind)]."""
+def contact_loss_regions(metrics_by_mesh: dict, meshes=MESHES) -> list[tuple[float, float, str]]:
+    """Merged contact-loss ranges over ``meshes`` and both branches.
+
+    Parameters
+    ----------
+    metrics_by_mesh : dict
+        A sweep's metrics per mesh (``impact_regions``, ``speed_step_rpm``).
+    meshes : sequence of str, optional
+        The meshes merged.
+
+    Returns
+    -------
+    list of tuple
+        ``(start_rpm, end_rpm, worst kind)``, ascending; ``'double_sided'`` wins over
+        ``'single_sided'``.
+    """
     iv = sorted(
         (x['start_rpm'], x['end_rpm'], x['impact'])
         for m in meshes
@@ -130,7 +216,7 @@ def contact_story(r: dict, metrics_by_mesh: dict | None = None, meshes=MESHES) -
     mm = metrics_by_mesh or r['sweep']
     conv = r['convention']
     b = mm[meshes[0]]['backlash_over_bc']
-    regs = _regions(mm, meshes)
+    regs = contact_loss_regions(mm, meshes)
     which = '' if len(meshes) > 1 else f' of the {meshes[0].replace("_", "–")} mesh'
     if not regs:
         return (
@@ -142,22 +228,47 @@ def contact_story(r: dict, metrics_by_mesh: dict | None = None, meshes=MESHES) -
     for a, e, k in regs:
         why = explain_speed(r, 0.5 * (a + e))
         parts.append(
-            _rng(a, e) + f' rpm ({k.replace("_", "-")}' + (f'; {why}' if why else '') + ')'
+            range_text(a, e) + f' rpm ({k.replace("_", "-")}' + (f'; {why}' if why else '') + ')'
         )
     rest = min(mm[m]['min_x_min_in_contact'] for m in meshes)
     txt = f'{conv}: contact{which} is lost only at ' + ', '.join(parts)
     f0 = r['modes'][0]
-    if any(f'{f0["frequency_hz"]:.0f} Hz mode' in p for p in parts) and _anchor_text(r):
-        txt += ' — ' + _anchor_text(r)
+    if any(f'{f0["frequency_hz"]:.0f} Hz mode' in p for p in parts) and anchor_text(r):
+        txt += ' — ' + anchor_text(r)
     return txt + f'; everywhere else X_min ≥ {rest:.2f}'
 
 
-def _settled_period(p: dict):
-    """The period after the long-transient re-run where there was one."""
+def settled_period(p: dict):
+    """The Poincaré period of a periodicity result, after the long-transient re-run where
+    there was one.
+
+    Parameters
+    ----------
+    p : dict
+        One entry of a convention's ``periodicity``.
+
+    Returns
+    -------
+    int
+        The period (0: not periodic).
+    """
     return p['long_transient']['period'] if 'long_transient' in p else p['period']
 
 
-def _fmt_settled(items) -> str:
+def settled_text(items) -> str:
+    """``'<speed> rpm: period-k'`` of each periodicity result, with the long-transient
+    re-run's period where there was one, comma-separated.
+
+    Parameters
+    ----------
+    items : iterable of dict
+        Entries of a convention's ``periodicity``.
+
+    Returns
+    -------
+    str
+    """
+
     def name(k):
         return f'period-{k}' if k else 'not periodic'
 
@@ -182,13 +293,13 @@ def verdict_periodicity(r: dict) -> tuple[str, str]:
     multi-period claim holds, or when every response oscillates exactly k times per
     excitation period (k the claimed period: what a period-k label would describe in a
     time history); else not reproduced."""
-    got = {p['speed_rpm']: _settled_period(p) for p in r['periodicity']}
+    got = {p['speed_rpm']: settled_period(p) for p in r['periodicity']}
     ok = {s: got.get(s) == k for s, k in PERIOD_SPEEDS.items()}
     multi_ok = [s for s, k in PERIOD_SPEEDS.items() if k > 1 and ok[s]]
     counts = {p['speed_rpm']: _oscillation_counts(p) for p in r['periodicity']}
     count_ok = all(counts.get(s) == {k} for s, k in PERIOD_SPEEDS.items())
     v = REPRODUCED if all(ok.values()) else (PARTLY if multi_ok or count_ok else NOT)
-    txt = _fmt_settled(r['periodicity'])
+    txt = settled_text(r['periodicity'])
     if any(counts.values()):
         txt += '; oscillations per excitation period (sun–planet/ring–planet) ' + ', '.join(
             f'{p["speed_rpm"]:g} rpm: '
@@ -221,7 +332,18 @@ def verdict_transition(r: dict) -> tuple[str, str]:
     return v, txt
 
 
-def _jump_text(m: dict) -> str:
+def jump_text(m: dict) -> str:
+    """One mesh's jumps, contact-loss ranges, smallest ``X_min`` and contact edge, as text.
+
+    Parameters
+    ----------
+    m : dict
+        A sweep's metrics of one mesh.
+
+    Returns
+    -------
+    str
+    """
     j = (
         ', '.join(
             f'{x["direction"]} {x["speed_rpm"]:g} rpm ({x["from"]}→{x["to"]})' for x in m['jumps']
@@ -259,7 +381,7 @@ def verdict_jump(r: dict, mesh: str) -> tuple[str, str]:
         v = PARTLY
     else:
         v = NOT
-    return v, _jump_text(m)
+    return v, jump_text(m)
 
 
 def verdict_superharmonic(r: dict) -> tuple[str, str]:
@@ -290,39 +412,85 @@ def _mesh_jumps(m: dict) -> list[dict]:
     return [x for x in m['jumps'] if not (x['from'] == 'none' and x['to'] == 'none')]
 
 
-def _other_jumps(case) -> int:
+def other_jumps(case) -> int:
+    """The jumps of a case, on both meshes and branches, that do not change the mesh
+    contact (from another nonlinearity, the support clearances).
+
+    Parameters
+    ----------
+    case : dict
+        One case of a study (its ``metrics`` per mesh).
+
+    Returns
+    -------
+    int
+    """
     return sum(
         len(case['metrics'][m]['jumps']) - len(_mesh_jumps(case['metrics'][m])) for m in MESHES
     )
 
 
-def _union_width(metrics_by_mesh: dict) -> float:
+def contact_loss_width(metrics_by_mesh: dict) -> float:
     """Width [rpm] of the speeds with contact loss on either mesh and either branch: the
-    merged ranges, each widened by one speed step (a single speed counts one step)."""
+    merged ranges of :func:`contact_loss_regions`, each widened by one speed step (a single
+    speed counts one step).
+
+    Parameters
+    ----------
+    metrics_by_mesh : dict
+        A sweep's metrics per mesh (``impact_regions``, ``speed_step_rpm``).
+
+    Returns
+    -------
+    float
+    """
     step = metrics_by_mesh['sun_planet'].get('speed_step_rpm', 0.0)
-    return float(sum(e - a + step for a, e, _ in _regions(metrics_by_mesh)))
+    return float(sum(e - a + step for a, e, _ in contact_loss_regions(metrics_by_mesh)))
 
 
-def _nonlinear_count(case) -> tuple[int, float]:
-    """(jumps that change mesh contact, on both meshes and both branches; width of the
-    contact-loss speeds)."""
+def nonlinear_count(case) -> tuple[int, float]:
+    """The mesh nonlinearity of a case: the jumps that change mesh contact (both meshes,
+    both branches) and the width of the contact-loss speeds (:func:`contact_loss_width`).
+
+    Parameters
+    ----------
+    case : dict
+        One case of a study (its ``metrics`` per mesh).
+
+    Returns
+    -------
+    tuple of (int, float)
+        ``(jumps, width_rpm)``.
+    """
     jumps = sum(len(_mesh_jumps(case['metrics'][m])) for m in MESHES)
-    return jumps, _union_width(case['metrics'])
+    return jumps, contact_loss_width(case['metrics'])
 
 
-def _pp(case) -> float:
+def largest_peak_to_peak(case) -> float:
+    """The larger of the two meshes' largest peak-to-peak deflection of a case.
+
+    Parameters
+    ----------
+    case : dict
+        One case of a study (its ``metrics`` per mesh).
+
+    Returns
+    -------
+    float
+        ``max_peak_to_peak`` [b_c], the larger over the meshes.
+    """
     return max(case['metrics'][m]['max_peak_to_peak'] for m in MESHES)
 
 
 def _cases_text(study, extra=None) -> str:
     parts = []
     for c in study['cases']:
-        j, w = _nonlinear_count(c)
-        o = _other_jumps(c)
+        j, w = nonlinear_count(c)
+        o = other_jumps(c)
         s = (
             f'{c["label"]}: {j} impact jump{"" if j == 1 else "s"}'
             + (f' (+{o} without contact loss)' if o else '')
-            + f', contact loss over {w:g} rpm, max X_max−X_min {_pp(c):.2f}'
+            + f', contact loss over {w:g} rpm, max X_max−X_min {largest_peak_to_peak(c):.2f}'
         )
         if extra:
             s += extra(c)
@@ -337,7 +505,7 @@ def verdict_trend(
     claimed direction: reproduced if it falls monotonically (and, with ``end_linear``, ends
     with no jumps and no contact loss), partly if it falls overall but not monotonically
     or not to zero, not reproduced if it is zero throughout, constant or rises."""
-    score = [j + w / 1e3 for j, w in (_nonlinear_count(c) for c in study['cases'])]
+    score = [j + w / 1e3 for j, w in (nonlinear_count(c) for c in study['cases'])]
     seq = score if decreasing_with_index else score[::-1]
     txt = _cases_text(study)
     if max(score) == 0:
@@ -351,9 +519,9 @@ def verdict_trend(
 
 
 def verdict_force(study: dict) -> tuple[str, str]:
-    pp = [_pp(c) for c in study['cases']]
+    pp = [largest_peak_to_peak(c) for c in study['cases']]
     xm = [max(c['metrics'][m]['max_x_max'] for m in MESHES) for c in study['cases']]
-    counts = [_nonlinear_count(c) for c in study['cases']]
+    counts = [nonlinear_count(c) for c in study['cases']]
     txt = _cases_text(
         study, lambda c: f', max X_max {max(c["metrics"][m]["max_x_max"] for m in MESHES):.2f}'
     )
@@ -370,7 +538,19 @@ def verdict_force(study: dict) -> tuple[str, str]:
     return v, txt
 
 
-def _is_linear(case) -> bool:
+def is_linear(case) -> bool:
+    """Whether a case behaves as a linear system: no jump, never a contact loss and no
+    up/down difference (hysteresis gap under 0.01) on either mesh.
+
+    Parameters
+    ----------
+    case : dict
+        One case of a study (its ``metrics`` per mesh).
+
+    Returns
+    -------
+    bool
+    """
     return all(
         case['metrics'][m]['n_jumps'] == 0
         and case['metrics'][m]['impact_kinds'] == ['none']
@@ -389,26 +569,37 @@ def verdict_zero_backlash(study: dict) -> tuple[str, str]:
         + ("always 'none'" if kinds == ['none'] else '/'.join(kinds))
         + f', largest up/down difference at periodic points {gaps:.1e}'
     )
-    shift = _backlash_shift(study)
+    shift = backlash_shift(study)
     if shift is not None:
         txt += (
             '; the b = 10 and 5 µm curves equal the b = 0 curve shifted by b/b_c to within '
             f'{shift:.1e}'
         )
-    if _is_linear(zero):
+    if is_linear(zero):
         v = REPRODUCED
-    elif not any(_nonlinear_count(zero)):
+    elif not any(nonlinear_count(zero)):
         v = PARTLY  # no mesh contact loss, but the support clearances leave jumps/hysteresis
     else:
         v = NOT
     return v, txt
 
 
-def _backlash_shift(study: dict) -> float | None:
-    """Largest difference between (X - b/b_c) of the b > 0 cases and X of the b = 0 case
-    (max X_max, min X_min, peak-to-peak), when no case loses contact; else None."""
+def backlash_shift(study: dict) -> float | None:
+    """Largest difference between ``X - b/b_c`` of the ``b > 0`` cases and ``X`` of the
+    ``b = 0`` case (max ``X_max``, min ``X_min``, peak-to-peak), when no case loses contact.
+
+    Parameters
+    ----------
+    study : dict
+        One study of a convention's results (its ``cases``). (the last one ``b = 0``)
+
+    Returns
+    -------
+    float or None
+        The difference [b_c]; None when a case loses contact or jumps.
+    """
     cs = study['cases']
-    if any(_nonlinear_count(c)[0] or _nonlinear_count(c)[1] for c in cs):
+    if any(nonlinear_count(c)[0] or nonlinear_count(c)[1] for c in cs):
         return None
     d = 0.0
     for m in MESHES:
@@ -427,8 +618,8 @@ def _backlash_shift(study: dict) -> float | None:
 
 def verdict_backlash_trend(study: dict) -> tuple[str, str]:
     cs = study['cases']  # b = 10, 5, 0 um
-    counts = [_nonlinear_count(c) for c in cs]
-    pp = [_pp(c) for c in cs]
+    counts = [nonlinear_count(c) for c in cs]
+    pp = [largest_peak_to_peak(c) for c in cs]
     txt = (
         _cases_text(study) + f'; main peak with b = 10 µm is {pp[0] / pp[-1]:.2f}× that with b = 0'
     )
@@ -444,14 +635,28 @@ def verdict_backlash_trend(study: dict) -> tuple[str, str]:
     return v, txt
 
 
-def _present(s: dict, m: str) -> list[dict]:
+def present_peaks(s: dict, m: str) -> list[dict]:
+    """The spectral peaks of one mesh that the response has.
+
+    Parameters
+    ----------
+    s : dict
+        One entry of a convention's ``spectra``.
+    m : str
+        The mesh.
+
+    Returns
+    -------
+    list of dict
+        Its ``peaks[m]`` entries with ``present``.
+    """
     return [p for p in s['peaks'][m] if p['present']]
 
 
 def verdict_spectra(r: dict) -> tuple[str, str]:
     parts, full, frac_any = [], True, False
     for s in r['spectra']:
-        pres = {m: [p['fraction'] for p in _present(s, m)] for m in MESHES}
+        pres = {m: [p['fraction'] for p in present_peaks(s, m)] for m in MESHES}
         for m in MESHES:
             full &= len(pres[m]) == 4
             frac_any |= any(f < 1 for f in pres[m])
