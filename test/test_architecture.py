@@ -11,8 +11,7 @@ Three rules:
    lazily; the ROS message packages only lazily (the wire-format codec builds and reads
    message objects), so that the core imports and runs without ROS 2;
 4. no module imports another package module's private (``_name``) names: what two modules
-   share has a public, documented name in the module that owns it (the pairs in
-   ``PRIVATE_IMPORTS_OPEN`` are known exceptions still to mend).
+   share has a public, documented name in the module that owns it.
 """
 
 from __future__ import annotations
@@ -61,14 +60,6 @@ ROS_MESSAGES = {
     'diagnostic_msgs',
     'builtin_interfaces',
     'rosgraph_msgs',
-}
-
-#: (importer, owner) -> why it is still there: private names one module takes from
-#: another, not mended yet (rule 4 fails on any other, and on a pair that no longer needs it).
-PRIVATE_IMPORTS_OPEN: dict[tuple[str, str], str] = {
-    ('planetary_monitor.gearbox.shooting', 'planetary_monitor.gearbox.solvers'): (
-        'the numba kernels of the time integration (_accel, _stage, _split, ...)'
-    ),
 }
 
 
@@ -283,14 +274,12 @@ def private_imports(name: str) -> list[tuple[str, str, int]]:
 
 
 def test_no_module_imports_another_modules_private_names():
-    bad, seen = [], set()
-    for m in modules():
-        for owner, attr, line in private_imports(m):
-            seen.add((m, owner))
-            if (m, owner) not in PRIVATE_IMPORTS_OPEN:
-                bad.append(f'{modules()[m].relative_to(PACKAGE.parent)}:{line}: {owner}.{attr}')
+    bad = [
+        f'{modules()[m].relative_to(PACKAGE.parent)}:{line}: {owner}.{attr}'
+        for m in modules()
+        for owner, attr, line in private_imports(m)
+    ]
     assert not bad, 'private names of another module (give them a public home):\n' + '\n'.join(bad)
-    assert set(PRIVATE_IMPORTS_OPEN) <= seen, set(PRIVATE_IMPORTS_OPEN) - seen
 
 
 def test_the_checks_see_lazy_and_relative_imports(tmp_path, monkeypatch):

@@ -49,12 +49,12 @@ from planetary_monitor.errors import ShootingError
 from planetary_monitor.gearbox.model import SpringSystem
 from planetary_monitor.gearbox.solvers import (
     DEFAULT_STEPS,
-    _accel,
-    _reset_extrema,
-    _split,
-    _stage,
-    _timefun,
-    _track,
+    accelerations,
+    reset_extrema,
+    split_kernel_args,
+    time_functions,
+    track_step,
+    trbdf2_stage,
 )
 from planetary_monitor.units import TWO_PI
 
@@ -156,7 +156,7 @@ def _var_stage(RQ, RV, Qn, Vn, An, d, Ad, Jw, x1, ovr, gptr, gidx, gval, minv, c
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def _build_stage_matrices(A0, Ad, cdense, minv, pinv, d):
-    """A0 (permuted lower envelope, for solvers._stage) and Ad (natural order, dense) =
+    """A0 (permuted lower envelope, for solvers.trbdf2_stage) and Ad (natural order, dense) =
     M / d^2 + C / d."""
     nd = minv.shape[0]
     for i in range(nd):
@@ -191,7 +191,7 @@ def _one_step(
     solvers._trbdf2_run) into (qn, vn, acc1), x1 the springs' x at the end; with_var: the
     sensitivities (Q, V, A) -> (Qn, Vn, An). A0, Ad must match d = gamma hh / 2; ``ovr``
     overrides the contact state of the derivative (:func:`_var_stage`)."""
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
     nd = q.shape[0]
     m = Q.shape[1]
     gm = 2.0 - math.sqrt(2.0)
@@ -223,12 +223,12 @@ def _one_step(
     RQ = iwork[3]
     RV = iwork[4]
     # --- trapezoidal stage to t + gamma hh
-    _timefun(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
+    time_functions(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
     for i in range(nd):
         rq[i] = q[i] + d * v[i]
         rv[i] = v[i] + d * acc0[i]
         qg[i] = q[i] + gm * hh * v[i] + 0.5 * (gm * hh) ** 2 * acc0[i]
-    _stage(
+    trbdf2_stage(
         qg, vg, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, accg, xw, act, act_used,
         stats, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft,
     )  # fmt: skip
@@ -240,12 +240,12 @@ def _one_step(
         if not _var_stage(RQ, RV, Qg, Vg, Ag, d, Ad, Jw, xw, ovr, gptr, gidx, gval, minv, clr, kt):
             stats[2] += 1
     # --- BDF2 stage to t + hh
-    _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
+    time_functions(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
     for i in range(nd):
         rq[i] = c1 * qg[i] - c0 * q[i]
         rv[i] = c1 * vg[i] - c0 * v[i]
         qn[i] = q[i] + hh * v[i] + 0.5 * hh * hh * accg[i]
-    _stage(
+    trbdf2_stage(
         qn, vn, rq, rv, d, A0, J, rr, rp, pinv, gidxp, env, acc1, x1, act, act_used,
         stats, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft,
     )  # fmt: skip
@@ -314,7 +314,7 @@ def _variational_run(
     quotient). Without ``events`` the kernel is step for step the sweep's. stats: [0] Newton
     solves, [1] capped stages, [2] non-SPD stage Jacobians, [3] contact switches, [4] split
     steps, [5] steps left whole because several springs cross at the same instant."""
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
     nd = q.shape[0]
     ns = clr.shape[0]
     L = tf[1].shape[1]
@@ -355,10 +355,10 @@ def _variational_run(
     An = np.zeros((nd, mv))
     _build_stage_matrices(A0h, Adh, cdense, minv, pinv, 0.5 * gm * h)
     ovr_none = np.full(ns, -1, dtype=np.int64)
-    _reset_extrema(xmax, xmin)
+    reset_extrema(xmax, xmin)
     ip = 0
-    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
-    _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    time_functions(s0, omega, tf, cl, sl, kt, et, edt, ft)
+    accelerations(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for j in range(ns):
         side[j] = _side(x1[j], clr[j])
     if with_var:
@@ -383,7 +383,7 @@ def _variational_run(
     ovr = np.full(ns, -1, dtype=np.int64)
     cross_th = np.full(ns, -1.0)
     for k in range(n_steps + 1):
-        ip = _track(k, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
+        ip = track_step(k, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
             break
         s = s0 + k * ds
@@ -490,12 +490,12 @@ def _variational_run(
                     for c in range(m):
                         Q1[i, c] += wq * thy[c]
                         V1[i, c] += wv * thy[c]
-                _timefun(s + th * ds, omega, tf, cl, sl, kt, et, edt, ft)
+                time_functions(s + th * ds, omega, tf, cl, sl, kt, et, edt, ft)
                 _acc_sens(Q1, V1, A1, kt, x1s, ovr, cdense, gptr, gidx, gval, minv, clr)
                 # ... plus the explicit time dependence of q'' at the crossing instant
-                _accel(q1, v1, ab, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
-                _timefun(s + (th - dth) * ds, omega, tf, cl, sl, kt, et, edt, ft)
-                _accel(q1, v1, vb, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+                accelerations(q1, v1, ab, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+                time_functions(s + (th - dth) * ds, omega, tf, cl, sl, kt, et, edt, ft)
+                accelerations(q1, v1, vb, xb, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
                 for i in range(nd):
                     dadt = (ab[i] - vb[i]) / dth
                     for c in range(m):
@@ -537,7 +537,7 @@ def _variational_run(
                     for c in range(m):
                         Qn[i, c] += wq * thy[c]
                         Vn[i, c] += wv * thy[c]
-                _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
+                time_functions(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
                 _acc_sens(Qn, Vn, An, kt, x1, ovr_none, cdense, gptr, gidx, gval, minv, clr)
         # accept the step
         for j in range(ns):

@@ -7,7 +7,7 @@ Two integrators of the same equations of motion (model module docstring):
   of steps per excitation (mesh) period (``DEFAULT_STEPS`` = 64), so its cost per mesh
   period does not depend on the speed or the excitation convention. Each implicit stage
   is solved by semismooth Newton with the exact piecewise Jacobian of the dead zones
-  (:func:`_stage`). ``method='rk4'``: a compiled classical RK4 kernel whose step is at
+  (:func:`trbdf2_stage`). ``method='rk4'``: a compiled classical RK4 kernel whose step is at
   most ``safety`` x the RK4 stability limit of the linearised system
   (:func:`stable_step`, ~4.3 us for the paper's data), kept as an independent check.
   Batches of trajectories (speeds, parameter sets, the up and down branches of a sweep)
@@ -60,16 +60,40 @@ __all__ = [
     'rk4_stability_radius',
     'default_workers',
     'warm_up',
+    # the compiled kernels that gearbox.shooting shares
+    'time_functions',
+    'split_kernel_args',
+    'accelerations',
+    'track_step',
+    'reset_extrema',
+    'trbdf2_stage',
 ]
 
 
 # --------------------------------------------------------------------------- kernel
 @njit(cache=True, nogil=True, error_model='numpy')
-def _timefun(s, omega, tf, cl, sl, kt, et, edt, ft):
-    """Time functions at phase s: stiffness kt, transmission error et and its rate edt per
-    spring, external force ft. Same maths as reference_rhs. ``tf`` is the tuple of the
-    time-function arrays of ``SpringSystem.kernel_args`` (kmean, kc ... fwid); cl, sl are
-    work arrays for cos / sin of l 2 pi s."""
+def time_functions(s, omega, tf, cl, sl, kt, et, edt, ft):
+    """Time functions at excitation phase ``s``: stiffness ``kt``, transmission error ``et``
+    and its rate ``edt`` per spring, external force ``ft`` per DOF (compiled kernel, shared
+    with :mod:`planetary_monitor.gearbox.shooting`). Same maths as
+    :func:`planetary_monitor.gearbox.model.reference_rhs`.
+
+    Parameters
+    ----------
+    s : float
+        Excitation (mesh) phase [periods].
+    omega : float
+        Excitation angular frequency [rad/s] (``edt = e0 omega de/dphi``).
+    tf : tuple of ndarray
+        The time-function arrays of ``SpringSystem.kernel_args`` (kmean, kc ... fwid), as
+        :func:`split_kernel_args` returns them.
+    cl, sl : ndarray
+        Work arrays (at least max(L, 1)): cos and sin of ``l 2 pi s``.
+    kt, et, edt : ndarray, shape (ns,)
+        Out: stiffness, transmission error and its rate of each spring.
+    ft : ndarray, shape (nd,)
+        Out: external force on each DOF.
+    """
     kmean, kc, ks, e0, ec, es, f0, fc, fs, nh, fsp, fsev, fper, fcen, fwid = tf
     L = kc.shape[1]
     ns = kmean.shape[0]
@@ -120,10 +144,22 @@ def _timefun(s, omega, tf, cl, sl, kt, et, edt, ft):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _split(sa):
-    """The arrays of ``SpringSystem.kernel_args()`` (``sa``) as the kernels use them:
-    (gptr, gidx, gval, minv, damp, clr) for :func:`_accel` / :func:`_stage` and the
-    time-function tuple ``tf`` of :func:`_timefun`."""
+def split_kernel_args(sa):
+    """The arrays of ``SpringSystem.kernel_args()`` as the compiled kernels take them
+    (shared with :mod:`planetary_monitor.gearbox.shooting`).
+
+    Parameters
+    ----------
+    sa : tuple of ndarray
+        ``SpringSystem.kernel_args()``.
+
+    Returns
+    -------
+    tuple
+        ``(gptr, gidx, gval, minv, damp, clr, tf)``: the spring arrays of
+        :func:`accelerations` / :func:`trbdf2_stage` and the time-function tuple ``tf`` of
+        :func:`time_functions`.
+    """
     tf = (sa[4], sa[7], sa[8], sa[9], sa[10], sa[11], sa[12], sa[13], sa[14], sa[15], sa[16])
     tf = tf + (sa[17], sa[18], sa[19], sa[20])
     return sa[0], sa[1], sa[2], sa[3], sa[5], sa[6], tf
@@ -131,7 +167,8 @@ def _split(sa):
 
 @njit(cache=True, nogil=True, error_model='numpy')
 def _time_work(L, ns, nd):
-    """Zeroed work arrays of :func:`_timefun`: cl, sl (max(L, 1)), kt, et, edt (ns), ft (nd)."""
+    """Zeroed work arrays of :func:`time_functions`: cl, sl (max(L, 1)), kt, et, edt (ns),
+    ft (nd)."""
     return (
         np.zeros(max(L, 1)),
         np.zeros(max(L, 1)),
@@ -143,8 +180,37 @@ def _time_work(L, ns, nd):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
-    """acc = q'' for given time functions; xout = g.q - e per spring."""
+def accelerations(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
+    """``acc = q''`` of the equations of motion for given time functions, and the spring
+    deflections ``xout = g_j . q - e_j`` (compiled kernel, shared with
+    :mod:`planetary_monitor.gearbox.shooting`).
+
+    ``q'' = M^-1 (f - sum_j g_j (k_j dz(x_j) + c_j (g_j . v - e'_j)))`` with the dead zone
+    ``dz(x) = x - b`` above ``b``, ``x + b`` below ``-b``, 0 between.
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (nd,)
+        DOF displacements and velocities.
+    acc : ndarray, shape (nd,)
+        Out: the accelerations.
+    xout : ndarray, shape (ns,)
+        Out: the spring deflections.
+    gptr, gidx, gval : ndarray
+        The spring geometry g_j in compressed rows: spring j's entries are
+        ``gval[gptr[j]:gptr[j + 1]]`` at DOFs ``gidx[gptr[j]:gptr[j + 1]]``.
+    minv : ndarray, shape (nd,)
+        Inverse masses (inertias) of the DOFs.
+    damp : ndarray, shape (ns,)
+        Damping of each spring.
+    clr : ndarray, shape (ns,)
+        Half-clearance b_j of each spring (0: no dead zone).
+    kt, et, edt : ndarray, shape (ns,)
+        Stiffness, transmission error and its rate of each spring at the time
+        (:func:`time_functions`).
+    ft : ndarray, shape (nd,)
+        External force on each DOF at the time.
+    """
     ns = kt.shape[0]
     nd = q.shape[0]
     for i in range(nd):
@@ -172,10 +238,38 @@ def _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _track(kk, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v):
-    """Per-step bookkeeping of the kernels at tracked step kk: running extrema of the
-    tracked deflections (refined by the parabola through the last three samples) and a
-    Poincare sample every n_per steps; returns the next Poincare index."""
+def track_step(kk, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v):
+    """The per-step bookkeeping of the integration kernels at step ``kk`` (compiled kernel,
+    shared with :mod:`planetary_monitor.gearbox.shooting`): running extrema of the tracked
+    deflections, refined by the parabola through the last three samples, and a Poincaré
+    sample every ``n_per`` steps.
+
+    Parameters
+    ----------
+    kk : int
+        The step index since the extrema were reset.
+    track : ndarray of int
+        The springs whose deflections are tracked.
+    x1 : ndarray, shape (ns,)
+        The spring deflections at the step.
+    xm1, xm2 : ndarray, shape (n_track,)
+        In/out: the tracked deflections one and two steps before.
+    xmax, xmin : ndarray, shape (n_track,)
+        In/out: their running maximum and minimum.
+    n_per : int
+        Steps per excitation period.
+    poinc : ndarray, shape (n_periods, 2 nd)
+        Out: the Poincaré samples ``(q, v)``, one row per period.
+    ip : int
+        The next row of ``poinc``.
+    q, v : ndarray, shape (nd,)
+        The state at the step.
+
+    Returns
+    -------
+    int
+        The next row of ``poinc``.
+    """
     nd = q.shape[0]
     for i in range(track.shape[0]):
         x = x1[track[i]]
@@ -206,7 +300,15 @@ def _track(kk, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _reset_extrema(xmax, xmin):
+def reset_extrema(xmax, xmin):
+    """Reset running extrema (``xmax`` to -1e300, ``xmin`` to +1e300; compiled kernel,
+    shared with :mod:`planetary_monitor.gearbox.shooting`).
+
+    Parameters
+    ----------
+    xmax, xmin : ndarray
+        The extrema, overwritten.
+    """
     for i in range(xmax.shape[0]):
         xmax[i] = -1e300
         xmin[i] = 1e300
@@ -270,7 +372,7 @@ def _rk4_run(
     ``tau``: sorted sample positions in units of steps from the start; states there (cubic
     Hermite inside a step) go to ``samples``. Returns the number of samples written.
     """
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
     nd = q.shape[0]
     ns = clr.shape[0]
     L = tf[1].shape[1]
@@ -292,15 +394,15 @@ def _rk4_run(
     an = np.zeros(nd)
     xm1 = np.zeros(nt)
     xm2 = np.zeros(nt)
-    _reset_extrema(xmax, xmin)
+    reset_extrema(xmax, xmin)
     it = 0
     ip = 0
-    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
-    _accel(q, v, a1, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    time_functions(s0, omega, tf, cl, sl, kt, et, edt, ft)
+    accelerations(q, v, a1, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
         # --- bookkeeping at the state of step k (a1, x1 are q'' and x there)
         if k >= k_track:
-            ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
+            ip = track_step(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
             it = _end_samples(k, tau, it, samples, q, v)
             break
@@ -309,22 +411,22 @@ def _rk4_run(
         for i in range(nd):
             qt[i] = q[i] + 0.5 * h * v[i]
             v2[i] = v[i] + 0.5 * h * a1[i]
-        _timefun(s + 0.5 * ds, omega, tf, cl, sl, kt, et, edt, ft)
-        _accel(qt, v2, a2, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+        time_functions(s + 0.5 * ds, omega, tf, cl, sl, kt, et, edt, ft)
+        accelerations(qt, v2, a2, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         for i in range(nd):
             qt[i] = q[i] + 0.5 * h * v2[i]
             v3[i] = v[i] + 0.5 * h * a2[i]
-        _accel(qt, v3, a3, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+        accelerations(qt, v3, a3, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         for i in range(nd):
             qt[i] = q[i] + h * v3[i]
             vt[i] = v[i] + h * a3[i]
         s_next = s0 + (k + 1) * ds
-        _timefun(s_next, omega, tf, cl, sl, kt, et, edt, ft)
-        _accel(qt, vt, a4, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+        time_functions(s_next, omega, tf, cl, sl, kt, et, edt, ft)
+        accelerations(qt, vt, a4, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         for i in range(nd):
             qn[i] = q[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + vt[i])
             vn[i] = v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i])
-        _accel(qn, vn, an, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+        accelerations(qn, vn, an, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         it = _hermite_samples(k, tau, it, samples, h, q, v, a1, qn, vn, an)
         for i in range(nd):
             q[i] = qn[i]
@@ -369,7 +471,7 @@ def _envelope_cholesky_solve(J, r, n, env):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
-def _stage(
+def trbdf2_stage(
     qn,
     vn,
     rq,
@@ -405,7 +507,55 @@ def _stage(
     contact set of the new iterate equals the one its Jacobian was built with. On exit
     qn, vn hold the solution and acc, x1 the acceleration and spring deflections there.
     The linear algebra runs in a fill-reducing DOF order (pinv: old -> new index, gidxp =
-    pinv[gidx], A0 permuted, env the envelope of the permuted Jacobian)."""
+    pinv[gidx], A0 permuted, env the envelope of the permuted Jacobian). Compiled kernel,
+    shared with :mod:`planetary_monitor.gearbox.shooting`.
+
+    Parameters
+    ----------
+    qn, vn : ndarray, shape (nd,)
+        In: the Newton start ``qn``; out: the stage solution ``(q, v)``.
+    rq, rv : ndarray, shape (nd,)
+        The known parts ``rq``, ``rv`` of the stage equation.
+    d : float
+        The stage coefficient [s] (``gamma h / 2`` for TR-BDF2's trapezoidal stage).
+    A0 : ndarray, shape (nd, nd)
+        ``M / d^2 + C / d`` in the permuted order, lower envelope.
+    J : ndarray, shape (nd, nd)
+        Work: the Jacobian, factored in place.
+    rr : ndarray, shape (nd,)
+        Work vector (not used by the stage; the callers pass it).
+    rp : ndarray, shape (nd,)
+        Work: the Newton residual and step, in the permuted order.
+    pinv : ndarray of int, shape (nd,)
+        The fill-reducing order, old -> new DOF index.
+    gidxp : ndarray of int
+        ``pinv[gidx]``.
+    env : ndarray of int, shape (nd,)
+        The envelope of the permuted Jacobian: the first non-zero column of each row.
+    acc : ndarray, shape (nd,)
+        Out: the acceleration at the solution.
+    x1 : ndarray, shape (ns,)
+        Out: the spring deflections at the solution.
+    act, act_used : ndarray of bool, shape (ns,)
+        Work: the contact set of the iterate and the one its Jacobian was built with.
+    stats : ndarray of int
+        Counters, incremented: ``[0]`` Newton solves, ``[1]`` stages stopped at 12
+        iterations.
+    gptr, gidx, gval : ndarray
+        The spring geometry g_j in compressed rows: spring j's entries are
+        ``gval[gptr[j]:gptr[j + 1]]`` at DOFs ``gidx[gptr[j]:gptr[j + 1]]``.
+    minv : ndarray, shape (nd,)
+        Inverse masses (inertias) of the DOFs.
+    damp : ndarray, shape (ns,)
+        Damping of each spring.
+    clr : ndarray, shape (ns,)
+        Half-clearance b_j of each spring (0: no dead zone).
+    kt, et, edt : ndarray, shape (ns,)
+        Stiffness, transmission error and its rate of each spring at the time
+        (:func:`time_functions`).
+    ft : ndarray, shape (nd,)
+        External force on each DOF at the time.
+    """
     nd = qn.shape[0]
     ns = kt.shape[0]
     for it in range(12):
@@ -432,7 +582,7 @@ def _stage(
                 return
         for i in range(nd):
             vn[i] = (qn[i] - rq[i]) / d
-        _accel(qn, vn, acc, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+        accelerations(qn, vn, acc, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
         if it == 0:
             for j in range(ns):
                 b = clr[j]
@@ -487,10 +637,10 @@ def _trbdf2_run(
 ):
     """TR-BDF2 (Bank et al. 1985; Hosea & Shampine 1996), gamma = 2 - sqrt 2: per step a
     trapezoidal stage to t + gamma h and a BDF2 stage to t + h, both implicit with the same
-    coefficient d = gamma h / 2 and solved by :func:`_stage`. L-stable, second order. Same
+    coefficient d = gamma h / 2 and solved by :func:`trbdf2_stage`. L-stable, second order. Same
     arguments and bookkeeping as _rk4_run; stats[0] += Newton solves, stats[1] += stages
     that hit the iteration cap."""
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
     nd = q.shape[0]
     ns = clr.shape[0]
     L = tf[1].shape[1]
@@ -525,25 +675,25 @@ def _trbdf2_run(
             if pinv[j] <= pinv[i]:
                 A0[pinv[i], pinv[j]] = cdense[i, j] / d
         A0[pinv[i], pinv[i]] += 1.0 / (minv[i] * d * d)
-    _reset_extrema(xmax, xmin)
+    reset_extrema(xmax, xmin)
     it_s = 0
     ip = 0
-    _timefun(s0, omega, tf, cl, sl, kt, et, edt, ft)
-    _accel(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    time_functions(s0, omega, tf, cl, sl, kt, et, edt, ft)
+    accelerations(q, v, acc0, x1, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
     for k in range(n_steps + 1):
         if k >= k_track:
-            ip = _track(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
+            ip = track_step(k - k_track, track, x1, xm1, xm2, xmax, xmin, n_per, poinc, ip, q, v)
         if k == n_steps:
             it_s = _end_samples(k, tau, it_s, samples, q, v)
             break
         s = s0 + k * ds
         # --- trapezoidal stage to t + gamma h
-        _timefun(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
+        time_functions(s + gm * ds, omega, tf, cl, sl, kt, et, edt, ft)
         for i in range(nd):
             rq[i] = q[i] + d * v[i]
             rv[i] = v[i] + d * acc0[i]
             qg[i] = q[i] + gm * h * v[i] + 0.5 * (gm * h) ** 2 * acc0[i]
-        _stage(
+        trbdf2_stage(
             qg,
             vg,
             rq,
@@ -573,12 +723,12 @@ def _trbdf2_run(
             ft,
         )
         # --- BDF2 stage to t + h
-        _timefun(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
+        time_functions(s + ds, omega, tf, cl, sl, kt, et, edt, ft)
         for i in range(nd):
             rq[i] = c1 * qg[i] - c0 * q[i]
             rv[i] = c1 * vg[i] - c0 * v[i]
             qn[i] = q[i] + h * v[i] + 0.5 * h * h * accg[i]
-        _stage(
+        trbdf2_stage(
             qn,
             vn,
             rq,
@@ -632,9 +782,9 @@ def _rhs_into(
     sa,
 ):
     """acc = q'' at (s, q, v) with caller-provided work arrays (compiled_rhs)."""
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
-    _timefun(s, omega, tf, cl, sl, kt, et, edt, ft)
-    _accel(q, v, acc, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
+    time_functions(s, omega, tf, cl, sl, kt, et, edt, ft)
+    accelerations(q, v, acc, xw, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
@@ -648,10 +798,10 @@ def _rhs_kernel(
     sa,
 ):
     """Test hook: one evaluation of the compiled right-hand side."""
-    gptr, gidx, gval, minv, damp, clr, tf = _split(sa)
+    gptr, gidx, gval, minv, damp, clr, tf = split_kernel_args(sa)
     cl, sl, kt, et, edt, ft = _time_work(tf[1].shape[1], clr.shape[0], q.shape[0])
-    _timefun(s, omega, tf, cl, sl, kt, et, edt, ft)
-    _accel(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
+    time_functions(s, omega, tf, cl, sl, kt, et, edt, ft)
+    accelerations(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft)
 
 
 def kernel_rhs(system: SpringSystem, s: float, omega: float, q: np.ndarray, v: np.ndarray):
