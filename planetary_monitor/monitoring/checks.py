@@ -70,6 +70,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp import indicators, severity
 from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
@@ -117,6 +118,30 @@ def db(ratio: float) -> float:
     return 10.0 * math.log10(ratio) if ratio > 0 else -math.inf
 
 
+#: numpydoc entries that several methods of the checks share (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'deviation_parameters': """\
+window : Window
+    An analysed window.
+reference : Mapping[str, float]
+    The baseline's reference indicators of its speed bin.""",
+    'status': """\
+status : CheckStatus
+    A status this check returned.""",
+    'config': """\
+config : PipelineConfig
+    The pipeline's parameters.""",
+    'config_hysteresis': """\
+config : PipelineConfig
+    ``hysteresis_db``.""",
+    'statistic': """\
+name : str
+    A statistic of :meth:`deviations`.""",
+    'graded_x': """\
+graded_x : Mapping
+    ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).""",
+}
 _RANK_OF = {Level.OK: 0, Level.WARN: 1, Level.ERROR: 2}
 #: The value a baseline check adds when its window was not compared (learning, not
 #: stationary): its alarm then holds its state (:meth:`Check.paused`).
@@ -171,6 +196,7 @@ class Check:
         return {}
 
     @staticmethod
+    @fill_doc(_DOC)
     def paused(status: CheckStatus) -> bool:
         """Whether ``status`` is of a window that was not compared with the baseline
         (``comparison = paused``: learning, or the operating condition changing): its alarm
@@ -178,23 +204,23 @@ class Check:
 
         Parameters
         ----------
-        status : CheckStatus
-            A status this check returned.
+        {status}
         """
         return status.values_dict().get('comparison') == 'paused'
 
+    @fill_doc(_DOC)
     def severity_db(self, status: CheckStatus) -> float | None:
         """The graded value of ``status`` (``graded_db``: the excess of its leading statistic
         over the baseline's ``mu``) [dB], or None when it was not graded in dB.
 
         Parameters
         ----------
-        status : CheckStatus
-            A status this check returned.
+        {status}
         """
         value = status.values_dict().get('graded_db')
         return None if value is None else float(value)
 
+    @fill_doc(_DOC)
     def thresholds_db(
         self, status: CheckStatus, config: PipelineConfig
     ) -> tuple[float, float] | None:
@@ -202,8 +228,7 @@ class Check:
 
         Parameters
         ----------
-        status : CheckStatus
-            A status this check returned.
+        {status}
         config : PipelineConfig
             The pipeline's parameters (unused: the limits are in the status).
         """
@@ -251,6 +276,7 @@ class Check:
         error = max(floors[1], config.error_z * sigma, warn)
         return x, warn, error
 
+    @fill_doc(_DOC)
     def statistic_hysteresis_db(self, name: str, config: PipelineConfig) -> float:
         """How far under its threshold statistic ``name`` must fall for a window to count as
         below an active level [dB]: ``config.hysteresis_db`` (a check whose statistics
@@ -258,28 +284,26 @@ class Check:
 
         Parameters
         ----------
-        name : str
-            A statistic of :meth:`deviations`.
-        config : PipelineConfig
-            ``hysteresis_db``.
+        {statistic}
+        {config_hysteresis}
         """
         return config.hysteresis_db
 
+    @fill_doc(_DOC)
     def hysteresis_db(self, status: CheckStatus, config: PipelineConfig) -> float:
         """The hysteresis of the statistic that leads ``status`` (``graded_statistic``,
         :meth:`statistic_hysteresis_db`) [dB].
 
         Parameters
         ----------
-        status : CheckStatus
-            A status this check returned.
-        config : PipelineConfig
-            ``hysteresis_db``.
+        {status}
+        {config_hysteresis}
         """
         return self.statistic_hysteresis_db(
             str(status.values_dict().get('graded_statistic', '')), config
         )
 
+    @fill_doc(_DOC)
     def clear_margins(
         self, graded_x: Mapping[str, tuple[float, float, float]], config: PipelineConfig
     ) -> dict[str, float]:
@@ -290,8 +314,7 @@ class Check:
 
         Parameters
         ----------
-        graded_x : Mapping
-            ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).
+        {graded_x}
         config : PipelineConfig
             ``hysteresis_db`` and what :meth:`statistic_hysteresis_db` reads.
         """
@@ -301,6 +324,7 @@ class Check:
             for i, key in enumerate(_CLEAR_MARGIN)
         }
 
+    @fill_doc(_DOC)
     def below(self, status: CheckStatus, level: int, config: PipelineConfig) -> bool:
         """Whether the window of ``status`` lies below an active alarm level (1 WARN,
         2 ERROR) by the hysteresis: with :meth:`clear_margins` in the status, when every
@@ -315,8 +339,7 @@ class Check:
             A status this check returned, whose raw level is under ``level``.
         level : int
             The active level's rank (1 WARN, 2 ERROR).
-        config : PipelineConfig
-            ``hysteresis_db``.
+        {config_hysteresis}
         """
         v = status.values_dict()
         if _CLEAR_MARGIN[level - 1] in v:
@@ -328,6 +351,7 @@ class Check:
         return severity < thresholds[level - 1] - self.hysteresis_db(status, config)
 
     @staticmethod
+    @fill_doc(_DOC)
     def grade(graded_x: Mapping[str, tuple[float, float, float]]) -> tuple[Level, str]:
         """The level of a set of statistics ``{name: (x, warn, error)}`` (the worst of
         ``graded(x, warn, error)``) and the leading statistic: the one furthest over (or
@@ -335,8 +359,7 @@ class Check:
 
         Parameters
         ----------
-        graded_x : Mapping
-            ``{statistic: (x, warn, error)}`` [dB] (:meth:`limits`).
+        {graded_x}
         """
         top = max(graded_x, key=lambda n: graded_x[n][0] - graded_x[n][1])
         level = max((graded(*graded_x[n]) for n in graded_x), key=_RANK_OF.get)
@@ -362,6 +385,7 @@ class Check:
             'error_limit_db': error,
         }
 
+    @fill_doc(_DOC)
     def run(self, subject, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
         """Decide one status.
 
@@ -370,8 +394,7 @@ class Check:
         subject : Window or InputTimes
             What the check reads: the analysis window (window checks) or the inputs'
             arrival times (input checks).
-        config : PipelineConfig
-            The pipeline's parameters.
+        {config}
         """
         raise NotImplementedError
 
@@ -404,6 +427,7 @@ class SpectralCheck(Check):
 
     persistent = True
 
+    @fill_doc(_DOC)
     def run(self, window: Window, config: PipelineConfig) -> CheckStatus:
         """``not evaluated`` (at the window's ``skipped_level``) when the window has no
         spectrum, else :meth:`evaluate`.
@@ -412,8 +436,7 @@ class SpectralCheck(Check):
         ----------
         window : Window
             The analysis window.
-        config : PipelineConfig
-            The pipeline's parameters.
+        {config}
         """
         if window.spectrum is None:
             return self.status(
@@ -421,6 +444,7 @@ class SpectralCheck(Check):
             )
         return self.evaluate(window, config)
 
+    @fill_doc(_DOC)
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:  # pragma: no cover
         """Decide the status of a window that has a spectrum (see the class docstring).
 
@@ -428,8 +452,7 @@ class SpectralCheck(Check):
         ----------
         window : Window
             The analysis window (spectrum, kinematics, indicators, baseline entry).
-        config : PipelineConfig
-            The pipeline's parameters.
+        {config}
         """
         raise NotImplementedError
 
@@ -531,15 +554,13 @@ class MeshFamily(SpectralCheck):
 
     name = 'mesh family'
 
+    @fill_doc(_DOC)
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Statistics ``mesh_h<h>``: ``10 log10(share_h / share_h,0)`` per mesh harmonic.
 
         Parameters
         ----------
-        window : Window
-            An analysed window.
-        reference : Mapping[str, float]
-            The baseline's reference indicators of its speed bin.
+        {deviation_parameters}
         """
         ind = window.indicators
         return {
@@ -770,15 +791,13 @@ class VibrationLevel(SpectralCheck):
 
     name = 'vibration level'
 
+    @fill_doc(_DOC)
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Statistic ``rms``: ``20 log10(rms / rms_0)``.
 
         Parameters
         ----------
-        window : Window
-            An analysed window.
-        reference : Mapping[str, float]
-            The baseline's reference indicators of its speed bin.
+        {deviation_parameters}
         """
         rms_value, rms_0 = window.indicators.get('rms'), reference.get('rms')
         if rms_value is None or not rms_0 or rms_0 <= 0 or rms_value <= 0:
@@ -843,6 +862,7 @@ class GearCondition(SpectralCheck):
 
     name = 'gear condition'
 
+    @fill_doc(_DOC)
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Per shaft s with a baseline average: ``gear <s> difference``
         (:func:`difference_rise_db`: ``5 log10(m4(d) / m4(d)_0)`` without the noise) and
@@ -850,10 +870,7 @@ class GearCondition(SpectralCheck):
 
         Parameters
         ----------
-        window : Window
-            An analysed window.
-        reference : Mapping[str, float]
-            The baseline's reference indicators of its speed bin.
+        {deviation_parameters}
         """
         ind = window.indicators
         out = {}
@@ -871,14 +888,14 @@ class GearCondition(SpectralCheck):
                 out[name] = db(now / ref)
         return out
 
+    @fill_doc(_DOC)
     def statistic_hysteresis_db(self, name: str, config: PipelineConfig) -> float:
         """``lattice_hysteresis_db`` for the planet-pass lattice's rise (its healthy spread is
         a tenth of the averages'), ``hysteresis_db`` for the others [dB].
 
         Parameters
         ----------
-        name : str
-            A statistic of :meth:`deviations`.
+        {statistic}
         config : PipelineConfig
             ``hysteresis_db``, ``lattice_hysteresis_db``.
         """
@@ -1228,6 +1245,7 @@ class DataQuality(Check):
             return self.status(c, Level.WARN, '; '.join(warnings), values)
         return self.status(c, Level.OK, 'no data-quality problems', values)
 
+    @fill_doc(_DOC)
     def interim(self, q: QualityCounts, config: PipelineConfig) -> CheckStatus:
         """Rejected messages and readings reported at once, not only when the next window
         completes (a stream of nothing but malformed blocks or implausible speeds completes
@@ -1237,8 +1255,7 @@ class DataQuality(Check):
         ----------
         q : QualityCounts
             The counts since the last window.
-        config : PipelineConfig
-            The pipeline's parameters.
+        {config}
         """
         parts = []
         values = {'rejected_messages': q.rejected, 'last_rejected': q.last_rejected}
