@@ -90,6 +90,16 @@ def _resolve(name: str) -> str | None:
     return None
 
 
+def _from_module(node: ast.ImportFrom, package: str) -> str:
+    """The absolute name of the module a ``from ... import`` reads (relative ones resolved
+    against ``package``, the importing module's package)."""
+    if not node.level:
+        return node.module or ''
+    base = package.split('.')
+    base = base[: len(base) - (node.level - 1)]
+    return '.'.join(base + ([node.module] if node.module else []))
+
+
 @cache
 def imports(name: str) -> tuple[tuple[str, int, bool], ...]:
     """(imported dotted name, line, inside a function) of every import of a module."""
@@ -103,12 +113,7 @@ def imports(name: str) -> tuple[tuple[str, int, bool], ...]:
             if isinstance(child, ast.Import):
                 found.extend((a.name, child.lineno, lazy) for a in child.names)
             elif isinstance(child, ast.ImportFrom):
-                if child.level:
-                    base = package.split('.')
-                    base = base[: len(base) - (child.level - 1)]
-                    mod = '.'.join(base + ([child.module] if child.module else []))
-                else:
-                    mod = child.module or ''
+                mod = _from_module(child, package)
                 for a in child.names:
                     # ``from pkg import sub`` imports the module pkg.sub when there is one.
                     full = f'{mod}.{a.name}'
@@ -245,12 +250,7 @@ def private_imports(name: str) -> list[tuple[str, str, int]]:
 
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split('.')
-                base = base[: len(base) - (node.level - 1)]
-                mod = '.'.join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ''
+            mod = _from_module(node, package)
             if mod not in modules():
                 continue
             for a in node.names:

@@ -40,6 +40,7 @@ import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.gearbox.model import (
     BacklashOscillator,
     SpringSystem,
@@ -68,6 +69,28 @@ __all__ = [
     'reset_extrema',
     'trbdf2_stage',
 ]
+
+
+#: numpydoc entries of the compiled kernels (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`): the spring arrays of
+#: :func:`split_kernel_args` and the time functions of :func:`time_functions`.
+_DOC = {
+    'spring_system': """\
+gptr, gidx, gval : ndarray
+    The spring geometry g_j in compressed rows: spring j's entries are
+    ``gval[gptr[j]:gptr[j + 1]]`` at DOFs ``gidx[gptr[j]:gptr[j + 1]]``.
+minv : ndarray, shape (nd,)
+    Inverse masses (inertias) of the DOFs.
+damp : ndarray, shape (ns,)
+    Damping of each spring.
+clr : ndarray, shape (ns,)
+    Half-clearance b_j of each spring (0: no dead zone).
+kt, et, edt : ndarray, shape (ns,)
+    Stiffness, transmission error and its rate of each spring at the time
+    (:func:`time_functions`).
+ft : ndarray, shape (nd,)
+    External force on each DOF at the time.""",
+}
 
 
 # --------------------------------------------------------------------------- kernel
@@ -180,6 +203,7 @@ def _time_work(L, ns, nd):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+@fill_doc(_DOC)
 def accelerations(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, edt, ft):
     """``acc = q''`` of the equations of motion for given time functions, and the spring
     deflections ``xout = g_j . q - e_j`` (compiled kernel, shared with
@@ -196,20 +220,7 @@ def accelerations(q, v, acc, xout, gptr, gidx, gval, minv, damp, clr, kt, et, ed
         Out: the accelerations.
     xout : ndarray, shape (ns,)
         Out: the spring deflections.
-    gptr, gidx, gval : ndarray
-        The spring geometry g_j in compressed rows: spring j's entries are
-        ``gval[gptr[j]:gptr[j + 1]]`` at DOFs ``gidx[gptr[j]:gptr[j + 1]]``.
-    minv : ndarray, shape (nd,)
-        Inverse masses (inertias) of the DOFs.
-    damp : ndarray, shape (ns,)
-        Damping of each spring.
-    clr : ndarray, shape (ns,)
-        Half-clearance b_j of each spring (0: no dead zone).
-    kt, et, edt : ndarray, shape (ns,)
-        Stiffness, transmission error and its rate of each spring at the time
-        (:func:`time_functions`).
-    ft : ndarray, shape (nd,)
-        External force on each DOF at the time.
+    {spring_system}
     """
     ns = kt.shape[0]
     nd = q.shape[0]
@@ -471,6 +482,7 @@ def _envelope_cholesky_solve(J, r, n, env):
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
+@fill_doc(_DOC)
 def trbdf2_stage(
     qn,
     vn,
@@ -541,20 +553,7 @@ def trbdf2_stage(
     stats : ndarray of int
         Counters, incremented: ``[0]`` Newton solves, ``[1]`` stages stopped at 12
         iterations.
-    gptr, gidx, gval : ndarray
-        The spring geometry g_j in compressed rows: spring j's entries are
-        ``gval[gptr[j]:gptr[j + 1]]`` at DOFs ``gidx[gptr[j]:gptr[j + 1]]``.
-    minv : ndarray, shape (nd,)
-        Inverse masses (inertias) of the DOFs.
-    damp : ndarray, shape (ns,)
-        Damping of each spring.
-    clr : ndarray, shape (ns,)
-        Half-clearance b_j of each spring (0: no dead zone).
-    kt, et, edt : ndarray, shape (ns,)
-        Stiffness, transmission error and its rate of each spring at the time
-        (:func:`time_functions`).
-    ft : ndarray, shape (nd,)
-        External force on each DOF at the time.
+    {spring_system}
     """
     nd = qn.shape[0]
     ns = kt.shape[0]

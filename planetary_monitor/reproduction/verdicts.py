@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.gearbox.analyses import MESHES
 from planetary_monitor.reproduction.settings import (
     ANCHOR_PROBE_FACTOR,
@@ -41,7 +42,22 @@ __all__ = [
 
 REPRODUCED, PARTLY, NOT = 'reproduced', 'partly', 'not reproduced'
 
+#: numpydoc entries of the functions that read the results (see
+#: :func:`~planetary_monitor.docstrings.fill_doc`).
+_DOC = {
+    'results': """\
+r : dict
+    One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).""",
+    'case': """\
+case : dict
+    One case of a study (its ``metrics`` per mesh).""",
+    'metrics_by_mesh': """\
+metrics_by_mesh : dict
+    A sweep's metrics per mesh (``impact_regions``, ``speed_step_rpm``).""",
+}
 
+
+@fill_doc(_DOC)
 def is_anchor_mode(r: dict) -> bool:
     """Whether the lowest mode is the rigid train turning on its carrier anchor.
 
@@ -51,8 +67,7 @@ def is_anchor_mode(r: dict) -> bool:
 
     Parameters
     ----------
-    r : dict
-        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+    {results}
 
     Returns
     -------
@@ -65,14 +80,14 @@ def is_anchor_mode(r: dict) -> bool:
     )
 
 
+@fill_doc(_DOC)
 def anchor_text(r: dict) -> str:
     """What the lowest mode is, from the anchor probe, or ``''`` when it is not the anchor
     mode (:func:`is_anchor_mode`).
 
     Parameters
     ----------
-    r : dict
-        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+    {results}
 
     Returns
     -------
@@ -91,13 +106,13 @@ def anchor_text(r: dict) -> str:
     )
 
 
+@fill_doc(_DOC)
 def low_modes(r: dict, fmax: float = 1000.0) -> list[dict]:
     """The modes of ``r`` below ``fmax``.
 
     Parameters
     ----------
-    r : dict
-        One convention's results (:func:`planetary_monitor.reproduction.runs.run_convention`).
+    {results}
     fmax : float, optional
         Upper frequency [Hz].
 
@@ -162,13 +177,13 @@ def _contact_near(r: dict, speed: float, rel: float = 0.1) -> bool:
     )
 
 
+@fill_doc(_DOC)
 def contact_loss_regions(metrics_by_mesh: dict, meshes=MESHES) -> list[tuple[float, float, str]]:
     """Merged contact-loss ranges over ``meshes`` and both branches.
 
     Parameters
     ----------
-    metrics_by_mesh : dict
-        A sweep's metrics per mesh (``impact_regions``, ``speed_step_rpm``).
+    {metrics_by_mesh}
     meshes : sequence of str, optional
         The meshes merged.
 
@@ -412,14 +427,14 @@ def _mesh_jumps(m: dict) -> list[dict]:
     return [x for x in m['jumps'] if not (x['from'] == 'none' and x['to'] == 'none')]
 
 
+@fill_doc(_DOC)
 def other_jumps(case) -> int:
     """The jumps of a case, on both meshes and branches, that do not change the mesh
     contact (from another nonlinearity, the support clearances).
 
     Parameters
     ----------
-    case : dict
-        One case of a study (its ``metrics`` per mesh).
+    {case}
 
     Returns
     -------
@@ -430,6 +445,7 @@ def other_jumps(case) -> int:
     )
 
 
+@fill_doc(_DOC)
 def contact_loss_width(metrics_by_mesh: dict) -> float:
     """Width [rpm] of the speeds with contact loss on either mesh and either branch: the
     merged ranges of :func:`contact_loss_regions`, each widened by one speed step (a single
@@ -437,8 +453,7 @@ def contact_loss_width(metrics_by_mesh: dict) -> float:
 
     Parameters
     ----------
-    metrics_by_mesh : dict
-        A sweep's metrics per mesh (``impact_regions``, ``speed_step_rpm``).
+    {metrics_by_mesh}
 
     Returns
     -------
@@ -448,14 +463,14 @@ def contact_loss_width(metrics_by_mesh: dict) -> float:
     return float(sum(e - a + step for a, e, _ in contact_loss_regions(metrics_by_mesh)))
 
 
+@fill_doc(_DOC)
 def nonlinear_count(case) -> tuple[int, float]:
     """The mesh nonlinearity of a case: the jumps that change mesh contact (both meshes,
     both branches) and the width of the contact-loss speeds (:func:`contact_loss_width`).
 
     Parameters
     ----------
-    case : dict
-        One case of a study (its ``metrics`` per mesh).
+    {case}
 
     Returns
     -------
@@ -466,13 +481,13 @@ def nonlinear_count(case) -> tuple[int, float]:
     return jumps, contact_loss_width(case['metrics'])
 
 
+@fill_doc(_DOC)
 def largest_peak_to_peak(case) -> float:
     """The larger of the two meshes' largest peak-to-peak deflection of a case.
 
     Parameters
     ----------
-    case : dict
-        One case of a study (its ``metrics`` per mesh).
+    {case}
 
     Returns
     -------
@@ -538,14 +553,14 @@ def verdict_force(study: dict) -> tuple[str, str]:
     return v, txt
 
 
+@fill_doc(_DOC)
 def is_linear(case) -> bool:
     """Whether a case behaves as a linear system: no jump, never a contact loss and no
     up/down difference (hysteresis gap under 0.01) on either mesh.
 
     Parameters
     ----------
-    case : dict
-        One case of a study (its ``metrics`` per mesh).
+    {case}
 
     Returns
     -------
