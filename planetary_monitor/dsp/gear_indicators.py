@@ -40,6 +40,7 @@ Indicators:
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,7 +48,12 @@ from scipy import signal as _signal
 
 from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp.tsa import DOC_FRAGMENTS as _TSA_DOC
-from planetary_monitor.dsp.tsa import SynchronousAverage, TSAError, planetary_averages
+from planetary_monitor.dsp.tsa import (
+    SynchronousAverage,
+    TSAError,
+    pair_averages,
+    planetary_averages,
+)
 
 __all__ = [
     'GearIndicators',
@@ -63,6 +69,8 @@ __all__ = [
     'nb4',
     'gear_indicators',
     'planetary_window_indicators',
+    'pair_window_indicators',
+    'averages_indicators',
 ]
 
 
@@ -515,6 +523,84 @@ def planetary_window_indicators(
         samples_per_tooth=samples_per_tooth,
         resampled=resampled,
     )
+    return averages_indicators(avgs)
+
+
+@fill_doc(_TSA_DOC)
+def pair_window_indicators(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    mesh_phase_cycles: np.ndarray,
+    *,
+    pinion_teeth: int,
+    gear_teeth: int,
+    samples_per_tooth: int = 16,
+    resampled: tuple[np.ndarray, int] | None = None,
+) -> dict[str, float]:
+    """Every TSA indicator of one analysis window of a fixed-axis gear pair, as a flat dict.
+
+    The :func:`averages_indicators` of the pinion's and the gear's averages
+    (:func:`~planetary_monitor.dsp.tsa.pair_averages`), keys ``pinion_*`` and ``gear_*``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The window's vibration [signal units].
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    mesh_phase_cycles : ndarray, shape (n,)
+        Mesh phase at each sample [mesh cycles], increasing
+        (:func:`~planetary_monitor.dsp.tsa.mesh_phase_from_speed`).
+    pinion_teeth, gear_teeth : int
+        Z_1, Z_2.
+    samples_per_tooth : int, optional
+        Points per mesh cycle of the angle grid.
+    {resampled}
+
+    Returns
+    -------
+    dict of str to float
+        ``{pinion, gear}_{fm0, fm4, residual_m2, residual_m4, difference_m2, difference_m4,
+        envelope_m2, envelope_m4, averages, noise_m2}``.
+
+    Raises
+    ------
+    TSAError
+        When the window holds less than one turn of either shaft.
+    """
+    avgs = pair_averages(
+        x,
+        sample_rate_hz,
+        mesh_phase_cycles,
+        pinion_teeth=pinion_teeth,
+        gear_teeth=gear_teeth,
+        samples_per_tooth=samples_per_tooth,
+        resampled=resampled,
+    )
+    return averages_indicators(avgs)
+
+
+def averages_indicators(avgs: Mapping[str, SynchronousAverage]) -> dict[str, float]:
+    """The TSA indicators of each shaft average, as one flat dict.
+
+    For each average with key prefix ``{shaft}_``: ``fm0``, ``fm4`` (of the difference
+    signal), the second and fourth central moments of the residual
+    (``residual_m2``/``residual_m4``), of the difference signal
+    (``difference_m2``/``difference_m4``) and of the mesh-band envelope
+    (``envelope_m2``/``envelope_m4``), ``averages`` and ``noise_m2``. Signal units: m2
+    [u^2], m4 [u^4].
+
+    Parameters
+    ----------
+    avgs : Mapping of str to SynchronousAverage
+        The averages by shaft (:func:`~planetary_monitor.dsp.tsa.planetary_averages`,
+        :func:`~planetary_monitor.dsp.tsa.pair_averages`).
+
+    Returns
+    -------
+    dict of str to float
+        The indicators above for every shaft.
+    """
     out: dict[str, float] = {}
     for name, avg in avgs.items():
         r = residual_signal(avg)

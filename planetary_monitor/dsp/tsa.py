@@ -67,6 +67,7 @@ __all__ = [
     'planet_pass_phase',
     'planet_averages',
     'planetary_averages',
+    'pair_averages',
     'FaultLattice',
     'SUN_COMB',
     'RING_REST',
@@ -78,7 +79,8 @@ __all__ = [
 
 #: numpydoc fragments of the functions that take the record's angular resampling, here and
 #: in other modules (also
-#: :func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators`): fragment
+#: :func:`~planetary_monitor.dsp.gear_indicators.planetary_window_indicators` and
+#: :func:`~planetary_monitor.dsp.gear_indicators.pair_window_indicators`): fragment
 #: name -> its text, read-only; put into a docstring by
 #: :func:`~planetary_monitor.docstrings.fill_doc`.
 DOC_FRAGMENTS = MappingProxyType(
@@ -693,6 +695,70 @@ def planetary_averages(
         shaft='ring',
         revolutions_multiple=math.lcm(period, common) // period,
     )
+    sigma2 = white_noise_variance(y)
+    return {k: replace(a, noise_m2=sigma2 * a.inverse_count) for k, a in out.items()}
+
+
+@fill_doc(DOC_FRAGMENTS)
+def pair_averages(
+    x: np.ndarray,
+    sample_rate_hz: float,
+    mesh_phase_cycles: np.ndarray,
+    *,
+    pinion_teeth: int,
+    gear_teeth: int,
+    samples_per_tooth: int = 16,
+    resampled: tuple[np.ndarray, int] | None = None,
+) -> dict[str, SynchronousAverage]:
+    """Synchronous averages of the two shafts of a fixed-axis gear pair from one record.
+
+    ``'pinion'`` (period Z_1 mesh cycles: one pinion turn) and ``'gear'`` (period Z_2 mesh
+    cycles: one gear turn), the plain TSA of each shaft (:func:`synchronous_average`). Both
+    average a whole number of ``lcm(Z_1, Z_2)``-cycle periods where one fits (the pair back
+    in the same relative position: ``lcm / Z_1`` pinion turns, ``lcm / Z_2`` gear turns), so
+    that the other shaft's synchronous content cancels exactly instead of leaving ``1/M`` of
+    itself. A local tooth fault recurs once per turn of its own shaft, so it adds to its
+    shaft's average in full and spreads over the other's.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        The vibration record [signal units].
+    sample_rate_hz : float
+        Sampling rate f_s [Hz].
+    mesh_phase_cycles : ndarray, shape (n,)
+        The mesh phase at each sample [mesh cycles], increasing.
+    pinion_teeth, gear_teeth : int
+        Z_1, Z_2.
+    samples_per_tooth : int, optional
+        Points per mesh cycle of the angle grid.
+    {resampled}
+
+    Returns
+    -------
+    dict of str to SynchronousAverage
+        ``'pinion'``, ``'gear'``, each with its ``noise_m2`` from the record's
+        :func:`white_noise_variance`.
+
+    Raises
+    ------
+    TSAError
+        When the record holds less than one turn of either shaft, or its phase does not
+        increase.
+    """
+    y, c0 = resampled or angular_resample(x, sample_rate_hz, mesh_phase_cycles, samples_per_tooth)
+    common = math.lcm(int(pinion_teeth), int(gear_teeth))
+    out = {
+        shaft: synchronous_average(
+            y,
+            int(teeth),
+            samples_per_tooth,
+            first_cycle=c0,
+            shaft=shaft,
+            revolutions_multiple=common // int(teeth),
+        )
+        for shaft, teeth in (('pinion', pinion_teeth), ('gear', gear_teeth))
+    }
     sigma2 = white_noise_variance(y)
     return {k: replace(a, noise_m2=sigma2 * a.inverse_count) for k, a in out.items()}
 

@@ -498,51 +498,90 @@ def condition_indicators(
                 out[f'envelope_{member}'] = float(np.nansum(amps)) / max(e_mean, 1e-300)
         except TSAError:
             pass
-    if gearset.is_planetary:
-        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
-        x_tsa = x
+    if not gearset.is_planetary:
         try:
-            if c.tsa_reference == 'mesh_line':
-                track = 0.5 * k.n_planets * k.carrier_hz
-                phase = tsa.mesh_phase_from_signal(x, fs, f_m, track)
-                guard = tsa.mesh_line_guard(fs, track)
-                if x.size > 4 * guard:  # the ends' tracked phase is extrapolated: left out
-                    x_tsa, phase = x[guard:-guard], phase[guard:-guard]
-            else:
-                shaft_hz = rad_s_to_hz(speed_rad_s)
-                phase = (
-                    mesh_per_rev
-                    * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
-                    / fs
-                )
-            # one angular resampling for the shaft averages and the fault lattices
-            resampled = tsa.angular_resample(x_tsa, fs, phase, c.tsa_samples_per_tooth)
-            tsa_values = gear_indicators.planetary_window_indicators(
-                x_tsa,
-                fs,
-                phase,
-                sun_teeth=k.sun_teeth,
-                planet_teeth=k.planet_teeth,
-                ring_teeth=k.ring_teeth,
-                planet_angles_rad=gearset.planet_angles_rad,
-                samples_per_tooth=c.tsa_samples_per_tooth,
-                resampled=resampled,
+            x_tsa, phase = _mesh_phase(x, fs, speed_rad_s, k, c)
+            out.update(
+                {
+                    f'tsa_{key}': value
+                    for key, value in gear_indicators.pair_window_indicators(
+                        x_tsa,
+                        fs,
+                        phase,
+                        pinion_teeth=k.pinion_teeth,
+                        gear_teeth=k.gear_teeth,
+                        samples_per_tooth=c.tsa_samples_per_tooth,
+                    ).items()
+                }
             )
-            out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
-            lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
-            powers = tsa.lattice_powers(
-                x_tsa,
-                fs,
-                phase,
-                lattice,
-                samples_per_tooth=c.tsa_samples_per_tooth,
-                exclude_orders=(1.0 / mesh_per_rev,),
-                resampled=resampled,
-            )
-            out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
         except TSAError:
             pass
+        return out
+    mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+    try:
+        x_tsa, phase = _mesh_phase(x, fs, speed_rad_s, k, c)
+        # one angular resampling for the shaft averages and the fault lattices
+        resampled = tsa.angular_resample(x_tsa, fs, phase, c.tsa_samples_per_tooth)
+        tsa_values = gear_indicators.planetary_window_indicators(
+            x_tsa,
+            fs,
+            phase,
+            sun_teeth=k.sun_teeth,
+            planet_teeth=k.planet_teeth,
+            ring_teeth=k.ring_teeth,
+            planet_angles_rad=gearset.planet_angles_rad,
+            samples_per_tooth=c.tsa_samples_per_tooth,
+            resampled=resampled,
+        )
+        out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
+        lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
+        powers = tsa.lattice_powers(
+            x_tsa,
+            fs,
+            phase,
+            lattice,
+            samples_per_tooth=c.tsa_samples_per_tooth,
+            exclude_orders=(1.0 / mesh_per_rev,),
+            resampled=resampled,
+        )
+        out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
+    except TSAError:
+        pass
     return out
+
+
+def _mesh_phase(
+    x: np.ndarray, fs: float, speed_rad_s: np.ndarray, k, config: PipelineConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """The samples and their mesh phase [mesh cycles] for the synchronous averages.
+
+    ``tsa_reference = 'speed'``: the phase integrated from the input speed,
+    ``phi = (f_m / f_in) * integral f_in dt`` (trapezoidal), all samples. ``'mesh_line'``:
+    tracked on the mesh line within ``+- B`` (:func:`~planetary_monitor.dsp.tsa.
+    mesh_phase_from_signal`; ``B`` half the planet-pass frequency of a planetary stage,
+    half the slower shaft's rate of a fixed-axis pair, so that no fault sideband enters the
+    band), the first and last :func:`~planetary_monitor.dsp.tsa.mesh_line_guard` samples
+    left out (their tracked phase is extrapolated)."""
+    if config.tsa_reference == 'mesh_line':
+        if hasattr(k, 'n_planets'):
+            track = 0.5 * k.n_planets * k.carrier_hz
+        else:
+            track = 0.5 * min(k.fault_hz.values())
+        phase = tsa.mesh_phase_from_signal(x, fs, k.mesh_hz, track)
+        guard = tsa.mesh_line_guard(fs, track)
+        if x.size > 4 * guard:
+            return x[guard:-guard], phase[guard:-guard]
+        return x, phase
+    shaft_hz = rad_s_to_hz(speed_rad_s)
+    if hasattr(k, 'n_planets'):  # sun input, ring fixed: f_m = Z_s Z_r / (Z_s + Z_r) f_in
+        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+    else:  # f_m = Z f_in of the input shaft's wheel
+        mesh_per_rev = k.pinion_teeth if k.input == 'pinion' else k.gear_teeth
+    return x, (
+        mesh_per_rev
+        * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
+        / fs
+    )
 
 
 def level_step_db(x: np.ndarray, finite: np.ndarray | None = None) -> float:
