@@ -769,16 +769,35 @@ def gfd_channel(channel: str) -> dict:
         return out
     frozen = Baseline.from_dict(healthy.baseline.to_dict())
     broken = analyze_bag(bags / 'gfd_broken_tooth', gearset, config, frozen, **opts)
+    out['evidence'] = {key: [] for key in GFD_EVIDENCE}
     for w in broken.windows:
         hits = _gfd_alarms(w)
         out['broken'][w.start_s] = bool(hits)
         levels = {short_name(s.name): s for s in w.statuses}
+        for key, (check, value) in GFD_EVIDENCE.items():
+            v = dict(levels[check].values).get(value)
+            if v is not None and math.isfinite(float(v)):
+                out['evidence'][key].append(float(v))
         for n in hits:
             out['checks'][n] = out['checks'].get(n, 0) + 1
             if n in NAMING_CHECKS:
                 key = f'{n}: {_gfd_named(levels[n])}'
                 out['named'][key] = out['named'].get(key, 0) + 1
     return out
+
+
+#: What the broken-tooth windows show, per channel (the medians are printed): the sideband
+#: bands' rise over the baseline (the level's) and out of the window's floor too (the
+#: naming's), the rise of each shaft average's FM4.
+GFD_EVIDENCE = {
+    f'{label} {m}': (check, f'{m}_{value}')
+    for label, check, value in (
+        ('sideband rise', 'sideband fault', 'rise_db'),
+        ('out of the floor', 'sideband fault', 'line_rise_db'),
+        ('FM4 rise', 'gear condition', 'fm4_rise_db'),
+    )
+    for m in ('pinion', 'gear')
+}
 
 
 def _gfd_named(status) -> str:
@@ -823,6 +842,19 @@ def gfd_lines(workers: int = 2) -> list[str]:
         else f'{r["channel"]} -'
         for r in runs
     )
+    lines.append(
+        'broken-tooth windows, medians [dB] (pinion, gear): sideband rise over the baseline, '
+        "out of the window's floor too; shaft-average FM4 rise"
+    )
+    for r in runs:
+        evidence = r.get('evidence', {})
+        lines.append(
+            f'{r["channel"]:<7} '
+            + '  '.join(
+                f'{float(np.median(evidence[k])):+.1f}' if evidence.get(k) else '-'
+                for k in GFD_EVIDENCE
+            )
+        )
     lines += [
         f'members: {GFD_MEMBERS} (0.4 f0); which one is broken is not documented with the '
         'data, so the name is reported, not scored',

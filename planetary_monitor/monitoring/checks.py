@@ -644,15 +644,22 @@ class SidebandFault(SpectralCheck):
 
     - Level: the largest, over the members, of ``10 log10(mean_i E_i / B_i)`` over the
       member's lines (sensitive to a single risen line, averaged against noise).
+    - Line ratios: the level's ``E_i / B_i`` is measured no lower than the baseline's noise
+      floor around line i; the naming's no lower than the window's floor either, so that a
+      line counts as evidence of its member's comb only as far as it stands out of the
+      floor between the lines (:meth:`_ratios`).
     - Member: a local tooth fault feeds a comb on all its member's lines, so each member is
-      scored by the median r_i over its *exclusive* lines (lines no other member has; all its
-      lines if it has none). The member named is the best-scored one with exclusive lines,
-      unless a member without exclusive lines (a fault frequency that is a multiple of
-      another's, like the sun's 60 Hz against the ring's 15 Hz for Z_s = 18, Z_r = 72, N = 3)
-      scores ``sideband_warn_db`` more: its lines then stand out of the finer comb. If no
-      median passes the WARN threshold, the member with the largest level term is named.
+      scored by the median naming r_i over its *exclusive* lines (lines no other member
+      has; all its lines if it has none). The member named is the best-scored one with
+      exclusive lines, unless a member without exclusive lines (a fault frequency that is a
+      multiple of another's, like the sun's 60 Hz against the ring's 15 Hz for Z_s = 18,
+      Z_r = 72, N = 3) scores ``sideband_warn_db`` more: its lines then stand out of the
+      finer comb. If no median passes the WARN threshold, the member with the largest mean
+      naming ratio (``<m>_line_rise_db``) is the candidate; if that does not pass WARN
+      either, the lines rose with the floor between them and the status says
+      ``unlocalised``.
     - Localisation margin: the member is named only when its evidence (the median score, or
-      the level term when no median passes WARN) leads that of every other member with
+      the mean naming ratio when no median passes WARN) leads that of every other member with
       exclusive lines by ``localisation_margin_db``; otherwise the status says ``unlocalised``
       (``likely_member = 'unlocalised'``): a fault is there, the sidebands do not say where.
     """
@@ -677,24 +684,29 @@ class SidebandFault(SpectralCheck):
         }
 
     @staticmethod
-    def _ratios(window: Window, reference: Mapping[str, float]) -> np.ndarray:
+    def _ratios(
+        window: Window, reference: Mapping[str, float], window_floor: bool = False
+    ) -> np.ndarray:
         """``max(E_i, N_i) / max(B_i, N_i)`` of every sideband line i of the window: its
-        energy against the baseline's, both measured no lower than the noise floor
-        ``N_i = max(N_i,window, N_i,baseline)`` (``sideband_noise{i}``; 0 where the window
-        or an older baseline lacks it), so that a line that sinks into the noise in the
-        baseline or in the window is not a ratio of two noise fluctuations."""
+        energy against the baseline's, both measured no lower than the baseline's noise
+        floor ``N_i`` (``sideband_noise{i}`` of the baseline; 0 where an older baseline
+        lacks it), so that a line that sinks into the noise of the baseline is not a ratio
+        of two noise fluctuations. The floor is the baseline's alone: a tooth fault raises
+        the floor of the window it is in along with its lines (a broken tooth's impacts
+        are broadband), so the window's own floor would let the fault mask itself.
+
+        With ``window_floor``, ``N_i = max(N_i,window, N_i,baseline)``: a line counts only as
+        far as it stands out of the floor of both, the evidence of a member's own comb (a
+        rise of the lines together with the floor between them is no comb)."""
         ind = window.indicators
         n_lines = window.lines.offsets.size
         now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
         ref = np.array([reference.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
         if not np.all(np.isfinite(ref)):
             raise BaselineError("the baseline does not hold this gear set's sideband lines")
-        noise = np.array(
-            [
-                max(ind.get(f'sideband_noise{i}', 0.0), reference.get(f'sideband_noise{i}', 0.0))
-                for i in range(n_lines)
-            ]
-        )
+        noise = np.array([reference.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
+        if window_floor:
+            noise = np.maximum(noise, [ind.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
         noise = np.where(np.isfinite(noise), noise, 0.0)
         tiny = 1e-30
         return (np.maximum(now, noise) + tiny) / (np.maximum(ref, noise) + tiny)
@@ -711,16 +723,19 @@ class SidebandFault(SpectralCheck):
             return self.status(c, Level.OK, window.baseline_note, {**values, **PAUSED})
         member = window.lines.member
         ratio = self._ratios(window, base)
-        r_db = 10.0 * np.log10(ratio)
+        line = self._ratios(window, base, window_floor=True)  # the naming's evidence
+        r_db = 10.0 * np.log10(line)
         count = np.sum([member[m] for m in members], axis=0)
-        rise, score, has_exclusive = {}, {}, {}
+        rise, line_rise, score, has_exclusive = {}, {}, {}, {}
         for m in members:
             mask = member[m]
             rise[m] = db(float(np.mean(ratio[mask])))
+            line_rise[m] = db(float(np.mean(line[mask])))
             exclusive = mask & (count == 1)
             has_exclusive[m] = bool(exclusive.any())
             score[m] = float(np.median(r_db[exclusive if has_exclusive[m] else mask]))
             values[f'{m}_rise_db'] = rise[m]
+            values[f'{m}_line_rise_db'] = line_rise[m]
             values[f'{m}_median_rise_db'] = score[m]
             values[f'{m}_fault_hz'] = k.fault_hz[m]
         top_member = max(members, key=lambda m: rise[m])
@@ -754,8 +769,18 @@ class SidebandFault(SpectralCheck):
             if not has_exclusive[m] and score[m] >= score[worst] + c.sideband_warn_db:
                 worst = m
         if score[worst] < c.sideband_warn_db:
-            worst = top_member
-        evidence = score if score[worst] >= c.sideband_warn_db else rise
+            worst = max(members, key=lambda m: line_rise[m])
+        evidence = score if score[worst] >= c.sideband_warn_db else line_rise
+        if evidence[worst] < c.sideband_warn_db:
+            values['likely_member'] = 'unlocalised'
+            return self.status(
+                c,
+                level,
+                f'gear fault suspected, unlocalised: sidebands up to {top:+.1f} dB over '
+                f"baseline, risen with the floor between them (no member's lines stand "
+                f'{c.sideband_warn_db:g} dB out of it: {worst} {evidence[worst]:+.1f} dB)',
+                values,
+            )
         # rivals: members whose evidence is independent of the named one's -- those with
         # exclusive lines (a member without any shares all its lines, so its score rises
         # with the named one's; it is named only by the rule above)

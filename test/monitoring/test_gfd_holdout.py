@@ -9,11 +9,14 @@ which the broken tooth shows (a3 and a4 are reported by the benchmark). The chan
 declared uncalibrated in the bags' description (``severity_calibrated`` false): vibration
 severity's ISO 20816 zones need a calibrated acceleration on a true time base, and the
 recordings' units and sampling rate are not documented, so it is not evaluated (OK, its
-alarm never fires).
+alarm never fires). On a2 the sideband check alarms as well, unlocalised: the sideband
+bands rose about 8 dB over the baseline's together with the floor between the lines, so no
+member's comb stands out of it.
 """
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
@@ -44,22 +47,29 @@ def _compared(window) -> bool:
     return 'baseline_rms' in levels['vibration level'].values_dict()
 
 
-@pytest.fixture(scope='module', params=['a1', 'a2'])
-def pair(request):
+@functools.cache
+def _analysed(channel: str):
+    """(config, healthy windows, broken-tooth windows) of one channel."""
     with open_bag(BAGS / 'gfd_healthy') as reader:
         description = reader.description()
-    config = PipelineConfig(**{**dict(description.pipeline), 'channel': request.param})
-    # the rig's configuration is its window length and its channels declared uncalibrated:
-    # every threshold is the default
-    assert config == PipelineConfig(
-        window_revs=16.0, severity_calibrated=False, channel=request.param
-    )
+    config = PipelineConfig(**{**dict(description.pipeline), 'channel': channel})
     gearset = description.gearset()
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(BAGS / 'gfd_healthy', gearset, config, **opts)
     frozen = Baseline.from_dict(healthy.baseline.to_dict())
     broken = analyze_bag(BAGS / 'gfd_broken_tooth', gearset, config, frozen, **opts)
     return config, healthy.windows, broken.windows
+
+
+@pytest.fixture(scope='module', params=['a1', 'a2'])
+def pair(request):
+    config, healthy, broken = _analysed(request.param)
+    # the rig's configuration is its window length and its channels declared uncalibrated:
+    # every threshold is the default
+    assert config == PipelineConfig(
+        window_revs=16.0, severity_calibrated=False, channel=request.param
+    )
+    return config, healthy, broken
 
 
 def test_the_held_out_healthy_windows_are_not_alarmed(pair):
@@ -81,3 +91,16 @@ def test_the_broken_tooth_is_alarmed(pair):
     judged = broken[config.alarm_k - 1 :]
     assert len(judged) >= 30
     assert sum(map(_alarmed, judged)) >= 0.9 * len(judged)
+
+
+def test_the_sideband_check_alarms_unlocalised_on_a2():
+    config, _, broken = _analysed('a2')
+    judged = broken[config.alarm_k - 1 :]
+    sideband = [{short_name(s.name): s for s in w.statuses}['sideband fault'] for w in judged]
+    alarmed = [s for s in sideband if s.level in (Level.WARN, Level.ERROR)]
+    assert len(alarmed) >= 0.9 * len(judged)
+    assert {s.values_dict()['likely_member'] for s in alarmed} == {'unlocalised'}
+    values = alarmed[-1].values_dict()
+    for member in ('pinion', 'gear'):  # risen over the baseline, not out of the floor
+        assert float(values[f'{member}_rise_db']) > config.sideband_warn_db
+        assert float(values[f'{member}_line_rise_db']) < config.sideband_warn_db

@@ -255,20 +255,49 @@ def test_bad_limit_parameters(kw, text):
 
 
 def test_a_sideband_line_in_the_noise_is_measured_no_lower_than_the_noise(compared):
-    """A line whose baseline energy sank below the noise floor (a near-empty band) is
-    compared as the noise floor, not as a ratio of two noise fluctuations."""
+    """A line whose baseline energy sank below the baseline's noise floor (a near-empty
+    band) is compared as that floor, not as a ratio of two noise fluctuations."""
     w = compared
     ind, base = dict(w.indicators), dict(w.baseline)
-    base['sideband_line0'] = 1e-6 * ind['sideband_noise0']
+    base['sideband_line0'] = 1e-6 * base['sideband_noise0']
     ratio = SidebandFault._ratios(dataclasses.replace(w, baseline=MappingProxyType(base)), base)
-    bounded = ind['sideband_line0'] / max(ind['sideband_noise0'], base['sideband_noise0'])
-    assert ratio[0] == pytest.approx(max(bounded, 1.0))
+    assert ratio[0] == pytest.approx(
+        max(ind['sideband_line0'], base['sideband_noise0']) / base['sideband_noise0']
+    )
     assert ratio[0] < 10.0
     # without the noise floors (an older baseline and window) the ratio is unbounded
     old_ind = {k: v for k, v in ind.items() if not k.startswith('sideband_noise')}
     old_base = {k: v for k, v in base.items() if not k.startswith('sideband_noise')}
     old = dataclasses.replace(w, indicators=MappingProxyType(old_ind))
     assert SidebandFault._ratios(old, old_base)[0] > 1e5
+
+
+def test_a_fault_that_raises_the_floor_with_its_lines_is_not_masked(compared):
+    """A broken tooth's impacts raise a window's noise floor along with its sideband lines:
+    the ratio is measured against the baseline's floor, so a 10 dB rise of lines and floor
+    together reads +10 dB, as it does with the window's floor unchanged."""
+    w = compared
+    base = dict(w.baseline)
+    n = w.lines.offsets.size
+    lines = {
+        f'sideband_line{i}': 10.0 * max(base[f'sideband_line{i}'], base[f'sideband_noise{i}'])
+        for i in range(n)
+    }
+    for floor_gain in (1.0, 10.0):
+        floors = {f'sideband_noise{i}': floor_gain * base[f'sideband_noise{i}'] for i in range(n)}
+        ind = MappingProxyType({**w.indicators, **lines, **floors})
+        window = dataclasses.replace(w, indicators=ind)
+        assert SidebandFault._ratios(window, base) == pytest.approx(10.0, rel=1e-9)
+        # the naming's ratio counts a line only as far as it stands out of the window's
+        # floor too: with the floor risen alike, a line that was at the baseline's floor
+        # is no evidence of a comb
+        naming = SidebandFault._ratios(window, base, window_floor=True)
+        at_floor = np.array(
+            [base[f'sideband_line{i}'] <= base[f'sideband_noise{i}'] for i in range(n)]
+        )
+        assert at_floor.any()
+        expected = 10.0 if floor_gain == 1.0 else 1.0
+        assert naming[at_floor] == pytest.approx(expected, rel=1e-9)
 
 
 def _difference(m2_signal, noise, m4_signal=None):
