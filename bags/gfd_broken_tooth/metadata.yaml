@@ -29,13 +29,28 @@ rosbag2_bagfile_information:
       \    sideband_noise1: 0.006852617939748215\n    sideband_noise2: 0.007203852680186871\n\
       \    sideband_noise3: 0.00860467725466935\n    sideband_noise4: 0.008440800599203437\n\
       \    sideband_noise5: 0.008342345595453125\n    sideband_noise6: 0.006628562568041632\n\
-      \    sideband_pinion: 0.030866094735959436\n    velocity_rms_mm_s: 1.3186586793937514\n\
-      \    spread_db:\n      mesh_h1:\n      - -0.20058183635574683\n      - 0.45324368799066606\n\
-      \      mesh_h2:\n      - -0.22686163255094594\n      - 0.72797519446198\n  \
-      \    mesh_h3:\n      - 0.16581457372435243\n      - 0.6457695326148694\n   \
-      \   rms:\n      - -0.015681567746962537\n      - 0.22292981856171026\n     \
-      \ sideband gear:\n      - 0.17111975731650794\n      - 0.19852190948177234\n\
-      \      sideband pinion:\n      - 0.17540432171741951\n      - 0.19489210863782255\n"
+      \    sideband_pinion: 0.030866094735959436\n    tsa_gear_averages: 4.0\n   \
+      \ tsa_gear_difference_m2: 8.862160144550723\n    tsa_gear_difference_m4: 283.9700191083548\n\
+      \    tsa_gear_envelope_m2: 0.31609881859221367\n    tsa_gear_envelope_m4: 0.4446638624761644\n\
+      \    tsa_gear_fm0: 6.210925297259561\n    tsa_gear_fm4: 3.7157533151401965\n\
+      \    tsa_gear_noise_m2: 1.6324247192971248\n    tsa_gear_residual_m2: 9.892900236256775\n\
+      \    tsa_gear_residual_m4: 364.70911657640124\n    tsa_pinion_averages: 10.0\n\
+      \    tsa_pinion_difference_m2: 5.956688199146333\n    tsa_pinion_difference_m4:
+      119.09516116840406\n    tsa_pinion_envelope_m2: 0.28005478750919854\n    tsa_pinion_envelope_m4:
+      0.22839528804396186\n    tsa_pinion_fm0: 4.8084426196541346\n    tsa_pinion_fm4:
+      3.3856169537039706\n    tsa_pinion_noise_m2: 0.6529698877188501\n    tsa_pinion_residual_m2:
+      6.235775121708486\n    tsa_pinion_residual_m4: 127.058898367377\n    velocity_rms_mm_s:
+      1.3186586793937514\n    spread_db:\n      gear gear difference:\n      - 0.04004656397594656\n\
+      \      - 0.19930617045687454\n      gear gear fm4:\n      - -0.018816384976308144\n\
+      \      - 0.3596682357252033\n      gear pinion difference:\n      - 0.13128791205858975\n\
+      \      - 0.6572941677471799\n      gear pinion fm4:\n      - 0.07963773718731494\n\
+      \      - 0.3890946857942813\n      mesh_h1:\n      - -0.20058183635574683\n\
+      \      - 0.45324368799066606\n      mesh_h2:\n      - -0.22686163255094594\n\
+      \      - 0.72797519446198\n      mesh_h3:\n      - 0.16581457372435243\n   \
+      \   - 0.6457695326148694\n      rms:\n      - -0.015681567746962537\n      -
+      0.22292981856171026\n      sideband gear:\n      - 0.25764920924593143\n   \
+      \   - 0.407155902996162\n      sideband pinion:\n      - 0.2667049278783693\n\
+      \      - 0.3746352743158493\n"
     planetary_monitor.version: 0.1.0
   duration:
     nanoseconds: 9000000000

@@ -14,7 +14,8 @@ shaft):
 - ``rms`` [signal units], ``kurtosis``, ``crest_factor``, ``velocity_rms_mm_s`` [mm/s];
 - ``envelope_sun``, ``envelope_planet``, ``envelope_ring``: envelope-spectrum modulation
   depth at each member's fault frequency;
-- per shaft ``s`` in ``sun``, ``planet1..N``, ``ring``: ``s_fm0``, ``s_fm4``, and, once the
+- per shaft ``s`` in ``sun``, ``planet1..N``, ``ring`` (``pinion``, ``gear`` on a fixed-axis
+  pair): ``s_fm0``, ``s_fm4``, and, once the
   baseline is learned, ``s_na4`` and ``s_nb4`` (normalised by the baseline's residual and
   envelope variances: NA4*, NB4*);
 - once the baseline is learned, on a planetary set, the gear condition's fault-lattice

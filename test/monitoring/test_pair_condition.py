@@ -13,6 +13,7 @@ from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring.config import short_name
 from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.monitoring.trend import trend_values
 from planetary_monitor.status import Level
 from planetary_monitor.units import rpm_to_rad_s
 
@@ -20,8 +21,9 @@ FS, RPM, N = 10_000.0, 1394.7, 1000  # the GFD rig's nominal rate and input spee
 
 
 def _run(broken_from_s: float, seconds: float = 30.0, seed: int = 2):
-    """Gear condition statuses of 16-revolution windows of a 32/80 pair, the input shaft at
-    RPM; from ``broken_from_s`` one gear tooth in 80 meshes with a transient."""
+    """(start, gear condition status, trend values) of the 16-revolution windows of a 32/80
+    pair, the input shaft at RPM; from ``broken_from_s`` one gear tooth in 80 meshes with a
+    transient."""
     gs = load_gearset('spectraquest_gfd')
     pipe = MonitoringPipeline(gs, PipelineConfig(window_revs=16.0, baseline_windows=8))
     rng = np.random.default_rng(seed)
@@ -38,7 +40,7 @@ def _run(broken_from_s: float, seconds: float = 30.0, seed: int = 2):
         block = SampleBlock(t[0], FS, seq, float(rpm_to_rad_s(RPM)), ('a1',), x[None, :])
         for r in pipe.add_vibration(block):
             status = {short_name(s.name): s for s in r.statuses}['gear condition']
-            out.append((r.start_s, status))
+            out.append((r.start_s, status, trend_values(r)))
     return out
 
 
@@ -54,15 +56,18 @@ def broken():
 
 def test_the_pair_has_both_shaft_averages(healthy):
     values = healthy[-1][1].values_dict()
+    trend = healthy[-1][2]  # the shafts' FM0/FM4 and NA4/NB4 on gearbox/indicators
     for shaft in ('pinion', 'gear'):
         # between a sinusoid's 1.5 (the shaft-rate lines) and the noise's 3: no impulse
         assert 1.4 < float(values[f'{shaft}_fm4']) < 3.5
         assert abs(float(values[f'{shaft}_fm4_rise_db'])) < 1.5
-    assert {s.level for _, s in healthy} == {Level.OK}
+        assert trend[f'{shaft}_fm4'] == pytest.approx(float(values[f'{shaft}_fm4']), rel=1e-5)
+        assert f'{shaft}_na4' in trend and f'{shaft}_nb4' in trend
+    assert {s.level for _, s, _ in healthy} == {Level.OK}
 
 
 def test_a_broken_gear_tooth_is_graded_and_named_on_the_gear(broken):
-    after = [s for start, s in broken if start >= 12.0]
+    after = [s for start, s, _ in broken if start >= 12.0]
     assert after
     alarmed = [s for s in after if s.level in (Level.WARN, Level.ERROR)]
     assert len(alarmed) >= 0.9 * len(after)
