@@ -666,16 +666,14 @@ class SidebandFault(SpectralCheck):
 
     name = 'sideband fault'
 
+    @fill_doc(_DOC)
     def deviations(self, window: Window, reference: Mapping[str, float]) -> dict[str, float]:
         """Per member m, ``10 log10(mean_i E_i / B_i)`` over its lines (statistic
-        ``sideband <m>``).
+        ``sideband <m>``; the level's ratios of :meth:`_ratios`).
 
         Parameters
         ----------
-        window : Window
-            An analysed window.
-        reference : Mapping[str, float]
-            The baseline's reference indicators of its speed bin.
+        {deviation_parameters}
         """
         ratio = self._ratios(window, reference)
         return {
