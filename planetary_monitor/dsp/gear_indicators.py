@@ -484,19 +484,12 @@ def planetary_window_indicators(
 
     Parameters
     ----------
-    x : ndarray, shape (n,)
-        The window's vibration [signal units].
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    mesh_phase_cycles : ndarray, shape (n,)
-        Mesh phase at each sample [mesh cycles], increasing
-        (:func:`~planetary_monitor.dsp.tsa.mesh_phase_from_speed`).
+    {record}
     sun_teeth, planet_teeth, ring_teeth : int
         Z_s, Z_p, Z_r.
     planet_angles_rad : sequence of float
         The planets' angles on the carrier [rad].
-    samples_per_tooth : int, optional
-        Points per mesh cycle of the angle grid.
+    {samples_per_tooth}
     {resampled}
 
     Returns
@@ -544,17 +537,10 @@ def pair_window_indicators(
 
     Parameters
     ----------
-    x : ndarray, shape (n,)
-        The window's vibration [signal units].
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    mesh_phase_cycles : ndarray, shape (n,)
-        Mesh phase at each sample [mesh cycles], increasing
-        (:func:`~planetary_monitor.dsp.tsa.mesh_phase_from_speed`).
+    {record}
     pinion_teeth, gear_teeth : int
         Z_1, Z_2.
-    samples_per_tooth : int, optional
-        Points per mesh cycle of the angle grid.
+    {samples_per_tooth}
     {resampled}
 
     Returns

@@ -85,6 +85,18 @@ __all__ = [
 #: :func:`~planetary_monitor.docstrings.fill_doc`.
 DOC_FRAGMENTS = MappingProxyType(
     {
+        'record': """\
+x : ndarray, shape (n,)
+    The vibration record (an analysis window) [signal units].
+sample_rate_hz : float
+    Sampling rate f_s [Hz].
+mesh_phase_cycles : ndarray, shape (n,)
+    The mesh phase at each sample [mesh cycles], increasing
+    (:func:`~planetary_monitor.dsp.tsa.mesh_phase_from_speed`,
+    :func:`~planetary_monitor.dsp.tsa.mesh_phase_from_signal`).""",
+        'samples_per_tooth': """\
+samples_per_tooth : int, optional
+    Points per mesh cycle of the angle grid.""",
         'resampled': """\
 resampled : tuple of (ndarray, int), optional
     The record's :func:`~planetary_monitor.dsp.tsa.angular_resample` at
@@ -633,12 +645,7 @@ def planetary_averages(
 
     Parameters
     ----------
-    x : ndarray, shape (n,)
-        The vibration record [signal units].
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    mesh_phase_cycles : ndarray, shape (n,)
-        The mesh phase at each sample [mesh cycles], increasing.
+    {record}
     sun_teeth, planet_teeth, ring_teeth : int
         Z_s, Z_p, Z_r.
     planet_angles_rad : sequence of float
@@ -722,16 +729,10 @@ def pair_averages(
 
     Parameters
     ----------
-    x : ndarray, shape (n,)
-        The vibration record [signal units].
-    sample_rate_hz : float
-        Sampling rate f_s [Hz].
-    mesh_phase_cycles : ndarray, shape (n,)
-        The mesh phase at each sample [mesh cycles], increasing.
+    {record}
     pinion_teeth, gear_teeth : int
         Z_1, Z_2.
-    samples_per_tooth : int, optional
-        Points per mesh cycle of the angle grid.
+    {samples_per_tooth}
     {resampled}
 
     Returns
@@ -949,12 +950,7 @@ def lattice_powers(
 
     Parameters
     ----------
-    x : ndarray
-        The record [signal units].
-    sample_rate_hz : float
-        Sample rate [Hz].
-    mesh_phase_cycles : ndarray
-        Mesh phase at each sample [cycles] (:func:`mesh_phase_from_speed`).
+    {record}
     lattice : FaultLattice
         The stage's fault lattices (:func:`fault_lattice`).
     samples_per_tooth : int

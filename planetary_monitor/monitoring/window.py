@@ -498,53 +498,46 @@ def condition_indicators(
                 out[f'envelope_{member}'] = float(np.nansum(amps)) / max(e_mean, 1e-300)
         except TSAError:
             pass
-    if not gearset.is_planetary:
-        try:
-            x_tsa, phase = _mesh_phase(x, fs, speed_rad_s, k, c)
-            out.update(
-                {
-                    f'tsa_{key}': value
-                    for key, value in gear_indicators.pair_window_indicators(
-                        x_tsa,
-                        fs,
-                        phase,
-                        pinion_teeth=k.pinion_teeth,
-                        gear_teeth=k.gear_teeth,
-                        samples_per_tooth=c.tsa_samples_per_tooth,
-                    ).items()
-                }
-            )
-        except TSAError:
-            pass
-        return out
-    mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
     try:
         x_tsa, phase = _mesh_phase(x, fs, speed_rad_s, k, c)
         # one angular resampling for the shaft averages and the fault lattices
         resampled = tsa.angular_resample(x_tsa, fs, phase, c.tsa_samples_per_tooth)
-        tsa_values = gear_indicators.planetary_window_indicators(
-            x_tsa,
-            fs,
-            phase,
-            sun_teeth=k.sun_teeth,
-            planet_teeth=k.planet_teeth,
-            ring_teeth=k.ring_teeth,
-            planet_angles_rad=gearset.planet_angles_rad,
-            samples_per_tooth=c.tsa_samples_per_tooth,
-            resampled=resampled,
-        )
+        if gearset.is_planetary:
+            tsa_values = gear_indicators.planetary_window_indicators(
+                x_tsa,
+                fs,
+                phase,
+                sun_teeth=k.sun_teeth,
+                planet_teeth=k.planet_teeth,
+                ring_teeth=k.ring_teeth,
+                planet_angles_rad=gearset.planet_angles_rad,
+                samples_per_tooth=c.tsa_samples_per_tooth,
+                resampled=resampled,
+            )
+        else:
+            tsa_values = gear_indicators.pair_window_indicators(
+                x_tsa,
+                fs,
+                phase,
+                pinion_teeth=k.pinion_teeth,
+                gear_teeth=k.gear_teeth,
+                samples_per_tooth=c.tsa_samples_per_tooth,
+                resampled=resampled,
+            )
         out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
-        lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
-        powers = tsa.lattice_powers(
-            x_tsa,
-            fs,
-            phase,
-            lattice,
-            samples_per_tooth=c.tsa_samples_per_tooth,
-            exclude_orders=(1.0 / mesh_per_rev,),
-            resampled=resampled,
-        )
-        out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
+        if gearset.is_planetary:
+            mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
+            lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
+            powers = tsa.lattice_powers(
+                x_tsa,
+                fs,
+                phase,
+                lattice,
+                samples_per_tooth=c.tsa_samples_per_tooth,
+                exclude_orders=(1.0 / mesh_per_rev,),
+                resampled=resampled,
+            )
+            out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
     except TSAError:
         pass
     return out
