@@ -770,6 +770,18 @@ class BagWriter:
         self._writer.write(connection, timestamp_ns, raw)
         self._counts[name] += 1
 
+    def _write_stamped(
+        self, name: str, connection: Any, msg: Any, msgtype: str, receive_time_ns: int | None
+    ) -> None:
+        """Serialize and write a message with a ``std_msgs/Header``: bag time is its header
+        stamp, or ``receive_time_ns`` (checked) when given."""
+        stamp = (
+            msg.header.stamp.sec * _NS_PER_S + msg.header.stamp.nanosec
+            if receive_time_ns is None
+            else _check_ns(receive_time_ns, 'receive_time_ns')
+        )
+        self._write(name, connection, stamp, bytes(self._typestore.serialize_cdr(msg, msgtype)))
+
     # ------------------------------------------------------------------ writing
 
     @fill_doc(_DOC)
@@ -860,14 +872,7 @@ class BagWriter:
         """
         name, connection = self._connection(topic, JOINT_STATE)
         msg = to_joint_state(stamp_s, rad_s, joint, self._msg_types)
-        stamp = (
-            msg.header.stamp.sec * _NS_PER_S + msg.header.stamp.nanosec
-            if receive_time_ns is None
-            else _check_ns(receive_time_ns, 'receive_time_ns')
-        )
-        self._write(
-            name, connection, stamp, bytes(self._typestore.serialize_cdr(msg, JOINT_STATE))
-        )
+        self._write_stamped(name, connection, msg, JOINT_STATE, receive_time_ns)
 
     @fill_doc(_DOC)
     def write_diagnostics(
@@ -895,14 +900,7 @@ class BagWriter:
         """
         name, connection = self._connection(topic, DIAGNOSTIC_ARRAY)
         msg = to_diagnostic_array(stamp_s, statuses, self._msg_types)
-        stamp = (
-            msg.header.stamp.sec * _NS_PER_S + msg.header.stamp.nanosec
-            if receive_time_ns is None
-            else _check_ns(receive_time_ns, 'receive_time_ns')
-        )
-        self._write(
-            name, connection, stamp, bytes(self._typestore.serialize_cdr(msg, DIAGNOSTIC_ARRAY))
-        )
+        self._write_stamped(name, connection, msg, DIAGNOSTIC_ARRAY, receive_time_ns)
 
     def write_description(
         self,
