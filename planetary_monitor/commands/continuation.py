@@ -24,7 +24,14 @@ from planetary_monitor.commands.common import (
     positive_float,
     positive_int,
 )
-from planetary_monitor.commands.sweep import finish, model_from_args, out_dir, progress_bar
+from planetary_monitor.commands.sweep import (
+    add_output_arguments,
+    add_planet_argument,
+    finish,
+    model_from_args,
+    out_dir,
+    progress_bar,
+)
 from planetary_monitor.gearbox.arclength import ContinuationSettings, continue_orbits, speed_unit
 from planetary_monitor.gearbox.export import sweep_header, sweep_rows, write_csv
 from planetary_monitor.gearbox.orbit_plots import plot_continuation
@@ -73,13 +80,7 @@ def add_parser(sub) -> None:
         default=None,
         help="mesh-frequency convention (default: the gear set's)",
     )
-    p.add_argument(
-        '--planet',
-        type=positive_int,
-        default=1,
-        metavar='I',
-        help='planet whose meshes are reported, 1..N (default 1)',
-    )
+    add_planet_argument(p)
     p.add_argument(
         '--steps-per-period',
         type=positive_int,
@@ -138,13 +139,7 @@ def add_parser(sub) -> None:
         metavar='S',
         help='speed step of --compare-sweep (default 50 rpm, or (B-A)/100)',
     )
-    p.add_argument('--json', action='store_true', help='print one JSON document on stdout')
-    p.add_argument('--out', metavar='DIR', help='write CSV, JSON and PNG files to DIR')
-    p.add_argument(
-        '--progress',
-        action='store_true',
-        help='show a progress bar on stderr even when it is not a terminal',
-    )
+    add_output_arguments(p)
     p.set_defaults(func=run)
 
 

@@ -43,13 +43,7 @@ def add_model_arguments(p, transient: int = 150, kept: int = 50) -> None:
         help="mesh-frequency convention: 'physical' w_m = 2 pi f_m, 'paper' w_m = f_m "
         "(default: the gear set's excitation.convention)",
     )
-    p.add_argument(
-        '--planet',
-        type=positive_int,
-        default=1,
-        metavar='I',
-        help='planet whose meshes are reported, 1..N (default 1)',
-    )
+    add_planet_argument(p)
     p.add_argument(
         '--transient-periods',
         type=non_negative_int,
@@ -64,6 +58,22 @@ def add_model_arguments(p, transient: int = 150, kept: int = 50) -> None:
         metavar='P',
         help=f'excitation periods analysed in the steady state (default {kept})',
     )
+    add_output_arguments(p)
+
+
+def add_planet_argument(p) -> None:
+    """--planet I (1-based, default 1), the planet whose meshes are reported."""
+    p.add_argument(
+        '--planet',
+        type=positive_int,
+        default=1,
+        metavar='I',
+        help='planet whose meshes are reported, 1..N (default 1)',
+    )
+
+
+def add_output_arguments(p) -> None:
+    """--json, --out DIR and --progress of the model commands."""
     p.add_argument('--json', action='store_true', help='print one JSON document on stdout')
     p.add_argument('--out', metavar='DIR', help='write CSV, JSON and PNG files to DIR')
     p.add_argument(
