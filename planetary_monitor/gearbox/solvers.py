@@ -1089,48 +1089,14 @@ def _run_kernel(
 ):
     """Dispatch to a compiled kernel; returns [Newton solves, capped stages] (zeros for rk4)."""
     stats = np.zeros(2, dtype=np.int64)
+    n_per, n_steps, k_track = int(n_per), int(n_steps), int(k_track)
+    # the arguments both kernels take first, in their order
+    run = (q, v, s0, omega, h, n_per, n_steps, k_track, track, tau, xmax, xmin, poinc, samples)
     if method == 'rk4':
-        _rk4_run(
-            q,
-            v,
-            s0,
-            omega,
-            h,
-            int(n_per),
-            int(n_steps),
-            int(k_track),
-            track,
-            tau,
-            xmax,
-            xmin,
-            poinc,
-            samples,
-            system.kernel_args(),
-        )
+        _rk4_run(*run, system.kernel_args())
     elif method == 'trbdf2':
         pinv, gidxp, env = system.solve_ordering
-        _trbdf2_run(
-            q,
-            v,
-            s0,
-            omega,
-            h,
-            int(n_per),
-            int(n_steps),
-            int(k_track),
-            track,
-            tau,
-            xmax,
-            xmin,
-            poinc,
-            samples,
-            system.damping_matrix,
-            stats,
-            pinv,
-            gidxp,
-            env,
-            system.kernel_args(),
-        )
+        _trbdf2_run(*run, system.damping_matrix, stats, pinv, gidxp, env, system.kernel_args())
     else:
         raise ValueError(f"method must be 'trbdf2' or 'rk4', got {method!r}")
     return stats
