@@ -7,12 +7,11 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
-import threading
 import time
 
 import numpy as np
 import pytest
+from cli_process import CliProcesses
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
@@ -67,47 +66,12 @@ def publisher(ctx):
     node.destroy_node()
 
 
-class Record:
-    def __init__(self, *args: str):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), PYTHONUNBUFFERED='1')
-        self.popen = subprocess.Popen(
-            [sys.executable, '-m', 'planetary_monitor', 'record', *args],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            text=True,
-            env=env,
-        )
-        self.lines: list[str] = []
-        self._thread = threading.Thread(target=self._read, daemon=True)
-        self._thread.start()
-
-    def _read(self) -> None:
-        for line in self.popen.stderr:
-            self.lines.append(line.rstrip('\n'))
-
-    def wait(self, timeout_s: float) -> int:
-        rc = self.popen.wait(timeout_s)
-        self._thread.join(2.0)
-        return rc
-
-    def stop(self) -> None:
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait(5.0)
-        self.popen.stderr.close()
-
-
 @pytest.fixture
 def record():
-    started: list[Record] = []
-
-    def start(*args: str) -> Record:
-        started.append(Record(*args))
-        return started[-1]
-
-    yield start
-    for proc in started:
-        proc.stop()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), PYTHONUNBUFFERED='1')
+    group = CliProcesses(env, prefix=('record',), stdout=subprocess.DEVNULL)
+    yield group.start
+    group.kill_all()
 
 
 def wait_for(condition, timeout_s: float) -> bool:

@@ -9,14 +9,13 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_process import CliProcesses
 
 # Same discovery range as scripts/env.sh, for this process and its subprocesses.
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -430,65 +429,11 @@ def test_publisher_qos_from_bag():
 # --------------------------------------------------------------------------- subprocesses
 
 
-class Proc:
-    """A CLI subprocess whose stderr lines are collected by a thread."""
-
-    def __init__(self, *args: str):
-        self.popen = subprocess.Popen(
-            [sys.executable, '-m', 'planetary_monitor', *args],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            env=sub_env(),
-        )
-        self.lines: list[str] = []
-        self._thread = threading.Thread(target=self._read, daemon=True)
-        self._thread.start()
-
-    def _read(self) -> None:
-        for line in self.popen.stderr:
-            self.lines.append(line.rstrip('\n'))
-
-    def wait_line(self, text: str, timeout_s: float) -> bool:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if any(text in line for line in self.lines):
-                return True
-            if self.popen.poll() is not None:
-                self._thread.join(1.0)
-                return any(text in line for line in self.lines)
-            time.sleep(0.02)
-        return False
-
-    def wait(self, timeout_s: float) -> int:
-        rc = self.popen.wait(timeout_s)
-        self._thread.join(2.0)
-        return rc
-
-    def kill(self) -> None:
-        if self.popen.poll() is None:
-            self.popen.kill()
-            self.popen.wait(5.0)
-        for stream in (self.popen.stdout, self.popen.stderr):
-            stream.close()
-
-    @property
-    def stderr(self) -> str:
-        return '\n'.join(self.lines)
-
-
 @pytest.fixture
 def procs():
-    started: list[Proc] = []
-
-    def start(*args: str) -> Proc:
-        proc = Proc(*args)
-        started.append(proc)
-        return proc
-
-    yield start
-    for proc in started:
-        proc.kill()
+    group = CliProcesses(sub_env())
+    yield group.start
+    group.kill_all()
 
 
 def test_replay_subprocess_every_block_in_order(ctx, executor, tmp_path, procs):
