@@ -591,7 +591,7 @@ def modal_analysis(
 def state_eigenvalues(system) -> np.ndarray:
     """Eigenvalues lambda [1/s] of the damped linearised system.
 
-    All springs engaged at their mean stiffness (``system.linear_matrices('all', 'mean')``:
+    All springs engaged at their mean stiffness (``system.state_matrix('all', 'mean')``, from
     M, K, C of a :class:`planetary_monitor.gearbox.model.SpringSystem`), in first-order form
 
         x' = A x,   A = [[0, I], [-M^-1 K, -M^-1 C]],   x = (q, q').
@@ -606,11 +606,7 @@ def state_eigenvalues(system) -> np.ndarray:
     numpy.ndarray
         The 2 ndof eigenvalues, complex [1/s].
     """
-    M, K, C = system.linear_matrices('all', 'mean')
-    n = len(M)
-    mi = 1.0 / np.diag(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-K * mi[:, None], -C * mi[:, None]]])
-    return np.linalg.eigvals(A)
+    return np.linalg.eigvals(system.state_matrix('all', 'mean'))
 
 
 def n_real_eigenvalues(system) -> int:

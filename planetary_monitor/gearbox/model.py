@@ -483,6 +483,32 @@ class SpringSystem:
         C = (self.G.T * self.damping) @ self.G
         return np.diag(self.mass), K, C
 
+    def state_matrix(self, contact: str = 'all', stiffness: str = 'mean') -> np.ndarray:
+        """First-order system matrix of the linearised system.
+
+        x' = A x with x = (q, q') and A = [[0, I], [-M^-1 K, -M^-1 C]], M, K, C from
+        :meth:`linear_matrices`.
+
+        Parameters
+        ----------
+        contact, stiffness : str, optional
+            As for :meth:`linear_matrices` (default every spring engaged, mean stiffness).
+
+        Returns
+        -------
+        ndarray, shape (2 ndof, 2 ndof)
+            A; its eigenvalues are in [1/s].
+
+        Raises
+        ------
+        ValueError
+            If ``contact`` or ``stiffness`` is not one of its values.
+        """
+        M, K, C = self.linear_matrices(contact, stiffness)
+        n = len(M)
+        mi = 1.0 / np.diag(M)
+        return np.block([[np.zeros((n, n)), np.eye(n)], [-K * mi[:, None], -C * mi[:, None]]])
+
     def energy(self, q, v, s=0.0) -> np.ndarray:
         """Mechanical energy of the spring system.
 

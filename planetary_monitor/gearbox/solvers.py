@@ -873,7 +873,7 @@ def stable_step(system: SpringSystem) -> float:
     The smallest :func:`rk4_stability_radius` over the eigenvalues of the first-order system
     matrix [[0, I], [-M^-1 K, -M^-1 C]], for K with every spring engaged and with the
     dead-zone springs disengaged, each at the mean and at the peak mesh stiffness
-    (``SpringSystem.linear_matrices``). Cached per system object.
+    (``SpringSystem.state_matrix``). Cached per system object.
 
     Parameters
     ----------
@@ -889,14 +889,10 @@ def stable_step(system: SpringSystem) -> float:
     hit = _STEP_CACHE.get(key)
     if hit is not None and hit[0] is system:
         return hit[1]
-    n = system.ndof
     h = math.inf
     for contact in ('all', 'free'):
         for stiff in ('mean', 'max'):
-            M, K, C = system.linear_matrices(contact, stiff)
-            mi = 1.0 / np.diag(M)
-            A = np.block([[np.zeros((n, n)), np.eye(n)], [-K * mi[:, None], -C * mi[:, None]]])
-            for lam in np.linalg.eigvals(A):
+            for lam in np.linalg.eigvals(system.state_matrix(contact, stiff)):
                 if abs(lam) > 1e-9:
                     h = min(h, rk4_stability_radius(lam))
     _STEP_CACHE[key] = (system, h)

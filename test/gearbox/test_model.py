@@ -247,6 +247,24 @@ def test_linear_matrices_match_structure():
         np.testing.assert_allclose(np.diag(M), st.mass)
 
 
+def test_state_matrix_is_the_first_order_form():
+    """A = [[0, I], [-M^-1 K, -M^-1 C]] of linear_matrices, for each contact and stiffness."""
+    sy = build_model('dong2021').system
+    n = sy.ndof
+    for contact in ('all', 'free'):
+        for stiffness in ('mean', 'max'):
+            M, K, C = sy.linear_matrices(contact, stiffness)
+            A = sy.state_matrix(contact, stiffness)
+            assert A.shape == (2 * n, 2 * n)
+            np.testing.assert_array_equal(A[:n, :n], 0.0)
+            np.testing.assert_array_equal(A[:n, n:], np.eye(n))
+            Mi = np.linalg.inv(M)
+            np.testing.assert_allclose(A[n:, :n], -Mi @ K, rtol=1e-12, atol=0)
+            np.testing.assert_allclose(A[n:, n:], -Mi @ C, rtol=1e-12, atol=0)
+    with pytest.raises(ValueError):
+        sy.state_matrix('half')
+
+
 def test_mean_load_mapping(dong):
     """F_1 = T_1 / (b_c w_n^2 m_es r_bs), w_n^2 = k_sm (1/m_es + 1/m_ep); the static state
     shares T_1 / r_bs equally over the sun-planet meshes."""
