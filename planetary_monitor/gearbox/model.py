@@ -1165,6 +1165,15 @@ class NonlinearModel(_KinematicExcitation, _MeshOutputs):
         }
 
 
+def _convention(convention: str | None, excitation) -> str:
+    """The excitation convention of a model: ``convention`` when given (not None or empty),
+    else the gear set's ``excitation.convention``; ValueError unless physical or paper."""
+    conv = convention or excitation.convention
+    if conv not in ('physical', 'paper'):
+        raise ValueError(f"convention must be 'physical' or 'paper', got {conv!r}")
+    return conv
+
+
 def build_model(gearset: GearSet | str, **options):
     """The dynamic model of a gear set, chosen by its ``kind``.
 
@@ -1227,9 +1236,7 @@ def _build_planetary(
     meshes = gs.meshes
     sup = gs.supports
     exc = gs.excitation
-    conv = convention or exc.convention
-    if conv not in ('physical', 'paper'):
-        raise ValueError(f"convention must be 'physical' or 'paper', got {conv!r}")
+    conv = _convention(convention, exc)
     b_c = gs.nondimensional.length_scale_m
 
     # ---- equivalent masses and Eq. 23 damping
@@ -1753,9 +1760,7 @@ class MeshOscillatorModel(_KinematicExcitation, _SingleSpringOutputs):
         """
         gs = load_gearset(gearset) if isinstance(gearset, str) else gearset
         exc = gs.excitation
-        conv = convention or exc.convention
-        if conv not in ('physical', 'paper'):
-            raise ValueError(f"convention must be 'physical' or 'paper', got {conv!r}")
+        conv = _convention(convention, exc)
         b_c = gs.nondimensional.length_scale_m
         m_es = gs.equivalent_mass_kg('sun')
         m_ep = gs.equivalent_mass_kg('planet')
