@@ -1083,13 +1083,7 @@ class GearSet:
 def _cross_checks(gs: GearSet) -> None:
     src, d = gs.source, gs.data
     g = d.geometry
-    if g.ring_teeth != g.sun_teeth + 2 * g.planet_teeth:
-        raise GearSetError(
-            src,
-            'geometry.ring_teeth',
-            f'teeth cannot assemble: Z_r = {g.ring_teeth} but Z_s + 2 Z_p = '
-            f'{g.sun_teeth} + 2*{g.planet_teeth} = {g.sun_teeth + 2 * g.planet_teeth}',
-        )
+    _teeth_check(src, g)
     n = d.planets.count
     angles = d.planets.position_angles_deg
     if angles is None:
