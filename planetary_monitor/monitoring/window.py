@@ -44,7 +44,11 @@ from planetary_monitor.dsp.data_quality import ContinuityCounts
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
 from planetary_monitor.errors import SeverityError, TSAError, WindowError
 from planetary_monitor.gearbox.gearset import GearSet
-from planetary_monitor.gearbox.kinematics import FRACTIONAL_MESH_ORDERS, kinematics
+from planetary_monitor.gearbox.kinematics import (
+    FRACTIONAL_MESH_ORDERS,
+    ParallelKinematics,
+    kinematics,
+)
 from planetary_monitor.monitoring.baseline import Baseline
 from planetary_monitor.monitoring.config import PipelineConfig
 from planetary_monitor.status import Level
@@ -556,20 +560,20 @@ def _mesh_phase(
     band), the first and last :func:`~planetary_monitor.dsp.tsa.mesh_line_guard` samples
     left out (their tracked phase is extrapolated)."""
     if config.tsa_reference == 'mesh_line':
-        if hasattr(k, 'n_planets'):
-            track = 0.5 * k.n_planets * k.carrier_hz
-        else:
+        if isinstance(k, ParallelKinematics):
             track = 0.5 * min(k.fault_hz.values())
+        else:
+            track = 0.5 * k.n_planets * k.carrier_hz
         phase = tsa.mesh_phase_from_signal(x, fs, k.mesh_hz, track)
         guard = tsa.mesh_line_guard(fs, track)
         if x.size > 4 * guard:
             return x[guard:-guard], phase[guard:-guard]
         return x, phase
     shaft_hz = rad_s_to_hz(speed_rad_s)
-    if hasattr(k, 'n_planets'):  # sun input, ring fixed: f_m = Z_s Z_r / (Z_s + Z_r) f_in
-        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
-    else:  # f_m = Z f_in of the input shaft's wheel
+    if isinstance(k, ParallelKinematics):  # f_m = Z f_in of the input shaft's wheel
         mesh_per_rev = k.pinion_teeth if k.input == 'pinion' else k.gear_teeth
+    else:  # sun input, ring fixed: f_m = Z_s Z_r / (Z_s + Z_r) f_in
+        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
     return x, (
         mesh_per_rev
         * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
