@@ -80,6 +80,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import dataclasses
 import functools
 import hashlib
 import math
@@ -775,7 +776,7 @@ def gfd_channel(channel: str) -> dict:
         out['broken'][w.start_s] = bool(hits)
         levels = {short_name(s.name): s for s in w.statuses}
         for key, (check, value) in GFD_EVIDENCE.items():
-            v = dict(levels[check].values).get(value)
+            v = dict(levels[check].values).get(value) if value else None
             if v is not None and math.isfinite(float(v)):
                 out['evidence'][key].append(float(v))
         for n in hits:
@@ -783,12 +784,24 @@ def gfd_channel(channel: str) -> dict:
             if n in NAMING_CHECKS:
                 key = f'{n}: {_gfd_named(levels[n])}'
                 out['named'][key] = out['named'].get(key, 0) + 1
+    # the recordings carry a nominal speed only (no tachometer): the shaft averages again
+    # with the mesh phase tracked on the mesh line, baseline and all
+    tracked = dataclasses.replace(config, tsa_reference='mesh_line')
+    healthy = analyze_bag(bags / 'gfd_healthy', gearset, tracked, **opts)
+    frozen = Baseline.from_dict(healthy.baseline.to_dict())
+    for w in analyze_bag(bags / 'gfd_broken_tooth', gearset, tracked, frozen, **opts).windows:
+        values = dict({short_name(s.name): s for s in w.statuses}['gear condition'].values)
+        for m in ('pinion', 'gear'):
+            v = values.get(f'{m}_fm4_rise_db')
+            if v is not None and math.isfinite(float(v)):
+                out['evidence'].setdefault(f'FM4 rise, mesh-line phase {m}', []).append(float(v))
     return out
 
 
 #: What the broken-tooth windows show, per channel (the medians are printed): the sideband
 #: bands' rise over the baseline (the level's) and out of the window's floor too (the
-#: naming's), the rise of each shaft average's FM4.
+#: naming's), the rise of each shaft average's FM4, with the mesh phase from the bags' speed
+#: and tracked on the mesh line (filled in by :func:`gfd_channel`).
 GFD_EVIDENCE = {
     f'{label} {m}': (check, f'{m}_{value}')
     for label, check, value in (
@@ -797,7 +810,7 @@ GFD_EVIDENCE = {
         ('FM4 rise', 'gear condition', 'fm4_rise_db'),
     )
     for m in ('pinion', 'gear')
-}
+} | {f'FM4 rise, mesh-line phase {m}': ('gear condition', '') for m in ('pinion', 'gear')}
 
 
 def _gfd_named(status) -> str:
@@ -844,7 +857,8 @@ def gfd_lines(workers: int = 2) -> list[str]:
     )
     lines.append(
         'broken-tooth windows, medians [dB] (pinion, gear): sideband rise over the baseline, '
-        "out of the window's floor too; shaft-average FM4 rise"
+        "out of the window's floor too; shaft-average FM4 rise, phase from the speed and "
+        'tracked on the mesh line'
     )
     for r in runs:
         evidence = r.get('evidence', {})
