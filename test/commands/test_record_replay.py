@@ -148,7 +148,9 @@ class SuitePublisher(Node):
 
 
 class BlockListener(Node):
-    """Records what arrives on the vibration topic (and /clock) with receive times."""
+    """Records what arrives on the vibration topic (and /clock) with the times the publisher
+    sent each block (the middleware's source timestamp: the player's pacing, whenever this
+    process gets to run its callbacks)."""
 
     def __init__(self, ctx, clock: bool = False):
         super().__init__(unique('listener'), context=ctx)
@@ -176,8 +178,8 @@ class BlockListener(Node):
                 QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT),
             )
 
-    def _on_block(self, msg) -> None:
-        self.times.append(time.monotonic())
+    def _on_block(self, msg, info) -> None:
+        self.times.append(info['source_timestamp'] / NS)
         self.blocks.append(from_multiarray(msg))
 
 
