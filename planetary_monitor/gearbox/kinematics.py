@@ -185,6 +185,11 @@ class Kinematics(_MeshLines):
         return self.n_planets * self.carrier_hz
 
     @property
+    def mesh_per_input_rev(self) -> float:
+        """Mesh cycles per input (sun) turn, f_m / f_s = Z_s Z_r / (Z_s + Z_r)."""
+        return self.sun_teeth * self.ring_teeth / (self.sun_teeth + self.ring_teeth)
+
+    @property
     def gear_ratio(self) -> float:
         """Speed ratio sun : carrier, 1 + Z_r / Z_s."""
         return 1.0 + self.ring_teeth / self.sun_teeth
@@ -297,6 +302,11 @@ class ParallelKinematics(_MeshLines):
     @property
     def sideband_spacing_hz(self) -> float:
         return self.input_hz
+
+    @property
+    def mesh_per_input_rev(self) -> int:
+        """Mesh cycles per input turn, f_m / f_in: the input wheel's tooth count."""
+        return self.pinion_teeth if self.input == 'pinion' else self.gear_teeth
 
     @property
     def fault_hz(self) -> dict[str, float]:

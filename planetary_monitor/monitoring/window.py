@@ -530,7 +530,6 @@ def condition_indicators(
             )
         out.update({f'tsa_{key}': value for key, value in tsa_values.items()})
         if gearset.is_planetary:
-            mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
             lattice = tsa.fault_lattice(k.sun_teeth, k.planet_teeth, k.ring_teeth, k.n_planets)
             powers = tsa.lattice_powers(
                 x_tsa,
@@ -538,7 +537,7 @@ def condition_indicators(
                 phase,
                 lattice,
                 samples_per_tooth=c.tsa_samples_per_tooth,
-                exclude_orders=(1.0 / mesh_per_rev,),
+                exclude_orders=(1.0 / k.mesh_per_input_rev,),
                 resampled=resampled,
             )
             out.update({LATTICE_PREFIX + key: value for key, value in powers.items()})
@@ -570,12 +569,8 @@ def _mesh_phase(
             return x[guard:-guard], phase[guard:-guard]
         return x, phase
     shaft_hz = rad_s_to_hz(speed_rad_s)
-    if isinstance(k, ParallelKinematics):  # f_m = Z f_in of the input shaft's wheel
-        mesh_per_rev = k.pinion_teeth if k.input == 'pinion' else k.gear_teeth
-    else:  # sun input, ring fixed: f_m = Z_s Z_r / (Z_s + Z_r) f_in
-        mesh_per_rev = k.sun_teeth * k.ring_teeth / (k.sun_teeth + k.ring_teeth)
     return x, (
-        mesh_per_rev
+        k.mesh_per_input_rev
         * np.concatenate([[0.0], np.cumsum(0.5 * (shaft_hz[1:] + shaft_hz[:-1]))])
         / fs
     )
