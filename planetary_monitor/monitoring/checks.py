@@ -685,6 +685,13 @@ class SidebandFault(SpectralCheck):
     def _ratios(
         window: Window, reference: Mapping[str, float], window_floor: bool = False
     ) -> np.ndarray:
+        """The level's ratios of :meth:`_line_ratios` (with ``window_floor``, the naming's)."""
+        return SidebandFault._line_ratios(window, reference)[1 if window_floor else 0]
+
+    @staticmethod
+    def _line_ratios(
+        window: Window, reference: Mapping[str, float]
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``max(E_i, N_i) / max(B_i, N_i)`` of every sideband line i of the window: its
         energy against the baseline's, both measured no lower than the baseline's noise
         floor ``N_i`` (``sideband_noise{i}`` of the baseline; 0 where an older baseline
@@ -693,21 +700,27 @@ class SidebandFault(SpectralCheck):
         the floor of the window it is in along with its lines (a broken tooth's impacts
         are broadband), so the window's own floor would let the fault mask itself.
 
-        With ``window_floor``, ``N_i = max(N_i,window, N_i,baseline)``: a line counts only as
-        far as it stands out of the floor of both, the evidence of a member's own comb (a
-        rise of the lines together with the floor between them is no comb)."""
+        Returns (level's ratios, naming's ratios): the naming's with ``N_i =
+        max(N_i,window, N_i,baseline)``, a line counting only as far as it stands out of the
+        floor of both, the evidence of a member's own comb (a rise of the lines together
+        with the floor between them is no comb). The lines are read once for both."""
         ind = window.indicators
         n_lines = window.lines.offsets.size
         now = np.array([ind[f'sideband_line{i}'] for i in range(n_lines)])
         ref = np.array([reference.get(f'sideband_line{i}', math.nan) for i in range(n_lines)])
         if not np.all(np.isfinite(ref)):
             raise BaselineError("the baseline does not hold this gear set's sideband lines")
-        noise = np.array([reference.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
-        if window_floor:
-            noise = np.maximum(noise, [ind.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
-        noise = np.where(np.isfinite(noise), noise, 0.0)
+        base_floor = np.array([reference.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
+        window_floor = np.array([ind.get(f'sideband_noise{i}', 0.0) for i in range(n_lines)])
         tiny = 1e-30
-        return (np.maximum(now, noise) + tiny) / (np.maximum(ref, noise) + tiny)
+        level, naming = (
+            (np.maximum(now, noise) + tiny) / (np.maximum(ref, noise) + tiny)
+            for noise in (
+                np.where(np.isfinite(n), n, 0.0)
+                for n in (base_floor, np.maximum(base_floor, window_floor))
+            )
+        )
+        return level, naming
 
     def evaluate(self, window: Window, config: PipelineConfig) -> CheckStatus:
         c = config
@@ -720,8 +733,7 @@ class SidebandFault(SpectralCheck):
         if base is None:
             return self.status(c, Level.OK, window.baseline_note, {**values, **PAUSED})
         member = window.lines.member
-        ratio = self._ratios(window, base)
-        line = self._ratios(window, base, window_floor=True)  # the naming's evidence
+        ratio, line = self._line_ratios(window, base)  # the level's, the naming's evidence
         r_db = 10.0 * np.log10(line)
         count = np.sum([member[m] for m in members], axis=0)
         rise, line_rise, score, has_exclusive = {}, {}, {}, {}
