@@ -770,15 +770,12 @@ def gfd_channel(channel: str) -> dict:
         return out
     frozen = Baseline.from_dict(healthy.baseline.to_dict())
     broken = analyze_bag(bags / 'gfd_broken_tooth', gearset, config, frozen, **opts)
-    out['evidence'] = {key: [] for key in GFD_EVIDENCE}
+    out['evidence'] = {}
     for w in broken.windows:
         hits = _gfd_alarms(w)
         out['broken'][w.start_s] = bool(hits)
         levels = {short_name(s.name): s for s in w.statuses}
-        for key, (check, value) in GFD_EVIDENCE.items():
-            v = dict(levels[check].values).get(value) if value else None
-            if v is not None and math.isfinite(float(v)):
-                out['evidence'][key].append(float(v))
+        _gfd_evidence(levels, GFD_EVIDENCE, out['evidence'])
         for n in hits:
             out['checks'][n] = out['checks'].get(n, 0) + 1
             if n in NAMING_CHECKS:
@@ -790,18 +787,24 @@ def gfd_channel(channel: str) -> dict:
     healthy = analyze_bag(bags / 'gfd_healthy', gearset, tracked, **opts)
     frozen = Baseline.from_dict(healthy.baseline.to_dict())
     for w in analyze_bag(bags / 'gfd_broken_tooth', gearset, tracked, frozen, **opts).windows:
-        values = dict({short_name(s.name): s for s in w.statuses}['gear condition'].values)
-        for m in ('pinion', 'gear'):
-            v = values.get(f'{m}_fm4_rise_db')
-            if v is not None and math.isfinite(float(v)):
-                out['evidence'].setdefault(f'FM4 rise, mesh-line phase {m}', []).append(float(v))
+        levels = {short_name(s.name): s for s in w.statuses}
+        _gfd_evidence(levels, GFD_TRACKED_EVIDENCE, out['evidence'])
     return out
+
+
+def _gfd_evidence(levels: dict, spec: dict, into: dict) -> None:
+    """Append to ``into[key]`` every finite status value ``spec[key] = (check, value)`` of one
+    window's statuses ``levels`` (by check name)."""
+    for key, (check, value) in spec.items():
+        v = dict(levels[check].values).get(value)
+        if v is not None and math.isfinite(float(v)):
+            into.setdefault(key, []).append(float(v))
 
 
 #: What the broken-tooth windows show, per channel (the medians are printed): the sideband
 #: bands' rise over the baseline (the level's) and out of the window's floor too (the
-#: naming's), the rise of each shaft average's FM4, with the mesh phase from the bags' speed
-#: and tracked on the mesh line (filled in by :func:`gfd_channel`).
+#: naming's), the rise of each shaft average's FM4 with the mesh phase from the bags' speed;
+#: then (``GFD_TRACKED_EVIDENCE``) that rise with the phase tracked on the mesh line.
 GFD_EVIDENCE = {
     f'{label} {m}': (check, f'{m}_{value}')
     for label, check, value in (
@@ -810,7 +813,11 @@ GFD_EVIDENCE = {
         ('FM4 rise', 'gear condition', 'fm4_rise_db'),
     )
     for m in ('pinion', 'gear')
-} | {f'FM4 rise, mesh-line phase {m}': ('gear condition', '') for m in ('pinion', 'gear')}
+}
+GFD_TRACKED_EVIDENCE = {
+    f'FM4 rise, mesh-line phase {m}': ('gear condition', f'{m}_fm4_rise_db')
+    for m in ('pinion', 'gear')
+}
 
 
 def _gfd_named(status) -> str:
@@ -866,7 +873,7 @@ def gfd_lines(workers: int = 2) -> list[str]:
             f'{r["channel"]:<7} '
             + '  '.join(
                 f'{float(np.median(evidence[k])):+.1f}' if evidence.get(k) else '-'
-                for k in GFD_EVIDENCE
+                for k in (*GFD_EVIDENCE, *GFD_TRACKED_EVIDENCE)
             )
         )
     lines += [
