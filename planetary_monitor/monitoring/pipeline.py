@@ -199,8 +199,10 @@ class MonitoringPipeline:
         )
         self._speeds: deque[tuple[float, float]] = deque(maxlen=4096)  # (stamp_s, rad/s)
         self._buffer: list[np.ndarray] = []
-        self._buffer_header_speed: list[tuple[float, float]] = []
+        # (mid-block stamp_s, header rad/s, end of the block in samples since the buffer began)
+        self._buffer_header_speed: list[tuple[float, float, int]] = []
         self._buffer_n = 0
+        self._buffer_hopped = 0  # samples hopped off the buffer since it began
         self._buffer_start_s: float | None = None
         self._fs: float | None = None
         self._channel_index: int | None = None
@@ -392,8 +394,14 @@ class MonitoringPipeline:
         ):
             header_speed = math.nan
         self._buffer.append(x)
-        self._buffer_header_speed.append((block.stamp_s + 0.5 * block.duration_s, header_speed))
         self._buffer_n += x.size
+        self._buffer_header_speed.append(
+            (
+                block.stamp_s + 0.5 * block.duration_s,
+                header_speed,
+                self._buffer_hopped + self._buffer_n,
+            )
+        )
         out = []
         n_win = self._window_samples()
         hop = max(1, int(round(n_win * (1.0 - c.overlap))))
@@ -420,10 +428,20 @@ class MonitoringPipeline:
             self._buffer = [rest]
             self._buffer_n = rest.size
             self._buffer_start_s = start + hop / self._fs
-            self._buffer_header_speed = [
-                (t, v) for t, v in self._buffer_header_speed if t >= self._buffer_start_s - 1.0
-            ]
+            self._buffer_hopped += hop
+            self._prune_header_speeds()
         return out
+
+    def _prune_header_speeds(self) -> None:
+        """Keep the block-header speeds a buffered or later sample can need: those of the
+        blocks with samples still in the buffer and, before them, the last finite one (the
+        left end of the interpolation at the buffer's first sample); none stamped more than
+        1 s before that sample. So they never outnumber the buffered samples by more than one."""
+        floor = self._buffer_start_s - 1.0
+        kept = [e for e in self._buffer_header_speed if e[0] >= floor]
+        held = [e for e in kept if e[2] > self._buffer_hopped]
+        gone = [e for e in kept if e[2] <= self._buffer_hopped and math.isfinite(e[1])]
+        self._buffer_header_speed = gone[-1:] + held
 
     def _window_samples(self) -> int:
         """Window length [samples]: window_revs at the latest known speed, else window_s."""
@@ -439,7 +457,7 @@ class MonitoringPipeline:
 
     def _reset_buffer(self) -> None:
         self._buffer, self._buffer_n, self._buffer_start_s = [], 0, None
-        self._buffer_header_speed = []
+        self._buffer_header_speed, self._buffer_hopped = [], 0
 
     def _reset_quality(self) -> None:
         self._events: dict[str, int] = {}
@@ -479,7 +497,7 @@ class MonitoringPipeline:
         c = self.config
         pts = [(t, v) for t, v in self._speeds if start_s - c.stale_after_s <= t <= end_s + 0.5]
         if not pts:
-            pts = [(t, v) for t, v in self._buffer_header_speed if math.isfinite(v)]
+            pts = [(t, v) for t, v, _ in self._buffer_header_speed if math.isfinite(v)]
         if not pts:
             return None
         t, v = np.array(pts).T

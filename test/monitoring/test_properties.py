@@ -166,6 +166,10 @@ def test_the_pipeline_never_raises_and_stays_bounded(ops):
     assert all(isinstance(s.level, Level) for s in statuses)
 
 
+@example(  # one-sample 1000 s blocks whose stamps run ahead of the samples: the header
+    # speeds of blocks already hopped off the buffer must not pile up
+    [('vib', 0, 1.0, 0.001, 1, 1, 'sine', 0.0), ('vib', 0, 2.0, 0.001, 1, 1, 'sine', 0.0)]
+)
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(operations)
 def test_repeating_any_input_does_not_grow_the_state(ops):
