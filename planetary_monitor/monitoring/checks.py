@@ -910,17 +910,8 @@ class GearCondition(SpectralCheck):
         ind = window.indicators
         out = {}
         for s in sorted({key.split('_')[1] for key in ind if key.startswith('tsa_')}):
-            fm4_0 = reference.get(f'tsa_{s}_fm4', 0.0)
-            fm4 = ind.get(f'tsa_{s}_fm4', 0.0)
-            rise = difference_rise_db(ind, reference, s)
-            if math.isfinite(rise):
-                out[f'gear {s} difference'] = rise
-            if fm4_0 > 0 and fm4 > 0:
-                out[f'gear {s} fm4'] = db(fm4 / fm4_0)
-        for name, key in LATTICE_STATISTICS.items():
-            now, ref = ind.get(key, 0.0), reference.get(key, 0.0)
-            if now > 0 and ref > 0:
-                out[name] = db(now / ref)
+            out.update(_shaft_rises(ind, reference, s)[1])
+        out.update(_lattice_rises(ind, reference))
         return out
 
     @fill_doc(_DOC)
@@ -959,20 +950,17 @@ class GearCondition(SpectralCheck):
             )
         evidence: dict[str, float] = {}
         excess: dict[str, float] = {}
+        changes: dict[str, float] = {}  # the deviations of the shafts with evidence
         for s in shafts:
-            try:
-                r2_0 = base[f'tsa_{s}_residual_m2']
-                d4_0 = base[f'tsa_{s}_difference_m4']
-                e2_0 = base[f'tsa_{s}_envelope_m2']
-                fm4_0 = base[f'tsa_{s}_fm4']
-            except KeyError:
+            if any(
+                f'tsa_{s}_{moment}' not in base
+                for moment in ('residual_m2', 'difference_m4', 'envelope_m2', 'fm4')
+            ):
                 continue
+            r2_0, e2_0 = base[f'tsa_{s}_residual_m2'], base[f'tsa_{s}_envelope_m2']
             na4 = ind[f'tsa_{s}_residual_m4'] / r2_0**2 if r2_0 > 0 else math.nan
             nb4 = ind[f'tsa_{s}_envelope_m4'] / e2_0**2 if e2_0 > 0 else math.nan
-            rises = {
-                'difference': difference_rise_db(ind, base, s) if d4_0 > 0 else math.nan,
-                'fm4': db(ind[f'tsa_{s}_fm4'] / fm4_0) if fm4_0 > 0 else math.nan,
-            }
+            rises, shaft_changes = _shaft_rises(ind, base, s)
             values.update(
                 {
                     f'{s}_na4': na4,
@@ -985,16 +973,17 @@ class GearCondition(SpectralCheck):
             if finite:
                 evidence[s] = max(finite)
                 excess[s] = ind[f'tsa_{s}_residual_m2'] - r2_0
+                changes.update(shaft_changes)
         if not evidence:
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
         top_shaft = max(evidence, key=evidence.get)
         top = evidence[top_shaft]
+        changes.update(_lattice_rises(ind, base))
         gear_floors = (c.gear_warn_db, c.gear_error_db)  # the averages' and the sun comb's
         floors = {LATTICE_RING: (c.lattice_warn_db, c.lattice_error_db)}
         graded_x = {
             name: self.limits(name, d, window, c, floors.get(name, gear_floors))
-            for name, d in self.deviations(window, base).items()
-            if name in LATTICE_STATISTICS or name.split(' ')[1] in evidence
+            for name, d in changes.items()
         }
         if not graded_x:
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
@@ -1056,6 +1045,37 @@ class GearCondition(SpectralCheck):
             f'energy than any other member); averages up to {top:+.1f} dB over baseline',
             values,
         )
+
+
+def _shaft_rises(
+    ind: Mapping[str, float], ref: Mapping[str, float], shaft: str
+) -> tuple[dict[str, float], dict[str, float]]:
+    """One shaft average's rises over the reference [dB], as :class:`GearCondition` reports
+    them (``difference``: :func:`difference_rise_db`; ``fm4``: ``10 log10(FM4 / FM4_0)``, NaN
+    without FM4_0) and as it grades them (its deviations ``gear <shaft> difference`` where
+    finite, ``gear <shaft> fm4`` where both FM4 are positive)."""
+    fm4, fm4_0 = ind.get(f'tsa_{shaft}_fm4', 0.0), ref.get(f'tsa_{shaft}_fm4', 0.0)
+    rises = {
+        'difference': difference_rise_db(ind, ref, shaft),
+        'fm4': db(fm4 / fm4_0) if fm4_0 > 0 else math.nan,
+    }
+    graded = {}
+    if math.isfinite(rises['difference']):
+        graded[f'gear {shaft} difference'] = rises['difference']
+    if fm4_0 > 0 and fm4 > 0:
+        graded[f'gear {shaft} fm4'] = rises['fm4']
+    return rises, graded
+
+
+def _lattice_rises(ind: Mapping[str, float], ref: Mapping[str, float]) -> dict[str, float]:
+    """The planet-pass lattice's statistics' rises ``10 log10(now / ref)`` [dB] over the
+    reference, by deviation name, where both are positive."""
+    out = {}
+    for name, key in LATTICE_STATISTICS.items():
+        now, before = ind.get(key, 0.0), ref.get(key, 0.0)
+        if now > 0 and before > 0:
+            out[name] = db(now / before)
+    return out
 
 
 def difference_rise_db(ind: Mapping[str, float], ref: Mapping[str, float], shaft: str) -> float:
