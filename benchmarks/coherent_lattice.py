@@ -30,7 +30,11 @@ onset for ``R`` up to 30 s): its own member's rise and the largest over the memb
 prints, per ``R``, the healthy spread, every faulty case of severity >= 0.1 with whether
 the pipeline (``detection_eval.run_case``, default parameters) detected it, and how many
 of the faulty cases stand above the largest healthy value (what a detector on that record
-could find with no healthy record alarmed); last, one line
+could find with no healthy record alarmed). Each member's lattice is also held to its own
+healthy maximum (``members_above``: the members whose rise exceeds the largest healthy rise
+of that member; the healthy case that holds each maximum and its SNR are printed), as a
+detector grading each lattice on its own spread would; the line
+``coherent_lattice_by_member`` before the last counts those. Last, one line
 
     coherent_lattice record_s R... healthy_max_db Y... above_healthy_max K...
         misses_above M... of N faults, P misses
@@ -174,23 +178,33 @@ def coherent_lines(results: list[dict]) -> list[str]:
     faulty = [r for r in results if r['case'].member and r['case'].severity >= 0.1]
     misses = [r for r in faulty if not r['detected']]
     lines, tops, above, above_miss = [], [], [], []
+    member_tops, member_above, member_miss = [], [], []
     for length in lengths:
-        healthy = []
+        healthy, owners = [], []
         for r in results:
             ends, rises = r['records'][length]
             keep = ends <= (de.ONSET_S if r['case'].member else np.inf)
             if keep.any():
-                healthy.append(np.max(rises[keep], axis=1))
-        healthy = np.concatenate(healthy) if healthy else np.empty(0)
-        med, p99, top = de.spread(healthy)
+                healthy.append(rises[keep])
+                owners += [r['case']] * int(keep.sum())
+        healthy = np.concatenate(healthy) if healthy else np.empty((0, len(MEMBERS)))
+        med, p99, top = de.spread(np.max(healthy, axis=1))
+        by_member = np.max(healthy, axis=0) if healthy.size else np.full(len(MEMBERS), math.nan)
         tops.append(top)
+        member_tops.append(by_member)
+        held = [owners[i] for i in np.argmax(healthy, axis=0)] if healthy.size else []
         lines += [
             f'record {length:g} s, coherent: healthy records (healthy runs; faulty runs '
-            f'before the onset) {healthy.size}: max over members median {med:.2f} dB, '
-            f'99th percentile {p99:.2f}, max {top:.2f}',
-            'case class    sev   rpm    snr_dB variant    pipeline own_db  max_db  above',
+            f'before the onset) {healthy.shape[0]}: max over members median {med:.2f} dB, '
+            f'99th percentile {p99:.2f}, max {top:.2f}; max of each member '
+            + ', '.join(
+                f'{m} {v:.2f} (case {c.index}, {c.snr_db:g} dB)'
+                for m, v, c in zip(MEMBERS, by_member, held)
+            ),
+            'case class    sev   rpm    snr_dB variant    pipeline own_db  max_db  above '
+            'members_above',
         ]
-        n_above = n_miss = 0
+        n_above = n_miss = m_above = m_miss = 0
         for r in faulty:
             c = r['case']
             ends, rises = r['records'][length]
@@ -200,18 +214,30 @@ def coherent_lines(results: list[dict]) -> list[str]:
             hit = best > top
             n_above += hit
             n_miss += hit and not r['detected']
+            over = [m for m, v, t in zip(MEMBERS, row, by_member) if v > t]
+            m_above += bool(over)
+            m_miss += bool(over) and not r['detected']
             lines.append(
                 f'{c.index:<4} {c.label:<8} {c.severity:<5g} {c.speed_rpm:<6g} '
                 f'{c.snr_db:<6g} {c.variant:<10} {"yes" if r["detected"] else "no":<8} '
-                f'{own:<+7.2f} {best:<+7.2f} {"yes" if hit else "no"}'
+                f'{own:<+7.2f} {best:<+7.2f} {"yes" if hit else "no":<5} '
+                f'{",".join(over) or "-"}'
             )
         above.append(n_above)
         above_miss.append(n_miss)
+        member_above.append(m_above)
+        member_miss.append(m_miss)
         lines.append('')
 
     def join(values, fmt='{:g}'):
         return ' '.join(fmt.format(v) for v in values)
 
+    lines.append(
+        f'coherent_lattice_by_member record_s {join(lengths)} healthy_max_db '
+        + ' '.join('/'.join(f'{v:.2f}' for v in t) for t in member_tops)
+        + f' ({"/".join(MEMBERS)}) above_member_max {join(member_above)} misses_above '
+        f'{join(member_miss)} of {len(faulty)} faults, {len(misses)} misses'
+    )
     lines.append(
         f'coherent_lattice record_s {join(lengths)} healthy_max_db {join(tops, "{:.2f}")} '
         f'above_healthy_max {join(above)} misses_above {join(above_miss)} of '

@@ -119,8 +119,37 @@ def test_report_counts_the_faults_above_the_largest_healthy_record():
     )
     rows = {line.split()[0]: line.split() for line in lines if line[:1].isdigit()}
     assert set(rows) == {'5', '6', '7'}
-    assert rows['5'][-3:] == ['+0.90', '+0.90', 'no']
-    assert rows['6'][-3:] == ['+0.10', '+1.50', 'yes']
+    assert rows['5'][-4:] == ['+0.90', '+0.90', 'no', 'sun']
+    assert rows['6'][-4:] == ['+0.10', '+1.50', 'yes', 'ring']
+    assert rows['7'][-1] == 'sun'
+
+
+def test_by_member_each_member_against_its_own_healthy_max():
+    # Each member is held to its own healthy maximum: a fault under the largest healthy
+    # value of all members but over its member's own counts (case 5: sun 0.9 > 0.5).
+    ends = np.arange(20.0, 46.0)
+    healthy = _result(48, '', 0.0, False, {20.0: (ends, np.tile([0.5, 1.0, 0.2], (26, 1)))})
+    quiet = np.zeros((26, 3))
+    quiet[-1] = [0.9, 0.1, 0.0]
+    under = np.zeros((26, 3))
+    under[-1] = [0.4, 0.9, 0.1]  # every member under its own max
+    lines = cl.coherent_lines(
+        [
+            healthy,
+            _result(5, 'sun', 0.1, False, {20.0: (ends, quiet)}),
+            _result(6, 'ring', 0.1, False, {20.0: (ends, under)}),
+        ]
+    )
+    assert lines[-2] == (
+        'coherent_lattice_by_member record_s 20 healthy_max_db 0.50/1.00/0.20 '
+        '(sun/planet/ring) above_member_max 1 misses_above 1 of 2 faults, 2 misses'
+    )
+    assert lines[0].endswith(
+        'max of each member sun 0.50 (case 48, 20 dB), planet 1.00 (case 48, 20 dB), '
+        'ring 0.20 (case 48, 20 dB)'
+    )
+    rows = {line.split()[0]: line.split() for line in lines if line[:1].isdigit()}
+    assert rows['5'][-1] == 'sun' and rows['6'][-1] == '-'
 
 
 def test_report_of_nothing_is_refused():
