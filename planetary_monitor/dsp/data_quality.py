@@ -288,7 +288,7 @@ class BlockStatus:
     ``sequence_status``: ``'first'`` | ``'ok'`` | ``'gap'`` | ``'duplicate'``
     | ``'out_of_order'`` | ``'restart'``. ``missing_blocks`` > 0 only for
     ``'gap'``. ``stamp_error_s = stamp_s - expected_stamp_s`` (NaN when not
-    checked: first block, duplicates, out-of-order, restarts).
+    checked: first block, duplicates, out-of-order).
 
     Attributes
     ----------
@@ -380,17 +380,24 @@ class BlockContinuityTracker:
       order (a late block; earlier ``missing_blocks`` are not decremented).
     * ``sequence < last - max_reorder``: restart of the publisher; the
       tracker resynchronises on it (history of received sequences cleared).
+    * ``sequence <= last`` (a repeated or late number) while the time went on:
+      ``stamp_s >= end_prev - stamp_tolerance_s``, where ``end_prev = stamp_prev
+      + n_prev / fs_prev`` is the end of the last in-sequence block. A duplicate
+      or late block starts before that end; this one does not, so its
+      publisher's counter restarted: a restart too.
 
     With ``sequence_modulus`` (e.g. ``2**32``) differences are taken modulo
     it, so counter wrap-around is not a restart.
 
     Only in-sequence blocks (ok / gap / first / restart) advance the timing
-    reference. For ok/gap blocks:
+    reference, and each (but the first) is checked against the previous one:
 
     * sample-rate change: ``|fs - fs_prev| / fs_prev > rate_tolerance``.
     * timestamp: ``expected = stamp_prev + (1 + missing) * n_prev / fs_prev``
-      (missing blocks assumed the same length as the previous one); a
-      discontinuity is ``|stamp_s - expected| > stamp_tolerance_s``.
+      (missing blocks assumed the same length as the previous one; ``missing =
+      0`` for a restart: the time should go on); a discontinuity is ``|stamp_s -
+      expected| > stamp_tolerance_s``, ahead (samples lost) or behind (samples
+      overlapping).
 
     Counts accumulate in :attr:`window` (since the last :meth:`reset_window`)
     and :attr:`total` (since construction or :meth:`reset`).
@@ -508,26 +515,25 @@ class BlockContinuityTracker:
             return BlockStatus(seq, 'first', 0, False, False, nan, nan)
 
         delta = self._delta(seq)
-        if delta < -self.max_reorder:
+        missing = 0
+        if delta < -self.max_reorder or (delta < 1 and self._time_went_on(stamp)):
+            status = 'restart'
             self._bump('restarts')
             self._seen.clear()
             self._seen_set.clear()
-            self._accept(seq, stamp, rate, n)
-            return BlockStatus(seq, 'restart', 0, False, False, nan, nan)
-        if delta <= 0 and seq in self._seen_set:
+        elif delta < 1 and seq in self._seen_set:
             self._bump('duplicates')
             return BlockStatus(seq, 'duplicate', 0, False, False, nan, nan)
-        if delta < 1:
+        elif delta < 1:
             self._bump('out_of_order')
             self._remember(seq)
             return BlockStatus(seq, 'out_of_order', 0, False, False, nan, nan)
-
-        missing = delta - 1
-        status = 'ok'
-        if missing:
-            status = 'gap'
-            self._bump('gaps')
-            self._bump('missing_blocks', missing)
+        else:
+            missing = delta - 1
+            status = 'gap' if missing else 'ok'
+            if missing:
+                self._bump('gaps')
+                self._bump('missing_blocks', missing)
 
         rate_changed = bool(
             abs(rate - self._last_rate_hz) > self.rate_tolerance * abs(self._last_rate_hz)
@@ -544,6 +550,15 @@ class BlockContinuityTracker:
             self._bump('time_discontinuities')
         self._accept(seq, stamp, rate, n)
         return BlockStatus(seq, status, missing, rate_changed, discontinuity, expected, err)
+
+    def _time_went_on(self, stamp: float) -> bool:
+        """True when ``stamp`` is not before the end of the last in-sequence block (within
+        the stamp tolerance): a block with a repeated or late sequence number that does not
+        overlap the stream already received."""
+        if not self._last_rate_hz > 0:
+            return False
+        end = self._last_stamp_s + self._last_n / self._last_rate_hz
+        return stamp >= end - self.stamp_tolerance_s
 
     def _accept(self, seq: int, stamp: float, rate: float, n: int) -> None:
         self._last_seq = seq

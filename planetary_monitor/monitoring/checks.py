@@ -1282,6 +1282,7 @@ class DataQuality(Check):
             'rate_changes': counts.rate_changes,
             'duplicates': counts.duplicates + counts.out_of_order,
             'time_jumps': counts.time_discontinuities,
+            'restarts': counts.restarts,
             'rejected_messages': q.rejected,
             'samples': q.samples,
             'last_rejected': q.last_rejected,

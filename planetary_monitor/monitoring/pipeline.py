@@ -13,8 +13,9 @@ The pipeline buffers, windows and runs checks; it decides nothing itself:
 1. it buffers the analysed vibration channel (``channel``) and tracks data quality (block
    continuity, non-finite, clipped and dead samples, rejected messages);
 2. it cuts analysis windows ``window_s`` long (or ``window_revs`` input-shaft revolutions),
-   advanced by ``window_s (1 - overlap)``; a window never spans a discontinuity (gap,
-   restart, rate change, timestamp jump: the buffer restarts). A window is analysed only
+   advanced by ``window_s (1 - overlap)``; a window never spans a discontinuity (blocks
+   lost, a rate change, a block not starting where the previous one ended, whatever its
+   sequence number: the buffer restarts). A window is analysed only
    ``input_delay_s`` of data after its end, and takes the speed samples and the prediction by
    their stamps, so live (separate subscriptions) and offline (bag order) see the same inputs;
 3. it builds one frozen :class:`~planetary_monitor.monitoring.window.Window` per analysis
@@ -208,7 +209,6 @@ class MonitoringPipeline:
         self._channel_index: int | None = None
         self._channels: tuple[str, ...] | None = None
         self._tracker = BlockContinuityTracker()
-        self._last_end_s: float | None = None
         self._reset_quality()
         self._predictions: deque[Prediction] = deque(maxlen=64)  # by stamp; see _prediction_for
         self._last_seen: dict[str, float | None] = {
@@ -355,27 +355,18 @@ class MonitoringPipeline:
             else:
                 self._channel_index = block.channels.index(c.channel) if c.channel else 0
             self._reset_buffer()
-        if (
-            status.sequence_status in ('duplicate', 'out_of_order')
-            and self._last_end_s is not None
-            and block.stamp_s >= self._last_end_s - 1e-3
-        ):
-            # Sequence went back while time went on: the publisher restarted.
-            self._event(f'sequence restarted at {block.sequence}')
-            self._tracker.reset()
-            status = self._tracker.update(
-                block.sequence, block.stamp_s, block.sample_rate_hz, block.n_samples
-            )
         if status.sequence_status in ('duplicate', 'out_of_order'):
             return []  # counted by the tracker, not analysed twice
-        self._last_end_s = block.end_stamp_s
         if (
-            status.sequence_status in ('gap', 'restart')
+            status.sequence_status == 'gap'
             or status.rate_changed
             or status.time_discontinuity
             or (self._fs is not None and block.sample_rate_hz != self._fs)
         ):
-            self._reset_buffer()  # a window never spans a discontinuity
+            # A window never spans a discontinuity. A restart of the publisher's counter
+            # whose block starts where the last one ended has lost no samples: counted, and
+            # the buffer goes on.
+            self._reset_buffer()
         self._fs = block.sample_rate_hz
         q = assess_samples(block.samples, full_scale=c.full_scale or None)
         self._nonfinite += int(np.sum(q.nan_counts) + np.sum(q.inf_counts))

@@ -225,3 +225,41 @@ def test_gap_with_inconsistent_stamp_flags_both():
     assert st.expected_stamp_s == pytest.approx(4 * dt)
     assert st.stamp_error_s == pytest.approx(-dt)
     assert tr.window.time_discontinuities == 1 and tr.window.gaps == 1
+
+
+def test_a_repeated_or_late_sequence_while_time_goes_on_is_a_restart_checked_by_its_stamp():
+    # a duplicate or a late block starts before the end of the last in-sequence block; a
+    # repeated number on a block that starts at or after that end is the counter restarting
+    tr = BlockContinuityTracker()
+    dt = N / FS
+    for i in range(3):
+        tr.update(i, i * dt, FS, N)
+    on = tr.update(2, 3 * dt, FS, N)  # counter repeated, time contiguous: no sample lost
+    assert on.sequence_status == 'restart' and not on.time_discontinuity
+    assert on.stamp_error_s == pytest.approx(0.0, abs=1e-12)
+    assert tr.update(3, 4 * dt, FS, N).sequence_status == 'ok'
+    ahead = tr.update(3, 7 * dt, FS, N)  # repeated, and two blocks' time skipped
+    assert ahead.sequence_status == 'restart' and ahead.time_discontinuity
+    assert ahead.expected_stamp_s == pytest.approx(5 * dt)
+    assert ahead.stamp_error_s == pytest.approx(2 * dt)
+    late = tr.update(2, 6.5 * dt, FS, N)  # starts before the last block's end: a late block
+    dup = tr.update(3, 7 * dt, FS, N)  # the last block again
+    assert (late.sequence_status, dup.sequence_status) == ('out_of_order', 'duplicate')
+    assert not late.time_discontinuity and not dup.time_discontinuity
+    assert (tr.total.restarts, tr.total.time_discontinuities) == (2, 1)
+    assert (tr.total.out_of_order, tr.total.duplicates, tr.total.missing_blocks) == (1, 1, 0)
+
+
+def test_a_restart_far_back_is_checked_by_its_stamp():
+    tr = BlockContinuityTracker(max_reorder=8)
+    dt = N / FS
+    tr.update(1000, 0.0, FS, N)
+    tr.update(1001, dt, FS, N)
+    on = tr.update(0, 2 * dt, FS, N)  # the counter restarted, the time went on
+    assert on.sequence_status == 'restart' and not on.time_discontinuity
+    for i in range(1, 20):
+        tr.update(i, (2 + i) * dt, FS, N)
+    back = tr.update(0, 0.0, FS, N)  # replayed from the start: the time went back
+    assert back.sequence_status == 'restart' and back.time_discontinuity
+    assert back.stamp_error_s == pytest.approx(-22 * dt)
+    assert tr.total.restarts == 2 and tr.total.time_discontinuities == 1

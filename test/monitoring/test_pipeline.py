@@ -391,7 +391,7 @@ def test_publisher_restart_is_reported_and_analysis_resumes(gs):
     assert res, 'analysis must resume after a restart'
     assert (
         res[0].level('data quality') == Level.ERROR
-        and 'sequence restarted' in res[0].statuses[-1].message
+        and '1 sequence restarts' in res[0].statuses[-1].message
     )
     assert res[-1].level('data quality') == Level.OK
 

@@ -1,0 +1,156 @@
+"""Block continuity through the pipeline: on one stream, a block whose stamp jumps ahead or
+back, a repeated sequence number and a skipped one, each with and without the stamp
+agreeing. A window never holds samples from both sides of a discontinuity, the event is
+counted in the next window's data-quality status, and a restart that loses no samples does
+not throw the buffer away."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.gearbox.gearset import load_gearset
+from planetary_monitor.monitoring.pipeline import MonitoringPipeline, PipelineConfig
+from planetary_monitor.status import Level
+
+FS, N = 1024.0, 256
+D = N / FS  # block duration [s]; a window is four blocks
+CONFIG = PipelineConfig(window_s=4 * D, overlap=0.5, input_delay_s=0.0, alarm_k=1, alarm_n=1)
+BEFORE, AFTER = 1.0, 2.0  # sine amplitudes before and from the event block on
+SEQ0 = 200
+
+
+@pytest.fixture(scope='module')
+def gs():
+    return load_gearset('dong2021')
+
+
+def block(seq, stamp, amplitude):
+    t = stamp + np.arange(N) / FS
+    x = amplitude * np.sin(2 * np.pi * 64.0 * t)  # whole periods in every window: rms = a/sqrt 2
+    return SampleBlock(stamp, FS, seq, 157.08, ('a',), x[None, :])
+
+
+def run(gs, dseq, dstamp, *, before=3, after=12):
+    """``before`` contiguous blocks, then one whose sequence is ``dseq`` and stamp ``dstamp``
+    block durations off the next expected ones, then ``after`` blocks continuing it.
+    Returns (the event block, the windows completed from it on)."""
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(before):
+        assert not pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    event = block(SEQ0 + before + dseq, (before + dstamp) * D, AFTER)
+    windows = pipe.add_vibration(event)
+    for i in range(after):
+        windows += pipe.add_vibration(
+            block(event.sequence + 1 + i, event.end_stamp_s + i * D, AFTER)
+        )
+    return event, windows
+
+
+def rms(window):
+    return window.indicators['rms']
+
+
+def quality(window):
+    (status,) = [s for s in window.statuses if s.name.endswith('data quality')]
+    return status
+
+
+# (sequence step beyond +1, stamp step beyond one block [block durations], what it is)
+RESTARTED = [
+    (0, 0.5, ['1 timestamp jumps']),  # (a) samples lost, the sequence says none
+    (0, 20.0, ['1 timestamp jumps']),
+    (0, -0.5, ['1 timestamp jumps']),  # (b) overlapping the previous block
+    (0, -1.0, ['1 timestamp jumps']),  # (b) the previous block's stamp again
+    (0, -3.0, ['1 timestamp jumps']),  # (b) back to the stream's start
+    (2, 2.0, ['2 blocks lost']),  # (d) lost blocks, the stamp agrees
+    (2, 0.0, ['2 blocks lost', '1 timestamp jumps']),  # (d) lost, the stamp says none
+    (2, 5.0, ['2 blocks lost', '1 timestamp jumps']),  # (d) lost, the stamp disagrees
+    (-1, 2.0, ['1 timestamp jumps', '1 sequence restarts']),  # (c) repeated, time skipped
+    (-1, 0.5, ['1 timestamp jumps', '1 sequence restarts']),
+    (-150, 4.0, ['1 timestamp jumps', '1 sequence restarts']),  # far back, time skipped
+]
+
+
+@pytest.mark.parametrize('dseq, dstamp, problems', RESTARTED)
+def test_a_discontinuity_restarts_the_buffer_and_is_reported(gs, dseq, dstamp, problems):
+    event, windows = run(gs, dseq, dstamp)
+    assert windows, 'the analysis resumes after the discontinuity'
+    # the three blocks before it never reach a window: none holds samples of both sides
+    assert all(rms(w) == pytest.approx(AFTER / math.sqrt(2), rel=1e-6) for w in windows)
+    assert windows[0].start_s == pytest.approx(event.stamp_s)
+    first = quality(windows[0])
+    assert first.level == Level.ERROR
+    assert all(p in first.message for p in problems), first.message
+    assert quality(windows[-1]).level == Level.OK
+
+
+# repeated or earlier sequence numbers on a block starting where the previous one ended: the
+# publisher's counter restarted, no sample was lost, so the buffer goes on
+@pytest.mark.parametrize('dseq', [-1, -3, -150])
+def test_a_counter_restart_without_a_time_gap_keeps_the_buffer(gs, dseq):
+    event, windows = run(gs, dseq, 0.0)
+    spanning = [w for w in windows if w.start_s < event.stamp_s < w.end_s]
+    assert spanning, 'the samples on both sides are contiguous: one window may hold both'
+    first = quality(windows[0])
+    assert first.level == Level.ERROR and '1 sequence restarts' in first.message
+    assert 'timestamp jumps' not in first.message
+    assert first.values_dict()['restarts'] == '1'
+    assert quality(windows[-1]).level == Level.OK
+
+
+@pytest.mark.parametrize('dseq, dstamp', [(-1, -1.0), (-2, -2.0), (-1, -0.5)])
+def test_a_duplicate_block_is_counted_and_not_analysed(gs, dseq, dstamp):
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(3):
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    twice = block(SEQ0 + 3 + dseq, (3 + dstamp) * D, BEFORE)
+    bad = SampleBlock(twice.stamp_s, FS, twice.sequence, 157.08, ('a',), np.full((1, N), np.nan))
+    assert pipe.add_vibration(bad) == []
+    windows = []
+    for i in range(3, 12):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert windows[0].start_s == 0.0, 'the blocks around it are one stream'
+    first = quality(windows[0])
+    assert '1 duplicate/out-of-order blocks' in first.message
+    assert 'non-finite' not in first.message, 'its samples are never buffered'
+    assert all(rms(w) == pytest.approx(BEFORE / math.sqrt(2), rel=1e-6) for w in windows)
+
+
+def test_a_late_block_is_counted_and_not_analysed(gs):
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in (0, 1, 3):  # 2 missing: the buffer restarts at 3
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    late = SampleBlock(2 * D, FS, SEQ0 + 2, 157.08, ('a',), np.full((1, N), np.nan))
+    assert pipe.add_vibration(late) == []
+    windows = []
+    for i in range(4, 12):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert windows[0].start_s == pytest.approx(3 * D)
+    message = quality(windows[0]).message
+    assert '1 blocks lost' in message and '1 duplicate/out-of-order blocks' in message
+    assert 'non-finite' not in message
+
+
+def test_a_stamp_within_the_tolerance_is_no_event(gs):
+    event, windows = run(gs, 0, 0.5e-3 / D)
+    assert windows[0].start_s == 0.0
+    assert {quality(w).level for w in windows} == {Level.OK}
+
+
+def test_events_before_a_counter_restart_are_still_reported(gs):
+    """Blocks lost, then the counter restarting before the next window: both are counted
+    (resynchronising on the restart forgets no earlier event)."""
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(3):
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    pipe.add_vibration(block(SEQ0 + 5, 5 * D, BEFORE))  # 2 lost, the stamp agrees
+    windows = pipe.add_vibration(block(SEQ0 + 5, 6 * D, BEFORE))  # repeated, time goes on
+    for i in range(7, 14):
+        windows += pipe.add_vibration(block(SEQ0 + i - 1, i * D, BEFORE))
+    message = quality(windows[0]).message
+    assert '2 blocks lost' in message and '1 sequence restarts' in message, message
+    assert windows[0].start_s == pytest.approx(5 * D)
