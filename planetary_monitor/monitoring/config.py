@@ -253,7 +253,7 @@ class PipelineConfig:
     min_snr_db: float = 6.0  # a line is present this far above the floor
     predicted_line_fraction: float = 0.05  # predicted lines weaker than this are ignored
     sideband_warn_db: float = 4.5  # floors of the limits (defaults from the evaluation:
-    sideband_error_db: float = 9.0  # docs/alarms.md, benchmarks/detection_sweep.py)
+    sideband_error_db: float = 9.0  # docs/detection_evaluation.md, detection_sweep.py)
     level_warn_db: float = 4.5
     level_error_db: float = 9.0
     baseline_windows: int = 8
