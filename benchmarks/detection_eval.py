@@ -42,8 +42,9 @@ Design (fixed seeds; nothing here is tuned to a run or a file):
   description (gear set ``spectraquest_gfd``, windows of 16 input-shaft revolutions,
   0.69 s, for a 23 Hz shaft seen through a short recording; every threshold at its
   default), each of the four accelerometers analysed on its own. The baseline is learned
-  on the first ``baseline_windows`` windows of the healthy recording; false alarms are
-  counted on the healthy windows that share no sample with those (held out), detection and
+  on the first ``baseline_windows`` stationary windows of the healthy recording; false
+  alarms are counted on the healthy windows that share no sample with those (held out,
+  :func:`learning_and_held_out`), detection and
   naming on the broken-tooth recording against the frozen baseline; ``any``: a window
   alarmed on any channel. Vibration severity is not evaluated there: the bags' description
   declares the channels uncalibrated (``severity_calibrated`` false, ``GFD_PIPELINE`` of
@@ -721,15 +722,41 @@ def _gfd_alarms(window) -> list[str]:
     ]
 
 
+def learning_and_held_out(windows: list) -> tuple[list, list]:
+    """The learning windows of a recording and its held-out ones.
+
+    Learning: the stationary windows (``window.steady``) before the first window compared
+    with the baseline (its ``vibration level`` status carries ``baseline_rms``); a window
+    the stationarity gate pauses is not learned from, during the learning or after it.
+    Held out: the windows that start at or after both the end of the last learning window
+    and the first compared window (they share no sample with what was learned), paused or
+    not.
+
+    Parameters
+    ----------
+    windows : list of WindowResult
+        The recording's windows, in time order (``MonitoringPipeline`` results).
+    """
+
+    def compared(w) -> bool:
+        levels = {short_name(s.name): s for s in w.statuses}
+        return 'baseline_rms' in dict(levels['vibration level'].values)
+
+    first = min((w.start_s for w in windows if compared(w)), default=math.inf)
+    learning = [w for w in windows if w.start_s < first and w.window.steady]
+    until = max((w.end_s for w in learning), default=-math.inf)
+    return learning, [w for w in windows if w.start_s >= max(until, first)]
+
+
 def gfd_channel(channel: str) -> dict:
     """One channel of the SpectraQuest pair, held out (see the module docstring).
 
     The rig's own configuration comes with the bags (their gearbox description: gear set
     ``spectraquest_gfd``, windows of 16 input revolutions; every threshold at its default).
-    The pipeline learns its baseline on the first ``baseline_windows`` windows of the
-    healthy recording; the healthy windows that share no sample with those are the
-    held-out ones whose alarms are false alarms; the broken-tooth recording is analysed
-    against the frozen baseline.
+    The pipeline learns its baseline on the first ``baseline_windows`` stationary windows of
+    the healthy recording; the healthy windows that share no sample with those are the
+    held-out ones whose alarms are false alarms (:func:`learning_and_held_out`); the
+    broken-tooth recording is analysed against the frozen baseline.
     """
     from planetary_monitor.io.bag_io import open_bag  # noqa: PLC0415
     from planetary_monitor.monitoring.offline import analyze_bag  # noqa: PLC0415
@@ -742,14 +769,8 @@ def gfd_channel(channel: str) -> dict:
     opts = dict(keep_signal=False, keep_spectra=False)
     healthy = analyze_bag(bags / 'gfd_healthy', gearset, config, **opts)
     t0 = healthy.windows[0].start_s
-    learning = [
-        w
-        for w in healthy.windows
-        if 'baseline_rms'
-        not in dict({short_name(s.name): s for s in w.statuses}['vibration level'].values)
-    ]
+    learning, held = learning_and_held_out(healthy.windows)
     learned_until = max(w.end_s for w in learning) if learning else t0
-    held = [w for w in healthy.windows if w not in learning and w.start_s >= learned_until]
     out = {
         'channel': channel,
         'config': config,
@@ -842,8 +863,10 @@ def gfd_lines(workers: int = 2) -> list[str]:
     first = runs[0]
     lines = [
         f'SpectraQuest GFD pair (real data, {first["config"].window_revs:g}-revolution windows, '
-        f'default thresholds): baseline from the first {first["learning"]} healthy windows '
-        f'(0-{first["learned_s"]:.2f} s), false alarms on the healthy windows after them',
+        f'default thresholds): baseline from the first {first["config"].baseline_windows} '
+        'stationary healthy windows ('
+        + ', '.join(f'{r["channel"]} 0-{r["learned_s"]:.2f} s' for r in runs)
+        + '), false alarms on the healthy windows after them',
         'channel held_out false_alarms broken alarmed checks (windows) / member named',
     ]
     for r in runs:

@@ -5,7 +5,8 @@ from the bags (gear set, windows of 16 input-shaft revolutions) and every thresh
 default, the pipeline learns its baseline on the first windows of the healthy recording;
 the healthy windows that share no sample with those must not be alarmed, and the
 broken-tooth recording must be, against the frozen baseline. Channels a1 and a2: the two on
-which the broken tooth shows (a3 and a4 are reported by the benchmark). The channels are
+which the broken tooth shows; on a3 and a4 only the held-out healthy windows are checked
+(the benchmark reports that they do not see the broken tooth). The channels are
 declared uncalibrated in the bags' description (``severity_calibrated`` false): vibration
 severity's ISO 20816 zones need a calibrated acceleration on a true time base, and the
 recordings' units and sampling rate are not documented, so it is not evaluated (OK, its
@@ -82,6 +83,23 @@ def test_the_held_out_healthy_windows_are_not_alarmed(pair):
     assert [w.start_s for w in held_out if _alarmed(w)] == []
     severity = [{short_name(s.name): s for s in w.statuses}['vibration severity'] for w in healthy]
     assert all(s.values_dict()['evaluated'] == 'no: channel not calibrated' for s in severity)
+
+
+@pytest.mark.parametrize('channel', ['a3', 'a4'])
+def test_a3_and_a4_learn_on_stationary_windows_and_hold_the_rest_out(channel):
+    # The stationarity gate pauses a few windows (a level step over 1 dB between a window's
+    # halves), during learning or after it: a window paused after the learning is held out,
+    # and the baseline is complete after the first baseline_windows stationary windows.
+    config, healthy, _ = _analysed(channel)
+    first = min(w.start_s for w in healthy if _compared(w))
+    learning = [w for w in healthy if w.start_s < first and w.window.steady]
+    assert len(learning) == config.baseline_windows
+    held_out = [w for w in healthy if w.start_s >= max(w.end_s for w in learning)]
+    assert len(held_out) >= 30
+    paused = [w for w in held_out if not _compared(w)]
+    assert len(paused) < 0.1 * len(held_out)
+    assert all(not w.window.steady for w in paused)
+    assert [w.start_s for w in held_out if _alarmed(w)] == []
 
 
 def test_the_broken_tooth_is_alarmed(pair):
