@@ -1269,6 +1269,10 @@ class DataQuality(Check):
             problems.append(
                 f'{q.failed_windows} windows not analysable, dropped (last: {q.last_failure})'
             )
+        if q.unanalysed_s:
+            problems.append(
+                f'{q.unanalysed_s:.6g} s of buffered samples not analysed (the buffer restarted)'
+            )
         if q.dead_channels:
             problems.append(f'dead channels: {", ".join(sorted(q.dead_channels))}')
         clip_fraction = q.clipped / n
@@ -1295,6 +1299,8 @@ class DataQuality(Check):
             values.update(lost_messages=q.lost, last_lost=q.last_lost)
         if q.failed_windows:
             values.update(failed_windows=q.failed_windows, last_failure=q.last_failure)
+        if q.unanalysed_s:
+            values.update(unanalysed_s=q.unanalysed_s)
         if problems:
             return self.status(c, Level.ERROR, '; '.join(problems + warnings), values)
         if warnings:

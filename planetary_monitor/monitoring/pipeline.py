@@ -204,6 +204,7 @@ class MonitoringPipeline:
         self._buffer_header_speed: list[tuple[float, float, int]] = []
         self._buffer_n = 0
         self._buffer_hopped = 0  # samples hopped off the buffer since it began
+        self._buffer_covered = 0  # its leading samples already in an analysed window
         self._buffer_start_s: float | None = None
         self._fs: float | None = None
         self._channel_index: int | None = None
@@ -357,15 +358,11 @@ class MonitoringPipeline:
             self._reset_buffer()
         if status.sequence_status in ('duplicate', 'out_of_order'):
             return []  # counted by the tracker, not analysed twice
-        if (
-            status.sequence_status == 'gap'
-            or status.rate_changed
-            or status.time_discontinuity
-            or (self._fs is not None and block.sample_rate_hz != self._fs)
-        ):
+        if status.sequence_status == 'gap' or status.rate_changed or status.time_discontinuity:
             # A window never spans a discontinuity. A restart of the publisher's counter
-            # whose block starts where the last one ended has lost no samples: counted, and
-            # the buffer goes on.
+            # whose block starts where the last one ended has lost no samples, nor has a rate
+            # within the tracker's tolerance of the last: counted (the restart), and the
+            # buffer goes on.
             self._reset_buffer()
         self._fs = block.sample_rate_hz
         q = assess_samples(block.samples, full_scale=c.full_scale or None)
@@ -420,6 +417,7 @@ class MonitoringPipeline:
             self._buffer_n = rest.size
             self._buffer_start_s = start + hop / self._fs
             self._buffer_hopped += hop
+            self._buffer_covered = max(0, n_win - hop)
             self._prune_header_speeds()
         return out
 
@@ -447,8 +445,12 @@ class MonitoringPipeline:
         return max(16, int(round(c.window_s * self._fs)))
 
     def _reset_buffer(self) -> None:
+        """Restart the buffer; what no window covered yet is counted as not analysed."""
+        if self._buffer_n > self._buffer_covered:
+            self._unanalysed_s += (self._buffer_n - self._buffer_covered) / self._fs
         self._buffer, self._buffer_n, self._buffer_start_s = [], 0, None
         self._buffer_header_speed, self._buffer_hopped = [], 0
+        self._buffer_covered = 0  # leading samples already in an analysed window
 
     def _reset_quality(self) -> None:
         self._events: dict[str, int] = {}
@@ -458,6 +460,7 @@ class MonitoringPipeline:
         self._last_implausible = ''
         self._lost = 0
         self._last_lost = ''
+        self._unanalysed_s = 0.0
         self._nonfinite = 0
         self._clipped = 0
         self._samples_seen = 0
@@ -478,6 +481,7 @@ class MonitoringPipeline:
             last_implausible=self._last_implausible,
             lost=self._lost,
             last_lost=self._last_lost,
+            unanalysed_s=self._unanalysed_s,
         )
         self._reset_quality()
         return q

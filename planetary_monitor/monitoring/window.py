@@ -147,6 +147,9 @@ class QualityCounts:
         Messages lost before the pipeline (a full inbox).
     last_lost : str
         The last loss.
+    unanalysed_s : float
+        Buffered samples that no window covered, thrown away when the buffer restarted at a
+        discontinuity [s].
     """
 
     continuity: ContinuityCounts = field(default_factory=ContinuityCounts)
@@ -163,6 +166,7 @@ class QualityCounts:
     last_failure: str = ''
     lost: int = 0  # messages lost before the pipeline (a full inbox)
     last_lost: str = ''
+    unanalysed_s: float = 0.0  # buffered, in no window, thrown away at a buffer restart
 
 
 @dataclass(frozen=True)

@@ -28,10 +28,10 @@ def gs():
     return load_gearset('dong2021')
 
 
-def block(seq, stamp, amplitude):
-    t = stamp + np.arange(N) / FS
+def block(seq, stamp, amplitude, fs=FS):
+    t = stamp + np.arange(N) / fs
     x = amplitude * np.sin(2 * np.pi * 64.0 * t)  # whole periods in every window: rms = a/sqrt 2
-    return SampleBlock(stamp, FS, seq, 157.08, ('a',), x[None, :])
+    return SampleBlock(stamp, fs, seq, 157.08, ('a',), x[None, :])
 
 
 def run(gs, dseq, dstamp, *, before=3, after=12):
@@ -40,7 +40,7 @@ def run(gs, dseq, dstamp, *, before=3, after=12):
     Returns (the event block, the windows completed from it on)."""
     pipe = MonitoringPipeline(gs, CONFIG)
     for i in range(before):
-        assert not pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
     event = block(SEQ0 + before + dseq, (before + dstamp) * D, AFTER)
     windows = pipe.add_vibration(event)
     for i in range(after):
@@ -85,7 +85,18 @@ def test_a_discontinuity_restarts_the_buffer_and_is_reported(gs, dseq, dstamp, p
     first = quality(windows[0])
     assert first.level == Level.ERROR
     assert all(p in first.message for p in problems), first.message
+    # the three blocks buffered before it were in no window: reported, not lost silently
+    assert '0.75 s of buffered samples not analysed' in first.message
+    assert first.values_dict()['unanalysed_s'] == '0.75'
     assert quality(windows[-1]).level == Level.OK
+
+
+def test_only_what_no_window_covered_is_reported_not_analysed(gs):
+    # five blocks: the first window covers blocks 0-3; after its hop blocks 2-4 are buffered,
+    # of which only block 4 is in no window yet
+    event, windows = run(gs, 0, 1.0, before=5)
+    assert windows[0].start_s == pytest.approx(event.stamp_s)
+    assert '0.25 s of buffered samples not analysed' in quality(windows[0]).message
 
 
 # repeated or earlier sequence numbers on a block starting where the previous one ended: the
@@ -139,6 +150,32 @@ def test_a_stamp_within_the_tolerance_is_no_event(gs):
     event, windows = run(gs, 0, 0.5e-3 / D)
     assert windows[0].start_s == 0.0
     assert {quality(w).level for w in windows} == {Level.OK}
+
+
+def test_a_sample_rate_within_the_tolerance_is_no_event(gs):
+    # a reported rate 1e-6 off the last (an estimated rate): the same stream, not a restart
+    pipe = MonitoringPipeline(gs, CONFIG)
+    windows, stamp = [], 0.0
+    for i in range(12):
+        fs = FS * (1 + 1e-6 * (i % 2))
+        windows += pipe.add_vibration(block(SEQ0 + i, stamp, BEFORE, fs))
+        stamp += N / fs
+    assert [w.start_s for w in windows[:2]] == [0.0, pytest.approx(2 * D)]
+    assert {quality(w).level for w in windows} == {Level.OK}
+
+
+def test_a_sample_rate_change_restarts_the_buffer(gs):
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(3):
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    windows, stamp = [], 3 * D
+    for i in range(3, 16):
+        windows += pipe.add_vibration(block(SEQ0 + i, stamp, AFTER, 2 * FS))
+        stamp += N / (2 * FS)
+    assert windows[0].start_s == pytest.approx(3 * D)
+    assert all(rms(w) == pytest.approx(AFTER / math.sqrt(2), rel=1e-6) for w in windows)
+    first = quality(windows[0]).message
+    assert '1 sample-rate changes' in first and '0.75 s of buffered samples not analysed' in first
 
 
 def test_events_before_a_counter_restart_are_still_reported(gs):
