@@ -72,6 +72,7 @@ import numpy as np
 
 from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp import indicators, severity
+from planetary_monitor.dsp.data_quality import ContinuityCounts
 from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
@@ -1247,18 +1248,7 @@ class DataQuality(Check):
         n = max(q.samples, 1)
         if q.nonfinite and q.nonfinite / n > c.nonfinite_error_fraction:
             problems.append(f'{q.nonfinite} non-finite samples')
-        if counts.missing_blocks:
-            problems.append(f'{counts.missing_blocks} blocks lost')
-        if counts.rate_changes:
-            problems.append(f'{counts.rate_changes} sample-rate changes')
-        if counts.duplicates or counts.out_of_order:
-            problems.append(
-                f'{counts.duplicates + counts.out_of_order} duplicate/out-of-order blocks'
-            )
-        if counts.time_discontinuities:
-            problems.append(f'{counts.time_discontinuities} timestamp jumps')
-        if counts.restarts:
-            problems.append(f'{counts.restarts} sequence restarts')
+        problems += _continuity_texts(counts)
         if q.rejected:
             problems.append(f'{q.rejected} malformed messages rejected (last: {q.last_rejected})')
         if q.implausible:
@@ -1270,9 +1260,7 @@ class DataQuality(Check):
                 f'{q.failed_windows} windows not analysable, dropped (last: {q.last_failure})'
             )
         if q.unanalysed_s:
-            problems.append(
-                f'{q.unanalysed_s:.6g} s of buffered samples not analysed (the buffer restarted)'
-            )
+            problems.append(_unanalysed_text(q))
         if q.dead_channels:
             problems.append(f'dead channels: {", ".join(sorted(q.dead_channels))}')
         clip_fraction = q.clipped / n
@@ -1282,11 +1270,7 @@ class DataQuality(Check):
         values = {
             'nonfinite_samples': q.nonfinite,
             'clip_fraction': clip_fraction,
-            'missing_blocks': counts.missing_blocks,
-            'rate_changes': counts.rate_changes,
-            'duplicates': counts.duplicates + counts.out_of_order,
-            'time_jumps': counts.time_discontinuities,
-            'restarts': counts.restarts,
+            **_continuity_values(counts),
             'rejected_messages': q.rejected,
             'samples': q.samples,
             'last_rejected': q.last_rejected,
@@ -1309,9 +1293,9 @@ class DataQuality(Check):
 
     @fill_doc(_DOC)
     def interim(self, q: QualityCounts, config: PipelineConfig) -> CheckStatus:
-        """Rejected messages and readings reported at once, not only when the next window
-        completes (a stream of nothing but malformed blocks or implausible speeds completes
-        none).
+        """Rejected messages and readings, and discontinuities of the stream, reported at
+        once, not only when the next window completes (a stream of nothing but malformed
+        blocks or implausible speeds completes none, nor does one that ends after a gap).
 
         Parameters
         ----------
@@ -1332,7 +1316,45 @@ class DataQuality(Check):
         if q.lost:
             parts.append(_lost_text(q))
             values.update(lost_messages=q.lost, last_lost=q.last_lost)
+        continuity = _continuity_texts(q.continuity)
+        if continuity or q.unanalysed_s or q.events:
+            parts += [f'{text} since the last window' for text in continuity]
+            values.update(_continuity_values(q.continuity))
+        if q.unanalysed_s:
+            parts.append(_unanalysed_text(q))
+            values.update(unanalysed_s=q.unanalysed_s)
+        parts += q.events
         return self.status(config, Level.ERROR, '; '.join(parts), values)
+
+
+def _continuity_texts(counts: ContinuityCounts) -> list[str]:
+    """The data-quality problems among the block-continuity counts, one text each."""
+    texts = []
+    if counts.missing_blocks:
+        texts.append(f'{counts.missing_blocks} blocks lost')
+    if counts.rate_changes:
+        texts.append(f'{counts.rate_changes} sample-rate changes')
+    if counts.duplicates or counts.out_of_order:
+        texts.append(f'{counts.duplicates + counts.out_of_order} duplicate/out-of-order blocks')
+    if counts.time_discontinuities:
+        texts.append(f'{counts.time_discontinuities} timestamp jumps')
+    if counts.restarts:
+        texts.append(f'{counts.restarts} sequence restarts')
+    return texts
+
+
+def _continuity_values(counts: ContinuityCounts) -> dict[str, int]:
+    return {
+        'missing_blocks': counts.missing_blocks,
+        'rate_changes': counts.rate_changes,
+        'duplicates': counts.duplicates + counts.out_of_order,
+        'time_jumps': counts.time_discontinuities,
+        'restarts': counts.restarts,
+    }
+
+
+def _unanalysed_text(q: QualityCounts) -> str:
+    return f'{q.unanalysed_s:.6g} s of buffered samples not analysed (the buffer restarted)'
 
 
 def _lost_text(q: QualityCounts) -> str:

@@ -452,6 +452,9 @@ class MonitoringPipeline:
         self._buffer_header_speed, self._buffer_hopped = [], 0
         self._buffer_covered = 0  # leading samples already in an analysed window
 
+    def _event_texts(self) -> tuple[str, ...]:
+        return tuple(f'{e} (x{n})' if n > 1 else e for e, n in self._events.items())
+
     def _reset_quality(self) -> None:
         self._events: dict[str, int] = {}
         self._rejected = 0
@@ -476,7 +479,7 @@ class MonitoringPipeline:
             rejected=self._rejected,
             last_rejected=self._last_rejected,
             dead_channels=frozenset(self._dead),
-            events=tuple(f'{e} (x{n})' if n > 1 else e for e, n in self._events.items()),
+            events=self._event_texts(),
             implausible=self._implausible,
             last_implausible=self._last_implausible,
             lost=self._lost,
@@ -651,16 +654,17 @@ class MonitoringPipeline:
         Returns
         -------
         list of CheckStatus
-            The window checks' latest (alarm-filtered) statuses, then the input checks'.
+            The window checks' latest (alarm-filtered) statuses, then the input checks';
+            ``data quality`` is the events since the last window instead when there are any
+            (rejected, implausible or lost messages, discontinuities of the stream:
+            :meth:`DataQuality.interim <planetary_monitor.monitoring.checks.DataQuality.interim>`).
         """
         c = self.config
         out = []
         for check in self.window_checks:
             name = check_name(check.name, c.namespace)
             s = self._latest.get(name)
-            if check is self._quality_check and (
-                self._rejected or self._implausible or self._lost
-            ):
+            if check is self._quality_check and self._quality_pending():
                 s = check.interim(self._pending_quality(), c)
             elif s is None:
                 s = check.status(c, Level.STALE, 'no analysis window yet', {})
@@ -669,14 +673,29 @@ class MonitoringPipeline:
         out.extend(check.run(inputs, c) for check in self.input_checks)
         return out
 
+    def _quality_pending(self) -> bool:
+        """Data-quality events since the last window that are published at once: rejected,
+        implausible or lost messages, discontinuities of the stream, other events."""
+        return bool(
+            self._rejected
+            or self._implausible
+            or self._lost
+            or self._unanalysed_s
+            or self._events
+            or not self._tracker.window.ok
+        )
+
     def _pending_quality(self) -> QualityCounts:
         return QualityCounts(
+            continuity=self._tracker.window.copy(),
             rejected=self._rejected,
             last_rejected=self._last_rejected,
             implausible=self._implausible,
             last_implausible=self._last_implausible,
             lost=self._lost,
             last_lost=self._last_lost,
+            events=self._event_texts(),
+            unanalysed_s=self._unanalysed_s,
         )
 
     def last_input_s(self) -> float | None:

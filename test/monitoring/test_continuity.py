@@ -191,3 +191,28 @@ def test_events_before_a_counter_restart_are_still_reported(gs):
     message = quality(windows[0]).message
     assert '2 blocks lost' in message and '1 sequence restarts' in message, message
     assert windows[0].start_s == pytest.approx(5 * D)
+
+
+def test_a_discontinuity_is_published_at_once_and_at_the_end_of_the_stream(gs):
+    """Between windows (and when the stream ends before the next one) the data-quality
+    status already carries what happened since the last window."""
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(5):  # a window [0, 1) s, then block 4 in no window yet
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+
+    def now():
+        (status,) = [s for s in pipe.statuses(10.0) if s.name.endswith('data quality')]
+        return status
+
+    assert now().level == Level.OK and now().message == 'no data-quality problems'
+    pipe.add_vibration(block(SEQ0 + 8, 8 * D, BEFORE))  # 3 blocks lost: the stream ends
+    status = now()
+    assert status.level == Level.ERROR
+    assert '3 blocks lost since the last window' in status.message
+    assert '0.25 s of buffered samples not analysed' in status.message
+    assert status.values_dict()['missing_blocks'] == '3'
+    windows = []
+    for i in range(9, 16):  # the stream resumes: the next window reports it, then OK
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert '3 blocks lost' in quality(windows[0]).message
+    assert now().level == Level.OK

@@ -456,7 +456,10 @@ def test_analysed_channel_selection(gs):
     res = feed(pipe, stream, 6, fn)
     assert res == []
     by = {s.name.split(': ')[1]: s for s in pipe.statuses(stream.t0)}
-    assert by['data quality'].level == Level.STALE
+    # nothing analysed, and data quality says why at once
+    assert by['speed consistency'].level == Level.STALE
+    assert by['data quality'].level == Level.ERROR
+    assert "channel 'nope' not in the block (accel_x)" in by['data quality'].message
 
 
 def test_parallel_stage_and_window_in_revolutions():
