@@ -22,13 +22,18 @@ Output: per case and seed one line, then per case one line
     pair_localisation member M alarmed N right R wrong W unlocalised U
         energy_right R0 energy_wrong W0 energy_unlocalised U0
 
-(on one line; shares in % of the alarmed windows, pooled over the seeds), and the healthy
-run's alarmed windows (``healthy_alarmed``, which should be 0).
+(on one line; shares in % of the alarmed windows, pooled over the seeds) and the spread of
+the faulty shaft's FM4 lead over the other's in those windows (``fm4_lead_db``: what
+``fm4_margin_db`` must stay under), then the healthy runs' (three seeds) alarmed windows
+(``healthy_alarmed``, which should be 0) and the spread of the gear's FM4 rise less the
+pinion's on their compared windows (what ``fm4_margin_db`` must stand above).
 
-Usage (about 1 min on two cores with the default 10 seeds)::
+Usage (about 1 min on two cores with the default 10 seeds; ``--amplitude`` and
+``--noise-rms`` make the signal harder)::
 
     .venv/bin/python benchmarks/pair_localisation.py
     .venv/bin/python benchmarks/pair_localisation.py --seeds 0 1 2 --member pinion
+    .venv/bin/python benchmarks/pair_localisation.py --noise-rms 0.2
 """
 
 from __future__ import annotations

@@ -38,8 +38,10 @@ The checks
     The time-synchronous averages of the sun, each planet (McFadden's planet separation) and
     the ring (one planet pass): FM4 and the difference-signal moments against the baseline
     (NA4, NB4 reported); WARN/ERROR above ``gear_warn_db`` /
-    ``gear_error_db``; the member is named when it leads the others by
-    ``localisation_margin_db``, else "unlocalised" (see :class:`GearCondition`).
+    ``gear_error_db``; the member is named when its average holds ``localisation_margin_db``
+    more of the added energy than the others', or leads in energy and in FM4 rise by
+    ``fm4_margin_db``; "unlocalised" when neither holds or another member's FM4 rose more
+    (see :class:`GearCondition`).
 ``vibration severity``
     ISO 20816 velocity RMS (mm/s, 10-1000 Hz) in zones A-D; C is a WARN, D an ERROR (see
     :class:`VibrationSeverity`).
@@ -98,6 +100,7 @@ __all__ = [
     'Localisation',
     'CombEvidence',
     'decide_member',
+    'shaft_average_verdict',
     'difference_rise_db',
     'localise',
     'LATTICE_ORDER',
@@ -890,10 +893,18 @@ class GearCondition(SpectralCheck):
     fraction (about gcd(P, T) / P for an average of period T) to the others', while a
     relative rise is largest wherever the baseline is quietest. A member's excess is the
     residual's ``m2(r) - m2(r)_0`` of its shaft (the largest over the planets; the residual
-    keeps all of the fault's signature, the regular part cancels against the baseline); the
-    member is named when
-    its excess leads every other member's by ``localisation_margin_db``
-    (``10 log10(excess / next excess)``), else the status says ``unlocalised``.
+    keeps all of the fault's signature, the regular part cancels against the baseline). The
+    averages' impulsiveness is the second piece of evidence: a local tooth fault raises the
+    FM4 of its own shaft's average, which holds it once per period at full amplitude, more
+    than the other averages' (on a fixed-axis pair each averages whole ``lcm(Z_1, Z_2)``
+    periods, where the fault spreads over several places at a fraction of its amplitude).
+    With ``E`` the lead of the member with the largest excess (``10 log10(excess / next
+    excess)``) and ``K`` the lead of its shaft's FM4 rise over the largest of the other
+    members' [dB], the rule is :func:`shaft_average_verdict`: the member is named when
+    ``E >= localisation_margin_db`` or when ``E > 0`` and ``K >= m_K``, and is *not* named
+    (``unlocalised``, the evidence disagrees) when ``K <= -m_K``, with
+    ``m_K = max(fm4_margin_db, warn_z sqrt(sigma_1^2 + sigma_2^2))`` from the learned
+    spreads of the two FM4 rises.
     """
 
     name = 'gear condition'
@@ -990,13 +1001,15 @@ class GearCondition(SpectralCheck):
             return self.status(c, Level.OK, 'no shaft average in the baseline', values)
         by_member: dict[str, tuple[float, str]] = {}
         for s, e in excess.items():
-            member = 'planet' if s.startswith('planet') else s
+            member = _member_of(s)
             if member not in by_member or e > by_member[member][0]:
                 by_member[member] = (e, s)
         worst = max(by_member, key=lambda m: by_member[m][0])
         best, shaft = by_member[worst]
         runner_up = max((e for m, (e, _) in by_member.items() if m != worst), default=0.0)
         lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
+        fm4_lead, fm4_margin = _fm4_lead(values, window, c, shaft, worst)
+        named, reason = shaft_average_verdict(lead, c.localisation_margin_db, fm4_lead, fm4_margin)
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
         values.update(self.clear_margins(graded_x, c))
@@ -1004,6 +1017,9 @@ class GearCondition(SpectralCheck):
             top_rise_db=top,
             localisation_lead_db=lead,
             localisation_margin_db=c.localisation_margin_db,
+            fm4_lead_db=fm4_lead,
+            fm4_margin_db=fm4_margin,
+            energy_member=worst if lead >= c.localisation_margin_db else 'unlocalised',
         )
         loc = localise(window, c)
         if loc is not None:
@@ -1027,25 +1043,104 @@ class GearCondition(SpectralCheck):
             )
             return _lattice_status(self, c, level, loc, values, 'damage', evidence_text)
         values['localisation'] = 'shaft averages'
-        if lead < c.localisation_margin_db:
+        if not named:
             values['likely_member'] = 'unlocalised'
+            why = (
+                f'the {shaft} average holds {lead:.1f} dB more of the added energy but '
+                f"another member's FM4 rose {-fm4_lead:.1f} dB more (>= {fm4_margin:.2g} dB)"
+                if reason == 'disagree'
+                else f'no member holds {c.localisation_margin_db:g} dB more of the added '
+                f'energy than the others, nor leads them in FM4 rise by {fm4_margin:.2g} dB'
+            )
             return self.status(
                 c,
                 level,
                 f'gear damage suspected, unlocalised: {top_shaft} average {top:+.1f} dB over '
-                f'baseline; no member holds {c.localisation_margin_db:g} dB more of the added '
-                f'energy than the others',
+                f'baseline; {why}',
                 values,
             )
         values['likely_member'] = worst
         values['shaft'] = shaft
+        how = f'{shaft} average holds {lead:.1f} dB more of the added energy than any other member'
+        if reason == 'fm4':
+            how += f', and its FM4 rose {fm4_lead:.1f} dB more (>= {fm4_margin:.2g} dB)'
         return self.status(
             c,
             level,
-            f'{worst} damage suspected ({shaft} average holds {lead:.1f} dB more of the added '
-            f'energy than any other member); averages up to {top:+.1f} dB over baseline',
+            f'{worst} damage suspected ({how}); averages up to {top:+.1f} dB over baseline',
             values,
         )
+
+
+def shaft_average_verdict(
+    energy_lead_db: float, energy_margin_db: float, fm4_lead_db: float, fm4_margin_db: float
+) -> tuple[bool, str]:
+    """Whether the gear condition names the member with the largest added energy in its
+    shaft average, from that lead and its shaft's lead in FM4 rise.
+
+    With ``E`` = ``energy_lead_db``, ``K`` = ``fm4_lead_db``, ``m_E``, ``m_K`` the margins:
+
+    - ``K <= -m_K``: not named (``'disagree'``): another member's FM4 rose more;
+    - ``E >= m_E``: named (``'energy'``);
+    - ``E > 0`` and ``K >= m_K``: named (``'fm4'``): both point to it, the impulsiveness
+      by its margin;
+    - otherwise not named (``'weak'``).
+
+    A ``K`` that is not finite (no FM4 rise of a shaft) leaves the energy rule alone.
+
+    Parameters
+    ----------
+    energy_lead_db : float
+        ``10 log10(excess / next excess)`` of the member's residual energy added over the
+        baseline [dB] (``inf`` when no other member gained energy, ``-inf`` when none did).
+    energy_margin_db : float
+        ``m_E`` (``localisation_margin_db``) [dB].
+    fm4_lead_db : float
+        Its shaft's ``10 log10(FM4 / FM4_0)`` less the largest of the other members' [dB].
+    fm4_margin_db : float
+        ``m_K`` [dB] (> 0).
+
+    Returns
+    -------
+    tuple of (bool, str)
+        ``(named, reason)``, ``reason`` one of ``'energy'``, ``'fm4'``, ``'disagree'``,
+        ``'weak'``.
+    """
+    fm4_known = math.isfinite(fm4_lead_db)
+    if fm4_known and fm4_lead_db <= -fm4_margin_db:
+        return False, 'disagree'
+    if energy_lead_db >= energy_margin_db:
+        return True, 'energy'
+    if fm4_known and energy_lead_db > 0 and fm4_lead_db >= fm4_margin_db:
+        return True, 'fm4'
+    return False, 'weak'
+
+
+def _fm4_lead(
+    values: Mapping, window: Window, config: PipelineConfig, shaft: str, member: str
+) -> tuple[float, float]:
+    """``(K, m_K)`` [dB] of :class:`GearCondition`'s localisation: the FM4 rise of ``shaft``
+    (of ``member``) less the largest FM4 rise of another member's shaft (``<s>_fm4_rise_db``
+    in ``values``; NaN when either is missing), and
+    ``max(fm4_margin_db, warn_z sqrt(sigma_shaft^2 + sigma_rival^2))`` from the learned
+    spreads of the two ``gear <s> fm4`` statistics."""
+    rises = {
+        key[: -len('_fm4_rise_db')]: v
+        for key, v in values.items()
+        if key.endswith('_fm4_rise_db') and math.isfinite(v)
+    }
+    rivals = [s for s in rises if _member_of(s) != member]
+    if shaft not in rises or not rivals:
+        return math.nan, config.fm4_margin_db
+    rival = max(rivals, key=rises.get)
+    spread = window.baseline_spread
+    sigma = math.hypot(*(spread.get(f'gear {s} fm4', (0.0, 0.0))[1] for s in (shaft, rival)))
+    return rises[shaft] - rises[rival], max(config.fm4_margin_db, config.warn_z * sigma)
+
+
+def _member_of(shaft: str) -> str:
+    """The member of a shaft average (``'planet2'`` -> ``'planet'``)."""
+    return 'planet' if shaft.startswith('planet') else shaft
 
 
 def _shaft_rises(

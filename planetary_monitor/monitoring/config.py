@@ -194,6 +194,13 @@ class PipelineConfig:
     localisation_margin_db : float
         A member is named only when its evidence leads every other member by this much [dB]; else
         the status says 'unlocalised'. Default 3.0.
+    fm4_margin_db : float
+        Gear condition, localisation by the shaft averages: floor of the margin
+        max(fm4_margin_db, warn_z sigma) by which a member's FM4 rise must lead every other
+        member's (sigma: the learned spreads of the two FM4 rises in quadrature) to name it
+        when its lead in added energy is under localisation_margin_db, and by which another
+        member's FM4 rise leading its own leaves it unlocalised (the evidence disagrees)
+        [dB]. Default 1.5.
     lattice_margin_db : float
         Localisation on a planetary set: rise of a member's own fault-lattice lines (the winsorised
         mean synchronous line power over noise, against the baseline) that counts as evidence off
@@ -285,6 +292,7 @@ class PipelineConfig:
     gear_warn_db: float = 4.5  # rise of FM4 / difference-signal moment of a shaft's average
     gear_error_db: float = 9.0
     localisation_margin_db: float = 3.0  # a member is named when its evidence leads by this
+    fm4_margin_db: float = 1.5  # ... or its FM4 rise leads by max(this, warn_z sigma)
     lattice_margin_db: float = 2.0  # rise of a member's own fault-lattice lines that names it
     # rise of the coarsest (planet-pass) fault lattice: WARN / ERROR floors, alarm hysteresis
     lattice_warn_db: float = 0.8
@@ -398,6 +406,12 @@ class PipelineConfig:
             and self.lattice_margin_db > 0
         ):
             problems.append(f'lattice_margin_db must be > 0 (got {self.lattice_margin_db!r})')
+        if not (
+            isinstance(self.fm4_margin_db, (int, float))
+            and math.isfinite(self.fm4_margin_db)
+            and self.fm4_margin_db > 0
+        ):
+            problems.append(f'fm4_margin_db must be > 0 (got {self.fm4_margin_db!r})')
         if not (
             isinstance(self.lattice_warn_db, (int, float))
             and math.isfinite(self.lattice_warn_db)

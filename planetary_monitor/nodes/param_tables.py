@@ -573,6 +573,16 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 100.0),
         None,
     ),
+    'fm4_margin_db': (
+        'gear condition, localisation by the shaft averages: floor of the margin '
+        "max(fm4_margin_db, warn_z sigma) by which a member's FM4 rise must lead every other "
+        "member's (sigma: the learned spreads of the two FM4 rises in quadrature) to name it "
+        'when its lead in added energy is under localisation_margin_db, and by which another '
+        "member's FM4 rise leading its own leaves it unlocalised (the evidence disagrees) [dB]",
+        False,
+        (0.01, 100.0),
+        None,
+    ),
     'lattice_margin_db': (
         "localisation on a planetary set: rise of a member's own fault-lattice lines (the "
         'winsorised mean synchronous line power over noise, against the baseline) that counts '
