@@ -53,7 +53,6 @@ from __future__ import annotations
 import argparse
 import functools
 import math
-import multiprocessing
 import sys
 from pathlib import Path
 
@@ -249,19 +248,14 @@ def coherent_lines(results: list[dict]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     de.add_grid_arguments(ap)
-    ap.add_argument('--healthy-runs', type=int, default=16)
-    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
+    de.add_case_arguments(ap)
     ap.add_argument('--records', type=float, nargs='+', default=list(RECORDS_S))
     args = ap.parse_args(argv)
     bad = [r for r in args.records if not 4.0 <= r <= de.BASELINE_S]
     if bad:
         ap.error(f'--records: lengths must lie in 4-{de.BASELINE_S:g} s, got {bad}')
-    cases = de.make_cases(args.runs_per_cell, args.healthy_runs, de.seed_base_of(args))
-    if args.only:
-        cases = [c for c in cases if c.index in args.only]
     job = functools.partial(coherent_case, records_s=tuple(args.records), cache=args.cache)
-    with multiprocessing.get_context('fork').Pool(args.workers) as pool:
-        results = pool.map(job, cases, chunksize=1)
+    results = de.map_cases(job, de.grid_cases(args), args.workers)
     for line in coherent_lines(results):
         print(line)
     return 0

@@ -392,8 +392,7 @@ def noise_levels(case: Case, cache: Path | None = None) -> list[float]:
 
 def print_noise_levels(cases: list[Case], workers: int, cache: Path | None) -> None:
     """The ``--noise-levels`` table (:func:`noise_levels` per case)."""
-    with multiprocessing.get_context('fork').Pool(workers) as pool:
-        levels = pool.map(functools.partial(noise_levels, cache=cache), cases, chunksize=1)
+    levels = map_cases(functools.partial(noise_levels, cache=cache), cases, workers)
     print(
         'noise floor (median periodogram level) of the labelled run after the ramp or load '
         "step, before the onset, over its baseline run's [dB]"
@@ -599,8 +598,7 @@ def lattice_integration_lines(results: list[dict]) -> list[str]:
 
 def print_lattice_integration(cases: list[Case], workers: int, cache: Path | None) -> None:
     """The ``--lattice-integration`` report (:func:`lattice_integration_lines`)."""
-    with multiprocessing.get_context('fork').Pool(workers) as pool:
-        results = pool.map(functools.partial(lattice_case, cache=cache), cases, chunksize=1)
+    results = map_cases(functools.partial(lattice_case, cache=cache), cases, workers)
     for line in lattice_integration_lines(results):
         print(line)
 
@@ -996,6 +994,52 @@ def add_grid_arguments(ap: argparse.ArgumentParser) -> None:
     )
 
 
+def add_case_arguments(ap: argparse.ArgumentParser) -> None:
+    """``--healthy-runs`` and ``--only``: how many healthy runs the grid holds and which of its
+    cases run (:func:`grid_cases`).
+
+    Parameters
+    ----------
+    ap : argparse.ArgumentParser
+        The benchmark's parser.
+    """
+    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
+    ap.add_argument('--healthy-runs', type=int, default=16)
+
+
+def grid_cases(args: argparse.Namespace, quick: bool = False) -> list[Case]:
+    """The grid's cases that the options choose (:func:`add_grid_arguments`,
+    :func:`add_case_arguments`): ``--quick`` takes 1 run per cell and 3 healthy runs.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+    quick : bool
+        1 run per cell and 3 healthy runs instead of ``--runs-per-cell`` and
+        ``--healthy-runs``.
+    """
+    per_cell, healthy = (1, 3) if quick else (args.runs_per_cell, args.healthy_runs)
+    cases = make_cases(per_cell, healthy, seed_base_of(args))
+    return [c for c in cases if c.index in args.only] if args.only else cases
+
+
+def map_cases(job, cases: list[Case], workers: int) -> list:
+    """``job(case)`` of every case, in order, over ``workers`` forked processes.
+
+    Parameters
+    ----------
+    job : callable
+        One case to its result (picklable).
+    cases : list of Case
+        The cases.
+    workers : int
+        Worker processes.
+    """
+    with multiprocessing.get_context('fork').Pool(workers) as pool:
+        return pool.map(job, cases, chunksize=1)
+
+
 def seed_base_of(args: argparse.Namespace) -> int:
     """The grid's seed base from :func:`add_grid_arguments`' options: ``--seed-base``, else
     that of ``--split`` (:data:`DEV_SEEDS`, :data:`TEST_SEEDS`).
@@ -1014,8 +1058,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_grid_arguments(ap)
     ap.add_argument('--quick', action='store_true', help='1 run per cell, 3 healthy runs')
-    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
-    ap.add_argument('--healthy-runs', type=int, default=16)
+    add_case_arguments(ap)
     ap.add_argument('--no-gfd', action='store_true', help='skip the SpectraQuest pair')
     ap.add_argument(
         '--noise-levels',
@@ -1029,11 +1072,8 @@ def main(argv: list[str] | None = None) -> int:
         'the 30 s after the onset of every faulty case (no scoring)',
     )
     args = ap.parse_args(argv)
-    per_cell, healthy = (1, 3) if args.quick else (args.runs_per_cell, args.healthy_runs)
     seed_base = seed_base_of(args)
-    cases = make_cases(per_cell, healthy, seed_base)
-    if args.only:
-        cases = [c for c in cases if c.index in args.only]
+    cases = grid_cases(args, quick=args.quick)
     if args.noise_levels:
         print_noise_levels(cases, args.workers, args.cache)
         return 0
@@ -1041,8 +1081,7 @@ def main(argv: list[str] | None = None) -> int:
         print_lattice_integration(cases, args.workers, args.cache)
         return 0
     t0 = time.perf_counter()
-    with multiprocessing.get_context('fork').Pool(args.workers) as pool:
-        results = pool.map(functools.partial(run_case, cache=args.cache), cases, chunksize=1)
+    results = map_cases(functools.partial(run_case, cache=args.cache), cases, args.workers)
     elapsed = time.perf_counter() - t0
     print('class    sev   rpm    snr_dB variant    detected delay_s named')
     for r in results:

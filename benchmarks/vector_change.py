@@ -59,7 +59,6 @@ from __future__ import annotations
 import argparse
 import functools
 import math
-import multiprocessing
 import sys
 from pathlib import Path
 
@@ -270,8 +269,7 @@ def vector_lines(
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     de.add_grid_arguments(ap)
-    ap.add_argument('--healthy-runs', type=int, default=16)
-    ap.add_argument('--only', type=int, nargs='*', help='run only these case indices')
+    de.add_case_arguments(ap)
     ap.add_argument(
         '--variant', choices=de.VARIANTS, help='only the cases of this variant (healthy too)'
     )
@@ -286,15 +284,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not 0 <= args.reference[0] < args.reference[1] <= de.ONSET_S:
         ap.error(f'--reference must lie within 0-{de.ONSET_S:g} s, got {args.reference}')
-    cases = de.make_cases(args.runs_per_cell, args.healthy_runs, de.seed_base_of(args))
-    if args.only:
-        cases = [c for c in cases if c.index in args.only]
+    cases = de.grid_cases(args)
     if args.variant:
         cases = [c for c in cases if c.variant == args.variant]
     reference = tuple(args.reference)
     job = functools.partial(vector_case, cache=args.cache, reference_s=reference)
-    with multiprocessing.get_context('fork').Pool(args.workers) as pool:
-        results = pool.map(job, cases, chunksize=1)
+    results = de.map_cases(job, cases, args.workers)
     for line in vector_lines(results, reference_s=reference):
         print(line)
     return 0
