@@ -963,6 +963,7 @@ class GearCondition(SpectralCheck):
         evidence: dict[str, float] = {}
         excess: dict[str, float] = {}
         changes: dict[str, float] = {}  # the deviations of the shafts with evidence
+        fm4_rises: dict[str, float] = {}  # the finite FM4 rises, by shaft
         for s in shafts:
             if any(
                 f'tsa_{s}_{moment}' not in base
@@ -981,6 +982,8 @@ class GearCondition(SpectralCheck):
                     f'{s}_fm4_rise_db': rises['fm4'],
                 }
             )
+            if math.isfinite(rises['fm4']):
+                fm4_rises[s] = rises['fm4']
             finite = [v for v in rises.values() if math.isfinite(v)]
             if finite:
                 evidence[s] = max(finite)
@@ -1008,7 +1011,7 @@ class GearCondition(SpectralCheck):
         best, shaft = by_member[worst]
         runner_up = max((e for m, (e, _) in by_member.items() if m != worst), default=0.0)
         lead = db(best / runner_up) if runner_up > 0 else (math.inf if best > 0 else -math.inf)
-        fm4_lead, fm4_margin = _fm4_lead(values, window, c, shaft, worst)
+        fm4_lead, fm4_margin = _fm4_lead(fm4_rises, window, c, shaft, worst)
         named, reason = shaft_average_verdict(lead, c.localisation_margin_db, fm4_lead, fm4_margin)
         level, top_stat = self.grade(graded_x)
         values.update(self.graded_values(graded_x, top_stat))
@@ -1117,18 +1120,13 @@ def shaft_average_verdict(
 
 
 def _fm4_lead(
-    values: Mapping, window: Window, config: PipelineConfig, shaft: str, member: str
+    rises: Mapping[str, float], window: Window, config: PipelineConfig, shaft: str, member: str
 ) -> tuple[float, float]:
     """``(K, m_K)`` [dB] of :class:`GearCondition`'s localisation: the FM4 rise of ``shaft``
-    (of ``member``) less the largest FM4 rise of another member's shaft (``<s>_fm4_rise_db``
-    in ``values``; NaN when either is missing), and
+    (of ``member``) less the largest FM4 rise of another member's shaft (``rises``: the
+    finite FM4 rises by shaft; NaN when either is missing), and
     ``max(fm4_margin_db, warn_z sqrt(sigma_shaft^2 + sigma_rival^2))`` from the learned
     spreads of the two ``gear <s> fm4`` statistics."""
-    rises = {
-        key[: -len('_fm4_rise_db')]: v
-        for key, v in values.items()
-        if key.endswith('_fm4_rise_db') and math.isfinite(v)
-    }
     rivals = [s for s in rises if _member_of(s) != member]
     if shaft not in rises or not rivals:
         return math.nan, config.fm4_margin_db
