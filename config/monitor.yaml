@@ -49,6 +49,7 @@
     level_error_db: 12.0
     baseline_windows: 8
     stale_after_s: 3.0
+    stamp_tolerance_s: 0.001        # block stamps' jitter still continuous [s]: raise for a DAQ that jitters more
 
 /**:
   ros__parameters:

@@ -143,6 +143,17 @@ class PipelineConfig:
         Width of a baseline speed bin [rpm]. Default 100.0.
     stale_after_s : float
         An input is STALE after this long without a message [s]. Default 3.0.
+    stamp_tolerance_s : float
+        Block continuity: a block's stamp this far off where the stream's last block ended
+        is still continuous (the stamps' jitter); beyond it a timestamp jump [s]. Keep it
+        well under a block's duration. Default 0.001.
+    rate_tolerance : float
+        Block continuity: a reported sample rate this far (relative) off the last block's is
+        still the same stream; beyond it a sample-rate change. Default 0.0001.
+    max_reorder : int
+        Block continuity: a sequence number at most this many blocks behind the highest
+        received is a duplicate or late block; further back, a restart of the publisher's
+        counter. Default 64.
     full_scale : float
         Sensor full scale for clipping detection [m/s^2]; 0 = unknown. Default 0.0.
     clip_warn_fraction : float
@@ -266,6 +277,10 @@ class PipelineConfig:
     baseline_windows: int = 8
     baseline_speed_bin_rpm: float = 100.0
     stale_after_s: float = 3.0
+    # block continuity (dsp.data_quality.BlockContinuityTracker)
+    stamp_tolerance_s: float = 1e-3  # stamp error still continuous (the stamps' jitter) [s]
+    rate_tolerance: float = 1e-4  # relative sample-rate difference still the same stream
+    max_reorder: int = 64  # blocks back a sequence number is a duplicate / late block
     full_scale: float = 0.0  # sensor full scale (same units); 0 = unknown
     clip_warn_fraction: float = 1e-4
     nonfinite_error_fraction: float = 0.0  # any NaN/inf above this fraction is an ERROR
@@ -377,10 +392,18 @@ class PipelineConfig:
             'warn_z',
             'error_z',
             'severity_alarm_fraction',
+            'stamp_tolerance_s',
+            'rate_tolerance',
         ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 problems.append(f'{name} must be >= 0 (got {v!r})')
+        if (
+            not isinstance(self.max_reorder, int)
+            or isinstance(self.max_reorder, bool)
+            or (self.max_reorder < 0)
+        ):
+            problems.append(f'max_reorder must be an integer >= 0 (got {self.max_reorder!r})')
         if not isinstance(self.namespace, str) or any(
             ch.isspace() or ch == ':' for ch in self.namespace
         ):

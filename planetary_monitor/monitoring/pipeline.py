@@ -209,7 +209,11 @@ class MonitoringPipeline:
         self._fs: float | None = None
         self._channel_index: int | None = None
         self._channels: tuple[str, ...] | None = None
-        self._tracker = BlockContinuityTracker()
+        self._tracker = BlockContinuityTracker(
+            rate_tolerance=c.rate_tolerance,
+            stamp_tolerance_s=c.stamp_tolerance_s,
+            max_reorder=c.max_reorder,
+        )
         self._reset_quality()
         self._predictions: deque[Prediction] = deque(maxlen=64)  # by stamp; see _prediction_for
         self._last_seen: dict[str, float | None] = {

@@ -454,6 +454,31 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         None,
         positive,
     ),
+    'stamp_tolerance_s': (
+        "block continuity: a block's stamp this far off where the stream's last block ended "
+        "is still continuous (the stamps' jitter: raise it above a DAQ's, e.g. a USB DAQ "
+        'stamped by an NTP-disciplined host clock); beyond it a timestamp jump, the buffer '
+        "restarts [s]; keep it well under a block's duration",
+        True,
+        (0.0, 1.0),
+        None,
+    ),
+    'rate_tolerance': (
+        "block continuity: a reported sample rate this far (relative) off the last block's "
+        'is still the same stream (an estimated rate); beyond it a sample-rate change, the '
+        'buffer restarts',
+        True,
+        (0.0, 1.0),
+        None,
+    ),
+    'max_reorder': (
+        'block continuity: a sequence number at most this many blocks behind the highest '
+        "received is a duplicate or late block (dropped); further back, the publisher's "
+        'counter restarted',
+        True,
+        (0, 100000),
+        None,
+    ),
     'full_scale': (
         'sensor full scale for clipping detection [m/s^2]; 0 = unknown',
         False,

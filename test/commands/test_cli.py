@@ -112,3 +112,19 @@ def test_a_bool_pipeline_param_rejects_other_text():
 
     with pytest.raises(PlanetaryMonitorError, match='severity_calibrated: expected true or false'):
         pipeline_config([('severity_calibrated', 'no')])
+
+
+def test_analyze_bag_takes_the_continuity_tolerances_as_pipeline_parameters():
+    from planetary_monitor.commands.analyze_bag import pipeline_config
+    from planetary_monitor.errors import PlanetaryMonitorError
+
+    config = pipeline_config(
+        [('stamp_tolerance_s', '0.003'), ('rate_tolerance', '1e-3'), ('max_reorder', '8')]
+    )
+    assert (config.stamp_tolerance_s, config.rate_tolerance, config.max_reorder) == (
+        0.003,
+        1e-3,
+        8,
+    )
+    with pytest.raises(PlanetaryMonitorError, match='stamp_tolerance_s must be >= 0'):
+        pipeline_config([('stamp_tolerance_s', '-1')])

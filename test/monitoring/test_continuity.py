@@ -6,6 +6,7 @@ not throw the buffer away."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -216,3 +217,55 @@ def test_a_discontinuity_is_published_at_once_and_at_the_end_of_the_stream(gs):
         windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
     assert '3 blocks lost' in quality(windows[0]).message
     assert now().level == Level.OK
+
+
+def _jittered_stream(gs, config, jitter_s):
+    """Twelve contiguous blocks whose stamps are alternately ``jitter_s`` late: the pipeline
+    and the windows."""
+    pipe = MonitoringPipeline(gs, config)
+    windows = []
+    for i in range(12):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D + jitter_s * (i % 2), BEFORE))
+    return pipe, windows
+
+
+def test_the_stamp_tolerance_is_a_pipeline_parameter(gs):
+    """A DAQ whose stamps jitter by 2 ms: a timestamp jump at every block at the default 1 ms
+    tolerance (no window ever completes), one stream with stamp_tolerance_s raised to 3 ms."""
+    pipe, windows = _jittered_stream(gs, CONFIG, 2e-3)
+    assert windows == []
+    (status,) = [s for s in pipe.statuses(10.0) if s.name.endswith('data quality')]
+    assert '11 timestamp jumps since the last window' in status.message
+    pipe, windows = _jittered_stream(gs, dataclasses.replace(CONFIG, stamp_tolerance_s=3e-3), 2e-3)
+    assert windows[0].start_s == 0.0, 'one stream: the buffer never restarted'
+    assert {quality(w).level for w in windows} == {Level.OK}
+
+
+def test_the_rate_tolerance_is_a_pipeline_parameter(gs):
+    """Reported rates alternating 1e-3 (relative) apart: rate changes at the default 1e-4,
+    one stream with rate_tolerance 2e-3."""
+    for tolerance, ok in ((1e-4, False), (2e-3, True)):
+        pipe = MonitoringPipeline(gs, dataclasses.replace(CONFIG, rate_tolerance=tolerance))
+        windows, stamp = [], 0.0
+        for i in range(12):
+            fs = FS * (1 + 1e-3 * (i % 2))
+            windows += pipe.add_vibration(block(SEQ0 + i, stamp, BEFORE, fs))
+            stamp += N / fs
+        levels = {quality(w).level for w in windows}
+        assert (levels == {Level.OK}) is ok, (tolerance, [quality(w).message for w in windows])
+
+
+def test_the_reordering_depth_is_a_pipeline_parameter(gs):
+    """A block of five blocks back sent again with its own stamp: a duplicate within the
+    default 64 blocks of reordering, a restart of the counter (far back, the time went back)
+    with max_reorder 2."""
+    for depth, expected in ((64, '1 duplicate/out-of-order blocks'), (2, '1 sequence restarts')):
+        pipe = MonitoringPipeline(gs, dataclasses.replace(CONFIG, max_reorder=depth))
+        for i in range(6):
+            pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+        pipe.add_vibration(block(SEQ0, 0.0, BEFORE))
+        windows = []
+        for i in range(6, 14):
+            windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+        messages = [quality(w).message for w in windows]
+        assert any(expected in m for m in messages), (depth, messages)

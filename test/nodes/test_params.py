@@ -77,6 +77,11 @@ STARTUP_ERRORS = [
     ),
     (
         'spectral_comparison_node',
+        ['-p', 'stamp_tolerance_s:=-0.002'],
+        r"invalid parameter 'stamp_tolerance_s': must be within \[0, 1\], got -0.002",
+    ),
+    (
+        'spectral_comparison_node',
         ['-p', 'baseline_file:=/nonexistent/base.json'],
         r"invalid parameter 'baseline_file': /nonexistent/base.json: cannot read",
     ),
@@ -152,6 +157,34 @@ def test_integer_for_a_double_is_accepted():
         node = SpectralComparisonNode(context=rclpy_ctx)
         assert node.get_parameter('window_s').value == 2.0
         assert node.pipeline.config.window_s == 2.0
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=rclpy_ctx)
+
+
+def test_the_continuity_tolerances_are_read_only_parameters_of_the_comparison_node():
+    args = [
+        '-p',
+        'stamp_tolerance_s:=0.003',
+        '-p',
+        'rate_tolerance:=0.001',
+        '-p',
+        'max_reorder:=8',
+    ]
+    rclpy_ctx = Context()
+    rclpy.init(context=rclpy_ctx, domain_id=DOMAIN_ID, args=['--ros-args', *args])
+    try:
+        from planetary_monitor.nodes.spectral_comparison_node import SpectralComparisonNode
+
+        node = SpectralComparisonNode(context=rclpy_ctx)
+        config = node.pipeline.config
+        assert (config.stamp_tolerance_s, config.rate_tolerance, config.max_reorder) == (
+            0.003,
+            0.001,
+            8,
+        )
+        for name in ('stamp_tolerance_s', 'rate_tolerance', 'max_reorder'):
+            assert node.describe_parameter(name).read_only, name
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=rclpy_ctx)
