@@ -286,9 +286,12 @@ class BlockStatus:
     """Classification of one block passed to :meth:`BlockContinuityTracker.update`.
 
     ``sequence_status``: ``'first'`` | ``'ok'`` | ``'gap'`` | ``'duplicate'``
-    | ``'out_of_order'`` | ``'restart'``. ``missing_blocks`` > 0 only for
-    ``'gap'``. ``stamp_error_s = stamp_s - expected_stamp_s`` (NaN when not
-    checked: first block, duplicates, out-of-order).
+    | ``'out_of_order'`` | ``'restart'`` | ``'retransmission'``. ``missing_blocks`` > 0
+    only for ``'gap'``; ``duplicate_samples`` > 0 only for ``'retransmission'``: the
+    block's leading samples already received, to drop (its stamp then is ``stamp_s +
+    duplicate_samples / sample_rate_hz``, the tail's). ``stamp_error_s = stamp_s -
+    expected_stamp_s`` (of the tail for a retransmission; NaN when not checked: first
+    block, duplicates, out-of-order).
 
     Attributes
     ----------
@@ -304,6 +307,8 @@ class BlockStatus:
         The stamp is off the expected one by more than the tolerance.
     expected_stamp_s, stamp_error_s : float
         The expected stamp and the error [s] (NaN when not checked).
+    duplicate_samples : int
+        Leading samples of a retransmission already received (0 otherwise).
     """
 
     sequence: int
@@ -313,6 +318,7 @@ class BlockStatus:
     time_discontinuity: bool
     expected_stamp_s: float
     stamp_error_s: float
+    duplicate_samples: int = 0
 
     @property
     def ok(self) -> bool:
@@ -335,6 +341,9 @@ class ContinuityCounts:
         Gaps in the sequence, and the blocks they miss.
     duplicates, out_of_order, restarts : int
         Duplicate, late and restarting blocks.
+    retransmissions, duplicate_samples : int
+        Blocks with a number already received whose samples extend past the end of the
+        stream (their new samples kept), and their leading samples already received (dropped).
     rate_changes, time_discontinuities : int
         Sample-rate changes and timestamp jumps.
     """
@@ -344,6 +353,8 @@ class ContinuityCounts:
     gaps: int = 0
     missing_blocks: int = 0
     duplicates: int = 0
+    retransmissions: int = 0
+    duplicate_samples: int = 0
     out_of_order: int = 0
     restarts: int = 0
     rate_changes: int = 0
@@ -354,6 +365,7 @@ class ContinuityCounts:
         return (
             self.gaps == 0
             and self.duplicates == 0
+            and self.retransmissions == 0
             and self.out_of_order == 0
             and self.restarts == 0
             and self.rate_changes == 0
@@ -375,7 +387,14 @@ class BlockContinuityTracker:
     * ``sequence == last + 1``: ok.
     * ``sequence > last + 1``: gap; ``missing_blocks += sequence - last - 1``.
     * ``last - max_reorder <= sequence <= last`` and already received:
-      duplicate.
+      duplicate; but a retransmission when it starts at the stamp that number came with
+      (within ``stamp_tolerance_s``: the same block sent again) and its samples extend more
+      than ``stamp_tolerance_s`` past the end of the last in-sequence block (``stamp_s +
+      n_samples / sample_rate_hz > end_prev + stamp_tolerance_s``, ``end_prev`` below):
+      its leading ``duplicate_samples = round((end_prev - stamp_s) * sample_rate_hz)``
+      samples were received, the rest continue the stream as an in-sequence block
+      (``last`` unchanged). Within the tolerance of the end the extension cannot be told
+      from the stamps' jitter: the same block again, a duplicate.
     * ``last - max_reorder <= sequence < last``, not received before: out of
       order (a late block; earlier ``missing_blocks`` are not decremented).
     * ``sequence < last - max_reorder``: restart of the publisher; the
@@ -389,8 +408,9 @@ class BlockContinuityTracker:
     With ``sequence_modulus`` (e.g. ``2**32``) differences are taken modulo
     it, so counter wrap-around is not a restart.
 
-    Only in-sequence blocks (ok / gap / first / restart) advance the timing
-    reference, and each (but the first) is checked against the previous one:
+    Only in-sequence blocks (ok / gap / first / restart, and the tail of a
+    retransmission) advance the timing reference, and each (but the first) is checked
+    against the previous one:
 
     * sample-rate change: ``|fs - fs_prev| / fs_prev > rate_tolerance``.
     * timestamp: ``expected = stamp_prev + (1 + missing) * n_prev / fs_prev``
@@ -441,7 +461,7 @@ class BlockContinuityTracker:
         self._last_rate_hz = float('nan')
         self._last_n = 0
         self._seen: deque[int] = deque(maxlen=2 * (self.max_reorder + 1))
-        self._seen_set: set[int] = set()
+        self._seen_stamps: dict[int, float] = {}  # of the received numbers in _seen: stamp
         self.window = ContinuityCounts()
         self.total = ContinuityCounts()
 
@@ -465,11 +485,11 @@ class BlockContinuityTracker:
         setattr(self.window, name, getattr(self.window, name) + amount)
         setattr(self.total, name, getattr(self.total, name) + amount)
 
-    def _remember(self, seq: int) -> None:
+    def _remember(self, seq: int, stamp: float) -> None:
         if len(self._seen) == self._seen.maxlen:
-            self._seen_set.discard(self._seen[0])
+            self._seen_stamps.pop(self._seen[0], None)
         self._seen.append(seq)
-        self._seen_set.add(seq)
+        self._seen_stamps[seq] = stamp
 
     def _delta(self, seq: int) -> int:
         d = seq - self._last_seq
@@ -515,18 +535,25 @@ class BlockContinuityTracker:
             return BlockStatus(seq, 'first', 0, False, False, nan, nan)
 
         delta = self._delta(seq)
-        missing = 0
+        missing = duplicate = 0
         if delta < -self.max_reorder or (delta < 1 and self._time_went_on(stamp)):
             status = 'restart'
             self._bump('restarts')
             self._seen.clear()
-            self._seen_set.clear()
-        elif delta < 1 and seq in self._seen_set:
-            self._bump('duplicates')
-            return BlockStatus(seq, 'duplicate', 0, False, False, nan, nan)
+            self._seen_stamps.clear()
+        elif delta < 1 and seq in self._seen_stamps:
+            received = self._received_samples(seq, stamp, rate, n)
+            if received is None:
+                self._bump('duplicates')
+                return BlockStatus(seq, 'duplicate', 0, False, False, nan, nan)
+            # a retransmission: its tail continues the stream, the highest number stays
+            status, duplicate = 'retransmission', received
+            self._bump('retransmissions')
+            self._bump('duplicate_samples', duplicate)
+            stamp, n = stamp + duplicate / rate, n - duplicate
         elif delta < 1:
             self._bump('out_of_order')
-            self._remember(seq)
+            self._remember(seq, stamp)
             return BlockStatus(seq, 'out_of_order', 0, False, False, nan, nan)
         else:
             missing = delta - 1
@@ -548,8 +575,25 @@ class BlockContinuityTracker:
             expected, err, discontinuity = nan, nan, False
         if discontinuity:
             self._bump('time_discontinuities')
-        self._accept(seq, stamp, rate, n)
-        return BlockStatus(seq, status, missing, rate_changed, discontinuity, expected, err)
+        self._accept(self._last_seq if status == 'retransmission' else seq, stamp, rate, n)
+        return BlockStatus(
+            seq, status, missing, rate_changed, discontinuity, expected, err, duplicate
+        )
+
+    def _received_samples(self, seq: int, stamp: float, rate: float, n: int) -> int | None:
+        """For a block with a number already received: how many of its leading samples were
+        received (by stamp and rate, against the end of the last in-sequence block) when it
+        starts at the stamp that number came with (within the stamp tolerance) and its samples
+        extend more than the stamp tolerance past that end; None otherwise (a duplicate)."""
+        if not (self._last_rate_hz > 0 and rate > 0):
+            return None
+        if not abs(stamp - self._seen_stamps[seq]) <= self.stamp_tolerance_s:
+            return None
+        end = self._last_stamp_s + self._last_n / self._last_rate_hz
+        if not stamp + n / rate > end + self.stamp_tolerance_s:
+            return None
+        received = min(max(int(round((end - stamp) * rate)), 0), n)
+        return received if received < n else None
 
     def _time_went_on(self, stamp: float) -> bool:
         """True when ``stamp`` is not before the end of the last in-sequence block (within
@@ -565,4 +609,5 @@ class BlockContinuityTracker:
         self._last_stamp_s = stamp
         self._last_rate_hz = rate
         self._last_n = n
-        self._remember(seq)
+        if seq not in self._seen_stamps:
+            self._remember(seq, stamp)

@@ -1429,6 +1429,11 @@ def _continuity_texts(counts: ContinuityCounts) -> list[str]:
         texts.append(f'{counts.rate_changes} sample-rate changes')
     if counts.duplicates or counts.out_of_order:
         texts.append(f'{counts.duplicates + counts.out_of_order} duplicate/out-of-order blocks')
+    if counts.retransmissions:
+        texts.append(
+            f'{counts.duplicate_samples} duplicate samples of {counts.retransmissions} '
+            'retransmitted blocks dropped'
+        )
     if counts.time_discontinuities:
         texts.append(f'{counts.time_discontinuities} timestamp jumps')
     if counts.restarts:
@@ -1441,6 +1446,8 @@ def _continuity_values(counts: ContinuityCounts) -> dict[str, int]:
         'missing_blocks': counts.missing_blocks,
         'rate_changes': counts.rate_changes,
         'duplicates': counts.duplicates + counts.out_of_order,
+        'retransmissions': counts.retransmissions,
+        'duplicate_samples': counts.duplicate_samples,
         'time_jumps': counts.time_discontinuities,
         'restarts': counts.restarts,
     }

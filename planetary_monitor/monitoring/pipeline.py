@@ -362,6 +362,15 @@ class MonitoringPipeline:
             self._reset_buffer()
         if status.sequence_status in ('duplicate', 'out_of_order'):
             return []  # counted by the tracker, not analysed twice
+        if status.duplicate_samples:
+            # a retransmission extending past the stream's end: the samples received before
+            # are dropped (counted by the tracker), its tail continues the stream
+            k = status.duplicate_samples
+            block = dataclasses.replace(
+                block,
+                stamp_s=block.stamp_s + k / block.sample_rate_hz,
+                samples=block.samples[:, k:],
+            )
         if status.sequence_status == 'gap' or status.rate_changed or status.time_discontinuity:
             # A window never spans a discontinuity. A restart of the publisher's counter
             # whose block starts where the last one ended has lost no samples, nor has a rate

@@ -263,3 +263,83 @@ def test_a_restart_far_back_is_checked_by_its_stamp():
     assert back.sequence_status == 'restart' and back.time_discontinuity
     assert back.stamp_error_s == pytest.approx(-22 * dt)
     assert tr.total.restarts == 2 and tr.total.time_discontinuities == 1
+
+
+def _three_blocks() -> BlockContinuityTracker:
+    tr = BlockContinuityTracker()
+    for i in range(3):
+        tr.update(i, i * N / FS, FS, N)
+    return tr
+
+
+def test_a_retransmission_extending_past_the_received_end_keeps_its_new_samples():
+    # block 2 sent again from its own stamp with 100 samples more (a driver re-sending after
+    # a short read): its first N samples were received, the 100 after them are new
+    tr = _three_blocks()
+    dt = N / FS
+    st = tr.update(2, 2 * dt, FS, N + 100)
+    assert st.sequence_status == 'retransmission' and not st.ok
+    assert st.duplicate_samples == N
+    assert not st.time_discontinuity and not st.rate_changed
+    assert st.expected_stamp_s == pytest.approx(3 * dt)
+    assert (tr.window.retransmissions, tr.window.duplicate_samples) == (1, N)
+    assert (tr.window.duplicates, tr.window.restarts) == (0, 0) and not tr.window.ok
+    # the stream now ends 100 samples later: the next block continues it there
+    nxt = tr.update(3, 3 * dt + 100 / FS, FS, N)
+    assert nxt.sequence_status == 'ok' and nxt.ok
+    assert nxt.stamp_error_s == pytest.approx(0.0, abs=1e-12)
+    assert tr.last_sequence == 3
+
+
+def test_a_retransmission_is_trimmed_by_its_stamp_and_rate():
+    # re-sent from its own stamp, 0.4 ms off (the stamps' jitter), 100 samples longer: the
+    # samples before block 2's end, by stamp and rate, are dropped
+    tr = _three_blocks()
+    dt = N / FS
+    stamp = 2 * dt + 0.4e-3
+    st = tr.update(2, stamp, FS, N + 100)
+    overlap = round((3 * dt - stamp) * FS)  # 4086 samples: 110 new ones
+    assert st.sequence_status == 'retransmission' and st.duplicate_samples == overlap
+    assert not st.time_discontinuity  # its tail starts within half a sample of the end
+    assert tr.window.duplicate_samples == overlap
+    # an earlier number re-sent from its stamp past the end is kept the same way; the
+    # highest number stays
+    end = stamp + (N + 100) / FS
+    st = tr.update(1, dt, FS, 2 * N + 500)
+    assert st.sequence_status == 'retransmission'
+    assert st.duplicate_samples == round((end - dt) * FS)
+    assert tr.last_sequence == 2
+    assert tr.update(3, dt + (2 * N + 500) / FS, FS, N).ok
+
+
+@pytest.mark.parametrize(
+    'offset_s, extra, status',
+    [
+        (0.0, 0, 'duplicate'),  # the same block again
+        (0.0, 23, 'duplicate'),  # 0.90 ms past the end: within the stamp tolerance
+        (0.0, 31, 'retransmission'),  # 1.21 ms past the end
+        (0.8e-3, 100, 'retransmission'),  # its stamp jittered within the tolerance
+        (1.5e-3, 100, 'duplicate'),  # not from its own stamp: not the same block again
+        (0.5 * N / FS, 0, 'duplicate'),  # half a block later than its own stamp
+    ],
+)
+def test_a_retransmission_is_the_block_again_from_its_stamp_past_the_stamp_tolerance(
+    offset_s, extra, status
+):
+    # a repeated number is a retransmission only when it starts at its own stamp and reaches
+    # more than the stamp tolerance (1 ms) past the end; else a duplicate, dropped whole
+    tr = _three_blocks()
+    st = tr.update(2, 2 * N / FS + offset_s, FS, N + extra)
+    assert st.sequence_status == status
+    assert (tr.window.duplicates, tr.window.retransmissions) == (
+        (1, 0) if status == 'duplicate' else (0, 1)
+    )
+
+
+def test_the_tail_of_a_retransmission_is_checked_as_the_next_block():
+    # re-sent at another sample rate: trimmed by its own rate, and a rate change
+    tr = _three_blocks()
+    st = tr.update(2, 2 * N / FS, 2 * FS, 2 * N + 200)
+    assert st.sequence_status == 'retransmission' and st.duplicate_samples == 2 * N
+    assert st.rate_changed and tr.window.rate_changes == 1
+    assert tr.sample_rate_hz == 2 * FS

@@ -269,3 +269,43 @@ def test_the_reordering_depth_is_a_pipeline_parameter(gs):
             windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
         messages = [quality(w).message for w in windows]
         assert any(expected in m for m in messages), (depth, messages)
+
+
+def test_a_retransmission_past_the_received_end_keeps_the_new_samples(gs):
+    """A short read: block 3 comes with half its samples, then again, whole, from the same
+    stamp. The second half is kept (the overlap dropped, counted as duplicate samples) and
+    the stream goes on: one window spans the block, no timestamp jump, nothing lost."""
+    pipe = MonitoringPipeline(gs, CONFIG)
+    windows = []
+    for i in range(3):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    whole = block(SEQ0 + 3, 3 * D, BEFORE)
+    short = SampleBlock(whole.stamp_s, FS, whole.sequence, 157.08, ('a',), whole.samples[:, :100])
+    windows += pipe.add_vibration(short)
+    windows += pipe.add_vibration(whole)
+    for i in range(4, 12):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert [w.start_s for w in windows[:2]] == [0.0, pytest.approx(2 * D)]
+    first = quality(windows[0])
+    assert first.level == Level.ERROR
+    assert first.message == '100 duplicate samples of 1 retransmitted blocks dropped'
+    assert first.values_dict()['duplicate_samples'] == '100'
+    assert all(rms(w) == pytest.approx(BEFORE / math.sqrt(2), rel=1e-6) for w in windows)
+    assert quality(windows[-1]).level == Level.OK
+
+
+def test_a_repeated_block_within_the_stamp_tolerance_of_the_end_is_still_a_duplicate(gs):
+    """Re-sent with one sample more than received (under the 1 ms tolerance at 1024 Hz): the
+    same block again, dropped whole as a duplicate; the next block continues the stream."""
+    pipe = MonitoringPipeline(gs, CONFIG)
+    for i in range(3):
+        pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    again = block(SEQ0 + 2, 2 * D, BEFORE)
+    longer = np.concatenate([again.samples, [[np.nan]]], axis=1)
+    assert pipe.add_vibration(SampleBlock(2 * D, FS, SEQ0 + 2, 157.08, ('a',), longer)) == []
+    windows = []
+    for i in range(3, 12):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert windows[0].start_s == 0.0
+    message = quality(windows[0]).message
+    assert message == '1 duplicate/out-of-order blocks', message
