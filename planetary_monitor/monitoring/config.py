@@ -145,8 +145,8 @@ class PipelineConfig:
         An input is STALE after this long without a message [s]. Default 3.0.
     stamp_tolerance_s : float
         Block continuity: a block's stamp this far off where the stream's last block ended
-        is still continuous (the stamps' jitter); beyond it a timestamp jump [s]. Keep it
-        well under a block's duration. Default 0.001.
+        is still continuous (the stamps' jitter); beyond it a timestamp jump [s]. Under half
+        a block's duration (else a data-quality event). Default 0.001.
     rate_tolerance : float
         Block continuity: a reported sample rate this far (relative) off the last block's is
         still the same stream; beyond it a sample-rate change. Default 0.0001.

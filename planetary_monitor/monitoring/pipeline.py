@@ -348,6 +348,12 @@ class MonitoringPipeline:
         status = self._tracker.update(
             block.sequence, block.stamp_s, block.sample_rate_hz, block.n_samples
         )
+        if c.stamp_tolerance_s >= 0.5 * block.duration_s:
+            self._event(
+                f'stamp_tolerance_s {c.stamp_tolerance_s:g} s is not under half the block '
+                f'duration {block.duration_s:g} s: repeated, lost and next blocks cannot be '
+                'told apart by their stamps'
+            )
         if self._channels != block.channels:
             if self._channels is not None:
                 self._event('channel set changed')

@@ -458,7 +458,7 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         "block continuity: a block's stamp this far off where the stream's last block ended "
         "is still continuous (the stamps' jitter: raise it above a DAQ's, e.g. a USB DAQ "
         'stamped by an NTP-disciplined host clock); beyond it a timestamp jump, the buffer '
-        "restarts [s]; keep it well under a block's duration",
+        "restarts [s]; under half a block's duration (else a data-quality event)",
         True,
         (0.0, 1.0),
         None,

@@ -309,3 +309,23 @@ def test_a_repeated_block_within_the_stamp_tolerance_of_the_end_is_still_a_dupli
     assert windows[0].start_s == 0.0
     message = quality(windows[0]).message
     assert message == '1 duplicate/out-of-order blocks', message
+
+
+def test_a_stamp_tolerance_not_under_half_a_block_is_reported(gs):
+    """At 0.2 s, 0.25 s blocks cannot be told from the next ones by their stamps (a block sent
+    twice would be a restart that loses nothing): data quality names the parameter."""
+    pipe = MonitoringPipeline(gs, dataclasses.replace(CONFIG, stamp_tolerance_s=0.2))
+    windows = []
+    for i in range(8):
+        windows += pipe.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    message = quality(windows[0]).message
+    assert quality(windows[0]).level == Level.ERROR
+    assert (
+        'stamp_tolerance_s 0.2 s is not under half the block duration 0.25 s: repeated, '
+        'lost and next blocks cannot be told apart by their stamps'
+    ) in message, message
+    fine = MonitoringPipeline(gs, dataclasses.replace(CONFIG, stamp_tolerance_s=0.1))
+    windows = []
+    for i in range(8):
+        windows += fine.add_vibration(block(SEQ0 + i, i * D, BEFORE))
+    assert {quality(w).level for w in windows} == {Level.OK}
