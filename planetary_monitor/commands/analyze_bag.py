@@ -84,12 +84,15 @@ def pipeline_config(params, stored=None) -> PipelineConfig:
         try:
             if kind is bool:  # bool('false') is True: the words, as ROS parameters spell them
                 values[key] = {'true': True, 'false': False}[text.strip().lower()]
+            elif kind is int:  # '1e3' is 1000, '8.5' is no integer (not 8)
+                number = float(text)
+                if not number.is_integer():
+                    raise ValueError(text)
+                values[key] = int(number)
             else:
-                values[key] = (
-                    text if kind is str else kind(float(text)) if kind is int else kind(text)
-                )
+                values[key] = text if kind is str else kind(text)
         except (KeyError, ValueError):
-            expected = 'true or false' if kind is bool else f'a {kind.__name__}'
+            expected = {bool: 'true or false', int: 'an integer'}.get(kind, f'a {kind.__name__}')
             raise UserError(f'--param {key}: expected {expected}, got {text!r}') from None
     try:
         return PipelineConfig(**values)

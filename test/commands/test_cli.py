@@ -114,6 +114,21 @@ def test_a_bool_pipeline_param_rejects_other_text():
         pipeline_config([('severity_calibrated', 'no')])
 
 
+@pytest.mark.parametrize('text', ['8.5', 'inf', 'nan', 'eight'])
+def test_an_integer_pipeline_param_rejects_what_is_not_an_integer(text):
+    from planetary_monitor.commands.analyze_bag import pipeline_config
+    from planetary_monitor.errors import PlanetaryMonitorError
+
+    with pytest.raises(PlanetaryMonitorError, match='max_reorder: expected an integer'):
+        pipeline_config([('max_reorder', text)])
+
+
+def test_an_integer_pipeline_param_reads_an_exponent():
+    from planetary_monitor.commands.analyze_bag import pipeline_config
+
+    assert pipeline_config([('max_reorder', '1e2')]).max_reorder == 100
+
+
 def test_analyze_bag_takes_the_continuity_tolerances_as_pipeline_parameters():
     from planetary_monitor.commands.analyze_bag import pipeline_config
     from planetary_monitor.errors import PlanetaryMonitorError
