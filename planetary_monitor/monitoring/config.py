@@ -147,7 +147,7 @@ class PipelineConfig:
         Block continuity: a block's stamp this far off where the stream's last block ended
         is still continuous (the stamps' jitter); beyond it a timestamp jump [s]. Under half
         a block's duration (else a data-quality event). Default 0.001.
-    rate_tolerance : float
+    sample_rate_tolerance : float
         Block continuity: a reported sample rate this far (relative) off the last block's is
         still the same stream; beyond it a sample-rate change. Default 0.0001.
     max_reorder : int
@@ -279,7 +279,7 @@ class PipelineConfig:
     stale_after_s: float = 3.0
     # block continuity (dsp.data_quality.BlockContinuityTracker)
     stamp_tolerance_s: float = 1e-3  # stamp error still continuous (the stamps' jitter) [s]
-    rate_tolerance: float = 1e-4  # relative sample-rate difference still the same stream
+    sample_rate_tolerance: float = 1e-4  # relative sample-rate difference still the same stream
     max_reorder: int = 64  # blocks back a sequence number is a duplicate / late block
     full_scale: float = 0.0  # sensor full scale (same units); 0 = unknown
     clip_warn_fraction: float = 1e-4
@@ -393,7 +393,7 @@ class PipelineConfig:
             'error_z',
             'severity_alarm_fraction',
             'stamp_tolerance_s',
-            'rate_tolerance',
+            'sample_rate_tolerance',
         ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):

@@ -210,7 +210,7 @@ class MonitoringPipeline:
         self._channel_index: int | None = None
         self._channels: tuple[str, ...] | None = None
         self._tracker = BlockContinuityTracker(
-            rate_tolerance=c.rate_tolerance,
+            rate_tolerance=c.sample_rate_tolerance,
             stamp_tolerance_s=c.stamp_tolerance_s,
             max_reorder=c.max_reorder,
         )

@@ -463,7 +463,7 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         (0.0, 1.0),
         None,
     ),
-    'rate_tolerance': (
+    'sample_rate_tolerance': (
         "block continuity: a reported sample rate this far (relative) off the last block's "
         'is still the same stream (an estimated rate); beyond it a sample-rate change, the '
         'buffer restarts',

@@ -134,9 +134,9 @@ def test_analyze_bag_takes_the_continuity_tolerances_as_pipeline_parameters():
     from planetary_monitor.errors import PlanetaryMonitorError
 
     config = pipeline_config(
-        [('stamp_tolerance_s', '0.003'), ('rate_tolerance', '1e-3'), ('max_reorder', '8')]
+        [('stamp_tolerance_s', '0.003'), ('sample_rate_tolerance', '1e-3'), ('max_reorder', '8')]
     )
-    assert (config.stamp_tolerance_s, config.rate_tolerance, config.max_reorder) == (
+    assert (config.stamp_tolerance_s, config.sample_rate_tolerance, config.max_reorder) == (
         0.003,
         1e-3,
         8,

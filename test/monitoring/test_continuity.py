@@ -243,9 +243,9 @@ def test_the_stamp_tolerance_is_a_pipeline_parameter(gs):
 
 def test_the_rate_tolerance_is_a_pipeline_parameter(gs):
     """Reported rates alternating 1e-3 (relative) apart: rate changes at the default 1e-4,
-    one stream with rate_tolerance 2e-3."""
+    one stream with sample_rate_tolerance 2e-3."""
     for tolerance, ok in ((1e-4, False), (2e-3, True)):
-        pipe = MonitoringPipeline(gs, dataclasses.replace(CONFIG, rate_tolerance=tolerance))
+        pipe = MonitoringPipeline(gs, dataclasses.replace(CONFIG, sample_rate_tolerance=tolerance))
         windows, stamp = [], 0.0
         for i in range(12):
             fs = FS * (1 + 1e-3 * (i % 2))

@@ -439,7 +439,7 @@ def test_saving_an_empty_baseline_is_an_error(gs, tmp_path):
         ({'full_scale': -1}, 'full_scale must be >= 0'),
         ({'stamp_tolerance_s': -1e-3}, r'stamp_tolerance_s must be >= 0 \(got -0.001\)'),
         ({'stamp_tolerance_s': math.inf}, 'stamp_tolerance_s must be >= 0'),
-        ({'rate_tolerance': -1e-4}, r'rate_tolerance must be >= 0 \(got -0.0001\)'),
+        ({'sample_rate_tolerance': -1e-4}, r'sample_rate_tolerance must be >= 0 \(got -0.0001\)'),
         ({'max_reorder': -1}, r'max_reorder must be an integer >= 0 \(got -1\)'),
         ({'max_reorder': 2.5}, 'max_reorder must be an integer >= 0'),
     ],

@@ -167,7 +167,7 @@ def test_the_continuity_tolerances_are_read_only_parameters_of_the_comparison_no
         '-p',
         'stamp_tolerance_s:=0.003',
         '-p',
-        'rate_tolerance:=0.001',
+        'sample_rate_tolerance:=0.001',
         '-p',
         'max_reorder:=8',
     ]
@@ -178,12 +178,12 @@ def test_the_continuity_tolerances_are_read_only_parameters_of_the_comparison_no
 
         node = SpectralComparisonNode(context=rclpy_ctx)
         config = node.pipeline.config
-        assert (config.stamp_tolerance_s, config.rate_tolerance, config.max_reorder) == (
+        assert (config.stamp_tolerance_s, config.sample_rate_tolerance, config.max_reorder) == (
             0.003,
             0.001,
             8,
         )
-        for name in ('stamp_tolerance_s', 'rate_tolerance', 'max_reorder'):
+        for name in ('stamp_tolerance_s', 'sample_rate_tolerance', 'max_reorder'):
             assert node.describe_parameter(name).read_only, name
         node.destroy_node()
     finally:
