@@ -2,8 +2,10 @@
 
 Independent of the message codec: inputs are plain numbers and numpy arrays.
 
-* :func:`assess_samples` -- per-channel non-finite counts, clipping and
-  dead (flat-line) channels for one ``(channels, n)`` block.
+* :func:`assess_samples` -- per-channel non-finite and out-of-range counts,
+  clipping and dead (flat-line) channels for one ``(channels, n)`` block.
+* :data:`MAX_SAMPLE_MAGNITUDE` and :func:`usable_mask` -- the largest magnitude of a
+  usable sample; beyond it a finite sample is out of range, treated as a non-finite one.
 * :class:`BlockContinuityTracker` -- sequence gaps, duplicates, reordering,
   sample-rate changes and timestamp discontinuities across a stream of
   blocks. Deterministic: uses only the values it is fed, never a clock.
@@ -17,6 +19,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 __all__ = [
+    'MAX_SAMPLE_MAGNITUDE',
+    'usable_mask',
     'ChannelQuality',
     'SampleQuality',
     'assess_samples',
@@ -29,13 +33,49 @@ __all__ = [
 # ---------------------------------------------------------------------------
 # per-block sample checks
 # ---------------------------------------------------------------------------
+#: The largest magnitude of a usable sample, in the samples' unit (whatever it is: the
+#: pipeline does not know the channel's unit). A finite sample beyond it is *out of range*
+#: (a DAQ driver with a wrong scale, a corrupt file) and is treated as a non-finite one:
+#: counted, left out of every statistic, and a window of mostly such samples is not
+#: analysed. 1e30 is fixed, not derived from the window, for two reasons. It is far above
+#: any real sensor in any unit: a 1e5 g shock in nm/s^2 is 1e15, the largest 64-bit ADC
+#: count 9.2e18; and it is below the largest finite float32 (3.4e38), so a float32 DAQ's
+#: garbage extremes are caught too. And it is far below where the analysis' float64
+#: arithmetic fails: the highest power the indicators take is the fourth (kurtosis, FM4:
+#: ``N sum x^4 / (sum x^2)^2``), which at 1e30 over the largest window
+#: (``max_spectrum_points``, 2^22 samples) is at most ``1e120 N^2`` ~ 2e133, far from the
+#: float64 limit 1.8e308 (measured before this limit existed: a healthy signal times 1e70
+#: ran through the pipeline without a numpy warning, times 1e80 with overflows).
+MAX_SAMPLE_MAGNITUDE = 1e30
+
+
+def usable_mask(x: np.ndarray) -> np.ndarray:
+    """Which samples are usable: finite and at most :data:`MAX_SAMPLE_MAGNITUDE` in
+    magnitude.
+
+    Parameters
+    ----------
+    x : ndarray
+        Samples, any shape.
+
+    Returns
+    -------
+    ndarray of bool
+        True where the sample is usable, same shape as ``x``.
+    """
+    return np.abs(np.asarray(x, dtype=float)) <= MAX_SAMPLE_MAGNITUDE
+
+
 @dataclass(frozen=True)
 class ChannelQuality:
     """Quality of one channel of a block.
 
-    ``n_clipped`` counts samples judged clipped (see :func:`assess_samples`
-    for the method); ``clip_fraction = n_clipped / n_finite``. ``flat_line``
-    is True for a dead channel: standard deviation of the finite samples
+    ``n_out_of_range`` counts finite samples beyond :data:`MAX_SAMPLE_MAGNITUDE` in
+    magnitude; like NaN and inf they are left out of everything below, and ``n_finite``
+    counts the usable samples (finite and in range): ``n_samples = n_nan + n_inf +
+    n_out_of_range + n_finite``. ``n_clipped`` counts samples judged clipped (see
+    :func:`assess_samples` for the method); ``clip_fraction = n_clipped / n_finite``.
+    ``flat_line`` is True for a dead channel: standard deviation of the finite samples
     ``<= flat_std_threshold`` (0 by default), or no finite samples at all.
     ``std`` is over finite samples (NaN if none); ``minimum``/``maximum``
     likewise.
@@ -45,7 +85,7 @@ class ChannelQuality:
     index : int
         The channel's index in the block.
     n_samples, n_nan, n_inf, n_finite, n_clipped : int
-        Counts of samples: all, NaN, +-inf, finite, judged clipped.
+        Counts of samples: all, NaN, +-inf, usable (finite and in range), judged clipped.
     clip_fraction : float
         ``n_clipped / n_finite``.
     clipped : bool
@@ -54,6 +94,8 @@ class ChannelQuality:
         A dead channel.
     std, minimum, maximum : float
         Over the finite samples, in the samples' unit (NaN if none).
+    n_out_of_range : int
+        Finite samples beyond :data:`MAX_SAMPLE_MAGNITUDE` in magnitude.
     """
 
     index: int
@@ -68,6 +110,7 @@ class ChannelQuality:
     std: float
     minimum: float
     maximum: float
+    n_out_of_range: int = 0
 
     @property
     def n_nonfinite(self) -> int:
@@ -75,7 +118,12 @@ class ChannelQuality:
 
     @property
     def ok(self) -> bool:
-        return self.n_nonfinite == 0 and not self.clipped and not self.flat_line
+        return (
+            self.n_nonfinite == 0
+            and self.n_out_of_range == 0
+            and not self.clipped
+            and not self.flat_line
+        )
 
 
 @dataclass(frozen=True)
@@ -109,12 +157,20 @@ class SampleQuality:
         return np.array([c.n_inf for c in self.channels], dtype=int)
 
     @property
+    def out_of_range_counts(self) -> np.ndarray:
+        return np.array([c.n_out_of_range for c in self.channels], dtype=int)
+
+    @property
     def clip_fractions(self) -> np.ndarray:
         return np.array([c.clip_fraction for c in self.channels], dtype=float)
 
     @property
     def nonfinite_channels(self) -> tuple[int, ...]:
         return tuple(c.index for c in self.channels if c.n_nonfinite > 0)
+
+    @property
+    def out_of_range_channels(self) -> tuple[int, ...]:
+        return tuple(c.index for c in self.channels if c.n_out_of_range > 0)
 
     @property
     def clipped_channels(self) -> tuple[int, ...]:
@@ -126,7 +182,8 @@ class SampleQuality:
 
     @property
     def ok(self) -> bool:
-        """True when no channel has non-finite samples, clipping or a flat line."""
+        """True when no channel has non-finite or out-of-range samples, clipping or a flat
+        line."""
         return all(c.ok for c in self.channels)
 
     def summary(self) -> str:
@@ -138,6 +195,13 @@ class SampleQuality:
             parts.append(
                 'non-finite in ch '
                 + ','.join(f'{c.index}({c.n_nonfinite})' for c in self.channels if c.n_nonfinite)
+            )
+        if self.out_of_range_channels:
+            parts.append(
+                f'beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude in ch '
+                + ','.join(
+                    f'{c.index}({c.n_out_of_range})' for c in self.channels if c.n_out_of_range
+                )
             )
         if self.clipped_channels:
             parts.append(
@@ -184,7 +248,9 @@ def assess_samples(
 
     Per channel:
 
-    * ``n_nan``, ``n_inf``: counts of NaN and +-inf samples.
+    * ``n_nan``, ``n_inf``: counts of NaN and +-inf samples; ``n_out_of_range``: finite
+      samples beyond :data:`MAX_SAMPLE_MAGNITUDE` in magnitude. Everything below is over
+      the other, usable samples (called finite), so that no arithmetic overflows.
     * Clipping, ``clip_fraction = n_clipped / n_finite``; ``clipped`` when
       ``clip_fraction >= clip_fraction_threshold`` (and ``n_clipped > 0``).
 
@@ -226,15 +292,16 @@ def assess_samples(
     n_ch, n = x.shape
     nan_mask = np.isnan(x)
     inf_mask = np.isinf(x)
-    finite = ~(nan_mask | inf_mask)
+    finite = usable_mask(x)  # finite and in range: the samples the statistics are over
     n_nan = nan_mask.sum(axis=1)
     n_inf = inf_mask.sum(axis=1)
     n_fin = finite.sum(axis=1)
+    n_out = n - n_fin - n_nan - n_inf  # finite but beyond MAX_SAMPLE_MAGNITUDE
 
     xz = np.where(finite, x, 0.0)
     with np.errstate(divide='ignore', invalid='ignore'):
         mean = xz.sum(axis=1) / n_fin
-        var = np.where(finite, (x - mean[:, None]) ** 2, 0.0).sum(axis=1) / n_fin
+        var = np.where(finite, (xz - mean[:, None]) ** 2, 0.0).sum(axis=1) / n_fin
     std = np.sqrt(var)
     mins = np.where(n_fin > 0, np.min(np.where(finite, x, np.inf), axis=1), np.nan)
     maxs = np.where(n_fin > 0, np.max(np.where(finite, x, -np.inf), axis=1), np.nan)
@@ -268,6 +335,7 @@ def assess_samples(
             std=float(std[i]),
             minimum=float(mins[i]),
             maximum=float(maxs[i]),
+            n_out_of_range=int(n_out[i]),
         )
         for i in range(n_ch)
     )

@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from planetary_monitor.dsp.data_quality import (
+    MAX_SAMPLE_MAGNITUDE,
     BlockContinuityTracker,
     ContinuityCounts,
     assess_samples,
+    usable_mask,
 )
 
 FS = 25_600.0
@@ -121,6 +123,53 @@ def test_one_dimensional_input_is_one_channel():
     q = assess_samples(np.array([0.0, 1.0, np.nan, 2.0]))
     assert q.n_channels == 1 and q.channels[0].n_nan == 1
     assert q.channels[0].maximum == 2.0 and q.channels[0].minimum == 0.0
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+def test_samples_beyond_the_magnitude_limit_are_counted_out_of_range_not_in_the_stats():
+    x = block()
+    clean = x.copy()
+    x[1, 100:300] = 1e200  # a wrong DAQ scale: finite, absurd
+    x[1, 300] = -2 * MAX_SAMPLE_MAGNITUDE
+    x[1, 301] = np.nan
+    x[2, 5] = MAX_SAMPLE_MAGNITUDE  # at the limit: still a sample
+    q = assess_samples(x, full_scale=10.0)
+    np.testing.assert_array_equal(q.out_of_range_counts, [0, 201, 0])
+    assert q.out_of_range_channels == (1,)
+    ch = q.channels[1]
+    assert (ch.n_nan, ch.n_inf, ch.n_out_of_range, ch.n_finite) == (1, 0, 201, N - 202)
+    assert ch.n_samples == ch.n_nan + ch.n_inf + ch.n_out_of_range + ch.n_finite
+    assert not ch.ok and not q.ok and q.channels[0].ok
+    assert q.channels[2].n_out_of_range == 0 and q.channels[2].maximum == MAX_SAMPLE_MAGNITUDE
+    # the statistics are over the usable samples only, as with NaN in their place
+    as_nan = clean.copy()
+    as_nan[1, 100:302] = np.nan
+    ref = assess_samples(as_nan, full_scale=10.0).channels[1]
+    assert (ch.std, ch.minimum, ch.maximum) == (ref.std, ref.minimum, ref.maximum)
+    assert not ch.clipped and not ch.flat_line
+    assert 'beyond 1e+30 in magnitude in ch 1(201)' in q.summary()
+    assert 'non-finite in ch 1(1)' in q.summary()
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+def test_a_channel_of_nothing_but_out_of_range_samples_is_dead_like_a_nan_channel():
+    x = block(3)
+    x[1] = 1e300 * np.sign(x[1])
+    x[2] = np.nan
+    for method in (None, 10.0):
+        q = assess_samples(x, full_scale=method)
+        huge, nan = q.channels[1], q.channels[2]
+        assert huge.n_out_of_range == N and huge.n_finite == 0
+        assert q.dead_channels == (1, 2)
+        assert np.isnan(huge.std) and np.isnan(huge.maximum)
+        assert (huge.n_clipped, huge.clip_fraction) == (nan.n_clipped, nan.clip_fraction)
+
+
+def test_usable_mask_is_finite_and_within_the_limit():
+    x = np.array([0.0, -1e30, 1e30, 1.0000001e30, -1e200, np.inf, -np.inf, np.nan])
+    np.testing.assert_array_equal(
+        usable_mask(x), [True, True, True, False, False, False, False, False]
+    )
 
 
 # ------------------------------------------------------- continuity tracker
