@@ -49,10 +49,12 @@ The checks
     Window RMS against the baseline RMS: ``20 log10(rms / rms_0)``; WARN/ERROR above
     ``level_warn_db`` / ``level_error_db``.
 ``data quality``
-    Non-finite samples, clipping, dead channels, lost, duplicate or reordered blocks,
-    sample-rate changes, timestamp jumps, publisher restarts, rejected (malformed) messages,
-    implausible speeds, windows that could not be analysed, since the previous window: ERROR
-    for lost or corrupt data, WARN for clipping.
+    Non-finite samples, samples beyond
+    :data:`~planetary_monitor.dsp.data_quality.MAX_SAMPLE_MAGNITUDE` in magnitude (out of
+    range, graded as non-finite ones), clipping, dead channels, lost, duplicate or reordered
+    blocks, sample-rate changes, timestamp jumps, publisher restarts, rejected (malformed)
+    messages, implausible speeds, windows that could not be analysed, since the previous
+    window: ERROR for lost or corrupt data, WARN for clipping.
 ``input vibration``, ``input speed``, ``input prediction``
     One :class:`Freshness` check per input: STALE after ``stale_after_s`` without a message on
     the receiver's clock, else OK with the age.
@@ -74,7 +76,7 @@ import numpy as np
 
 from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp import indicators, severity
-from planetary_monitor.dsp.data_quality import ContinuityCounts
+from planetary_monitor.dsp.data_quality import MAX_SAMPLE_MAGNITUDE, ContinuityCounts
 from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
@@ -1341,6 +1343,12 @@ class DataQuality(Check):
         n = max(q.samples, 1)
         if q.nonfinite and q.nonfinite / n > c.nonfinite_error_fraction:
             problems.append(f'{q.nonfinite} non-finite samples')
+        out_of_range = sum(k for _, k in q.out_of_range)
+        if out_of_range and out_of_range / n > c.nonfinite_error_fraction:
+            problems += [
+                f'{name}: {k} samples beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude (out of range)'
+                for name, k in q.out_of_range
+            ]
         problems += _continuity_texts(counts)
         if q.rejected:
             problems.append(f'{q.rejected} malformed messages rejected (last: {q.last_rejected})')
@@ -1372,6 +1380,8 @@ class DataQuality(Check):
         }
         if q.implausible:
             values.update(implausible_readings=q.implausible, last_implausible=q.last_implausible)
+        if out_of_range:
+            values.update(out_of_range_samples=out_of_range)
         if q.lost:
             values.update(lost_messages=q.lost, last_lost=q.last_lost)
         if q.failed_windows:

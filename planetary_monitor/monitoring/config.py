@@ -159,7 +159,9 @@ class PipelineConfig:
     clip_warn_fraction : float
         Fraction of clipped samples for a data-quality WARN. Default 0.0001.
     nonfinite_error_fraction : float
-        Fraction of NaN/inf samples tolerated before a data-quality ERROR. Default 0.0.
+        Fraction of NaN/inf samples, and (apart) of samples out of range (beyond
+        :data:`~planetary_monitor.dsp.data_quality.MAX_SAMPLE_MAGNITUDE` in magnitude),
+        tolerated before a data-quality ERROR. Default 0.0.
     min_speed_rpm : float
         Below this input speed the spectral checks are not run [rpm]. Default 60.0.
     input_delay_s : float
@@ -283,7 +285,7 @@ class PipelineConfig:
     max_reorder: int = 64  # blocks back a sequence number is a duplicate / late block
     full_scale: float = 0.0  # sensor full scale (same units); 0 = unknown
     clip_warn_fraction: float = 1e-4
-    nonfinite_error_fraction: float = 0.0  # any NaN/inf above this fraction is an ERROR
+    nonfinite_error_fraction: float = 0.0  # NaN/inf (or out of range) above it: an ERROR
     min_speed_rpm: float = 60.0  # below this the spectral checks are not run
     input_delay_s: float = 0.5  # a window is analysed once this much more data has come,
     #                                        so speed and prediction messages up to its end are in

@@ -11,7 +11,7 @@ the same per-window results live and offline.
 The pipeline buffers, windows and runs checks; it decides nothing itself:
 
 1. it buffers the analysed vibration channel (``channel``) and tracks data quality (block
-   continuity, non-finite, clipped and dead samples, rejected messages);
+   continuity, non-finite, out-of-range, clipped and dead samples, rejected messages);
 2. it cuts analysis windows ``window_s`` long (or ``window_revs`` input-shaft revolutions),
    advanced by ``window_s (1 - overlap)``; a window never spans a discontinuity (blocks
    lost, a rate change, a block not starting where the previous one ended, whatever its
@@ -386,6 +386,10 @@ class MonitoringPipeline:
         self._fs = block.sample_rate_hz
         q = assess_samples(block.samples, full_scale=c.full_scale or None)
         self._nonfinite += int(np.sum(q.nan_counts) + np.sum(q.inf_counts))
+        for ch in q.channels:
+            if ch.n_out_of_range:
+                name = block.channels[ch.index]
+                self._out_of_range[name] = self._out_of_range.get(name, 0) + ch.n_out_of_range
         self._clipped += int(sum(ch.n_clipped for ch in q.channels))
         self._samples_seen += block.samples.size
         for i in q.dead_channels:
@@ -484,6 +488,7 @@ class MonitoringPipeline:
         self._last_lost = ''
         self._unanalysed_s = 0.0
         self._nonfinite = 0
+        self._out_of_range: dict[str, int] = {}  # channel: samples beyond MAX_SAMPLE_MAGNITUDE
         self._clipped = 0
         self._samples_seen = 0
         self._dead: set[str] = set()
@@ -493,6 +498,7 @@ class MonitoringPipeline:
         q = QualityCounts(
             continuity=self._tracker.reset_window(),
             nonfinite=self._nonfinite,
+            out_of_range=tuple(sorted(self._out_of_range.items())),
             clipped=self._clipped,
             samples=self._samples_seen,
             rejected=self._rejected,

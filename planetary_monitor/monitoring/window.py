@@ -26,7 +26,9 @@ The pipeline cuts the analysed vibration channel into windows and hands each one
    window (:class:`QualityCounts`).
 
 A window that cannot be analysed spectrally (no speed, a speed below ``min_speed_rpm``, fewer
-than half of its samples finite) has ``spectrum = None`` and says why in ``skipped``.
+than half of its samples finite) has ``spectrum = None`` and says why in ``skipped``. A sample
+beyond :data:`~planetary_monitor.dsp.data_quality.MAX_SAMPLE_MAGNITUDE` in magnitude counts as
+a non-finite one here: it is zeroed like NaN and inf, and left out of every statistic.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ import numpy as np
 
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp import envelope, gear_indicators, indicators, severity, tsa
-from planetary_monitor.dsp.data_quality import ContinuityCounts
+from planetary_monitor.dsp.data_quality import ContinuityCounts, usable_mask
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
 from planetary_monitor.errors import SeverityError, TSAError, WindowError
 from planetary_monitor.gearbox.gearset import GearSet
@@ -127,6 +129,10 @@ class QualityCounts:
         Lost, duplicate, reordered blocks, rate changes, timestamp jumps, restarts.
     nonfinite, clipped, samples : int
         Non-finite samples, clipped samples, samples received.
+    out_of_range : tuple of (str, int)
+        Per channel with any, its finite samples beyond
+        :data:`~planetary_monitor.dsp.data_quality.MAX_SAMPLE_MAGNITUDE` in magnitude, by
+        channel name.
     rejected : int
         Malformed messages rejected; ``last_rejected`` says why, for the last.
     last_rejected : str
@@ -167,6 +173,7 @@ class QualityCounts:
     lost: int = 0  # messages lost before the pipeline (a full inbox)
     last_lost: str = ''
     unanalysed_s: float = 0.0  # buffered, in no window, thrown away at a buffer restart
+    out_of_range: tuple[tuple[str, int], ...] = ()  # (channel, samples beyond the limit)
 
 
 @dataclass(frozen=True)
@@ -691,7 +698,7 @@ def analyse_window(
     """
     c = config
     end_s = start_s + x.size / fs
-    finite = np.isfinite(x)
+    finite = usable_mask(x)  # finite and within MAX_SAMPLE_MAGNITUDE
     speed_rpm = math.nan
     ind: dict[str, float] = {}
     if profile is not None:

@@ -492,7 +492,8 @@ PIPELINE_PARAM_DOCS: dict[str, tuple[str, bool, tuple[float, float] | None, Any]
         None,
     ),
     'nonfinite_error_fraction': (
-        'fraction of NaN/inf samples tolerated before a data-quality ERROR',
+        'fraction of NaN/inf samples, and of samples out of range, tolerated before a '
+        'data-quality ERROR',
         False,
         (0.0, 1.0),
         None,

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
@@ -153,6 +154,13 @@ def assert_bounded(pipe: MonitoringPipeline) -> None:
         ('status', 1e-58),
     ]
 )
+@example(  # windows of 1e300 samples: out of range, as NaN, without a numpy warning (they
+    # overflowed the statistics and failed every window with a solver's NaN error)
+    [('speed', 0.0, 157.08)]
+    + [('vib', 1, 1.0, 4096.0, 1024, 2, 'huge', 157.08), ('speed', 0.25, 157.08)] * 3
+    + [('status', 1.0)]
+)
+@pytest.mark.filterwarnings('error::RuntimeWarning')
 @settings(
     max_examples=60,
     deadline=None,

@@ -7,6 +7,7 @@ the other checks keeping their last OK.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -14,6 +15,7 @@ import pytest
 from gear_signals import BlockStream, gear_signal
 
 from planetary_monitor.blocks import SampleBlock
+from planetary_monitor.dsp.data_quality import MAX_SAMPLE_MAGNITUDE
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.monitoring import window as window_module
 from planetary_monitor.monitoring.config import CHECK_NAMES, PipelineConfigError, check_name
@@ -157,6 +159,102 @@ def test_window_revs_at_a_crawl_is_capped_by_max_window_s(gs):
         res += pipe.add_vibration(block)
     assert res and res[0].end_s - res[0].start_s == pytest.approx(2.0)
     assert res[0].level('speed consistency') == Level.STALE  # below min_speed_rpm
+
+
+def spoiled_run(gs, spoil, channels=('accel_x',), seconds=6.0):
+    """Windows of a 1500 rpm gear signal whose blocks ``spoil(i, samples)`` rewrites."""
+    pipe = MonitoringPipeline(gs, PipelineConfig(window_s=2.0, baseline_windows=2))
+    stream = BlockStream(channels=channels)
+    rng = np.random.default_rng(11)
+    out = []
+    for i in range(int(round(seconds * stream.fs / stream.n))):
+        block = stream.next(lambda t: gear_signal(gs, t, RPM, rng=rng), RPM)
+        block = dataclasses.replace(block, samples=spoil(i, block.samples.copy()))
+        pipe.add_speed(block.stamp_s, float(rpm_to_rad_s(RPM)))
+        out += pipe.add_vibration(block)
+    return out
+
+
+def after(first, value, last=math.inf):
+    """A spoiler: in blocks ``first`` to ``last``, every sample of the first channel is
+    ``value(x)``."""
+
+    def spoil(i, x):
+        if first <= i <= last:
+            x[0] = value(x[0])
+        return x
+
+    return spoil
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+@pytest.mark.parametrize('last', [math.inf, 12])
+def test_samples_beyond_the_magnitude_limit_take_the_path_of_non_finite_samples(gs, last):
+    """A healthy signal, then the same times 1e200 (a wrong DAQ scale) for good or for one
+    block: no numpy warning, and every status as when those samples are NaN, but data quality
+    naming them out of range (before: overflow warnings, then every check 'analysis failed
+    (ValueError: ... NaN; solver cannot continue.)')."""
+    huge = spoiled_run(gs, after(12, lambda x: 1e200 * x, last))
+    nan = spoiled_run(gs, after(12, lambda x: np.full_like(x, np.nan), last))
+    assert len(huge) == len(nan) >= 4
+    if last == 12:  # the windows holding that block (3.0-3.25 s): analysed without it
+        partial = [h for h in huge if h.start_s < 3.25 and h.end_s > 3.0]
+        assert partial and all(h.spectrum is not None for h in partial)
+    for h, n in zip(huge, nan):
+        k = h.window.quality.samples - sum(c for _, c in h.window.quality.out_of_range)
+        assert k == h.window.quality.samples - n.window.quality.nonfinite
+        for hs, ns in zip(h.statuses, n.statuses):
+            if hs.name.endswith('data quality'):
+                bad = n.window.quality.nonfinite
+                text = f'accel_x: {bad} samples beyond 1e+30 in magnitude (out of range)'
+                assert hs.message == ns.message.replace(f'{bad} non-finite samples', text)
+                assert hs.level == ns.level
+            else:
+                assert (hs.level, hs.message) == (ns.level, ns.message)
+    if last == 12:
+        return
+    last = by_name(huge[-1].statuses)
+    assert huge[-1].spectrum is None  # nothing but out-of-range samples: not analysed
+    assert last['data quality'].level == Level.ERROR
+    assert 'out of range' in last['data quality'].message
+    values = last['data quality'].values_dict()
+    assert values['out_of_range_samples'] == str(huge[-1].window.quality.samples)
+    assert last['sideband fault'].message == 'not evaluated: too few finite samples'
+    assert last['sideband fault'].level == Level.ERROR
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+def test_out_of_range_samples_of_another_channel_change_nothing_but_data_quality(gs):
+    def spoil_second(i, x):
+        if i >= 12:
+            x[1] = 1e300 * x[1]
+        return x
+
+    channels = ('accel_x', 'accel_y')
+    spoiled = spoiled_run(gs, spoil_second, channels)
+    clean = spoiled_run(gs, lambda i, x: x, channels)
+    assert len(spoiled) == len(clean) >= 4
+    for s, c in zip(spoiled, clean):
+        for ss, cs in zip(s.statuses, c.statuses):
+            if not ss.name.endswith('data quality'):
+                assert (ss.level, ss.message, ss.values) == (cs.level, cs.message, cs.values)
+    dq = by_name(spoiled[-1].statuses)['data quality']
+    assert dq.level == Level.ERROR and dq.message.startswith('accel_y: ')
+    assert 'out of range' in dq.message and 'accel_x' not in dq.message.split(';')[0]
+    assert by_name(clean[-1].statuses)['data quality'].message == 'no data-quality problems'
+    assert 'out_of_range_samples' not in by_name(clean[-1].statuses)['data quality'].values_dict()
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+def test_the_magnitude_limit_is_max_sample_magnitude(gs):
+    """A signal whose largest sample is half the limit is analysed (without a warning); one
+    whose smallest is twice the limit is out of range."""
+    limit = MAX_SAMPLE_MAGNITUDE
+    inside = spoiled_run(gs, after(0, lambda x: 0.5 * limit * x / np.max(np.abs(x))), seconds=3)
+    beyond = spoiled_run(gs, after(0, lambda x: 2.0 * limit * x / np.min(np.abs(x))), seconds=3)
+    assert inside[-1].spectrum is not None and inside[-1].level('speed consistency') == Level.OK
+    assert beyond[-1].spectrum is None
+    assert beyond[-1].level('data quality') == Level.ERROR
 
 
 @pytest.mark.parametrize(
