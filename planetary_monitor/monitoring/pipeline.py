@@ -78,6 +78,7 @@ from planetary_monitor.monitoring.window import (
     analyse_window,
     failed_window,
     prediction_from_block,
+    prediction_problem,
 )
 from planetary_monitor.status import CheckStatus, Level
 from planetary_monitor.units import rad_s_to_hz, rad_s_to_rpm
@@ -296,6 +297,11 @@ class MonitoringPipeline:
     def add_predicted(self, block: SampleBlock, *, received_s: float | None = None) -> None:
         """A predicted mesh-deflection block: its spectral lines become the family.
 
+        A block that cannot be used (:func:`~planetary_monitor.monitoring.window.
+        prediction_problem`: non-finite samples, samples out of range, every channel flat) is
+        refused like an implausible speed, counted under data quality with the problem named;
+        the previous prediction stays in use.
+
         Parameters
         ----------
         block : SampleBlock
@@ -306,6 +312,11 @@ class MonitoringPipeline:
         self._last_seen['prediction'] = block.end_stamp_s if received_s is None else received_s
         speed = block.input_speed_rad_s
         if math.isfinite(speed) and not self._plausible_speed(speed, 'predicted-mesh speed'):
+            return
+        problem = prediction_problem(block)
+        if problem:
+            self._implausible += 1
+            self._last_implausible = problem
             return
         entry = prediction_from_block(block, self.gearset, self.config)
         if entry is None:

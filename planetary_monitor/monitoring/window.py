@@ -42,7 +42,7 @@ import numpy as np
 
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp import envelope, gear_indicators, indicators, severity, tsa
-from planetary_monitor.dsp.data_quality import ContinuityCounts, usable_mask
+from planetary_monitor.dsp.data_quality import MAX_SAMPLE_MAGNITUDE, ContinuityCounts, usable_mask
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
 from planetary_monitor.errors import SeverityError, TSAError, WindowError
 from planetary_monitor.gearbox.gearset import GearSet
@@ -71,6 +71,7 @@ __all__ = [
     'LATTICE_SUN_COMB',
     'LATTICE_RING_REST',
     'prediction_from_block',
+    'prediction_problem',
     'prediction_orders',
 ]
 
@@ -268,11 +269,45 @@ def prediction_orders(n_harmonics: int) -> tuple[float, ...]:
     return tuple(FRACTIONAL_MESH_ORDERS) + tuple(float(h) for h in range(2, n_harmonics + 1))
 
 
+def prediction_problem(block: SampleBlock) -> str:
+    """Why a predicted-mesh block cannot be used, or ``''`` when it can.
+
+    A block holding any sample that is not usable (non-finite, or beyond
+    :data:`~planetary_monitor.dsp.data_quality.MAX_SAMPLE_MAGNITUDE` in magnitude: a spectrum
+    of it is NaN or overflows) or whose every channel is flat (every sample equal, e.g. all
+    zeros: no mesh line at all) is unusable; the text names the problem, e.g.
+    ``'predicted-mesh block: 12 samples beyond 1e+30 in magnitude'``.
+
+    Parameters
+    ----------
+    block : SampleBlock
+        Predicted mesh deflections [m], one channel per mesh.
+
+    Returns
+    -------
+    str
+        The problem, or ``''``.
+    """
+    x = np.asarray(block.samples, dtype=float)
+    usable = usable_mask(x)
+    nonfinite = int(np.count_nonzero(~np.isfinite(x)))
+    beyond = x.size - int(np.count_nonzero(usable)) - nonfinite
+    parts = []
+    if nonfinite:
+        parts.append(f'{nonfinite} non-finite samples')
+    if beyond:
+        parts.append(f'{beyond} samples beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude')
+    if not parts and np.all(x == x[:, :1]):
+        parts.append('flat (every sample equal), no mesh lines')
+    return f'predicted-mesh block: {", ".join(parts)}' if parts else ''
+
+
 def prediction_from_block(
     block: SampleBlock, gearset: GearSet, config: PipelineConfig
 ) -> Prediction | None:
     """The predicted lines of a mesh-deflection block (sum over its meshes), or None when the
-    block's speed is unknown, below ``min_speed_rpm`` or the block is shorter than 16 samples.
+    block's speed is unknown, below ``min_speed_rpm``, the block is shorter than 16 samples
+    or unusable (:func:`prediction_problem`).
 
     Each line is the :func:`~planetary_monitor.dsp.indicators.peak_near` amplitude [m] of the
     Hann spectrum of the block at order o of f_m (tolerance ``max(2 bins, 0.01 o f_m)``).
@@ -286,13 +321,15 @@ def prediction_from_block(
     config : PipelineConfig
         ``n_harmonics``, ``predicted_line_fraction``, ``min_speed_rpm``.
     """
-    x = np.asarray(block.samples, dtype=float)
-    x = x - np.mean(x, axis=1, keepdims=True)
-    signal = np.sum(x, axis=0)
     speed = block.input_speed_rad_s
     speed_rpm = float(rad_s_to_rpm(speed)) if math.isfinite(speed) else math.nan
     if not math.isfinite(speed_rpm) or speed_rpm < config.min_speed_rpm or block.n_samples < 16:
         return None
+    if prediction_problem(block):
+        return None
+    x = np.asarray(block.samples, dtype=float)
+    x = x - np.mean(x, axis=1, keepdims=True)
+    signal = np.sum(x, axis=0)
     k = kinematics(gearset, speed_rpm)
     spec = amplitude_spectrum(signal, block.sample_rate_hz, window='hann', nperseg=block.n_samples)
     lines = {}

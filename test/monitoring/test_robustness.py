@@ -257,6 +257,119 @@ def test_the_magnitude_limit_is_max_sample_magnitude(gs):
     assert beyond[-1].level('data quality') == Level.ERROR
 
 
+PRED_FS = 8192.0
+
+
+def predicted_block(stamp_s, samples):
+    """A predicted-mesh block at 1500 rpm on one mesh."""
+    return SampleBlock(stamp_s, PRED_FS, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), samples)
+
+
+def good_prediction():
+    """A prediction of f_m and a 0.5 f_m line."""
+    t = np.arange(4096) / PRED_FS
+    return (1e-6 * np.sin(2 * np.pi * 360.0 * t) + 3e-7 * np.sin(2 * np.pi * 180.0 * t))[None, :]
+
+
+def predicted_run(gs, predictions):
+    """Windows of 4 s of a healthy 1500 rpm signal after the predicted-mesh blocks
+    ``predictions`` (stamp, samples), and the statuses just after the last of them."""
+    pipe = MonitoringPipeline(gs, PipelineConfig(window_s=2.0, baseline_windows=2))
+    for stamp_s, samples in predictions:
+        pipe.add_predicted(predicted_block(stamp_s, samples))
+    at_once = by_name(pipe.statuses(0.5))
+    stream = BlockStream()
+    rng = np.random.default_rng(11)
+    out = []
+    for _ in range(int(round(4.0 * stream.fs / stream.n))):
+        block = stream.next(lambda t: gear_signal(gs, t, RPM, rng=rng), RPM)
+        pipe.add_speed(block.stamp_s, float(rpm_to_rad_s(RPM)))
+        out += pipe.add_vibration(block)
+    return out, at_once
+
+
+def spoiled_prediction(kind):
+    x = good_prediction()
+    if kind == 'nan':
+        x[0, :12] = np.nan
+    elif kind == 'inf':
+        x[0, 5] = -np.inf
+    elif kind == 'huge':
+        x = 1e200 * x  # x[0, 0] is 0: 4095 samples beyond the limit
+    elif kind == 'zeros':
+        x[:] = 0.0
+    return x
+
+
+PREDICTION_PROBLEMS = {
+    'nan': 'predicted-mesh block: 12 non-finite samples',
+    'inf': 'predicted-mesh block: 1 non-finite samples',
+    'huge': 'predicted-mesh block: 4095 samples beyond 1e+30 in magnitude',
+    'zeros': 'predicted-mesh block: flat (every sample equal), no mesh lines',
+}
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+@pytest.mark.parametrize('kind', sorted(PREDICTION_PROBLEMS))
+@pytest.mark.parametrize('good_before', [True, False])
+def test_an_unusable_prediction_is_refused_and_the_previous_one_kept(gs, kind, good_before):
+    """A predicted-mesh block with NaN, inf, samples beyond MAX_SAMPLE_MAGNITUDE or nothing
+    but zeros is refused like an implausible reading: data quality ERROR naming it, at once
+    and in the next window, no numpy warning, and the analysis as if it had never come
+    (the previous prediction in use; only the baseline learns one window later, as after
+    an implausible speed). Before: NaN and inf raised ValueError out of
+    add_predicted (offline: analyze-bag stopped), 1e200 overflow warnings then a solver's NaN
+    error, and all zeros silently replaced the good prediction by one with no lines."""
+    before = [(0.0, good_prediction())] if good_before else []
+    spoiled, at_once = predicted_run(gs, before + [(0.5, spoiled_prediction(kind))])
+    clean, _ = predicted_run(gs, before)
+    problem = PREDICTION_PROBLEMS[kind]
+    text = f'1 implausible readings rejected (last: {problem})'
+    assert at_once['data quality'].level == Level.ERROR
+    assert at_once['data quality'].message == text
+    assert len(spoiled) == len(clean) >= 2
+    first = by_name(spoiled[0].statuses)['data quality']
+    assert first.level == Level.ERROR and first.message == text
+    assert first.values_dict()['last_implausible'] == problem
+    for s, c in zip(spoiled, clean):  # (the window with the ERROR is not learned from)
+        assert s.window.prediction == c.window.prediction
+        sf, cf = by_name(s.statuses)['mesh family'], by_name(c.statuses)['mesh family']
+        assert (sf.level, sf.values_dict()['source']) == (cf.level, cf.values_dict()['source'])
+    family = by_name(spoiled[-1].statuses)['mesh family']
+    if good_before:  # the good prediction, with its 0.5 f_m line, is still the family
+        assert spoiled[-1].window.prediction.stamp_s == 0.0
+        assert spoiled[-1].window.prediction.orders == (0.5, 1.0)
+        assert family.values_dict()['source'] == 'prediction'
+    else:
+        assert spoiled[-1].window.prediction is None
+        assert family.values_dict()['source'] == 'kinematics'
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning')
+def test_a_prediction_problem_is_named_at_the_magnitude_limit(gs):
+    x = good_prediction()
+    limit = MAX_SAMPLE_MAGNITUDE
+    assert window_module.prediction_problem(predicted_block(0.0, x)) == ''
+    inside = 0.5 * limit * x / np.max(np.abs(x))
+    assert window_module.prediction_problem(predicted_block(0.0, inside)) == ''
+    assert window_module.prediction_from_block(predicted_block(0.0, inside), gs, PipelineConfig())
+    both = x.copy()
+    both[0, :3] = [np.nan, 2.0 * limit, -2.0 * limit]
+    assert window_module.prediction_problem(predicted_block(0.0, both)) == (
+        'predicted-mesh block: 1 non-finite samples, 2 samples beyond 1e+30 in magnitude'
+    )
+    assert (
+        window_module.prediction_from_block(predicted_block(0.0, both), gs, PipelineConfig())
+        is None
+    )
+    # one flat mesh of two is a mesh without deflection, not a flat block
+    two = np.vstack([x, np.full_like(x, 3e-7)])
+    block = SampleBlock(0.0, PRED_FS, 0, float(rpm_to_rad_s(RPM)), ('a', 'b'), two)
+    assert window_module.prediction_problem(block) == ''
+    flat = SampleBlock(0.0, PRED_FS, 0, float(rpm_to_rad_s(RPM)), ('a', 'b'), 0.0 * two + 1e-7)
+    assert 'flat' in window_module.prediction_problem(flat)
+
+
 @pytest.mark.parametrize(
     'kw, text',
     [
