@@ -236,7 +236,8 @@ def plot_trend(
     times_s : sequence of float
         Window times [s].
     series : mapping of str to sequence of float
-        Name -> value per window (a series without a finite value is not drawn).
+        Name -> value per window (a series without a finite value is not drawn; with none
+        drawn, no legend).
     ylabel : str, optional
         Value axis label, with its unit.
     title : str, optional
@@ -245,10 +246,12 @@ def plot_trend(
         Logarithmic value axis.
     """
     t = np.asarray(times_s, dtype=float)
+    drawn = False
     for name, values in series.items():
         v = np.asarray(values, dtype=float)
         if np.any(np.isfinite(v)):
             ax.plot(t, v, marker='.', markersize=3, linewidth=1, label=name)
+            drawn = True
     if log:
         ax.set_yscale('log')
     ax.set_xlabel('time (s)')
@@ -256,7 +259,7 @@ def plot_trend(
         ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    if series:
+    if drawn:
         ax.legend(loc='upper left', bbox_to_anchor=(1.0, 1.0), fontsize=7)
     ax.grid(True, alpha=0.3)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from planetary_monitor.dsp.spectrum import amplitude_spectrum, spectrogram
 from planetary_monitor.gearbox.gearset import load_gearset
@@ -74,3 +75,17 @@ def test_level_series_holds_a_status_until_its_publisher_sends_the_next():
     assert series['a'] == [Level.OK, Level.OK, Level.WARN, Level.WARN]
     assert series['sim'] == [Level.STALE, Level.ERROR, Level.ERROR, Level.OK]
     assert series['never'] == [Level.STALE] * 4
+
+
+@pytest.mark.filterwarnings('error::UserWarning')
+def test_a_trend_without_a_finite_value_has_no_legend_and_no_warning():
+    """Every window's indicator NaN (a bag of nothing but out-of-range or NaN samples): no
+    line, no legend (before: matplotlib's 'No artists with labels found to put in legend')."""
+    fig, axes = figures.new_figure(2, 1)
+    axes = axes[:, 0]
+    figures.plot_trend(axes[0], [1.0, 2.0], {'rms': [np.nan, np.nan]}, ylabel='dB')
+    figures.plot_trend(axes[1], [1.0, 2.0], {'rms': [np.nan, 1.0], 'fm4': [np.nan] * 2})
+    assert axes[0].get_legend() is None and not axes[0].lines
+    labels = [t.get_text() for t in axes[1].get_legend().get_texts()]
+    assert labels == ['rms']
+    figures.plt.close(fig)

@@ -11,9 +11,14 @@ import numpy as np
 import pytest
 from gear_signals import BlockStream, gear_signal
 
+from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.gearbox.gearset import load_gearset
 from planetary_monitor.io.bag_io import BagWriter
-from planetary_monitor.io.wire_format import INPUT_SPEED_TOPIC, VIBRATION_TOPIC
+from planetary_monitor.io.wire_format import (
+    INPUT_SPEED_TOPIC,
+    PREDICTED_MESH_TOPIC,
+    VIBRATION_TOPIC,
+)
 from planetary_monitor.monitoring.offline import analyze_bag, write_outputs
 from planetary_monitor.monitoring.pipeline import PipelineConfig
 from planetary_monitor.status import Level
@@ -22,11 +27,20 @@ from planetary_monitor.units import rpm_to_rad_s
 RPM = 1500.0
 
 
-def make_bag(path, seconds=14, fault_after=None, member='sun', nan_at=None):
+def make_bag(
+    path, seconds=14, fault_after=None, member='sun', nan_at=None, scale_after=None, predicted=None
+):
+    """A bag of a 1500 rpm gear signal; ``scale_after``: the vibration times 1e200 from that
+    time on; ``predicted``: the samples of one predicted-mesh block (8192 Hz) at 0.5 s."""
     gs = load_gearset('dong2021')
     stream = BlockStream(block_s=0.25)
     rng = np.random.default_rng(11)
     with BagWriter(path) as w:
+        if predicted is not None:
+            block = SampleBlock(
+                0.5, 8192.0, 0, float(rpm_to_rad_s(RPM)), ('sun_planet_1',), predicted
+            )
+            w.write_block(PREDICTED_MESH_TOPIC, block, receive_time_ns=int(1.5e9))
         for _ in range(int(seconds / 0.25)):
             fault = member if fault_after is not None and stream.t0 >= fault_after else None
 
@@ -34,6 +48,8 @@ def make_bag(path, seconds=14, fault_after=None, member='sun', nan_at=None):
                 x = gear_signal(gs, t, RPM, fault=fault, fault_depth=0.4, rng=rng)
                 if nan_at is not None and t[0] <= nan_at < t[-1]:
                     x[:50] = np.nan
+                if scale_after is not None and t[0] >= scale_after:
+                    x = 1e200 * x
                 return x
 
             block = stream.next(fn, RPM)
@@ -117,6 +133,27 @@ def test_data_quality_fault_is_reported_and_the_rest_analysed(tmp_path):
     dq = res.levels('planetary_monitor: data quality')
     assert Level.ERROR in dq and dq[-1] == Level.OK
     assert set(res.levels('planetary_monitor: speed consistency')) == {Level.OK}
+
+
+@pytest.mark.filterwarnings('error::RuntimeWarning', 'error::UserWarning')
+def test_a_bag_of_absurd_samples_is_reported_without_a_numpy_warning(tmp_path):
+    """Vibration times 1e200 from 6 s and a predicted-mesh block of NaN: analyze-bag and its
+    report and figures run with no numpy (or matplotlib) warning and name both (before, the
+    prediction raised ValueError out of analyze_bag: the command stopped with a traceback;
+    a trend panel of nothing but NaN warned of a legend without labels)."""
+    bag = make_bag(tmp_path / 'absurd', 12, scale_after=6.0, predicted=np.full((1, 4096), np.nan))
+    res = analyze_bag(bag, load_gearset('dong2021'), CONFIG)
+    dq = [s for w in res.windows for s in w.statuses if s.name.endswith('data quality')]
+    assert dq[0].level == Level.ERROR
+    assert 'predicted-mesh block: 4096 non-finite samples' in dq[0].message
+    assert dq[-1].level == Level.ERROR and 'out of range' in dq[-1].message
+    assert res.windows[-1].spectrum is None  # nothing but out-of-range samples
+    paths = write_outputs(res, tmp_path / 'out')
+    report = paths['report'].read_text()
+    assert 'Worst level: **ERROR**' in report
+    assert 'samples beyond 1e+30 in magnitude (out of range)' in report
+    for key in ('levels_png', 'spectrum_png', 'spectrogram_png'):
+        assert paths[key].stat().st_size > 0, key
 
 
 def test_baseline_files_round_trip(tmp_path):
