@@ -54,7 +54,7 @@ operations = st.lists(
     st.one_of(
         vibration(),
         st.tuples(st.just('speed'), st.floats(-1.0, 2.0), speeds),
-        st.tuples(st.just('pred'), st.integers(1, 600), rates, speeds),
+        st.tuples(st.just('pred'), st.integers(1, 600), rates, speeds, values),
         st.tuples(st.just('reject'), st.text(max_size=20)),
         st.tuples(st.just('status'), st.floats(-10.0, 1e6)),
     ),
@@ -115,9 +115,8 @@ def run(ops) -> MonitoringPipeline:
         elif op[0] == 'speed':
             pipe.add_speed(stamp + op[1], op[2], received_s=stamp)
         elif op[0] == 'pred':
-            _, n, fs, speed = op
-            t = np.arange(n) / fs
-            pred = 1e-6 * np.sin(2 * np.pi * 360.0 * t)[None, :]
+            _, n, fs, speed, kind = op
+            pred = 1e-6 * samples(kind, 1, n, np.arange(n) / fs, rng)
             try:
                 block = SampleBlock(stamp, fs, 0, speed, ('sun_planet_1',), pred)
             except WireFormatError as exc:
@@ -158,6 +157,13 @@ def assert_bounded(pipe: MonitoringPipeline) -> None:
     # overflowed the statistics and failed every window with a solver's NaN error)
     [('speed', 0.0, 157.08)]
     + [('vib', 1, 1.0, 4096.0, 1024, 2, 'huge', 157.08), ('speed', 0.25, 157.08)] * 3
+    + [('status', 1.0)]
+)
+@example(  # predicted-mesh blocks of NaN, inf, 1e300 (times 1e-6) or zeros: refused, counted
+    # (NaN and inf raised ValueError out of add_predicted, 1e300 overflowed the spectrum)
+    [('speed', 0.0, 157.08)]
+    + [('pred', 512, 8192.0, 157.08, kind) for kind in ('sine', 'nan', 'inf', 'huge', 'zeros')]
+    + [('vib', 1, 1.0, 4096.0, 1024, 1, 'sine', 157.08), ('speed', 0.25, 157.08)] * 3
     + [('status', 1.0)]
 )
 @pytest.mark.filterwarnings('error::RuntimeWarning')
