@@ -20,6 +20,7 @@ import numpy as np
 
 __all__ = [
     'MAX_SAMPLE_MAGNITUDE',
+    'out_of_range_text',
     'usable_mask',
     'ChannelQuality',
     'SampleQuality',
@@ -47,6 +48,23 @@ __all__ = [
 #: float64 limit 1.8e308 (measured before this limit existed: a healthy signal times 1e70
 #: ran through the pipeline without a numpy warning, times 1e80 with overflows).
 MAX_SAMPLE_MAGNITUDE = 1e30
+
+
+def out_of_range_text(count: int) -> str:
+    """The data-quality text of ``count`` samples beyond :data:`MAX_SAMPLE_MAGNITUDE`, e.g.
+    ``'12 samples beyond 1e+30 in magnitude'``.
+
+    Parameters
+    ----------
+    count : int
+        The samples out of range.
+
+    Returns
+    -------
+    str
+        The text.
+    """
+    return f'{count} samples beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude'
 
 
 def usable_mask(x: np.ndarray) -> np.ndarray:

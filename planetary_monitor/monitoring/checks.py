@@ -76,7 +76,7 @@ import numpy as np
 
 from planetary_monitor.docstrings import fill_doc
 from planetary_monitor.dsp import indicators, severity
-from planetary_monitor.dsp.data_quality import MAX_SAMPLE_MAGNITUDE, ContinuityCounts
+from planetary_monitor.dsp.data_quality import ContinuityCounts, out_of_range_text
 from planetary_monitor.dsp.gear_indicators import noise_corrected_m4
 from planetary_monitor.monitoring.baseline import BaselineError
 from planetary_monitor.monitoring.config import PipelineConfig, check_name
@@ -1346,8 +1346,7 @@ class DataQuality(Check):
         out_of_range = sum(k for _, k in q.out_of_range)
         if out_of_range and out_of_range / n > c.nonfinite_error_fraction:
             problems += [
-                f'{name}: {k} samples beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude (out of range)'
-                for name, k in q.out_of_range
+                f'{name}: {out_of_range_text(k)} (out of range)' for name, k in q.out_of_range
             ]
         problems += _continuity_texts(counts)
         if q.rejected:

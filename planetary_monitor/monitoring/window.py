@@ -42,7 +42,11 @@ import numpy as np
 
 from planetary_monitor.blocks import SampleBlock
 from planetary_monitor.dsp import envelope, gear_indicators, indicators, severity, tsa
-from planetary_monitor.dsp.data_quality import MAX_SAMPLE_MAGNITUDE, ContinuityCounts, usable_mask
+from planetary_monitor.dsp.data_quality import (
+    ContinuityCounts,
+    out_of_range_text,
+    usable_mask,
+)
 from planetary_monitor.dsp.spectrum import Spectrum, amplitude_spectrum, order_spectrum
 from planetary_monitor.errors import SeverityError, TSAError, WindowError
 from planetary_monitor.gearbox.gearset import GearSet
@@ -296,7 +300,7 @@ def prediction_problem(block: SampleBlock) -> str:
     if nonfinite:
         parts.append(f'{nonfinite} non-finite samples')
     if beyond:
-        parts.append(f'{beyond} samples beyond {MAX_SAMPLE_MAGNITUDE:g} in magnitude')
+        parts.append(out_of_range_text(beyond))
     if not parts and np.all(x == x[:, :1]):
         parts.append('flat (every sample equal), no mesh lines')
     return f'predicted-mesh block: {", ".join(parts)}' if parts else ''
