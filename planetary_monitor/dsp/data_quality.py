@@ -13,7 +13,6 @@ Independent of the message codec: inputs are plain numbers and numpy arrays.
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -546,8 +545,8 @@ class BlockContinuityTracker:
         self._last_stamp_s = float('nan')
         self._last_rate_hz = float('nan')
         self._last_n = 0
-        self._seen: deque[int] = deque(maxlen=2 * (self.max_reorder + 1))
-        self._seen_stamps: dict[int, float] = {}  # of the received numbers in _seen: stamp
+        # the last 2 (max_reorder + 1) numbers received, oldest first: the stamp each came with
+        self._seen_stamps: dict[int, float] = {}
         self.window = ContinuityCounts()
         self.total = ContinuityCounts()
 
@@ -572,9 +571,8 @@ class BlockContinuityTracker:
         setattr(self.total, name, getattr(self.total, name) + amount)
 
     def _remember(self, seq: int, stamp: float) -> None:
-        if len(self._seen) == self._seen.maxlen:
-            self._seen_stamps.pop(self._seen[0], None)
-        self._seen.append(seq)
+        if len(self._seen_stamps) == 2 * (self.max_reorder + 1):
+            del self._seen_stamps[next(iter(self._seen_stamps))]  # the oldest
         self._seen_stamps[seq] = stamp
 
     def _delta(self, seq: int) -> int:
@@ -625,7 +623,6 @@ class BlockContinuityTracker:
         if delta < -self.max_reorder or (delta < 1 and self._time_went_on(stamp)):
             status = 'restart'
             self._bump('restarts')
-            self._seen.clear()
             self._seen_stamps.clear()
         elif delta < 1 and seq in self._seen_stamps:
             received = self._received_samples(seq, stamp, rate, n)
